@@ -1,0 +1,87 @@
+// The HDAO kernel as pure functions, shared by the passes (hdao-reference.md section 2).
+// The tap tables are the same as src/hdao.rs (a unit test and the GPU tests check both).
+
+#ifndef AMD_AO_COMMON_GLSL
+#define AMD_AO_COMMON_GLSL
+
+// AMD's LOW pattern: its own 8-entry list.
+const ivec2 TAPS_LOW[8] = ivec2[8](
+    ivec2(0, -9), ivec2(2, -6), ivec2(0, -3), ivec2(8, -3),
+    ivec2(6, 0), ivec2(4, 3), ivec2(2, 6), ivec2(9, 6));
+
+// MEDIUM (first 16), HIGH (first 24), ULTRA (all 32).
+const ivec2 TAPS[32] = ivec2[32](
+    ivec2(0, -9), ivec2(4, -9), ivec2(2, -6), ivec2(6, -6),
+    ivec2(0, -3), ivec2(4, -3), ivec2(8, -3), ivec2(2, 0),
+    ivec2(6, 0), ivec2(9, 0), ivec2(4, 3), ivec2(8, 3),
+    ivec2(2, 6), ivec2(6, 6), ivec2(9, 6), ivec2(4, 9),
+    ivec2(10, 0), ivec2(-12, 12), ivec2(9, -14), ivec2(-8, -6),
+    ivec2(11, -7), ivec2(-9, 1), ivec2(-2, -13), ivec2(-7, -3),
+    ivec2(4, 7), ivec2(3, -13), ivec2(12, 3), ivec2(-12, 8),
+    ivec2(-10, 13), ivec2(12, 1), ivec2(9, 13), ivec2(0, -5));
+
+ivec2 tap_offset(int valleys, int k) {
+    return valleys == 8 ? TAPS_LOW[k] : TAPS[k];
+}
+
+// NaN and >= 1 become 1 (the far plane), < 0 becomes 0 (src/hdao.rs sanitize_depth).
+float sanitize_depth(float d) {
+    return d < 1.0 ? max(d, 0.0) : 1.0;
+}
+
+bool is_sky(float d) {
+    return !(d < 1.0);
+}
+
+// z = Q * n / (Q - d)
+float view_z(float d, float q, float q_times_near) {
+    return q_times_near / (q - d);
+}
+
+// View-space position of pixel p (texel units, centre at +0.5) at view z.
+// `precise` keeps the exact f32 operation order the CPU reference reproduces.
+vec2 view_xy(ivec2 p, float z, vec2 rcp2_size, float tan_h, float tan_v) {
+    precise float ndc_x = (float(p.x) + 0.5) * rcp2_size.x - 1.0;
+    precise float ndc_y = (float(p.y) + 0.5) * rcp2_size.y - 1.0;
+    precise float x = (ndc_x * z) * tan_h;
+    precise float y = (ndc_y * z) * (-tan_v);
+    return vec2(x, y);
+}
+
+// AMD's form (mode 0): n - 0.5. Mode 1: n * 2 - 1. Mode 2: n as stored.
+vec3 decode_normal(vec3 n, uint mode) {
+    if (mode == 0u) return n - 0.5;
+    if (mode == 1u) return n * 2.0 - 1.0;
+    return n;
+}
+
+float tap_weight(float d, float reject, float accept, float recip_fade) {
+    return d > accept ? clamp((reject - d) * recip_fade, 0.0, 1.0) : 0.0;
+}
+
+vec3 safe_normalize(vec3 v) {
+    float l = length(v);
+    return l > 1e-30 ? v / l : vec3(0.0);
+}
+
+// The pair's contribution: both sides in front by more than the accept radius, faded toward the
+// reject radius, times the cubed angle term.
+float valley(vec3 P, float D0, vec3 A, vec3 B, float reject, float accept, float recip_fade) {
+    float wA = tap_weight(D0 - length(A), reject, accept, recip_fade);
+    float wB = tap_weight(D0 - length(B), reject, accept, recip_fade);
+    float w = wA * wB;
+    if (w > 0.0) {
+        float a = clamp(dot(safe_normalize(P - A), safe_normalize(P - B)) + 0.9, 0.0, 1.0) * 1.2;
+        return w * a * a * a;
+    }
+    return 0.0;
+}
+
+// occ / N * intensity, then 1 - saturate, then the distance fade toward 1.
+float finish_ao(float occ, int valleys, float intensity, float z, float fade, float recip_fade_interval) {
+    float ao = 1.0 - clamp(occ / float(valleys) * intensity, 0.0, 1.0);
+    float t = clamp((z - fade) * recip_fade_interval, 0.0, 1.0);
+    return mix(ao, 1.0, t);
+}
+
+#endif

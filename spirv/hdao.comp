@@ -1,0 +1,92 @@
+#version 450
+// The HDAO pass for one full-resolution layer: each 32x32 group loads a 64x64 tile (16-texel
+// apron) of view-space positions into shared memory (xy as fp16 pair, z as fp32: 8 B a texel,
+// 32 KiB a group), then each thread tests its valley pairs (hdao-reference.md 2.3-2.4).
+#extension GL_GOOGLE_include_directive : require
+#include "common.glsl"
+
+layout(local_size_x = 32, local_size_y = 32, local_size_z = 1) in;
+
+layout(constant_id = 0) const int VALLEYS = 8;          // 8, 16, 24 or 32 pairs
+layout(constant_id = 1) const bool USE_NORMALS = false;
+
+layout(set = 0, binding = 0) uniform sampler2D u_depth;  // hardware depth
+layout(set = 0, binding = 1) uniform sampler2D u_normal; // view-space normals (normal option)
+layout(set = 0, binding = 2, r8) uniform writeonly image2D u_ao;
+
+// Same layout as HdaoPush in src/passes/hdao.rs (a test checks size and offsets).
+layout(push_constant) uniform Push {
+    uvec2 size;
+    vec2 rcp2_size;         // 2 / size
+    float q;                // far / (far - near)
+    float q_times_near;
+    float tan_h;
+    float tan_v;
+    float reject_radius;
+    float accept_radius;
+    float recip_fade_out_dist;
+    float linear_intensity;
+    float normal_scale;
+    float view_distance_fade;
+    float view_distance_discard;
+    float recip_fade_interval; // 1 / (discard - fade)
+    uint normal_decode;
+} pc;
+
+shared uint s_xy[64][64]; // [y][x], packHalf2x16(x, y)
+shared float s_z[64][64];
+
+void load_texel(ivec2 p, ivec2 cell) {
+    ivec2 c = clamp(p, ivec2(0), ivec2(pc.size) - 1);
+    float d = sanitize_depth(texelFetch(u_depth, c, 0).r);
+    float z = view_z(d, pc.q, pc.q_times_near);
+    vec2 xy;
+    if (USE_NORMALS) {
+        // AMD stores the displaced position of the texel itself (clamped at the border).
+        xy = view_xy(c, z, pc.rcp2_size, pc.tan_h, pc.tan_v);
+        vec3 n = decode_normal(texelFetch(u_normal, c, 0).xyz, pc.normal_decode);
+        precise vec2 dxy = xy + n.xy * pc.normal_scale;
+        precise float dz = z + n.z * pc.normal_scale;
+        xy = dxy;
+        z = dz;
+    } else {
+        // AMD rebuilds xy from the (unclamped) tap position, z from the clamped texel.
+        xy = view_xy(p, z, pc.rcp2_size, pc.tan_h, pc.tan_v);
+    }
+    s_xy[cell.y][cell.x] = packHalf2x16(xy);
+    s_z[cell.y][cell.x] = z;
+}
+
+vec3 cached(ivec2 cell) {
+    return vec3(unpackHalf2x16(s_xy[cell.y][cell.x]), s_z[cell.y][cell.x]);
+}
+
+void main() {
+    ivec2 g = ivec2(gl_GlobalInvocationID.xy);
+    ivec2 t = ivec2(gl_LocalInvocationID.xy);
+    load_texel(g + ivec2(-16, -16), t);
+    load_texel(g + ivec2(-16, 16), t + ivec2(0, 32));
+    load_texel(g + ivec2(16, -16), t + ivec2(32, 0));
+    load_texel(g + ivec2(16, 16), t + ivec2(32, 32));
+    barrier();
+
+    if (any(greaterThanEqual(uvec2(g), pc.size))) {
+        return;
+    }
+    ivec2 c = t + 16;
+    vec3 P = cached(c);
+    if (is_sky(texelFetch(u_depth, g, 0).r) || P.z > pc.view_distance_discard) {
+        imageStore(u_ao, g, vec4(1.0));
+        return;
+    }
+    float D0 = length(P);
+    float occ = 0.0;
+    for (int k = 0; k < VALLEYS; ++k) {
+        ivec2 o = tap_offset(VALLEYS, k);
+        occ += valley(P, D0, cached(c + o), cached(c - o),
+                      pc.reject_radius, pc.accept_radius, pc.recip_fade_out_dist);
+    }
+    float ao = finish_ao(occ, VALLEYS, pc.linear_intensity, P.z,
+                         pc.view_distance_fade, pc.recip_fade_interval);
+    imageStore(u_ao, g, vec4(ao));
+}

@@ -1,0 +1,67 @@
+//! The library's one error type, and its mapping onto `AO_RETURN_CODE`.
+
+use crate::ffi::desc::AO_RETURN_CODE as Code;
+use ash::vk;
+use std::fmt;
+
+/// An error with its return code and a one-line reason (printed with verbose logging).
+#[derive(Clone, Debug, PartialEq)]
+pub struct AoError {
+    pub code: Code,
+    pub reason: String,
+}
+
+pub type AoResult<T> = Result<T, AoError>;
+
+impl AoError {
+    pub fn new(code: Code, reason: impl Into<String>) -> Self {
+        AoError { code, reason: reason.into() }
+    }
+    pub fn invalid_argument(reason: impl Into<String>) -> Self {
+        Self::new(Code::AO_RETURN_CODE_INVALID_ARGUMENT, reason)
+    }
+    pub fn invalid_pointer(reason: impl Into<String>) -> Self {
+        Self::new(Code::AO_RETURN_CODE_INVALID_POINTER, reason)
+    }
+    pub fn not_implemented(reason: impl Into<String>) -> Self {
+        Self::new(Code::AO_RETURN_CODE_NOT_IMPLEMENTED, reason)
+    }
+    pub fn unsupported_device(reason: impl Into<String>) -> Self {
+        Self::new(Code::AO_RETURN_CODE_UNSUPPORTED_DEVICE, reason)
+    }
+    pub fn unsupported_format(reason: impl Into<String>) -> Self {
+        Self::new(Code::AO_RETURN_CODE_UNSUPPORTED_FORMAT, reason)
+    }
+    pub fn resize_required(reason: impl Into<String>) -> Self {
+        Self::new(Code::AO_RETURN_CODE_RESIZE_REQUIRED, reason)
+    }
+    /// A failed Vulkan call: memory and device-loss results get their own codes.
+    pub fn vulkan(what: &str, result: vk::Result) -> Self {
+        let code = match result {
+            vk::Result::ERROR_OUT_OF_HOST_MEMORY => Code::AO_RETURN_CODE_OUT_OF_HOST_MEMORY,
+            vk::Result::ERROR_OUT_OF_DEVICE_MEMORY => Code::AO_RETURN_CODE_OUT_OF_DEVICE_MEMORY,
+            vk::Result::ERROR_DEVICE_LOST => Code::AO_RETURN_CODE_DEVICE_LOST,
+            _ => Code::AO_RETURN_CODE_VULKAN_CALL_FAILED,
+        };
+        Self::new(code, format!("{what} failed: {result:?}"))
+    }
+}
+
+impl fmt::Display for AoError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{}: {}", crate::ffi::api::code_name(self.code), self.reason)
+    }
+}
+
+impl std::error::Error for AoError {}
+
+/// `result.vk("vkCreateImage")?` turns a Vulkan result into an AoError.
+pub trait VkResultExt<T> {
+    fn vk(self, what: &str) -> AoResult<T>;
+}
+
+impl<T> VkResultExt<T> for Result<T, vk::Result> {
+    fn vk(self, what: &str) -> AoResult<T> {
+        self.map_err(|r| AoError::vulkan(what, r))
+    }
+}

@@ -1,0 +1,352 @@
+//! The exported C functions (`AO_*`). Each checks pointers, converts, calls the core, and
+//! returns an AO_RETURN_CODE; none lets a panic out.
+#![allow(non_snake_case)]
+
+use super::boundary::{context, desc_ref, guard, verbose};
+use super::desc::*;
+use crate::context::{Context, Frame, Target};
+use crate::error::AoError;
+use crate::passes::output::BlendKey;
+use crate::settings::{default_desc, Settings};
+use crate::vk::device::Gpu;
+use ash::vk;
+use std::os::raw::c_char;
+
+/// The readable name of a code, as AO_GetReturnCodeString gives it.
+pub fn code_name(code: AO_RETURN_CODE) -> &'static str {
+    code_str(code as u32).to_str().unwrap_or("AO_RETURN_CODE_UNKNOWN")
+}
+
+fn code_str(code: u32) -> &'static std::ffi::CStr {
+    match code {
+        0 => c"AO_RETURN_CODE_SUCCESS",
+        1 => c"AO_RETURN_CODE_FAIL",
+        2 => c"AO_RETURN_CODE_INVALID_DEVICE",
+        3 => c"AO_RETURN_CODE_INVALID_DEVICE_CONTEXT",
+        4 => c"AO_RETURN_CODE_INVALID_ARGUMENT",
+        5 => c"AO_RETURN_CODE_INVALID_POINTER",
+        6 => c"AO_RETURN_CODE_VULKAN_CALL_FAILED",
+        7 => c"AO_RETURN_CODE_NOT_INITIALIZED",
+        8 => c"AO_RETURN_CODE_ALREADY_INITIALIZED",
+        9 => c"AO_RETURN_CODE_UNSUPPORTED_DEVICE",
+        10 => c"AO_RETURN_CODE_UNSUPPORTED_FORMAT",
+        11 => c"AO_RETURN_CODE_OUT_OF_HOST_MEMORY",
+        12 => c"AO_RETURN_CODE_OUT_OF_DEVICE_MEMORY",
+        13 => c"AO_RETURN_CODE_DEVICE_LOST",
+        14 => c"AO_RETURN_CODE_NOT_IMPLEMENTED",
+        15 => c"AO_RETURN_CODE_RESIZE_REQUIRED",
+        16 => c"AO_RETURN_CODE_NOT_READY",
+        _ => c"AO_RETURN_CODE_UNKNOWN",
+    }
+}
+
+/// Fills `desc` with the defaults (the only place they live; table in the README) and sets
+/// `m_pOpaque` to NULL. Call it on a new desc before AO_Initialize, never on one holding a
+/// context (that context would leak: ALREADY_INITIALIZED is returned and nothing changes).
+/// Returns INVALID_POINTER for a NULL desc.
+#[no_mangle]
+pub extern "C" fn AO_GetDefaultDesc(desc: *mut AO_DESC) -> AO_RETURN_CODE {
+    guard("AO_GetDefaultDesc", false, || {
+        // SAFETY: a non-NULL desc points at writable memory for an AO_DESC.
+        let Some(d) = (unsafe { desc.as_mut() }) else {
+            return Err(AoError::invalid_pointer("the desc pointer is NULL"));
+        };
+        // Reading m_pOpaque of uninitialised memory is what C callers do with a fresh stack
+        // desc; treat only a zeroed or defaulted one as new. A non-NULL value is refused.
+        if !d.m_pOpaque.is_null() {
+            return Err(AoError::new(
+                AO_RETURN_CODE::AO_RETURN_CODE_ALREADY_INITIALIZED,
+                "the desc holds a context; AO_Release it first",
+            ));
+        }
+        // SAFETY: plain write of a fully initialised value.
+        unsafe { std::ptr::write(desc, default_desc()) };
+        Ok(())
+    })
+}
+
+/// Writes the library version. INVALID_POINTER if any pointer is NULL. Callable any time.
+#[no_mangle]
+pub extern "C" fn AO_GetVersion(major: *mut u32, minor: *mut u32, patch: *mut u32) -> AO_RETURN_CODE {
+    guard("AO_GetVersion", false, || {
+        if major.is_null() || minor.is_null() || patch.is_null() {
+            return Err(AoError::invalid_pointer("a version pointer is NULL"));
+        }
+        // SAFETY: checked non-NULL.
+        unsafe {
+            *major = AO_VERSION_MAJOR;
+            *minor = AO_VERSION_MINOR;
+            *patch = AO_VERSION_PATCH;
+        }
+        Ok(())
+    })
+}
+
+/// The name of a return code ("AO_RETURN_CODE_SUCCESS", ...), a static string;
+/// "AO_RETURN_CODE_UNKNOWN" for values that are not codes.
+#[no_mangle]
+pub extern "C" fn AO_GetReturnCodeString(code: u32) -> *const c_char {
+    code_str(code).as_ptr()
+}
+
+/// Creates the library's context and stores it in `desc->m_pOpaque`.
+/// With `m_pDevice` NULL, the library creates its own instance and device (the embedded
+/// device, chosen by AMD_AO_DEVICE) and writes their handles, the queue and its family into the
+/// desc (cleared again by AO_Release). With `m_pDevice` set, `m_pInstance` and
+/// `m_pPhysicalDevice` are required (INVALID_DEVICE otherwise); the library never destroys
+/// the engine's objects. Creates no size-dependent resources (AO_Resize does).
+/// Codes: INVALID_POINTER, ALREADY_INITIALIZED, INVALID_DEVICE, UNSUPPORTED_DEVICE,
+/// OUT_OF_*_MEMORY, VULKAN_CALL_FAILED. On failure the desc is unchanged.
+#[no_mangle]
+pub extern "C" fn AO_Initialize(desc: *mut AO_DESC) -> AO_RETURN_CODE {
+    guard("AO_Initialize", verbose(desc), || {
+        // SAFETY: a non-NULL desc points at a live AO_DESC.
+        let Some(d) = (unsafe { desc.as_mut() }) else {
+            return Err(AoError::invalid_pointer("the desc pointer is NULL"));
+        };
+        if !d.m_pOpaque.is_null() {
+            return Err(AoError::new(
+                AO_RETURN_CODE::AO_RETURN_CODE_ALREADY_INITIALIZED,
+                "the desc already holds a context (AO_Release it first)",
+            ));
+        }
+        let gpu = if d.m_pDevice == vk::Device::null() {
+            Gpu::create_embedded()?
+        } else {
+            if d.m_pInstance == vk::Instance::null() || d.m_pPhysicalDevice == vk::PhysicalDevice::null() {
+                return Err(AoError::new(
+                    AO_RETURN_CODE::AO_RETURN_CODE_INVALID_DEVICE,
+                    "m_pDevice is set but m_pInstance or m_pPhysicalDevice is NULL",
+                ));
+            }
+            Gpu::wrap(
+                d.m_pInstance,
+                d.m_pPhysicalDevice,
+                d.m_pDevice,
+                d.m_pQueue,
+                d.m_QueueFamilyIndex,
+                d.m_pfnGetInstanceProcAddr,
+            )?
+        };
+        let owned = gpu.is_owned();
+        let handles = (gpu.instance.handle(), gpu.physical, gpu.device.handle(), gpu.queue, gpu.queue_family);
+        let ctx = Context::new(gpu, d.m_EnableVerboseLogging)?;
+        if owned {
+            d.m_pInstance = handles.0;
+            d.m_pPhysicalDevice = handles.1;
+            d.m_pDevice = handles.2;
+            d.m_pQueue = handles.3;
+            d.m_QueueFamilyIndex = handles.4;
+        }
+        d.m_pOpaque = Box::into_raw(Box::new(ctx)) as *mut _;
+        Ok(())
+    })
+}
+
+fn blend_of(d: &AO_DESC) -> Option<BlendKey> {
+    // SAFETY: a non-NULL blend state points at a live struct for the call.
+    unsafe { d.m_pOutputBlendState.as_ref() }.map(BlendKey::from_state)
+}
+
+/// Builds what the desc's size and configuration need (the AO image, the HDAO permutation,
+/// the output pipeline for m_RtvOutputFormat + channel mask / blend state) and frees what
+/// they no longer need; unchanged parts are kept. Waits for the device to be idle first.
+/// m_RtvOutputFormat VK_FORMAT_UNDEFINED builds no engine output (host-memory use only).
+/// Codes: INVALID_POINTER, NOT_INITIALIZED, INVALID_ARGUMENT, NOT_IMPLEMENTED,
+/// UNSUPPORTED_FORMAT, OUT_OF_*_MEMORY, VULKAN_CALL_FAILED. On failure the context keeps
+/// what it had.
+#[no_mangle]
+pub extern "C" fn AO_Resize(desc: *const AO_DESC) -> AO_RETURN_CODE {
+    guard("AO_Resize", verbose(desc), || {
+        let d = desc_ref(desc)?;
+        let ctx = context(d)?;
+        ctx.verbose = d.m_EnableVerboseLogging;
+        let s = Settings::from_desc(d)?;
+        let key = if d.m_RtvOutputFormat == vk::Format::UNDEFINED {
+            None
+        } else {
+            Some(ctx.output_key(d.m_RtvOutputFormat, blend_of(d), s.channel_mask)?)
+        };
+        ctx.resize(s.config, key).map(|_| ())
+    })
+}
+
+/// Records the AO of one frame into `m_pDeviceContext` (see the README for the barriers the
+/// caller provides and the layouts). Records nothing and returns a code when anything is
+/// wrong: INVALID_POINTER (NULL desc, depth view, output view, or normal view with the normal
+/// option), NOT_INITIALIZED, INVALID_DEVICE_CONTEXT (NULL command buffer), INVALID_ARGUMENT,
+/// NOT_IMPLEMENTED, RESIZE_REQUIRED (no AO_Resize yet, or size / sample count / normal option /
+/// output format / mask / blend changed since), OUT_OF_*_MEMORY.
+#[no_mangle]
+pub extern "C" fn AO_Render(desc: *const AO_DESC) -> AO_RETURN_CODE {
+    guard("AO_Render", verbose(desc), || {
+        let d = desc_ref(desc)?;
+        let ctx = context(d)?;
+        ctx.verbose = d.m_EnableVerboseLogging;
+        if d.m_pDeviceContext == vk::CommandBuffer::null() {
+            return Err(AoError::new(
+                AO_RETURN_CODE::AO_RETURN_CODE_INVALID_DEVICE_CONTEXT,
+                "m_pDeviceContext (the command buffer) is NULL",
+            ));
+        }
+        if d.m_pSrvDepth == vk::ImageView::null() {
+            return Err(AoError::invalid_pointer("m_pSrvDepth is NULL"));
+        }
+        if d.m_pRtvOutputAO == vk::ImageView::null() {
+            return Err(AoError::invalid_pointer("m_pRtvOutputAO is NULL"));
+        }
+        let s = Settings::from_desc(d)?;
+        if s.config.normals && d.m_pSrvNormal == vk::ImageView::null() {
+            return Err(AoError::invalid_pointer("m_NormalOption reads normals but m_pSrvNormal is NULL"));
+        }
+        let key = ctx.output_key(d.m_RtvOutputFormat, blend_of(d), s.channel_mask)?;
+        let frame = Frame {
+            cmd: d.m_pDeviceContext,
+            depth: d.m_pSrvDepth,
+            depth_layout: d.m_SrvDepthLayout,
+            normal: d.m_pSrvNormal,
+            normal_layout: d.m_SrvNormalLayout,
+            target: Target {
+                view: d.m_pRtvOutputAO,
+                image: d.m_pRtvOutputImage,
+                before: d.m_RtvOutputLayoutBefore,
+                after: d.m_RtvOutputLayoutAfter,
+                key,
+            },
+        };
+        ctx.render(&s, &frame)
+    })
+}
+
+/// Applies new settings to the low-resolution layers (1 and 2). In this version those layers
+/// must stay off: the call validates the desc and returns SUCCESS with nothing to change, or
+/// NOT_IMPLEMENTED when it asks for layer 1 or 2 (INVALID_ARGUMENT / INVALID_POINTER /
+/// NOT_INITIALIZED as usual). Layer 0's resources are never touched.
+#[no_mangle]
+pub extern "C" fn AO_ChangeLowResolution(desc: *const AO_DESC) -> AO_RETURN_CODE {
+    guard("AO_ChangeLowResolution", verbose(desc), || {
+        let d = desc_ref(desc)?;
+        let ctx = context(d)?;
+        Settings::from_desc(d)?;
+        ctx.log("AO_ChangeLowResolution: layers 1 and 2 are off; nothing to re-create");
+        Ok(())
+    })
+}
+
+/// Waits for the device to be idle, destroys everything the context created (the embedded
+/// device too, clearing the handles AO_Initialize wrote) and sets `m_pOpaque` to NULL.
+/// SUCCESS also for a desc that holds no context (harmless, so Release twice is fine);
+/// INVALID_POINTER for a NULL desc.
+#[no_mangle]
+pub extern "C" fn AO_Release(desc: *mut AO_DESC) -> AO_RETURN_CODE {
+    guard("AO_Release", verbose(desc), || {
+        // SAFETY: a non-NULL desc points at a live AO_DESC.
+        let Some(d) = (unsafe { desc.as_mut() }) else {
+            return Err(AoError::invalid_pointer("the desc pointer is NULL"));
+        };
+        if d.m_pOpaque.is_null() {
+            return Ok(());
+        }
+        // SAFETY: m_pOpaque is the Box AO_Initialize made; it is taken exactly once here.
+        let ctx = unsafe { Box::from_raw(d.m_pOpaque as *mut Context) };
+        d.m_pOpaque = std::ptr::null_mut();
+        let owned = ctx.gpu.is_owned();
+        drop(ctx);
+        if owned {
+            d.m_pInstance = vk::Instance::null();
+            d.m_pPhysicalDevice = vk::PhysicalDevice::null();
+            d.m_pDevice = vk::Device::null();
+            d.m_pQueue = vk::Queue::null();
+            d.m_QueueFamilyIndex = 0;
+        }
+        Ok(())
+    })
+}
+
+/// The host-memory path: `depth` holds m_SrvSize.x * m_SrvSize.y hardware-depth floats (row 0
+/// at the top), `normals` 4 floats per pixel (xyz used, decoded per m_NormalDecode; NULL unless
+/// the normal option is on), `ao_out` receives one float per pixel (what the output pass writes
+/// into a R32_SFLOAT image). Runs the same passes as AO_Render on the context's queue
+/// (`m_pQueue`; the embedded device has one), through staging copies, and waits for them.
+/// Resizes first when the configuration changed. The buffers are only read / written during
+/// the call. Codes: as AO_Render, plus INVALID_POINTER for NULL buffers or a NULL m_pQueue.
+#[no_mangle]
+pub extern "C" fn AO_RenderHostMemory(
+    desc: *const AO_DESC,
+    depth: *const f32,
+    normals: *const f32,
+    ao_out: *mut f32,
+) -> AO_RETURN_CODE {
+    guard("AO_RenderHostMemory", verbose(desc), || {
+        let d = desc_ref(desc)?;
+        let ctx = context(d)?;
+        ctx.verbose = d.m_EnableVerboseLogging;
+        let s = Settings::from_desc(d)?;
+        if depth.is_null() || ao_out.is_null() {
+            return Err(AoError::invalid_pointer("depth or ao_out is NULL"));
+        }
+        if s.config.normals && normals.is_null() {
+            return Err(AoError::invalid_pointer("the normal option is on but normals is NULL"));
+        }
+        let texels = s.config.width as usize * s.config.height as usize;
+        // SAFETY: the caller provides buffers of the documented sizes for the call.
+        let (depth, out) =
+            unsafe { (std::slice::from_raw_parts(depth, texels), std::slice::from_raw_parts_mut(ao_out, texels)) };
+        let normals = if s.config.normals {
+            // SAFETY: as above, 4 floats per pixel.
+            Some(unsafe { std::slice::from_raw_parts(normals, texels * 4) })
+        } else {
+            None
+        };
+        ctx.render_host(&s, depth, normals, out).map(|_| ())
+    })
+}
+
+/// Per-pass GPU times of the newest recorded frame whose timestamps are available (call it
+/// after that frame's fence signalled). NOT_READY when none is; UNSUPPORTED_DEVICE when the
+/// queue family has no timestamps; INVALID_POINTER, NOT_INITIALIZED.
+#[no_mangle]
+pub extern "C" fn AO_GetTimings(desc: *const AO_DESC, timings: *mut AO_TIMINGS) -> AO_RETURN_CODE {
+    guard("AO_GetTimings", verbose(desc), || {
+        let d = desc_ref(desc)?;
+        let ctx = context(d)?;
+        if timings.is_null() {
+            return Err(AoError::invalid_pointer("timings is NULL"));
+        }
+        let t = ctx.timings()?;
+        // SAFETY: checked non-NULL.
+        unsafe { *timings = t };
+        Ok(())
+    })
+}
+
+/// Copies the device name (NUL-terminated, truncated to `size`) into `name`.
+/// INVALID_POINTER, NOT_INITIALIZED, INVALID_ARGUMENT for size 0.
+#[no_mangle]
+pub extern "C" fn AO_GetDeviceName(desc: *const AO_DESC, name: *mut c_char, size: u32) -> AO_RETURN_CODE {
+    guard("AO_GetDeviceName", verbose(desc), || {
+        let d = desc_ref(desc)?;
+        let ctx = context(d)?;
+        if name.is_null() {
+            return Err(AoError::invalid_pointer("name is NULL"));
+        }
+        if size == 0 {
+            return Err(AoError::invalid_argument("size is 0"));
+        }
+        let s = ctx.device_name();
+        let n = s.len().min(size as usize - 1);
+        // SAFETY: name holds `size` bytes (caller's contract); n + 1 <= size.
+        unsafe {
+            std::ptr::copy_nonoverlapping(s.as_ptr() as *const c_char, name, n);
+            *name.add(n) = 0;
+        }
+        Ok(())
+    })
+}
+
+/// Validation-layer messages (warnings and errors) seen so far by the embedded instance's
+/// messenger (enabled with AMD_AO_VALIDATION=1). Tests fail when it is not 0.
+#[no_mangle]
+pub extern "C" fn AO_GetValidationMessageCount() -> u32 {
+    crate::vk::device::VALIDATION_MESSAGES.load(std::sync::atomic::Ordering::SeqCst)
+}

@@ -1,0 +1,307 @@
+//! The C-visible types: `AO_DESC`, its enums and return codes, exactly as `include/AMD_AO.h`
+//! shows them (cbindgen generates the header from this file).
+//!
+//! Enum-typed fields are plain integers here (`AO_*_RAW` aliases, shown in the header under the
+//! enum's name): C may store any value in them, and converting an out-of-range integer into a
+//! Rust enum would be undefined behaviour. `settings.rs` converts and rejects.
+#![allow(non_camel_case_types, non_snake_case)]
+
+use ash::vk;
+use std::os::raw::c_void;
+
+/// Vulkan handle and struct types under the names `<vulkan/vulkan.h>` gives them. The header
+/// includes vulkan.h, so cbindgen must not emit these (cbindgen.toml excludes them).
+pub type VkInstance = vk::Instance;
+pub type VkPhysicalDevice = vk::PhysicalDevice;
+pub type VkDevice = vk::Device;
+pub type VkQueue = vk::Queue;
+pub type VkCommandBuffer = vk::CommandBuffer;
+pub type VkImage = vk::Image;
+pub type VkImageView = vk::ImageView;
+pub type VkImageLayout = vk::ImageLayout;
+pub type VkFormat = vk::Format;
+pub type VkPipelineColorBlendAttachmentState = vk::PipelineColorBlendAttachmentState;
+pub type PFN_vkGetInstanceProcAddr = Option<vk::PFN_vkGetInstanceProcAddr>;
+
+/// Number of layers in the per-layer arrays (AMD's `m_MultiResLayerCount`).
+pub const AO_LAYER_COUNT: usize = 3;
+
+/// Library version, returned by `AO_GetVersion`.
+pub const AO_VERSION_MAJOR: u32 = 0;
+pub const AO_VERSION_MINOR: u32 = 1;
+pub const AO_VERSION_PATCH: u32 = 0;
+
+/// Return code of every entry point. 0..6 keep AMD's numbers (6 is AMD's D3D11_CALL_FAILED
+/// slot); the codes after them are fixed and never renumbered.
+#[repr(u32)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum AO_RETURN_CODE {
+    AO_RETURN_CODE_SUCCESS = 0,
+    /// An internal error (a caught panic, an unexpected state).
+    AO_RETURN_CODE_FAIL = 1,
+    /// The Vulkan device (or instance / physical device that must come with it) is unusable.
+    AO_RETURN_CODE_INVALID_DEVICE = 2,
+    /// `m_pDeviceContext` (the command buffer) is NULL where one is needed.
+    AO_RETURN_CODE_INVALID_DEVICE_CONTEXT = 3,
+    /// A value field is out of range (size, camera, enum value, radius, ...).
+    AO_RETURN_CODE_INVALID_ARGUMENT = 4,
+    /// A required pointer or handle is NULL.
+    AO_RETURN_CODE_INVALID_POINTER = 5,
+    /// A Vulkan call failed with an error not covered by a more specific code.
+    AO_RETURN_CODE_VULKAN_CALL_FAILED = 6,
+    /// The desc has no context: `AO_Initialize` was not called, failed, or `AO_Release` ran.
+    AO_RETURN_CODE_NOT_INITIALIZED = 7,
+    /// `AO_Initialize` on a desc that already holds a context.
+    AO_RETURN_CODE_ALREADY_INITIALIZED = 8,
+    /// The device lacks a limit or feature the kernel needs (1024 invocations, 32 KiB shared
+    /// memory, Vulkan 1.3 dynamic rendering, storage R8 images).
+    AO_RETURN_CODE_UNSUPPORTED_DEVICE = 9,
+    /// The output (or input) format is not supported for the use asked of it.
+    AO_RETURN_CODE_UNSUPPORTED_FORMAT = 10,
+    /// Host memory ran out (VK_ERROR_OUT_OF_HOST_MEMORY).
+    AO_RETURN_CODE_OUT_OF_HOST_MEMORY = 11,
+    /// Device memory ran out (VK_ERROR_OUT_OF_DEVICE_MEMORY).
+    AO_RETURN_CODE_OUT_OF_DEVICE_MEMORY = 12,
+    /// The device was lost (VK_ERROR_DEVICE_LOST); release the context.
+    AO_RETURN_CODE_DEVICE_LOST = 13,
+    /// The desc asks for something this version does not build yet (layers 1-2, de-interleave,
+    /// random taps, blur, scale < 1, capture). Nothing is recorded.
+    AO_RETURN_CODE_NOT_IMPLEMENTED = 14,
+    /// `AO_Render` with a size or configuration that differs from the last `AO_Resize` (or with
+    /// no `AO_Resize` yet). Call `AO_Resize` first; nothing is recorded.
+    AO_RETURN_CODE_RESIZE_REQUIRED = 15,
+    /// No timings are available yet (see `AO_GetTimings`).
+    AO_RETURN_CODE_NOT_READY = 16,
+}
+
+/// Per-layer process (AMD's AOFX_LAYER_PROCESS): on with a de-interleave factor, or off.
+/// NONE is -1 here (AMD: 0xFFFFFFFF, the same bits) because ISO C limits enumerators to int.
+#[repr(i32)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum AO_LAYER_PROCESS {
+    AO_LAYER_PROCESS_DEINTERLEAVE_NONE = 0,
+    AO_LAYER_PROCESS_DEINTERLEAVE_2 = 1,
+    AO_LAYER_PROCESS_DEINTERLEAVE_4 = 2,
+    AO_LAYER_PROCESS_DEINTERLEAVE_8 = 3,
+    AO_LAYER_PROCESS_NONE = -1,
+}
+
+/// Valley pairs per pixel: LOW 8, MEDIUM 16, HIGH 24, ULTRA 32.
+#[repr(u32)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum AO_SAMPLE_COUNT {
+    AO_SAMPLE_COUNT_LOW = 0,
+    AO_SAMPLE_COUNT_MEDIUM = 1,
+    AO_SAMPLE_COUNT_HIGH = 2,
+    AO_SAMPLE_COUNT_ULTRA = 3,
+}
+
+/// Tap pattern.
+#[repr(u32)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum AO_TAP_TYPE {
+    AO_TAP_TYPE_FIXED = 0,
+    AO_TAP_TYPE_RANDOM_CB = 1,
+    AO_TAP_TYPE_RANDOM_SRV = 2,
+}
+
+/// Depth only, or depth plus the normal image `m_pSrvNormal`.
+#[repr(u32)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum AO_NORMAL_OPTION {
+    AO_NORMAL_OPTION_NONE = 0,
+    AO_NORMAL_OPTION_READ_FROM_NORMAL_SRV = 1,
+}
+
+/// How a normal texel n (view space, x right, y up, z forward) becomes a direction.
+#[repr(u32)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum AO_NORMAL_DECODE {
+    /// AMD's form: n - 0.5 (no * 2). The default, for output identical to AMD's.
+    AO_NORMAL_DECODE_AMD = 0,
+    /// Normals stored as n * 0.5 + 0.5: decoded as n * 2 - 1.
+    AO_NORMAL_DECODE_UNORM = 1,
+    /// Normals stored raw in [-1, 1]: used as they are.
+    AO_NORMAL_DECODE_SIGNED = 2,
+}
+
+/// How the horizontal half-FOV tangent is computed.
+#[repr(u32)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum AO_FOV_MODE {
+    /// AMD's form: tan(m_Fov * 0.5 * m_Aspect). The default, for output identical to AMD's.
+    AO_FOV_MODE_AMD = 0,
+    /// The exact form: m_Aspect * tan(m_Fov * 0.5).
+    AO_FOV_MODE_EXACT = 1,
+}
+
+/// Bilateral blur radius (NONE = -1 is off).
+#[repr(i32)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum AO_BILATERAL_BLUR_RADIUS {
+    AO_BILATERAL_BLUR_RADIUS_NONE = -1,
+    AO_BILATERAL_BLUR_RADIUS_2 = 0,
+    AO_BILATERAL_BLUR_RADIUS_4 = 1,
+    AO_BILATERAL_BLUR_RADIUS_8 = 2,
+    AO_BILATERAL_BLUR_RADIUS_16 = 3,
+}
+
+/// Output channel bits of `m_OutputChannelsFlag` (the same bits as VkColorComponentFlags).
+#[repr(u32)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum AO_OUTPUT_CHANNEL {
+    AO_OUTPUT_CHANNEL_R = 1,
+    AO_OUTPUT_CHANNEL_G = 2,
+    AO_OUTPUT_CHANNEL_B = 4,
+    AO_OUTPUT_CHANNEL_A = 8,
+}
+
+// Field types: the integer the C side stores, under the enum's name in the header.
+pub type AO_LAYER_PROCESS_RAW = i32;
+pub type AO_SAMPLE_COUNT_RAW = u32;
+pub type AO_TAP_TYPE_RAW = u32;
+pub type AO_NORMAL_OPTION_RAW = u32;
+pub type AO_NORMAL_DECODE_RAW = u32;
+pub type AO_FOV_MODE_RAW = u32;
+pub type AO_BILATERAL_BLUR_RADIUS_RAW = i32;
+
+/// Width and height in pixels.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct AO_UINT2 {
+    pub x: u32,
+    pub y: u32,
+}
+
+/// The camera fields AMD's kernel reads.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct AO_CAMERA {
+    /// Vertical field of view in radians, in (0, pi).
+    pub m_Fov: f32,
+    /// Width / height, > 0.
+    pub m_Aspect: f32,
+    /// Distance of the near plane, > 0 (view units).
+    pub m_NearPlane: f32,
+    /// Distance of the far plane, finite and > m_NearPlane.
+    pub m_FarPlane: f32,
+}
+
+/// Per-pass GPU times of one frame, in milliseconds (from timestamp queries).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct AO_TIMINGS {
+    /// The HDAO pass (linearise, shared-memory tile, valley test).
+    pub m_AoPassMs: f32,
+    /// The output pass (pow intensity, channel mask or blend into the engine's image).
+    pub m_OutputPassMs: f32,
+    /// Everything AO_Render recorded, first timestamp to last.
+    pub m_TotalMs: f32,
+}
+
+/// Everything the library needs, in AMD's shape. Fill it with `AO_GetDefaultDesc`, set the
+/// Vulkan objects, then call `AO_Initialize`. The desc must not be copied while it holds a
+/// context (`m_pOpaque`): the copy would share it.
+#[repr(C)]
+pub struct AO_DESC {
+    /// The engine's instance, or NULL: with `m_pDevice` NULL the library creates and owns an
+    /// instance and device of its own (the embedded device). Required with `m_pDevice`.
+    pub m_pInstance: VkInstance,
+    /// The physical device of `m_pDevice` (required with it: limits and formats are queried).
+    pub m_pPhysicalDevice: VkPhysicalDevice,
+    /// The engine's VkDevice, or NULL for the embedded device. It must have been created with
+    /// Vulkan 1.3 and the `dynamicRendering` feature enabled.
+    pub m_pDevice: VkDevice,
+    /// A queue of `m_pDevice`, used only by the host-memory path (`AO_RenderHostMemory`);
+    /// may be NULL otherwise. Filled in by `AO_Initialize` for the embedded device.
+    pub m_pQueue: VkQueue,
+    /// The family of `m_pQueue` (compute capable). Filled in for the embedded device.
+    pub m_QueueFamilyIndex: u32,
+    /// Optional: the engine's vkGetInstanceProcAddr, for engines that load Vulkan themselves.
+    /// NULL: the library loads libvulkan.so.1.
+    pub m_pfnGetInstanceProcAddr: PFN_vkGetInstanceProcAddr,
+    /// The command buffer `AO_Render` records into, in the recording state, outside a render
+    /// pass (AMD's device context). Not needed by Initialize, Resize or Release.
+    pub m_pDeviceContext: VkCommandBuffer,
+    /// Hardware depth (standard [0,1] Vulkan depth, 1 = far), a 2D view with the DEPTH aspect
+    /// only (or a colour view of a R32_SFLOAT image), single sample, SAMPLED usage,
+    /// `m_SrvSize` texels.
+    pub m_pSrvDepth: VkImageView,
+    /// The layout the depth image is in while the commands execute: DEPTH_STENCIL_READ_ONLY_
+    /// OPTIMAL, DEPTH_READ_ONLY_OPTIMAL, SHADER_READ_ONLY_OPTIMAL, READ_ONLY_OPTIMAL or GENERAL.
+    pub m_SrvDepthLayout: VkImageLayout,
+    /// View-space normals (x right, y up, z forward; see `m_NormalDecode`), a 2D float-format
+    /// view of `m_SrvSize` texels with SAMPLED usage. Used with
+    /// `AO_NORMAL_OPTION_READ_FROM_NORMAL_SRV` only.
+    pub m_pSrvNormal: VkImageView,
+    /// Layout of the normal image: SHADER_READ_ONLY_OPTIMAL, READ_ONLY_OPTIMAL or GENERAL.
+    pub m_SrvNormalLayout: VkImageLayout,
+    /// The engine's colour image that receives the AO (AMD's RTV): a 2D view, one mip, one
+    /// layer, COLOR_ATTACHMENT usage, `m_SrvSize` texels, format `m_RtvOutputFormat`.
+    pub m_pRtvOutputAO: VkImageView,
+    /// The format of `m_pRtvOutputAO`: R8_UNORM, R8G8B8A8_UNORM, B8G8R8A8_UNORM, R16_SFLOAT,
+    /// R16G16B16A16_SFLOAT or R32_SFLOAT (others: UNSUPPORTED_FORMAT at Resize).
+    pub m_RtvOutputFormat: VkFormat,
+    /// Optional: the image of `m_pRtvOutputAO`. With it, AO_Render transitions the image from
+    /// `m_RtvOutputLayoutBefore` to COLOR_ATTACHMENT_OPTIMAL and then to
+    /// `m_RtvOutputLayoutAfter` (mip 0, layer 0, colour aspect). Without it (NULL), both
+    /// layouts must be the same attachment layout (COLOR_ATTACHMENT_OPTIMAL, ATTACHMENT_OPTIMAL
+    /// or GENERAL) and the image must be in it.
+    pub m_pRtvOutputImage: VkImage,
+    pub m_RtvOutputLayoutBefore: VkImageLayout,
+    pub m_RtvOutputLayoutAfter: VkImageLayout,
+    /// Optional colour-blend state for the output (AMD's m_pOutputBS), e.g. to multiply the AO
+    /// into the target. NULL: no blending, write mask from `m_OutputChannelsFlag`. Read at
+    /// Resize (the output pipeline is built then); AO_Render checks it has not changed.
+    pub m_pOutputBlendState: *const VkPipelineColorBlendAttachmentState,
+    /// Input and output size in pixels (AMD's m_SrvSize), 1..=the device's 2D image limit.
+    pub m_SrvSize: AO_UINT2,
+    pub m_Camera: AO_CAMERA,
+    /// AO_NORMAL_OPTION.
+    pub m_NormalOption: AO_NORMAL_OPTION_RAW,
+    /// AO_NORMAL_DECODE (default AMD's n - 0.5).
+    pub m_NormalDecode: AO_NORMAL_DECODE_RAW,
+    /// AO_FOV_MODE (default AMD's tan(fov * 0.5 * aspect)).
+    pub m_FovMode: AO_FOV_MODE_RAW,
+    /// Channels written: R=1 G=2 B=4 A=8; 0 means all four (AMD: a NULL blend state, D3D's
+    /// default of writing every channel). Values above 15 are INVALID_ARGUMENT.
+    pub m_OutputChannelsFlag: u32,
+    /// One line per decision and per rejected input on stderr.
+    pub m_EnableVerboseLogging: bool,
+    /// Write one frame's inputs and output to disk (not built yet: NOT_IMPLEMENTED if set).
+    pub m_EnableCapture: bool,
+
+    /// Per layer (AOFX's arrays of 3). This version renders layer 0 at full resolution with
+    /// DEINTERLEAVE_NONE; layers 1 and 2 must be AO_LAYER_PROCESS_NONE.
+    pub m_LayerProcess: [AO_LAYER_PROCESS_RAW; AO_LAYER_COUNT],
+    /// AO_SAMPLE_COUNT: 8, 16, 24 or 32 valley pairs.
+    pub m_SampleCount: [AO_SAMPLE_COUNT_RAW; AO_LAYER_COUNT],
+    /// AO_TAP_TYPE (FIXED only in this version).
+    pub m_TapType: [AO_TAP_TYPE_RAW; AO_LAYER_COUNT],
+    /// Upper limit of a tap's depth difference (view units), > 0. Default 0.8.
+    pub m_RejectRadius: [f32; AO_LAYER_COUNT],
+    /// Minimum depth difference for a tap to count (view units), >= 0. Default 0.003.
+    pub m_AcceptRadius: [f32; AO_LAYER_COUNT],
+    /// Slope of the fade toward the reject radius (1 / view units), > 0. Default 6.
+    pub m_RecipFadeOutDist: [f32; AO_LAYER_COUNT],
+    /// Multiplier on the averaged occlusion, >= 0. Default 0.6.
+    pub m_LinearIntensity: [f32; AO_LAYER_COUNT],
+    /// Displacement along the normal (view units), >= 0, normal option only. Default 0.1.
+    pub m_NormalScale: [f32; AO_LAYER_COUNT],
+    /// View z beyond which AO is 1 with no taps, > 0. Default 100.
+    pub m_ViewDistanceDiscard: [f32; AO_LAYER_COUNT],
+    /// View z where the fade to 1 starts, >= 0 and < discard. Default 99.
+    pub m_ViewDistanceFade: [f32; AO_LAYER_COUNT],
+    /// Exponent applied to the layer's AO, > 0. Default 1.
+    pub m_PowIntensity: [f32; AO_LAYER_COUNT],
+    /// AO_BILATERAL_BLUR_RADIUS (NONE only in this version).
+    pub m_BilateralBlurRadius: [AO_BILATERAL_BLUR_RADIUS_RAW; AO_LAYER_COUNT],
+    /// Input scale in (0, 1] (1 only in this version). Default 1, 0.5, 0.25.
+    pub m_MultiResLayerScale: [f32; AO_LAYER_COUNT],
+    /// The blur's depth-difference cutoff (view units), >= 0. Default 0.05.
+    pub m_DepthUpsampleThreshold: [f32; AO_LAYER_COUNT],
+
+    /// The library's context: set by AO_Initialize, cleared by AO_Release. Must be NULL before
+    /// AO_Initialize (AO_GetDefaultDesc sets it so). Never touch it.
+    pub m_pOpaque: *mut c_void,
+}

@@ -1,0 +1,337 @@
+//! The HDAO kernel's constants, shared by the GPU passes and the CPU reference.
+//!
+//! Everything here is pure data and arithmetic: the tap tables of AMD's AOFX
+//! (`hdao-reference.md` §2.5), the camera constants (§1.7) and the per-layer
+//! parameters the kernel reads. The GLSL side (`spirv/common.glsl`) holds the
+//! same tables; a unit test below and a GPU test check that they agree.
+
+/// AMD's LOW pattern: its own 8-entry list (not a prefix of MEDIUM).
+pub const TAPS_LOW: [[i32; 2]; 8] = [
+    [0, -9],
+    [2, -6],
+    [0, -3],
+    [8, -3],
+    [6, 0],
+    [4, 3],
+    [2, 6],
+    [9, 6],
+];
+
+/// AMD's MEDIUM (first 16), HIGH (first 24) and ULTRA (all 32) patterns.
+pub const TAPS: [[i32; 2]; 32] = [
+    // MEDIUM
+    [0, -9],
+    [4, -9],
+    [2, -6],
+    [6, -6],
+    [0, -3],
+    [4, -3],
+    [8, -3],
+    [2, 0],
+    [6, 0],
+    [9, 0],
+    [4, 3],
+    [8, 3],
+    [2, 6],
+    [6, 6],
+    [9, 6],
+    [4, 9],
+    // HIGH adds
+    [10, 0],
+    [-12, 12],
+    [9, -14],
+    [-8, -6],
+    [11, -7],
+    [-9, 1],
+    [-2, -13],
+    [-7, -3],
+    // ULTRA adds
+    [4, 7],
+    [3, -13],
+    [12, 3],
+    [-12, 8],
+    [-10, 13],
+    [12, 1],
+    [9, 13],
+    [0, -5],
+];
+
+/// Thread-group edge of the AO pass and the apron of its shared tile.
+pub const GROUP_DIM: u32 = 32;
+pub const APRON: u32 = 16;
+pub const TILE_DIM: u32 = GROUP_DIM + 2 * APRON;
+
+/// Number of valley pairs for a sample-count index (AO_SAMPLE_COUNT).
+pub fn valley_count(sample_count_index: u32) -> usize {
+    match sample_count_index {
+        0 => 8,
+        1 => 16,
+        2 => 24,
+        _ => 32,
+    }
+}
+
+/// The tap offsets used for `valleys` pairs (8, 16, 24 or 32).
+pub fn taps(valleys: usize) -> &'static [[i32; 2]] {
+    if valleys == 8 {
+        &TAPS_LOW
+    } else {
+        &TAPS[..valleys.min(32)]
+    }
+}
+
+/// How the horizontal half-FOV tangent is derived from the camera.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum FovMode {
+    /// AMD's form, `tan(fov * 0.5 * aspect)` (faithful; the default).
+    Amd,
+    /// The exact form, `aspect * tan(fov * 0.5)`.
+    Exact,
+}
+
+/// How a texel of the normal image becomes a displacement direction.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum NormalDecode {
+    /// AMD's form, `n - 0.5` with no `* 2` (faithful; the default).
+    Amd,
+    /// Normals stored as `n * 0.5 + 0.5`: decoded as `n * 2 - 1`.
+    Unorm,
+    /// Normals stored raw in [-1, 1]: used as they are.
+    Signed,
+}
+
+impl NormalDecode {
+    pub fn apply(self, n: [f64; 3]) -> [f64; 3] {
+        match self {
+            NormalDecode::Amd => [n[0] - 0.5, n[1] - 0.5, n[2] - 0.5],
+            NormalDecode::Unorm => [n[0] * 2.0 - 1.0, n[1] * 2.0 - 1.0, n[2] * 2.0 - 1.0],
+            NormalDecode::Signed => n,
+        }
+    }
+    pub fn index(self) -> u32 {
+        match self {
+            NormalDecode::Amd => 0,
+            NormalDecode::Unorm => 1,
+            NormalDecode::Signed => 2,
+        }
+    }
+}
+
+/// The camera as AMD's desc gives it: vertical FOV in radians, width / height, near and far.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Camera {
+    pub fov: f32,
+    pub aspect: f32,
+    pub near: f32,
+    pub far: f32,
+}
+
+/// AO_Data's camera constants (`hdao-reference.md` §1.7), in f32 as the GPU receives them.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CameraConstants {
+    pub q: f32,
+    pub q_times_near: f32,
+    pub tan_half_fov_h: f32,
+    pub tan_half_fov_v: f32,
+}
+
+impl CameraConstants {
+    pub fn new(camera: &Camera, mode: FovMode) -> Self {
+        let fov = camera.fov as f64;
+        let aspect = camera.aspect as f64;
+        let near = camera.near as f64;
+        let far = camera.far as f64;
+        let q = far / (far - near);
+        let tan_v = (fov * 0.5).tan();
+        let tan_h = match mode {
+            FovMode::Amd => (fov * 0.5 * aspect).tan(),
+            FovMode::Exact => aspect * tan_v,
+        };
+        CameraConstants {
+            q: q as f32,
+            q_times_near: (q * near) as f32,
+            tan_half_fov_h: tan_h as f32,
+            tan_half_fov_v: tan_v as f32,
+        }
+    }
+
+    /// View-space z from hardware depth: `z = Q·n / (Q − d)`, after the kernel's sanitising of
+    /// `d`: NaN and anything ≥ 1 become 1 (the far plane), anything below 0 becomes 0.
+    pub fn view_z(&self, d: f32) -> f64 {
+        let d = sanitize_depth(d) as f64;
+        self.q_times_near as f64 / (self.q as f64 - d)
+    }
+}
+
+/// The kernel's depth sanitising, written the way the shader writes it
+/// (`d < 1.0 ? max(d, 0.0) : 1.0`), so NaN goes to 1.
+pub fn sanitize_depth(d: f32) -> f32 {
+    if d < 1.0 {
+        d.max(0.0)
+    } else {
+        1.0
+    }
+}
+
+/// True where the kernel writes 1 without taking taps because the pixel is sky
+/// (hardware depth at or past the far plane, or NaN).
+pub fn is_sky(d: f32) -> bool {
+    !(d < 1.0)
+}
+
+/// Hardware depth for view-space z (the inverse of [`CameraConstants::view_z`]), in f64:
+/// `d = Q (1 − n / z)`.
+pub fn hardware_depth(camera: &Camera, z: f64) -> f64 {
+    let near = camera.near as f64;
+    let far = camera.far as f64;
+    let q = far / (far - near);
+    q * (1.0 - near / z)
+}
+
+/// One layer's kernel parameters, validated (see `settings.rs`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LayerParams {
+    pub valleys: usize,
+    pub reject_radius: f32,
+    pub accept_radius: f32,
+    pub recip_fade_out_dist: f32,
+    pub linear_intensity: f32,
+    pub normal_scale: f32,
+    pub view_distance_fade: f32,
+    pub view_distance_discard: f32,
+    pub pow_intensity: f32,
+}
+
+impl LayerParams {
+    /// `1 / (Discard − Fade)`, computed once on the CPU so GPU and reference share it.
+    pub fn recip_fade_interval(&self) -> f32 {
+        (1.0f64 / (self.view_distance_discard as f64 - self.view_distance_fade as f64)) as f32
+    }
+}
+
+/// Rounds an f32 to the nearest fp16 value (ties to even) and returns it as f32, the way
+/// `packHalf2x16` stores it. Overflow goes to ±Inf, NaN stays NaN.
+pub fn round_to_f16(x: f32) -> f32 {
+    f16_bits_to_f32(f32_to_f16_bits(x))
+}
+
+pub fn f32_to_f16_bits(x: f32) -> u16 {
+    let bits = x.to_bits();
+    let sign = ((bits >> 16) & 0x8000) as u16;
+    let exp = ((bits >> 23) & 0xff) as i32;
+    let mant = bits & 0x7f_ffff;
+    if exp == 0xff {
+        // Inf or NaN
+        return sign | 0x7c00 | if mant != 0 { 0x200 } else { 0 };
+    }
+    let e = exp - 127 + 15;
+    if e >= 0x1f {
+        return sign | 0x7c00;
+    }
+    if e <= 0 {
+        // Subnormal half (or zero).
+        if e < -10 {
+            return sign;
+        }
+        let m = mant | 0x80_0000; // implicit bit
+        let shift = (14 - e) as u32; // 1 - e + 13
+        let half = m >> shift;
+        let rem = m & ((1 << shift) - 1);
+        let halfway = 1 << (shift - 1);
+        let mut h = half;
+        if rem > halfway || (rem == halfway && (half & 1) == 1) {
+            h += 1;
+        }
+        return sign | h as u16;
+    }
+    let mut h = ((e as u32) << 10) | (mant >> 13);
+    let rem = mant & 0x1fff;
+    if rem > 0x1000 || (rem == 0x1000 && (h & 1) == 1) {
+        h += 1; // may carry into the exponent, which is the right result (up to Inf)
+    }
+    sign | h as u16
+}
+
+pub fn f16_bits_to_f32(h: u16) -> f32 {
+    let sign = ((h & 0x8000) as u32) << 16;
+    let exp = ((h >> 10) & 0x1f) as u32;
+    let mant = (h & 0x3ff) as u32;
+    let bits = if exp == 0 {
+        if mant == 0 {
+            sign
+        } else {
+            // subnormal: value = mant * 2^-24
+            let v = mant as f32 * (1.0 / 16_777_216.0);
+            return if sign != 0 { -v } else { v };
+        }
+    } else if exp == 0x1f {
+        sign | 0x7f80_0000 | (mant << 13)
+    } else {
+        sign | ((exp + 127 - 15) << 23) | (mant << 13)
+    };
+    f32::from_bits(bits)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn prefixes_and_sizes() {
+        assert_eq!(taps(8), &TAPS_LOW[..]);
+        assert_eq!(taps(16).len(), 16);
+        assert_eq!(taps(24).len(), 24);
+        assert_eq!(taps(32).len(), 32);
+        // Every offset stays inside the 16-texel apron.
+        for t in TAPS.iter().chain(TAPS_LOW.iter()) {
+            assert!(t[0].abs() <= APRON as i32 && t[1].abs() <= APRON as i32, "{t:?}");
+        }
+        assert_eq!(TILE_DIM, 64);
+    }
+
+    #[test]
+    fn depth_round_trip() {
+        let cam = Camera { fov: 0.785, aspect: 1.7, near: 0.1, far: 1000.0 };
+        let k = CameraConstants::new(&cam, FovMode::Amd);
+        for z in [0.1, 0.5, 3.0, 10.0, 99.0, 500.0] {
+            let d = hardware_depth(&cam, z) as f32;
+            let back = k.view_z(d);
+            assert!((back - z).abs() / z < 2e-3, "z {z} -> d {d} -> {back}");
+        }
+        assert!((k.view_z(1.0) - 1000.0).abs() < 0.1);
+        assert!((k.view_z(0.0) - 0.1).abs() < 1e-6);
+        assert!((k.view_z(f32::NAN) - 1000.0).abs() < 0.1);
+        assert!(is_sky(f32::NAN) && is_sky(1.0) && !is_sky(0.999));
+    }
+
+    #[test]
+    fn fov_modes() {
+        let cam = Camera { fov: 1.0, aspect: 2.0, near: 0.1, far: 100.0 };
+        let a = CameraConstants::new(&cam, FovMode::Amd);
+        let e = CameraConstants::new(&cam, FovMode::Exact);
+        assert!((a.tan_half_fov_h - 1.0f32.tan()).abs() < 1e-6);
+        assert!((e.tan_half_fov_h - 2.0 * 0.5f32.tan()).abs() < 1e-6);
+        assert_eq!(a.tan_half_fov_v, e.tan_half_fov_v);
+    }
+
+    #[test]
+    fn f16_rounding() {
+        for &(x, h) in &[
+            (0.0f32, 0x0000u16),
+            (1.0, 0x3c00),
+            (-2.0, 0xc000),
+            (65504.0, 0x7bff),
+            (65520.0, 0x7c00),
+            (1.0 + 1.0 / 2048.0, 0x3c00), // tie to even, down
+            (1.0 + 3.0 / 2048.0, 0x3c02), // tie to even, up
+            (5.960_464_5e-8, 0x0001),
+            (f32::INFINITY, 0x7c00),
+        ] {
+            assert_eq!(f32_to_f16_bits(x), h, "{x}");
+        }
+        for h in 0u16..0x7c00 {
+            let f = f16_bits_to_f32(h);
+            assert_eq!(f32_to_f16_bits(f), h);
+        }
+    }
+}

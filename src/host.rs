@@ -1,0 +1,286 @@
+//! The host-memory path: hardware depth (and normals) from caller memory, through the same
+//! passes as AO_Render, AO back to caller memory. Used by the demo, tests and offline tools.
+
+use crate::context::{Context, Frame, Target};
+use crate::error::{AoError, AoResult, VkResultExt};
+use crate::ffi::desc::AO_TIMINGS;
+use crate::passes::output::{BlendKey, OutputKey};
+use crate::settings::Settings;
+use crate::vk::device::Gpu;
+use crate::vk::resources::{subresource, HostBuffer, Image};
+use ash::vk;
+
+/// Input depth is a R32_SFLOAT colour image (exact floats, NaN included), normals RGBA32F,
+/// output R32_SFLOAT with the R channel written.
+const DEPTH_FORMAT: vk::Format = vk::Format::R32_SFLOAT;
+const NORMAL_FORMAT: vk::Format = vk::Format::R32G32B32A32_SFLOAT;
+const OUT_FORMAT: vk::Format = vk::Format::R32_SFLOAT;
+
+pub struct HostPath {
+    extent: vk::Extent2D,
+    depth: Image,
+    normal: Image,
+    out: Image,
+    upload: HostBuffer,
+    download: HostBuffer,
+    pool: vk::CommandPool,
+    cmd: vk::CommandBuffer,
+    fence: vk::Fence,
+}
+
+impl HostPath {
+    pub fn output_key(&self) -> OutputKey {
+        OutputKey { format: OUT_FORMAT, blend: BlendKey::mask(1) }
+    }
+
+    fn new(gpu: &Gpu, extent: vk::Extent2D) -> AoResult<HostPath> {
+        let texels = extent.width as u64 * extent.height as u64;
+        let sampled = vk::ImageUsageFlags::SAMPLED | vk::ImageUsageFlags::TRANSFER_DST;
+        let color = vk::ImageAspectFlags::COLOR;
+        // Each step owns what it made until the struct exists; on failure, undo in reverse.
+        let mut depth = Image::new(gpu, DEPTH_FORMAT, extent, sampled, color)?;
+        let mut normal = match Image::new(gpu, NORMAL_FORMAT, extent, sampled, color) {
+            Ok(i) => i,
+            Err(e) => {
+                depth.destroy(gpu);
+                return Err(e);
+            }
+        };
+        let out_usage = vk::ImageUsageFlags::COLOR_ATTACHMENT | vk::ImageUsageFlags::TRANSFER_SRC;
+        let mut out = match Image::new(gpu, OUT_FORMAT, extent, out_usage, color) {
+            Ok(i) => i,
+            Err(e) => {
+                normal.destroy(gpu);
+                depth.destroy(gpu);
+                return Err(e);
+            }
+        };
+        let mut upload = match HostBuffer::new(gpu, texels * 20 + 16, vk::BufferUsageFlags::TRANSFER_SRC) {
+            Ok(b) => b,
+            Err(e) => {
+                out.destroy(gpu);
+                normal.destroy(gpu);
+                depth.destroy(gpu);
+                return Err(e);
+            }
+        };
+        let mut download = match HostBuffer::new(gpu, texels * 4, vk::BufferUsageFlags::TRANSFER_DST) {
+            Ok(b) => b,
+            Err(e) => {
+                upload.destroy(gpu);
+                out.destroy(gpu);
+                normal.destroy(gpu);
+                depth.destroy(gpu);
+                return Err(e);
+            }
+        };
+        let made = (|| -> AoResult<(vk::CommandPool, vk::CommandBuffer, vk::Fence)> {
+            let info = vk::CommandPoolCreateInfo::default()
+                .queue_family_index(gpu.queue_family)
+                .flags(vk::CommandPoolCreateFlags::RESET_COMMAND_BUFFER);
+            // SAFETY: valid create infos.
+            unsafe {
+                let pool = gpu.device.create_command_pool(&info, None).vk("vkCreateCommandPool")?;
+                let alloc = vk::CommandBufferAllocateInfo::default()
+                    .command_pool(pool)
+                    .level(vk::CommandBufferLevel::PRIMARY)
+                    .command_buffer_count(1);
+                let cmd = match gpu.device.allocate_command_buffers(&alloc).vk("vkAllocateCommandBuffers") {
+                    Ok(c) => c[0],
+                    Err(e) => {
+                        gpu.device.destroy_command_pool(pool, None);
+                        return Err(e);
+                    }
+                };
+                let fence = match gpu.device.create_fence(&vk::FenceCreateInfo::default(), None).vk("vkCreateFence") {
+                    Ok(f) => f,
+                    Err(e) => {
+                        gpu.device.destroy_command_pool(pool, None);
+                        return Err(e);
+                    }
+                };
+                Ok((pool, cmd, fence))
+            }
+        })();
+        match made {
+            Ok((pool, cmd, fence)) => Ok(HostPath { extent, depth, normal, out, upload, download, pool, cmd, fence }),
+            Err(e) => {
+                download.destroy(gpu);
+                upload.destroy(gpu);
+                out.destroy(gpu);
+                normal.destroy(gpu);
+                depth.destroy(gpu);
+                Err(e)
+            }
+        }
+    }
+
+    pub fn destroy(&mut self, gpu: &Gpu) {
+        // SAFETY: the fence was waited on after every submit; device idle at Release.
+        unsafe {
+            gpu.device.destroy_fence(self.fence, None);
+            gpu.device.destroy_command_pool(self.pool, None);
+        }
+        self.download.destroy(gpu);
+        self.upload.destroy(gpu);
+        self.out.destroy(gpu);
+        self.normal.destroy(gpu);
+        self.depth.destroy(gpu);
+    }
+}
+
+fn barrier(image: vk::Image, old: vk::ImageLayout, new: vk::ImageLayout, src: vk::AccessFlags, dst: vk::AccessFlags) -> vk::ImageMemoryBarrier<'static> {
+    vk::ImageMemoryBarrier::default()
+        .old_layout(old)
+        .new_layout(new)
+        .src_access_mask(src)
+        .dst_access_mask(dst)
+        .src_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
+        .dst_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
+        .image(image)
+        .subresource_range(subresource(vk::ImageAspectFlags::COLOR))
+}
+
+impl Context {
+    /// Runs one frame from host memory. `depth` and `out` hold width×height floats, `normals`
+    /// width×height×4. Resizes the context first when the Config changed (waits for idle).
+    pub fn render_host(
+        &mut self,
+        s: &Settings,
+        depth: &[f32],
+        normals: Option<&[f32]>,
+        out: &mut [f32],
+    ) -> AoResult<AO_TIMINGS> {
+        if self.gpu.queue == vk::Queue::null() {
+            return Err(AoError::invalid_pointer("the host-memory path needs m_pQueue (and m_QueueFamilyIndex)"));
+        }
+        let (w, h) = (s.config.width, s.config.height);
+        let texels = w as usize * h as usize;
+        if depth.len() < texels || out.len() < texels || normals.is_some_and(|n| n.len() < texels * 4) {
+            return Err(AoError::invalid_argument("host buffers are smaller than m_SrvSize"));
+        }
+        if s.config.normals != normals.is_some() {
+            return Err(AoError::invalid_pointer(
+                "normals must be given exactly when m_NormalOption is AO_NORMAL_OPTION_READ_FROM_NORMAL_SRV",
+            ));
+        }
+        if self.config() != Some(s.config) {
+            let engine = self.engine_output();
+            self.resize(s.config, engine)?;
+        }
+        let extent = vk::Extent2D { width: w, height: h };
+        if self.host.as_ref().is_some_and(|hp| hp.extent != extent) {
+            self.gpu.wait_idle()?;
+            if let Some(mut old) = self.host.take() {
+                old.destroy(&self.gpu);
+            }
+        }
+        if self.host.is_none() {
+            self.host = Some(HostPath::new(&self.gpu, extent)?);
+        }
+        let key = self.host.as_ref().map(|hp| hp.output_key()).ok_or_else(|| AoError::new(
+            crate::ffi::desc::AO_RETURN_CODE::AO_RETURN_CODE_FAIL, "host path missing"))?;
+        self.prepare_output(key)?;
+        let Some(hp) = self.host.as_ref() else { unreachable!() };
+        let (cmd, fence, hd, hn, ho, up, down) =
+            (hp.cmd, hp.fence, hp.depth.image, hp.normal.image, hp.out.image, hp.upload.buffer, hp.download.buffer);
+        let (depth_view, normal_view, out_view) = (hp.depth.view, hp.normal.view, hp.out.view);
+
+        // Normals follow the depth, aligned to their 16-byte texel.
+        let normal_offset = (texels * 4).next_multiple_of(16);
+        // SAFETY: the upload buffer is mapped, coherent and large enough (texels * 20 + 16 bytes);
+        // the previous submit was waited on.
+        unsafe {
+            std::ptr::copy_nonoverlapping(depth.as_ptr(), hp.upload.mapped as *mut f32, texels);
+            if let Some(n) = normals {
+                std::ptr::copy_nonoverlapping(n.as_ptr(), hp.upload.mapped.add(normal_offset) as *mut f32, texels * 4);
+            }
+        }
+        let d = self.gpu.device.clone();
+        let region = |offset: u64| vk::BufferImageCopy {
+            buffer_offset: offset,
+            buffer_row_length: 0,
+            buffer_image_height: 0,
+            image_subresource: vk::ImageSubresourceLayers {
+                aspect_mask: vk::ImageAspectFlags::COLOR,
+                mip_level: 0,
+                base_array_layer: 0,
+                layer_count: 1,
+            },
+            image_offset: vk::Offset3D::default(),
+            image_extent: vk::Extent3D { width: w, height: h, depth: 1 },
+        };
+        let frame = Frame {
+            cmd,
+            depth: depth_view,
+            depth_layout: vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL,
+            normal: normal_view,
+            normal_layout: vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL,
+            target: Target {
+                view: out_view,
+                image: ho,
+                before: vk::ImageLayout::UNDEFINED,
+                after: vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
+                key,
+            },
+        };
+        // SAFETY: the command buffer is ours and idle (fence waited).
+        unsafe {
+            d.reset_command_buffer(cmd, vk::CommandBufferResetFlags::empty()).vk("vkResetCommandBuffer")?;
+            let begin = vk::CommandBufferBeginInfo::default().flags(vk::CommandBufferUsageFlags::ONE_TIME_SUBMIT);
+            d.begin_command_buffer(cmd, &begin).vk("vkBeginCommandBuffer")?;
+            let ud = vk::ImageLayout::UNDEFINED;
+            let dst = vk::ImageLayout::TRANSFER_DST_OPTIMAL;
+            let mut pre = vec![barrier(hd, ud, dst, vk::AccessFlags::empty(), vk::AccessFlags::TRANSFER_WRITE)];
+            if normals.is_some() {
+                pre.push(barrier(hn, ud, dst, vk::AccessFlags::empty(), vk::AccessFlags::TRANSFER_WRITE));
+            }
+            d.cmd_pipeline_barrier(cmd, vk::PipelineStageFlags::TOP_OF_PIPE, vk::PipelineStageFlags::TRANSFER,
+                vk::DependencyFlags::empty(), &[], &[], &pre);
+            d.cmd_copy_buffer_to_image(cmd, up, hd, dst, &[region(0)]);
+            let ro = vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL;
+            let mut post = vec![barrier(hd, dst, ro, vk::AccessFlags::TRANSFER_WRITE, vk::AccessFlags::SHADER_READ)];
+            if normals.is_some() {
+                d.cmd_copy_buffer_to_image(cmd, up, hn, dst, &[region(normal_offset as u64)]);
+                post.push(barrier(hn, dst, ro, vk::AccessFlags::TRANSFER_WRITE, vk::AccessFlags::SHADER_READ));
+            }
+            d.cmd_pipeline_barrier(cmd, vk::PipelineStageFlags::TRANSFER, vk::PipelineStageFlags::COMPUTE_SHADER,
+                vk::DependencyFlags::empty(), &[], &[], &post);
+        }
+        if let Err(e) = self.render(s, &frame) {
+            // SAFETY: end the half-recorded buffer so it can be reset next time.
+            unsafe {
+                let _ = d.end_command_buffer(cmd);
+            }
+            return Err(e);
+        }
+        // SAFETY: as above; the queue is externally synchronised by the caller (README).
+        unsafe {
+            d.cmd_copy_image_to_buffer(cmd, ho, vk::ImageLayout::TRANSFER_SRC_OPTIMAL, down, &[region(0)]);
+            let to_host = vk::BufferMemoryBarrier::default()
+                .src_access_mask(vk::AccessFlags::TRANSFER_WRITE)
+                .dst_access_mask(vk::AccessFlags::HOST_READ)
+                .src_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
+                .dst_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
+                .buffer(down)
+                .offset(0)
+                .size(vk::WHOLE_SIZE);
+            d.cmd_pipeline_barrier(cmd, vk::PipelineStageFlags::TRANSFER, vk::PipelineStageFlags::HOST,
+                vk::DependencyFlags::empty(), &[], &[to_host], &[]);
+            d.end_command_buffer(cmd).vk("vkEndCommandBuffer")?;
+            let cmds = [cmd];
+            let submit = [vk::SubmitInfo::default().command_buffers(&cmds)];
+            d.queue_submit(self.gpu.queue, &submit, fence).vk("vkQueueSubmit")?;
+            let waited = d.wait_for_fences(&[fence], true, u64::MAX).vk("vkWaitForFences");
+            d.reset_fences(&[fence]).vk("vkResetFences")?;
+            waited?;
+            let Some(hp) = self.host.as_ref() else { unreachable!() };
+            std::ptr::copy_nonoverlapping(hp.download.mapped as *const f32, out.as_mut_ptr(), texels);
+        }
+        self.timings().or_else(|e| if e.code == crate::ffi::desc::AO_RETURN_CODE::AO_RETURN_CODE_UNSUPPORTED_DEVICE {
+            Ok(AO_TIMINGS::default())
+        } else {
+            Err(e)
+        })
+    }
+}

@@ -1,0 +1,204 @@
+//! The output pass (`spirv/output.vert` + `output.frag`): the layer's AO, to the power
+//! m_PowIntensity, drawn into the engine's image with dynamic rendering under the channel mask
+//! or the engine's blend state.
+
+use crate::error::{AoResult, VkResultExt};
+use crate::vk::device::Gpu;
+use crate::vk::pipeline;
+use ash::vk;
+
+/// The blend state as plain integers, so pipelines can be keyed and compared.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct BlendKey([i32; 8]);
+
+impl BlendKey {
+    /// No blending, write mask = channel mask.
+    pub fn mask(mask: u32) -> Self {
+        BlendKey([0, 0, 0, 0, 0, 0, 0, mask as i32])
+    }
+    pub fn from_state(s: &vk::PipelineColorBlendAttachmentState) -> Self {
+        BlendKey([
+            s.blend_enable as i32,
+            s.src_color_blend_factor.as_raw(),
+            s.dst_color_blend_factor.as_raw(),
+            s.color_blend_op.as_raw(),
+            s.src_alpha_blend_factor.as_raw(),
+            s.dst_alpha_blend_factor.as_raw(),
+            s.alpha_blend_op.as_raw(),
+            s.color_write_mask.as_raw() as i32,
+        ])
+    }
+    pub fn blends(&self) -> bool {
+        self.0[0] != 0
+    }
+    pub fn state(&self) -> vk::PipelineColorBlendAttachmentState {
+        let b = &self.0;
+        vk::PipelineColorBlendAttachmentState {
+            blend_enable: if b[0] != 0 { vk::TRUE } else { vk::FALSE },
+            src_color_blend_factor: vk::BlendFactor::from_raw(b[1]),
+            dst_color_blend_factor: vk::BlendFactor::from_raw(b[2]),
+            color_blend_op: vk::BlendOp::from_raw(b[3]),
+            src_alpha_blend_factor: vk::BlendFactor::from_raw(b[4]),
+            dst_alpha_blend_factor: vk::BlendFactor::from_raw(b[5]),
+            alpha_blend_op: vk::BlendOp::from_raw(b[6]),
+            color_write_mask: vk::ColorComponentFlags::from_raw(b[7] as u32),
+        }
+    }
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct OutputKey {
+    pub format: vk::Format,
+    pub blend: BlendKey,
+}
+
+/// The formats the output pass supports (others: UNSUPPORTED_FORMAT at Resize).
+pub const OUTPUT_FORMATS: [vk::Format; 6] = [
+    vk::Format::R8_UNORM,
+    vk::Format::R8G8B8A8_UNORM,
+    vk::Format::B8G8R8A8_UNORM,
+    vk::Format::R16_SFLOAT,
+    vk::Format::R16G16B16A16_SFLOAT,
+    vk::Format::R32_SFLOAT,
+];
+
+pub struct OutputPass {
+    set_layout: vk::DescriptorSetLayout,
+    layout: vk::PipelineLayout,
+    vert: vk::ShaderModule,
+    frag: vk::ShaderModule,
+    pool: vk::DescriptorPool,
+    set: vk::DescriptorSet,
+    pipelines: Vec<(OutputKey, vk::Pipeline)>,
+}
+
+impl OutputPass {
+    pub fn new(gpu: &Gpu) -> AoResult<OutputPass> {
+        let mut pass = OutputPass {
+            set_layout: vk::DescriptorSetLayout::null(),
+            layout: vk::PipelineLayout::null(),
+            vert: vk::ShaderModule::null(),
+            frag: vk::ShaderModule::null(),
+            pool: vk::DescriptorPool::null(),
+            set: vk::DescriptorSet::null(),
+            pipelines: Vec::new(),
+        };
+        if let Err(e) = pass.create(gpu) {
+            pass.destroy(gpu);
+            return Err(e);
+        }
+        Ok(pass)
+    }
+
+    fn create(&mut self, gpu: &Gpu) -> AoResult<()> {
+        let fs = vk::ShaderStageFlags::FRAGMENT;
+        let bindings = [vk::DescriptorSetLayoutBinding::default()
+            .binding(0)
+            .descriptor_type(vk::DescriptorType::COMBINED_IMAGE_SAMPLER)
+            .descriptor_count(1)
+            .stage_flags(fs)];
+        self.set_layout = pipeline::set_layout(gpu, &bindings)?;
+        self.layout = pipeline::pipeline_layout(gpu, self.set_layout, fs, 4)?;
+        self.vert = pipeline::shader_module(gpu, crate::shaders::OUTPUT_VERT)?;
+        self.frag = pipeline::shader_module(gpu, crate::shaders::OUTPUT_FRAG)?;
+        let sizes = [vk::DescriptorPoolSize { ty: vk::DescriptorType::COMBINED_IMAGE_SAMPLER, descriptor_count: 1 }];
+        let info = vk::DescriptorPoolCreateInfo::default().max_sets(1).pool_sizes(&sizes);
+        // SAFETY: valid create infos.
+        unsafe {
+            self.pool = gpu.device.create_descriptor_pool(&info, None).vk("vkCreateDescriptorPool")?;
+            let layouts = [self.set_layout];
+            let alloc = vk::DescriptorSetAllocateInfo::default().descriptor_pool(self.pool).set_layouts(&layouts);
+            self.set = gpu.device.allocate_descriptor_sets(&alloc).vk("vkAllocateDescriptorSets")?[0];
+        }
+        Ok(())
+    }
+
+    /// Points the set at the (new) AO image. Resize calls it with the device idle.
+    pub fn bind_ao(&self, gpu: &Gpu, sampler: vk::Sampler, ao_view: vk::ImageView) {
+        let info = [vk::DescriptorImageInfo { sampler, image_view: ao_view, image_layout: vk::ImageLayout::GENERAL }];
+        let writes = [vk::WriteDescriptorSet::default()
+            .dst_set(self.set)
+            .dst_binding(0)
+            .descriptor_type(vk::DescriptorType::COMBINED_IMAGE_SAMPLER)
+            .image_info(&info)];
+        // SAFETY: the set is not in use (device idle).
+        unsafe { gpu.device.update_descriptor_sets(&writes, &[]) };
+    }
+
+    pub fn has(&self, key: &OutputKey) -> bool {
+        self.pipelines.iter().any(|(k, _)| k == key)
+    }
+
+    /// Builds the pipeline for `key` unless it exists. Returns whether one was created.
+    pub fn prepare(&mut self, gpu: &Gpu, key: OutputKey) -> AoResult<bool> {
+        if self.has(&key) {
+            return Ok(false);
+        }
+        let p = pipeline::fullscreen_pipeline(gpu, self.layout, self.vert, self.frag, key.format, key.blend.state())?;
+        self.pipelines.push((key, p));
+        Ok(true)
+    }
+
+    /// Records the draw. The caller checked that the pipeline for `key` exists.
+    pub fn record(&self, gpu: &Gpu, cmd: vk::CommandBuffer, key: &OutputKey, target: vk::ImageView,
+                  layout: vk::ImageLayout, extent: vk::Extent2D, pow_intensity: f32) {
+        let Some(&(_, pipeline)) = self.pipelines.iter().find(|(k, _)| k == key) else { return };
+        let d = &gpu.device;
+        let attachments = [vk::RenderingAttachmentInfo::default()
+            .image_view(target)
+            .image_layout(layout)
+            .load_op(vk::AttachmentLoadOp::LOAD)
+            .store_op(vk::AttachmentStoreOp::STORE)];
+        let area = vk::Rect2D { offset: vk::Offset2D { x: 0, y: 0 }, extent };
+        let rendering = vk::RenderingInfo::default().render_area(area).layer_count(1).color_attachments(&attachments);
+        let viewport = vk::Viewport {
+            x: 0.0,
+            y: 0.0,
+            width: extent.width as f32,
+            height: extent.height as f32,
+            min_depth: 0.0,
+            max_depth: 1.0,
+        };
+        // SAFETY: cmd is recording outside a render pass (caller's contract).
+        unsafe {
+            d.cmd_begin_rendering(cmd, &rendering);
+            d.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, pipeline);
+            d.cmd_bind_descriptor_sets(cmd, vk::PipelineBindPoint::GRAPHICS, self.layout, 0, &[self.set], &[]);
+            d.cmd_push_constants(cmd, self.layout, vk::ShaderStageFlags::FRAGMENT, 0, &pow_intensity.to_ne_bytes());
+            d.cmd_set_viewport(cmd, 0, &[viewport]);
+            d.cmd_set_scissor(cmd, 0, &[area]);
+            d.cmd_draw(cmd, 3, 1, 0, 0);
+            d.cmd_end_rendering(cmd);
+        }
+    }
+
+    /// Destroys the pipelines that `keep` does not name (Resize, device idle).
+    pub fn retain(&mut self, gpu: &Gpu, keep: &[OutputKey]) {
+        self.pipelines.retain(|(k, p)| {
+            let kept = keep.contains(k);
+            if !kept {
+                // SAFETY: device idle.
+                unsafe { gpu.device.destroy_pipeline(*p, None) };
+            }
+            kept
+        });
+    }
+
+    pub fn destroy(&mut self, gpu: &Gpu) {
+        self.retain(gpu, &[]);
+        // SAFETY: device idle; null handles are ignored.
+        unsafe {
+            gpu.device.destroy_descriptor_pool(self.pool, None);
+            gpu.device.destroy_shader_module(self.vert, None);
+            gpu.device.destroy_shader_module(self.frag, None);
+            gpu.device.destroy_pipeline_layout(self.layout, None);
+            gpu.device.destroy_descriptor_set_layout(self.set_layout, None);
+        }
+        self.pool = vk::DescriptorPool::null();
+        self.vert = vk::ShaderModule::null();
+        self.frag = vk::ShaderModule::null();
+        self.layout = vk::PipelineLayout::null();
+        self.set_layout = vk::DescriptorSetLayout::null();
+        self.set = vk::DescriptorSet::null();
+    }
+}

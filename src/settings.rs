@@ -1,0 +1,317 @@
+//! The desc's value fields, validated into plain Rust (`Settings`), and the one source of
+//! defaults (`default_desc`). Everything after this module trusts its input.
+
+use crate::error::{AoError, AoResult};
+use crate::ffi::desc::*;
+use crate::hdao::{Camera, FovMode, LayerParams, NormalDecode};
+use ash::vk;
+
+/// AMD's defaults (`hdao-reference.md` §1.3), with two decisions of ours, both documented in
+/// the README: layers 1 and 2 are off (AMD's constructor turns all three on, which the AOFX
+/// sample immediately undoes; quirk 15), and the camera is AMD's sample camera (FOV pi/4,
+/// near 0.1, far 1000; aspect 16/9), so a default desc renders.
+pub fn default_desc() -> AO_DESC {
+    AO_DESC {
+        m_pInstance: vk::Instance::null(),
+        m_pPhysicalDevice: vk::PhysicalDevice::null(),
+        m_pDevice: vk::Device::null(),
+        m_pQueue: vk::Queue::null(),
+        m_QueueFamilyIndex: 0,
+        m_pfnGetInstanceProcAddr: None,
+        m_pDeviceContext: vk::CommandBuffer::null(),
+        m_pSrvDepth: vk::ImageView::null(),
+        m_SrvDepthLayout: vk::ImageLayout::DEPTH_STENCIL_READ_ONLY_OPTIMAL,
+        m_pSrvNormal: vk::ImageView::null(),
+        m_SrvNormalLayout: vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL,
+        m_pRtvOutputAO: vk::ImageView::null(),
+        m_RtvOutputFormat: vk::Format::R8G8B8A8_UNORM,
+        m_pRtvOutputImage: vk::Image::null(),
+        m_RtvOutputLayoutBefore: vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL,
+        m_RtvOutputLayoutAfter: vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL,
+        m_pOutputBlendState: std::ptr::null(),
+        m_SrvSize: AO_UINT2 { x: 0, y: 0 },
+        m_Camera: AO_CAMERA {
+            m_Fov: std::f32::consts::FRAC_PI_4,
+            m_Aspect: 16.0 / 9.0,
+            m_NearPlane: 0.1,
+            m_FarPlane: 1000.0,
+        },
+        m_NormalOption: AO_NORMAL_OPTION::AO_NORMAL_OPTION_NONE as u32,
+        m_NormalDecode: AO_NORMAL_DECODE::AO_NORMAL_DECODE_AMD as u32,
+        m_FovMode: AO_FOV_MODE::AO_FOV_MODE_AMD as u32,
+        m_OutputChannelsFlag: 0xF,
+        m_EnableVerboseLogging: false,
+        m_EnableCapture: false,
+        m_LayerProcess: [
+            AO_LAYER_PROCESS::AO_LAYER_PROCESS_DEINTERLEAVE_NONE as i32,
+            AO_LAYER_PROCESS::AO_LAYER_PROCESS_NONE as i32,
+            AO_LAYER_PROCESS::AO_LAYER_PROCESS_NONE as i32,
+        ],
+        m_SampleCount: [AO_SAMPLE_COUNT::AO_SAMPLE_COUNT_LOW as u32; 3],
+        m_TapType: [AO_TAP_TYPE::AO_TAP_TYPE_FIXED as u32; 3],
+        m_RejectRadius: [0.8; 3],
+        m_AcceptRadius: [0.003; 3],
+        m_RecipFadeOutDist: [6.0; 3],
+        m_LinearIntensity: [0.6; 3],
+        m_NormalScale: [0.1; 3],
+        m_ViewDistanceDiscard: [100.0; 3],
+        m_ViewDistanceFade: [99.0; 3],
+        m_PowIntensity: [1.0; 3],
+        m_BilateralBlurRadius: [AO_BILATERAL_BLUR_RADIUS::AO_BILATERAL_BLUR_RADIUS_NONE as i32; 3],
+        m_MultiResLayerScale: [1.0, 0.5, 0.25],
+        m_DepthUpsampleThreshold: [0.05; 3],
+        m_pOpaque: std::ptr::null_mut(),
+    }
+}
+
+/// What AO_Resize builds: a change in any of these needs a new Resize.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Config {
+    pub width: u32,
+    pub height: u32,
+    pub valleys: usize,
+    pub normals: bool,
+}
+
+/// The per-frame values, validated.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Settings {
+    pub config: Config,
+    pub camera: Camera,
+    pub fov_mode: FovMode,
+    pub decode: NormalDecode,
+    /// Colour write mask, 1..=15 (0 in the desc became 15).
+    pub channel_mask: u32,
+    pub layer: LayerParams,
+    pub verbose: bool,
+}
+
+fn finite(name: &str, v: f32) -> AoResult<f32> {
+    if v.is_finite() {
+        Ok(v)
+    } else {
+        Err(AoError::invalid_argument(format!("{name} is not finite ({v})")))
+    }
+}
+
+fn positive(name: &str, v: f32) -> AoResult<f32> {
+    finite(name, v)?;
+    if v > 0.0 {
+        Ok(v)
+    } else {
+        Err(AoError::invalid_argument(format!("{name} must be > 0 (got {v})")))
+    }
+}
+
+fn non_negative(name: &str, v: f32) -> AoResult<f32> {
+    finite(name, v)?;
+    if v >= 0.0 {
+        Ok(v)
+    } else {
+        Err(AoError::invalid_argument(format!("{name} must be >= 0 (got {v})")))
+    }
+}
+
+impl Settings {
+    /// Validates every value field of the desc (no handles). Errors name the field.
+    pub fn from_desc(desc: &AO_DESC) -> AoResult<Settings> {
+        let (w, h) = (desc.m_SrvSize.x, desc.m_SrvSize.y);
+        if w == 0 || h == 0 {
+            return Err(AoError::invalid_argument(format!("m_SrvSize is {w}x{h}; both must be > 0")));
+        }
+
+        let cam = &desc.m_Camera;
+        let fov = positive("m_Camera.m_Fov", cam.m_Fov)?;
+        if fov >= std::f32::consts::PI {
+            return Err(AoError::invalid_argument(format!("m_Camera.m_Fov is {fov} rad; must be < pi")));
+        }
+        let aspect = positive("m_Camera.m_Aspect", cam.m_Aspect)?;
+        let near = positive("m_Camera.m_NearPlane", cam.m_NearPlane)?;
+        let far = positive("m_Camera.m_FarPlane", cam.m_FarPlane)?;
+        if far <= near {
+            return Err(AoError::invalid_argument(format!(
+                "m_Camera.m_FarPlane ({far}) must be > m_NearPlane ({near})"
+            )));
+        }
+        let fov_mode = match desc.m_FovMode {
+            0 => FovMode::Amd,
+            1 => FovMode::Exact,
+            v => return Err(AoError::invalid_argument(format!("m_FovMode {v} is not an AO_FOV_MODE"))),
+        };
+        if fov_mode == FovMode::Amd && fov * 0.5 * aspect >= std::f32::consts::FRAC_PI_2 {
+            return Err(AoError::invalid_argument(format!(
+                "AMD's tan(m_Fov * 0.5 * m_Aspect) is undefined for fov {fov} and aspect {aspect}; use AO_FOV_MODE_EXACT"
+            )));
+        }
+
+        let normals = match desc.m_NormalOption {
+            0 => false,
+            1 => true,
+            v => {
+                return Err(AoError::invalid_argument(format!("m_NormalOption {v} is not an AO_NORMAL_OPTION")))
+            }
+        };
+        let decode = match desc.m_NormalDecode {
+            0 => NormalDecode::Amd,
+            1 => NormalDecode::Unorm,
+            2 => NormalDecode::Signed,
+            v => {
+                return Err(AoError::invalid_argument(format!("m_NormalDecode {v} is not an AO_NORMAL_DECODE")))
+            }
+        };
+        let channel_mask = match desc.m_OutputChannelsFlag {
+            0 => 0xF,
+            m @ 1..=15 => m,
+            m => {
+                return Err(AoError::invalid_argument(format!(
+                    "m_OutputChannelsFlag {m:#x} has bits above R|G|B|A (0xF)"
+                )))
+            }
+        };
+        if desc.m_EnableCapture {
+            return Err(AoError::not_implemented("m_EnableCapture is not built yet"));
+        }
+
+        // Layers 1 and 2: off is the only setting this version builds.
+        for i in 1..AO_LAYER_COUNT {
+            match desc.m_LayerProcess[i] {
+                -1 => {}
+                0..=3 => {
+                    return Err(AoError::not_implemented(format!(
+                        "m_LayerProcess[{i}] is on; only layer 0 is built yet (set it to AO_LAYER_PROCESS_NONE)"
+                    )))
+                }
+                v => {
+                    return Err(AoError::invalid_argument(format!(
+                        "m_LayerProcess[{i}] {v:#x} is not an AO_LAYER_PROCESS"
+                    )))
+                }
+            }
+        }
+        match desc.m_LayerProcess[0] {
+            0 => {}
+            -1 => {
+                return Err(AoError::not_implemented(
+                    "m_LayerProcess[0] is AO_LAYER_PROCESS_NONE; layer 0 is the only layer built yet",
+                ))
+            }
+            1..=3 => return Err(AoError::not_implemented("de-interleaving (m_LayerProcess[0] > 0) is not built yet")),
+            v => {
+                return Err(AoError::invalid_argument(format!("m_LayerProcess[0] {v:#x} is not an AO_LAYER_PROCESS")))
+            }
+        }
+        let valleys = match desc.m_SampleCount[0] {
+            v @ 0..=3 => crate::hdao::valley_count(v),
+            v => {
+                return Err(AoError::invalid_argument(format!("m_SampleCount[0] {v} is not an AO_SAMPLE_COUNT")))
+            }
+        };
+        match desc.m_TapType[0] {
+            0 => {}
+            1 | 2 => return Err(AoError::not_implemented("random taps (m_TapType[0]) are not built yet")),
+            v => return Err(AoError::invalid_argument(format!("m_TapType[0] {v} is not an AO_TAP_TYPE"))),
+        }
+        match desc.m_BilateralBlurRadius[0] {
+            -1 => {}
+            0..=3 => return Err(AoError::not_implemented("the bilateral blur (m_BilateralBlurRadius[0]) is not built yet")),
+            v => {
+                return Err(AoError::invalid_argument(format!(
+                    "m_BilateralBlurRadius[0] {v} is not an AO_BILATERAL_BLUR_RADIUS"
+                )))
+            }
+        }
+        let scale = positive("m_MultiResLayerScale[0]", desc.m_MultiResLayerScale[0])?;
+        if scale > 1.0 {
+            return Err(AoError::invalid_argument(format!("m_MultiResLayerScale[0] {scale} must be in (0, 1]")));
+        }
+        if scale != 1.0 {
+            return Err(AoError::not_implemented("m_MultiResLayerScale[0] < 1 is not built yet"));
+        }
+        non_negative("m_DepthUpsampleThreshold[0]", desc.m_DepthUpsampleThreshold[0])?;
+
+        let discard = positive("m_ViewDistanceDiscard[0]", desc.m_ViewDistanceDiscard[0])?;
+        let fade = non_negative("m_ViewDistanceFade[0]", desc.m_ViewDistanceFade[0])?;
+        if fade >= discard {
+            return Err(AoError::invalid_argument(format!(
+                "m_ViewDistanceFade[0] ({fade}) must be < m_ViewDistanceDiscard[0] ({discard})"
+            )));
+        }
+        let layer = LayerParams {
+            valleys,
+            reject_radius: positive("m_RejectRadius[0]", desc.m_RejectRadius[0])?,
+            accept_radius: non_negative("m_AcceptRadius[0]", desc.m_AcceptRadius[0])?,
+            recip_fade_out_dist: positive("m_RecipFadeOutDist[0]", desc.m_RecipFadeOutDist[0])?,
+            linear_intensity: non_negative("m_LinearIntensity[0]", desc.m_LinearIntensity[0])?,
+            normal_scale: non_negative("m_NormalScale[0]", desc.m_NormalScale[0])?,
+            view_distance_fade: fade,
+            view_distance_discard: discard,
+            pow_intensity: positive("m_PowIntensity[0]", desc.m_PowIntensity[0])?,
+        };
+        Ok(Settings {
+            config: Config { width: w, height: h, valleys, normals },
+            camera: Camera { fov, aspect, near, far },
+            fov_mode,
+            decode,
+            channel_mask,
+            layer,
+            verbose: desc.m_EnableVerboseLogging,
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn sized() -> AO_DESC {
+        let mut d = default_desc();
+        d.m_SrvSize = AO_UINT2 { x: 64, y: 32 };
+        d
+    }
+
+    #[test]
+    fn default_desc_validates() {
+        let s = Settings::from_desc(&sized()).expect("defaults are valid");
+        assert_eq!(s.config.valleys, 8);
+        assert!(!s.config.normals);
+        assert_eq!(s.channel_mask, 0xF);
+        assert_eq!(s.layer.reject_radius, 0.8);
+    }
+
+    #[test]
+    fn rejects_bad_values() {
+        use AO_RETURN_CODE::*;
+        let cases: Vec<(&str, Box<dyn Fn(&mut AO_DESC)>, AO_RETURN_CODE)> = vec![
+            ("zero width", Box::new(|d| d.m_SrvSize.x = 0), AO_RETURN_CODE_INVALID_ARGUMENT),
+            ("nan fov", Box::new(|d| d.m_Camera.m_Fov = f32::NAN), AO_RETURN_CODE_INVALID_ARGUMENT),
+            ("far<near", Box::new(|d| d.m_Camera.m_FarPlane = 0.05), AO_RETURN_CODE_INVALID_ARGUMENT),
+            ("inf far", Box::new(|d| d.m_Camera.m_FarPlane = f32::INFINITY), AO_RETURN_CODE_INVALID_ARGUMENT),
+            ("neg aspect", Box::new(|d| d.m_Camera.m_Aspect = -1.0), AO_RETURN_CODE_INVALID_ARGUMENT),
+            ("sample 4", Box::new(|d| d.m_SampleCount[0] = 4), AO_RETURN_CODE_INVALID_ARGUMENT),
+            ("normal 2", Box::new(|d| d.m_NormalOption = 2), AO_RETURN_CODE_INVALID_ARGUMENT),
+            ("decode 3", Box::new(|d| d.m_NormalDecode = 3), AO_RETURN_CODE_INVALID_ARGUMENT),
+            ("mask 16", Box::new(|d| d.m_OutputChannelsFlag = 16), AO_RETURN_CODE_INVALID_ARGUMENT),
+            ("fade>=discard", Box::new(|d| d.m_ViewDistanceFade[0] = 100.0), AO_RETURN_CODE_INVALID_ARGUMENT),
+            ("reject nan", Box::new(|d| d.m_RejectRadius[0] = f32::NAN), AO_RETURN_CODE_INVALID_ARGUMENT),
+            ("accept<0", Box::new(|d| d.m_AcceptRadius[0] = -0.1), AO_RETURN_CODE_INVALID_ARGUMENT),
+            ("pow 0", Box::new(|d| d.m_PowIntensity[0] = 0.0), AO_RETURN_CODE_INVALID_ARGUMENT),
+            ("scale 1.5", Box::new(|d| d.m_MultiResLayerScale[0] = 1.5), AO_RETURN_CODE_INVALID_ARGUMENT),
+            ("scale 0.5", Box::new(|d| d.m_MultiResLayerScale[0] = 0.5), AO_RETURN_CODE_NOT_IMPLEMENTED),
+            ("layer1 on", Box::new(|d| d.m_LayerProcess[1] = 0), AO_RETURN_CODE_NOT_IMPLEMENTED),
+            ("layer0 di2", Box::new(|d| d.m_LayerProcess[0] = 1), AO_RETURN_CODE_NOT_IMPLEMENTED),
+            ("layer0 junk", Box::new(|d| d.m_LayerProcess[0] = 7), AO_RETURN_CODE_INVALID_ARGUMENT),
+            ("random taps", Box::new(|d| d.m_TapType[0] = 1), AO_RETURN_CODE_NOT_IMPLEMENTED),
+            ("tap 3", Box::new(|d| d.m_TapType[0] = 3), AO_RETURN_CODE_INVALID_ARGUMENT),
+            ("blur 2", Box::new(|d| d.m_BilateralBlurRadius[0] = 0), AO_RETURN_CODE_NOT_IMPLEMENTED),
+            ("blur -2", Box::new(|d| d.m_BilateralBlurRadius[0] = -2), AO_RETURN_CODE_INVALID_ARGUMENT),
+            ("capture", Box::new(|d| d.m_EnableCapture = true), AO_RETURN_CODE_NOT_IMPLEMENTED),
+            ("amd fov too wide", Box::new(|d| { d.m_Camera.m_Fov = 2.0; d.m_Camera.m_Aspect = 2.0 }), AO_RETURN_CODE_INVALID_ARGUMENT),
+        ];
+        for (name, edit, code) in cases {
+            let mut d = sized();
+            edit(&mut d);
+            let err = Settings::from_desc(&d).expect_err(name);
+            assert_eq!(err.code, code, "{name}: {}", err.reason);
+        }
+    }
+}

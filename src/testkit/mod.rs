@@ -1,0 +1,30 @@
+//! Test support, behind the `testkit` feature and never part of the shipped library's hot path:
+//! synthetic scenes ([`scenes`]), the CPU reference of the HDAO kernel ([`reference`](mod@reference)) and the
+//! error metrics used to compare GPU output with it ([`metrics`]).
+//!
+//! Only this module is allowed to be slow; it still runs the reference on all cores because the
+//! GPU tests evaluate it on full-HD images many times.
+
+pub mod metrics;
+pub mod reference;
+pub mod runner;
+pub mod scenes;
+
+use crate::hdao::LayerParams;
+
+/// The library's defaults for layer 0 (from `settings::default_desc`, the one source of
+/// defaults) with `valleys` pairs (8, 16, 24 or 32).
+pub fn default_params(valleys: usize) -> LayerParams {
+    let d = crate::settings::default_desc();
+    LayerParams {
+        valleys,
+        reject_radius: d.m_RejectRadius[0],
+        accept_radius: d.m_AcceptRadius[0],
+        recip_fade_out_dist: d.m_RecipFadeOutDist[0],
+        linear_intensity: d.m_LinearIntensity[0],
+        normal_scale: d.m_NormalScale[0],
+        view_distance_fade: d.m_ViewDistanceFade[0],
+        view_distance_discard: d.m_ViewDistanceDiscard[0],
+        pow_intensity: d.m_PowIntensity[0],
+    }
+}

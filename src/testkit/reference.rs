@@ -1,0 +1,707 @@
+//! The CPU reference of the GPU's HDAO kernel (`hdao-reference.md` §2.1–§2.5), in f64.
+//!
+//! It mirrors the AO pass step by step: the per-texel position the shader caches in shared memory
+//! (xy as fp16, z as f32, computed with the shader's `precise` f32 arithmetic), then the per-pixel
+//! valley loop. Where the GPU's f32 evaluation of the strict `d > accept` test could go either way,
+//! the result is an interval ([`AoRange`]) rather than one value.
+
+use crate::hdao::{
+    is_sky, round_to_f16, sanitize_depth, taps, CameraConstants, LayerParams, NormalDecode,
+};
+
+/// How the cached positions are computed.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Precision {
+    /// Round what the GPU stores exactly as it does: f32 arithmetic in the shader's order, xy
+    /// stored as fp16, z as f32.
+    Gpu,
+    /// No rounding anywhere: positions computed in f64 from the f32 inputs.
+    F64,
+}
+
+/// Everything one AO layer reads.
+#[derive(Clone, Copy, Debug)]
+pub struct RefInput<'a> {
+    pub width: u32,
+    pub height: u32,
+    /// Hardware depth, row-major, row 0 at the top, `width * height` values.
+    pub depth: &'a [f32],
+    /// The normal image (`width * height` texels, xyz read, w ignored), or None for depth only.
+    pub normals: Option<&'a [[f32; 4]]>,
+    pub camera: CameraConstants,
+    pub decode: NormalDecode,
+    pub params: LayerParams,
+    pub precision: Precision,
+}
+
+/// One pixel's AO: `value` from the nominal f64 test, and the interval [`lo`, `hi`] the GPU's
+/// result may fall in given the f32 ties on the accept radius. Without ties all three are equal.
+#[derive(Clone, Copy, Debug)]
+pub struct AoRange {
+    pub lo: f32,
+    pub hi: f32,
+    pub value: f32,
+}
+
+impl AoRange {
+    /// Unoccluded: exactly 1 (sky, discarded pixels).
+    pub const ONE: AoRange = AoRange {
+        lo: 1.0,
+        hi: 1.0,
+        value: 1.0,
+    };
+
+    /// True where the GPU may produce either side of a tie (lo ≠ hi).
+    pub fn is_ambiguous(&self) -> bool {
+        self.lo != self.hi
+    }
+}
+
+/// Tolerance on the accept-radius test, in view units, for a pixel at distance `d0`: how far the
+/// GPU's f32 `D0 − |A|` may lie from the f64 one.
+fn tie_eps(d0: f64) -> f64 {
+    4e-6 * d0 + 1e-6
+}
+
+/// The AO pass result per pixel (before the R8_UNORM store).
+pub fn hdao_layer(input: &RefInput) -> Vec<AoRange> {
+    let w = input.width as usize;
+    let h = input.height as usize;
+    assert!(w > 0 && h > 0, "empty image");
+    assert_eq!(input.depth.len(), w * h, "depth size");
+    if let Some(n) = input.normals {
+        assert_eq!(n.len(), w * h, "normal image size");
+    }
+    let offsets = taps(input.params.valleys);
+    assert!(!offsets.is_empty(), "no valleys");
+
+    let pad = offsets
+        .iter()
+        .map(|o| o[0].abs().max(o[1].abs()))
+        .max()
+        .unwrap_or(0) as usize;
+    let grid = Grid::build(input, pad);
+    let stride = grid.stride as isize;
+    let offs: Vec<isize> = offsets
+        .iter()
+        .map(|o| o[1] as isize * stride + o[0] as isize)
+        .collect();
+
+    let k = Kernel::new(&input.params, offs.len());
+    let mut out = vec![AoRange::ONE; w * h];
+    par_rows(&mut out, w, |y, row| {
+        let base_row = (y + pad) * grid.stride + pad;
+        for (x, slot) in row.iter_mut().enumerate() {
+            if is_sky(input.depth[y * w + x]) {
+                continue; // stays AoRange::ONE
+            }
+            *slot = k.pixel(&grid.cells, base_row + x, &offs);
+        }
+    });
+    out
+}
+
+/// What the output pass writes: the R8_UNORM store (round(clamp(a, 0, 1) · 255) / 255), then
+/// `q.powf(pow_intensity)`; applied to `lo`, `hi` and `value` each.
+pub fn output_pass(ao: &[AoRange], pow_intensity: f32) -> Vec<AoRange> {
+    let p = pow_intensity as f64;
+    let f = |a: f32| -> f32 {
+        let q = ((a as f64).clamp(0.0, 1.0) * 255.0).round() / 255.0;
+        q.powf(p) as f32
+    };
+    ao.iter()
+        .map(|r| AoRange {
+            lo: f(r.lo),
+            hi: f(r.hi),
+            value: f(r.value),
+        })
+        .collect()
+}
+
+/// The cached positions of every image coordinate a tap can reach (the image plus `pad` texels
+/// on each side), each as (x, y, z, |p|).
+struct Grid {
+    stride: usize,
+    cells: Vec<[f64; 4]>,
+}
+
+impl Grid {
+    fn build(input: &RefInput, pad: usize) -> Grid {
+        let w = input.width as usize;
+        let h = input.height as usize;
+        let stride = w + 2 * pad;
+        let rows = h + 2 * pad;
+        let mut cells = vec![[0.0; 4]; stride * rows];
+        let pos = TexelPos::new(input);
+        par_rows(&mut cells, stride, |gy, row| {
+            let py = gy as i64 - pad as i64;
+            for (gx, cell) in row.iter_mut().enumerate() {
+                let px = gx as i64 - pad as i64;
+                let p = pos.at(px, py);
+                *cell = [
+                    p[0],
+                    p[1],
+                    p[2],
+                    (p[0] * p[0] + p[1] * p[1] + p[2] * p[2]).sqrt(),
+                ];
+            }
+        });
+        Grid { stride, cells }
+    }
+}
+
+/// Step 1 of the kernel: the position stored for image coordinate (px, py).
+struct TexelPos<'a> {
+    input: &'a RefInput<'a>,
+    w: i64,
+    h: i64,
+    rcp2x: f32,
+    rcp2y: f32,
+    normal_scale: f32,
+}
+
+impl<'a> TexelPos<'a> {
+    fn new(input: &'a RefInput<'a>) -> Self {
+        TexelPos {
+            input,
+            w: input.width as i64,
+            h: input.height as i64,
+            rcp2x: (2.0f64 / input.width as f64) as f32,
+            rcp2y: (2.0f64 / input.height as f64) as f32,
+            normal_scale: input.params.normal_scale,
+        }
+    }
+
+    fn at(&self, px: i64, py: i64) -> [f64; 3] {
+        let cx = px.clamp(0, self.w - 1);
+        let cy = py.clamp(0, self.h - 1);
+        let i = (cy * self.w + cx) as usize;
+        let d = sanitize_depth(self.input.depth[i]);
+        let normal = self.input.normals.map(|n| n[i]);
+        // Depth only: xy from the unclamped coordinate. With normals: everything from the texel.
+        let (qx, qy) = if normal.is_some() { (cx, cy) } else { (px, py) };
+        match self.input.precision {
+            Precision::Gpu => self.gpu(qx, qy, d, normal),
+            Precision::F64 => self.f64(qx, qy, d, normal),
+        }
+    }
+
+    /// The shader's `precise` f32 arithmetic, in its order, then the shared-memory storage.
+    fn gpu(&self, qx: i64, qy: i64, d: f32, normal: Option<[f32; 4]>) -> [f64; 3] {
+        let cam = &self.input.camera;
+        let ndc_x = (qx as f32 + 0.5f32) * self.rcp2x - 1.0f32;
+        let ndc_y = (qy as f32 + 0.5f32) * self.rcp2y - 1.0f32;
+        let mut z = cam.q_times_near / (cam.q - d);
+        let mut x = (ndc_x * z) * cam.tan_half_fov_h;
+        let mut y = (ndc_y * z) * (-cam.tan_half_fov_v);
+        if let Some(n) = normal {
+            let nd = decode_f32(self.input.decode, n);
+            x += nd[0] * self.normal_scale;
+            y += nd[1] * self.normal_scale;
+            z += nd[2] * self.normal_scale;
+        }
+        [round_to_f16(x) as f64, round_to_f16(y) as f64, z as f64]
+    }
+
+    fn f64(&self, qx: i64, qy: i64, d: f32, normal: Option<[f32; 4]>) -> [f64; 3] {
+        let cam = &self.input.camera;
+        let ndc_x = (qx as f64 + 0.5) * (2.0 / self.w as f64) - 1.0;
+        let ndc_y = (qy as f64 + 0.5) * (2.0 / self.h as f64) - 1.0;
+        let mut z = cam.q_times_near as f64 / (cam.q as f64 - d as f64);
+        let mut x = ndc_x * z * cam.tan_half_fov_h as f64;
+        let mut y = ndc_y * z * -(cam.tan_half_fov_v as f64);
+        if let Some(n) = normal {
+            let nd = self
+                .input
+                .decode
+                .apply([n[0] as f64, n[1] as f64, n[2] as f64]);
+            let s = self.normal_scale as f64;
+            x += nd[0] * s;
+            y += nd[1] * s;
+            z += nd[2] * s;
+        }
+        [x, y, z]
+    }
+}
+
+/// [`NormalDecode::apply`] in f32, as the shader computes it.
+fn decode_f32(decode: NormalDecode, n: [f32; 4]) -> [f32; 3] {
+    match decode {
+        NormalDecode::Amd => [n[0] - 0.5f32, n[1] - 0.5f32, n[2] - 0.5f32],
+        NormalDecode::Unorm => [
+            n[0] * 2.0f32 - 1.0f32,
+            n[1] * 2.0f32 - 1.0f32,
+            n[2] * 2.0f32 - 1.0f32,
+        ],
+        NormalDecode::Signed => [n[0], n[1], n[2]],
+    }
+}
+
+/// Steps 2–5 of the kernel with the layer's parameters in f64.
+struct Kernel {
+    reject: f64,
+    accept: f64,
+    recip_fade_out: f64,
+    valleys: f64,
+    intensity: f64,
+    fade: f64,
+    discard: f64,
+    recip_fade_interval: f64,
+}
+
+/// One side's weight: nominal, and the least and greatest the GPU may give.
+#[derive(Clone, Copy)]
+struct Weight {
+    value: f64,
+    lo: f64,
+    hi: f64,
+}
+
+impl Kernel {
+    fn new(p: &LayerParams, valleys: usize) -> Self {
+        Kernel {
+            reject: p.reject_radius as f64,
+            accept: p.accept_radius as f64,
+            recip_fade_out: p.recip_fade_out_dist as f64,
+            valleys: valleys as f64,
+            intensity: p.linear_intensity as f64,
+            fade: p.view_distance_fade as f64,
+            discard: p.view_distance_discard as f64,
+            recip_fade_interval: p.recip_fade_interval() as f64,
+        }
+    }
+
+    #[inline]
+    fn weight(&self, d: f64, eps: f64) -> Weight {
+        let accepted = ((self.reject - d) * self.recip_fade_out).clamp(0.0, 1.0);
+        let value = if d > self.accept { accepted } else { 0.0 };
+        if (d - self.accept).abs() <= eps {
+            Weight {
+                value,
+                lo: 0.0,
+                hi: accepted,
+            }
+        } else {
+            Weight {
+                value,
+                lo: value,
+                hi: value,
+            }
+        }
+    }
+
+    fn pixel(&self, cells: &[[f64; 4]], c: usize, offs: &[isize]) -> AoRange {
+        let p = cells[c];
+        if p[2] > self.discard {
+            return AoRange::ONE;
+        }
+        let d0 = p[3];
+        let eps = tie_eps(d0);
+        // Below this, a side is rejected whatever the GPU's rounding: skip the weight math.
+        let floor = self.accept - eps;
+        let (mut occ, mut occ_lo, mut occ_hi) = (0.0f64, 0.0f64, 0.0f64);
+        for &o in offs {
+            let a = &cells[(c as isize + o) as usize];
+            let b = &cells[(c as isize - o) as usize];
+            let da = d0 - a[3];
+            let db = d0 - b[3];
+            if da < floor || db < floor {
+                continue;
+            }
+            let wa = self.weight(da, eps);
+            let wb = self.weight(db, eps);
+            if wa.hi * wb.hi <= 0.0 {
+                continue;
+            }
+            let a3 = angle_term(&p, a, b);
+            occ += wa.value * wb.value * a3;
+            occ_lo += wa.lo * wb.lo * a3;
+            occ_hi += wa.hi * wb.hi * a3;
+        }
+        let t = ((p[2] - self.fade) * self.recip_fade_interval).clamp(0.0, 1.0);
+        let finish = |occ: f64| -> f32 {
+            let ao = 1.0 - (occ / self.valleys * self.intensity).clamp(0.0, 1.0);
+            (ao + (1.0 - ao) * t) as f32
+        };
+        AoRange {
+            lo: finish(occ_hi),
+            hi: finish(occ_lo),
+            value: finish(occ),
+        }
+    }
+}
+
+/// a³ with a = clamp(dot(normalize(P − A), normalize(P − B)) + 0.9, 0, 1) · 1.2.
+#[inline]
+fn angle_term(p: &[f64; 4], a: &[f64; 4], b: &[f64; 4]) -> f64 {
+    let u = unit([p[0] - a[0], p[1] - a[1], p[2] - a[2]]);
+    let v = unit([p[0] - b[0], p[1] - b[1], p[2] - b[2]]);
+    let a = (u[0] * v[0] + u[1] * v[1] + u[2] * v[2] + 0.9).clamp(0.0, 1.0) * 1.2;
+    a * a * a
+}
+
+#[inline]
+fn unit(v: [f64; 3]) -> [f64; 3] {
+    let l = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+    if l < 1e-30 {
+        [0.0; 3]
+    } else {
+        [v[0] / l, v[1] / l, v[2] / l]
+    }
+}
+
+/// Runs `f(row_index, row)` over the rows of a row-major image on all cores. Rows go out in
+/// small bands, dealt round-robin so that sky-heavy regions do not unbalance the threads.
+fn par_rows<T: Send>(data: &mut [T], width: usize, f: impl Fn(usize, &mut [T]) + Sync) {
+    const BAND: usize = 8;
+    let threads = std::thread::available_parallelism()
+        .map(|n| n.get())
+        .unwrap_or(1);
+    let rows = data.len() / width;
+    let threads = threads.min(rows.div_ceil(BAND)).max(1);
+    let band_len = BAND * width;
+    if threads == 1 {
+        for (y, row) in data.chunks_mut(width).enumerate() {
+            f(y, row);
+        }
+        return;
+    }
+    let mut lists: Vec<Vec<(usize, &mut [T])>> = (0..threads).map(|_| Vec::new()).collect();
+    for (i, band) in data.chunks_mut(band_len).enumerate() {
+        lists[i % threads].push((i, band));
+    }
+    let f = &f;
+    std::thread::scope(|s| {
+        for list in lists {
+            s.spawn(move || {
+                for (i, band) in list {
+                    for (r, row) in band.chunks_mut(width).enumerate() {
+                        f(i * BAND + r, row);
+                    }
+                }
+            });
+        }
+    });
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::hdao::FovMode;
+    use crate::testkit::default_params;
+    use crate::testkit::scenes::{render, Scene, SceneKind};
+
+    const W: u32 = 256;
+    const H: u32 = 144;
+
+    fn run(
+        scene: &Scene,
+        normals: bool,
+        params: LayerParams,
+        precision: Precision,
+        mode: FovMode,
+    ) -> Vec<AoRange> {
+        hdao_layer(&RefInput {
+            width: scene.width,
+            height: scene.height,
+            depth: &scene.depth,
+            normals: if normals { Some(&scene.normals) } else { None },
+            camera: CameraConstants::new(&scene.camera, mode),
+            decode: NormalDecode::Signed,
+            params,
+            precision,
+        })
+    }
+
+    /// Distance of pixel `i` from the nearest image edge.
+    fn border(i: usize) -> usize {
+        let (x, y) = (i % W as usize, i / W as usize);
+        x.min(W as usize - 1 - x).min(y).min(H as usize - 1 - y)
+    }
+
+    #[test]
+    fn flat_wall_is_unoccluded() {
+        // With normals every tap takes the clamped texel's whole position, which folds the tap
+        // lattice at the image edges: pixels within a few texels of an edge then see both taps
+        // of some pairs nearer than themselves (up to ~0.3 occlusion at the corners). That is the
+        // kernel's real behaviour, so only the interior is checked there. Depth only rebuilds xy
+        // from the unclamped coordinate and the whole image is unoccluded.
+        let s = render(SceneKind::FlatWall, W, H);
+        for valleys in [8, 16, 24, 32] {
+            for normals in [false, true] {
+                for precision in [Precision::Gpu, Precision::F64] {
+                    for mode in [FovMode::Exact, FovMode::Amd] {
+                        let ao = run(&s, normals, default_params(valleys), precision, mode);
+                        for (i, r) in ao.iter().enumerate() {
+                            if normals && border(i) < crate::hdao::APRON as usize {
+                                continue;
+                            }
+                            for v in [r.lo, r.hi, r.value] {
+                                assert!(
+                                    (1.0 - v).abs() <= 1.0 / 255.0,
+                                    "valleys {valleys} normals {normals} {precision:?} {mode:?} pixel {i}: {r:?}"
+                                );
+                            }
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn sky_is_exactly_one() {
+        for kind in [SceneKind::Corner, SceneKind::Stairs] {
+            let s = render(kind, W, H);
+            for normals in [false, true] {
+                let ao = run(
+                    &s,
+                    normals,
+                    default_params(32),
+                    Precision::Gpu,
+                    FovMode::Amd,
+                );
+                let mut sky = 0;
+                for (d, r) in s.depth.iter().zip(&ao) {
+                    if *d == 1.0 {
+                        assert!(
+                            r.lo == 1.0 && r.hi == 1.0 && r.value == 1.0,
+                            "{kind:?} {r:?}"
+                        );
+                        sky += 1;
+                    }
+                }
+                assert!(sky > 0);
+            }
+        }
+    }
+
+    #[test]
+    fn corner_crease_is_occluded() {
+        let s = render(SceneKind::Corner, W, H);
+        // The crease (y = −1, z = 8) projects to this row.
+        let tan_v = (s.camera.fov as f64 * 0.5).tan();
+        let ndc_y = 1.0 / (8.0 * tan_v);
+        let crease_row = ((ndc_y + 1.0) * H as f64 * 0.5 - 0.5).round() as i64;
+        for normals in [false, true] {
+            let ao = run(
+                &s,
+                normals,
+                default_params(16),
+                Precision::Gpu,
+                FovMode::Amd,
+            );
+            // Columns away from the left and right edges (see `flat_wall_is_unoccluded`).
+            let min_near = |rows: std::ops::RangeInclusive<i64>| {
+                rows.flat_map(|y| (16..W as i64 - 16).map(move |x| (y * W as i64 + x) as usize))
+                    .map(|i| ao[i].value)
+                    .fold(1.0f32, f32::min)
+            };
+            let near = min_near(crease_row - 3..=crease_row + 3);
+            assert!(near < 0.9, "normals {normals}: crease min AO {near}");
+            // Far from the crease, on the wall's middle and the near floor, nothing is occluded.
+            let wall = min_near(crease_row - 40..=crease_row - 30);
+            let floor = min_near(H as i64 - 20..=H as i64 - 1);
+            assert!(
+                wall > 0.99 && floor > 0.99,
+                "normals {normals}: wall {wall} floor {floor}"
+            );
+        }
+    }
+
+    #[test]
+    fn ranges_are_ordered() {
+        for kind in SceneKind::all() {
+            let s = render(kind, W, H);
+            for normals in [false, true] {
+                for precision in [Precision::Gpu, Precision::F64] {
+                    let ao = run(&s, normals, default_params(32), precision, FovMode::Amd);
+                    for r in &ao {
+                        assert!(r.lo <= r.value && r.value <= r.hi, "{kind:?} {r:?}");
+                        assert!((0.0..=1.0).contains(&r.lo) && r.hi <= 1.0, "{kind:?} {r:?}");
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn f64_and_gpu_precision_differ_a_little() {
+        let mut any_diff = false;
+        for kind in SceneKind::all() {
+            let s = render(kind, W, H);
+            for normals in [false, true] {
+                let g = run(
+                    &s,
+                    normals,
+                    default_params(32),
+                    Precision::Gpu,
+                    FovMode::Amd,
+                );
+                let f = run(
+                    &s,
+                    normals,
+                    default_params(32),
+                    Precision::F64,
+                    FovMode::Amd,
+                );
+                let diffs: Vec<f64> = g
+                    .iter()
+                    .zip(&f)
+                    .map(|(a, b)| (a.value as f64 - b.value as f64).abs())
+                    .collect();
+                let mean = diffs.iter().sum::<f64>() / diffs.len() as f64;
+                any_diff |= diffs.iter().any(|&d| d > 0.0);
+                assert!(
+                    mean < 0.5 / 255.0,
+                    "{kind:?} normals {normals}: mean |Gpu − F64| = {mean}"
+                );
+            }
+        }
+        assert!(any_diff, "fp16 storage made no difference anywhere");
+    }
+
+    /// The kernel evaluated in f32 throughout, the way the shader does, from the Gpu positions.
+    fn kernel_f32(input: &RefInput) -> Vec<f32> {
+        let (w, h) = (input.width as i64, input.height as i64);
+        let pos = TexelPos::new(input);
+        let at = |x: i64, y: i64| pos.at(x, y).map(|v| v as f32);
+        let len = |v: [f32; 3]| (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+        let unit = |v: [f32; 3]| {
+            let l = len(v);
+            if l < 1e-30 {
+                [0.0; 3]
+            } else {
+                [v[0] / l, v[1] / l, v[2] / l]
+            }
+        };
+        let p = &input.params;
+        let offsets = taps(p.valleys);
+        let weight = |d: f32| {
+            if d > p.accept_radius {
+                ((p.reject_radius - d) * p.recip_fade_out_dist).clamp(0.0, 1.0)
+            } else {
+                0.0
+            }
+        };
+        let mut out = Vec::new();
+        for y in 0..h {
+            for x in 0..w {
+                let c = at(x, y);
+                if is_sky(input.depth[(y * w + x) as usize]) || c[2] > p.view_distance_discard {
+                    out.push(1.0);
+                    continue;
+                }
+                let d0 = len(c);
+                let mut occ = 0.0f32;
+                for o in offsets {
+                    let a = at(x + o[0] as i64, y + o[1] as i64);
+                    let b = at(x - o[0] as i64, y - o[1] as i64);
+                    let (wa, wb) = (weight(d0 - len(a)), weight(d0 - len(b)));
+                    if wa * wb > 0.0 {
+                        let u = unit([c[0] - a[0], c[1] - a[1], c[2] - a[2]]);
+                        let v = unit([c[0] - b[0], c[1] - b[1], c[2] - b[2]]);
+                        let t =
+                            ((u[0] * v[0] + u[1] * v[1] + u[2] * v[2]) + 0.9).clamp(0.0, 1.0) * 1.2;
+                        occ += wa * wb * t * t * t;
+                    }
+                }
+                let ao = 1.0 - (occ / offsets.len() as f32 * p.linear_intensity).clamp(0.0, 1.0);
+                let t = ((c[2] - p.view_distance_fade) * p.recip_fade_interval()).clamp(0.0, 1.0);
+                out.push(ao + (1.0 - ao) * t);
+            }
+        }
+        out
+    }
+
+    #[test]
+    fn an_f32_kernel_lands_in_the_range() {
+        use crate::testkit::metrics::{compare_to_range, compare_to_value};
+        for kind in SceneKind::all() {
+            let s = render(kind, W, H);
+            for normals in [false, true] {
+                let input = RefInput {
+                    width: W,
+                    height: H,
+                    depth: &s.depth,
+                    normals: if normals { Some(&s.normals) } else { None },
+                    camera: CameraConstants::new(&s.camera, FovMode::Amd),
+                    decode: NormalDecode::Signed,
+                    params: default_params(32),
+                    precision: Precision::Gpu,
+                };
+                let reference = hdao_layer(&input);
+                let f32_ao = kernel_f32(&input);
+                let range = compare_to_range(&f32_ao, &reference);
+                assert!(range.max_abs < 1e-5, "{kind:?} normals {normals}: {range}");
+                // Against the nominal value alone, only the tie pixels may be far off.
+                let value = compare_to_value(&f32_ao, &reference);
+                let far = f32_ao
+                    .iter()
+                    .zip(&reference)
+                    .filter(|(g, r)| (**g - r.value).abs() >= 1e-5);
+                assert!(
+                    far.clone().all(|(_, r)| r.is_ambiguous()),
+                    "{kind:?} normals {normals}: {value}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn output_pass_quantises_then_powers() {
+        let ao = [
+            AoRange {
+                lo: 0.5,
+                hi: 0.5,
+                value: 0.5,
+            },
+            AoRange {
+                lo: -0.2,
+                hi: 1.3,
+                value: 0.999,
+            },
+        ];
+        let q = output_pass(&ao, 1.0);
+        assert_eq!(q[0].value, (128.0f64 / 255.0) as f32);
+        assert_eq!((q[1].lo, q[1].hi, q[1].value), (0.0, 1.0, 1.0));
+        let q2 = output_pass(&ao, 2.0);
+        assert_eq!(q2[0].value, ((128.0f64 / 255.0).powi(2)) as f32);
+    }
+
+    #[test]
+    fn gpu_positions_match_the_shader_arithmetic() {
+        // One texel by hand: xy fp16, z f32.
+        let s = render(SceneKind::Room, 64, 36);
+        let input = RefInput {
+            width: 64,
+            height: 36,
+            depth: &s.depth,
+            normals: None,
+            camera: CameraConstants::new(&s.camera, FovMode::Amd),
+            decode: NormalDecode::Signed,
+            params: default_params(16),
+            precision: Precision::Gpu,
+        };
+        let pos = TexelPos::new(&input);
+        let (px, py) = (-3i64, 40i64); // outside: xy unclamped, z from texel (0, 35)
+        let cam = input.camera;
+        let d = s.depth[35 * 64];
+        let z = cam.q_times_near / (cam.q - d);
+        let nx = (px as f32 + 0.5) * (2.0f64 / 64.0) as f32 - 1.0;
+        let ny = (py as f32 + 0.5) * (2.0f64 / 36.0) as f32 - 1.0;
+        let want = [
+            round_to_f16(nx * z * cam.tan_half_fov_h) as f64,
+            round_to_f16(ny * z * -cam.tan_half_fov_v) as f64,
+            z as f64,
+        ];
+        assert_eq!(pos.at(px, py), want);
+        // With normals the whole position is the clamped texel's.
+        let with_n = RefInput {
+            normals: Some(&s.normals),
+            ..input
+        };
+        let pos_n = TexelPos::new(&with_n);
+        assert_eq!(pos_n.at(px, py), pos_n.at(0, 35));
+    }
+}

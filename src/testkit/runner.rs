@@ -1,0 +1,136 @@
+//! Runs the library through its C entry points on the embedded device, from host memory:
+//! what the tests, the demo and the benchmark share.
+
+use crate::ffi::api::*;
+use crate::ffi::desc::*;
+use crate::hdao::{CameraConstants, FovMode, LayerParams, NormalDecode};
+use crate::testkit::reference::{self, AoRange, Precision, RefInput};
+use crate::testkit::scenes::Scene;
+
+/// An embedded-device context (validation on when `validation`), released on drop.
+pub struct HostRunner {
+    pub desc: AO_DESC,
+}
+
+/// What a run asks for besides the scene.
+#[derive(Clone, Copy, Debug)]
+pub struct RunConfig {
+    pub valleys: usize,
+    pub normals: Option<NormalDecode>,
+    pub fov_mode: FovMode,
+    pub params: LayerParams,
+}
+
+impl RunConfig {
+    pub fn new(valleys: usize, normals: Option<NormalDecode>) -> Self {
+        RunConfig { valleys, normals, fov_mode: FovMode::Amd, params: crate::testkit::default_params(valleys) }
+    }
+}
+
+pub fn check(code: AO_RETURN_CODE, what: &str) -> Result<(), String> {
+    if code == AO_RETURN_CODE::AO_RETURN_CODE_SUCCESS {
+        Ok(())
+    } else {
+        Err(format!("{what}: {}", code_name(code)))
+    }
+}
+
+impl HostRunner {
+    /// `validation`: turn on VK_LAYER_KHRONOS_validation for the embedded instance (this sets
+    /// AMD_AO_VALIDATION=1 for the process; call it before any other thread uses Vulkan).
+    pub fn new(validation: bool) -> Result<HostRunner, String> {
+        if validation {
+            std::env::set_var(crate::vk::device::ENV_VALIDATION, "1");
+        }
+        let mut desc = crate::settings::default_desc();
+        desc.m_RtvOutputFormat = ash::vk::Format::UNDEFINED; // host-memory use only
+        desc.m_EnableVerboseLogging = std::env::var("AMD_AO_VERBOSE").is_ok_and(|v| v == "1");
+        check(AO_Initialize(&mut desc), "AO_Initialize")?;
+        Ok(HostRunner { desc })
+    }
+
+    pub fn device_name(&self) -> String {
+        let mut buf = [0 as std::os::raw::c_char; 256];
+        if AO_GetDeviceName(&self.desc, buf.as_mut_ptr(), 256) != AO_RETURN_CODE::AO_RETURN_CODE_SUCCESS {
+            return "unknown".into();
+        }
+        // SAFETY: NUL-terminated by AO_GetDeviceName.
+        unsafe { std::ffi::CStr::from_ptr(buf.as_ptr()) }.to_string_lossy().into_owned()
+    }
+
+    /// Fills the desc's per-frame fields for `scene` and `cfg`.
+    pub fn configure(&mut self, scene: &Scene, cfg: &RunConfig) {
+        let d = &mut self.desc;
+        d.m_SrvSize = AO_UINT2 { x: scene.width, y: scene.height };
+        d.m_Camera = AO_CAMERA {
+            m_Fov: scene.camera.fov,
+            m_Aspect: scene.camera.aspect,
+            m_NearPlane: scene.camera.near,
+            m_FarPlane: scene.camera.far,
+        };
+        d.m_FovMode = match cfg.fov_mode {
+            FovMode::Amd => AO_FOV_MODE::AO_FOV_MODE_AMD as u32,
+            FovMode::Exact => AO_FOV_MODE::AO_FOV_MODE_EXACT as u32,
+        };
+        d.m_NormalOption = cfg.normals.is_some() as u32;
+        d.m_NormalDecode = cfg.normals.map(|n| n.index()).unwrap_or(0);
+        d.m_SampleCount[0] = match cfg.valleys {
+            8 => 0,
+            16 => 1,
+            24 => 2,
+            _ => 3,
+        };
+        let p = &cfg.params;
+        d.m_RejectRadius[0] = p.reject_radius;
+        d.m_AcceptRadius[0] = p.accept_radius;
+        d.m_RecipFadeOutDist[0] = p.recip_fade_out_dist;
+        d.m_LinearIntensity[0] = p.linear_intensity;
+        d.m_NormalScale[0] = p.normal_scale;
+        d.m_ViewDistanceFade[0] = p.view_distance_fade;
+        d.m_ViewDistanceDiscard[0] = p.view_distance_discard;
+        d.m_PowIntensity[0] = p.pow_intensity;
+    }
+
+    /// The normals as the run feeds them: raw for Signed and Amd, n*0.5+0.5 for Unorm.
+    pub fn normals_for(scene: &Scene, decode: NormalDecode) -> Vec<[f32; 4]> {
+        match decode {
+            NormalDecode::Unorm => crate::testkit::scenes::encode_normals_unorm(&scene.normals),
+            _ => scene.normals.clone(),
+        }
+    }
+
+    /// One frame through AO_RenderHostMemory; returns the AO and the pass timings.
+    pub fn run(&mut self, scene: &Scene, cfg: &RunConfig) -> Result<(Vec<f32>, AO_TIMINGS), String> {
+        self.configure(scene, cfg);
+        let n = scene.width as usize * scene.height as usize;
+        let mut out = vec![f32::NAN; n];
+        let normals = cfg.normals.map(|dec| Self::normals_for(scene, dec));
+        let nptr = normals.as_ref().map(|v| v.as_ptr() as *const f32).unwrap_or(std::ptr::null());
+        check(AO_RenderHostMemory(&self.desc, scene.depth.as_ptr(), nptr, out.as_mut_ptr()), "AO_RenderHostMemory")?;
+        let mut t = AO_TIMINGS::default();
+        let _ = AO_GetTimings(&self.desc, &mut t);
+        Ok((out, t))
+    }
+}
+
+impl Drop for HostRunner {
+    fn drop(&mut self) {
+        let _ = AO_Release(&mut self.desc);
+    }
+}
+
+/// The CPU reference of what the host path returns for `scene` and `cfg`.
+pub fn reference_output(scene: &Scene, cfg: &RunConfig, precision: Precision) -> Vec<AoRange> {
+    let normals = cfg.normals.map(|dec| HostRunner::normals_for(scene, dec));
+    let input = RefInput {
+        width: scene.width,
+        height: scene.height,
+        depth: &scene.depth,
+        normals: normals.as_deref(),
+        camera: CameraConstants::new(&scene.camera, cfg.fov_mode),
+        decode: cfg.normals.unwrap_or(NormalDecode::Amd),
+        params: cfg.params,
+        precision,
+    };
+    reference::output_pass(&reference::hdao_layer(&input), cfg.params.pow_intensity)
+}

@@ -1,0 +1,4 @@
+//! The Vulkan layer: one module per concept. Only `vk/` and `passes/` call ash.
+pub mod device;
+pub mod pipeline;
+pub mod resources;

@@ -1,0 +1,118 @@
+//! Shader modules, layouts and pipelines.
+
+use super::device::Gpu;
+use crate::error::{AoError, AoResult, VkResultExt};
+use ash::vk;
+
+pub fn shader_module(gpu: &Gpu, spv: &[u8]) -> AoResult<vk::ShaderModule> {
+    let words = ash::util::read_spv(&mut std::io::Cursor::new(spv))
+        .map_err(|e| AoError::new(crate::ffi::desc::AO_RETURN_CODE::AO_RETURN_CODE_FAIL, format!("bad SPIR-V: {e}")))?;
+    let info = vk::ShaderModuleCreateInfo::default().code(&words);
+    // SAFETY: valid SPIR-V (spirv-val checked); destroyed by the caller.
+    unsafe { gpu.device.create_shader_module(&info, None) }.vk("vkCreateShaderModule")
+}
+
+pub fn set_layout(gpu: &Gpu, bindings: &[vk::DescriptorSetLayoutBinding]) -> AoResult<vk::DescriptorSetLayout> {
+    let info = vk::DescriptorSetLayoutCreateInfo::default().bindings(bindings);
+    // SAFETY: valid create info.
+    unsafe { gpu.device.create_descriptor_set_layout(&info, None) }.vk("vkCreateDescriptorSetLayout")
+}
+
+pub fn pipeline_layout(
+    gpu: &Gpu,
+    set_layout: vk::DescriptorSetLayout,
+    stages: vk::ShaderStageFlags,
+    push_size: u32,
+) -> AoResult<vk::PipelineLayout> {
+    let sets = [set_layout];
+    let ranges = [vk::PushConstantRange { stage_flags: stages, offset: 0, size: push_size }];
+    let info = vk::PipelineLayoutCreateInfo::default().set_layouts(&sets).push_constant_ranges(&ranges);
+    // SAFETY: valid create info.
+    unsafe { gpu.device.create_pipeline_layout(&info, None) }.vk("vkCreatePipelineLayout")
+}
+
+/// Specialization data: (constant id, u32 value) pairs.
+pub struct Specialization {
+    entries: Vec<vk::SpecializationMapEntry>,
+    data: Vec<u8>,
+}
+
+impl Specialization {
+    pub fn new(values: &[(u32, u32)]) -> Self {
+        let mut entries = Vec::new();
+        let mut data = Vec::new();
+        for (i, &(id, v)) in values.iter().enumerate() {
+            entries.push(vk::SpecializationMapEntry { constant_id: id, offset: (i * 4) as u32, size: 4 });
+            data.extend_from_slice(&v.to_ne_bytes());
+        }
+        Specialization { entries, data }
+    }
+    pub fn info(&self) -> vk::SpecializationInfo<'_> {
+        vk::SpecializationInfo::default().map_entries(&self.entries).data(&self.data)
+    }
+}
+
+pub fn compute_pipeline(
+    gpu: &Gpu,
+    layout: vk::PipelineLayout,
+    module: vk::ShaderModule,
+    spec: &Specialization,
+) -> AoResult<vk::Pipeline> {
+    let spec_info = spec.info();
+    let stage = vk::PipelineShaderStageCreateInfo::default()
+        .stage(vk::ShaderStageFlags::COMPUTE)
+        .module(module)
+        .name(c"main")
+        .specialization_info(&spec_info);
+    let info = [vk::ComputePipelineCreateInfo::default().stage(stage).layout(layout)];
+    // SAFETY: valid create info.
+    unsafe { gpu.device.create_compute_pipelines(vk::PipelineCache::null(), &info, None) }
+        .map_err(|(_, r)| AoError::vulkan("vkCreateComputePipelines", r))
+        .map(|p| p[0])
+}
+
+/// A full-screen-triangle graphics pipeline for dynamic rendering into one colour attachment.
+pub fn fullscreen_pipeline(
+    gpu: &Gpu,
+    layout: vk::PipelineLayout,
+    vert: vk::ShaderModule,
+    frag: vk::ShaderModule,
+    format: vk::Format,
+    blend: vk::PipelineColorBlendAttachmentState,
+) -> AoResult<vk::Pipeline> {
+    let stages = [
+        vk::PipelineShaderStageCreateInfo::default().stage(vk::ShaderStageFlags::VERTEX).module(vert).name(c"main"),
+        vk::PipelineShaderStageCreateInfo::default().stage(vk::ShaderStageFlags::FRAGMENT).module(frag).name(c"main"),
+    ];
+    let vertex_input = vk::PipelineVertexInputStateCreateInfo::default();
+    let input_assembly =
+        vk::PipelineInputAssemblyStateCreateInfo::default().topology(vk::PrimitiveTopology::TRIANGLE_LIST);
+    let viewport = vk::PipelineViewportStateCreateInfo::default().viewport_count(1).scissor_count(1);
+    let raster = vk::PipelineRasterizationStateCreateInfo::default()
+        .polygon_mode(vk::PolygonMode::FILL)
+        .cull_mode(vk::CullModeFlags::NONE)
+        .front_face(vk::FrontFace::COUNTER_CLOCKWISE)
+        .line_width(1.0);
+    let multisample = vk::PipelineMultisampleStateCreateInfo::default().rasterization_samples(vk::SampleCountFlags::TYPE_1);
+    let attachments = [blend];
+    let color_blend = vk::PipelineColorBlendStateCreateInfo::default().attachments(&attachments);
+    let dynamic = [vk::DynamicState::VIEWPORT, vk::DynamicState::SCISSOR];
+    let dynamic_state = vk::PipelineDynamicStateCreateInfo::default().dynamic_states(&dynamic);
+    let formats = [format];
+    let mut rendering = vk::PipelineRenderingCreateInfo::default().color_attachment_formats(&formats);
+    let info = [vk::GraphicsPipelineCreateInfo::default()
+        .stages(&stages)
+        .vertex_input_state(&vertex_input)
+        .input_assembly_state(&input_assembly)
+        .viewport_state(&viewport)
+        .rasterization_state(&raster)
+        .multisample_state(&multisample)
+        .color_blend_state(&color_blend)
+        .dynamic_state(&dynamic_state)
+        .layout(layout)
+        .push_next(&mut rendering)];
+    // SAFETY: valid create info.
+    unsafe { gpu.device.create_graphics_pipelines(vk::PipelineCache::null(), &info, None) }
+        .map_err(|(_, r)| AoError::vulkan("vkCreateGraphicsPipelines", r))
+        .map(|p| p[0])
+}

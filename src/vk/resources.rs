@@ -1,0 +1,144 @@
+//! Images and buffers with their own memory (one allocation each: the library owns a handful).
+
+use super::device::Gpu;
+use crate::error::{AoResult, VkResultExt};
+use ash::vk;
+
+/// A 2D image, its memory and one view.
+pub struct Image {
+    pub image: vk::Image,
+    pub memory: vk::DeviceMemory,
+    pub view: vk::ImageView,
+    pub format: vk::Format,
+    pub extent: vk::Extent2D,
+}
+
+impl Image {
+    pub fn new(
+        gpu: &Gpu,
+        format: vk::Format,
+        extent: vk::Extent2D,
+        usage: vk::ImageUsageFlags,
+        aspect: vk::ImageAspectFlags,
+    ) -> AoResult<Image> {
+        let d = &gpu.device;
+        let info = vk::ImageCreateInfo::default()
+            .image_type(vk::ImageType::TYPE_2D)
+            .format(format)
+            .extent(vk::Extent3D { width: extent.width, height: extent.height, depth: 1 })
+            .mip_levels(1)
+            .array_layers(1)
+            .samples(vk::SampleCountFlags::TYPE_1)
+            .tiling(vk::ImageTiling::OPTIMAL)
+            .usage(usage)
+            .sharing_mode(vk::SharingMode::EXCLUSIVE)
+            .initial_layout(vk::ImageLayout::UNDEFINED);
+        // SAFETY: valid create infos; every object is destroyed in `destroy` or on the error path.
+        unsafe {
+            let image = d.create_image(&info, None).vk("vkCreateImage")?;
+            let req = d.get_image_memory_requirements(image);
+            let memory = match gpu
+                .memory_type(req.memory_type_bits, vk::MemoryPropertyFlags::DEVICE_LOCAL)
+                .and_then(|t| {
+                    let alloc = vk::MemoryAllocateInfo::default().allocation_size(req.size).memory_type_index(t);
+                    d.allocate_memory(&alloc, None).vk("vkAllocateMemory")
+                }) {
+                Ok(m) => m,
+                Err(e) => {
+                    d.destroy_image(image, None);
+                    return Err(e);
+                }
+            };
+            if let Err(e) = d.bind_image_memory(image, memory, 0).vk("vkBindImageMemory") {
+                d.destroy_image(image, None);
+                d.free_memory(memory, None);
+                return Err(e);
+            }
+            let view_info = vk::ImageViewCreateInfo::default()
+                .image(image)
+                .view_type(vk::ImageViewType::TYPE_2D)
+                .format(format)
+                .subresource_range(subresource(aspect));
+            let view = match d.create_image_view(&view_info, None).vk("vkCreateImageView") {
+                Ok(v) => v,
+                Err(e) => {
+                    d.destroy_image(image, None);
+                    d.free_memory(memory, None);
+                    return Err(e);
+                }
+            };
+            Ok(Image { image, memory, view, format, extent })
+        }
+    }
+
+    pub fn destroy(&mut self, gpu: &Gpu) {
+        // SAFETY: the GPU is idle with respect to this image (callers wait first).
+        unsafe {
+            gpu.device.destroy_image_view(self.view, None);
+            gpu.device.destroy_image(self.image, None);
+            gpu.device.free_memory(self.memory, None);
+        }
+        self.view = vk::ImageView::null();
+        self.image = vk::Image::null();
+        self.memory = vk::DeviceMemory::null();
+    }
+}
+
+pub fn subresource(aspect: vk::ImageAspectFlags) -> vk::ImageSubresourceRange {
+    vk::ImageSubresourceRange { aspect_mask: aspect, base_mip_level: 0, level_count: 1, base_array_layer: 0, layer_count: 1 }
+}
+
+/// A host-visible, coherent buffer, persistently mapped.
+pub struct HostBuffer {
+    pub buffer: vk::Buffer,
+    pub memory: vk::DeviceMemory,
+    pub mapped: *mut u8,
+    pub size: u64,
+}
+
+impl HostBuffer {
+    pub fn new(gpu: &Gpu, size: u64, usage: vk::BufferUsageFlags) -> AoResult<HostBuffer> {
+        let d = &gpu.device;
+        let info = vk::BufferCreateInfo::default().size(size.max(4)).usage(usage).sharing_mode(vk::SharingMode::EXCLUSIVE);
+        // SAFETY: valid create infos; destroyed in `destroy` or on the error path.
+        unsafe {
+            let buffer = d.create_buffer(&info, None).vk("vkCreateBuffer")?;
+            let req = d.get_buffer_memory_requirements(buffer);
+            let want = vk::MemoryPropertyFlags::HOST_VISIBLE | vk::MemoryPropertyFlags::HOST_COHERENT;
+            let memory = match gpu.memory_type(req.memory_type_bits, want).and_then(|t| {
+                let alloc = vk::MemoryAllocateInfo::default().allocation_size(req.size).memory_type_index(t);
+                d.allocate_memory(&alloc, None).vk("vkAllocateMemory")
+            }) {
+                Ok(m) => m,
+                Err(e) => {
+                    d.destroy_buffer(buffer, None);
+                    return Err(e);
+                }
+            };
+            let mapped = match d
+                .bind_buffer_memory(buffer, memory, 0)
+                .vk("vkBindBufferMemory")
+                .and_then(|_| d.map_memory(memory, 0, vk::WHOLE_SIZE, vk::MemoryMapFlags::empty()).vk("vkMapMemory"))
+            {
+                Ok(p) => p as *mut u8,
+                Err(e) => {
+                    d.destroy_buffer(buffer, None);
+                    d.free_memory(memory, None);
+                    return Err(e);
+                }
+            };
+            Ok(HostBuffer { buffer, memory, mapped, size })
+        }
+    }
+
+    pub fn destroy(&mut self, gpu: &Gpu) {
+        // SAFETY: the GPU is done with the buffer (callers wait on their fence first).
+        unsafe {
+            gpu.device.destroy_buffer(self.buffer, None);
+            gpu.device.free_memory(self.memory, None);
+        }
+        self.buffer = vk::Buffer::null();
+        self.memory = vk::DeviceMemory::null();
+        self.mapped = std::ptr::null_mut();
+    }
+}
