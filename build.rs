@@ -6,6 +6,7 @@ use std::path::PathBuf;
 fn main() {
     let root = PathBuf::from(std::env::var("CARGO_MANIFEST_DIR").expect("cargo sets CARGO_MANIFEST_DIR"));
     let out = PathBuf::from(std::env::var("OUT_DIR").expect("cargo sets OUT_DIR"));
+    println!("cargo:rerun-if-env-changed=AMD_AO_WRITE_HEADER");
     for f in ["src/ffi/desc.rs", "src/ffi/api.rs", "cbindgen.toml", "build.rs"] {
         println!("cargo:rerun-if-changed={f}");
     }

@@ -102,18 +102,19 @@ pub fn hdao_layer(input: &RefInput) -> Vec<AoRange> {
 }
 
 /// What the output pass writes: the R8_UNORM store (round(clamp(a, 0, 1) · 255) / 255), then
-/// `q.powf(pow_intensity)`; applied to `lo`, `hi` and `value` each.
+/// `q.powf(pow_intensity)`; applied to `lo`, `hi` and `value` each. The GPU's f32 AO may sit on
+/// the other side of a rounding midpoint than the f64 value: within `R8_TIE` (in 1/255 units)
+/// of a midpoint the interval takes both neighbours, since `pow` later magnifies a one-step
+/// difference (×p near 1).
 pub fn output_pass(ao: &[AoRange], pow_intensity: f32) -> Vec<AoRange> {
+    const R8_TIE: f64 = 1e-3;
     let p = pow_intensity as f64;
-    let f = |a: f32| -> f32 {
-        let q = ((a as f64).clamp(0.0, 1.0) * 255.0).round() / 255.0;
-        q.powf(p) as f32
-    };
+    let quant = |a: f32, bias: f64| -> f64 { ((a as f64).clamp(0.0, 1.0) * 255.0 + bias).round().clamp(0.0, 255.0) / 255.0 };
     ao.iter()
         .map(|r| AoRange {
-            lo: f(r.lo),
-            hi: f(r.hi),
-            value: f(r.value),
+            lo: quant(r.lo, -R8_TIE).powf(p) as f32,
+            hi: quant(r.hi, R8_TIE).powf(p) as f32,
+            value: quant(r.value, 0.0).powf(p) as f32,
         })
         .collect()
 }

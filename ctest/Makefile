@@ -1,0 +1,75 @@
+# C tests of amd_ao: they link the real shared library and use it as an engine would.
+#
+#   make            build everything (header checks, the slide, the harness)
+#   make run        build, then run the harness on lavapipe (unless VK_ICD_FILENAMES is set)
+#   make valgrind   run the harness under valgrind (slow)
+#   make clean
+#
+# LIBDIR holds libamd_ao.so (default: the crate's release build), INCDIR holds AMD_AO.h.
+
+LIBDIR ?= ../target/release
+INCDIR ?= ../include
+BUILD  := build
+
+LVP_ICD := /usr/share/vulkan/icd.d/lvp_icd.x86_64.json
+
+C_STD    := -std=c99 -Wall -Wextra -Werror -pedantic
+CXX_STD  := -std=c++17 -Wall -Wextra -Werror -pedantic
+OPT      ?= -O2 -g
+CPPFLAGS := -I$(INCDIR)
+AO_LIBS  := -L$(LIBDIR) -lamd_ao -Wl,-rpath,$(abspath $(LIBDIR))
+VK_LIBS  := -lvulkan
+
+HEADER := $(INCDIR)/AMD_AO.h
+LIB    := $(LIBDIR)/libamd_ao.so
+
+# Runs a program on lavapipe unless the caller chose an ICD.
+WITH_ICD := VK_ICD_FILENAMES="$${VK_ICD_FILENAMES:-$(LVP_ICD)}"
+
+VALGRIND ?= valgrind
+VALGRIND_FLAGS := --error-exitcode=1 --leak-check=full --errors-for-leak-kinds=definite \
+                  --suppressions=valgrind.supp --num-callers=40
+
+.PHONY: all run run-slide header slide harness valgrind clean
+
+all: header slide harness
+
+# The header alone, as C99 and as C++17: a warning is a build failure.
+header: $(BUILD)/header_c99 $(BUILD)/header_cpp
+
+slide: $(BUILD)/slide
+
+harness: $(BUILD)/harness
+
+$(BUILD):
+	mkdir -p $@
+
+$(LIB):
+	@echo "ctest: $(LIB) is missing; build the library first (cargo build --release) or set LIBDIR" >&2
+	@exit 1
+
+$(BUILD)/header_c99: header_c99.c $(HEADER) | $(BUILD)
+	$(CC) $(C_STD) $(OPT) $(CPPFLAGS) -o $@ $<
+
+$(BUILD)/header_cpp: header_cpp.cpp $(HEADER) | $(BUILD)
+	$(CXX) $(CXX_STD) $(OPT) $(CPPFLAGS) -o $@ $<
+
+$(BUILD)/slide: slide.cpp $(HEADER) $(LIB) | $(BUILD)
+	$(CXX) $(CXX_STD) $(OPT) $(CPPFLAGS) -o $@ $< $(AO_LIBS) $(VK_LIBS)
+
+$(BUILD)/harness: harness.c $(HEADER) $(LIB) | $(BUILD)
+	$(CC) $(C_STD) $(OPT) $(CPPFLAGS) -o $@ $< $(AO_LIBS) $(VK_LIBS) -lm
+
+run: header slide harness
+	$(WITH_ICD) ./$(BUILD)/harness
+
+# Runs the slide's code on the embedded device (not part of `run`).
+run-slide: slide
+	$(WITH_ICD) ./$(BUILD)/slide
+
+# The watchdog is off: lavapipe and the validation layer are many times slower under valgrind.
+valgrind: harness
+	$(WITH_ICD) AO_HARNESS_TIMEOUT=0 $(VALGRIND) $(VALGRIND_FLAGS) ./$(BUILD)/harness
+
+clean:
+	rm -rf $(BUILD)
