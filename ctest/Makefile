@@ -17,11 +17,17 @@ C_STD    := -std=c99 -Wall -Wextra -Werror -pedantic
 CXX_STD  := -std=c++17 -Wall -Wextra -Werror -pedantic
 OPT      ?= -O2 -g
 CPPFLAGS := -I$(INCDIR)
-AO_LIBS  := -L$(LIBDIR) -lamd_ao -Wl,-rpath,$(abspath $(LIBDIR))
 VK_LIBS  := -lvulkan
 
 HEADER := $(INCDIR)/AMD_AO.h
 LIB    := $(LIBDIR)/libamd_ao.so
+
+# The library's soname (libamd_ao.so.0, set by build.rs) is what the programs ask for at run
+# time, but cargo writes only libamd_ao.so. Where LIBDIR has no file of that name, a link to
+# the library in $(BUILD)/lib stands in for it (a second rpath, searched after LIBDIR's).
+SONAME   := $(shell readelf -d $(LIB) 2>/dev/null | sed -n 's/.*Library soname: \[\(.*\)\].*/\1/p')
+SOLINK   := $(if $(SONAME),$(BUILD)/lib/$(SONAME))
+AO_LIBS  := -L$(LIBDIR) -lamd_ao -Wl,-rpath,$(abspath $(LIBDIR)) -Wl,-rpath,$(abspath $(BUILD)/lib)
 
 # Runs a program on lavapipe unless the caller chose an ICD.
 WITH_ICD := VK_ICD_FILENAMES="$${VK_ICD_FILENAMES:-$(LVP_ICD)}"
@@ -44,6 +50,12 @@ harness: $(BUILD)/harness
 $(BUILD):
 	mkdir -p $@
 
+ifneq ($(SOLINK),)
+$(SOLINK): $(LIB)
+	mkdir -p $(dir $@)
+	ln -sf $(abspath $(LIB)) $@
+endif
+
 $(LIB):
 	@echo "ctest: $(LIB) is missing; build the library first (cargo build --release) or set LIBDIR" >&2
 	@exit 1
@@ -54,10 +66,10 @@ $(BUILD)/header_c99: header_c99.c $(HEADER) | $(BUILD)
 $(BUILD)/header_cpp: header_cpp.cpp $(HEADER) | $(BUILD)
 	$(CXX) $(CXX_STD) $(OPT) $(CPPFLAGS) -o $@ $<
 
-$(BUILD)/slide: slide.cpp $(HEADER) $(LIB) | $(BUILD)
+$(BUILD)/slide: slide.cpp $(HEADER) $(LIB) $(SOLINK) | $(BUILD)
 	$(CXX) $(CXX_STD) $(OPT) $(CPPFLAGS) -o $@ $< $(AO_LIBS) $(VK_LIBS)
 
-$(BUILD)/harness: harness.c $(HEADER) $(LIB) | $(BUILD)
+$(BUILD)/harness: harness.c $(HEADER) $(LIB) $(SOLINK) | $(BUILD)
 	$(CC) $(C_STD) $(OPT) $(CPPFLAGS) -o $@ $< $(AO_LIBS) $(VK_LIBS) -lm
 
 run: header slide harness

@@ -181,13 +181,15 @@ int main()
     OnFrameRender(DXUTGetD3D11DeviceContext());
     failed += expect("slide AO_Render with normals, without a command buffer", AO_Render(g_AO_DESC),
                      AO_RETURN_CODE_INVALID_DEVICE_CONTEXT);
-    if (g_TimerDepth != 0) {
-        std::printf("FAIL slide timer: unbalanced\n");
+    if (g_TimerDepth == 0) {
+        std::printf("ok   slide TIMER_Begin/TIMER_End balanced\n");
+    } else {
+        std::printf("FAIL slide TIMER_Begin/TIMER_End balanced: depth %d\n", g_TimerDepth);
         ++failed;
     }
 
     failed += expect("slide AO_Release", AO_Release(g_AO_DESC), AO_RETURN_CODE_SUCCESS);
-    int total = 5;
+    const int total = 6;
     std::printf("%d passed, %d failed\n", total - failed, failed);
     return failed == 0 ? 0 : 1;
 }

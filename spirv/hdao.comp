@@ -3,6 +3,7 @@
 // apron) of view-space positions into shared memory (xy as fp16 pair, z as fp32: 8 B a texel,
 // 32 KiB a group), then each thread tests its valley pairs (hdao-reference.md 2.3-2.4).
 #extension GL_GOOGLE_include_directive : require
+#extension GL_EXT_control_flow_attributes : require
 #include "common.glsl"
 
 layout(local_size_x = 32, local_size_y = 32, local_size_z = 1) in;
@@ -81,7 +82,9 @@ void main() {
     }
     float D0 = length(P);
     float occ = 0.0;
-    for (int k = 0; k < VALLEYS; ++k) {
+    // Unrolled so every tap offset is a constant (a loop over a constant array indexed at run
+    // time costs up to 7x on llvmpipe at 16 and 24 valleys).
+    [[unroll]] for (int k = 0; k < VALLEYS; ++k) {
         ivec2 o = tap_offset(VALLEYS, k);
         occ += valley(P, D0, cached(c + o), cached(c - o),
                       pc.reject_radius, pc.accept_radius, pc.recip_fade_out_dist);
