@@ -6,7 +6,8 @@
 //! frames in flight. Validation (with synchronisation validation) is on in every test.
 //!
 //! Tolerance against the host result (R32_SFLOAT written by the same output pass): 1/255 plus
-//! the target format's own rounding: 0.5/255 for UNORM8, half an fp16 ulp (|v| * 2^-11) for
+//! the target format's own rounding: 0.5/255 for UNORM8, one fp16 ulp (|v| * 2^-10: Vulkan lets
+//! the conversion to a 16-bit float attachment round toward zero, and lavapipe does) for
 //! SFLOAT16, |v| * f32::EPSILON for SFLOAT32. Blended results: 2/255.
 
 use amd_ao::ffi::api::*;
@@ -400,7 +401,7 @@ fn rgba8(format: vk::Format, bytes: &[u8]) -> Vec<[u8; 4]> {
 fn format_rounding(format: vk::Format, v: f32) -> f32 {
     match format {
         vk::Format::R8_UNORM | vk::Format::R8G8B8A8_UNORM | vk::Format::B8G8R8A8_UNORM => 0.5 / 255.0,
-        vk::Format::R16_SFLOAT | vk::Format::R16G16B16A16_SFLOAT => v.abs() / 2048.0,
+        vk::Format::R16_SFLOAT | vk::Format::R16G16B16A16_SFLOAT => v.abs() / 1024.0,
         _ => v.abs() * f32::EPSILON,
     }
 }
@@ -658,6 +659,12 @@ fn unsupported_formats_are_refused_at_resize() {
             Some([0.0; 4]), "RGBA8 after the Resize back");
         let worst = compare("RGBA8 after the Resize back", &decode(good, &bytes), &all, |p| ao[p], |v| tolerance(good, v));
         eprintln!("  RGBA8 after the Resize back: max |engine - host| = {worst:.3e}");
+
+        // A supported format that this Resize did not build: RESIZE_REQUIRED, nothing recorded.
+        desc.m_RtvOutputFormat = vk::Format::B8G8R8A8_UNORM;
+        render_refused(&mut eng, desc, &depth, &out, &bytes, Rc::AO_RETURN_CODE_RESIZE_REQUIRED,
+            "m_RtvOutputFormat changed from R8G8B8A8_UNORM to B8G8R8A8_UNORM without Resize");
+        desc.m_RtvOutputFormat = good;
     }
     finish(start, validation_before, "unsupported_formats_are_refused_at_resize");
 }
@@ -851,4 +858,39 @@ fn two_frames_in_flight() {
         }
     }
     finish(start, validation_before, "two_frames_in_flight");
+}
+
+/// The header: AO_Render returns RESIZE_REQUIRED when the output format or mask changed since
+/// the last AO_Resize. Fails today: Context::check_frame (src/context.rs) only asks whether a
+/// pipeline for the key exists, and Resize keeps the host-memory path's own R32_SFLOAT / mask R
+/// pipeline alive, so after any AO_RenderHostMemory that configuration renders without Resize.
+#[test]
+#[ignore = "library bug: the host path's R32_SFLOAT/mask R pipeline satisfies AO_Render's RESIZE_REQUIRED check"]
+fn host_paths_output_configuration_still_needs_resize() {
+    let _gpu = gpu_lock();
+    let start = Instant::now();
+    let scene = scenes::render(SceneKind::Room, W, H);
+    let mut runner = HostRunner::new(true).unwrap_or_else(|e| panic!("{e}"));
+    let validation_before = AO_GetValidationMessageCount();
+    let _ao = host_ao(&mut runner, &scene);
+    {
+        let mut eng = Engine::new(&runner.desc);
+        let depth = eng.depth_image(vk::Format::R32_SFLOAT, &scene.depth);
+        let desc = &mut runner.desc;
+        let format = vk::Format::R32_SFLOAT;
+        desc.m_RtvOutputFormat = format;
+        desc.m_OutputChannelsFlag = 1;
+        resize(desc, "R32_SFLOAT mask R");
+        let out = eng.output(format);
+        let bytes = render_frame(&mut eng, desc, &depth, &out, vk::ImageLayout::UNDEFINED, None, "R32_SFLOAT mask R");
+        desc.m_RtvOutputFormat = vk::Format::R8G8B8A8_UNORM;
+        desc.m_OutputChannelsFlag = 0xF;
+        resize(desc, "R8G8B8A8_UNORM mask 0xF");
+        desc.m_RtvOutputFormat = format;
+        desc.m_OutputChannelsFlag = 1;
+        render_refused(&mut eng, desc, &depth, &out, &bytes, Rc::AO_RETURN_CODE_RESIZE_REQUIRED,
+            "R32_SFLOAT mask R after AO_Resize built R8G8B8A8_UNORM mask 0xF");
+        desc.m_OutputChannelsFlag = 0xF;
+    }
+    finish(start, validation_before, "host_paths_output_configuration_still_needs_resize");
 }

@@ -3,7 +3,7 @@
 
 use crate::error::{AoError, AoResult, VkResultExt};
 use ash::vk;
-use std::ffi::{c_void, CStr, CString};
+use std::ffi::{c_void, CStr};
 use std::sync::atomic::{AtomicU32, Ordering};
 
 /// Validation messages (warning or error severity) seen by messengers this library installed.
@@ -212,44 +212,19 @@ impl Gpu {
 
     /// The limits and features the kernel needs (`hdao-reference.md` §5).
     pub fn check_support(&self) -> AoResult<()> {
-        let l = &self.props.limits;
-        let name = self.device_name();
-        if self.props.api_version < vk::API_VERSION_1_3 {
-            return Err(AoError::unsupported_device(format!("{name}: Vulkan 1.3 is required (dynamic rendering)")));
-        }
-        if l.max_compute_work_group_invocations < 1024
-            || l.max_compute_work_group_size[0] < 32
-            || l.max_compute_work_group_size[1] < 32
-        {
-            return Err(AoError::unsupported_device(format!(
-                "{name}: 32x32 = 1024 invocations per group are needed (device: {} max, {:?})",
-                l.max_compute_work_group_invocations, l.max_compute_work_group_size
-            )));
-        }
-        if l.max_compute_shared_memory_size < 32768 {
-            return Err(AoError::unsupported_device(format!(
-                "{name}: 32 KiB of shared memory are needed (device: {} B)",
-                l.max_compute_shared_memory_size
-            )));
-        }
-        if l.max_push_constants_size < 128 {
-            return Err(AoError::unsupported_device(format!("{name}: 128 B of push constants are needed")));
-        }
-        let f = unsafe { self.instance.get_physical_device_features(self.physical) };
-        if f.shader_storage_image_extended_formats != vk::TRUE {
-            return Err(AoError::unsupported_device(format!("{name}: shaderStorageImageExtendedFormats is needed (R8 storage)")));
-        }
         let mut f13 = vk::PhysicalDeviceVulkan13Features::default();
         let mut f2 = vk::PhysicalDeviceFeatures2::default().push_next(&mut f13);
+        // SAFETY: live physical device.
         unsafe { self.instance.get_physical_device_features2(self.physical, &mut f2) };
-        if f13.dynamic_rendering != vk::TRUE {
-            return Err(AoError::unsupported_device(format!("{name}: the dynamicRendering feature is needed")));
-        }
-        let r8 = self.format_features(vk::Format::R8_UNORM);
-        if !r8.contains(vk::FormatFeatureFlags::STORAGE_IMAGE | vk::FormatFeatureFlags::SAMPLED_IMAGE) {
-            return Err(AoError::unsupported_device(format!("{name}: R8_UNORM storage + sampled images are needed")));
-        }
-        Ok(())
+        let features = f2.features;
+        let support = Support {
+            api_version: self.props.api_version,
+            limits: self.props.limits,
+            storage_image_extended_formats: features.shader_storage_image_extended_formats == vk::TRUE,
+            dynamic_rendering: f13.dynamic_rendering == vk::TRUE,
+            r8: self.format_features(vk::Format::R8_UNORM),
+        };
+        support.check(&self.device_name())
     }
 
     pub fn format_features(&self, format: vk::Format) -> vk::FormatFeatureFlags {
@@ -331,7 +306,92 @@ unsafe extern "system" fn on_validation_message(
     vk::FALSE
 }
 
-/// A NUL-terminated copy for debug names and the like.
-pub fn cstring(s: &str) -> CString {
-    CString::new(s.replace('\0', " ")).unwrap_or_default()
+/// What AO_Initialize checks, as plain data (so a test can hand it a device that lacks things).
+#[derive(Clone, Copy)]
+pub struct Support {
+    pub api_version: u32,
+    pub limits: vk::PhysicalDeviceLimits,
+    pub storage_image_extended_formats: bool,
+    pub dynamic_rendering: bool,
+    pub r8: vk::FormatFeatureFlags,
+}
+
+impl Support {
+    pub fn check(&self, name: &str) -> AoResult<()> {
+        let l = &self.limits;
+        if self.api_version < vk::API_VERSION_1_3 {
+            return Err(AoError::unsupported_device(format!("{name}: Vulkan 1.3 is required (dynamic rendering)")));
+        }
+        if l.max_compute_work_group_invocations < 1024
+            || l.max_compute_work_group_size[0] < 32
+            || l.max_compute_work_group_size[1] < 32
+        {
+            return Err(AoError::unsupported_device(format!(
+                "{name}: 32x32 = 1024 invocations per group are needed (device: {} max, {:?})",
+                l.max_compute_work_group_invocations, l.max_compute_work_group_size
+            )));
+        }
+        if l.max_compute_shared_memory_size < 32768 {
+            return Err(AoError::unsupported_device(format!(
+                "{name}: 32 KiB of shared memory are needed (device: {} B)",
+                l.max_compute_shared_memory_size
+            )));
+        }
+        if l.max_push_constants_size < 128 {
+            return Err(AoError::unsupported_device(format!("{name}: 128 B of push constants are needed")));
+        }
+        if !self.storage_image_extended_formats {
+            return Err(AoError::unsupported_device(format!(
+                "{name}: shaderStorageImageExtendedFormats is needed (R8 storage)"
+            )));
+        }
+        if !self.dynamic_rendering {
+            return Err(AoError::unsupported_device(format!("{name}: the dynamicRendering feature is needed")));
+        }
+        if !self.r8.contains(vk::FormatFeatureFlags::STORAGE_IMAGE | vk::FormatFeatureFlags::SAMPLED_IMAGE) {
+            return Err(AoError::unsupported_device(format!("{name}: R8_UNORM storage + sampled images are needed")));
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::ffi::desc::AO_RETURN_CODE;
+
+    fn good() -> Support {
+        let mut limits = vk::PhysicalDeviceLimits::default();
+        limits.max_compute_work_group_invocations = 1024;
+        limits.max_compute_work_group_size = [1024, 1024, 64];
+        limits.max_compute_shared_memory_size = 32768;
+        limits.max_push_constants_size = 128;
+        Support {
+            api_version: vk::API_VERSION_1_3,
+            limits,
+            storage_image_extended_formats: true,
+            dynamic_rendering: true,
+            r8: vk::FormatFeatureFlags::STORAGE_IMAGE | vk::FormatFeatureFlags::SAMPLED_IMAGE,
+        }
+    }
+
+    #[test]
+    fn a_device_lacking_what_the_kernel_needs_is_unsupported() {
+        assert!(good().check("dev").is_ok());
+        let cases: [(&str, fn(&mut Support)); 7] = [
+            ("vulkan 1.2", |s| s.api_version = vk::API_VERSION_1_2),
+            ("512 invocations", |s| s.limits.max_compute_work_group_invocations = 512),
+            ("16 KiB shared", |s| s.limits.max_compute_shared_memory_size = 16384),
+            ("group y 16", |s| s.limits.max_compute_work_group_size[1] = 16),
+            ("no extended formats", |s| s.storage_image_extended_formats = false),
+            ("no dynamic rendering", |s| s.dynamic_rendering = false),
+            ("no r8 storage", |s| s.r8 = vk::FormatFeatureFlags::SAMPLED_IMAGE),
+        ];
+        for (name, edit) in cases {
+            let mut s = good();
+            edit(&mut s);
+            let e = s.check("dev").expect_err(name);
+            assert_eq!(e.code, AO_RETURN_CODE::AO_RETURN_CODE_UNSUPPORTED_DEVICE, "{name}");
+        }
+    }
 }
