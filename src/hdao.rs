@@ -176,7 +176,7 @@ pub fn sanitize_depth(d: f32) -> f32 {
 /// True where the kernel writes 1 without taking taps because the pixel is sky
 /// (hardware depth at or past the far plane, or NaN).
 pub fn is_sky(d: f32) -> bool {
-    !(d < 1.0)
+    d.partial_cmp(&1.0) != Some(std::cmp::Ordering::Less)
 }
 
 /// Hardware depth for view-space z (the inverse of [`CameraConstants::view_z`]), in f64:

@@ -1,6 +1,8 @@
 //! The exported C functions (`AO_*`). Each checks pointers, converts, calls the core, and
 //! returns an AO_RETURN_CODE; none lets a panic out.
 #![allow(non_snake_case)]
+// These are the C entry points: raw pointers are their interface, checked for NULL here.
+#![allow(clippy::not_unsafe_ptr_arg_deref)]
 
 use super::boundary::{context, desc_ref, guard, verbose};
 use super::desc::*;

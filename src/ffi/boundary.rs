@@ -7,7 +7,7 @@ use std::panic::{catch_unwind, AssertUnwindSafe};
 
 /// Runs `f`, turning an error into its code (logged with verbose logging) and a panic into
 /// AO_RETURN_CODE_FAIL. No panic crosses the C boundary.
-pub fn guard(name: &str, verbose: bool, f: impl FnOnce() -> AoResult<()>) -> AO_RETURN_CODE {
+pub(crate) fn guard(name: &str, verbose: bool, f: impl FnOnce() -> AoResult<()>) -> AO_RETURN_CODE {
     match catch_unwind(AssertUnwindSafe(f)) {
         Ok(Ok(())) => AO_RETURN_CODE::AO_RETURN_CODE_SUCCESS,
         Ok(Err(e)) => {
@@ -26,18 +26,18 @@ pub fn guard(name: &str, verbose: bool, f: impl FnOnce() -> AoResult<()>) -> AO_
 }
 
 /// The verbose flag of a desc pointer that may be NULL.
-pub fn verbose(desc: *const AO_DESC) -> bool {
+pub(crate) fn verbose(desc: *const AO_DESC) -> bool {
     // SAFETY: a non-NULL desc points at a live AO_DESC (the caller's contract).
     !desc.is_null() && unsafe { (*desc).m_EnableVerboseLogging }
 }
 
-pub fn desc_ref<'a>(desc: *const AO_DESC) -> AoResult<&'a AO_DESC> {
+pub(crate) fn desc_ref<'a>(desc: *const AO_DESC) -> AoResult<&'a AO_DESC> {
     // SAFETY: as above.
     unsafe { desc.as_ref() }.ok_or_else(|| AoError::invalid_pointer("the desc pointer is NULL"))
 }
 
 /// The context a desc holds.
-pub fn context<'a>(desc: &AO_DESC) -> AoResult<&'a mut Context> {
+pub(crate) fn context<'a>(desc: &AO_DESC) -> AoResult<&'a mut Context> {
     let p = desc.m_pOpaque as *mut Context;
     // SAFETY: m_pOpaque is NULL or the Box<Context> AO_Initialize stored; contexts are
     // externally synchronised (one thread at a time, README).

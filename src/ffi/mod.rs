@@ -1,5 +1,5 @@
 //! The C boundary: only this module knows about C. Entry points check pointers, convert the
 //! desc into Settings and call the core.
 pub mod api;
-pub mod boundary;
+pub(crate) mod boundary;
 pub mod desc;

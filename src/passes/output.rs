@@ -140,6 +140,7 @@ impl OutputPass {
     }
 
     /// Records the draw. The caller checked that the pipeline for `key` exists.
+    #[allow(clippy::too_many_arguments)]
     pub fn record(&self, gpu: &Gpu, cmd: vk::CommandBuffer, key: &OutputKey, target: vk::ImageView,
                   layout: vk::ImageLayout, extent: vk::Extent2D, pow_intensity: f32) {
         let Some(&(_, pipeline)) = self.pipelines.iter().find(|(k, _)| k == key) else { return };

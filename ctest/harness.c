@@ -1,0 +1,1288 @@
+/*
+ * The C test of amd_ao, written the way an engine uses the library: the harness owns a Vulkan
+ * 1.3 instance (with the Khronos validation layer and a messenger that counts every message),
+ * a device, the depth / normal / output images and the command buffer; it hands them to the
+ * library through AO_DESC, records AO_Render into its own command buffer between its own
+ * barriers, submits, and reads the output back. The result is checked against the library's
+ * host-memory path (on this device and on an embedded one), against closed forms of the scene
+ * (sky and a flat wall are unoccluded, the crease at a box is occluded), and every bad input
+ * is checked for its documented code.
+ *
+ * Output: one line per test (`ok   <name>` or `FAIL <name>: <detail>`), then one closing line
+ * `N passed, N failed`. The exit status is non-zero on any failure, and any validation message
+ * is a failure.
+ *
+ * Environment: AO_HARNESS_TIMEOUT (seconds before the watchdog aborts the run; 0 = none;
+ * default 60), AO_HARNESS_VERBOSE=1 (the library's verbose logging), AMD_AO_VALIDATION (set to
+ * 1 here unless given: validation of the embedded device the library creates).
+ */
+#define _POSIX_C_SOURCE 200112L /* setenv, alarm */
+
+#include "AMD_AO.h"
+
+#include <math.h>
+#include <stdarg.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+#include <vulkan/vulkan.h>
+
+/* ---- Results ----------------------------------------------------------------------------- */
+
+static unsigned g_passed;
+static unsigned g_failed;
+static unsigned g_validation_messages;
+
+static void report(int ok, const char *name, const char *fmt, ...)
+{
+    if (ok) {
+        printf("ok   %s\n", name);
+        g_passed++;
+    } else {
+        va_list ap;
+        printf("FAIL %s: ", name);
+        va_start(ap, fmt);
+        vprintf(fmt, ap);
+        va_end(ap);
+        printf("\n");
+        g_failed++;
+    }
+    fflush(stdout);
+}
+
+static const char *code_name(AO_RETURN_CODE c) { return AO_GetReturnCodeString((uint32_t)c); }
+
+static int expect_code(const char *name, AO_RETURN_CODE got, AO_RETURN_CODE want)
+{
+    report(got == want, name, "got %s (%u), expected %s", code_name(got), (unsigned)got, code_name(want));
+    return got == want;
+}
+
+static void print_summary(void) { printf("%u passed, %u failed\n", g_passed, g_failed); }
+
+/* A Vulkan call of the harness itself failed: nothing after it can be trusted. */
+static void fatal(const char *what, VkResult r)
+{
+    printf("FAIL harness setup: %s returned %d\n", what, (int)r);
+    g_failed++;
+    print_summary();
+    exit(1);
+}
+
+#define VK_OK(call)                                                                             \
+    do {                                                                                        \
+        VkResult vk_ok_r_ = (call);                                                             \
+        if (vk_ok_r_ != VK_SUCCESS) fatal(#call, vk_ok_r_);                                     \
+    } while (0)
+
+/* ---- The harness's Vulkan objects ---------------------------------------------------------- */
+
+typedef struct {
+    VkInstance instance;
+    VkDebugUtilsMessengerEXT messenger;
+    int validation;
+    VkPhysicalDevice physical;
+    VkPhysicalDeviceMemoryProperties memory;
+    VkDevice device;
+    uint32_t family;
+    VkQueue queue;
+    VkCommandPool pool;
+    VkCommandBuffer cmd;
+    VkFence fence;
+} Gpu;
+
+static Gpu g;
+
+static VKAPI_ATTR VkBool32 VKAPI_CALL on_message(VkDebugUtilsMessageSeverityFlagBitsEXT severity,
+                                                 VkDebugUtilsMessageTypeFlagsEXT types,
+                                                 const VkDebugUtilsMessengerCallbackDataEXT *data, void *user)
+{
+    (void)user;
+    g_validation_messages++;
+    printf("VALIDATION %s (types 0x%x): %s\n",
+           (severity & VK_DEBUG_UTILS_MESSAGE_SEVERITY_ERROR_BIT_EXT) ? "error" : "warning", (unsigned)types,
+           data && data->pMessage ? data->pMessage : "(no message)");
+    fflush(stdout);
+    return VK_FALSE;
+}
+
+static VkDebugUtilsMessengerCreateInfoEXT messenger_info(void)
+{
+    VkDebugUtilsMessengerCreateInfoEXT info;
+    memset(&info, 0, sizeof info);
+    info.sType = VK_STRUCTURE_TYPE_DEBUG_UTILS_MESSENGER_CREATE_INFO_EXT;
+    info.messageSeverity = VK_DEBUG_UTILS_MESSAGE_SEVERITY_WARNING_BIT_EXT | VK_DEBUG_UTILS_MESSAGE_SEVERITY_ERROR_BIT_EXT;
+    info.messageType = VK_DEBUG_UTILS_MESSAGE_TYPE_VALIDATION_BIT_EXT | VK_DEBUG_UTILS_MESSAGE_TYPE_GENERAL_BIT_EXT;
+    info.pfnUserCallback = on_message;
+    return info;
+}
+
+static int has_layer(const char *name)
+{
+    uint32_t n = 0;
+    int found = 0;
+    VkLayerProperties *props;
+    if (vkEnumerateInstanceLayerProperties(&n, NULL) != VK_SUCCESS || n == 0) return 0;
+    props = calloc(n, sizeof *props);
+    if (!props) return 0;
+    if (vkEnumerateInstanceLayerProperties(&n, props) == VK_SUCCESS) {
+        uint32_t i;
+        for (i = 0; i < n; i++)
+            if (strcmp(props[i].layerName, name) == 0) found = 1;
+    }
+    free(props);
+    return found;
+}
+
+static void create_instance(void)
+{
+    static const char *layers[] = {"VK_LAYER_KHRONOS_validation"};
+    static const char *extensions[] = {VK_EXT_DEBUG_UTILS_EXTENSION_NAME};
+    VkApplicationInfo app;
+    VkInstanceCreateInfo info;
+    VkDebugUtilsMessengerCreateInfoEXT dbg = messenger_info();
+
+    g.validation = has_layer(layers[0]);
+    report(g.validation, "VK_LAYER_KHRONOS_validation is installed", "the layer is missing; running without it");
+
+    memset(&app, 0, sizeof app);
+    app.sType = VK_STRUCTURE_TYPE_APPLICATION_INFO;
+    app.pApplicationName = "amd_ao ctest harness";
+    app.pEngineName = "amd_ao ctest";
+    app.apiVersion = VK_API_VERSION_1_3;
+
+    memset(&info, 0, sizeof info);
+    info.sType = VK_STRUCTURE_TYPE_INSTANCE_CREATE_INFO;
+    info.pApplicationInfo = &app;
+    info.enabledExtensionCount = 1;
+    info.ppEnabledExtensionNames = extensions;
+    if (g.validation) {
+        info.enabledLayerCount = 1;
+        info.ppEnabledLayerNames = layers;
+    }
+    /* Also covers vkCreateInstance / vkDestroyInstance themselves. */
+    info.pNext = &dbg;
+    VK_OK(vkCreateInstance(&info, NULL, &g.instance));
+
+    {
+        PFN_vkCreateDebugUtilsMessengerEXT create = (PFN_vkCreateDebugUtilsMessengerEXT)vkGetInstanceProcAddr(
+            g.instance, "vkCreateDebugUtilsMessengerEXT");
+        if (!create) fatal("vkGetInstanceProcAddr(vkCreateDebugUtilsMessengerEXT)", VK_ERROR_EXTENSION_NOT_PRESENT);
+        VK_OK(create(g.instance, &dbg, NULL, &g.messenger));
+    }
+}
+
+static void create_device(void)
+{
+    uint32_t n = 0, i;
+    VkPhysicalDevice *list;
+    VkPhysicalDeviceVulkan13Features f13, s13;
+    VkPhysicalDeviceFeatures2 f2, s2;
+    VkDeviceQueueCreateInfo queue;
+    VkDeviceCreateInfo info;
+    float priority = 1.0f;
+    char name[VK_MAX_PHYSICAL_DEVICE_NAME_SIZE] = "";
+
+    VK_OK(vkEnumeratePhysicalDevices(g.instance, &n, NULL));
+    if (n == 0) fatal("vkEnumeratePhysicalDevices (no device)", VK_ERROR_INITIALIZATION_FAILED);
+    list = calloc(n, sizeof *list);
+    if (!list) fatal("calloc", VK_ERROR_OUT_OF_HOST_MEMORY);
+    VK_OK(vkEnumeratePhysicalDevices(g.instance, &n, list));
+    for (i = 0; i < n && g.physical == VK_NULL_HANDLE; i++) {
+        VkPhysicalDeviceProperties props;
+        uint32_t nf = 0, f;
+        VkQueueFamilyProperties *families;
+        vkGetPhysicalDeviceProperties(list[i], &props);
+        if (props.apiVersion < VK_API_VERSION_1_3) continue;
+        vkGetPhysicalDeviceQueueFamilyProperties(list[i], &nf, NULL);
+        families = calloc(nf ? nf : 1, sizeof *families);
+        if (!families) break;
+        vkGetPhysicalDeviceQueueFamilyProperties(list[i], &nf, families);
+        for (f = 0; f < nf; f++) {
+            VkQueueFlags want = VK_QUEUE_GRAPHICS_BIT | VK_QUEUE_COMPUTE_BIT;
+            if ((families[f].queueFlags & want) == want) {
+                g.physical = list[i];
+                g.family = f;
+                memcpy(name, props.deviceName, sizeof name);
+                break;
+            }
+        }
+        free(families);
+    }
+    free(list);
+    if (g.physical == VK_NULL_HANDLE) fatal("no Vulkan 1.3 device with a graphics+compute queue", VK_ERROR_INITIALIZATION_FAILED);
+    printf("# device: %s, queue family %u\n", name, g.family);
+    vkGetPhysicalDeviceMemoryProperties(g.physical, &g.memory);
+
+    /* The two features the library needs (header: m_pDevice and UNSUPPORTED_DEVICE). */
+    memset(&s13, 0, sizeof s13);
+    s13.sType = VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_3_FEATURES;
+    memset(&s2, 0, sizeof s2);
+    s2.sType = VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2;
+    s2.pNext = &s13;
+    vkGetPhysicalDeviceFeatures2(g.physical, &s2);
+    report(s13.dynamicRendering && s2.features.shaderStorageImageExtendedFormats,
+           "device supports dynamicRendering and shaderStorageImageExtendedFormats", "dynamicRendering %u, "
+           "shaderStorageImageExtendedFormats %u", (unsigned)s13.dynamicRendering,
+           (unsigned)s2.features.shaderStorageImageExtendedFormats);
+
+    memset(&f13, 0, sizeof f13);
+    f13.sType = VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_3_FEATURES;
+    f13.dynamicRendering = VK_TRUE;
+    memset(&f2, 0, sizeof f2);
+    f2.sType = VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2;
+    f2.pNext = &f13;
+    f2.features.shaderStorageImageExtendedFormats = VK_TRUE;
+
+    memset(&queue, 0, sizeof queue);
+    queue.sType = VK_STRUCTURE_TYPE_DEVICE_QUEUE_CREATE_INFO;
+    queue.queueFamilyIndex = g.family;
+    queue.queueCount = 1;
+    queue.pQueuePriorities = &priority;
+
+    memset(&info, 0, sizeof info);
+    info.sType = VK_STRUCTURE_TYPE_DEVICE_CREATE_INFO;
+    info.pNext = &f2;
+    info.queueCreateInfoCount = 1;
+    info.pQueueCreateInfos = &queue;
+    VK_OK(vkCreateDevice(g.physical, &info, NULL, &g.device));
+    vkGetDeviceQueue(g.device, g.family, 0, &g.queue);
+
+    {
+        VkCommandPoolCreateInfo pool;
+        VkCommandBufferAllocateInfo alloc;
+        VkFenceCreateInfo fence;
+        memset(&pool, 0, sizeof pool);
+        pool.sType = VK_STRUCTURE_TYPE_COMMAND_POOL_CREATE_INFO;
+        pool.flags = VK_COMMAND_POOL_CREATE_RESET_COMMAND_BUFFER_BIT;
+        pool.queueFamilyIndex = g.family;
+        VK_OK(vkCreateCommandPool(g.device, &pool, NULL, &g.pool));
+        memset(&alloc, 0, sizeof alloc);
+        alloc.sType = VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO;
+        alloc.commandPool = g.pool;
+        alloc.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
+        alloc.commandBufferCount = 1;
+        VK_OK(vkAllocateCommandBuffers(g.device, &alloc, &g.cmd));
+        memset(&fence, 0, sizeof fence);
+        fence.sType = VK_STRUCTURE_TYPE_FENCE_CREATE_INFO;
+        VK_OK(vkCreateFence(g.device, &fence, NULL, &g.fence));
+    }
+}
+
+static void destroy_gpu(void)
+{
+    if (g.device) {
+        vkDeviceWaitIdle(g.device);
+        vkDestroyFence(g.device, g.fence, NULL);
+        vkDestroyCommandPool(g.device, g.pool, NULL);
+        vkDestroyDevice(g.device, NULL);
+        g.device = VK_NULL_HANDLE;
+    }
+    if (g.instance) {
+        PFN_vkDestroyDebugUtilsMessengerEXT destroy = (PFN_vkDestroyDebugUtilsMessengerEXT)vkGetInstanceProcAddr(
+            g.instance, "vkDestroyDebugUtilsMessengerEXT");
+        if (destroy && g.messenger) destroy(g.instance, g.messenger, NULL);
+        vkDestroyInstance(g.instance, NULL);
+        g.instance = VK_NULL_HANDLE;
+    }
+}
+
+static uint32_t memory_type(uint32_t bits, VkMemoryPropertyFlags want)
+{
+    uint32_t i;
+    for (i = 0; i < g.memory.memoryTypeCount; i++)
+        if ((bits & (1u << i)) && (g.memory.memoryTypes[i].propertyFlags & want) == want) return i;
+    fatal("no suitable memory type", VK_ERROR_OUT_OF_DEVICE_MEMORY);
+    return 0;
+}
+
+typedef struct {
+    VkImage image;
+    VkDeviceMemory memory;
+    VkImageView view;
+} Image;
+
+typedef struct {
+    VkBuffer buffer;
+    VkDeviceMemory memory;
+    void *mapped;
+} Buffer;
+
+static void image_create(Image *img, VkFormat format, uint32_t w, uint32_t h, VkImageUsageFlags usage,
+                         VkImageAspectFlags aspect)
+{
+    VkImageCreateInfo info;
+    VkMemoryRequirements req;
+    VkMemoryAllocateInfo alloc;
+    VkImageViewCreateInfo view;
+
+    memset(&info, 0, sizeof info);
+    info.sType = VK_STRUCTURE_TYPE_IMAGE_CREATE_INFO;
+    info.imageType = VK_IMAGE_TYPE_2D;
+    info.format = format;
+    info.extent.width = w;
+    info.extent.height = h;
+    info.extent.depth = 1;
+    info.mipLevels = 1;
+    info.arrayLayers = 1;
+    info.samples = VK_SAMPLE_COUNT_1_BIT;
+    info.tiling = VK_IMAGE_TILING_OPTIMAL;
+    info.usage = usage;
+    info.sharingMode = VK_SHARING_MODE_EXCLUSIVE;
+    info.initialLayout = VK_IMAGE_LAYOUT_UNDEFINED;
+    VK_OK(vkCreateImage(g.device, &info, NULL, &img->image));
+    vkGetImageMemoryRequirements(g.device, img->image, &req);
+    memset(&alloc, 0, sizeof alloc);
+    alloc.sType = VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO;
+    alloc.allocationSize = req.size;
+    alloc.memoryTypeIndex = memory_type(req.memoryTypeBits, VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT);
+    VK_OK(vkAllocateMemory(g.device, &alloc, NULL, &img->memory));
+    VK_OK(vkBindImageMemory(g.device, img->image, img->memory, 0));
+
+    memset(&view, 0, sizeof view);
+    view.sType = VK_STRUCTURE_TYPE_IMAGE_VIEW_CREATE_INFO;
+    view.image = img->image;
+    view.viewType = VK_IMAGE_VIEW_TYPE_2D;
+    view.format = format;
+    view.subresourceRange.aspectMask = aspect;
+    view.subresourceRange.levelCount = 1;
+    view.subresourceRange.layerCount = 1;
+    VK_OK(vkCreateImageView(g.device, &view, NULL, &img->view));
+}
+
+static void image_destroy(Image *img)
+{
+    vkDestroyImageView(g.device, img->view, NULL);
+    vkDestroyImage(g.device, img->image, NULL);
+    vkFreeMemory(g.device, img->memory, NULL);
+    memset(img, 0, sizeof *img);
+}
+
+static void buffer_create(Buffer *b, VkDeviceSize size, VkBufferUsageFlags usage)
+{
+    VkBufferCreateInfo info;
+    VkMemoryRequirements req;
+    VkMemoryAllocateInfo alloc;
+    memset(&info, 0, sizeof info);
+    info.sType = VK_STRUCTURE_TYPE_BUFFER_CREATE_INFO;
+    info.size = size;
+    info.usage = usage;
+    info.sharingMode = VK_SHARING_MODE_EXCLUSIVE;
+    VK_OK(vkCreateBuffer(g.device, &info, NULL, &b->buffer));
+    vkGetBufferMemoryRequirements(g.device, b->buffer, &req);
+    memset(&alloc, 0, sizeof alloc);
+    alloc.sType = VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO;
+    alloc.allocationSize = req.size;
+    alloc.memoryTypeIndex =
+        memory_type(req.memoryTypeBits, VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT);
+    VK_OK(vkAllocateMemory(g.device, &alloc, NULL, &b->memory));
+    VK_OK(vkBindBufferMemory(g.device, b->buffer, b->memory, 0));
+    VK_OK(vkMapMemory(g.device, b->memory, 0, VK_WHOLE_SIZE, 0, &b->mapped));
+}
+
+static void buffer_destroy(Buffer *b)
+{
+    if (b->mapped) vkUnmapMemory(g.device, b->memory);
+    vkDestroyBuffer(g.device, b->buffer, NULL);
+    vkFreeMemory(g.device, b->memory, NULL);
+    memset(b, 0, sizeof *b);
+}
+
+static void begin_cmd(void)
+{
+    VkCommandBufferBeginInfo begin;
+    memset(&begin, 0, sizeof begin);
+    begin.sType = VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO;
+    begin.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
+    VK_OK(vkBeginCommandBuffer(g.cmd, &begin));
+}
+
+/* Ends, submits and waits for the command buffer (bounded: 20 s). */
+static void submit_and_wait(void)
+{
+    VkSubmitInfo submit;
+    VK_OK(vkEndCommandBuffer(g.cmd));
+    memset(&submit, 0, sizeof submit);
+    submit.sType = VK_STRUCTURE_TYPE_SUBMIT_INFO;
+    submit.commandBufferCount = 1;
+    submit.pCommandBuffers = &g.cmd;
+    VK_OK(vkQueueSubmit(g.queue, 1, &submit, g.fence));
+    VK_OK(vkWaitForFences(g.device, 1, &g.fence, VK_TRUE, 20ull * 1000 * 1000 * 1000));
+    VK_OK(vkResetFences(g.device, 1, &g.fence));
+}
+
+static void image_barrier(VkImage image, VkImageAspectFlags aspect, VkImageLayout from, VkImageLayout to,
+                          VkAccessFlags src_access, VkAccessFlags dst_access, VkPipelineStageFlags src_stage,
+                          VkPipelineStageFlags dst_stage)
+{
+    VkImageMemoryBarrier b;
+    memset(&b, 0, sizeof b);
+    b.sType = VK_STRUCTURE_TYPE_IMAGE_MEMORY_BARRIER;
+    b.srcAccessMask = src_access;
+    b.dstAccessMask = dst_access;
+    b.oldLayout = from;
+    b.newLayout = to;
+    b.srcQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
+    b.dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
+    b.image = image;
+    b.subresourceRange.aspectMask = aspect;
+    b.subresourceRange.levelCount = 1;
+    b.subresourceRange.layerCount = 1;
+    vkCmdPipelineBarrier(g.cmd, src_stage, dst_stage, 0, 0, NULL, 0, NULL, 1, &b);
+}
+
+static void copy_buffer_to_image(VkBuffer src, VkImage dst, VkImageAspectFlags aspect, uint32_t w, uint32_t h)
+{
+    VkBufferImageCopy region;
+    memset(&region, 0, sizeof region);
+    region.imageSubresource.aspectMask = aspect;
+    region.imageSubresource.layerCount = 1;
+    region.imageExtent.width = w;
+    region.imageExtent.height = h;
+    region.imageExtent.depth = 1;
+    vkCmdCopyBufferToImage(g.cmd, src, dst, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1, &region);
+}
+
+/* ---- The scene ------------------------------------------------------------------------------ */
+
+#define PI_F 3.14159265358979323846f
+#define NEAR_PLANE 0.1f
+#define FAR_PLANE 1000.0f
+#define WALL_Z 5.0
+/* The wall ends at this height: above it is sky (hardware depth exactly 1). */
+#define WALL_TOP 1.45
+/* An axis-aligned box standing against the wall, right of and below the view axis, so that its
+   left and top faces are visible and the wall between the box and the view axis is a valley. */
+static const double BOX_LO[3] = {0.35, -1.3, 4.4};
+static const double BOX_HI[3] = {1.4, -0.25, 5.0};
+
+enum { SURF_SKY = 0, SURF_WALL = 1, SURF_BOX = 2 };
+
+typedef struct {
+    uint32_t w, h;
+    AO_CAMERA camera;
+    float *depth;           /* w*h hardware depth, row 0 at the top */
+    float *normals;         /* w*h*4 view-space normals (x right, y up, z forward), raw signed */
+    unsigned char *surface; /* w*h SURF_* */
+} Scene;
+
+/* Entry of a ray from the origin into the box: t and the face's normal, or 0 if it misses. */
+static int box_entry(const double dir[3], double *t_out, double normal[3])
+{
+    double t_in = -1e300, t_out_max = 1e300;
+    int axis_in = -1, a;
+    for (a = 0; a < 3; a++) {
+        double t0, t1;
+        if (dir[a] == 0.0) {
+            if (0.0 < BOX_LO[a] || 0.0 > BOX_HI[a]) return 0;
+            continue;
+        }
+        t0 = BOX_LO[a] / dir[a];
+        t1 = BOX_HI[a] / dir[a];
+        if (t0 > t1) {
+            double s = t0;
+            t0 = t1;
+            t1 = s;
+        }
+        if (t0 > t_in) {
+            t_in = t0;
+            axis_in = a;
+        }
+        if (t1 < t_out_max) t_out_max = t1;
+    }
+    if (axis_in < 0 || t_in > t_out_max || t_in <= 0.0) return 0;
+    normal[0] = normal[1] = normal[2] = 0.0;
+    normal[axis_in] = dir[axis_in] > 0.0 ? -1.0 : 1.0;
+    *t_out = t_in;
+    return 1;
+}
+
+static int scene_build(Scene *s, uint32_t w, uint32_t h)
+{
+    uint32_t px, py;
+    const double fov = (double)(PI_F / 4.0f);
+    const double aspect = (double)w / (double)h;
+    const double tan_v = tan(fov * 0.5);
+    const double q = (double)FAR_PLANE / ((double)FAR_PLANE - (double)NEAR_PLANE);
+
+    memset(s, 0, sizeof *s);
+    s->w = w;
+    s->h = h;
+    s->camera.m_Fov = PI_F / 4.0f;
+    s->camera.m_Aspect = (float)w / (float)h;
+    s->camera.m_NearPlane = NEAR_PLANE;
+    s->camera.m_FarPlane = FAR_PLANE;
+    s->depth = calloc((size_t)w * h, sizeof *s->depth);
+    s->normals = calloc((size_t)w * h * 4, sizeof *s->normals);
+    s->surface = calloc((size_t)w * h, 1);
+    if (!s->depth || !s->normals || !s->surface) return 0;
+
+    for (py = 0; py < h; py++) {
+        for (px = 0; px < w; px++) {
+            size_t i = (size_t)py * w + px;
+            double ndc_x = (px + 0.5) * 2.0 / w - 1.0;
+            double ndc_y = (py + 0.5) * 2.0 / h - 1.0;
+            double dir[3], n[3] = {0.0, 0.0, -1.0}, t = 0.0, z;
+            int hit = 0;
+            dir[0] = ndc_x * aspect * tan_v;
+            dir[1] = -ndc_y * tan_v;
+            dir[2] = 1.0;
+            if (box_entry(dir, &t, n)) {
+                hit = SURF_BOX;
+            } else if (WALL_Z * dir[1] <= WALL_TOP) {
+                hit = SURF_WALL;
+                t = WALL_Z;
+                n[0] = 0.0;
+                n[1] = 0.0;
+                n[2] = -1.0;
+            }
+            s->surface[i] = (unsigned char)hit;
+            if (!hit) {
+                s->depth[i] = 1.0f;
+                continue; /* sky: normal stays 0 */
+            }
+            z = t * dir[2];
+            s->depth[i] = (float)(q * (1.0 - (double)NEAR_PLANE / z));
+            s->normals[i * 4 + 0] = (float)n[0];
+            s->normals[i * 4 + 1] = (float)n[1];
+            s->normals[i * 4 + 2] = (float)n[2];
+            s->normals[i * 4 + 3] = 0.0f;
+        }
+    }
+    return 1;
+}
+
+static void scene_free(Scene *s)
+{
+    free(s->depth);
+    free(s->normals);
+    free(s->surface);
+    memset(s, 0, sizeof *s);
+}
+
+/* ---- Per-size images ------------------------------------------------------------------------ */
+
+#define OUTPUT_FORMAT VK_FORMAT_R8G8B8A8_UNORM
+#define NORMAL_FORMAT VK_FORMAT_R32G32B32A32_SFLOAT
+
+typedef struct {
+    uint32_t w, h;
+    Image depth;  /* D32_SFLOAT, DEPTH-aspect view */
+    Image normal; /* RGBA32F */
+    Image out;    /* R8G8B8A8_UNORM */
+    Buffer depth_upload, normal_upload, readback;
+} Targets;
+
+static void targets_create(Targets *t, const Scene *s)
+{
+    size_t texels = (size_t)s->w * s->h;
+    memset(t, 0, sizeof *t);
+    t->w = s->w;
+    t->h = s->h;
+    image_create(&t->depth, VK_FORMAT_D32_SFLOAT, t->w, t->h, VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT,
+                 VK_IMAGE_ASPECT_DEPTH_BIT);
+    image_create(&t->normal, NORMAL_FORMAT, t->w, t->h, VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT,
+                 VK_IMAGE_ASPECT_COLOR_BIT);
+    image_create(&t->out, OUTPUT_FORMAT, t->w, t->h,
+                 VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT,
+                 VK_IMAGE_ASPECT_COLOR_BIT);
+    buffer_create(&t->depth_upload, texels * 4, VK_BUFFER_USAGE_TRANSFER_SRC_BIT);
+    buffer_create(&t->normal_upload, texels * 16, VK_BUFFER_USAGE_TRANSFER_SRC_BIT);
+    buffer_create(&t->readback, texels * 4, VK_BUFFER_USAGE_TRANSFER_DST_BIT);
+    memcpy(t->depth_upload.mapped, s->depth, texels * 4);
+    memcpy(t->normal_upload.mapped, s->normals, texels * 16);
+}
+
+static void targets_destroy(Targets *t)
+{
+    image_destroy(&t->depth);
+    image_destroy(&t->normal);
+    image_destroy(&t->out);
+    buffer_destroy(&t->depth_upload);
+    buffer_destroy(&t->normal_upload);
+    buffer_destroy(&t->readback);
+}
+
+/* ---- One engine frame ------------------------------------------------------------------------ */
+
+/* The clear colour of the channel-mask test: exact in UNORM8. */
+static const uint8_t CLEAR_RGBA[4] = {51, 102, 153, 204};
+
+typedef struct {
+    int clear;               /* clear the output to CLEAR_RGBA with vkCmdClearColorImage first */
+    int library_transitions; /* give the library the VkImage (m_pRtvOutputImage) */
+    VkImageLayout before;    /* with library_transitions: UNDEFINED, or TRANSFER_DST_OPTIMAL after the clear */
+    int normals;             /* upload the normal image (the desc's normal option is the caller's) */
+} FrameOptions;
+
+/*
+ * Records one frame as an engine would: upload the depth (and normals), put the output image
+ * where the library expects it, AO_Render, then copy the output to the readback buffer. Submits
+ * and waits whether AO_Render succeeded or not. On success, copies the RGBA8 result to `rgba`.
+ */
+static AO_RETURN_CODE engine_frame(AO_DESC *desc, const Targets *t, const FrameOptions *o, uint8_t *rgba)
+{
+    AO_RETURN_CODE code;
+    const VkImageAspectFlags color = VK_IMAGE_ASPECT_COLOR_BIT;
+
+    begin_cmd();
+
+    /* Depth: last frame's compute reads are done (fence); discard and upload. */
+    image_barrier(t->depth.image, VK_IMAGE_ASPECT_DEPTH_BIT, VK_IMAGE_LAYOUT_UNDEFINED,
+                  VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 0, VK_ACCESS_TRANSFER_WRITE_BIT,
+                  VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT);
+    copy_buffer_to_image(t->depth_upload.buffer, t->depth.image, VK_IMAGE_ASPECT_DEPTH_BIT, t->w, t->h);
+    image_barrier(t->depth.image, VK_IMAGE_ASPECT_DEPTH_BIT, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL,
+                  VK_IMAGE_LAYOUT_DEPTH_STENCIL_READ_ONLY_OPTIMAL, VK_ACCESS_TRANSFER_WRITE_BIT, VK_ACCESS_SHADER_READ_BIT,
+                  VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT);
+
+    if (o->normals) {
+        image_barrier(t->normal.image, color, VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 0,
+                      VK_ACCESS_TRANSFER_WRITE_BIT, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT);
+        copy_buffer_to_image(t->normal_upload.buffer, t->normal.image, color, t->w, t->h);
+        image_barrier(t->normal.image, color, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL,
+                      VK_ACCESS_TRANSFER_WRITE_BIT, VK_ACCESS_SHADER_READ_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT,
+                      VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT);
+    }
+
+    /* Output: last frame's copy out is done (fence). */
+    if (o->clear) {
+        VkClearColorValue value;
+        VkImageSubresourceRange range;
+        memset(&range, 0, sizeof range);
+        range.aspectMask = color;
+        range.levelCount = 1;
+        range.layerCount = 1;
+        value.float32[0] = CLEAR_RGBA[0] / 255.0f;
+        value.float32[1] = CLEAR_RGBA[1] / 255.0f;
+        value.float32[2] = CLEAR_RGBA[2] / 255.0f;
+        value.float32[3] = CLEAR_RGBA[3] / 255.0f;
+        image_barrier(t->out.image, color, VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 0,
+                      VK_ACCESS_TRANSFER_WRITE_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT);
+        vkCmdClearColorImage(g.cmd, t->out.image, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, &value, 1, &range);
+        if (!o->library_transitions)
+            image_barrier(t->out.image, color, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL,
+                          VK_ACCESS_TRANSFER_WRITE_BIT,
+                          VK_ACCESS_COLOR_ATTACHMENT_READ_BIT | VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT,
+                          VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT);
+    } else if (!o->library_transitions) {
+        image_barrier(t->out.image, color, VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL, 0,
+                      VK_ACCESS_COLOR_ATTACHMENT_READ_BIT | VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT,
+                      VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT);
+    }
+
+    desc->m_pDeviceContext = g.cmd;
+    desc->m_pSrvDepth = t->depth.view;
+    desc->m_SrvDepthLayout = VK_IMAGE_LAYOUT_DEPTH_STENCIL_READ_ONLY_OPTIMAL;
+    desc->m_pRtvOutputAO = t->out.view;
+    desc->m_RtvOutputFormat = OUTPUT_FORMAT;
+    if (o->library_transitions) {
+        desc->m_pRtvOutputImage = t->out.image;
+        desc->m_RtvOutputLayoutBefore = o->before;
+        desc->m_RtvOutputLayoutAfter = VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL;
+    } else {
+        desc->m_pRtvOutputImage = VK_NULL_HANDLE;
+        desc->m_RtvOutputLayoutBefore = VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL;
+        desc->m_RtvOutputLayoutAfter = VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL;
+    }
+
+    code = AO_Render(desc);
+
+    if (code == AO_RETURN_CODE_SUCCESS) {
+        VkBufferImageCopy region;
+        VkBufferMemoryBarrier to_host;
+        if (!o->library_transitions)
+            image_barrier(t->out.image, color, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL,
+                          VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT, VK_ACCESS_TRANSFER_READ_BIT,
+                          VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT);
+        /* With library_transitions the library's closing barrier made it TRANSFER_SRC_OPTIMAL. */
+        memset(&region, 0, sizeof region);
+        region.imageSubresource.aspectMask = color;
+        region.imageSubresource.layerCount = 1;
+        region.imageExtent.width = t->w;
+        region.imageExtent.height = t->h;
+        region.imageExtent.depth = 1;
+        vkCmdCopyImageToBuffer(g.cmd, t->out.image, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, t->readback.buffer, 1, &region);
+        memset(&to_host, 0, sizeof to_host);
+        to_host.sType = VK_STRUCTURE_TYPE_BUFFER_MEMORY_BARRIER;
+        to_host.srcAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT;
+        to_host.dstAccessMask = VK_ACCESS_HOST_READ_BIT;
+        to_host.srcQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
+        to_host.dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
+        to_host.buffer = t->readback.buffer;
+        to_host.size = VK_WHOLE_SIZE;
+        vkCmdPipelineBarrier(g.cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_HOST_BIT, 0, 0, NULL, 1, &to_host, 0,
+                             NULL);
+    }
+    submit_and_wait();
+    if (code == AO_RETURN_CODE_SUCCESS) memcpy(rgba, t->readback.mapped, (size_t)t->w * t->h * 4);
+    return code;
+}
+
+/*
+ * A Render that must fail with `want`: the command buffer is begun, handed to AO_Render, then
+ * ended and submitted with nothing else in it, so anything the library recorded by mistake
+ * reaches the device (and the validation layer).
+ */
+static void expect_render_fails(const char *name, const AO_DESC *desc, AO_RETURN_CODE want)
+{
+    AO_RETURN_CODE code;
+    unsigned messages = g_validation_messages;
+    begin_cmd();
+    code = AO_Render(desc);
+    submit_and_wait();
+    if (code != want)
+        report(0, name, "got %s (%u), expected %s", code_name(code), (unsigned)code, code_name(want));
+    else
+        report(g_validation_messages == messages, name, "%u validation message(s) from the empty command buffer",
+               g_validation_messages - messages);
+}
+
+/* ---- Comparisons ----------------------------------------------------------------------------- */
+
+/* Engine R8 (as value / 255) against the host float AO: |delta| <= 1.5 / 255 everywhere. */
+static void compare_with_host(const char *name, const uint8_t *rgba, const float *host, uint32_t w, uint32_t h)
+{
+    size_t i, n = (size_t)w * h, bad = 0, worst = 0;
+    double max_delta = 0.0;
+    for (i = 0; i < n; i++) {
+        double d = fabs(rgba[i * 4] / 255.0 - (double)host[i]);
+        if (!(d <= 1.5 / 255.0)) bad++;
+        if (!(d <= max_delta)) {
+            max_delta = d;
+            worst = i;
+        }
+    }
+    report(bad == 0, name, "%zu of %zu pixels differ by more than 1.5/255; worst at (%zu,%zu): engine %u/255, host %.6f",
+           bad, n, worst % w, worst / w, (unsigned)rgba[worst * 4], (double)host[worst]);
+}
+
+/* Two RGBA8 results, channel by channel. */
+static void compare_rgba(const char *name, const uint8_t *a, const uint8_t *b, uint32_t w, uint32_t h)
+{
+    size_t i, n = (size_t)w * h * 4, bad = 0, first = 0;
+    for (i = 0; i < n; i++)
+        if (a[i] != b[i]) {
+            if (!bad) first = i;
+            bad++;
+        }
+    report(bad == 0, name, "%zu of %zu channel values differ; first at (%zu,%zu) channel %zu: %u vs %u", bad, n,
+           (first / 4) % w, (first / 4) / w, first % 4, (unsigned)a[first], (unsigned)b[first]);
+}
+
+/* ---- The tests -------------------------------------------------------------------------------- */
+
+/* Chebyshev distance (px) that must separate a "plain wall" pixel from any other surface and the border. */
+#define CLEAR_MARGIN 16
+
+static void closed_form_checks(const char *size, const Scene *s, const uint8_t *rgba)
+{
+    char name[160];
+    uint32_t w = s->w, h = s->h, x, y;
+    size_t sky = 0, sky_bad = 0, wall = 0, wall_bad = 0, crease = 0, crease_occluded = 0, first_bad = 0;
+    unsigned min_wall = 255, min_crease = 255;
+    /* Summed-area table of "not wall", to ask whether a square around a pixel is all wall. */
+    uint32_t *sat = calloc((size_t)(w + 1) * (h + 1), sizeof *sat);
+    if (!sat) fatal("calloc", VK_ERROR_OUT_OF_HOST_MEMORY);
+    for (y = 0; y < h; y++)
+        for (x = 0; x < w; x++)
+            sat[(size_t)(y + 1) * (w + 1) + x + 1] = (s->surface[(size_t)y * w + x] != SURF_WALL) +
+                                                     sat[(size_t)y * (w + 1) + x + 1] + sat[(size_t)(y + 1) * (w + 1) + x] -
+                                                     sat[(size_t)y * (w + 1) + x];
+
+    for (y = 0; y < h; y++) {
+        for (x = 0; x < w; x++) {
+            size_t i = (size_t)y * w + x;
+            const uint8_t *p = rgba + i * 4;
+            if (s->surface[i] == SURF_SKY) {
+                sky++;
+                if (!(p[0] == 255 && p[1] == 255 && p[2] == 255 && p[3] == 255)) {
+                    if (!sky_bad) first_bad = i;
+                    sky_bad++;
+                }
+            } else if (s->surface[i] == SURF_WALL) {
+                /* Distance to the box: does a square of radius 10 around it hold a box pixel? */
+                uint32_t x0 = x >= 10 ? x - 10 : 0, y0 = y >= 10 ? y - 10 : 0;
+                uint32_t x1 = x + 10 < w ? x + 11 : w, y1 = y + 10 < h ? y + 11 : h, bx, by;
+                int near_box = 0;
+                for (by = y0; by < y1 && !near_box; by++)
+                    for (bx = x0; bx < x1; bx++)
+                        if (s->surface[(size_t)by * w + bx] == SURF_BOX) {
+                            near_box = 1;
+                            break;
+                        }
+                if (near_box) {
+                    crease++;
+                    if (p[0] < 250) crease_occluded++;
+                    if (p[0] < min_crease) min_crease = p[0];
+                }
+                if (x >= CLEAR_MARGIN && y >= CLEAR_MARGIN && x + CLEAR_MARGIN < w && y + CLEAR_MARGIN < h) {
+                    size_t xa = x - CLEAR_MARGIN, ya = y - CLEAR_MARGIN, xb = x + CLEAR_MARGIN + 1, yb = y + CLEAR_MARGIN + 1;
+                    uint32_t others = sat[yb * (w + 1) + xb] - sat[ya * (w + 1) + xb] - sat[yb * (w + 1) + xa] +
+                                      sat[ya * (w + 1) + xa];
+                    if (others == 0) {
+                        wall++;
+                        if (p[0] < min_wall) min_wall = p[0];
+                        if (p[0] < 254) wall_bad++;
+                    }
+                }
+            }
+        }
+    }
+    free(sat);
+
+    snprintf(name, sizeof name, "%s closed form: every sky pixel is 255 in RGBA", size);
+    report(sky > 0 && sky_bad == 0, name, "%zu sky pixels, %zu not (255,255,255,255); first at (%zu,%zu) = (%u,%u,%u,%u)",
+           sky, sky_bad, first_bad % w, first_bad / w, (unsigned)rgba[first_bad * 4], (unsigned)rgba[first_bad * 4 + 1],
+           (unsigned)rgba[first_bad * 4 + 2], (unsigned)rgba[first_bad * 4 + 3]);
+    snprintf(name, sizeof name, "%s closed form: flat wall %d px from any edge is >= 254", size, CLEAR_MARGIN);
+    report(wall > 1000 && wall_bad == 0, name, "%zu such wall pixels, %zu below 254 (min %u)", wall, wall_bad, min_wall);
+    snprintf(name, sizeof name, "%s crease: wall pixels next to the box are occluded (< 250)", size);
+    report(crease_occluded > 0, name, "none of %zu wall pixels within 10 px of the box is below 250 (min %u)", crease,
+           min_crease);
+    printf("# %s: %zu sky, %zu clear wall (min %u), %zu of %zu crease pixels < 250 (min %u)\n", size, sky, wall, min_wall,
+           crease_occluded, crease, min_crease);
+}
+
+static void channels_equal(const char *size, const uint8_t *rgba, uint32_t w, uint32_t h)
+{
+    char name[160];
+    size_t i, n = (size_t)w * h, bad = 0;
+    for (i = 0; i < n; i++)
+        if (rgba[i * 4] != rgba[i * 4 + 1] || rgba[i * 4] != rgba[i * 4 + 2] || rgba[i * 4] != rgba[i * 4 + 3]) bad++;
+    snprintf(name, sizeof name, "%s mask 8|4|2|1 writes the AO to R, G, B and A", size);
+    report(bad == 0, name, "%zu pixels with unequal channels", bad);
+}
+
+static void mask_checks(const char *size, const uint8_t *masked, const uint8_t *full, uint32_t w, uint32_t h)
+{
+    char name[160];
+    size_t i, n = (size_t)w * h, kept_bad = 0, ao_bad = 0, first_k = 0, first_a = 0;
+    for (i = 0; i < n; i++) {
+        const uint8_t *p = masked + i * 4;
+        if (p[1] != CLEAR_RGBA[1] || p[2] != CLEAR_RGBA[2]) {
+            if (!kept_bad) first_k = i;
+            kept_bad++;
+        }
+        if (p[0] != full[i * 4] || p[3] != full[i * 4]) {
+            if (!ao_bad) first_a = i;
+            ao_bad++;
+        }
+    }
+    snprintf(name, sizeof name, "%s mask R|A keeps the cleared G and B (102, 153)", size);
+    report(kept_bad == 0, name, "%zu pixels changed; first at (%zu,%zu): G %u B %u", kept_bad, first_k % w, first_k / w,
+           (unsigned)masked[first_k * 4 + 1], (unsigned)masked[first_k * 4 + 2]);
+    snprintf(name, sizeof name, "%s mask R|A writes the AO to R and A", size);
+    report(ao_bad == 0, name, "%zu pixels differ; first at (%zu,%zu): R %u A %u, AO %u", ao_bad, first_a % w, first_a / w,
+           (unsigned)masked[first_a * 4], (unsigned)masked[first_a * 4 + 3], (unsigned)full[first_a * 4]);
+}
+
+static int env_flag(const char *name)
+{
+    const char *v = getenv(name);
+    return v && strcmp(v, "1") == 0;
+}
+
+/* The tests that need no device: the code strings, the version, NULL descs, uninitialised descs. */
+static void api_without_device(void)
+{
+    AO_DESC d;
+    uint32_t major = 99, minor = 99, patch = 99;
+    const char *s;
+
+    s = AO_GetReturnCodeString(6);
+    report(s && strcmp(s, "AO_RETURN_CODE_VULKAN_CALL_FAILED") == 0, "AO_GetReturnCodeString(6)", "got \"%s\"", s ? s : "(null)");
+    s = AO_GetReturnCodeString(999);
+    report(s && strcmp(s, "AO_RETURN_CODE_UNKNOWN") == 0, "AO_GetReturnCodeString(999)", "got \"%s\"", s ? s : "(null)");
+    s = AO_GetReturnCodeString(AO_RETURN_CODE_RESIZE_REQUIRED);
+    report(s && strcmp(s, "AO_RETURN_CODE_RESIZE_REQUIRED") == 0, "AO_GetReturnCodeString(15)", "got \"%s\"", s ? s : "(null)");
+
+    expect_code("AO_GetVersion(NULL, ...) is INVALID_POINTER", AO_GetVersion(NULL, &minor, &patch), AO_RETURN_CODE_INVALID_POINTER);
+    if (expect_code("AO_GetVersion", AO_GetVersion(&major, &minor, &patch), AO_RETURN_CODE_SUCCESS))
+        report(major == AO_VERSION_MAJOR && minor == AO_VERSION_MINOR && patch == AO_VERSION_PATCH,
+               "AO_GetVersion matches AO_VERSION_*", "library %u.%u.%u, header %u.%u.%u", major, minor, patch,
+               (unsigned)AO_VERSION_MAJOR, (unsigned)AO_VERSION_MINOR, (unsigned)AO_VERSION_PATCH);
+
+    expect_code("AO_GetDefaultDesc(NULL) is INVALID_POINTER", AO_GetDefaultDesc(NULL), AO_RETURN_CODE_INVALID_POINTER);
+    expect_code("AO_Initialize(NULL) is INVALID_POINTER", AO_Initialize(NULL), AO_RETURN_CODE_INVALID_POINTER);
+    expect_code("AO_Resize(NULL) is INVALID_POINTER", AO_Resize(NULL), AO_RETURN_CODE_INVALID_POINTER);
+    expect_code("AO_Render(NULL) is INVALID_POINTER", AO_Render(NULL), AO_RETURN_CODE_INVALID_POINTER);
+    expect_code("AO_Release(NULL) is INVALID_POINTER", AO_Release(NULL), AO_RETURN_CODE_INVALID_POINTER);
+
+    memset(&d, 0, sizeof d);
+    expect_code("AO_GetDefaultDesc", AO_GetDefaultDesc(&d), AO_RETURN_CODE_SUCCESS);
+    report(d.m_pOpaque == NULL && d.m_SampleCount[0] == AO_SAMPLE_COUNT_LOW && d.m_LayerProcess[0] == AO_LAYER_PROCESS_DEINTERLEAVE_NONE &&
+               d.m_LayerProcess[1] == AO_LAYER_PROCESS_NONE && d.m_LayerProcess[2] == AO_LAYER_PROCESS_NONE &&
+               d.m_OutputChannelsFlag == 0xF && d.m_PowIntensity[0] == 1.0f,
+           "AO_GetDefaultDesc defaults (opaque NULL, layer 0 only, mask 0xF)", "unexpected defaults");
+    expect_code("AO_Render on a default desc never initialised is NOT_INITIALIZED", AO_Render(&d), AO_RETURN_CODE_NOT_INITIALIZED);
+    d.m_SrvSize.x = 64;
+    d.m_SrvSize.y = 32;
+    expect_code("AO_Resize before AO_Initialize is NOT_INITIALIZED", AO_Resize(&d), AO_RETURN_CODE_NOT_INITIALIZED);
+    expect_code("AO_Release on a desc never initialised is SUCCESS", AO_Release(&d), AO_RETURN_CODE_SUCCESS);
+}
+
+static void fill_engine_handles(AO_DESC *d)
+{
+    d->m_pInstance = g.instance;
+    d->m_pPhysicalDevice = g.physical;
+    d->m_pDevice = g.device;
+    d->m_pQueue = g.queue;
+    d->m_QueueFamilyIndex = g.family;
+    d->m_EnableVerboseLogging = env_flag("AO_HARNESS_VERBOSE");
+}
+
+static void set_size(AO_DESC *d, const Scene *s)
+{
+    d->m_SrvSize.x = s->w;
+    d->m_SrvSize.y = s->h;
+    d->m_Camera = s->camera;
+}
+
+/* Bad inputs to AO_Render on an initialised, resized engine desc; each restores the desc. */
+static void bad_render_inputs(AO_DESC *d, const Targets *t)
+{
+    AO_DESC b;
+    /* A valid frame's desc (what engine_frame sets), edited one field at a time. Copying the
+       desc is fine here: the copy is only read and never released. */
+    d->m_pDeviceContext = g.cmd;
+    d->m_pSrvDepth = t->depth.view;
+    d->m_SrvDepthLayout = VK_IMAGE_LAYOUT_DEPTH_STENCIL_READ_ONLY_OPTIMAL;
+    d->m_pRtvOutputAO = t->out.view;
+    d->m_pRtvOutputImage = VK_NULL_HANDLE;
+    d->m_RtvOutputLayoutBefore = VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL;
+    d->m_RtvOutputLayoutAfter = VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL;
+
+    b = *d;
+    b.m_pDeviceContext = VK_NULL_HANDLE;
+    {
+        /* No command buffer to hand over: just the code. */
+        expect_code("Render with m_pDeviceContext NULL is INVALID_DEVICE_CONTEXT", AO_Render(&b), AO_RETURN_CODE_INVALID_DEVICE_CONTEXT);
+    }
+    b = *d;
+    b.m_pSrvDepth = VK_NULL_HANDLE;
+    expect_render_fails("Render with m_pSrvDepth NULL is INVALID_POINTER", &b, AO_RETURN_CODE_INVALID_POINTER);
+    b = *d;
+    b.m_pRtvOutputAO = VK_NULL_HANDLE;
+    expect_render_fails("Render with m_pRtvOutputAO NULL is INVALID_POINTER", &b, AO_RETURN_CODE_INVALID_POINTER);
+    b = *d;
+    b.m_SampleCount[0] = 7;
+    expect_render_fails("Render with m_SampleCount[0] = 7 is INVALID_ARGUMENT", &b, AO_RETURN_CODE_INVALID_ARGUMENT);
+    b = *d;
+    b.m_LayerProcess[1] = AO_LAYER_PROCESS_DEINTERLEAVE_NONE;
+    expect_render_fails("Render with m_LayerProcess[1] = DEINTERLEAVE_NONE is NOT_IMPLEMENTED", &b, AO_RETURN_CODE_NOT_IMPLEMENTED);
+    b = *d;
+    b.m_OutputChannelsFlag = 16;
+    expect_render_fails("Render with m_OutputChannelsFlag = 16 is INVALID_ARGUMENT", &b, AO_RETURN_CODE_INVALID_ARGUMENT);
+    b = *d;
+    b.m_EnableCapture = true;
+    expect_render_fails("Render with m_EnableCapture is NOT_IMPLEMENTED", &b, AO_RETURN_CODE_NOT_IMPLEMENTED);
+    b = *d;
+    b.m_Camera.m_FarPlane = b.m_Camera.m_NearPlane;
+    expect_render_fails("Render with m_FarPlane == m_NearPlane is INVALID_ARGUMENT", &b, AO_RETURN_CODE_INVALID_ARGUMENT);
+    b = *d;
+    b.m_SrvDepthLayout = VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL;
+    expect_render_fails("Render with m_SrvDepthLayout TRANSFER_DST is INVALID_ARGUMENT", &b, AO_RETURN_CODE_INVALID_ARGUMENT);
+    b = *d;
+    b.m_RtvOutputLayoutAfter = VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL;
+    expect_render_fails("Render without m_pRtvOutputImage and Before != After is INVALID_ARGUMENT", &b,
+                        AO_RETURN_CODE_INVALID_ARGUMENT);
+    b = *d;
+    b.m_NormalOption = AO_NORMAL_OPTION_READ_FROM_NORMAL_SRV;
+    b.m_pSrvNormal = VK_NULL_HANDLE;
+    expect_render_fails("Render with the normal option and m_pSrvNormal NULL is INVALID_POINTER", &b, AO_RETURN_CODE_INVALID_POINTER);
+    b = *d;
+    b.m_SampleCount[0] = AO_SAMPLE_COUNT_MEDIUM;
+    expect_render_fails("Render after changing m_SampleCount without Resize is RESIZE_REQUIRED", &b, AO_RETURN_CODE_RESIZE_REQUIRED);
+    b = *d;
+    b.m_RtvOutputFormat = VK_FORMAT_R8_UNORM;
+    expect_render_fails("Render after changing m_RtvOutputFormat without Resize is RESIZE_REQUIRED", &b,
+                        AO_RETURN_CODE_RESIZE_REQUIRED);
+
+    expect_code("AO_ChangeLowResolution with layers 1-2 off is SUCCESS", AO_ChangeLowResolution(d), AO_RETURN_CODE_SUCCESS);
+    b = *d;
+    b.m_LayerProcess[2] = AO_LAYER_PROCESS_DEINTERLEAVE_2;
+    expect_code("AO_ChangeLowResolution with layer 2 on is NOT_IMPLEMENTED", AO_ChangeLowResolution(&b), AO_RETURN_CODE_NOT_IMPLEMENTED);
+}
+
+static void host_memory_bad_inputs(const AO_DESC *d, const Scene *s, float *out)
+{
+    expect_code("AO_RenderHostMemory with depth NULL is INVALID_POINTER", AO_RenderHostMemory(d, NULL, NULL, out),
+                AO_RETURN_CODE_INVALID_POINTER);
+    expect_code("AO_RenderHostMemory with ao_out NULL is INVALID_POINTER", AO_RenderHostMemory(d, s->depth, NULL, NULL),
+                AO_RETURN_CODE_INVALID_POINTER);
+}
+
+int main(void)
+{
+    static const uint32_t SIZES[2][2] = {{320, 180}, {333, 197}};
+    const char *timeout_env = getenv("AO_HARNESS_TIMEOUT");
+    unsigned timeout = timeout_env ? (unsigned)strtoul(timeout_env, NULL, 10) : 60u;
+    AO_DESC engine, embedded, bad;
+    AO_RETURN_CODE code;
+    Scene scene;
+    Targets targets;
+    uint8_t *full = NULL, *other = NULL;
+    float *host = NULL;
+    int embedded_ok = 0, engine_ok = 0;
+    size_t si;
+    char name[200];
+
+    /* The watchdog: the run must finish in bounded time; SIGALRM's default action ends it. */
+    if (timeout) alarm(timeout);
+    /* Validation of the embedded device the library creates (its own instance). */
+    if (!getenv("AMD_AO_VALIDATION")) setenv("AMD_AO_VALIDATION", "1", 1);
+
+    api_without_device();
+
+    create_instance();
+    create_device();
+
+    /* An engine device without its instance. */
+    memset(&bad, 0, sizeof bad);
+    AO_GetDefaultDesc(&bad);
+    bad.m_pDevice = g.device;
+    bad.m_pPhysicalDevice = g.physical;
+    bad.m_pQueue = g.queue;
+    expect_code("AO_Initialize with an engine device and no m_pInstance is INVALID_DEVICE", AO_Initialize(&bad),
+                AO_RETURN_CODE_INVALID_DEVICE);
+    report(bad.m_pOpaque == NULL && bad.m_pDevice == g.device, "failed AO_Initialize leaves the desc unchanged",
+           "m_pOpaque %p", bad.m_pOpaque);
+    AO_Release(&bad);
+
+    /* The engine path. */
+    memset(&engine, 0, sizeof engine);
+    expect_code("engine AO_GetDefaultDesc", AO_GetDefaultDesc(&engine), AO_RETURN_CODE_SUCCESS);
+    fill_engine_handles(&engine);
+    engine.m_RtvOutputFormat = OUTPUT_FORMAT;
+    engine_ok = expect_code("engine AO_Initialize", AO_Initialize(&engine), AO_RETURN_CODE_SUCCESS);
+    if (!engine_ok) {
+        destroy_gpu();
+        print_summary();
+        return 1;
+    }
+    {
+        void *opaque = engine.m_pOpaque;
+        char device_name[256];
+        expect_code("AO_Initialize twice is ALREADY_INITIALIZED", AO_Initialize(&engine), AO_RETURN_CODE_ALREADY_INITIALIZED);
+        expect_code("AO_GetDefaultDesc on an initialised desc is ALREADY_INITIALIZED", AO_GetDefaultDesc(&engine),
+                    AO_RETURN_CODE_ALREADY_INITIALIZED);
+        report(engine.m_pOpaque == opaque && engine.m_pDevice == g.device && engine.m_RtvOutputFormat == OUTPUT_FORMAT,
+               "the refused calls left the desc unchanged", "the desc changed");
+        if (expect_code("AO_GetDeviceName", AO_GetDeviceName(&engine, device_name, sizeof device_name), AO_RETURN_CODE_SUCCESS))
+            printf("# AO_GetDeviceName: %s\n", device_name);
+        expect_code("AO_GetDeviceName with size 0 is INVALID_ARGUMENT", AO_GetDeviceName(&engine, device_name, 0),
+                    AO_RETURN_CODE_INVALID_ARGUMENT);
+    }
+
+    /* The embedded device, for the host-memory reference. */
+    memset(&embedded, 0, sizeof embedded);
+    AO_GetDefaultDesc(&embedded);
+    embedded.m_pDevice = VK_NULL_HANDLE;
+    embedded.m_RtvOutputFormat = VK_FORMAT_UNDEFINED;
+    embedded.m_EnableVerboseLogging = env_flag("AO_HARNESS_VERBOSE");
+    embedded_ok = expect_code("embedded AO_Initialize", AO_Initialize(&embedded), AO_RETURN_CODE_SUCCESS);
+    if (embedded_ok)
+        report(embedded.m_pDevice != VK_NULL_HANDLE && embedded.m_pInstance != VK_NULL_HANDLE && embedded.m_pQueue != VK_NULL_HANDLE,
+               "embedded AO_Initialize writes its device, instance and queue", "device %p instance %p queue %p",
+               (void *)embedded.m_pDevice, (void *)embedded.m_pInstance, (void *)embedded.m_pQueue);
+
+    for (si = 0; si < 2; si++) {
+        uint32_t w = SIZES[si][0], h = SIZES[si][1];
+        size_t texels = (size_t)w * h;
+        char size[32];
+        FrameOptions opt;
+        snprintf(size, sizeof size, "%ux%u", w, h);
+
+        if (!scene_build(&scene, w, h)) fatal("scene allocation", VK_ERROR_OUT_OF_HOST_MEMORY);
+        full = calloc(texels, 4);
+        other = calloc(texels, 4);
+        host = calloc(texels, sizeof *host);
+        if (!full || !other || !host) fatal("result allocation", VK_ERROR_OUT_OF_HOST_MEMORY);
+        targets_create(&targets, &scene);
+
+        if (si == 0) {
+            /* No Resize yet. */
+            set_size(&engine, &scene);
+            memset(&opt, 0, sizeof opt);
+            engine.m_pDeviceContext = g.cmd;
+            engine.m_pSrvDepth = targets.depth.view;
+            engine.m_pRtvOutputAO = targets.out.view;
+            expect_render_fails("Render before any AO_Resize is RESIZE_REQUIRED", &engine, AO_RETURN_CODE_RESIZE_REQUIRED);
+            engine.m_SrvSize.x = 0;
+            expect_code("AO_Resize with m_SrvSize.x 0 is INVALID_ARGUMENT", AO_Resize(&engine), AO_RETURN_CODE_INVALID_ARGUMENT);
+            engine.m_SrvSize.x = w;
+        } else {
+            /* The size changed (the previous size's images are gone): Render must refuse. */
+            set_size(&engine, &scene);
+            engine.m_pDeviceContext = g.cmd;
+            engine.m_pSrvDepth = targets.depth.view;
+            engine.m_pRtvOutputAO = targets.out.view;
+            expect_render_fails("Render after changing m_SrvSize without Resize is RESIZE_REQUIRED", &engine,
+                                AO_RETURN_CODE_RESIZE_REQUIRED);
+        }
+        snprintf(name, sizeof name, "%s engine AO_Resize", size);
+        if (!expect_code(name, AO_Resize(&engine), AO_RETURN_CODE_SUCCESS)) goto next_size;
+
+        /* (a) the engine path against the host-memory path on the same context. */
+        memset(&opt, 0, sizeof opt);
+        snprintf(name, sizeof name, "%s engine AO_Render", size);
+        if (!expect_code(name, engine_frame(&engine, &targets, &opt, full), AO_RETURN_CODE_SUCCESS)) goto next_size;
+        channels_equal(size, full, w, h);
+        snprintf(name, sizeof name, "%s engine AO_RenderHostMemory", size);
+        if (expect_code(name, AO_RenderHostMemory(&engine, scene.depth, NULL, host), AO_RETURN_CODE_SUCCESS)) {
+            snprintf(name, sizeof name, "%s engine path == host-memory path (same context)", size);
+            compare_with_host(name, full, host, w, h);
+        }
+
+        /* (b) against the embedded device's host-memory path. */
+        if (embedded_ok) {
+            set_size(&embedded, &scene);
+            snprintf(name, sizeof name, "%s embedded AO_Resize", size);
+            if (expect_code(name, AO_Resize(&embedded), AO_RETURN_CODE_SUCCESS)) {
+                memset(host, 0, texels * sizeof *host);
+                snprintf(name, sizeof name, "%s embedded AO_RenderHostMemory", size);
+                if (expect_code(name, AO_RenderHostMemory(&embedded, scene.depth, NULL, host), AO_RETURN_CODE_SUCCESS)) {
+                    snprintf(name, sizeof name, "%s engine path == embedded host-memory path", size);
+                    compare_with_host(name, full, host, w, h);
+                }
+            }
+        }
+
+        /* (c), (d) closed forms of the scene. */
+        closed_form_checks(size, &scene, full);
+
+        if (si == 0) {
+            /* A failed Resize keeps what the context had. */
+            snprintf(name, sizeof name, "%s Render after a failed Resize (context kept)", size);
+            engine.m_SrvSize.x = 0;
+            AO_Resize(&engine);
+            engine.m_SrvSize.x = w;
+            if (expect_code(name, engine_frame(&engine, &targets, &opt, other), AO_RETURN_CODE_SUCCESS)) {
+                snprintf(name, sizeof name, "%s second frame == first frame", size);
+                compare_rgba(name, other, full, w, h);
+            }
+            bad_render_inputs(&engine, &targets);
+            host_memory_bad_inputs(&engine, &scene, host);
+        }
+
+        /* (e) the channel mask over a cleared image. */
+        engine.m_OutputChannelsFlag = AO_OUTPUT_CHANNEL_R | AO_OUTPUT_CHANNEL_A;
+        snprintf(name, sizeof name, "%s Render after changing the mask without Resize is RESIZE_REQUIRED", size);
+        expect_render_fails(name, &engine, AO_RETURN_CODE_RESIZE_REQUIRED);
+        snprintf(name, sizeof name, "%s AO_Resize for mask R|A", size);
+        if (expect_code(name, AO_Resize(&engine), AO_RETURN_CODE_SUCCESS)) {
+            memset(&opt, 0, sizeof opt);
+            opt.clear = 1;
+            snprintf(name, sizeof name, "%s AO_Render with mask R|A", size);
+            if (expect_code(name, engine_frame(&engine, &targets, &opt, other), AO_RETURN_CODE_SUCCESS))
+                mask_checks(size, other, full, w, h);
+        }
+        engine.m_OutputChannelsFlag = 8 | 4 | 2 | 1;
+        snprintf(name, sizeof name, "%s AO_Resize back to mask 8|4|2|1", size);
+        expect_code(name, AO_Resize(&engine), AO_RETURN_CODE_SUCCESS);
+
+        /* (f) the library transitions the image (m_pRtvOutputImage). */
+        memset(&opt, 0, sizeof opt);
+        opt.library_transitions = 1;
+        opt.before = VK_IMAGE_LAYOUT_UNDEFINED;
+        memset(other, 0, texels * 4);
+        snprintf(name, sizeof name, "%s AO_Render with m_pRtvOutputImage, UNDEFINED -> TRANSFER_SRC", size);
+        if (expect_code(name, engine_frame(&engine, &targets, &opt, other), AO_RETURN_CODE_SUCCESS)) {
+            snprintf(name, sizeof name, "%s m_pRtvOutputImage (from UNDEFINED) == engine barriers", size);
+            compare_rgba(name, other, full, w, h);
+        }
+        opt.clear = 1;
+        opt.before = VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL;
+        memset(other, 0, texels * 4);
+        snprintf(name, sizeof name, "%s AO_Render with m_pRtvOutputImage, cleared TRANSFER_DST -> TRANSFER_SRC", size);
+        if (expect_code(name, engine_frame(&engine, &targets, &opt, other), AO_RETURN_CODE_SUCCESS)) {
+            snprintf(name, sizeof name, "%s m_pRtvOutputImage (from TRANSFER_DST) == engine barriers", size);
+            compare_rgba(name, other, full, w, h);
+        }
+
+        /* (g) the normal option through the engine path. */
+        engine.m_NormalOption = AO_NORMAL_OPTION_READ_FROM_NORMAL_SRV;
+        engine.m_NormalDecode = AO_NORMAL_DECODE_SIGNED;
+        engine.m_pSrvNormal = targets.normal.view;
+        engine.m_SrvNormalLayout = VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL;
+        snprintf(name, sizeof name, "%s Render after turning normals on without Resize is RESIZE_REQUIRED", size);
+        expect_render_fails(name, &engine, AO_RETURN_CODE_RESIZE_REQUIRED);
+        snprintf(name, sizeof name, "%s AO_Resize with normals", size);
+        if (expect_code(name, AO_Resize(&engine), AO_RETURN_CODE_SUCCESS)) {
+            memset(&opt, 0, sizeof opt);
+            opt.normals = 1;
+            snprintf(name, sizeof name, "%s AO_Render with normals", size);
+            if (expect_code(name, engine_frame(&engine, &targets, &opt, other), AO_RETURN_CODE_SUCCESS)) {
+                snprintf(name, sizeof name, "%s AO_RenderHostMemory with normals", size);
+                if (expect_code(name, AO_RenderHostMemory(&engine, scene.depth, scene.normals, host), AO_RETURN_CODE_SUCCESS)) {
+                    snprintf(name, sizeof name, "%s engine path == host-memory path, with normals", size);
+                    compare_with_host(name, other, host, w, h);
+                }
+                if (si == 0) {
+                    snprintf(name, sizeof name, "%s AO_RenderHostMemory with normals NULL is INVALID_POINTER", size);
+                    expect_code(name, AO_RenderHostMemory(&engine, scene.depth, NULL, host), AO_RETURN_CODE_INVALID_POINTER);
+                }
+            }
+        }
+        engine.m_NormalOption = AO_NORMAL_OPTION_NONE;
+        engine.m_pSrvNormal = VK_NULL_HANDLE;
+        snprintf(name, sizeof name, "%s AO_Resize back to depth only", size);
+        expect_code(name, AO_Resize(&engine), AO_RETURN_CODE_SUCCESS);
+
+    next_size:
+        /* The library may still reference these images in recorded work: wait before freeing. */
+        vkDeviceWaitIdle(g.device);
+        targets_destroy(&targets);
+        scene_free(&scene);
+        free(full);
+        free(other);
+        free(host);
+        full = other = NULL;
+        host = NULL;
+    }
+
+    {
+        AO_TIMINGS timings;
+        memset(&timings, 0, sizeof timings);
+        code = AO_GetTimings(&engine, &timings);
+        if (code == AO_RETURN_CODE_UNSUPPORTED_DEVICE) {
+            report(1, "AO_GetTimings (the queue has no timestamps: UNSUPPORTED_DEVICE)", "");
+        } else if (expect_code("AO_GetTimings after a waited frame", code, AO_RETURN_CODE_SUCCESS)) {
+            report(timings.m_AoPassMs >= 0.0f && timings.m_OutputPassMs >= 0.0f && timings.m_TotalMs >= timings.m_AoPassMs,
+                   "AO_GetTimings values are consistent", "ao %.4f output %.4f total %.4f ms", (double)timings.m_AoPassMs,
+                   (double)timings.m_OutputPassMs, (double)timings.m_TotalMs);
+        }
+    }
+
+    /* Release: twice is harmless; the desc holds no context after. */
+    expect_code("engine AO_Release", AO_Release(&engine), AO_RETURN_CODE_SUCCESS);
+    report(engine.m_pOpaque == NULL && engine.m_pDevice == g.device, "engine AO_Release clears m_pOpaque and keeps the engine's handles",
+           "m_pOpaque %p, m_pDevice %p", engine.m_pOpaque, (void *)engine.m_pDevice);
+    expect_code("engine AO_Release twice is SUCCESS", AO_Release(&engine), AO_RETURN_CODE_SUCCESS);
+    report(engine.m_pOpaque == NULL, "m_pOpaque is NULL after Release twice", "m_pOpaque %p", engine.m_pOpaque);
+    engine.m_pDeviceContext = g.cmd;
+    expect_code("Render after Release is NOT_INITIALIZED", AO_Render(&engine), AO_RETURN_CODE_NOT_INITIALIZED);
+
+    if (embedded_ok) {
+        expect_code("embedded AO_Release", AO_Release(&embedded), AO_RETURN_CODE_SUCCESS);
+        report(embedded.m_pOpaque == NULL && embedded.m_pDevice == VK_NULL_HANDLE && embedded.m_pInstance == VK_NULL_HANDLE &&
+                   embedded.m_pQueue == VK_NULL_HANDLE,
+               "embedded AO_Release clears the handles it wrote", "m_pOpaque %p, m_pDevice %p", embedded.m_pOpaque,
+               (void *)embedded.m_pDevice);
+        expect_code("embedded AO_Release twice is SUCCESS", AO_Release(&embedded), AO_RETURN_CODE_SUCCESS);
+    }
+    if (env_flag("AMD_AO_VALIDATION"))
+        report(AO_GetValidationMessageCount() == 0, "zero validation messages on the embedded device",
+               "%u message(s) (printed above by the library)", AO_GetValidationMessageCount());
+
+    /* The harness's own objects; the validation layer reports leaks of the library's objects
+       on this device at vkDestroyDevice, so the final check comes after it. */
+    destroy_gpu();
+    report(g_validation_messages == 0, "zero validation messages", "%u message(s) (printed above)", g_validation_messages);
+
+    print_summary();
+    return g_failed == 0 ? 0 : 1;
+}
