@@ -581,7 +581,8 @@ static void targets_create(Targets *t, const Scene *s)
     memset(t, 0, sizeof *t);
     t->w = s->w;
     t->h = s->h;
-    image_create(&t->depth, VK_FORMAT_D32_SFLOAT, t->w, t->h, VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT,
+    image_create(&t->depth, VK_FORMAT_D32_SFLOAT, t->w, t->h,
+                 VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT | VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT,
                  VK_IMAGE_ASPECT_DEPTH_BIT);
     image_create(&t->normal, NORMAL_FORMAT, t->w, t->h, VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT,
                  VK_IMAGE_ASPECT_COLOR_BIT);
@@ -1249,7 +1250,7 @@ int main(void)
         memset(&timings, 0, sizeof timings);
         code = AO_GetTimings(&engine, &timings);
         if (code == AO_RETURN_CODE_UNSUPPORTED_DEVICE) {
-            report(1, "AO_GetTimings (the queue has no timestamps: UNSUPPORTED_DEVICE)", "");
+            report(1, "AO_GetTimings (the queue has no timestamps: UNSUPPORTED_DEVICE)", "n/a");
         } else if (expect_code("AO_GetTimings after a waited frame", code, AO_RETURN_CODE_SUCCESS)) {
             report(timings.m_AoPassMs >= 0.0f && timings.m_OutputPassMs >= 0.0f && timings.m_TotalMs >= timings.m_AoPassMs,
                    "AO_GetTimings values are consistent", "ao %.4f output %.4f total %.4f ms", (double)timings.m_AoPassMs,

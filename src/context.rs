@@ -274,8 +274,9 @@ impl Context {
         self.sized.as_ref().and_then(|s| s.engine_output)
     }
 
-    /// Checks everything about the frame before anything is recorded.
-    fn check_frame(&self, s: &Settings, f: &Frame) -> AoResult<()> {
+    /// Checks everything about the frame before anything is recorded. An engine frame must use
+    /// the output AO_Resize built; the host path brings its own (built by `prepare_output`).
+    fn check_frame(&self, s: &Settings, f: &Frame, engine: bool) -> AoResult<()> {
         let Some(sized) = &self.sized else {
             return Err(AoError::resize_required("AO_Render before AO_Resize"));
         };
@@ -285,7 +286,7 @@ impl Context {
                 s.config, sized.config
             )));
         }
-        if !self.output.has(&f.target.key) {
+        if (engine && sized.engine_output != Some(f.target.key)) || !self.output.has(&f.target.key) {
             return Err(AoError::resize_required(format!(
                 "output format / channel mask / blend state {:?} changed since AO_Resize; call AO_Resize",
                 f.target.key
@@ -320,9 +321,18 @@ impl Context {
         Ok(())
     }
 
-    /// Records one frame into `f.cmd`. On error nothing has been recorded.
+    /// Records one engine frame into `f.cmd` (AO_Render). On error nothing has been recorded.
     pub fn render(&mut self, s: &Settings, f: &Frame) -> AoResult<()> {
-        self.check_frame(s, f)?;
+        self.record_frame(s, f, true)
+    }
+
+    /// Records a frame whose target is the host path's own image.
+    pub(crate) fn render_host_frame(&mut self, s: &Settings, f: &Frame) -> AoResult<()> {
+        self.record_frame(s, f, false)
+    }
+
+    fn record_frame(&mut self, s: &Settings, f: &Frame, engine: bool) -> AoResult<()> {
+        self.check_frame(s, f, engine)?;
         let (normal, normal_layout) =
             if s.config.normals { (f.normal, f.normal_layout) } else { (f.depth, f.depth_layout) };
         let key = InputKey { depth: f.depth, depth_layout: f.depth_layout, normal, normal_layout };

@@ -247,7 +247,7 @@ impl Context {
             d.cmd_pipeline_barrier(cmd, vk::PipelineStageFlags::TRANSFER, vk::PipelineStageFlags::COMPUTE_SHADER,
                 vk::DependencyFlags::empty(), &[], &[], &post);
         }
-        if let Err(e) = self.render(s, &frame) {
+        if let Err(e) = self.render_host_frame(s, &frame) {
             // SAFETY: end the half-recorded buffer so it can be reset next time.
             unsafe {
                 let _ = d.end_command_buffer(cmd);

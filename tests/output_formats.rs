@@ -860,12 +860,9 @@ fn two_frames_in_flight() {
     finish(start, validation_before, "two_frames_in_flight");
 }
 
-/// The header: AO_Render returns RESIZE_REQUIRED when the output format or mask changed since
-/// the last AO_Resize. Fails today: Context::check_frame (src/context.rs) only asks whether a
-/// pipeline for the key exists, and Resize keeps the host-memory path's own R32_SFLOAT / mask R
-/// pipeline alive, so after any AO_RenderHostMemory that configuration renders without Resize.
+/// AO_Render returns RESIZE_REQUIRED when the output format or mask differs from the last
+/// AO_Resize, even when the host-memory path has built a pipeline for that configuration.
 #[test]
-#[ignore = "library bug: the host path's R32_SFLOAT/mask R pipeline satisfies AO_Render's RESIZE_REQUIRED check"]
 fn host_paths_output_configuration_still_needs_resize() {
     let _gpu = gpu_lock();
     let start = Instant::now();
