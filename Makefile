@@ -18,8 +18,10 @@ deps:
 	  else sudo apt-get update -q && sudo DEBIAN_FRONTEND=noninteractive apt-get install -y -q $$missing; fi; \
 	fi
 
+# cargo writes libamd_ao.so; programs linked against it look for its soname libamd_ao.so.0.
 build: deps
 	$(CARGO) build --release
+	ln -sf libamd_ao.so target/release/libamd_ao.so.0
 
 # The demo: the room scene at 1920x1080 on the embedded device (AMD_AO_DEVICE picks another).
 demo: deps

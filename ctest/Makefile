@@ -1,7 +1,8 @@
 # C tests of amd_ao: they link the real shared library and use it as an engine would.
 #
 #   make            build everything (header checks, the slide, the harness)
-#   make run        build, then run the harness on lavapipe (unless VK_ICD_FILENAMES is set)
+#   make run        build, then run the slide's code and the harness on lavapipe (unless
+#                   VK_ICD_FILENAMES is set)
 #   make valgrind   run the harness under valgrind (slow)
 #   make clean
 #
@@ -34,9 +35,9 @@ WITH_ICD := VK_ICD_FILENAMES="$${VK_ICD_FILENAMES:-$(LVP_ICD)}"
 
 VALGRIND ?= valgrind
 VALGRIND_FLAGS := --error-exitcode=1 --leak-check=full --errors-for-leak-kinds=definite \
-                  --suppressions=valgrind.supp --num-callers=40
+                  --suppressions=valgrind.supp --num-callers=40 --keep-debuginfo=yes
 
-.PHONY: all run run-slide header slide harness valgrind clean
+.PHONY: all run run-slide header slide harness valgrind clean FORCE
 
 all: header slide harness
 
@@ -50,10 +51,16 @@ harness: $(BUILD)/harness
 $(BUILD):
 	mkdir -p $@
 
+# Changes when LIBDIR does, so that the programs are relinked (their rpath names it) and the
+# soname link is re-pointed: a stale link would load another build of the library.
+STAMP := $(BUILD)/libdir.stamp
+$(STAMP): FORCE | $(BUILD)
+	@echo '$(abspath $(LIBDIR))' | cmp -s - $@ || echo '$(abspath $(LIBDIR))' > $@
+
 ifneq ($(SOLINK),)
-$(SOLINK): $(LIB)
+$(SOLINK): $(LIB) $(STAMP)
 	mkdir -p $(dir $@)
-	ln -sf $(abspath $(LIB)) $@
+	ln -sfn $(abspath $(LIB)) $@
 endif
 
 $(LIB):
@@ -66,16 +73,18 @@ $(BUILD)/header_c99: header_c99.c $(HEADER) | $(BUILD)
 $(BUILD)/header_cpp: header_cpp.cpp $(HEADER) | $(BUILD)
 	$(CXX) $(CXX_STD) $(OPT) $(CPPFLAGS) -o $@ $<
 
-$(BUILD)/slide: slide.cpp $(HEADER) $(LIB) $(SOLINK) | $(BUILD)
+$(BUILD)/slide: slide.cpp $(HEADER) $(LIB) $(SOLINK) $(STAMP) | $(BUILD)
 	$(CXX) $(CXX_STD) $(OPT) $(CPPFLAGS) -o $@ $< $(AO_LIBS) $(VK_LIBS)
 
-$(BUILD)/harness: harness.c $(HEADER) $(LIB) $(SOLINK) | $(BUILD)
+$(BUILD)/harness: harness.c $(HEADER) $(LIB) $(SOLINK) $(STAMP) | $(BUILD)
 	$(CC) $(C_STD) $(OPT) $(CPPFLAGS) -o $@ $< $(AO_LIBS) $(VK_LIBS) -lm
 
+# The slide's code first (on the embedded device; its summary line starts with "slide:"),
+# then the harness, whose closing line is the last line.
 run: header slide harness
+	$(WITH_ICD) ./$(BUILD)/slide
 	$(WITH_ICD) ./$(BUILD)/harness
 
-# Runs the slide's code on the embedded device (not part of `run`).
 run-slide: slide
 	$(WITH_ICD) ./$(BUILD)/slide
 

@@ -12,9 +12,14 @@
  * `N passed, N failed`. The exit status is non-zero on any failure, and any validation message
  * is a failure.
  *
+ * The harness's instance runs the validation layer with synchronization validation, so the
+ * library's barriers are checked against the harness's own.
+ *
  * Environment: AO_HARNESS_TIMEOUT (seconds before the watchdog aborts the run; 0 = none;
  * default 60), AO_HARNESS_VERBOSE=1 (the library's verbose logging), AMD_AO_VALIDATION (set to
- * 1 here unless given: validation of the embedded device the library creates).
+ * 1 here unless given: validation of the embedded device the library creates),
+ * AO_HARNESS_NO_VALIDATION=1 (no layer on the harness's instance: the driver's raw handles,
+ * which lavapipe reuses after a destroy, unlike the layer's wrapped ones).
  */
 #define _POSIX_C_SOURCE 200112L /* setenv, alarm */
 
@@ -119,6 +124,27 @@ static VkDebugUtilsMessengerCreateInfoEXT messenger_info(void)
     return info;
 }
 
+static int env_flag(const char *name)
+{
+    const char *v = getenv(name);
+    return v && strcmp(v, "1") == 0;
+}
+
+static int has_layer_extension(const char *layer, const char *extension)
+{
+    uint32_t n = 0, i;
+    int found = 0;
+    VkExtensionProperties *props;
+    if (vkEnumerateInstanceExtensionProperties(layer, &n, NULL) != VK_SUCCESS || n == 0) return 0;
+    props = calloc(n, sizeof *props);
+    if (!props) return 0;
+    if (vkEnumerateInstanceExtensionProperties(layer, &n, props) == VK_SUCCESS)
+        for (i = 0; i < n; i++)
+            if (strcmp(props[i].extensionName, extension) == 0) found = 1;
+    free(props);
+    return found;
+}
+
 static int has_layer(const char *name)
 {
     uint32_t n = 0;
@@ -139,13 +165,23 @@ static int has_layer(const char *name)
 static void create_instance(void)
 {
     static const char *layers[] = {"VK_LAYER_KHRONOS_validation"};
-    static const char *extensions[] = {VK_EXT_DEBUG_UTILS_EXTENSION_NAME};
+    static const char *extensions[] = {VK_EXT_DEBUG_UTILS_EXTENSION_NAME, VK_EXT_VALIDATION_FEATURES_EXTENSION_NAME};
+    static const VkValidationFeatureEnableEXT enables[] = {VK_VALIDATION_FEATURE_ENABLE_SYNCHRONIZATION_VALIDATION_EXT};
     VkApplicationInfo app;
     VkInstanceCreateInfo info;
     VkDebugUtilsMessengerCreateInfoEXT dbg = messenger_info();
+    VkValidationFeaturesEXT features;
+    int sync = 0;
 
-    g.validation = has_layer(layers[0]);
-    report(g.validation, "VK_LAYER_KHRONOS_validation is installed", "the layer is missing; running without it");
+    if (env_flag("AO_HARNESS_NO_VALIDATION")) {
+        printf("# AO_HARNESS_NO_VALIDATION=1: running without the validation layer\n");
+    } else {
+        g.validation = has_layer(layers[0]);
+        report(g.validation, "VK_LAYER_KHRONOS_validation is installed", "the layer is missing; running without it");
+        /* Synchronization validation checks the library's barriers against the harness's. */
+        sync = g.validation && has_layer_extension(layers[0], VK_EXT_VALIDATION_FEATURES_EXTENSION_NAME);
+        printf("# synchronization validation %s\n", sync ? "on" : "unavailable");
+    }
 
     memset(&app, 0, sizeof app);
     app.sType = VK_STRUCTURE_TYPE_APPLICATION_INFO;
@@ -156,14 +192,22 @@ static void create_instance(void)
     memset(&info, 0, sizeof info);
     info.sType = VK_STRUCTURE_TYPE_INSTANCE_CREATE_INFO;
     info.pApplicationInfo = &app;
-    info.enabledExtensionCount = 1;
+    info.enabledExtensionCount = sync ? 2 : 1;
     info.ppEnabledExtensionNames = extensions;
     if (g.validation) {
         info.enabledLayerCount = 1;
         info.ppEnabledLayerNames = layers;
     }
-    /* Also covers vkCreateInstance / vkDestroyInstance themselves. */
+    /* The messenger info also covers vkCreateInstance / vkDestroyInstance themselves. */
     info.pNext = &dbg;
+    if (sync) {
+        memset(&features, 0, sizeof features);
+        features.sType = VK_STRUCTURE_TYPE_VALIDATION_FEATURES_EXT;
+        features.enabledValidationFeatureCount = 1;
+        features.pEnabledValidationFeatures = enables;
+        features.pNext = &dbg;
+        info.pNext = &features;
+    }
     VK_OK(vkCreateInstance(&info, NULL, &g.instance));
 
     {
@@ -575,15 +619,21 @@ typedef struct {
     Buffer depth_upload, normal_upload, readback;
 } Targets;
 
+/* The engine's depth buffer: an attachment it renders into, sampled by the library. */
+static void depth_create(Image *img, uint32_t w, uint32_t h)
+{
+    image_create(img, VK_FORMAT_D32_SFLOAT, w, h,
+                 VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT | VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT,
+                 VK_IMAGE_ASPECT_DEPTH_BIT);
+}
+
 static void targets_create(Targets *t, const Scene *s)
 {
     size_t texels = (size_t)s->w * s->h;
     memset(t, 0, sizeof *t);
     t->w = s->w;
     t->h = s->h;
-    image_create(&t->depth, VK_FORMAT_D32_SFLOAT, t->w, t->h,
-                 VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT | VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT,
-                 VK_IMAGE_ASPECT_DEPTH_BIT);
+    depth_create(&t->depth, t->w, t->h);
     image_create(&t->normal, NORMAL_FORMAT, t->w, t->h, VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT,
                  VK_IMAGE_ASPECT_COLOR_BIT);
     image_create(&t->out, OUTPUT_FORMAT, t->w, t->h,
@@ -616,6 +666,9 @@ typedef struct {
     int library_transitions; /* give the library the VkImage (m_pRtvOutputImage) */
     VkImageLayout before;    /* with library_transitions: UNDEFINED, or TRANSFER_DST_OPTIMAL after the clear */
     int normals;             /* upload the normal image (the desc's normal option is the caller's) */
+    VkImageLayout depth_layout; /* 0: DEPTH_STENCIL_READ_ONLY_OPTIMAL */
+    VkImageLayout out_layout;   /* without library_transitions; 0: COLOR_ATTACHMENT_OPTIMAL */
+    int twice;                  /* two AO_Render calls in the one command buffer, same target */
 } FrameOptions;
 
 /*
@@ -627,6 +680,9 @@ static AO_RETURN_CODE engine_frame(AO_DESC *desc, const Targets *t, const FrameO
 {
     AO_RETURN_CODE code;
     const VkImageAspectFlags color = VK_IMAGE_ASPECT_COLOR_BIT;
+    const VkImageLayout depth_layout = o->depth_layout ? o->depth_layout : VK_IMAGE_LAYOUT_DEPTH_STENCIL_READ_ONLY_OPTIMAL;
+    const VkImageLayout out_layout = o->out_layout ? o->out_layout : VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL;
+    const VkAccessFlags attachment_rw = VK_ACCESS_COLOR_ATTACHMENT_READ_BIT | VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT;
 
     begin_cmd();
 
@@ -635,8 +691,8 @@ static AO_RETURN_CODE engine_frame(AO_DESC *desc, const Targets *t, const FrameO
                   VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 0, VK_ACCESS_TRANSFER_WRITE_BIT,
                   VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT);
     copy_buffer_to_image(t->depth_upload.buffer, t->depth.image, VK_IMAGE_ASPECT_DEPTH_BIT, t->w, t->h);
-    image_barrier(t->depth.image, VK_IMAGE_ASPECT_DEPTH_BIT, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL,
-                  VK_IMAGE_LAYOUT_DEPTH_STENCIL_READ_ONLY_OPTIMAL, VK_ACCESS_TRANSFER_WRITE_BIT, VK_ACCESS_SHADER_READ_BIT,
+    image_barrier(t->depth.image, VK_IMAGE_ASPECT_DEPTH_BIT, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, depth_layout,
+                  VK_ACCESS_TRANSFER_WRITE_BIT, VK_ACCESS_SHADER_READ_BIT,
                   VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT);
 
     if (o->normals) {
@@ -664,19 +720,16 @@ static AO_RETURN_CODE engine_frame(AO_DESC *desc, const Targets *t, const FrameO
                       VK_ACCESS_TRANSFER_WRITE_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT);
         vkCmdClearColorImage(g.cmd, t->out.image, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, &value, 1, &range);
         if (!o->library_transitions)
-            image_barrier(t->out.image, color, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL,
-                          VK_ACCESS_TRANSFER_WRITE_BIT,
-                          VK_ACCESS_COLOR_ATTACHMENT_READ_BIT | VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT,
-                          VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT);
+            image_barrier(t->out.image, color, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, out_layout, VK_ACCESS_TRANSFER_WRITE_BIT,
+                          attachment_rw, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT);
     } else if (!o->library_transitions) {
-        image_barrier(t->out.image, color, VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL, 0,
-                      VK_ACCESS_COLOR_ATTACHMENT_READ_BIT | VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT,
+        image_barrier(t->out.image, color, VK_IMAGE_LAYOUT_UNDEFINED, out_layout, 0, attachment_rw,
                       VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT);
     }
 
     desc->m_pDeviceContext = g.cmd;
     desc->m_pSrvDepth = t->depth.view;
-    desc->m_SrvDepthLayout = VK_IMAGE_LAYOUT_DEPTH_STENCIL_READ_ONLY_OPTIMAL;
+    desc->m_SrvDepthLayout = depth_layout;
     desc->m_pRtvOutputAO = t->out.view;
     desc->m_RtvOutputFormat = OUTPUT_FORMAT;
     if (o->library_transitions) {
@@ -685,17 +738,23 @@ static AO_RETURN_CODE engine_frame(AO_DESC *desc, const Targets *t, const FrameO
         desc->m_RtvOutputLayoutAfter = VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL;
     } else {
         desc->m_pRtvOutputImage = VK_NULL_HANDLE;
-        desc->m_RtvOutputLayoutBefore = VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL;
-        desc->m_RtvOutputLayoutAfter = VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL;
+        desc->m_RtvOutputLayoutBefore = out_layout;
+        desc->m_RtvOutputLayoutAfter = out_layout;
     }
 
     code = AO_Render(desc);
+    if (code == AO_RETURN_CODE_SUCCESS && o->twice && !o->library_transitions) {
+        /* A second view of the same frame: the engine orders the two output passes. */
+        image_barrier(t->out.image, color, out_layout, out_layout, VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT, attachment_rw,
+                      VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT, VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT);
+        code = AO_Render(desc);
+    }
 
     if (code == AO_RETURN_CODE_SUCCESS) {
         VkBufferImageCopy region;
         VkBufferMemoryBarrier to_host;
         if (!o->library_transitions)
-            image_barrier(t->out.image, color, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL,
+            image_barrier(t->out.image, color, out_layout, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL,
                           VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT, VK_ACCESS_TRANSFER_READ_BIT,
                           VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT);
         /* With library_transitions the library's closing barrier made it TRANSFER_SRC_OPTIMAL. */
@@ -880,12 +939,6 @@ static void mask_checks(const char *size, const uint8_t *masked, const uint8_t *
            (unsigned)masked[first_a * 4], (unsigned)masked[first_a * 4 + 3], (unsigned)full[first_a * 4]);
 }
 
-static int env_flag(const char *name)
-{
-    const char *v = getenv(name);
-    return v && strcmp(v, "1") == 0;
-}
-
 /* The tests that need no device: the code strings, the version, NULL descs, uninitialised descs. */
 static void api_without_device(void)
 {
@@ -946,8 +999,9 @@ static void set_size(AO_DESC *d, const Scene *s)
 static void bad_render_inputs(AO_DESC *d, const Targets *t)
 {
     AO_DESC b;
-    /* A valid frame's desc (what engine_frame sets), edited one field at a time. Copying the
-       desc is fine here: the copy is only read and never released. */
+    /* A valid frame's desc (what engine_frame sets), edited one field at a time in a copy.
+       The header forbids copying a desc that holds a context because both copies would own
+       it; these copies are only read by AO_Render and never initialised or released. */
     d->m_pDeviceContext = g.cmd;
     d->m_pSrvDepth = t->depth.view;
     d->m_SrvDepthLayout = VK_IMAGE_LAYOUT_DEPTH_STENCIL_READ_ONLY_OPTIMAL;
@@ -958,10 +1012,7 @@ static void bad_render_inputs(AO_DESC *d, const Targets *t)
 
     b = *d;
     b.m_pDeviceContext = VK_NULL_HANDLE;
-    {
-        /* No command buffer to hand over: just the code. */
-        expect_code("Render with m_pDeviceContext NULL is INVALID_DEVICE_CONTEXT", AO_Render(&b), AO_RETURN_CODE_INVALID_DEVICE_CONTEXT);
-    }
+    expect_render_fails("Render with m_pDeviceContext NULL is INVALID_DEVICE_CONTEXT", &b, AO_RETURN_CODE_INVALID_DEVICE_CONTEXT);
     b = *d;
     b.m_pSrvDepth = VK_NULL_HANDLE;
     expect_render_fails("Render with m_pSrvDepth NULL is INVALID_POINTER", &b, AO_RETURN_CODE_INVALID_POINTER);
@@ -991,6 +1042,12 @@ static void bad_render_inputs(AO_DESC *d, const Targets *t)
     expect_render_fails("Render without m_pRtvOutputImage and Before != After is INVALID_ARGUMENT", &b,
                         AO_RETURN_CODE_INVALID_ARGUMENT);
     b = *d;
+    b.m_pRtvOutputImage = t->out.image;
+    b.m_RtvOutputLayoutBefore = VK_IMAGE_LAYOUT_UNDEFINED;
+    b.m_RtvOutputLayoutAfter = VK_IMAGE_LAYOUT_UNDEFINED;
+    expect_render_fails("Render with m_pRtvOutputImage and m_RtvOutputLayoutAfter UNDEFINED is INVALID_ARGUMENT", &b,
+                        AO_RETURN_CODE_INVALID_ARGUMENT);
+    b = *d;
     b.m_NormalOption = AO_NORMAL_OPTION_READ_FROM_NORMAL_SRV;
     b.m_pSrvNormal = VK_NULL_HANDLE;
     expect_render_fails("Render with the normal option and m_pSrvNormal NULL is INVALID_POINTER", &b, AO_RETURN_CODE_INVALID_POINTER);
@@ -1000,6 +1057,23 @@ static void bad_render_inputs(AO_DESC *d, const Targets *t)
     b = *d;
     b.m_RtvOutputFormat = VK_FORMAT_R8_UNORM;
     expect_render_fails("Render after changing m_RtvOutputFormat without Resize is RESIZE_REQUIRED", &b,
+                        AO_RETURN_CODE_RESIZE_REQUIRED);
+    /* A format the output pass does not support at all: AO_Render's doc lists RESIZE_REQUIRED
+       for a changed output format (UNSUPPORTED_FORMAT is AO_Resize's code, not AO_Render's). */
+    b = *d;
+    b.m_RtvOutputFormat = VK_FORMAT_R8G8_UNORM;
+    expect_render_fails("Render after changing m_RtvOutputFormat to R8G8_UNORM without Resize is RESIZE_REQUIRED", &b,
+                        AO_RETURN_CODE_RESIZE_REQUIRED);
+    b = *d;
+    b.m_RtvOutputFormat = VK_FORMAT_UNDEFINED;
+    expect_render_fails("Render after changing m_RtvOutputFormat to UNDEFINED without Resize is RESIZE_REQUIRED", &b,
+                        AO_RETURN_CODE_RESIZE_REQUIRED);
+    /* The host-memory path (run before this) built an R32_SFLOAT / mask R output of its own:
+       that pipeline must not stand in for the engine's AO_Resize. */
+    b = *d;
+    b.m_RtvOutputFormat = VK_FORMAT_R32_SFLOAT;
+    b.m_OutputChannelsFlag = AO_OUTPUT_CHANNEL_R;
+    expect_render_fails("Render with the host path's output (R32_SFLOAT, mask R) without Resize is RESIZE_REQUIRED", &b,
                         AO_RETURN_CODE_RESIZE_REQUIRED);
 
     expect_code("AO_ChangeLowResolution with layers 1-2 off is SUCCESS", AO_ChangeLowResolution(d), AO_RETURN_CODE_SUCCESS);
@@ -1157,12 +1231,85 @@ int main(void)
 
         if (si == 0) {
             /* A failed Resize keeps what the context had. */
+            engine.m_SrvSize.y = 0;
+            snprintf(name, sizeof name, "%s AO_Resize with m_SrvSize.y 0 after a good Resize is INVALID_ARGUMENT", size);
+            expect_code(name, AO_Resize(&engine), AO_RETURN_CODE_INVALID_ARGUMENT);
+            engine.m_SrvSize.y = h;
             snprintf(name, sizeof name, "%s Render after a failed Resize (context kept)", size);
-            engine.m_SrvSize.x = 0;
-            AO_Resize(&engine);
-            engine.m_SrvSize.x = w;
             if (expect_code(name, engine_frame(&engine, &targets, &opt, other), AO_RETURN_CODE_SUCCESS)) {
                 snprintf(name, sizeof name, "%s second frame == first frame", size);
+                compare_rgba(name, other, full, w, h);
+            }
+            /* Resize refusals keep the context too. */
+            engine.m_RtvOutputFormat = VK_FORMAT_R8G8_UNORM;
+            snprintf(name, sizeof name, "%s AO_Resize with m_RtvOutputFormat R8G8_UNORM is UNSUPPORTED_FORMAT", size);
+            expect_code(name, AO_Resize(&engine), AO_RETURN_CODE_UNSUPPORTED_FORMAT);
+            engine.m_RtvOutputFormat = OUTPUT_FORMAT;
+            engine.m_SrvSize.x = 20000;
+            snprintf(name, sizeof name, "%s AO_Resize beyond maxImageDimension2D is INVALID_ARGUMENT", size);
+            expect_code(name, AO_Resize(&engine), AO_RETURN_CODE_INVALID_ARGUMENT);
+            engine.m_SrvSize.x = w;
+            engine.m_Camera.m_Fov = PI_F;
+            snprintf(name, sizeof name, "%s AO_Resize with m_Fov = pi is INVALID_ARGUMENT", size);
+            expect_code(name, AO_Resize(&engine), AO_RETURN_CODE_INVALID_ARGUMENT);
+            engine.m_Camera = scene.camera;
+            /* Mask 0 means all four channels: the same output as 8|4|2|1, no Resize needed. */
+            engine.m_OutputChannelsFlag = 0;
+            memset(other, 0, texels * 4);
+            snprintf(name, sizeof name, "%s AO_Render with m_OutputChannelsFlag 0 after failed Resizes, no Resize", size);
+            if (expect_code(name, engine_frame(&engine, &targets, &opt, other), AO_RETURN_CODE_SUCCESS)) {
+                snprintf(name, sizeof name, "%s mask 0 == mask 8|4|2|1", size);
+                compare_rgba(name, other, full, w, h);
+            }
+            engine.m_OutputChannelsFlag = 8 | 4 | 2 | 1;
+            /* The other depth layouts the header lists (DEPTH_READ_ONLY_OPTIMAL would need the
+               separateDepthStencilLayouts feature). */
+            opt.depth_layout = VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL;
+            memset(other, 0, texels * 4);
+            snprintf(name, sizeof name, "%s AO_Render with depth in SHADER_READ_ONLY_OPTIMAL", size);
+            if (expect_code(name, engine_frame(&engine, &targets, &opt, other), AO_RETURN_CODE_SUCCESS)) {
+                snprintf(name, sizeof name, "%s depth in SHADER_READ_ONLY_OPTIMAL == DEPTH_STENCIL_READ_ONLY_OPTIMAL", size);
+                compare_rgba(name, other, full, w, h);
+            }
+            opt.depth_layout = VK_IMAGE_LAYOUT_GENERAL;
+            memset(other, 0, texels * 4);
+            snprintf(name, sizeof name, "%s AO_Render with depth in GENERAL", size);
+            if (expect_code(name, engine_frame(&engine, &targets, &opt, other), AO_RETURN_CODE_SUCCESS)) {
+                snprintf(name, sizeof name, "%s depth in GENERAL == DEPTH_STENCIL_READ_ONLY_OPTIMAL", size);
+                compare_rgba(name, other, full, w, h);
+            }
+            opt.depth_layout = 0;
+            /* The output in GENERAL, the other attachment layout an engine may keep it in. */
+            opt.out_layout = VK_IMAGE_LAYOUT_GENERAL;
+            memset(other, 0, texels * 4);
+            snprintf(name, sizeof name, "%s AO_Render with the output in GENERAL", size);
+            if (expect_code(name, engine_frame(&engine, &targets, &opt, other), AO_RETURN_CODE_SUCCESS)) {
+                snprintf(name, sizeof name, "%s output in GENERAL == COLOR_ATTACHMENT_OPTIMAL", size);
+                compare_rgba(name, other, full, w, h);
+            }
+            opt.out_layout = 0;
+            /* Two AO_Render calls in one command buffer (two views of a frame). */
+            opt.twice = 1;
+            memset(other, 0, texels * 4);
+            snprintf(name, sizeof name, "%s two AO_Render calls in one command buffer", size);
+            if (expect_code(name, engine_frame(&engine, &targets, &opt, other), AO_RETURN_CODE_SUCCESS)) {
+                snprintf(name, sizeof name, "%s two calls in one command buffer == one", size);
+                compare_rgba(name, other, full, w, h);
+            }
+            opt.twice = 0;
+            /* The engine re-creates its depth buffer at the same size and, as the README asks
+               after re-creating views, calls AO_Resize (the library caches descriptor sets per
+               view handle, and a new view may get the old handle back: without the validation
+               layer's handle wrapping it does on lavapipe, see AO_HARNESS_NO_VALIDATION). */
+            vkDeviceWaitIdle(g.device);
+            image_destroy(&targets.depth);
+            depth_create(&targets.depth, w, h);
+            snprintf(name, sizeof name, "%s AO_Resize after re-creating the depth view (same size)", size);
+            expect_code(name, AO_Resize(&engine), AO_RETURN_CODE_SUCCESS);
+            memset(other, 0, texels * 4);
+            snprintf(name, sizeof name, "%s AO_Render with the re-created depth view", size);
+            if (expect_code(name, engine_frame(&engine, &targets, &opt, other), AO_RETURN_CODE_SUCCESS)) {
+                snprintf(name, sizeof name, "%s re-created depth view == first frame", size);
                 compare_rgba(name, other, full, w, h);
             }
             bad_render_inputs(&engine, &targets);
@@ -1225,6 +1372,10 @@ int main(void)
                 if (si == 0) {
                     snprintf(name, sizeof name, "%s AO_RenderHostMemory with normals NULL is INVALID_POINTER", size);
                     expect_code(name, AO_RenderHostMemory(&engine, scene.depth, NULL, host), AO_RETURN_CODE_INVALID_POINTER);
+                    engine.m_SrvNormalLayout = VK_IMAGE_LAYOUT_DEPTH_STENCIL_READ_ONLY_OPTIMAL;
+                    snprintf(name, sizeof name, "%s Render with m_SrvNormalLayout DEPTH_STENCIL_READ_ONLY is INVALID_ARGUMENT", size);
+                    expect_render_fails(name, &engine, AO_RETURN_CODE_INVALID_ARGUMENT);
+                    engine.m_SrvNormalLayout = VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL;
                 }
             }
         }
@@ -1255,6 +1406,40 @@ int main(void)
             report(timings.m_AoPassMs >= 0.0f && timings.m_OutputPassMs >= 0.0f && timings.m_TotalMs >= timings.m_AoPassMs,
                    "AO_GetTimings values are consistent", "ao %.4f output %.4f total %.4f ms", (double)timings.m_AoPassMs,
                    (double)timings.m_OutputPassMs, (double)timings.m_TotalMs);
+        }
+    }
+
+    {
+        AO_TIMINGS timings;
+        char device_name[8];
+        expect_code("AO_GetTimings with timings NULL is INVALID_POINTER", AO_GetTimings(&engine, NULL), AO_RETURN_CODE_INVALID_POINTER);
+        expect_code("AO_GetTimings on a desc never initialised is NOT_INITIALIZED", AO_GetTimings(&bad, &timings),
+                    AO_RETURN_CODE_NOT_INITIALIZED);
+        expect_code("AO_GetDeviceName with name NULL is INVALID_POINTER", AO_GetDeviceName(&engine, NULL, 8),
+                    AO_RETURN_CODE_INVALID_POINTER);
+        if (expect_code("AO_GetDeviceName into 8 bytes", AO_GetDeviceName(&engine, device_name, sizeof device_name),
+                        AO_RETURN_CODE_SUCCESS))
+            report(memchr(device_name, 0, sizeof device_name) != NULL, "AO_GetDeviceName truncates and terminates",
+                   "no NUL in 8 bytes");
+    }
+
+    /* An engine context without a queue: the host-memory path has none to run on. */
+    {
+        AO_DESC noq;
+        float one_depth[64];
+        float one_ao[64];
+        size_t k;
+        for (k = 0; k < 64; k++) one_depth[k] = 0.5f;
+        memset(&noq, 0, sizeof noq);
+        AO_GetDefaultDesc(&noq);
+        fill_engine_handles(&noq);
+        noq.m_pQueue = VK_NULL_HANDLE;
+        noq.m_SrvSize.x = 8;
+        noq.m_SrvSize.y = 8;
+        if (expect_code("engine AO_Initialize with m_pQueue NULL", AO_Initialize(&noq), AO_RETURN_CODE_SUCCESS)) {
+            expect_code("AO_RenderHostMemory with m_pQueue NULL is INVALID_POINTER",
+                        AO_RenderHostMemory(&noq, one_depth, NULL, one_ao), AO_RETURN_CODE_INVALID_POINTER);
+            expect_code("AO_Release of the queue-less context", AO_Release(&noq), AO_RETURN_CODE_SUCCESS);
         }
     }
 

@@ -7,10 +7,10 @@
 // g_AOResult._rtv, pd3dContext, the GPU timer) is stood in for by the small engine below, whose
 // handles are Vulkan ones: a VkDevice, a VkCommandBuffer, VkImageViews.
 //
-// `make slide` only compiles and links this file. `make run-slide` also runs it: with no engine
-// device (pd3dDevice = VK_NULL_HANDLE) AO_Initialize creates the embedded device, Resize builds
-// the pipelines, and AO_Render is expected to refuse the frame (this stand-in engine has no
-// command buffer or images), which is what the exit status checks.
+// `make slide` compiles and links this file; `make run` (and `make run-slide`) also runs it: with
+// no engine device (pd3dDevice = VK_NULL_HANDLE) AO_Initialize creates the embedded device,
+// Resize builds the pipelines, and AO_Render is expected to refuse the frame (this stand-in
+// engine has no command buffer or images), which is what the exit status checks.
 
 #include "AMD_AO.h"
 
@@ -163,7 +163,7 @@ int main()
     OnCreateDevice(VK_NULL_HANDLE);
     if (g_AO_DESC.m_pOpaque == NULL || g_AO_DESC.m_pDevice == VK_NULL_HANDLE) {
         std::printf("FAIL slide AO_Initialize: no context or no embedded device\n");
-        std::printf("0 passed, 1 failed\n");
+        std::printf("slide: 0 passed, 1 failed\n");
         return 1;
     }
     std::printf("ok   slide AO_Initialize (embedded device)\n");
@@ -190,6 +190,6 @@ int main()
 
     failed += expect("slide AO_Release", AO_Release(g_AO_DESC), AO_RETURN_CODE_SUCCESS);
     const int total = 6;
-    std::printf("%d passed, %d failed\n", total - failed, failed);
+    std::printf("slide: %d passed, %d failed\n", total - failed, failed);
     return failed == 0 ? 0 : 1;
 }

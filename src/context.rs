@@ -172,10 +172,10 @@ impl Context {
                 "m_RtvOutputFormat {format:?} is not one of {OUTPUT_FORMATS:?}"
             )));
         }
-        let blend = blend.unwrap_or(BlendKey::mask(mask));
+        let key = OutputKey::new(format, blend, mask);
         let features = self.gpu.format_features(format);
         let mut need = vk::FormatFeatureFlags::COLOR_ATTACHMENT;
-        if blend.blends() {
+        if key.blend.blends() {
             need |= vk::FormatFeatureFlags::COLOR_ATTACHMENT_BLEND;
         }
         if !features.contains(need) {
@@ -184,7 +184,7 @@ impl Context {
                 self.gpu.device_name()
             )));
         }
-        Ok(OutputKey { format, blend })
+        Ok(key)
     }
 
     /// Builds what `config` and the engine output need; keeps what is unchanged.

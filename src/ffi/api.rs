@@ -8,7 +8,7 @@ use super::boundary::{context, desc_ref, guard, verbose};
 use super::desc::*;
 use crate::context::{Context, Frame, Target};
 use crate::error::AoError;
-use crate::passes::output::BlendKey;
+use crate::passes::output::{BlendKey, OutputKey};
 use crate::settings::{default_desc, Settings};
 use crate::vk::device::Gpu;
 use ash::vk;
@@ -201,7 +201,8 @@ pub extern "C" fn AO_Render(desc: *const AO_DESC) -> AO_RETURN_CODE {
         if s.config.normals && d.m_pSrvNormal == vk::ImageView::null() {
             return Err(AoError::invalid_pointer("m_NormalOption reads normals but m_pSrvNormal is NULL"));
         }
-        let key = ctx.output_key(d.m_RtvOutputFormat, blend_of(d), s.channel_mask)?;
+        // Checked against what AO_Resize built (RESIZE_REQUIRED when it differs).
+        let key = OutputKey::new(d.m_RtvOutputFormat, blend_of(d), s.channel_mask);
         let frame = Frame {
             cmd: d.m_pDeviceContext,
             depth: d.m_pSrvDepth,

@@ -228,7 +228,8 @@ pub struct AO_DESC {
     /// `m_SrvSize` texels.
     pub m_pSrvDepth: VkImageView,
     /// The layout the depth image is in while the commands execute: DEPTH_STENCIL_READ_ONLY_
-    /// OPTIMAL, DEPTH_READ_ONLY_OPTIMAL, SHADER_READ_ONLY_OPTIMAL, READ_ONLY_OPTIMAL or GENERAL.
+    /// OPTIMAL, DEPTH_READ_ONLY_OPTIMAL, SHADER_READ_ONLY_OPTIMAL, READ_ONLY_OPTIMAL or GENERAL
+    /// (the DEPTH_* layouts need DEPTH_STENCIL_ATTACHMENT usage, a Vulkan rule).
     pub m_SrvDepthLayout: VkImageLayout,
     /// View-space normals (x right, y up, z forward; see `m_NormalDecode`), a 2D float-format
     /// view of `m_SrvSize` texels with SAMPLED usage. Used with

@@ -52,6 +52,13 @@ pub struct OutputKey {
     pub blend: BlendKey,
 }
 
+impl OutputKey {
+    /// The engine's blend state when given, else no blending under the channel mask.
+    pub fn new(format: vk::Format, blend: Option<BlendKey>, mask: u32) -> Self {
+        OutputKey { format, blend: blend.unwrap_or(BlendKey::mask(mask)) }
+    }
+}
+
 /// The formats the output pass supports (others: UNSUPPORTED_FORMAT at Resize).
 pub const OUTPUT_FORMATS: [vk::Format; 6] = [
     vk::Format::R8_UNORM,
