@@ -51,8 +51,10 @@ check-symbols: build
 	readelf -d target/release/libamd_ao.so | grep -q 'SONAME.*libamd_ao.so.0' || { echo "no soname"; exit 1; }; \
 	echo "check-symbols: only AO_* exported, soname libamd_ao.so.0"
 
+# The C harness, then once more under Valgrind (memcheck, definite leaks are errors).
 ctest: build
 	VK_ICD_FILENAMES=$${VK_ICD_FILENAMES:-$(LVP_ICD)} $(MAKE) -C ctest run LIBDIR=$(CURDIR)/target/release INCDIR=$(CURDIR)/include
+	VK_ICD_FILENAMES=$${VK_ICD_FILENAMES:-$(LVP_ICD)} $(MAKE) -C ctest valgrind LIBDIR=$(CURDIR)/target/release INCDIR=$(CURDIR)/include
 
 bench: deps
 	$(CARGO) run --release $(FEATURES) --example bench

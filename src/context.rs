@@ -8,7 +8,7 @@ use crate::passes::hdao::{HdaoPass, HdaoPush, InputKey};
 use crate::passes::output::{BlendKey, OutputKey, OutputPass, OUTPUT_FORMATS};
 use crate::settings::{Config, Settings};
 use crate::vk::device::Gpu;
-use crate::vk::resources::{subresource, Image};
+use crate::vk::resources::{color_barrier, Image};
 use ash::vk;
 
 /// Timestamp slots (frames) kept for AO_GetTimings; 3 queries each.
@@ -361,15 +361,8 @@ impl Context {
             } else {
                 (vk::ImageLayout::UNDEFINED, vk::PipelineStageFlags::TOP_OF_PIPE, vk::AccessFlags::empty())
             };
-            let to_write = vk::ImageMemoryBarrier::default()
-                .old_layout(old)
-                .new_layout(vk::ImageLayout::GENERAL)
-                .src_access_mask(src_access)
-                .dst_access_mask(vk::AccessFlags::SHADER_WRITE)
-                .src_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
-                .dst_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
-                .image(sized.ao.image)
-                .subresource_range(subresource(vk::ImageAspectFlags::COLOR));
+            let to_write =
+                color_barrier(sized.ao.image, old, vk::ImageLayout::GENERAL, src_access, vk::AccessFlags::SHADER_WRITE);
             d.cmd_pipeline_barrier(
                 cmd,
                 src_stage,
@@ -386,32 +379,22 @@ impl Context {
                 d.cmd_write_timestamp(cmd, vk::PipelineStageFlags::COMPUTE_SHADER, self.queries, slot + 1);
             }
 
-            let to_read = vk::ImageMemoryBarrier::default()
-                .old_layout(vk::ImageLayout::GENERAL)
-                .new_layout(vk::ImageLayout::GENERAL)
-                .src_access_mask(vk::AccessFlags::SHADER_WRITE)
-                .dst_access_mask(vk::AccessFlags::SHADER_READ)
-                .src_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
-                .dst_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
-                .image(sized.ao.image)
-                .subresource_range(subresource(vk::ImageAspectFlags::COLOR));
+            let general = vk::ImageLayout::GENERAL;
+            let to_read =
+                color_barrier(sized.ao.image, general, general, vk::AccessFlags::SHADER_WRITE, vk::AccessFlags::SHADER_READ);
             let t = &f.target;
             let mut barriers = vec![to_read];
             let mut dst_stage = vk::PipelineStageFlags::FRAGMENT_SHADER;
             let mut src_stage = vk::PipelineStageFlags::COMPUTE_SHADER;
             if t.image != vk::Image::null() {
                 // The engine's earlier use of its image: wait for all of it (see the README).
-                barriers.push(
-                    vk::ImageMemoryBarrier::default()
-                        .old_layout(t.before)
-                        .new_layout(vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL)
-                        .src_access_mask(vk::AccessFlags::MEMORY_WRITE)
-                        .dst_access_mask(vk::AccessFlags::COLOR_ATTACHMENT_READ | vk::AccessFlags::COLOR_ATTACHMENT_WRITE)
-                        .src_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
-                        .dst_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
-                        .image(t.image)
-                        .subresource_range(subresource(vk::ImageAspectFlags::COLOR)),
-                );
+                barriers.push(color_barrier(
+                    t.image,
+                    t.before,
+                    vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL,
+                    vk::AccessFlags::MEMORY_WRITE,
+                    vk::AccessFlags::COLOR_ATTACHMENT_READ | vk::AccessFlags::COLOR_ATTACHMENT_WRITE,
+                ));
                 src_stage |= vk::PipelineStageFlags::ALL_COMMANDS;
                 dst_stage |= vk::PipelineStageFlags::COLOR_ATTACHMENT_OUTPUT;
             }
@@ -421,15 +404,13 @@ impl Context {
             self.output.record(&self.gpu, cmd, &t.key, t.view, layout, extent, s.layer.pow_intensity);
 
             if t.image != vk::Image::null() {
-                let after = vk::ImageMemoryBarrier::default()
-                    .old_layout(vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL)
-                    .new_layout(t.after)
-                    .src_access_mask(vk::AccessFlags::COLOR_ATTACHMENT_WRITE)
-                    .dst_access_mask(vk::AccessFlags::MEMORY_READ | vk::AccessFlags::MEMORY_WRITE)
-                    .src_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
-                    .dst_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
-                    .image(t.image)
-                    .subresource_range(subresource(vk::ImageAspectFlags::COLOR));
+                let after = color_barrier(
+                    t.image,
+                    vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL,
+                    t.after,
+                    vk::AccessFlags::COLOR_ATTACHMENT_WRITE,
+                    vk::AccessFlags::MEMORY_READ | vk::AccessFlags::MEMORY_WRITE,
+                );
                 d.cmd_pipeline_barrier(
                     cmd,
                     vk::PipelineStageFlags::COLOR_ATTACHMENT_OUTPUT,

@@ -7,7 +7,7 @@ use crate::ffi::desc::AO_TIMINGS;
 use crate::passes::output::{BlendKey, OutputKey};
 use crate::settings::Settings;
 use crate::vk::device::Gpu;
-use crate::vk::resources::{subresource, HostBuffer, Image};
+use crate::vk::resources::{color_barrier as barrier, HostBuffer, Image};
 use ash::vk;
 
 /// Input depth is a R32_SFLOAT colour image (exact floats, NaN included), normals RGBA32F,
@@ -127,18 +127,6 @@ impl HostPath {
         self.normal.destroy(gpu);
         self.depth.destroy(gpu);
     }
-}
-
-fn barrier(image: vk::Image, old: vk::ImageLayout, new: vk::ImageLayout, src: vk::AccessFlags, dst: vk::AccessFlags) -> vk::ImageMemoryBarrier<'static> {
-    vk::ImageMemoryBarrier::default()
-        .old_layout(old)
-        .new_layout(new)
-        .src_access_mask(src)
-        .dst_access_mask(dst)
-        .src_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
-        .dst_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
-        .image(image)
-        .subresource_range(subresource(vk::ImageAspectFlags::COLOR))
 }
 
 impl Context {

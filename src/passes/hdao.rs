@@ -80,8 +80,8 @@ pub struct HdaoPass {
 }
 
 impl HdaoPass {
-    pub fn new(gpu: &Gpu) -> AoResult<HdaoPass> {
-        let mut pass = HdaoPass {
+    fn empty() -> HdaoPass {
+        HdaoPass {
             set_layout: vk::DescriptorSetLayout::null(),
             layout: vk::PipelineLayout::null(),
             module: vk::ShaderModule::null(),
@@ -89,7 +89,11 @@ impl HdaoPass {
             sets: Vec::new(),
             pipeline: vk::Pipeline::null(),
             pipeline_key: None,
-        };
+        }
+    }
+
+    pub fn new(gpu: &Gpu) -> AoResult<HdaoPass> {
+        let mut pass = Self::empty();
         if let Err(e) = pass.create(gpu) {
             pass.destroy(gpu);
             return Err(e);
@@ -230,15 +234,7 @@ impl HdaoPass {
             gpu.device.destroy_pipeline_layout(self.layout, None);
             gpu.device.destroy_descriptor_set_layout(self.set_layout, None);
         }
-        *self = HdaoPass {
-            set_layout: vk::DescriptorSetLayout::null(),
-            layout: vk::PipelineLayout::null(),
-            module: vk::ShaderModule::null(),
-            pool: vk::DescriptorPool::null(),
-            sets: Vec::new(),
-            pipeline: vk::Pipeline::null(),
-            pipeline_key: None,
-        };
+        *self = Self::empty();
     }
 }
 

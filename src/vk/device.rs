@@ -54,21 +54,28 @@ impl Gpu {
         // SAFETY: the handles are the engine's live objects (documented precondition).
         let instance = unsafe { ash::Instance::load(entry.static_fn(), instance) };
         let device = unsafe { ash::Device::load(instance.fp_v1_0(), device) };
-        let mut gpu = Gpu {
-            entry,
-            instance,
-            physical,
-            device,
-            queue,
-            queue_family,
-            props: vk::PhysicalDeviceProperties::default(),
-            memory: vk::PhysicalDeviceMemoryProperties::default(),
-            timestamp_valid_bits: 0,
-            owned: false,
-            debug: None,
+        Ok(Gpu::from_parts(entry, instance, physical, device, queue, queue_family, false))
+    }
+
+    fn from_parts(
+        entry: ash::Entry,
+        instance: ash::Instance,
+        physical: vk::PhysicalDevice,
+        device: ash::Device,
+        queue: vk::Queue,
+        queue_family: u32,
+        owned: bool,
+    ) -> Gpu {
+        // SAFETY: physical is a live handle of the instance.
+        let (props, memory, families) = unsafe {
+            (
+                instance.get_physical_device_properties(physical),
+                instance.get_physical_device_memory_properties(physical),
+                instance.get_physical_device_queue_family_properties(physical),
+            )
         };
-        gpu.query()?;
-        Ok(gpu)
+        let timestamp_valid_bits = families.get(queue_family as usize).map(|f| f.timestamp_valid_bits).unwrap_or(0);
+        Gpu { entry, instance, physical, device, queue, queue_family, props, memory, timestamp_valid_bits, owned, debug: None }
     }
 
     /// Creates the embedded instance and device.
@@ -182,32 +189,7 @@ impl Gpu {
         // SAFETY: valid create info; destroyed in Drop.
         let device = unsafe { instance.create_device(physical, &info, None) }.vk("vkCreateDevice")?;
         let queue = unsafe { device.get_device_queue(family, 0) };
-        let mut gpu = Gpu {
-            entry,
-            instance,
-            physical,
-            device,
-            queue,
-            queue_family: family,
-            props: vk::PhysicalDeviceProperties::default(),
-            memory: vk::PhysicalDeviceMemoryProperties::default(),
-            timestamp_valid_bits: 0,
-            owned: true,
-            debug: None,
-        };
-        gpu.query()?;
-        Ok(gpu)
-    }
-
-    fn query(&mut self) -> AoResult<()> {
-        // SAFETY: physical is a live handle of the instance.
-        unsafe {
-            self.props = self.instance.get_physical_device_properties(self.physical);
-            self.memory = self.instance.get_physical_device_memory_properties(self.physical);
-            let families = self.instance.get_physical_device_queue_family_properties(self.physical);
-            self.timestamp_valid_bits = families.get(self.queue_family as usize).map(|f| f.timestamp_valid_bits).unwrap_or(0);
-        }
-        Ok(())
+        Ok(Gpu::from_parts(entry, instance, physical, device, queue, family, true))
     }
 
     /// The limits and features the kernel needs (`hdao-reference.md` §5).
