@@ -57,8 +57,8 @@ enum AO_RETURN_CODE
   AO_RETURN_CODE_OUT_OF_DEVICE_MEMORY = 12,
   // The device was lost (VK_ERROR_DEVICE_LOST); release the context.
   AO_RETURN_CODE_DEVICE_LOST = 13,
-  // The desc asks for something this version does not build yet (layers 1-2, de-interleave,
-  // random taps, blur, scale < 1, capture). Nothing is recorded.
+  // The desc asks for something this version does not build yet (m_EnableCapture).
+  // Nothing is recorded.
   AO_RETURN_CODE_NOT_IMPLEMENTED = 14,
   // `AO_Render` with a size or configuration that differs from the last `AO_Resize` (or with
   // no `AO_Resize` yet). Call `AO_Resize` first; nothing is recorded.
@@ -189,6 +189,26 @@ typedef uint32_t AO_FOV_MODE;
 #endif // __STDC_VERSION__ >= 202311L
 #endif // __cplusplus
 
+// How layers with m_MultiResLayerScale < 1 are brought to full resolution.
+enum AO_UPSAMPLE_MODE
+#if defined(__cplusplus) || __STDC_VERSION__ >= 202311L
+  : uint32_t
+#endif // defined(__cplusplus) || __STDC_VERSION__ >= 202311L
+ {
+  // AMD's point upsample (the default, faithful; it flickers under motion).
+  AO_UPSAMPLE_MODE_POINT = 0,
+  // Depth-aware bilateral over the 2x2 bilinear footprint: a scaled texel counts only if its
+  // view depth is within m_DepthUpsampleThreshold of the pixel's.
+  AO_UPSAMPLE_MODE_BILATERAL = 1,
+};
+#ifndef __cplusplus
+#if __STDC_VERSION__ >= 202311L
+typedef enum AO_UPSAMPLE_MODE AO_UPSAMPLE_MODE;
+#else
+typedef uint32_t AO_UPSAMPLE_MODE;
+#endif // __STDC_VERSION__ >= 202311L
+#endif // __cplusplus
+
 // Bilateral blur radius (NONE = -1 is off).
 enum AO_BILATERAL_BLUR_RADIUS
 #if defined(__cplusplus) || __STDC_VERSION__ >= 202311L
@@ -310,6 +330,8 @@ typedef struct {
   AO_NORMAL_DECODE m_NormalDecode;
   // AO_FOV_MODE (default AMD's tan(fov * 0.5 * aspect)).
   AO_FOV_MODE m_FovMode;
+  // AO_UPSAMPLE_MODE for scaled layers (default AMD's point upsample).
+  AO_UPSAMPLE_MODE m_UpsampleMode;
   // Channels written: R=1 G=2 B=4 A=8; 0 means all four (AMD: a NULL blend state, D3D's
   // default of writing every channel). Values above 15 are INVALID_ARGUMENT.
   uint32_t m_OutputChannelsFlag;
@@ -317,12 +339,13 @@ typedef struct {
   bool m_EnableVerboseLogging;
   // Write one frame's inputs and output to disk (not built yet: NOT_IMPLEMENTED if set).
   bool m_EnableCapture;
-  // Per layer (AOFX's arrays of 3). This version renders layer 0 at full resolution with
-  // DEINTERLEAVE_NONE; layers 1 and 2 must be AO_LAYER_PROCESS_NONE.
+  // Per layer (AOFX's arrays of 3): off (NONE), or on with a de-interleave factor 1/2/4/8.
+  // Default: layer 0 on without de-interleave, layers 1 and 2 off.
   AO_LAYER_PROCESS m_LayerProcess[AO_LAYER_COUNT];
   // AO_SAMPLE_COUNT: 8, 16, 24 or 32 valley pairs.
   AO_SAMPLE_COUNT m_SampleCount[AO_LAYER_COUNT];
-  // AO_TAP_TYPE (FIXED only in this version).
+  // AO_TAP_TYPE: FIXED, or AMD's random patterns from a storage buffer (RANDOM_CB) or a
+  // texel buffer (RANDOM_SRV); both random kinds give the same taps.
   AO_TAP_TYPE m_TapType[AO_LAYER_COUNT];
   // Upper limit of a tap's depth difference (view units), > 0. Default 0.8.
   float m_RejectRadius[AO_LAYER_COUNT];
@@ -340,22 +363,33 @@ typedef struct {
   float m_ViewDistanceFade[AO_LAYER_COUNT];
   // Exponent applied to the layer's AO, > 0. Default 1.
   float m_PowIntensity[AO_LAYER_COUNT];
-  // AO_BILATERAL_BLUR_RADIUS (NONE only in this version).
+  // AO_BILATERAL_BLUR_RADIUS. Per layer when the active layers' radii differ, else once
+  // after the combine (AMD's rule).
   AO_BILATERAL_BLUR_RADIUS m_BilateralBlurRadius[AO_LAYER_COUNT];
-  // Input scale in (0, 1] (1 only in this version). Default 1, 0.5, 0.25.
+  // Input scale in (0, 1]: the layer works on a point-downscaled depth. Default 1, 0.5, 0.25.
   float m_MultiResLayerScale[AO_LAYER_COUNT];
-  // The blur's depth-difference cutoff (view units), >= 0. Default 0.05.
+  // The blur's (and the bilateral upsample's) depth-difference cutoff (view units), >= 0.
+  // Default 0.05.
   float m_DepthUpsampleThreshold[AO_LAYER_COUNT];
   // The library's context: set by AO_Initialize, cleared by AO_Release. Must be NULL before
   // AO_Initialize (AO_GetDefaultDesc sets it so). Never touch it.
   void *m_pOpaque;
 } AO_DESC;
 
-// Per-pass GPU times of one frame, in milliseconds (from timestamp queries).
+// Per-pass GPU times of one frame, in milliseconds (from timestamp queries); a pass the
+// frame did not need reads 0.
 typedef struct {
-  // The HDAO pass (linearise, shared-memory tile, valley test).
+  // Pre-process (downscale, linearise, de-interleave) of every layer that needs one.
+  float m_PreprocessMs;
+  // The HDAO passes of every active layer (shared-memory tile, valley test).
   float m_AoPassMs;
-  // The output pass (pow intensity, channel mask or blend into the engine's image).
+  // Upsample of the scaled layers.
+  float m_UpsampleMs;
+  // Bilateral blur (per layer and / or after the combine), both directions.
+  float m_BlurMs;
+  // Combine (pow per layer, minimum).
+  float m_CombineMs;
+  // The output pass (channel mask or blend into the engine's image).
   float m_OutputPassMs;
   // Everything AO_Render recorded, first timestamp to last.
   float m_TotalMs;
@@ -405,10 +439,13 @@ AO_RETURN_CODE AO_Resize(const AO_DESC *desc);
 // output format / mask / blend changed since), OUT_OF_*_MEMORY.
 AO_RETURN_CODE AO_Render(const AO_DESC *desc);
 
-// Applies new settings to the low-resolution layers (1 and 2). In this version those layers
-// must stay off: the call validates the desc and returns SUCCESS with nothing to change, or
-// NOT_IMPLEMENTED when it asks for layer 1 or 2 (INVALID_ARGUMENT / INVALID_POINTER /
-// NOT_INITIALIZED as usual). Layer 0's resources are never touched.
+// Applies new settings to the low-resolution layers 1 and 2 (process, de-interleave, scale,
+// sample count, tap type, blur radius) and the upsample mode, and re-creates only their
+// resources: layer 0's images and pipelines are untouched. Waits for the device to be idle.
+// The size, the normal option and layer 0 must be as the last AO_Resize built them
+// (INVALID_ARGUMENT otherwise: call AO_Resize). Codes: INVALID_POINTER, NOT_INITIALIZED,
+// RESIZE_REQUIRED (no AO_Resize yet), INVALID_ARGUMENT, UNSUPPORTED_DEVICE, OUT_OF_*_MEMORY,
+// VULKAN_CALL_FAILED.
 AO_RETURN_CODE AO_ChangeLowResolution(const AO_DESC *desc);
 
 // Waits for the device to be idle, destroys everything the context created (the embedded
@@ -482,6 +519,7 @@ using ::AO_TAP_TYPE_FIXED; using ::AO_TAP_TYPE_RANDOM_CB; using ::AO_TAP_TYPE_RA
 using ::AO_NORMAL_OPTION_NONE; using ::AO_NORMAL_OPTION_READ_FROM_NORMAL_SRV;
 using ::AO_NORMAL_DECODE_AMD; using ::AO_NORMAL_DECODE_UNORM; using ::AO_NORMAL_DECODE_SIGNED;
 using ::AO_FOV_MODE_AMD; using ::AO_FOV_MODE_EXACT;
+using ::AO_UPSAMPLE_MODE_POINT; using ::AO_UPSAMPLE_MODE_BILATERAL;
 using ::AO_BILATERAL_BLUR_RADIUS_NONE; using ::AO_BILATERAL_BLUR_RADIUS_2; using ::AO_BILATERAL_BLUR_RADIUS_4;
 using ::AO_BILATERAL_BLUR_RADIUS_8; using ::AO_BILATERAL_BLUR_RADIUS_16;
 using ::AO_OUTPUT_CHANNEL_R; using ::AO_OUTPUT_CHANNEL_G; using ::AO_OUTPUT_CHANNEL_B; using ::AO_OUTPUT_CHANNEL_A;

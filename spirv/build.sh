@@ -1,10 +1,23 @@
 #!/usr/bin/env bash
-# Rebuilds spirv/*.spv from the GLSL sources with glslangValidator (Vulkan 1.2 SPIR-V: no LocalSizeId, which would need maintenance4) and
-# checks every module with spirv-val. CI runs it and fails when the committed .spv differ.
+# Rebuilds spirv/*.spv from the GLSL sources with glslangValidator (Vulkan 1.2 SPIR-V: no
+# LocalSizeId, which would need maintenance4) and checks every module with spirv-val. CI runs
+# it and fails when the committed .spv differ. Variants that change bindings (random taps,
+# normals in the pre-process) are separate modules; everything else is a specialization constant.
 set -euo pipefail
 cd "$(dirname "$0")"
-for src in hdao.comp output.vert output.frag; do
-  out="${src//./_}.spv"
-  glslangValidator --quiet -V --target-env vulkan1.2 -o "$out" "$src"
+build() { # build OUT SRC [DEFINES...]
+  local out="$1" src="$2"; shift 2
+  glslangValidator --quiet -V --target-env vulkan1.2 "$@" -o "$out" "$src"
   spirv-val --target-env vulkan1.2 "$out"
-done
+}
+build hdao_comp.spv hdao.comp
+build hdao_random_comp.spv hdao.comp -DRANDOM_TAPS
+build hdao_slices_comp.spv hdao_slices.comp
+build hdao_slices_random_comp.spv hdao_slices.comp -DRANDOM_TAPS
+build preprocess_comp.spv preprocess.comp
+build preprocess_normals_comp.spv preprocess.comp -DNORMALS
+build upsample_comp.spv upsample.comp
+build combine_comp.spv combine.comp
+build blur_comp.spv blur.comp
+build output_vert.spv output.vert
+build output_frag.spv output.frag

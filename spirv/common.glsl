@@ -20,8 +20,14 @@ const ivec2 TAPS[32] = ivec2[32](
     ivec2(4, 7), ivec2(3, -13), ivec2(12, 3), ivec2(-12, 8),
     ivec2(-10, 13), ivec2(12, 1), ivec2(9, 13), ivec2(0, -5));
 
-ivec2 tap_offset(int valleys, int k) {
+ivec2 fixed_tap(int valleys, int k) {
     return valleys == 8 ? TAPS_LOW[k] : TAPS[k];
+}
+
+// AMD's rotation choice (hdao-reference.md 2.5): per pixel (x * y mod 64) without
+// de-interleaving, per slice with it.
+uint pattern_rotation(uvec2 pixel, uint factor, uint slice) {
+    return factor == 1u ? (pixel.x * pixel.y) % 64u : slice % 64u;
 }
 
 // NaN and >= 1 become 1 (the far plane), < 0 becomes 0 (src/hdao.rs sanitize_depth).
@@ -83,5 +89,17 @@ float finish_ao(float occ, int valleys, float intensity, float z, float fade, fl
     float t = clamp((z - fade) * recip_fade_interval, 0.0, 1.0);
     return mix(ao, 1.0, t);
 }
+
+// The input set every pass that reads the engine's images shares (set 0).
+#define INPUT_SET \
+    layout(set = 0, binding = 0) uniform sampler2D u_depth; \
+    layout(set = 0, binding = 1) uniform sampler2D u_normal;
+
+// The random patterns (set 2): 64 rotations x 32 taps, as ivec2 (AMD's RANDOM_CB, here a
+// storage buffer since 32 KiB of int4 exceeds the guaranteed uniform range) and as R8G8_SINT
+// texels (AMD's RANDOM_SRV).
+#define PATTERN_SET \
+    layout(set = 2, binding = 0, std430) readonly buffer Patterns { ivec2 u_pattern[]; }; \
+    layout(set = 2, binding = 1) uniform isamplerBuffer u_pattern_texels;
 
 #endif

@@ -1,7 +1,9 @@
 #version 450
-// The HDAO pass for one full-resolution layer: each 32x32 group loads a 64x64 tile (16-texel
-// apron) of view-space positions into shared memory (xy as fp16 pair, z as fp32: 8 B a texel,
-// 32 KiB a group), then each thread tests its valley pairs (hdao-reference.md 2.3-2.4).
+// The HDAO pass for a full-resolution layer without de-interleaving (AMD's v1.0 design: the
+// depth is linearised while the tile is filled, no pre-process pass): each 32x32 group loads a
+// 64x64 tile (16-texel apron) of view-space positions into shared memory (xy as fp16 pair, z as
+// fp32: 8 B a texel, 32 KiB a group), then each thread tests its valley pairs
+// (hdao-reference.md 2.3-2.4). Built twice: fixed taps, and with -DRANDOM_TAPS.
 #extension GL_GOOGLE_include_directive : require
 #extension GL_EXT_control_flow_attributes : require
 #include "common.glsl"
@@ -10,10 +12,13 @@ layout(local_size_x = 32, local_size_y = 32, local_size_z = 1) in;
 
 layout(constant_id = 0) const int VALLEYS = 8;          // 8, 16, 24 or 32 pairs
 layout(constant_id = 1) const bool USE_NORMALS = false;
+layout(constant_id = 2) const uint TAP_SOURCE = 0u;     // random taps: 0 storage buffer (CB), 1 texel buffer (SRV)
 
-layout(set = 0, binding = 0) uniform sampler2D u_depth;  // hardware depth
-layout(set = 0, binding = 1) uniform sampler2D u_normal; // view-space normals (normal option)
-layout(set = 0, binding = 2, r8) uniform writeonly image2D u_ao;
+INPUT_SET
+layout(set = 1, binding = 0, r8) uniform writeonly image2D u_ao;
+#ifdef RANDOM_TAPS
+PATTERN_SET
+#endif
 
 // Same layout as HdaoPush in src/passes/hdao.rs (a test checks size and offsets).
 layout(push_constant) uniform Push {
@@ -82,10 +87,17 @@ void main() {
     }
     float D0 = length(P);
     float occ = 0.0;
-    // Unrolled so every tap offset is a constant (a loop over a constant array indexed at run
-    // time costs up to 7x on llvmpipe at 16 and 24 valleys).
+#ifdef RANDOM_TAPS
+    int base = int(pattern_rotation(uvec2(g), 1u, 0u)) * 32;
+#endif
+    // Unrolled so every fixed tap offset is a constant (a loop over a constant array indexed at
+    // run time costs up to 7x on llvmpipe at 16 and 24 valleys).
     [[unroll]] for (int k = 0; k < VALLEYS; ++k) {
-        ivec2 o = tap_offset(VALLEYS, k);
+#ifdef RANDOM_TAPS
+        ivec2 o = TAP_SOURCE == 0u ? u_pattern[base + k] : texelFetch(u_pattern_texels, base + k).xy;
+#else
+        ivec2 o = fixed_tap(VALLEYS, k);
+#endif
         occ += valley(P, D0, cached(c + o), cached(c - o),
                       pc.reject_radius, pc.accept_radius, pc.recip_fade_out_dist);
     }

@@ -1,19 +1,28 @@
 //! The library's context: owns the Vulkan side. Initialize creates what does not depend on the
-//! size; Resize builds what the Settings' Config needs (and only what changed); Render records.
+//! size (kernels: layouts and modules, no pipelines); Resize turns the Settings' Config into a
+//! Plan and builds what it needs (pipelines, images, descriptor sets), keeping what is
+//! unchanged; Render records the Plan.
 
 use crate::error::{AoError, AoResult, VkResultExt};
-use crate::ffi::desc::AO_TIMINGS;
+use crate::ffi::desc::{AO_RETURN_CODE, AO_TIMINGS};
 use crate::hdao::CameraConstants;
-use crate::passes::hdao::{HdaoPass, HdaoPush, InputKey};
+use crate::passes::hdao::HdaoPush;
+use crate::passes::kernel::{push_bytes, Binding, Kernel, SpecKey};
+use crate::passes::layers::{BlurPush, CombinePush, PrePush, SlicePush, UpsamplePush};
 use crate::passes::output::{BlendKey, OutputKey, OutputPass, OUTPUT_FORMATS};
-use crate::settings::{Config, Settings};
+use crate::plan::{LayerGeom, LayerPlan, Plan};
+use crate::settings::{Config, Settings, TapKind, UpsampleMode};
 use crate::vk::device::Gpu;
-use crate::vk::resources::{color_barrier, Image};
+use crate::vk::pipeline;
+use crate::vk::resources::{all_layers, color_barrier, HostBuffer, Image};
 use ash::vk;
 
-/// Timestamp slots (frames) kept for AO_GetTimings; 3 queries each.
+/// Timestamp slots (frames) kept for AO_GetTimings.
 const TIMESTAMP_FRAMES: u32 = 8;
-const QUERIES_PER_FRAME: u32 = 3;
+/// start, after pre-process, AO, upsample, layer blurs, combine, combined blur, output.
+const QUERIES_PER_FRAME: u32 = 8;
+/// Descriptor sets of the engine's inputs cached until the next Resize.
+pub const MAX_INPUT_SETS: u32 = 64;
 
 /// The engine's image that receives the AO.
 #[derive(Clone, Copy, Debug)]
@@ -37,29 +46,238 @@ pub struct Frame {
     pub target: Target,
 }
 
-/// What Resize built for a Config.
+/// Which depth and normal views (in which layouts) an input set was written for.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct InputKey {
+    pub depth: vk::ImageView,
+    pub depth_layout: vk::ImageLayout,
+    pub normal: vk::ImageView,
+    pub normal_layout: vk::ImageLayout,
+}
+
+/// What identifies a layer's images: equal keys keep the images across a Resize.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+struct LayerKey {
+    geom: LayerGeom,
+    fused: bool,
+    normals: bool,
+}
+
+/// One active layer's images and descriptor sets.
+struct LayerRes {
+    index: usize,
+    key: LayerKey,
+    /// Pre-processed slices (2D array, F² layers; R16F or RGBA16F), unless fused.
+    pre: Option<Image>,
+    /// The AO at the scaled size (scale < 1).
+    scaled: Option<Image>,
+    /// The AO at full size (the AO pass writes here at scale 1; the upsample otherwise).
+    full: Image,
+    sets: LayerSets,
+}
+
+#[derive(Default, Clone, Copy)]
+struct LayerSets {
+    pre: vk::DescriptorSet,
+    ao: vk::DescriptorSet,
+    upsample: vk::DescriptorSet,
+    blur_h: vk::DescriptorSet,
+    blur_v: vk::DescriptorSet,
+}
+
+/// The random patterns (set 2): a storage buffer of ivec2 and an R8G8_SINT texel buffer.
+struct Patterns {
+    ivec2: HostBuffer,
+    bytes: HostBuffer,
+    view: vk::BufferView,
+    pool: vk::DescriptorPool,
+    set: vk::DescriptorSet,
+}
+
+impl Patterns {
+    fn new(gpu: &Gpu, layout: vk::DescriptorSetLayout) -> AoResult<Patterns> {
+        let ivec2 = crate::patterns::random_patterns_ivec2();
+        let bytes = crate::patterns::random_patterns_i8();
+        let mut a = HostBuffer::new(gpu, (ivec2.len() * 8) as u64, vk::BufferUsageFlags::STORAGE_BUFFER)?;
+        let mut b = match HostBuffer::new(gpu, (bytes.len() * 2) as u64, vk::BufferUsageFlags::UNIFORM_TEXEL_BUFFER) {
+            Ok(b) => b,
+            Err(e) => {
+                a.destroy(gpu);
+                return Err(e);
+            }
+        };
+        // SAFETY: both buffers are mapped, coherent and exactly that large.
+        unsafe {
+            std::ptr::copy_nonoverlapping(ivec2.as_ptr() as *const u8, a.mapped, ivec2.len() * 8);
+            std::ptr::copy_nonoverlapping(bytes.as_ptr() as *const u8, b.mapped, bytes.len() * 2);
+        }
+        let made = (|| -> AoResult<(vk::BufferView, vk::DescriptorPool, vk::DescriptorSet)> {
+            let vi = vk::BufferViewCreateInfo::default().buffer(b.buffer).format(vk::Format::R8G8_SINT).range(vk::WHOLE_SIZE);
+            // SAFETY: valid create infos; destroyed in `destroy` or below.
+            unsafe {
+                let view = gpu.device.create_buffer_view(&vi, None).vk("vkCreateBufferView")?;
+                let sizes = [
+                    vk::DescriptorPoolSize { ty: vk::DescriptorType::STORAGE_BUFFER, descriptor_count: 1 },
+                    vk::DescriptorPoolSize { ty: vk::DescriptorType::UNIFORM_TEXEL_BUFFER, descriptor_count: 1 },
+                ];
+                let pi = vk::DescriptorPoolCreateInfo::default().max_sets(1).pool_sizes(&sizes);
+                let pool = match gpu.device.create_descriptor_pool(&pi, None).vk("vkCreateDescriptorPool") {
+                    Ok(p) => p,
+                    Err(e) => {
+                        gpu.device.destroy_buffer_view(view, None);
+                        return Err(e);
+                    }
+                };
+                let layouts = [layout];
+                let alloc = vk::DescriptorSetAllocateInfo::default().descriptor_pool(pool).set_layouts(&layouts);
+                let set = match gpu.device.allocate_descriptor_sets(&alloc).vk("vkAllocateDescriptorSets") {
+                    Ok(s) => s[0],
+                    Err(e) => {
+                        gpu.device.destroy_descriptor_pool(pool, None);
+                        gpu.device.destroy_buffer_view(view, None);
+                        return Err(e);
+                    }
+                };
+                let binfo = [vk::DescriptorBufferInfo { buffer: a.buffer, offset: 0, range: vk::WHOLE_SIZE }];
+                let views = [view];
+                let writes = [
+                    vk::WriteDescriptorSet::default()
+                        .dst_set(set)
+                        .dst_binding(0)
+                        .descriptor_type(vk::DescriptorType::STORAGE_BUFFER)
+                        .buffer_info(&binfo),
+                    vk::WriteDescriptorSet::default()
+                        .dst_set(set)
+                        .dst_binding(1)
+                        .descriptor_type(vk::DescriptorType::UNIFORM_TEXEL_BUFFER)
+                        .texel_buffer_view(&views),
+                ];
+                gpu.device.update_descriptor_sets(&writes, &[]);
+                Ok((view, pool, set))
+            }
+        })();
+        match made {
+            Ok((view, pool, set)) => Ok(Patterns { ivec2: a, bytes: b, view, pool, set }),
+            Err(e) => {
+                b.destroy(gpu);
+                a.destroy(gpu);
+                Err(e)
+            }
+        }
+    }
+
+    fn destroy(&mut self, gpu: &Gpu) {
+        // SAFETY: device idle.
+        unsafe {
+            gpu.device.destroy_descriptor_pool(self.pool, None);
+            gpu.device.destroy_buffer_view(self.view, None);
+        }
+        self.bytes.destroy(gpu);
+        self.ivec2.destroy(gpu);
+    }
+}
+
+/// What Resize built for a Plan.
 struct Sized {
-    config: Config,
-    /// The layer's AO (R8_UNORM, GENERAL layout once initialised).
-    ao: Image,
-    /// False until the first recorded frame has moved `ao` out of UNDEFINED.
-    ao_initialised: bool,
+    plan: Plan,
+    layers: Vec<LayerRes>,
+    combined: Option<Image>,
+    scratch: Option<Image>,
+    combine_set: vk::DescriptorSet,
+    combined_blur_sets: (vk::DescriptorSet, vk::DescriptorSet),
+    /// False until the first recorded frame has moved the images out of UNDEFINED.
+    initialised: bool,
     /// The engine's output pipeline built at Resize (None for a host-only desc).
     engine_output: Option<OutputKey>,
+}
+
+impl Sized {
+    /// The image the output pass reads.
+    fn final_view(&self) -> Option<vk::ImageView> {
+        if let Some(c) = &self.combined {
+            return Some(c.view);
+        }
+        self.layers.first().map(|l| l.full.view)
+    }
+
+    fn images(&self) -> Vec<vk::Image> {
+        let mut v = Vec::new();
+        for l in &self.layers {
+            v.extend(l.pre.as_ref().map(|i| i.image));
+            v.extend(l.scaled.as_ref().map(|i| i.image));
+            v.push(l.full.image);
+        }
+        v.extend(self.combined.as_ref().map(|i| i.image));
+        v.extend(self.scratch.as_ref().map(|i| i.image));
+        v
+    }
+}
+
+/// Images a Resize made before it swaps them in.
+struct FreshImages {
+    layers: Vec<Option<(Option<Image>, Option<Image>, Image)>>,
+    combined: Option<Image>,
+    scratch: Option<Image>,
+}
+
+impl FreshImages {
+    fn destroy(self, gpu: &Gpu) {
+        for (pre, scaled, full) in self.layers.into_iter().flatten() {
+            for mut i in pre.into_iter().chain(scaled).chain(Some(full)) {
+                i.destroy(gpu);
+            }
+        }
+        for mut i in self.combined.into_iter().chain(self.scratch) {
+            i.destroy(gpu);
+        }
+    }
 }
 
 /// What one Resize did, for logs and tests.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct ResizeReport {
-    pub ao_image_created: bool,
-    pub hdao_pipeline_created: bool,
-    pub output_pipeline_created: bool,
+    pub images_created: usize,
+    pub images_kept: usize,
+    pub pipelines_created: usize,
+}
+
+struct Kernels {
+    fused: Kernel,
+    fused_random: Kernel,
+    pre: Kernel,
+    pre_normals: Kernel,
+    slices: Kernel,
+    slices_random: Kernel,
+    upsample: Kernel,
+    combine: Kernel,
+    blur: Kernel,
+}
+
+impl Kernels {
+    fn all_mut(&mut self) -> [&mut Kernel; 9] {
+        [
+            &mut self.fused,
+            &mut self.fused_random,
+            &mut self.pre,
+            &mut self.pre_normals,
+            &mut self.slices,
+            &mut self.slices_random,
+            &mut self.upsample,
+            &mut self.combine,
+            &mut self.blur,
+        ]
+    }
 }
 
 pub struct Context {
     pub(crate) gpu: Gpu,
     sampler: vk::Sampler,
-    hdao: HdaoPass,
+    input_layout: vk::DescriptorSetLayout,
+    input_pool: vk::DescriptorPool,
+    input_sets: Vec<(InputKey, vk::DescriptorSet)>,
+    pattern_layout: vk::DescriptorSetLayout,
+    patterns: Option<Patterns>,
+    kernels: Option<Kernels>,
     output: OutputPass,
     queries: vk::QueryPool,
     frames_recorded: u64,
@@ -94,9 +312,68 @@ fn valid_after_layout(l: vk::ImageLayout) -> bool {
     .contains(&l)
 }
 
+fn tap_source(t: TapKind) -> u32 {
+    (t == TapKind::RandomSrv) as u32
+}
+
+fn ao_spec(l: &LayerPlan, normals: bool) -> SpecKey {
+    let mut k = vec![(0, l.config.valleys as u32), (1, normals as u32), (2, tap_source(l.config.taps))];
+    if !l.fused {
+        k.push((3, l.config.factor));
+    }
+    k
+}
+
+fn blur_spec(radius: u32, horizontal: bool) -> SpecKey {
+    vec![(0, radius), (1, horizontal as u32)]
+}
+
+fn active_mask(plan: &Plan) -> u32 {
+    plan.layers.iter().map(|l| 1u32 << l.index).sum()
+}
+
+fn r8_image(gpu: &Gpu, w: u32, h: u32) -> AoResult<Image> {
+    Image::new(
+        gpu,
+        vk::Format::R8_UNORM,
+        vk::Extent2D { width: w, height: h },
+        vk::ImageUsageFlags::STORAGE | vk::ImageUsageFlags::SAMPLED,
+        vk::ImageAspectFlags::COLOR,
+    )
+}
+
 impl Context {
     pub fn new(gpu: Gpu, verbose: bool) -> AoResult<Context> {
         gpu.check_support()?;
+        let mut ctx = Context {
+            gpu,
+            sampler: vk::Sampler::null(),
+            input_layout: vk::DescriptorSetLayout::null(),
+            input_pool: vk::DescriptorPool::null(),
+            input_sets: Vec::new(),
+            pattern_layout: vk::DescriptorSetLayout::null(),
+            patterns: None,
+            kernels: None,
+            output: OutputPass::empty(),
+            queries: vk::QueryPool::null(),
+            frames_recorded: 0,
+            sized: None,
+            host: None,
+            verbose,
+        };
+        // On failure Drop destroys whatever was made (null handles are ignored).
+        ctx.create()?;
+        ctx.log(&format!(
+            "initialised on {} ({} device, timestamps {})",
+            ctx.gpu.device_name(),
+            if ctx.gpu.is_owned() { "embedded" } else { "engine" },
+            if ctx.queries != vk::QueryPool::null() { "on" } else { "off" }
+        ));
+        Ok(ctx)
+    }
+
+    fn create(&mut self) -> AoResult<()> {
+        let gpu = &self.gpu;
         let sampler_info = vk::SamplerCreateInfo::default()
             .mag_filter(vk::Filter::NEAREST)
             .min_filter(vk::Filter::NEAREST)
@@ -105,50 +382,88 @@ impl Context {
             .address_mode_v(vk::SamplerAddressMode::CLAMP_TO_EDGE)
             .address_mode_w(vk::SamplerAddressMode::CLAMP_TO_EDGE)
             .max_lod(0.0);
-        // SAFETY: valid create info; destroyed in Drop (or below on failure).
-        let sampler = unsafe { gpu.device.create_sampler(&sampler_info, None) }.vk("vkCreateSampler")?;
-        let mut hdao = match HdaoPass::new(&gpu) {
-            Ok(p) => p,
-            Err(e) => {
-                unsafe { gpu.device.destroy_sampler(sampler, None) };
-                return Err(e);
+        // SAFETY: valid create infos; Drop destroys them.
+        self.sampler = unsafe { gpu.device.create_sampler(&sampler_info, None) }.vk("vkCreateSampler")?;
+        let cs = vk::ShaderStageFlags::COMPUTE;
+        let input = [0, 1].map(|b| {
+            vk::DescriptorSetLayoutBinding::default()
+                .binding(b)
+                .descriptor_type(vk::DescriptorType::COMBINED_IMAGE_SAMPLER)
+                .descriptor_count(1)
+                .stage_flags(cs)
+        });
+        self.input_layout = pipeline::set_layout(gpu, &input)?;
+        let sizes = [vk::DescriptorPoolSize {
+            ty: vk::DescriptorType::COMBINED_IMAGE_SAMPLER,
+            descriptor_count: 2 * MAX_INPUT_SETS,
+        }];
+        let info = vk::DescriptorPoolCreateInfo::default().max_sets(MAX_INPUT_SETS).pool_sizes(&sizes);
+        self.input_pool = unsafe { gpu.device.create_descriptor_pool(&info, None) }.vk("vkCreateDescriptorPool")?;
+        let patterns = [
+            vk::DescriptorSetLayoutBinding::default()
+                .binding(0)
+                .descriptor_type(vk::DescriptorType::STORAGE_BUFFER)
+                .descriptor_count(1)
+                .stage_flags(cs),
+            vk::DescriptorSetLayoutBinding::default()
+                .binding(1)
+                .descriptor_type(vk::DescriptorType::UNIFORM_TEXEL_BUFFER)
+                .descriptor_count(1)
+                .stage_flags(cs),
+        ];
+        self.pattern_layout = pipeline::set_layout(gpu, &patterns)?;
+        use crate::shaders::*;
+        use Binding::{Sampled as S, Storage as W};
+        let (il, pl) = (self.input_layout, self.pattern_layout);
+        let hdao = std::mem::size_of::<HdaoPush>() as u32;
+        let slice = std::mem::size_of::<SlicePush>() as u32;
+        let pre = std::mem::size_of::<PrePush>() as u32;
+        // Built one after the other; on failure the ones made so far are destroyed.
+        let mut made: Vec<Kernel> = Vec::new();
+        let specs: [(&'static str, &[u8], &[Binding], bool, u32); 9] = [
+            ("hdao", HDAO_COMP, &[W], false, hdao),
+            ("hdao random", HDAO_RANDOM_COMP, &[W], true, hdao),
+            ("preprocess", PREPROCESS_COMP, &[W], false, pre),
+            ("preprocess normals", PREPROCESS_NORMALS_COMP, &[W], false, pre),
+            ("hdao slices", HDAO_SLICES_COMP, &[S, W], false, slice),
+            ("hdao slices random", HDAO_SLICES_RANDOM_COMP, &[S, W], true, slice),
+            ("upsample", UPSAMPLE_COMP, &[S, W], false, std::mem::size_of::<UpsamplePush>() as u32),
+            ("combine", COMBINE_COMP, &[S, S, S, W], false, std::mem::size_of::<CombinePush>() as u32),
+            ("blur", BLUR_COMP, &[S, W], false, std::mem::size_of::<BlurPush>() as u32),
+        ];
+        for (name, spv, bindings, random, push) in specs {
+            match Kernel::new(gpu, name, spv, il, bindings, random.then_some(pl), push) {
+                Ok(k) => made.push(k),
+                Err(e) => {
+                    for mut k in made {
+                        k.destroy(gpu);
+                    }
+                    return Err(e);
+                }
             }
-        };
-        let output = match OutputPass::new(&gpu) {
-            Ok(p) => p,
-            Err(e) => {
-                hdao.destroy(&gpu);
-                unsafe { gpu.device.destroy_sampler(sampler, None) };
-                return Err(e);
-            }
-        };
-        let queries = if gpu.timestamp_valid_bits > 0 {
+        }
+        let mut it = made.into_iter();
+        let mut next = || it.next().ok_or_else(|| AoError::new(AO_RETURN_CODE::AO_RETURN_CODE_FAIL, "kernel list"));
+        self.kernels = Some(Kernels {
+            fused: next()?,
+            fused_random: next()?,
+            pre: next()?,
+            pre_normals: next()?,
+            slices: next()?,
+            slices_random: next()?,
+            upsample: next()?,
+            combine: next()?,
+            blur: next()?,
+        });
+        self.output = OutputPass::new(gpu)?;
+        if gpu.timestamp_valid_bits > 0 {
             let info = vk::QueryPoolCreateInfo::default()
                 .query_type(vk::QueryType::TIMESTAMP)
                 .query_count(TIMESTAMP_FRAMES * QUERIES_PER_FRAME);
             // SAFETY: valid create info. A failure only disables timings.
-            unsafe { gpu.device.create_query_pool(&info, None) }.unwrap_or(vk::QueryPool::null())
-        } else {
-            vk::QueryPool::null()
-        };
-        let ctx = Context {
-            gpu,
-            sampler,
-            hdao,
-            output,
-            queries,
-            frames_recorded: 0,
-            sized: None,
-            host: None,
-            verbose,
-        };
-        ctx.log(&format!(
-            "initialised on {} ({} device, timestamps {})",
-            ctx.gpu.device_name(),
-            if ctx.gpu.is_owned() { "embedded" } else { "engine" },
-            if ctx.queries != vk::QueryPool::null() { "on" } else { "off" }
-        ));
-        Ok(ctx)
+            self.queries = unsafe { gpu.device.create_query_pool(&info, None) }.unwrap_or(vk::QueryPool::null());
+        }
+        Ok(())
     }
 
     pub fn log(&self, msg: &str) {
@@ -162,7 +477,56 @@ impl Context {
     }
 
     pub fn config(&self) -> Option<Config> {
-        self.sized.as_ref().map(|s| s.config)
+        self.sized.as_ref().map(|s| s.plan.config)
+    }
+
+    pub fn plan(&self) -> Option<&Plan> {
+        self.sized.as_ref().map(|s| &s.plan)
+    }
+
+    /// The images of active layer `index` (pre-processed, scaled, full), for tests that check
+    /// which resources a Resize or AO_ChangeLowResolution kept.
+    pub fn layer_images(&self, index: usize) -> Option<[vk::Image; 3]> {
+        let l = self.sized.as_ref()?.layers.iter().find(|l| l.index == index)?;
+        let h = |i: &Option<Image>| i.as_ref().map(|i| i.image).unwrap_or(vk::Image::null());
+        Some([h(&l.pre), h(&l.scaled), l.full.image])
+    }
+
+    /// The AO-pass pipeline of active layer `index` (tests check which survive a change).
+    pub fn ao_pipeline(&self, index: usize) -> Option<vk::Pipeline> {
+        let sz = self.sized.as_ref()?;
+        let k = self.kernels.as_ref()?;
+        let l = sz.plan.layers.iter().find(|l| l.index == index)?;
+        let kern = match (l.fused, l.config.taps.is_random()) {
+            (true, false) => &k.fused,
+            (true, true) => &k.fused_random,
+            (false, false) => &k.slices,
+            (false, true) => &k.slices_random,
+        };
+        kern.pipeline(&ao_spec(l, sz.plan.config.normals))
+    }
+
+    /// AO_ChangeLowResolution: layers 1 and 2 (and the upsample mode) from `config`, the rest
+    /// as the last Resize built it; only what changed is re-created.
+    pub fn change_low_resolution(&mut self, config: Config) -> AoResult<ResizeReport> {
+        let Some(current) = self.config() else {
+            return Err(AoError::resize_required("AO_ChangeLowResolution before AO_Resize"));
+        };
+        if (config.width, config.height, config.normals, config.layers[0])
+            != (current.width, current.height, current.normals, current.layers[0])
+        {
+            return Err(AoError::invalid_argument(
+                "AO_ChangeLowResolution changes layers 1 and 2 only, but m_SrvSize, the normal option or layer 0 differ from the last AO_Resize: call AO_Resize",
+            ));
+        }
+        let engine = self.engine_output();
+        self.resize(config, engine)
+    }
+
+    /// Every pipeline the context holds (compute kernels and output pass).
+    pub fn pipeline_count(&mut self) -> usize {
+        let n: usize = self.kernels.as_mut().map(|k| k.all_mut().iter().map(|k| k.pipeline_count()).sum()).unwrap_or(0);
+        n + self.output.pipeline_count()
     }
 
     /// The output key for an engine format and blend state, checked against the device.
@@ -187,82 +551,310 @@ impl Context {
         Ok(key)
     }
 
-    /// Builds what `config` and the engine output need; keeps what is unchanged.
-    pub fn resize(&mut self, config: Config, engine_output: Option<OutputKey>) -> AoResult<ResizeReport> {
+    fn check_plan_support(&self, plan: &Plan) -> AoResult<()> {
         let max = self.gpu.props.limits.max_image_dimension2_d;
-        if config.width > max || config.height > max {
+        let (w, h) = (plan.config.width, plan.config.height);
+        if w > max || h > max {
             return Err(AoError::invalid_argument(format!(
-                "m_SrvSize {}x{} exceeds the device's maxImageDimension2D {max}",
-                config.width, config.height
+                "m_SrvSize {w}x{h} exceeds the device's maxImageDimension2D {max}"
             )));
         }
+        if plan.layers.iter().any(|l| l.config.taps == TapKind::RandomSrv) {
+            // SAFETY: live physical device.
+            let f = unsafe {
+                self.gpu.instance.get_physical_device_format_properties(self.gpu.physical, vk::Format::R8G8_SINT)
+            };
+            if !f.buffer_features.contains(vk::FormatFeatureFlags::UNIFORM_TEXEL_BUFFER) {
+                return Err(AoError::unsupported_device("AO_TAP_TYPE_RANDOM_SRV needs R8G8_SINT uniform texel buffers"));
+            }
+        }
+        let pre_format = if plan.config.normals { vk::Format::R16G16B16A16_SFLOAT } else { vk::Format::R16_SFLOAT };
+        if plan.layers.iter().any(|l| !l.fused)
+            && !self.gpu.format_features(pre_format).contains(vk::FormatFeatureFlags::STORAGE_IMAGE)
+        {
+            return Err(AoError::unsupported_device(format!("{pre_format:?} storage images are needed for the pre-process")));
+        }
+        Ok(())
+    }
+
+    /// Builds what `config` and the engine output need; keeps what is unchanged (a layer whose
+    /// size, factor and normal option are the same keeps its images; pipelines are cached by
+    /// specialization). Waits for the device to be idle. On failure the context keeps what it had.
+    pub fn resize(&mut self, config: Config, engine_output: Option<OutputKey>) -> AoResult<ResizeReport> {
+        let plan = Plan::new(&config);
+        self.check_plan_support(&plan)?;
         self.gpu.wait_idle()?;
         let mut report = ResizeReport::default();
-        let extent = vk::Extent2D { width: config.width, height: config.height };
-        let same_size = self.sized.as_ref().is_some_and(|s| s.ao.extent == extent);
-        // Build new objects before touching the old ones, so a failure leaves the context as it was.
-        let new_ao = if same_size {
-            None
-        } else {
-            Some(Image::new(
-                &self.gpu,
-                vk::Format::R8_UNORM,
-                extent,
-                vk::ImageUsageFlags::STORAGE | vk::ImageUsageFlags::SAMPLED,
-                vk::ImageAspectFlags::COLOR,
-            )?)
-        };
-        let built = self.hdao.prepare(&self.gpu, &config).and_then(|h| {
-            let o = match engine_output {
-                Some(k) => self.output.prepare(&self.gpu, k)?,
-                None => false,
-            };
-            Ok((h, o))
-        });
-        let (hdao_created, output_created) = match built {
-            Ok(b) => b,
-            Err(e) => {
-                if let Some(mut img) = new_ao {
-                    img.destroy(&self.gpu);
+
+        // 1. Pipelines for the plan (new ones are added; the unused are dropped at the end).
+        let keep = self.prepare_pipelines(&plan, engine_output, &mut report)?;
+
+        // 2. New images for what changed, and the patterns, before touching the old state.
+        let fresh = self.create_images(&plan)?;
+        let patterns = if plan.random_taps() && self.patterns.is_none() {
+            match Patterns::new(&self.gpu, self.pattern_layout) {
+                Ok(p) => Some(p),
+                Err(e) => {
+                    fresh.destroy(&self.gpu);
+                    return Err(e);
                 }
-                return Err(e);
+            }
+        } else {
+            None
+        };
+
+        // 3. Nothing can fail from here but the descriptor writes: assemble, moving the kept
+        // images over and destroying the rest (the device is idle).
+        if let Some(p) = patterns {
+            self.patterns = Some(p);
+        } else if !plan.random_taps() {
+            if let Some(mut p) = self.patterns.take() {
+                p.destroy(&self.gpu);
+            }
+        }
+        let (mut old_layers, mut old_combined, mut old_scratch) = match self.sized.take() {
+            Some(o) => (o.layers, o.combined, o.scratch),
+            None => (Vec::new(), None, None),
+        };
+        let mut layers = Vec::new();
+        for (l, f) in plan.layers.iter().zip(fresh.layers) {
+            let key = LayerKey { geom: l.geom, fused: l.fused, normals: plan.config.normals };
+            let (pre, scaled, full) = match f {
+                Some(t) => {
+                    report.images_created += 1 + t.0.is_some() as usize + t.1.is_some() as usize;
+                    t
+                }
+                None => {
+                    let pos = old_layers.iter().position(|o| o.index == l.index && o.key == key);
+                    let Some(pos) = pos else { unreachable!("create_images made every layer it did not find") };
+                    let o = old_layers.remove(pos);
+                    report.images_kept += 1 + o.pre.is_some() as usize + o.scaled.is_some() as usize;
+                    (o.pre, o.scaled, o.full)
+                }
+            };
+            layers.push(LayerRes { index: l.index, key, pre, scaled, full, sets: LayerSets::default() });
+        }
+        let mut pick = |new: Option<Image>, old: &mut Option<Image>, needed: bool| -> Option<Image> {
+            if !needed {
+                return None;
+            }
+            match new {
+                Some(i) => {
+                    report.images_created += 1;
+                    Some(i)
+                }
+                None => {
+                    report.images_kept += 1;
+                    old.take()
+                }
             }
         };
-        report.hdao_pipeline_created = hdao_created;
-        report.output_pipeline_created = output_created;
-        let mut keep: Vec<OutputKey> = engine_output.into_iter().collect();
-        if let Some(h) = &self.host {
-            keep.push(h.output_key());
+        let combined = pick(fresh.combined, &mut old_combined, plan.combine);
+        let scratch = pick(fresh.scratch, &mut old_scratch, plan.any_blur());
+        for mut l in old_layers {
+            l.pre.iter_mut().for_each(|i| i.destroy(&self.gpu));
+            l.scaled.iter_mut().for_each(|i| i.destroy(&self.gpu));
+            l.full.destroy(&self.gpu);
         }
-        self.output.retain(&self.gpu, &keep);
-        self.hdao.reset_sets(&self.gpu)?;
-        match (new_ao, self.sized.as_mut()) {
-            (Some(img), Some(s)) => {
-                s.ao.destroy(&self.gpu);
-                s.ao = img;
-                s.ao_initialised = false;
-                s.config = config;
-                s.engine_output = engine_output;
-                report.ao_image_created = true;
-            }
-            (Some(img), None) => {
-                self.sized = Some(Sized { config, ao: img, ao_initialised: false, engine_output });
-                report.ao_image_created = true;
-            }
-            (None, Some(s)) => {
-                s.config = config;
-                s.engine_output = engine_output;
-            }
-            (None, None) => unreachable!("same_size implies sized"),
-        }
-        if let Some(s) = &self.sized {
-            self.output.bind_ao(&self.gpu, self.sampler, s.ao.view);
-        }
-        self.log(&format!(
-            "resize {}x{}, {} valleys, normals {}: {report:?}",
-            config.width, config.height, config.valleys, config.normals
-        ));
+        old_combined.iter_mut().for_each(|i| i.destroy(&self.gpu));
+        old_scratch.iter_mut().for_each(|i| i.destroy(&self.gpu));
+
+        self.sized = Some(Sized {
+            plan,
+            layers,
+            combined,
+            scratch,
+            combine_set: vk::DescriptorSet::null(),
+            combined_blur_sets: (vk::DescriptorSet::null(), vk::DescriptorSet::null()),
+            initialised: false,
+            engine_output,
+        });
+        self.retain_pipelines(&keep);
+        self.write_sets()?;
+        self.log(&format!("resize {}x{}: {report:?}", config.width, config.height));
         Ok(report)
+    }
+
+    /// Prepares every pipeline the plan needs; returns the keep-lists per kernel.
+    fn prepare_pipelines(
+        &mut self,
+        plan: &Plan,
+        engine_output: Option<OutputKey>,
+        report: &mut ResizeReport,
+    ) -> AoResult<Vec<Vec<SpecKey>>> {
+        let Some(k) = self.kernels.as_mut() else {
+            return Err(AoError::new(AO_RETURN_CODE::AO_RETURN_CODE_FAIL, "no kernels"));
+        };
+        let gpu = &self.gpu;
+        let normals = plan.config.normals;
+        let mut keep: Vec<Vec<SpecKey>> = vec![Vec::new(); 9];
+        let mut add = |idx: usize, kernel: &mut Kernel, spec: SpecKey, report: &mut ResizeReport| -> AoResult<()> {
+            if kernel.prepare(gpu, &spec)? {
+                report.pipelines_created += 1;
+            }
+            keep[idx].push(spec);
+            Ok(())
+        };
+        for l in &plan.layers {
+            let random = l.config.taps.is_random();
+            if l.fused {
+                let (i, kern) = if random { (1, &mut k.fused_random) } else { (0, &mut k.fused) };
+                add(i, kern, ao_spec(l, normals), report)?;
+            } else {
+                let (i, kern) = if normals { (3, &mut k.pre_normals) } else { (2, &mut k.pre) };
+                add(i, kern, vec![(0, l.config.factor)], report)?;
+                let (i, kern) = if random { (5, &mut k.slices_random) } else { (4, &mut k.slices) };
+                add(i, kern, ao_spec(l, normals), report)?;
+            }
+            if l.upsample {
+                add(6, &mut k.upsample, vec![(0, (plan.upsample_mode == UpsampleMode::Bilateral) as u32)], report)?;
+            }
+            if let Some(r) = l.own_blur {
+                add(8, &mut k.blur, blur_spec(r, true), report)?;
+                add(8, &mut k.blur, blur_spec(r, false), report)?;
+            }
+        }
+        if plan.combine {
+            add(7, &mut k.combine, vec![(0, active_mask(plan))], report)?;
+        }
+        if let Some((r, _)) = plan.combined_blur {
+            add(8, &mut k.blur, blur_spec(r, true), report)?;
+            add(8, &mut k.blur, blur_spec(r, false), report)?;
+        }
+        if let Some(key) = engine_output {
+            if self.output.prepare(&self.gpu, key)? {
+                report.pipelines_created += 1;
+            }
+        }
+        Ok(keep)
+    }
+
+    fn retain_pipelines(&mut self, keep: &[Vec<SpecKey>]) {
+        if let Some(k) = self.kernels.as_mut() {
+            for (kernel, keep) in k.all_mut().into_iter().zip(keep) {
+                kernel.retain(&self.gpu, keep);
+            }
+        }
+        let mut outputs: Vec<OutputKey> = self.sized.as_ref().and_then(|s| s.engine_output).into_iter().collect();
+        if let Some(h) = &self.host {
+            outputs.push(h.output_key());
+        }
+        self.output.retain(&self.gpu, &outputs);
+    }
+
+    /// Creates the images the plan needs that the current state cannot lend: per layer (None
+    /// where the layer's key is unchanged), the combined image and the blur scratch.
+    fn create_images(&self, plan: &Plan) -> AoResult<FreshImages> {
+        let gpu = &self.gpu;
+        let (w, h) = (plan.config.width, plan.config.height);
+        let old = self.sized.as_ref();
+        let mut fresh = FreshImages { layers: Vec::new(), combined: None, scratch: None };
+        let result = (|| -> AoResult<()> {
+            for l in &plan.layers {
+                let key = LayerKey { geom: l.geom, fused: l.fused, normals: plan.config.normals };
+                if old.is_some_and(|o| o.layers.iter().any(|o| o.index == l.index && o.key == key)) {
+                    fresh.layers.push(None);
+                    continue;
+                }
+                let mut slot = (None, None, None);
+                let made = (|| -> AoResult<()> {
+                    if !l.fused {
+                        let format =
+                            if plan.config.normals { vk::Format::R16G16B16A16_SFLOAT } else { vk::Format::R16_SFLOAT };
+                        slot.0 = Some(Image::with_layers(
+                            gpu,
+                            format,
+                            vk::Extent2D { width: l.geom.slice.0, height: l.geom.slice.1 },
+                            l.geom.factor * l.geom.factor,
+                            vk::ImageUsageFlags::STORAGE | vk::ImageUsageFlags::SAMPLED | vk::ImageUsageFlags::TRANSFER_SRC,
+                            vk::ImageAspectFlags::COLOR,
+                        )?);
+                    }
+                    if l.upsample {
+                        slot.1 = Some(r8_image(gpu, l.geom.scaled.0, l.geom.scaled.1)?);
+                    }
+                    slot.2 = Some(r8_image(gpu, w, h)?);
+                    Ok(())
+                })();
+                match (made, slot) {
+                    (Ok(()), (pre, scaled, Some(full))) => fresh.layers.push(Some((pre, scaled, full))),
+                    (r, (pre, scaled, full)) => {
+                        for mut i in pre.into_iter().chain(scaled).chain(full) {
+                            i.destroy(gpu);
+                        }
+                        return Err(r.err().unwrap_or_else(|| AoError::new(AO_RETURN_CODE::AO_RETURN_CODE_FAIL, "image")));
+                    }
+                }
+            }
+            let reusable = |i: Option<&Image>| i.is_some_and(|i| i.extent.width == w && i.extent.height == h);
+            if plan.combine && !reusable(old.and_then(|o| o.combined.as_ref())) {
+                fresh.combined = Some(r8_image(gpu, w, h)?);
+            }
+            if plan.any_blur() && !reusable(old.and_then(|o| o.scratch.as_ref())) {
+                fresh.scratch = Some(r8_image(gpu, w, h)?);
+            }
+            Ok(())
+        })();
+        match result {
+            Ok(()) => Ok(fresh),
+            Err(e) => {
+                fresh.destroy(gpu);
+                Err(e)
+            }
+        }
+    }
+
+    /// (Re)writes every set-1 descriptor set of the plan and the output set. Device idle.
+    fn write_sets(&mut self) -> AoResult<()> {
+        self.input_sets.clear();
+        // SAFETY: no input set is in use (device idle).
+        unsafe { self.gpu.device.reset_descriptor_pool(self.input_pool, vk::DescriptorPoolResetFlags::empty()) }
+            .vk("vkResetDescriptorPool")?;
+        let (Some(k), Some(s)) = (self.kernels.as_mut(), self.sized.as_mut()) else {
+            return Ok(());
+        };
+        let gpu = &self.gpu;
+        for kernel in k.all_mut() {
+            kernel.reset_sets(gpu)?;
+        }
+        let sampler = self.sampler;
+        let normals = s.plan.config.normals;
+        for (lp, lr) in s.plan.layers.iter().zip(s.layers.iter_mut()) {
+            let target = lr.scaled.as_ref().map(|i| i.view).unwrap_or(lr.full.view);
+            let random = lp.config.taps.is_random();
+            if lp.fused {
+                let kern = if random { &k.fused_random } else { &k.fused };
+                lr.sets.ao = kern.own_set(gpu, sampler, &[lr.full.view])?;
+            } else if let Some(pre) = &lr.pre {
+                let kp = if normals { &k.pre_normals } else { &k.pre };
+                lr.sets.pre = kp.own_set(gpu, sampler, &[pre.view])?;
+                let ks = if random { &k.slices_random } else { &k.slices };
+                lr.sets.ao = ks.own_set(gpu, sampler, &[pre.view, target])?;
+            }
+            if let Some(scaled) = &lr.scaled {
+                lr.sets.upsample = k.upsample.own_set(gpu, sampler, &[scaled.view, lr.full.view])?;
+            }
+            if let (Some(_), Some(scratch)) = (lp.own_blur, &s.scratch) {
+                lr.sets.blur_h = k.blur.own_set(gpu, sampler, &[lr.full.view, scratch.view])?;
+                lr.sets.blur_v = k.blur.own_set(gpu, sampler, &[scratch.view, lr.full.view])?;
+            }
+        }
+        if let Some(c) = &s.combined {
+            let view = |i: usize| {
+                s.layers.iter().find(|l| l.index == i).or(s.layers.first()).map(|l| l.full.view).unwrap_or(c.view)
+            };
+            s.combine_set = k.combine.own_set(gpu, sampler, &[view(0), view(1), view(2), c.view])?;
+            if let (Some(_), Some(scratch)) = (s.plan.combined_blur, &s.scratch) {
+                s.combined_blur_sets = (
+                    k.blur.own_set(gpu, sampler, &[c.view, scratch.view])?,
+                    k.blur.own_set(gpu, sampler, &[scratch.view, c.view])?,
+                );
+            }
+        }
+        if let Some(v) = s.final_view() {
+            self.output.bind_ao(gpu, sampler, v);
+        }
+        Ok(())
     }
 
     /// Makes sure the output pipeline for `key` exists (the host path's own target).
@@ -280,11 +872,14 @@ impl Context {
         let Some(sized) = &self.sized else {
             return Err(AoError::resize_required("AO_Render before AO_Resize"));
         };
-        if sized.config != s.config {
+        if sized.plan.config != s.config {
             return Err(AoError::resize_required(format!(
                 "the desc asks for {:?} but AO_Resize built {:?}; call AO_Resize",
-                s.config, sized.config
+                s.config, sized.plan.config
             )));
+        }
+        if sized.plan.is_empty() {
+            return Ok(()); // AMD: every layer off, nothing to record
         }
         if (engine && sized.engine_output != Some(f.target.key)) || !self.output.has(&f.target.key) {
             return Err(AoError::resize_required(format!(
@@ -321,6 +916,41 @@ impl Context {
         Ok(())
     }
 
+    /// The input set for these views, written on first use.
+    fn input_set(&mut self, key: InputKey) -> AoResult<vk::DescriptorSet> {
+        if let Some(&(_, s)) = self.input_sets.iter().find(|(k, _)| *k == key) {
+            return Ok(s);
+        }
+        if self.input_sets.len() as u32 >= MAX_INPUT_SETS {
+            return Err(AoError::invalid_argument(format!(
+                "more than {MAX_INPUT_SETS} distinct depth/normal views since the last AO_Resize; call AO_Resize"
+            )));
+        }
+        let layouts = [self.input_layout];
+        let alloc = vk::DescriptorSetAllocateInfo::default().descriptor_pool(self.input_pool).set_layouts(&layouts);
+        // SAFETY: the pool has room (counted above).
+        let set = unsafe { self.gpu.device.allocate_descriptor_sets(&alloc) }.vk("vkAllocateDescriptorSets")?[0];
+        let depth = [vk::DescriptorImageInfo { sampler: self.sampler, image_view: key.depth, image_layout: key.depth_layout }];
+        let normal =
+            [vk::DescriptorImageInfo { sampler: self.sampler, image_view: key.normal, image_layout: key.normal_layout }];
+        let writes = [
+            vk::WriteDescriptorSet::default()
+                .dst_set(set)
+                .dst_binding(0)
+                .descriptor_type(vk::DescriptorType::COMBINED_IMAGE_SAMPLER)
+                .image_info(&depth),
+            vk::WriteDescriptorSet::default()
+                .dst_set(set)
+                .dst_binding(1)
+                .descriptor_type(vk::DescriptorType::COMBINED_IMAGE_SAMPLER)
+                .image_info(&normal),
+        ];
+        // SAFETY: the set is new, not in use.
+        unsafe { self.gpu.device.update_descriptor_sets(&writes, &[]) };
+        self.input_sets.push((key, set));
+        Ok(set)
+    }
+
     /// Records one engine frame into `f.cmd` (AO_Render). On error nothing has been recorded.
     pub fn render(&mut self, s: &Settings, f: &Frame) -> AoResult<()> {
         self.record_frame(s, f, true)
@@ -333,59 +963,192 @@ impl Context {
 
     fn record_frame(&mut self, s: &Settings, f: &Frame, engine: bool) -> AoResult<()> {
         self.check_frame(s, f, engine)?;
+        if self.sized.as_ref().is_some_and(|z| z.plan.is_empty()) {
+            self.log("every layer is off: nothing recorded");
+            return Ok(());
+        }
         let (normal, normal_layout) =
             if s.config.normals { (f.normal, f.normal_layout) } else { (f.depth, f.depth_layout) };
-        let key = InputKey { depth: f.depth, depth_layout: f.depth_layout, normal, normal_layout };
-        let Some(sized) = self.sized.as_mut() else {
+        let input = self.input_set(InputKey { depth: f.depth, depth_layout: f.depth_layout, normal, normal_layout })?;
+        let (Some(k), Some(sz)) = (self.kernels.as_ref(), self.sized.as_mut()) else {
             return Err(AoError::resize_required("AO_Render before AO_Resize"));
         };
-        let set = self.hdao.set_for(&self.gpu, key, self.sampler, sized.ao.view)?;
-
-        let cam = CameraConstants::new(&s.camera, s.fov_mode);
-        let push = HdaoPush::new(s.config.width, s.config.height, &cam, &s.layer, s.decode);
-        let extent = sized.ao.extent;
-        let d = &self.gpu.device;
+        let gpu = &self.gpu;
+        let d = &gpu.device;
         let cmd = f.cmd;
+        let cam = CameraConstants::new(&s.camera, s.fov_mode);
+        let patterns = self.patterns.as_ref().map(|p| p.set);
+        let (w, h) = (s.config.width, s.config.height);
+        let groups = |n: u32, g: u32| n.div_ceil(g);
         let slot = (self.frames_recorded % TIMESTAMP_FRAMES as u64) as u32 * QUERIES_PER_FRAME;
-        let timed = self.queries != vk::QueryPool::null();
-        // SAFETY: cmd is in the recording state outside a render pass (the caller's contract,
-        // README); every handle was checked or created by us.
-        unsafe {
-            if timed {
-                d.cmd_reset_query_pool(cmd, self.queries, slot, QUERIES_PER_FRAME);
-                d.cmd_write_timestamp(cmd, vk::PipelineStageFlags::TOP_OF_PIPE, self.queries, slot);
+        let queries = self.queries;
+        let stamp = |i: u32, stage: vk::PipelineStageFlags| {
+            if queries != vk::QueryPool::null() {
+                // SAFETY: cmd is recording; the query was reset below.
+                unsafe { d.cmd_write_timestamp(cmd, stage, queries, slot + i) };
             }
-            // The AO image: last frame's output pass read it (or it is new) -> compute writes.
-            let (old, src_stage, src_access) = if sized.ao_initialised {
-                (vk::ImageLayout::GENERAL, vk::PipelineStageFlags::FRAGMENT_SHADER, vk::AccessFlags::SHADER_READ)
-            } else {
-                (vk::ImageLayout::UNDEFINED, vk::PipelineStageFlags::TOP_OF_PIPE, vk::AccessFlags::empty())
+        };
+        let compute_barrier = || {
+            let m = [vk::MemoryBarrier::default()
+                .src_access_mask(vk::AccessFlags::SHADER_WRITE)
+                .dst_access_mask(vk::AccessFlags::SHADER_READ | vk::AccessFlags::SHADER_WRITE)];
+            // SAFETY: cmd is recording outside a render pass.
+            unsafe {
+                d.cmd_pipeline_barrier(
+                    cmd,
+                    vk::PipelineStageFlags::COMPUTE_SHADER,
+                    vk::PipelineStageFlags::COMPUTE_SHADER,
+                    vk::DependencyFlags::empty(),
+                    &m,
+                    &[],
+                    &[],
+                )
             };
-            let to_write =
-                color_barrier(sized.ao.image, old, vk::ImageLayout::GENERAL, src_access, vk::AccessFlags::SHADER_WRITE);
-            d.cmd_pipeline_barrier(
-                cmd,
-                src_stage,
-                vk::PipelineStageFlags::COMPUTE_SHADER,
-                vk::DependencyFlags::empty(),
-                &[],
-                &[],
-                &[to_write],
-            );
-            sized.ao_initialised = true;
-
-            self.hdao.record(&self.gpu, cmd, set, &push);
-            if timed {
-                d.cmd_write_timestamp(cmd, vk::PipelineStageFlags::COMPUTE_SHADER, self.queries, slot + 1);
+        };
+        let cstage = vk::PipelineStageFlags::COMPUTE_SHADER;
+        // SAFETY (every unsafe block below): cmd is in the recording state outside a render
+        // pass (the caller's contract, README); every handle was checked or created by us.
+        unsafe {
+            if queries != vk::QueryPool::null() {
+                d.cmd_reset_query_pool(cmd, queries, slot, QUERIES_PER_FRAME);
             }
+        }
+        stamp(0, vk::PipelineStageFlags::TOP_OF_PIPE);
+        // The library's images: new ones leave UNDEFINED; otherwise the previous frame's reads
+        // and writes (compute, and the output pass's fragment read) finish before this frame
+        // writes them.
+        unsafe {
+            if !sz.initialised {
+                let barriers: Vec<_> = sz
+                    .images()
+                    .into_iter()
+                    .map(|img| {
+                        let mut b = color_barrier(
+                            img,
+                            vk::ImageLayout::UNDEFINED,
+                            vk::ImageLayout::GENERAL,
+                            vk::AccessFlags::empty(),
+                            vk::AccessFlags::SHADER_WRITE | vk::AccessFlags::SHADER_READ,
+                        );
+                        b.subresource_range = all_layers();
+                        b
+                    })
+                    .collect();
+                d.cmd_pipeline_barrier(cmd, vk::PipelineStageFlags::TOP_OF_PIPE, cstage, vk::DependencyFlags::empty(), &[], &[], &barriers);
+                sz.initialised = true;
+            } else {
+                let m = [vk::MemoryBarrier::default()
+                    .src_access_mask(vk::AccessFlags::SHADER_READ | vk::AccessFlags::SHADER_WRITE)
+                    .dst_access_mask(vk::AccessFlags::SHADER_WRITE | vk::AccessFlags::SHADER_READ)];
+                d.cmd_pipeline_barrier(
+                    cmd,
+                    vk::PipelineStageFlags::COMPUTE_SHADER | vk::PipelineStageFlags::FRAGMENT_SHADER,
+                    cstage,
+                    vk::DependencyFlags::empty(),
+                    &m,
+                    &[],
+                    &[],
+                );
+            }
+        }
+        // Pre-process of every layer that needs one.
+        let plan = &sz.plan;
+        let mut any = false;
+        for (lp, lr) in plan.layers.iter().zip(&sz.layers) {
+            if lp.fused {
+                continue;
+            }
+            let push = PrePush::new(&lp.geom, &cam, &s.layers[lp.index], s.decode);
+            let kern = if plan.config.normals { &k.pre_normals } else { &k.pre };
+            let g = &lp.geom;
+            let spec = vec![(0, lp.config.factor)];
+            kern.dispatch(gpu, cmd, &spec, input, lr.sets.pre, None, push_bytes(&push),
+                [groups(g.slice.0 * g.factor, 32), groups(g.slice.1 * g.factor, 32)]);
+            any = true;
+        }
+        if any {
+            compute_barrier();
+        }
+        stamp(1, cstage);
+        // The AO passes.
+        for (lp, lr) in plan.layers.iter().zip(&sz.layers) {
+            let p = &s.layers[lp.index];
+            let random = lp.config.taps.is_random();
+            let spec = ao_spec(lp, plan.config.normals);
+            let pat = if random { patterns } else { None };
+            if lp.fused {
+                let push = HdaoPush::new(w, h, &cam, p, s.decode);
+                let kern = if random { &k.fused_random } else { &k.fused };
+                kern.dispatch(gpu, cmd, &spec, input, lr.sets.ao, pat, push.bytes(), [groups(w, 32), groups(h, 32)]);
+            } else {
+                let g = &lp.geom;
+                let push = SlicePush::new(g, &cam, p);
+                let kern = if random { &k.slices_random } else { &k.slices };
+                kern.dispatch(gpu, cmd, &spec, input, lr.sets.ao, pat, push_bytes(&push),
+                    [groups(g.slice.0, 32) * g.factor, groups(g.slice.1, 32) * g.factor]);
+            }
+        }
+        compute_barrier();
+        stamp(2, cstage);
+        // Upsample of the scaled layers.
+        let mut any = false;
+        for (lp, lr) in plan.layers.iter().zip(&sz.layers) {
+            if !lp.upsample {
+                continue;
+            }
+            let push = UpsamplePush {
+                full_size: [w, h],
+                scaled_size: [lp.geom.scaled.0, lp.geom.scaled.1],
+                q: cam.q,
+                q_times_near: cam.q_times_near,
+                threshold: s.thresholds[lp.index],
+            };
+            let spec = vec![(0, (plan.upsample_mode == UpsampleMode::Bilateral) as u32)];
+            k.upsample.dispatch(gpu, cmd, &spec, input, lr.sets.upsample, None, push_bytes(&push), [groups(w, 16), groups(h, 16)]);
+            any = true;
+        }
+        if any {
+            compute_barrier();
+        }
+        stamp(3, cstage);
+        let blur = |radius: u32, threshold: f32, sets: (vk::DescriptorSet, vk::DescriptorSet)| {
+            let push = BlurPush { size: [w, h], q: cam.q, q_times_near: cam.q_times_near, threshold };
+            k.blur.dispatch(gpu, cmd, &blur_spec(radius, true), input, sets.0, None, push_bytes(&push), [groups(w, 16), groups(h, 16)]);
+            compute_barrier();
+            k.blur.dispatch(gpu, cmd, &blur_spec(radius, false), input, sets.1, None, push_bytes(&push), [groups(w, 16), groups(h, 16)]);
+            compute_barrier();
+        };
+        for (lp, lr) in plan.layers.iter().zip(&sz.layers) {
+            if let Some(r) = lp.own_blur {
+                blur(r, s.thresholds[lp.index], (lr.sets.blur_h, lr.sets.blur_v));
+            }
+        }
+        stamp(4, cstage);
+        if plan.combine {
+            let mut pow = [1.0f32; 4];
+            for lp in &plan.layers {
+                pow[lp.index] = s.layers[lp.index].pow_intensity;
+            }
+            let push = CombinePush { size: [w, h], pad: [0, 0], pow_intensity: pow };
+            k.combine.dispatch(gpu, cmd, &vec![(0, active_mask(plan))], input, sz.combine_set, None, push_bytes(&push),
+                [groups(w, 16), groups(h, 16)]);
+            compute_barrier();
+        }
+        stamp(5, cstage);
+        if let Some((r, threshold_layer)) = plan.combined_blur {
+            blur(r, s.thresholds[threshold_layer], sz.combined_blur_sets);
+        }
+        stamp(6, cstage);
 
-            let general = vk::ImageLayout::GENERAL;
-            let to_read =
-                color_barrier(sized.ao.image, general, general, vk::AccessFlags::SHADER_WRITE, vk::AccessFlags::SHADER_READ);
-            let t = &f.target;
-            let mut barriers = vec![to_read];
+        // The output pass: compute writes -> fragment reads, and the engine image's transition.
+        let t = &f.target;
+        unsafe {
+            let m = [vk::MemoryBarrier::default()
+                .src_access_mask(vk::AccessFlags::SHADER_WRITE)
+                .dst_access_mask(vk::AccessFlags::SHADER_READ)];
+            let mut barriers = Vec::new();
             let mut dst_stage = vk::PipelineStageFlags::FRAGMENT_SHADER;
-            let mut src_stage = vk::PipelineStageFlags::COMPUTE_SHADER;
+            let mut src_stage = cstage;
             if t.image != vk::Image::null() {
                 // The engine's earlier use of its image: wait for all of it (see the README).
                 barriers.push(color_barrier(
@@ -398,11 +1161,10 @@ impl Context {
                 src_stage |= vk::PipelineStageFlags::ALL_COMMANDS;
                 dst_stage |= vk::PipelineStageFlags::COLOR_ATTACHMENT_OUTPUT;
             }
-            d.cmd_pipeline_barrier(cmd, src_stage, dst_stage, vk::DependencyFlags::empty(), &[], &[], &barriers);
-
+            d.cmd_pipeline_barrier(cmd, src_stage, dst_stage, vk::DependencyFlags::empty(), &m, &[], &barriers);
             let layout = if t.image != vk::Image::null() { vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL } else { t.before };
-            self.output.record(&self.gpu, cmd, &t.key, t.view, layout, extent, s.layer.pow_intensity);
-
+            let pow = plan.output_pow_layer.map(|i| s.layers[i].pow_intensity).unwrap_or(1.0);
+            self.output.record(gpu, cmd, &t.key, t.view, layout, vk::Extent2D { width: w, height: h }, pow);
             if t.image != vk::Image::null() {
                 let after = color_barrier(
                     t.image,
@@ -421,10 +1183,8 @@ impl Context {
                     &[after],
                 );
             }
-            if timed {
-                d.cmd_write_timestamp(cmd, vk::PipelineStageFlags::BOTTOM_OF_PIPE, self.queries, slot + 2);
-            }
         }
+        stamp(7, vk::PipelineStageFlags::BOTTOM_OF_PIPE);
         self.frames_recorded += 1;
         Ok(())
     }
@@ -432,10 +1192,7 @@ impl Context {
     /// The newest frame whose timestamps are available, without waiting.
     pub fn timings(&self) -> AoResult<AO_TIMINGS> {
         if self.queries == vk::QueryPool::null() {
-            return Err(AoError::new(
-                crate::ffi::desc::AO_RETURN_CODE::AO_RETURN_CODE_UNSUPPORTED_DEVICE,
-                "the queue family has no timestamp support",
-            ));
+            return Err(AoError::new(AO_RETURN_CODE::AO_RETURN_CODE_UNSUPPORTED_DEVICE, "the queue family has no timestamp support"));
         }
         let period = self.gpu.props.limits.timestamp_period as f64;
         let bits = self.gpu.timestamp_valid_bits;
@@ -459,19 +1216,20 @@ impl Context {
                 Err(e) => return Err(AoError::vulkan("vkGetQueryPoolResults", e)),
             }
             if data.iter().all(|q| q[1] != 0) {
-                let ms = |a: u64, b: u64| ((b.wrapping_sub(a) & mask) as f64 * period * 1e-6) as f32;
-                let t = [data[0][0], data[1][0], data[2][0]];
+                let t: Vec<u64> = data.iter().map(|q| q[0]).collect();
+                let ms = |a: usize, b: usize| ((t[b].wrapping_sub(t[a]) & mask) as f64 * period * 1e-6) as f32;
                 return Ok(AO_TIMINGS {
-                    m_AoPassMs: ms(t[0], t[1]),
-                    m_OutputPassMs: ms(t[1], t[2]),
-                    m_TotalMs: ms(t[0], t[2]),
+                    m_PreprocessMs: ms(0, 1),
+                    m_AoPassMs: ms(1, 2),
+                    m_UpsampleMs: ms(2, 3),
+                    m_BlurMs: ms(3, 4) + ms(5, 6),
+                    m_CombineMs: ms(4, 5),
+                    m_OutputPassMs: ms(6, 7),
+                    m_TotalMs: ms(0, 7),
                 });
             }
         }
-        Err(AoError::new(
-            crate::ffi::desc::AO_RETURN_CODE::AO_RETURN_CODE_NOT_READY,
-            "no frame's timestamps are available yet",
-        ))
+        Err(AoError::new(AO_RETURN_CODE::AO_RETURN_CODE_NOT_READY, "no frame's timestamps are available yet"))
     }
 }
 
@@ -482,16 +1240,33 @@ impl Drop for Context {
         if let Some(mut h) = self.host.take() {
             h.destroy(&self.gpu);
         }
-        if let Some(mut s) = self.sized.take() {
-            s.ao.destroy(&self.gpu);
+        if let Some(s) = self.sized.take() {
+            for mut l in s.layers {
+                l.pre.iter_mut().for_each(|i| i.destroy(&self.gpu));
+                l.scaled.iter_mut().for_each(|i| i.destroy(&self.gpu));
+                l.full.destroy(&self.gpu);
+            }
+            for mut i in s.combined.into_iter().chain(s.scratch) {
+                i.destroy(&self.gpu);
+            }
+        }
+        if let Some(mut p) = self.patterns.take() {
+            p.destroy(&self.gpu);
         }
         // SAFETY: the device is idle; null handles are ignored.
-        unsafe {
-            self.gpu.device.destroy_query_pool(self.queries, None);
-        }
+        unsafe { self.gpu.device.destroy_query_pool(self.queries, None) };
         self.output.destroy(&self.gpu);
-        self.hdao.destroy(&self.gpu);
-        unsafe { self.gpu.device.destroy_sampler(self.sampler, None) };
+        if let Some(mut k) = self.kernels.take() {
+            for kernel in k.all_mut() {
+                kernel.destroy(&self.gpu);
+            }
+        }
+        unsafe {
+            self.gpu.device.destroy_descriptor_set_layout(self.pattern_layout, None);
+            self.gpu.device.destroy_descriptor_pool(self.input_pool, None);
+            self.gpu.device.destroy_descriptor_set_layout(self.input_layout, None);
+            self.gpu.device.destroy_sampler(self.sampler, None);
+        }
         // self.gpu drops last: destroys the embedded device and instance.
     }
 }

@@ -156,6 +156,10 @@ impl Context {
             let engine = self.engine_output();
             self.resize(s.config, engine)?;
         }
+        if self.plan().is_some_and(|p| p.is_empty()) {
+            out[..texels].fill(1.0); // every layer off: no occlusion (AO_Render records nothing)
+            return Ok(AO_TIMINGS::default());
+        }
         let extent = vk::Extent2D { width: w, height: h };
         if self.host.as_ref().is_some_and(|hp| hp.extent != extent) {
             self.gpu.wait_idle()?;

@@ -39,6 +39,7 @@ pub fn default_desc() -> AO_DESC {
         m_NormalOption: AO_NORMAL_OPTION::AO_NORMAL_OPTION_NONE as u32,
         m_NormalDecode: AO_NORMAL_DECODE::AO_NORMAL_DECODE_AMD as u32,
         m_FovMode: AO_FOV_MODE::AO_FOV_MODE_AMD as u32,
+        m_UpsampleMode: AO_UPSAMPLE_MODE::AO_UPSAMPLE_MODE_POINT as u32,
         m_OutputChannelsFlag: 0xF,
         m_EnableVerboseLogging: false,
         m_EnableCapture: false,
@@ -64,13 +65,58 @@ pub fn default_desc() -> AO_DESC {
     }
 }
 
-/// What AO_Resize builds: a change in any of these needs a new Resize.
+/// Tap pattern of a layer.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum TapKind {
+    Fixed,
+    /// AMD's RANDOM_CB: the pattern in a storage buffer (32 KiB of int4 exceeds the guaranteed
+    /// uniform range, so not a uniform buffer).
+    RandomCb,
+    /// AMD's RANDOM_SRV: the pattern in an R8G8_SINT texel buffer.
+    RandomSrv,
+}
+
+impl TapKind {
+    pub fn is_random(self) -> bool {
+        self != TapKind::Fixed
+    }
+}
+
+/// How scaled layers reach full resolution.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum UpsampleMode {
+    /// AMD's point upsample (faithful, the default).
+    Point,
+    /// Depth-aware bilateral over the 2x2 bilinear footprint (m_DepthUpsampleThreshold).
+    Bilateral,
+}
+
+/// What AO_Resize builds for one active layer.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LayerConfig {
+    /// De-interleave factor 1, 2, 4 or 8.
+    pub factor: u32,
+    pub scale: f32,
+    pub valleys: usize,
+    pub taps: TapKind,
+    /// Bilateral blur radius 2, 4, 8 or 16; None = off.
+    pub blur: Option<u32>,
+}
+
+/// What AO_Resize builds: a change in any of these needs a new Resize.
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Config {
     pub width: u32,
     pub height: u32,
-    pub valleys: usize,
     pub normals: bool,
+    pub layers: [Option<LayerConfig>; AO_LAYER_COUNT],
+    pub upsample: UpsampleMode,
+}
+
+impl Config {
+    pub fn active(&self) -> impl Iterator<Item = (usize, &LayerConfig)> {
+        self.layers.iter().enumerate().filter_map(|(i, l)| l.as_ref().map(|l| (i, l)))
+    }
 }
 
 /// The per-frame values, validated.
@@ -82,7 +128,10 @@ pub struct Settings {
     pub decode: NormalDecode,
     /// Colour write mask, 1..=15 (0 in the desc became 15).
     pub channel_mask: u32,
-    pub layer: LayerParams,
+    /// Kernel parameters per layer (meaningful for the active ones).
+    pub layers: [LayerParams; AO_LAYER_COUNT],
+    /// m_DepthUpsampleThreshold per layer: the blur's (and the bilateral upsample's) cutoff.
+    pub thresholds: [f32; AO_LAYER_COUNT],
     pub verbose: bool,
 }
 
@@ -112,8 +161,63 @@ fn non_negative(name: &str, v: f32) -> AoResult<f32> {
     }
 }
 
+/// Validates layer `i`: its config (None when off) and its parameters.
+fn layer(desc: &AO_DESC, i: usize) -> AoResult<(Option<LayerConfig>, LayerParams, f32)> {
+    let factor = match desc.m_LayerProcess[i] {
+        -1 => None,
+        f @ 0..=3 => Some(1u32 << f),
+        v => return Err(AoError::invalid_argument(format!("m_LayerProcess[{i}] {v:#x} is not an AO_LAYER_PROCESS"))),
+    };
+    let valleys = match desc.m_SampleCount[i] {
+        v @ 0..=3 => crate::hdao::valley_count(v),
+        v => return Err(AoError::invalid_argument(format!("m_SampleCount[{i}] {v} is not an AO_SAMPLE_COUNT"))),
+    };
+    let taps = match desc.m_TapType[i] {
+        0 => TapKind::Fixed,
+        1 => TapKind::RandomCb,
+        2 => TapKind::RandomSrv,
+        v => return Err(AoError::invalid_argument(format!("m_TapType[{i}] {v} is not an AO_TAP_TYPE"))),
+    };
+    let blur = match desc.m_BilateralBlurRadius[i] {
+        -1 => None,
+        r @ 0..=3 => Some(2u32 << r),
+        v => {
+            return Err(AoError::invalid_argument(format!(
+                "m_BilateralBlurRadius[{i}] {v} is not an AO_BILATERAL_BLUR_RADIUS"
+            )))
+        }
+    };
+    let scale = positive(&format!("m_MultiResLayerScale[{i}]"), desc.m_MultiResLayerScale[i])?;
+    if scale > 1.0 {
+        return Err(AoError::invalid_argument(format!("m_MultiResLayerScale[{i}] {scale} must be in (0, 1]")));
+    }
+    let threshold = non_negative(&format!("m_DepthUpsampleThreshold[{i}]"), desc.m_DepthUpsampleThreshold[i])?;
+    let discard = positive(&format!("m_ViewDistanceDiscard[{i}]"), desc.m_ViewDistanceDiscard[i])?;
+    let fade = non_negative(&format!("m_ViewDistanceFade[{i}]"), desc.m_ViewDistanceFade[i])?;
+    if fade >= discard {
+        return Err(AoError::invalid_argument(format!(
+            "m_ViewDistanceFade[{i}] ({fade}) must be < m_ViewDistanceDiscard[{i}] ({discard})"
+        )));
+    }
+    let params = LayerParams {
+        valleys,
+        reject_radius: positive(&format!("m_RejectRadius[{i}]"), desc.m_RejectRadius[i])?,
+        accept_radius: non_negative(&format!("m_AcceptRadius[{i}]"), desc.m_AcceptRadius[i])?,
+        recip_fade_out_dist: positive(&format!("m_RecipFadeOutDist[{i}]"), desc.m_RecipFadeOutDist[i])?,
+        linear_intensity: non_negative(&format!("m_LinearIntensity[{i}]"), desc.m_LinearIntensity[i])?,
+        normal_scale: non_negative(&format!("m_NormalScale[{i}]"), desc.m_NormalScale[i])?,
+        view_distance_fade: fade,
+        view_distance_discard: discard,
+        pow_intensity: positive(&format!("m_PowIntensity[{i}]"), desc.m_PowIntensity[i])?,
+    };
+    let config = factor.map(|factor| LayerConfig { factor, scale, valleys, taps, blur });
+    Ok((config, params, threshold))
+}
+
 impl Settings {
-    /// Validates every value field of the desc (no handles). Errors name the field.
+    /// Validates every value field of the desc (no handles). Errors name the field. The
+    /// parameters of a layer that is off are validated too (AO_ChangeLowResolution may turn it
+    /// on with them).
     pub fn from_desc(desc: &AO_DESC) -> AoResult<Settings> {
         let (w, h) = (desc.m_SrvSize.x, desc.m_SrvSize.y);
         if w == 0 || h == 0 {
@@ -159,6 +263,13 @@ impl Settings {
                 return Err(AoError::invalid_argument(format!("m_NormalDecode {v} is not an AO_NORMAL_DECODE")))
             }
         };
+        let upsample = match desc.m_UpsampleMode {
+            0 => UpsampleMode::Point,
+            1 => UpsampleMode::Bilateral,
+            v => {
+                return Err(AoError::invalid_argument(format!("m_UpsampleMode {v} is not an AO_UPSAMPLE_MODE")))
+            }
+        };
         let channel_mask = match desc.m_OutputChannelsFlag {
             0 => 0xF,
             m @ 1..=15 => m,
@@ -171,89 +282,33 @@ impl Settings {
         if desc.m_EnableCapture {
             return Err(AoError::not_implemented("m_EnableCapture is not built yet"));
         }
-
-        // Layers 1 and 2: off is the only setting this version builds.
-        for i in 1..AO_LAYER_COUNT {
-            match desc.m_LayerProcess[i] {
-                -1 => {}
-                0..=3 => {
-                    return Err(AoError::not_implemented(format!(
-                        "m_LayerProcess[{i}] is on; only layer 0 is built yet (set it to AO_LAYER_PROCESS_NONE)"
-                    )))
-                }
-                v => {
-                    return Err(AoError::invalid_argument(format!(
-                        "m_LayerProcess[{i}] {v:#x} is not an AO_LAYER_PROCESS"
-                    )))
-                }
-            }
+        let mut layers = [None; AO_LAYER_COUNT];
+        let mut params = [crate::hdao::LayerParams {
+            valleys: 8,
+            reject_radius: 0.0,
+            accept_radius: 0.0,
+            recip_fade_out_dist: 0.0,
+            linear_intensity: 0.0,
+            normal_scale: 0.0,
+            view_distance_fade: 0.0,
+            view_distance_discard: 0.0,
+            pow_intensity: 1.0,
+        }; AO_LAYER_COUNT];
+        let mut thresholds = [0.0; AO_LAYER_COUNT];
+        for i in 0..AO_LAYER_COUNT {
+            let (c, p, t) = layer(desc, i)?;
+            layers[i] = c;
+            params[i] = p;
+            thresholds[i] = t;
         }
-        match desc.m_LayerProcess[0] {
-            0 => {}
-            -1 => {
-                return Err(AoError::not_implemented(
-                    "m_LayerProcess[0] is AO_LAYER_PROCESS_NONE; layer 0 is the only layer built yet",
-                ))
-            }
-            1..=3 => return Err(AoError::not_implemented("de-interleaving (m_LayerProcess[0] > 0) is not built yet")),
-            v => {
-                return Err(AoError::invalid_argument(format!("m_LayerProcess[0] {v:#x} is not an AO_LAYER_PROCESS")))
-            }
-        }
-        let valleys = match desc.m_SampleCount[0] {
-            v @ 0..=3 => crate::hdao::valley_count(v),
-            v => {
-                return Err(AoError::invalid_argument(format!("m_SampleCount[0] {v} is not an AO_SAMPLE_COUNT")))
-            }
-        };
-        match desc.m_TapType[0] {
-            0 => {}
-            1 | 2 => return Err(AoError::not_implemented("random taps (m_TapType[0]) are not built yet")),
-            v => return Err(AoError::invalid_argument(format!("m_TapType[0] {v} is not an AO_TAP_TYPE"))),
-        }
-        match desc.m_BilateralBlurRadius[0] {
-            -1 => {}
-            0..=3 => return Err(AoError::not_implemented("the bilateral blur (m_BilateralBlurRadius[0]) is not built yet")),
-            v => {
-                return Err(AoError::invalid_argument(format!(
-                    "m_BilateralBlurRadius[0] {v} is not an AO_BILATERAL_BLUR_RADIUS"
-                )))
-            }
-        }
-        let scale = positive("m_MultiResLayerScale[0]", desc.m_MultiResLayerScale[0])?;
-        if scale > 1.0 {
-            return Err(AoError::invalid_argument(format!("m_MultiResLayerScale[0] {scale} must be in (0, 1]")));
-        }
-        if scale != 1.0 {
-            return Err(AoError::not_implemented("m_MultiResLayerScale[0] < 1 is not built yet"));
-        }
-        non_negative("m_DepthUpsampleThreshold[0]", desc.m_DepthUpsampleThreshold[0])?;
-
-        let discard = positive("m_ViewDistanceDiscard[0]", desc.m_ViewDistanceDiscard[0])?;
-        let fade = non_negative("m_ViewDistanceFade[0]", desc.m_ViewDistanceFade[0])?;
-        if fade >= discard {
-            return Err(AoError::invalid_argument(format!(
-                "m_ViewDistanceFade[0] ({fade}) must be < m_ViewDistanceDiscard[0] ({discard})"
-            )));
-        }
-        let layer = LayerParams {
-            valleys,
-            reject_radius: positive("m_RejectRadius[0]", desc.m_RejectRadius[0])?,
-            accept_radius: non_negative("m_AcceptRadius[0]", desc.m_AcceptRadius[0])?,
-            recip_fade_out_dist: positive("m_RecipFadeOutDist[0]", desc.m_RecipFadeOutDist[0])?,
-            linear_intensity: non_negative("m_LinearIntensity[0]", desc.m_LinearIntensity[0])?,
-            normal_scale: non_negative("m_NormalScale[0]", desc.m_NormalScale[0])?,
-            view_distance_fade: fade,
-            view_distance_discard: discard,
-            pow_intensity: positive("m_PowIntensity[0]", desc.m_PowIntensity[0])?,
-        };
         Ok(Settings {
-            config: Config { width: w, height: h, valleys, normals },
+            config: Config { width: w, height: h, normals, layers, upsample },
             camera: Camera { fov, aspect, near, far },
             fov_mode,
             decode,
             channel_mask,
-            layer,
+            layers: params,
+            thresholds,
             verbose: desc.m_EnableVerboseLogging,
         })
     }
@@ -272,10 +327,12 @@ mod tests {
     #[test]
     fn default_desc_validates() {
         let s = Settings::from_desc(&sized()).expect("defaults are valid");
-        assert_eq!(s.config.valleys, 8);
+        let l0 = s.config.layers[0].expect("layer 0 on");
+        assert_eq!((l0.valleys, l0.factor, l0.scale, l0.taps, l0.blur), (8, 1, 1.0, TapKind::Fixed, None));
+        assert!(s.config.layers[1].is_none() && s.config.layers[2].is_none());
         assert!(!s.config.normals);
         assert_eq!(s.channel_mask, 0xF);
-        assert_eq!(s.layer.reject_radius, 0.8);
+        assert_eq!(s.layers[0].reject_radius, 0.8);
     }
 
     #[test]
@@ -296,13 +353,13 @@ mod tests {
             ("accept<0", Box::new(|d| d.m_AcceptRadius[0] = -0.1), AO_RETURN_CODE_INVALID_ARGUMENT),
             ("pow 0", Box::new(|d| d.m_PowIntensity[0] = 0.0), AO_RETURN_CODE_INVALID_ARGUMENT),
             ("scale 1.5", Box::new(|d| d.m_MultiResLayerScale[0] = 1.5), AO_RETURN_CODE_INVALID_ARGUMENT),
-            ("scale 0.5", Box::new(|d| d.m_MultiResLayerScale[0] = 0.5), AO_RETURN_CODE_NOT_IMPLEMENTED),
-            ("layer1 on", Box::new(|d| d.m_LayerProcess[1] = 0), AO_RETURN_CODE_NOT_IMPLEMENTED),
-            ("layer0 di2", Box::new(|d| d.m_LayerProcess[0] = 1), AO_RETURN_CODE_NOT_IMPLEMENTED),
+            
+            ("layer1 scale 0", Box::new(|d| d.m_MultiResLayerScale[1] = 0.0), AO_RETURN_CODE_INVALID_ARGUMENT),
+            ("layer2 sample 9", Box::new(|d| d.m_SampleCount[2] = 9), AO_RETURN_CODE_INVALID_ARGUMENT),
             ("layer0 junk", Box::new(|d| d.m_LayerProcess[0] = 7), AO_RETURN_CODE_INVALID_ARGUMENT),
-            ("random taps", Box::new(|d| d.m_TapType[0] = 1), AO_RETURN_CODE_NOT_IMPLEMENTED),
+            ("upsample 2", Box::new(|d| d.m_UpsampleMode = 2), AO_RETURN_CODE_INVALID_ARGUMENT),
             ("tap 3", Box::new(|d| d.m_TapType[0] = 3), AO_RETURN_CODE_INVALID_ARGUMENT),
-            ("blur 2", Box::new(|d| d.m_BilateralBlurRadius[0] = 0), AO_RETURN_CODE_NOT_IMPLEMENTED),
+            ("layer1 fade>=discard", Box::new(|d| d.m_ViewDistanceFade[1] = 200.0), AO_RETURN_CODE_INVALID_ARGUMENT),
             ("blur -2", Box::new(|d| d.m_BilateralBlurRadius[0] = -2), AO_RETURN_CODE_INVALID_ARGUMENT),
             ("capture", Box::new(|d| d.m_EnableCapture = true), AO_RETURN_CODE_NOT_IMPLEMENTED),
             ("amd fov too wide", Box::new(|d| { d.m_Camera.m_Fov = 2.0; d.m_Camera.m_Aspect = 2.0 }), AO_RETURN_CODE_INVALID_ARGUMENT),

@@ -1,5 +1,13 @@
 //! The committed SPIR-V (`spirv/*.spv`, built by `spirv/build.sh`).
 
 pub const HDAO_COMP: &[u8] = include_bytes!("../spirv/hdao_comp.spv");
+pub const HDAO_RANDOM_COMP: &[u8] = include_bytes!("../spirv/hdao_random_comp.spv");
+pub const HDAO_SLICES_COMP: &[u8] = include_bytes!("../spirv/hdao_slices_comp.spv");
+pub const HDAO_SLICES_RANDOM_COMP: &[u8] = include_bytes!("../spirv/hdao_slices_random_comp.spv");
+pub const PREPROCESS_COMP: &[u8] = include_bytes!("../spirv/preprocess_comp.spv");
+pub const PREPROCESS_NORMALS_COMP: &[u8] = include_bytes!("../spirv/preprocess_normals_comp.spv");
+pub const UPSAMPLE_COMP: &[u8] = include_bytes!("../spirv/upsample_comp.spv");
+pub const COMBINE_COMP: &[u8] = include_bytes!("../spirv/combine_comp.spv");
+pub const BLUR_COMP: &[u8] = include_bytes!("../spirv/blur_comp.spv");
 pub const OUTPUT_VERT: &[u8] = include_bytes!("../spirv/output_vert.spv");
 pub const OUTPUT_FRAG: &[u8] = include_bytes!("../spirv/output_frag.spv");

@@ -20,14 +20,45 @@ fn change_low_resolution_and_timings() {
     let (ao, timings) = r.run(&scene, &RunConfig::new(8, None)).expect("render");
     assert!(ao.iter().all(|v| v.is_finite() && (0.0..=1.0).contains(v)));
     assert!(timings.m_AoPassMs > 0.0 && timings.m_TotalMs >= timings.m_AoPassMs, "{timings:?}");
-    // Layers 1 and 2 are off: nothing to change, but the desc is validated.
+    // AO_ChangeLowResolution re-creates layers 1 and 2 only: layer 0's images and pipeline
+    // keep their handles.
+    let ctx = |r: &HostRunner| unsafe { &*(r.desc.m_pOpaque as *const amd_ao::context::Context) };
+    let images0 = ctx(&r).layer_images(0).expect("layer 0");
+    let pipeline0 = ctx(&r).ao_pipeline(0).expect("layer 0 pipeline");
+    assert_eq!(AO_ChangeLowResolution(&r.desc), Rc::AO_RETURN_CODE_SUCCESS, "nothing to change");
+    r.desc.m_LayerProcess[1] = AO_LAYER_PROCESS::AO_LAYER_PROCESS_DEINTERLEAVE_4 as i32;
+    r.desc.m_MultiResLayerScale[1] = 0.5;
+    r.desc.m_SampleCount[1] = AO_SAMPLE_COUNT::AO_SAMPLE_COUNT_HIGH as u32;
+    r.desc.m_TapType[1] = AO_TAP_TYPE::AO_TAP_TYPE_RANDOM_CB as u32;
     assert_eq!(AO_ChangeLowResolution(&r.desc), Rc::AO_RETURN_CODE_SUCCESS);
-    r.desc.m_LayerProcess[1] = AO_LAYER_PROCESS::AO_LAYER_PROCESS_DEINTERLEAVE_2 as i32;
-    assert_eq!(AO_ChangeLowResolution(&r.desc), Rc::AO_RETURN_CODE_NOT_IMPLEMENTED);
-    r.desc.m_LayerProcess[1] = AO_LAYER_PROCESS::AO_LAYER_PROCESS_NONE as i32;
+    assert_eq!(ctx(&r).layer_images(0), Some(images0), "layer 0's images survive");
+    assert_eq!(ctx(&r).ao_pipeline(0), Some(pipeline0), "layer 0's pipeline survives");
+    let images1 = ctx(&r).layer_images(1).expect("layer 1 built");
+    r.desc.m_MultiResLayerScale[1] = 0.25;
+    r.desc.m_BilateralBlurRadius[1] = AO_BILATERAL_BLUR_RADIUS::AO_BILATERAL_BLUR_RADIUS_4 as i32;
+    assert_eq!(AO_ChangeLowResolution(&r.desc), Rc::AO_RETURN_CODE_SUCCESS);
+    assert_eq!(ctx(&r).layer_images(0), Some(images0), "layer 0's images survive again");
+    assert_eq!(ctx(&r).ao_pipeline(0), Some(pipeline0));
+    assert_ne!(ctx(&r).layer_images(1), Some(images1), "layer 1 re-created at its new scale");
+    // The frame renders with the new layers, without a Resize in between.
+    let mut cfg = RunConfig::new(8, None);
+    cfg.params = amd_ao::testkit::default_params(8);
+    let mut out = vec![0.0f32; 96 * 64];
+    assert_eq!(AO_RenderHostMemory(&r.desc, scene.depth.as_ptr(), std::ptr::null(), out.as_mut_ptr()), Rc::AO_RETURN_CODE_SUCCESS);
+    assert_eq!(ctx(&r).layer_images(0), Some(images0), "no Resize happened");
+    assert!(out.iter().all(|v| v.is_finite() && (0.0..=1.0).contains(v)));
+    // Layer 0 and the size belong to AO_Resize.
+    r.desc.m_SampleCount[0] = AO_SAMPLE_COUNT::AO_SAMPLE_COUNT_ULTRA as u32;
+    assert_eq!(AO_ChangeLowResolution(&r.desc), Rc::AO_RETURN_CODE_INVALID_ARGUMENT);
+    r.desc.m_SampleCount[0] = AO_SAMPLE_COUNT::AO_SAMPLE_COUNT_LOW as u32;
     r.desc.m_RejectRadius[0] = f32::NAN;
     assert_eq!(AO_ChangeLowResolution(&r.desc), Rc::AO_RETURN_CODE_INVALID_ARGUMENT);
     assert_eq!(AO_ChangeLowResolution(std::ptr::null()), Rc::AO_RETURN_CODE_INVALID_POINTER);
+    r.desc.m_RejectRadius[0] = 0.8;
+    r.desc.m_LayerProcess[1] = AO_LAYER_PROCESS::AO_LAYER_PROCESS_NONE as i32;
+    assert_eq!(AO_ChangeLowResolution(&r.desc), Rc::AO_RETURN_CODE_SUCCESS);
+    assert_eq!(ctx(&r).layer_images(1), None, "layer 1 off: its images are gone");
+    assert_eq!(ctx(&r).layer_images(0), Some(images0));
     // The host path refuses a NULL buffer and a wrongly given normal pointer.
     r.desc.m_RejectRadius[0] = 0.8;
     let mut out = vec![0.0f32; 96 * 64];

@@ -221,18 +221,21 @@ pub extern "C" fn AO_Render(desc: *const AO_DESC) -> AO_RETURN_CODE {
     })
 }
 
-/// Applies new settings to the low-resolution layers (1 and 2). In this version those layers
-/// must stay off: the call validates the desc and returns SUCCESS with nothing to change, or
-/// NOT_IMPLEMENTED when it asks for layer 1 or 2 (INVALID_ARGUMENT / INVALID_POINTER /
-/// NOT_INITIALIZED as usual). Layer 0's resources are never touched.
+/// Applies new settings to the low-resolution layers 1 and 2 (process, de-interleave, scale,
+/// sample count, tap type, blur radius) and the upsample mode, and re-creates only their
+/// resources: layer 0's images and pipelines are untouched. Waits for the device to be idle.
+/// The size, the normal option and layer 0 must be as the last AO_Resize built them
+/// (INVALID_ARGUMENT otherwise: call AO_Resize). Codes: INVALID_POINTER, NOT_INITIALIZED,
+/// RESIZE_REQUIRED (no AO_Resize yet), INVALID_ARGUMENT, UNSUPPORTED_DEVICE, OUT_OF_*_MEMORY,
+/// VULKAN_CALL_FAILED.
 #[no_mangle]
 pub extern "C" fn AO_ChangeLowResolution(desc: *const AO_DESC) -> AO_RETURN_CODE {
     guard("AO_ChangeLowResolution", verbose(desc), || {
         let d = desc_ref(desc)?;
         let ctx = context(d)?;
-        Settings::from_desc(d)?;
-        ctx.log("AO_ChangeLowResolution: layers 1 and 2 are off; nothing to re-create");
-        Ok(())
+        ctx.verbose = d.m_EnableVerboseLogging;
+        let s = Settings::from_desc(d)?;
+        ctx.change_low_resolution(s.config).map(|_| ())
     })
 }
 

@@ -64,8 +64,8 @@ pub enum AO_RETURN_CODE {
     AO_RETURN_CODE_OUT_OF_DEVICE_MEMORY = 12,
     /// The device was lost (VK_ERROR_DEVICE_LOST); release the context.
     AO_RETURN_CODE_DEVICE_LOST = 13,
-    /// The desc asks for something this version does not build yet (layers 1-2, de-interleave,
-    /// random taps, blur, scale < 1, capture). Nothing is recorded.
+    /// The desc asks for something this version does not build yet (m_EnableCapture).
+    /// Nothing is recorded.
     AO_RETURN_CODE_NOT_IMPLEMENTED = 14,
     /// `AO_Render` with a size or configuration that differs from the last `AO_Resize` (or with
     /// no `AO_Resize` yet). Call `AO_Resize` first; nothing is recorded.
@@ -135,6 +135,17 @@ pub enum AO_FOV_MODE {
     AO_FOV_MODE_EXACT = 1,
 }
 
+/// How layers with m_MultiResLayerScale < 1 are brought to full resolution.
+#[repr(u32)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum AO_UPSAMPLE_MODE {
+    /// AMD's point upsample (the default, faithful; it flickers under motion).
+    AO_UPSAMPLE_MODE_POINT = 0,
+    /// Depth-aware bilateral over the 2x2 bilinear footprint: a scaled texel counts only if its
+    /// view depth is within m_DepthUpsampleThreshold of the pixel's.
+    AO_UPSAMPLE_MODE_BILATERAL = 1,
+}
+
 /// Bilateral blur radius (NONE = -1 is off).
 #[repr(i32)]
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -163,6 +174,7 @@ pub type AO_TAP_TYPE_RAW = u32;
 pub type AO_NORMAL_OPTION_RAW = u32;
 pub type AO_NORMAL_DECODE_RAW = u32;
 pub type AO_FOV_MODE_RAW = u32;
+pub type AO_UPSAMPLE_MODE_RAW = u32;
 pub type AO_BILATERAL_BLUR_RADIUS_RAW = i32;
 
 /// Width and height in pixels.
@@ -187,13 +199,22 @@ pub struct AO_CAMERA {
     pub m_FarPlane: f32,
 }
 
-/// Per-pass GPU times of one frame, in milliseconds (from timestamp queries).
+/// Per-pass GPU times of one frame, in milliseconds (from timestamp queries); a pass the
+/// frame did not need reads 0.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct AO_TIMINGS {
-    /// The HDAO pass (linearise, shared-memory tile, valley test).
+    /// Pre-process (downscale, linearise, de-interleave) of every layer that needs one.
+    pub m_PreprocessMs: f32,
+    /// The HDAO passes of every active layer (shared-memory tile, valley test).
     pub m_AoPassMs: f32,
-    /// The output pass (pow intensity, channel mask or blend into the engine's image).
+    /// Upsample of the scaled layers.
+    pub m_UpsampleMs: f32,
+    /// Bilateral blur (per layer and / or after the combine), both directions.
+    pub m_BlurMs: f32,
+    /// Combine (pow per layer, minimum).
+    pub m_CombineMs: f32,
+    /// The output pass (channel mask or blend into the engine's image).
     pub m_OutputPassMs: f32,
     /// Everything AO_Render recorded, first timestamp to last.
     pub m_TotalMs: f32,
@@ -264,6 +285,8 @@ pub struct AO_DESC {
     pub m_NormalDecode: AO_NORMAL_DECODE_RAW,
     /// AO_FOV_MODE (default AMD's tan(fov * 0.5 * aspect)).
     pub m_FovMode: AO_FOV_MODE_RAW,
+    /// AO_UPSAMPLE_MODE for scaled layers (default AMD's point upsample).
+    pub m_UpsampleMode: AO_UPSAMPLE_MODE_RAW,
     /// Channels written: R=1 G=2 B=4 A=8; 0 means all four (AMD: a NULL blend state, D3D's
     /// default of writing every channel). Values above 15 are INVALID_ARGUMENT.
     pub m_OutputChannelsFlag: u32,
@@ -272,12 +295,13 @@ pub struct AO_DESC {
     /// Write one frame's inputs and output to disk (not built yet: NOT_IMPLEMENTED if set).
     pub m_EnableCapture: bool,
 
-    /// Per layer (AOFX's arrays of 3). This version renders layer 0 at full resolution with
-    /// DEINTERLEAVE_NONE; layers 1 and 2 must be AO_LAYER_PROCESS_NONE.
+    /// Per layer (AOFX's arrays of 3): off (NONE), or on with a de-interleave factor 1/2/4/8.
+    /// Default: layer 0 on without de-interleave, layers 1 and 2 off.
     pub m_LayerProcess: [AO_LAYER_PROCESS_RAW; AO_LAYER_COUNT],
     /// AO_SAMPLE_COUNT: 8, 16, 24 or 32 valley pairs.
     pub m_SampleCount: [AO_SAMPLE_COUNT_RAW; AO_LAYER_COUNT],
-    /// AO_TAP_TYPE (FIXED only in this version).
+    /// AO_TAP_TYPE: FIXED, or AMD's random patterns from a storage buffer (RANDOM_CB) or a
+    /// texel buffer (RANDOM_SRV); both random kinds give the same taps.
     pub m_TapType: [AO_TAP_TYPE_RAW; AO_LAYER_COUNT],
     /// Upper limit of a tap's depth difference (view units), > 0. Default 0.8.
     pub m_RejectRadius: [f32; AO_LAYER_COUNT],
@@ -295,11 +319,13 @@ pub struct AO_DESC {
     pub m_ViewDistanceFade: [f32; AO_LAYER_COUNT],
     /// Exponent applied to the layer's AO, > 0. Default 1.
     pub m_PowIntensity: [f32; AO_LAYER_COUNT],
-    /// AO_BILATERAL_BLUR_RADIUS (NONE only in this version).
+    /// AO_BILATERAL_BLUR_RADIUS. Per layer when the active layers' radii differ, else once
+    /// after the combine (AMD's rule).
     pub m_BilateralBlurRadius: [AO_BILATERAL_BLUR_RADIUS_RAW; AO_LAYER_COUNT],
-    /// Input scale in (0, 1] (1 only in this version). Default 1, 0.5, 0.25.
+    /// Input scale in (0, 1]: the layer works on a point-downscaled depth. Default 1, 0.5, 0.25.
     pub m_MultiResLayerScale: [f32; AO_LAYER_COUNT],
-    /// The blur's depth-difference cutoff (view units), >= 0. Default 0.05.
+    /// The blur's (and the bilateral upsample's) depth-difference cutoff (view units), >= 0.
+    /// Default 0.05.
     pub m_DepthUpsampleThreshold: [f32; AO_LAYER_COUNT],
 
     /// The library's context: set by AO_Initialize, cleared by AO_Release. Must be NULL before

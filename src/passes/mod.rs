@@ -1,3 +1,6 @@
-//! One file per pass: its resources, its pipeline, its `record`.
+//! The passes: the compute kernels' shared machinery (`kernel`), their push constants
+//! (`hdao`, `layers`) and the graphics output pass (`output`).
 pub mod hdao;
+pub mod kernel;
+pub mod layers;
 pub mod output;

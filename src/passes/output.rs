@@ -80,8 +80,9 @@ pub struct OutputPass {
 }
 
 impl OutputPass {
-    pub fn new(gpu: &Gpu) -> AoResult<OutputPass> {
-        let mut pass = OutputPass {
+    /// Holds nothing (destroying it does nothing).
+    pub fn empty() -> OutputPass {
+        OutputPass {
             set_layout: vk::DescriptorSetLayout::null(),
             layout: vk::PipelineLayout::null(),
             vert: vk::ShaderModule::null(),
@@ -89,7 +90,15 @@ impl OutputPass {
             pool: vk::DescriptorPool::null(),
             set: vk::DescriptorSet::null(),
             pipelines: Vec::new(),
-        };
+        }
+    }
+
+    pub fn pipeline_count(&self) -> usize {
+        self.pipelines.len()
+    }
+
+    pub fn new(gpu: &Gpu) -> AoResult<OutputPass> {
+        let mut pass = Self::empty();
         if let Err(e) = pass.create(gpu) {
             pass.destroy(gpu);
             return Err(e);

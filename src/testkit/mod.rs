@@ -6,6 +6,7 @@
 //! GPU tests evaluate it on full-HD images many times.
 
 pub mod metrics;
+pub mod pipeline;
 pub mod reference;
 pub mod runner;
 pub mod scenes;

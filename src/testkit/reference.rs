@@ -8,6 +8,7 @@
 use crate::hdao::{
     is_sky, round_to_f16, sanitize_depth, taps, CameraConstants, LayerParams, NormalDecode,
 };
+use crate::patterns::{random_patterns, rotation, ROTATIONS};
 
 /// How the cached positions are computed.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -17,6 +18,16 @@ pub enum Precision {
     Gpu,
     /// No rounding anywhere: positions computed in f64 from the f32 inputs.
     F64,
+}
+
+/// Which valley offsets the kernel takes (`hdao-reference.md` §2.5).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum TapKind {
+    /// AMD's fixed tables ([`crate::hdao::taps`]), the same for every pixel.
+    Fixed,
+    /// AMD's random patterns ([`crate::patterns::random_patterns`]); the rotation comes from
+    /// [`crate::patterns::rotation`]. RANDOM_CB and RANDOM_SRV read the same offsets.
+    Random,
 }
 
 /// Everything one AO layer reads.
@@ -32,6 +43,7 @@ pub struct RefInput<'a> {
     pub decode: NormalDecode,
     pub params: LayerParams,
     pub precision: Precision,
+    pub taps: TapKind,
 }
 
 /// One pixel's AO: `value` from the nominal f64 test, and the interval [`lo`, `hi`] the GPU's
@@ -63,7 +75,41 @@ fn tie_eps(d0: f64) -> f64 {
     4e-6 * d0 + 1e-6
 }
 
-/// The AO pass result per pixel (before the R8_UNORM store).
+/// The offset lists a layer may use: one list for [`TapKind::Fixed`], the 64 rotations' first
+/// `valleys` taps for [`TapKind::Random`] (index = rotation).
+pub(crate) fn tap_sets(kind: TapKind, valleys: usize) -> Vec<Vec<[i32; 2]>> {
+    match kind {
+        TapKind::Fixed => vec![taps(valleys).to_vec()],
+        TapKind::Random => {
+            let n = valleys.min(crate::patterns::PATTERN_TAPS);
+            random_patterns().iter().map(|r| r[..n].to_vec()).collect()
+        }
+    }
+}
+
+/// The largest |x| or |y| over a layer's offsets: the apron its cache needs.
+pub(crate) fn tap_reach(sets: &[Vec<[i32; 2]>]) -> usize {
+    sets.iter()
+        .flatten()
+        .map(|o| o[0].abs().max(o[1].abs()))
+        .max()
+        .unwrap_or(0) as usize
+}
+
+/// The offset lists as index steps in a cache of row length `stride`.
+pub(crate) fn cell_offsets(sets: &[Vec<[i32; 2]>], stride: usize) -> Vec<Vec<isize>> {
+    let stride = stride as isize;
+    sets.iter()
+        .map(|set| {
+            set.iter()
+                .map(|o| o[1] as isize * stride + o[0] as isize)
+                .collect()
+        })
+        .collect()
+}
+
+/// The AO pass result per pixel (before the R8_UNORM store): the fused full-resolution kernel
+/// (no pre-process, z in f32). Random taps use rotation `(x · y) mod 64` of the pixel.
 pub fn hdao_layer(input: &RefInput) -> Vec<AoRange> {
     let w = input.width as usize;
     let h = input.height as usize;
@@ -72,22 +118,15 @@ pub fn hdao_layer(input: &RefInput) -> Vec<AoRange> {
     if let Some(n) = input.normals {
         assert_eq!(n.len(), w * h, "normal image size");
     }
-    let offsets = taps(input.params.valleys);
-    assert!(!offsets.is_empty(), "no valleys");
+    let sets = tap_sets(input.taps, input.params.valleys);
+    assert!(!sets[0].is_empty(), "no valleys");
+    debug_assert!(sets.len() == 1 || sets.len() == ROTATIONS);
 
-    let pad = offsets
-        .iter()
-        .map(|o| o[0].abs().max(o[1].abs()))
-        .max()
-        .unwrap_or(0) as usize;
+    let pad = tap_reach(&sets);
     let grid = Grid::build(input, pad);
-    let stride = grid.stride as isize;
-    let offs: Vec<isize> = offsets
-        .iter()
-        .map(|o| o[1] as isize * stride + o[0] as isize)
-        .collect();
+    let offs = cell_offsets(&sets, grid.stride);
 
-    let k = Kernel::new(&input.params, offs.len());
+    let k = Kernel::new(&input.params, sets[0].len());
     let mut out = vec![AoRange::ONE; w * h];
     par_rows(&mut out, w, |y, row| {
         let base_row = (y + pad) * grid.stride + pad;
@@ -95,26 +134,62 @@ pub fn hdao_layer(input: &RefInput) -> Vec<AoRange> {
             if is_sky(input.depth[y * w + x]) {
                 continue; // stays AoRange::ONE
             }
-            *slot = k.pixel(&grid.cells, base_row + x, &offs);
+            let o: &[isize] = if offs.len() == 1 {
+                &offs[0]
+            } else {
+                &offs[rotation([x as u32, y as u32], 1, 0)]
+            };
+            *slot = k.pixel(&grid.cells, base_row + x, o);
         }
     });
     out
 }
 
-/// What the output pass writes: the R8_UNORM store (round(clamp(a, 0, 1) · 255) / 255), then
-/// `q.powf(pow_intensity)`; applied to `lo`, `hi` and `value` each. The GPU's f32 AO may sit on
-/// the other side of a rounding midpoint than the f64 value: within `R8_TIE` (in 1/255 units)
-/// of a midpoint the interval takes both neighbours, since `pow` later magnifies a one-step
-/// difference (×p near 1).
+/// Within this distance of a rounding midpoint (in 1/255 units) the GPU's f32 AO may round
+/// either way.
+const R8_TIE: f64 = 1e-3;
+
+/// `round(clamp(a, 0, 1) · 255 + bias)` as the R8 code.
+#[inline]
+fn r8_code(a: f32, bias: f64) -> f64 {
+    ((a as f64).clamp(0.0, 1.0) * 255.0 + bias)
+        .round()
+        .clamp(0.0, 255.0)
+}
+
+/// One value through an R8_UNORM store (see [`store_r8`]).
+#[inline]
+pub(crate) fn store_r8_one(r: AoRange) -> AoRange {
+    AoRange {
+        lo: (r8_code(r.lo, -R8_TIE) / 255.0) as f32,
+        hi: (r8_code(r.hi, R8_TIE) / 255.0) as f32,
+        value: (r8_code(r.value, 0.0) / 255.0) as f32,
+    }
+}
+
+/// What an R8_UNORM image holds after the GPU stores `ao` into it: round(clamp(a, 0, 1) · 255)
+/// / 255, applied to `lo`, `hi` and `value` each. The GPU's f32 AO may sit on the other side of a
+/// rounding midpoint than the f64 value: within `R8_TIE` (1e-3 in 1/255 units) of a midpoint
+/// the interval takes both neighbours (`lo` rounds with a −1e-3 bias, `hi` with +1e-3, `value`
+/// unbiased). Values already on the R8 grid come back unchanged.
+pub fn store_r8(ao: &[AoRange]) -> Vec<AoRange> {
+    ao.iter().map(|&r| store_r8_one(r)).collect()
+}
+
+/// What the output pass writes: the R8_UNORM store ([`store_r8`]), then `q.powf(pow_intensity)`;
+/// applied to `lo`, `hi` and `value` each. The interval widening of the store matters here
+/// since `pow` later magnifies a one-step difference (×p near 1).
 pub fn output_pass(ao: &[AoRange], pow_intensity: f32) -> Vec<AoRange> {
-    const R8_TIE: f64 = 1e-3;
     let p = pow_intensity as f64;
-    let quant = |a: f32, bias: f64| -> f64 { ((a as f64).clamp(0.0, 1.0) * 255.0 + bias).round().clamp(0.0, 255.0) / 255.0 };
-    ao.iter()
+    // The stored value is exactly code / 255; take the code back so the pow is of the f64
+    // quotient, not of its f32 rounding.
+    let pow = |q: f32| -> f32 { ((q as f64 * 255.0).round() / 255.0).powf(p) as f32 };
+    store_r8(ao)
+        .into_iter()
         .map(|r| AoRange {
-            lo: quant(r.lo, -R8_TIE).powf(p) as f32,
-            hi: quant(r.hi, R8_TIE).powf(p) as f32,
-            value: quant(r.value, 0.0).powf(p) as f32,
+            lo: pow(r.lo),
+            hi: pow(r.hi),
+            value: pow(r.value),
         })
         .collect()
 }
@@ -136,19 +211,20 @@ impl Grid {
         let pos = TexelPos::new(input);
         par_rows(&mut cells, stride, |gy, row| {
             let py = gy as i64 - pad as i64;
-            for (gx, cell) in row.iter_mut().enumerate() {
+            for (gx, slot) in row.iter_mut().enumerate() {
                 let px = gx as i64 - pad as i64;
                 let p = pos.at(px, py);
-                *cell = [
-                    p[0],
-                    p[1],
-                    p[2],
-                    (p[0] * p[0] + p[1] * p[1] + p[2] * p[2]).sqrt(),
-                ];
+                *slot = cell(p);
             }
         });
         Grid { stride, cells }
     }
+}
+
+/// A cache cell: the position and its distance to the eye.
+#[inline]
+pub(crate) fn cell(p: [f64; 3]) -> [f64; 4] {
+    [p[0], p[1], p[2], (p[0] * p[0] + p[1] * p[1] + p[2] * p[2]).sqrt()]
 }
 
 /// Step 1 of the kernel: the position stored for image coordinate (px, py).
@@ -226,7 +302,7 @@ impl<'a> TexelPos<'a> {
 }
 
 /// [`NormalDecode::apply`] in f32, as the shader computes it.
-fn decode_f32(decode: NormalDecode, n: [f32; 4]) -> [f32; 3] {
+pub(crate) fn decode_f32(decode: NormalDecode, n: [f32; 4]) -> [f32; 3] {
     match decode {
         NormalDecode::Amd => [n[0] - 0.5f32, n[1] - 0.5f32, n[2] - 0.5f32],
         NormalDecode::Unorm => [
@@ -239,7 +315,7 @@ fn decode_f32(decode: NormalDecode, n: [f32; 4]) -> [f32; 3] {
 }
 
 /// Steps 2–5 of the kernel with the layer's parameters in f64.
-struct Kernel {
+pub(crate) struct Kernel {
     reject: f64,
     accept: f64,
     recip_fade_out: f64,
@@ -259,7 +335,7 @@ struct Weight {
 }
 
 impl Kernel {
-    fn new(p: &LayerParams, valleys: usize) -> Self {
+    pub(crate) fn new(p: &LayerParams, valleys: usize) -> Self {
         Kernel {
             reject: p.reject_radius as f64,
             accept: p.accept_radius as f64,
@@ -291,7 +367,8 @@ impl Kernel {
         }
     }
 
-    fn pixel(&self, cells: &[[f64; 4]], c: usize, offs: &[isize]) -> AoRange {
+    /// The AO of the cache cell `c` with the taps `c ± offs` (cells are (x, y, z, |p|)).
+    pub(crate) fn pixel(&self, cells: &[[f64; 4]], c: usize, offs: &[isize]) -> AoRange {
         let p = cells[c];
         if p[2] > self.discard {
             return AoRange::ONE;
@@ -353,7 +430,7 @@ fn unit(v: [f64; 3]) -> [f64; 3] {
 
 /// Runs `f(row_index, row)` over the rows of a row-major image on all cores. Rows go out in
 /// small bands, dealt round-robin so that sky-heavy regions do not unbalance the threads.
-fn par_rows<T: Send>(data: &mut [T], width: usize, f: impl Fn(usize, &mut [T]) + Sync) {
+pub(crate) fn par_rows<T: Send>(data: &mut [T], width: usize, f: impl Fn(usize, &mut [T]) + Sync) {
     const BAND: usize = 8;
     let threads = std::thread::available_parallelism()
         .map(|n| n.get())
@@ -411,6 +488,7 @@ mod tests {
             decode: NormalDecode::Signed,
             params,
             precision,
+            taps: TapKind::Fixed,
         })
     }
 
@@ -630,6 +708,7 @@ mod tests {
                     decode: NormalDecode::Signed,
                     params: default_params(32),
                     precision: Precision::Gpu,
+                    taps: TapKind::Fixed,
                 };
                 let reference = hdao_layer(&input);
                 let f32_ao = kernel_f32(&input);
@@ -683,6 +762,7 @@ mod tests {
             decode: NormalDecode::Signed,
             params: default_params(16),
             precision: Precision::Gpu,
+            taps: TapKind::Fixed,
         };
         let pos = TexelPos::new(&input);
         let (px, py) = (-3i64, 40i64); // outside: xy unclamped, z from texel (0, 35)

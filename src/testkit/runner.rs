@@ -4,7 +4,7 @@
 use crate::ffi::api::*;
 use crate::ffi::desc::*;
 use crate::hdao::{CameraConstants, FovMode, LayerParams, NormalDecode};
-use crate::testkit::reference::{self, AoRange, Precision, RefInput};
+use crate::testkit::reference::{self, AoRange, Precision, RefInput, TapKind};
 use crate::testkit::scenes::Scene;
 
 /// An embedded-device context (validation on when `validation`), released on drop.
@@ -131,6 +131,7 @@ pub fn reference_output(scene: &Scene, cfg: &RunConfig, precision: Precision) ->
         decode: cfg.normals.unwrap_or(NormalDecode::Amd),
         params: cfg.params,
         precision,
+        taps: TapKind::Fixed,
     };
     reference::output_pass(&reference::hdao_layer(&input), cfg.params.pow_intensity)
 }

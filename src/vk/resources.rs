@@ -11,6 +11,7 @@ pub struct Image {
     pub view: vk::ImageView,
     pub format: vk::Format,
     pub extent: vk::Extent2D,
+    pub layers: u32,
 }
 
 impl Image {
@@ -21,13 +22,25 @@ impl Image {
         usage: vk::ImageUsageFlags,
         aspect: vk::ImageAspectFlags,
     ) -> AoResult<Image> {
+        Self::with_layers(gpu, format, extent, 0, usage, aspect)
+    }
+
+    /// `layers` 0: a plain 2D image and view; n >= 1: n array layers with a 2D_ARRAY view.
+    pub fn with_layers(
+        gpu: &Gpu,
+        format: vk::Format,
+        extent: vk::Extent2D,
+        layers: u32,
+        usage: vk::ImageUsageFlags,
+        aspect: vk::ImageAspectFlags,
+    ) -> AoResult<Image> {
         let d = &gpu.device;
         let info = vk::ImageCreateInfo::default()
             .image_type(vk::ImageType::TYPE_2D)
             .format(format)
             .extent(vk::Extent3D { width: extent.width, height: extent.height, depth: 1 })
             .mip_levels(1)
-            .array_layers(1)
+            .array_layers(layers.max(1))
             .samples(vk::SampleCountFlags::TYPE_1)
             .tiling(vk::ImageTiling::OPTIMAL)
             .usage(usage)
@@ -54,11 +67,13 @@ impl Image {
                 d.free_memory(memory, None);
                 return Err(e);
             }
+            let mut range = subresource(aspect);
+            range.layer_count = layers.max(1);
             let view_info = vk::ImageViewCreateInfo::default()
                 .image(image)
-                .view_type(vk::ImageViewType::TYPE_2D)
+                .view_type(if layers == 0 { vk::ImageViewType::TYPE_2D } else { vk::ImageViewType::TYPE_2D_ARRAY })
                 .format(format)
-                .subresource_range(subresource(aspect));
+                .subresource_range(range);
             let view = match d.create_image_view(&view_info, None).vk("vkCreateImageView") {
                 Ok(v) => v,
                 Err(e) => {
@@ -67,7 +82,7 @@ impl Image {
                     return Err(e);
                 }
             };
-            Ok(Image { image, memory, view, format, extent })
+            Ok(Image { image, memory, view, format, extent, layers: layers.max(1) })
         }
     }
 
@@ -105,6 +120,17 @@ pub fn color_barrier(
 
 pub fn subresource(aspect: vk::ImageAspectFlags) -> vk::ImageSubresourceRange {
     vk::ImageSubresourceRange { aspect_mask: aspect, base_mip_level: 0, level_count: 1, base_array_layer: 0, layer_count: 1 }
+}
+
+/// Every layer of a colour image.
+pub fn all_layers() -> vk::ImageSubresourceRange {
+    vk::ImageSubresourceRange {
+        aspect_mask: vk::ImageAspectFlags::COLOR,
+        base_mip_level: 0,
+        level_count: 1,
+        base_array_layer: 0,
+        layer_count: vk::REMAINING_ARRAY_LAYERS,
+    }
 }
 
 /// A host-visible, coherent buffer, persistently mapped.

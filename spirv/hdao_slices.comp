@@ -1,0 +1,109 @@
+#version 450
+// The HDAO pass on pre-processed input (AMD_AOFX_Deinterleave.hlsl, hdao-reference.md 2.3):
+// one dispatch over all F*F slices, the slice from the group index (group mod F), taps in slice
+// texels, positions re-projected with the slice's texel offset, the result scattered straight
+// into the layer's (scaled) AO image. Built twice: fixed taps, and with -DRANDOM_TAPS.
+#extension GL_GOOGLE_include_directive : require
+#extension GL_EXT_control_flow_attributes : require
+#include "common.glsl"
+
+layout(local_size_x = 32, local_size_y = 32, local_size_z = 1) in;
+
+layout(constant_id = 0) const int VALLEYS = 8;
+layout(constant_id = 1) const bool USE_NORMALS = false;
+layout(constant_id = 2) const uint TAP_SOURCE = 0u;
+layout(constant_id = 3) const uint FACTOR = 1u;
+
+INPUT_SET
+layout(set = 1, binding = 0) uniform sampler2DArray u_pre;
+layout(set = 1, binding = 1, r8) uniform writeonly image2D u_ao;
+#ifdef RANDOM_TAPS
+PATTERN_SET
+#endif
+
+// Same layout as SlicePush in src/passes/layers.rs.
+layout(push_constant) uniform Push {
+    uvec2 full_size;
+    uvec2 scaled_size;
+    uvec2 slice_size;
+    vec2 rcp2_scaled;
+    float tan_h;
+    float tan_v;
+    float reject_radius;
+    float accept_radius;
+    float recip_fade_out_dist;
+    float linear_intensity;
+    float view_distance_fade;
+    float view_distance_discard;
+    float recip_fade_interval;
+} pc;
+
+shared uint s_xy[64][64];
+shared float s_z[64][64];
+
+uvec2 source_texel(uvec2 p) {
+    return min(((2u * p + 1u) * pc.full_size) / (2u * pc.scaled_size), pc.full_size - 1u);
+}
+
+void load_texel(ivec2 c, uvec2 layer, int slice, ivec2 cell) {
+    ivec2 cc = clamp(c, ivec2(0), ivec2(pc.slice_size) - 1);
+    vec4 v = texelFetch(u_pre, ivec3(cc, slice), 0);
+    vec2 xy;
+    float z;
+    if (USE_NORMALS) {
+        xy = v.yz;
+        z = v.w;
+    } else {
+        z = v.x;
+        // xy from the unclamped slice coordinate, re-projected to its scaled pixel.
+        ivec2 q = c * int(FACTOR) + ivec2(layer);
+        xy = view_xy(q, z, pc.rcp2_scaled, pc.tan_h, pc.tan_v);
+    }
+    s_xy[cell.y][cell.x] = packHalf2x16(xy);
+    s_z[cell.y][cell.x] = z;
+}
+
+vec3 cached(ivec2 cell) {
+    return vec3(unpackHalf2x16(s_xy[cell.y][cell.x]), s_z[cell.y][cell.x]);
+}
+
+void main() {
+    uvec2 layer = gl_WorkGroupID.xy % FACTOR;
+    uvec2 tile = gl_WorkGroupID.xy / FACTOR;
+    int slice = int(layer.x + FACTOR * layer.y);
+    ivec2 lt = ivec2(gl_LocalInvocationID.xy);
+    ivec2 st = ivec2(tile * 32u) + lt; // slice texel
+    load_texel(st + ivec2(-16, -16), layer, slice, lt);
+    load_texel(st + ivec2(-16, 16), layer, slice, lt + ivec2(0, 32));
+    load_texel(st + ivec2(16, -16), layer, slice, lt + ivec2(32, 0));
+    load_texel(st + ivec2(16, 16), layer, slice, lt + ivec2(32, 32));
+    barrier();
+
+    uvec2 p = uvec2(st) * FACTOR + layer; // the scaled pixel this thread computes
+    if (any(greaterThanEqual(uvec2(st), pc.slice_size)) || any(greaterThanEqual(p, pc.scaled_size))) {
+        return;
+    }
+    ivec2 c = lt + 16;
+    vec3 P = cached(c);
+    if (is_sky(texelFetch(u_depth, ivec2(source_texel(p)), 0).r) || P.z > pc.view_distance_discard) {
+        imageStore(u_ao, ivec2(p), vec4(1.0));
+        return;
+    }
+    float D0 = length(P);
+    float occ = 0.0;
+#ifdef RANDOM_TAPS
+    int base = int(pattern_rotation(p, FACTOR, uint(slice))) * 32;
+#endif
+    [[unroll]] for (int k = 0; k < VALLEYS; ++k) {
+#ifdef RANDOM_TAPS
+        ivec2 o = TAP_SOURCE == 0u ? u_pattern[base + k] : texelFetch(u_pattern_texels, base + k).xy;
+#else
+        ivec2 o = fixed_tap(VALLEYS, k);
+#endif
+        occ += valley(P, D0, cached(c + o), cached(c - o),
+                      pc.reject_radius, pc.accept_radius, pc.recip_fade_out_dist);
+    }
+    float ao = finish_ao(occ, VALLEYS, pc.linear_intensity, P.z,
+                         pc.view_distance_fade, pc.recip_fade_interval);
+    imageStore(u_ao, ivec2(p), vec4(ao));
+}

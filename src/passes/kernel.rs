@@ -1,0 +1,250 @@
+//! What every compute pass shares: its module, its set layouts (set 0 = the engine's input
+//! images, set 1 = the pass's own images, set 2 = the random patterns for the random-tap
+//! variants), its pipeline layout, the pipelines built for the specializations a plan needs,
+//! and a pool for its set-1 descriptor sets (rewritten at each Resize, with the device idle).
+
+use crate::error::{AoError, AoResult, VkResultExt};
+use crate::vk::device::Gpu;
+use crate::vk::pipeline::{self, Specialization};
+use ash::vk;
+
+/// One binding of a pass's own set (set 1).
+#[derive(Clone, Copy)]
+pub enum Binding {
+    Sampled,
+    Storage,
+}
+
+/// Specialization constants, as (id, value) pairs: the pipeline cache key.
+pub type SpecKey = Vec<(u32, u32)>;
+
+pub struct Kernel {
+    pub name: &'static str,
+    own_layout: vk::DescriptorSetLayout,
+    layout: vk::PipelineLayout,
+    module: vk::ShaderModule,
+    pool: vk::DescriptorPool,
+    bindings: Vec<Binding>,
+    pipelines: Vec<(SpecKey, vk::Pipeline)>,
+    push_size: u32,
+}
+
+/// Sets of one kernel's pool (per layer, per blur direction): at most this many per Resize.
+const SETS_PER_KERNEL: u32 = 8;
+
+impl Kernel {
+    /// `shared` are the set layouts before set 1 (the input set) and after it (patterns).
+    pub fn new(
+        gpu: &Gpu,
+        name: &'static str,
+        spv: &[u8],
+        input_layout: vk::DescriptorSetLayout,
+        bindings: &[Binding],
+        pattern_layout: Option<vk::DescriptorSetLayout>,
+        push_size: u32,
+    ) -> AoResult<Kernel> {
+        let mut k = Kernel {
+            name,
+            own_layout: vk::DescriptorSetLayout::null(),
+            layout: vk::PipelineLayout::null(),
+            module: vk::ShaderModule::null(),
+            pool: vk::DescriptorPool::null(),
+            bindings: bindings.to_vec(),
+            pipelines: Vec::new(),
+            push_size,
+        };
+        if let Err(e) = k.create(gpu, spv, input_layout, pattern_layout) {
+            k.destroy(gpu);
+            return Err(e);
+        }
+        Ok(k)
+    }
+
+    fn create(
+        &mut self,
+        gpu: &Gpu,
+        spv: &[u8],
+        input_layout: vk::DescriptorSetLayout,
+        pattern_layout: Option<vk::DescriptorSetLayout>,
+    ) -> AoResult<()> {
+        let cs = vk::ShaderStageFlags::COMPUTE;
+        let bindings: Vec<_> = self
+            .bindings
+            .iter()
+            .enumerate()
+            .map(|(i, b)| {
+                vk::DescriptorSetLayoutBinding::default()
+                    .binding(i as u32)
+                    .descriptor_type(match b {
+                        Binding::Sampled => vk::DescriptorType::COMBINED_IMAGE_SAMPLER,
+                        Binding::Storage => vk::DescriptorType::STORAGE_IMAGE,
+                    })
+                    .descriptor_count(1)
+                    .stage_flags(cs)
+            })
+            .collect();
+        self.own_layout = pipeline::set_layout(gpu, &bindings)?;
+        let mut sets = vec![input_layout, self.own_layout];
+        sets.extend(pattern_layout);
+        let ranges = [vk::PushConstantRange { stage_flags: cs, offset: 0, size: self.push_size }];
+        let info = vk::PipelineLayoutCreateInfo::default().set_layouts(&sets).push_constant_ranges(&ranges);
+        // SAFETY: valid create infos.
+        self.layout = unsafe { gpu.device.create_pipeline_layout(&info, None) }.vk("vkCreatePipelineLayout")?;
+        self.module = pipeline::shader_module(gpu, spv)?;
+        let sampled = self.bindings.iter().filter(|b| matches!(b, Binding::Sampled)).count() as u32;
+        let storage = self.bindings.len() as u32 - sampled;
+        let mut sizes = Vec::new();
+        if sampled > 0 {
+            sizes.push(vk::DescriptorPoolSize {
+                ty: vk::DescriptorType::COMBINED_IMAGE_SAMPLER,
+                descriptor_count: sampled * SETS_PER_KERNEL,
+            });
+        }
+        if storage > 0 {
+            sizes.push(vk::DescriptorPoolSize {
+                ty: vk::DescriptorType::STORAGE_IMAGE,
+                descriptor_count: storage * SETS_PER_KERNEL,
+            });
+        }
+        let pool_info = vk::DescriptorPoolCreateInfo::default().max_sets(SETS_PER_KERNEL).pool_sizes(&sizes);
+        // SAFETY: valid create info.
+        self.pool = unsafe { gpu.device.create_descriptor_pool(&pool_info, None) }.vk("vkCreateDescriptorPool")?;
+        Ok(())
+    }
+
+    pub fn layout(&self) -> vk::PipelineLayout {
+        self.layout
+    }
+
+    pub fn pipeline(&self, spec: &SpecKey) -> Option<vk::Pipeline> {
+        self.pipelines.iter().find(|(k, _)| k == spec).map(|(_, p)| *p)
+    }
+
+    pub fn has(&self, spec: &SpecKey) -> bool {
+        self.pipelines.iter().any(|(k, _)| k == spec)
+    }
+
+    /// Builds the pipeline for `spec` unless it exists; returns whether one was created.
+    pub fn prepare(&mut self, gpu: &Gpu, spec: &SpecKey) -> AoResult<bool> {
+        if self.has(spec) {
+            return Ok(false);
+        }
+        let p = pipeline::compute_pipeline(gpu, self.layout, self.module, &Specialization::new(spec))?;
+        self.pipelines.push((spec.clone(), p));
+        Ok(true)
+    }
+
+    /// Destroys the pipelines whose key is not in `keep` (device idle).
+    pub fn retain(&mut self, gpu: &Gpu, keep: &[SpecKey]) {
+        self.pipelines.retain(|(k, p)| {
+            let kept = keep.contains(k);
+            if !kept {
+                // SAFETY: device idle (Resize waited).
+                unsafe { gpu.device.destroy_pipeline(*p, None) };
+            }
+            kept
+        });
+    }
+
+    pub fn pipeline_count(&self) -> usize {
+        self.pipelines.len()
+    }
+
+    /// Frees every set-1 descriptor set (Resize, device idle).
+    pub fn reset_sets(&self, gpu: &Gpu) -> AoResult<()> {
+        // SAFETY: no set of the pool is in use (device idle).
+        unsafe { gpu.device.reset_descriptor_pool(self.pool, vk::DescriptorPoolResetFlags::empty()) }
+            .vk("vkResetDescriptorPool")
+    }
+
+    /// A set-1 descriptor set with one image per binding (sampled ones with `sampler`, in
+    /// GENERAL layout: the library keeps its own images in GENERAL).
+    pub fn own_set(&self, gpu: &Gpu, sampler: vk::Sampler, views: &[vk::ImageView]) -> AoResult<vk::DescriptorSet> {
+        if views.len() != self.bindings.len() {
+            return Err(AoError::new(
+                crate::ffi::desc::AO_RETURN_CODE::AO_RETURN_CODE_FAIL,
+                format!("{}: {} views for {} bindings", self.name, views.len(), self.bindings.len()),
+            ));
+        }
+        let layouts = [self.own_layout];
+        let alloc = vk::DescriptorSetAllocateInfo::default().descriptor_pool(self.pool).set_layouts(&layouts);
+        // SAFETY: the pool holds SETS_PER_KERNEL sets; the plan never needs more per Resize.
+        let set = unsafe { gpu.device.allocate_descriptor_sets(&alloc) }.vk("vkAllocateDescriptorSets")?[0];
+        let infos: Vec<[vk::DescriptorImageInfo; 1]> = views
+            .iter()
+            .zip(&self.bindings)
+            .map(|(&v, b)| {
+                [vk::DescriptorImageInfo {
+                    sampler: if matches!(b, Binding::Sampled) { sampler } else { vk::Sampler::null() },
+                    image_view: v,
+                    image_layout: vk::ImageLayout::GENERAL,
+                }]
+            })
+            .collect();
+        let writes: Vec<_> = infos
+            .iter()
+            .zip(&self.bindings)
+            .enumerate()
+            .map(|(i, (info, b))| {
+                vk::WriteDescriptorSet::default()
+                    .dst_set(set)
+                    .dst_binding(i as u32)
+                    .descriptor_type(match b {
+                        Binding::Sampled => vk::DescriptorType::COMBINED_IMAGE_SAMPLER,
+                        Binding::Storage => vk::DescriptorType::STORAGE_IMAGE,
+                    })
+                    .image_info(info)
+            })
+            .collect();
+        // SAFETY: the set is new.
+        unsafe { gpu.device.update_descriptor_sets(&writes, &[]) };
+        Ok(set)
+    }
+
+    /// Binds the pipeline for `spec` (which the plan built) and the sets, pushes, dispatches.
+    #[allow(clippy::too_many_arguments)]
+    pub fn dispatch(
+        &self,
+        gpu: &Gpu,
+        cmd: vk::CommandBuffer,
+        spec: &SpecKey,
+        input: vk::DescriptorSet,
+        own: vk::DescriptorSet,
+        patterns: Option<vk::DescriptorSet>,
+        push: &[u8],
+        groups: [u32; 2],
+    ) {
+        let Some(&(_, pipeline)) = self.pipelines.iter().find(|(k, _)| k == spec) else { return };
+        let mut sets = vec![input, own];
+        sets.extend(patterns);
+        let d = &gpu.device;
+        // SAFETY: cmd is recording outside a render pass; the objects are live.
+        unsafe {
+            d.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::COMPUTE, pipeline);
+            d.cmd_bind_descriptor_sets(cmd, vk::PipelineBindPoint::COMPUTE, self.layout, 0, &sets, &[]);
+            d.cmd_push_constants(cmd, self.layout, vk::ShaderStageFlags::COMPUTE, 0, push);
+            d.cmd_dispatch(cmd, groups[0].max(1), groups[1].max(1), 1);
+        }
+    }
+
+    pub fn destroy(&mut self, gpu: &Gpu) {
+        self.retain(gpu, &[]);
+        // SAFETY: device idle; null handles are ignored.
+        unsafe {
+            gpu.device.destroy_descriptor_pool(self.pool, None);
+            gpu.device.destroy_shader_module(self.module, None);
+            gpu.device.destroy_pipeline_layout(self.layout, None);
+            gpu.device.destroy_descriptor_set_layout(self.own_layout, None);
+        }
+        self.pool = vk::DescriptorPool::null();
+        self.module = vk::ShaderModule::null();
+        self.layout = vk::PipelineLayout::null();
+        self.own_layout = vk::DescriptorSetLayout::null();
+    }
+}
+
+/// Bytes of a `#[repr(C)]` push-constant struct made of u32 / f32 fields.
+pub fn push_bytes<T: Copy>(v: &T) -> &[u8] {
+    // SAFETY: callers pass repr(C) structs of 4-byte scalars without padding.
+    unsafe { std::slice::from_raw_parts(v as *const T as *const u8, std::mem::size_of::<T>()) }
+}

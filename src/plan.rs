@@ -1,0 +1,188 @@
+//! Config → Plan: which passes run, on which images, at what size. Pure data, built without a
+//! GPU, so "a layer that is off costs nothing" and AMD's blur rule are unit-tested here.
+
+use crate::settings::{Config, LayerConfig, UpsampleMode};
+
+/// A layer's sizes (`hdao-reference.md` §1.6).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct LayerGeom {
+    pub full: (u32, u32),
+    /// max(1, floor(full × scale)), the multiply in f32 as AMD does.
+    pub scaled: (u32, u32),
+    pub factor: u32,
+    /// ceil(scaled / factor) per axis; factor² slices.
+    pub slice: (u32, u32),
+}
+
+pub fn layer_geometry(full: (u32, u32), scale: f32, factor: u32) -> LayerGeom {
+    let s = |n: u32| ((n as f32 * scale).floor() as u32).clamp(1, n);
+    let scaled = (s(full.0), s(full.1));
+    LayerGeom { full, scaled, factor, slice: (scaled.0.div_ceil(factor), scaled.1.div_ceil(factor)) }
+}
+
+/// Point decimation: the full-resolution texel under scaled pixel `p`'s centre,
+/// min(floor((2p + 1) · full / (2 · scaled)), full − 1) (the shaders use the same integers).
+pub fn source_texel(p: u32, scaled: u32, full: u32) -> u32 {
+    (((2 * p as u64 + 1) * full as u64) / (2 * scaled as u64)).min(full as u64 - 1) as u32
+}
+
+/// What runs for one active layer.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LayerPlan {
+    pub index: usize,
+    pub config: LayerConfig,
+    pub geom: LayerGeom,
+    /// Scale 1 without de-interleave: the AO pass linearises while filling its tile (AMD's v1.0
+    /// kernel), no pre-process pass. Otherwise pre-process, then the AO pass over the slices.
+    pub fused: bool,
+    /// An upsample pass to full resolution (scale < 1).
+    pub upsample: bool,
+    /// This layer is blurred on its own before the combine (radius, threshold layer = itself).
+    pub own_blur: Option<u32>,
+}
+
+/// The whole frame.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Plan {
+    pub config: Config,
+    pub layers: Vec<LayerPlan>,
+    /// The combine pass (pow per layer, min) runs: more than one layer, or a blur follows.
+    pub combine: bool,
+    /// One blur of the combined image: (radius, index of the layer whose threshold it uses).
+    pub combined_blur: Option<(u32, usize)>,
+    /// The output pass applies this layer's pow (no combine ran); None: pow 1.
+    pub output_pow_layer: Option<usize>,
+    pub upsample_mode: UpsampleMode,
+}
+
+impl Plan {
+    pub fn new(config: &Config) -> Plan {
+        let full = (config.width, config.height);
+        let active: Vec<(usize, LayerConfig)> = config.active().map(|(i, l)| (i, *l)).collect();
+        // AMD's separateBlur (§3.3, its bug 4 fixed): blur each layer on its own when any two
+        // active layers have different radii; otherwise blur once after the combine, with the
+        // common radius and the first active layer's threshold.
+        let separate = active.iter().any(|a| a.1.blur != active[0].1.blur);
+        let layers: Vec<LayerPlan> = active
+            .iter()
+            .map(|&(index, c)| {
+                let geom = layer_geometry(full, c.scale, c.factor);
+                LayerPlan {
+                    index,
+                    config: c,
+                    geom,
+                    fused: geom.scaled == full && c.factor == 1,
+                    upsample: geom.scaled != full,
+                    own_blur: if separate { c.blur } else { None },
+                }
+            })
+            .collect();
+        let combined_blur = if separate { None } else { active.first().and_then(|a| a.1.blur.map(|r| (r, a.0))) };
+        let any_blur = combined_blur.is_some() || layers.iter().any(|l| l.own_blur.is_some());
+        let combine = layers.len() > 1 || any_blur;
+        let output_pow_layer = if combine { None } else { layers.first().map(|l| l.index) };
+        Plan { config: *config, layers, combine, combined_blur, output_pow_layer, upsample_mode: config.upsample }
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.layers.is_empty()
+    }
+
+    pub fn any_blur(&self) -> bool {
+        self.combined_blur.is_some() || self.layers.iter().any(|l| l.own_blur.is_some())
+    }
+
+    pub fn random_taps(&self) -> bool {
+        self.layers.iter().any(|l| l.config.taps.is_random())
+    }
+
+    /// Dispatches AO_Render records for this plan (the tests count them).
+    pub fn dispatch_count(&self) -> usize {
+        let per_layer: usize = self
+            .layers
+            .iter()
+            .map(|l| (!l.fused) as usize + 1 + l.upsample as usize + 2 * l.own_blur.is_some() as usize)
+            .sum();
+        per_layer + self.combine as usize + 2 * self.combined_blur.is_some() as usize
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::settings::TapKind;
+
+    fn layer(factor: u32, scale: f32, blur: Option<u32>) -> Option<LayerConfig> {
+        Some(LayerConfig { factor, scale, valleys: 16, taps: TapKind::Fixed, blur })
+    }
+
+    fn config(layers: [Option<LayerConfig>; 3]) -> Config {
+        Config { width: 1920, height: 1080, normals: false, layers, upsample: UpsampleMode::Point }
+    }
+
+    #[test]
+    fn geometry() {
+        let g = layer_geometry((1920, 1080), 0.12, 1);
+        assert_eq!(g.scaled, (230, 129)); // floor(230.4), floor(129.6)
+        let g = layer_geometry((333, 197), 1.0, 8);
+        assert_eq!((g.scaled, g.slice), ((333, 197), (42, 25)));
+        let g = layer_geometry((3, 3), 0.01, 2);
+        assert_eq!((g.scaled, g.slice), ((1, 1), (1, 1)));
+        assert_eq!(source_texel(0, 230, 1920), 4);
+        assert_eq!(source_texel(229, 230, 1920), 1915);
+        assert_eq!(source_texel(5, 5, 5), 4); // padding clamps
+        for p in 0..333 {
+            assert_eq!(source_texel(p, 333, 333), p, "scale 1 is the identity");
+        }
+    }
+
+    #[test]
+    fn single_full_resolution_layer_is_one_fused_pass_plus_output() {
+        let p = Plan::new(&config([layer(1, 1.0, None), None, None]));
+        assert_eq!(p.layers.len(), 1);
+        assert!(p.layers[0].fused && !p.layers[0].upsample);
+        assert!(!p.combine && p.combined_blur.is_none());
+        assert_eq!(p.output_pow_layer, Some(0));
+        assert_eq!(p.dispatch_count(), 1);
+    }
+
+    #[test]
+    fn amd_setups() {
+        // v1.0 multi-res {1, 0.25, 0.12}: one fused + two pre-processed scaled layers, combine.
+        let p = Plan::new(&config([layer(1, 1.0, None), layer(1, 0.25, None), layer(1, 0.12, None)]));
+        assert_eq!(p.layers.iter().map(|l| l.fused).collect::<Vec<_>>(), [true, false, false]);
+        assert_eq!(p.layers.iter().map(|l| l.upsample).collect::<Vec<_>>(), [false, true, true]);
+        assert!(p.combine && p.output_pow_layer.is_none());
+        assert_eq!(p.dispatch_count(), 1 + 3 + 3 + 1);
+        // v2.0 {full, 8x8 de-interleaved}.
+        let p = Plan::new(&config([layer(1, 1.0, None), layer(8, 1.0, None), None]));
+        assert_eq!(p.layers.iter().map(|l| (l.fused, l.upsample)).collect::<Vec<_>>(), [(true, false), (false, false)]);
+        assert_eq!(p.dispatch_count(), 1 + 2 + 1);
+    }
+
+    #[test]
+    fn blur_rule() {
+        // Same radius everywhere: once after the combine, even for one layer.
+        let p = Plan::new(&config([layer(1, 1.0, Some(4)), None, None]));
+        assert_eq!(p.combined_blur, Some((4, 0)));
+        assert!(p.combine && p.output_pow_layer.is_none());
+        assert_eq!(p.dispatch_count(), 1 + 1 + 2);
+        // Layer 0 off: the first active layer's threshold, never layer 0's (AMD's bug 4).
+        let p = Plan::new(&config([None, layer(2, 1.0, Some(8)), layer(1, 0.5, Some(8))]));
+        assert_eq!(p.combined_blur, Some((8, 1)));
+        // Different radii: each layer with a radius on its own, no combined blur.
+        let p = Plan::new(&config([layer(1, 1.0, Some(2)), layer(1, 0.5, None), layer(4, 1.0, Some(16))]));
+        assert_eq!(p.combined_blur, None);
+        assert_eq!(p.layers.iter().map(|l| l.own_blur).collect::<Vec<_>>(), [Some(2), None, Some(16)]);
+        assert_eq!(p.dispatch_count(), (1 + 2) + (2 + 1) + (2 + 2) + 1);
+        // Radius NONE everywhere: no blur pass at all.
+        let p = Plan::new(&config([layer(1, 1.0, None), layer(1, 0.5, None), None]));
+        assert!(!p.any_blur());
+    }
+
+    #[test]
+    fn all_layers_off_is_empty() {
+        let p = Plan::new(&config([None, None, None]));
+        assert!(p.is_empty() && !p.combine && p.dispatch_count() == 0);
+    }
+}

@@ -1,0 +1,915 @@
+//! The CPU reference of the whole multi-layer pipeline (`hdao-reference.md` §3): per layer the
+//! pre-process (downscale + de-interleave), the AO pass on the pre-processed slices (or the fused
+//! full-resolution kernel of [`reference`](super::reference)), the upsample, the blur decision,
+//! the combine, the separable bilateral blur and the output pass.
+//!
+//! Every stage works on [`AoRange`] intervals: `lo` and `hi` go through the same operation as
+//! `value`, and every result the GPU stores in an R8_UNORM image goes through [`store_r8`].
+//! Where a strict `<` depth test of the upsample or the blur could go either way in the GPU's f32
+//! arithmetic (within 1e-5 · z), the interval covers both outcomes.
+
+use crate::hdao::{is_sky, round_to_f16, sanitize_depth, CameraConstants, LayerParams, NormalDecode};
+use crate::patterns::rotation;
+use crate::testkit::reference::{
+    cell, cell_offsets, decode_f32, hdao_layer, output_pass, par_rows, store_r8, store_r8_one,
+    tap_reach, tap_sets, AoRange, Kernel, Precision, RefInput, TapKind,
+};
+
+/// Relative tolerance of the upsample's and the blur's depth tests (and of the upsample's
+/// nearest-depth choice), times the centre's view z.
+const DEPTH_TIE: f64 = 1e-5;
+
+/// One layer's sizes: the full input, the scaled image and the de-interleaved slices.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LayerGeom {
+    /// Full (input and output) size.
+    pub width: u32,
+    pub height: u32,
+    pub scale: f32,
+    /// De-interleave factor F (1, 2, 4 or 8); F² slices.
+    pub factor: u32,
+    /// `max(1, floor(full · scale))`, the multiply in f32.
+    pub scaled_width: u32,
+    pub scaled_height: u32,
+    /// `ceil(scaled / F)`.
+    pub slice_width: u32,
+    pub slice_height: u32,
+}
+
+impl LayerGeom {
+    pub fn new(width: u32, height: u32, scale: f32, factor: u32) -> LayerGeom {
+        assert!(width > 0 && height > 0, "empty image");
+        assert!(scale > 0.0 && scale <= 1.0, "scale {scale} outside (0, 1]");
+        assert!(matches!(factor, 1 | 2 | 4 | 8), "de-interleave factor {factor}");
+        let scaled = |n: u32| ((n as f32 * scale).floor() as u32).max(1);
+        let (w, h) = (scaled(width), scaled(height));
+        LayerGeom {
+            width,
+            height,
+            scale,
+            factor,
+            scaled_width: w,
+            scaled_height: h,
+            slice_width: w.div_ceil(factor),
+            slice_height: h.div_ceil(factor),
+        }
+    }
+
+    /// True for the layers the fused full-resolution kernel runs (scale 1, F 1): no pre-process.
+    pub fn is_fused(&self) -> bool {
+        self.scale == 1.0 && self.factor == 1
+    }
+
+    pub fn slice_count(&self) -> usize {
+        (self.factor * self.factor) as usize
+    }
+
+    /// Texels per slice.
+    pub fn slice_len(&self) -> usize {
+        self.slice_width as usize * self.slice_height as usize
+    }
+
+    /// `scaled_width * scaled_height`.
+    pub fn scaled_len(&self) -> usize {
+        self.scaled_width as usize * self.scaled_height as usize
+    }
+
+    /// The full-resolution texel a scaled coordinate decimates from, per axis:
+    /// `min(floor((2p + 1) · full / (2 · scaled)), full − 1)`. Coordinates past the scaled image
+    /// (slice padding) clamp.
+    pub fn src(&self, p: [u32; 2]) -> [u32; 2] {
+        [
+            decimate(p[0], self.width, self.scaled_width),
+            decimate(p[1], self.height, self.scaled_height),
+        ]
+    }
+
+    /// The scaled texel the point upsample reads for full pixel `p`:
+    /// `min(floor((2p + 1) · scaled / (2 · full)), scaled − 1)`.
+    pub fn upsample_src(&self, p: [u32; 2]) -> [u32; 2] {
+        [
+            decimate(p[0], self.scaled_width, self.width),
+            decimate(p[1], self.scaled_height, self.height),
+        ]
+    }
+
+    /// The slice and slice texel of scaled pixel `p`: slice `sx + F · sy` with `(sx, sy) = p mod
+    /// F`, texel `p / F`.
+    pub fn slice_of(&self, p: [u32; 2]) -> (usize, [u32; 2]) {
+        let f = self.factor;
+        let s = (p[0] % f + f * (p[1] % f)) as usize;
+        (s, [p[0] / f, p[1] / f])
+    }
+
+    /// The scaled coordinate of slice texel `t` in slice `s` (may lie past the scaled image).
+    pub fn scaled_of(&self, s: usize, t: [u32; 2]) -> [u32; 2] {
+        let f = self.factor;
+        [t[0] * f + s as u32 % f, t[1] * f + s as u32 / f]
+    }
+
+    /// Index of slice texel `t` of slice `s` in the pre-processed buffer.
+    pub fn pre_index(&self, s: usize, t: [u32; 2]) -> usize {
+        s * self.slice_len() + t[1] as usize * self.slice_width as usize + t[0] as usize
+    }
+}
+
+/// `min(floor((2p + 1) · to / (2 · from)), to − 1)` in u64: the texel of a `to`-long axis whose
+/// span holds the centre of texel `p` of a `from`-long axis.
+fn decimate(p: u32, to: u32, from: u32) -> u32 {
+    let v = (2 * p as u64 + 1) * to as u64 / (2 * from as u64);
+    v.min(to as u64 - 1) as u32
+}
+
+/// `(2 / n)` in f32, the shader's `rcp2_size`.
+fn rcp2(n: u32) -> f32 {
+    (2.0f64 / n as f64) as f32
+}
+
+/// The pre-process pass (§3.1): for every texel of every slice, the decimated depth as view z,
+/// and with normals the displaced position. Layout `slice * slice_len + t.y * slice_width + t.x`.
+///
+/// Depth only: `[fp16(z), 0, 0, 0]` (an R16_SFLOAT texel). With normals: `[fp16(z), fp16(x),
+/// fp16(y), fp16(z + n.z · scale)]` (RGBA16F: `.x` raw z, `.yzw` the displaced position), x and y
+/// from the scaled coordinate, whose padding texels lie past the image. [`Precision::F64`]
+/// computes in f64 and rounds to f32 only (no fp16).
+pub fn preprocess(input: &RefInput, g: &LayerGeom) -> Vec<[f32; 4]> {
+    check_input(input, g);
+    let cam = &input.camera;
+    let ns = input.params.normal_scale;
+    let (rx, ry) = (rcp2(g.scaled_width), rcp2(g.scaled_height));
+    let sw = g.slice_width as usize;
+    let sh = g.slice_height as usize;
+    let mut out = vec![[0.0f32; 4]; g.slice_count() * g.slice_len()];
+    par_rows(&mut out, sw, |r, row| {
+        let s = r / sh;
+        let ty = (r % sh) as u32;
+        for (tx, texel) in row.iter_mut().enumerate() {
+            let p = g.scaled_of(s, [tx as u32, ty]);
+            let q = g.src(p);
+            let i = q[1] as usize * g.width as usize + q[0] as usize;
+            let d = sanitize_depth(input.depth[i]);
+            let normal = input.normals.map(|n| n[i]);
+            *texel = match input.precision {
+                Precision::Gpu => {
+                    let z = cam.q_times_near / (cam.q - d);
+                    match normal {
+                        None => [round_to_f16(z), 0.0, 0.0, 0.0],
+                        Some(n) => {
+                            let ndc_x = (p[0] as f32 + 0.5f32) * rx - 1.0f32;
+                            let ndc_y = (p[1] as f32 + 0.5f32) * ry - 1.0f32;
+                            let mut x = (ndc_x * z) * cam.tan_half_fov_h;
+                            let mut y = (ndc_y * z) * (-cam.tan_half_fov_v);
+                            let nd = decode_f32(input.decode, n);
+                            x += nd[0] * ns;
+                            y += nd[1] * ns;
+                            let zd = z + nd[2] * ns;
+                            [round_to_f16(z), round_to_f16(x), round_to_f16(y), round_to_f16(zd)]
+                        }
+                    }
+                }
+                Precision::F64 => {
+                    let z = cam.q_times_near as f64 / (cam.q as f64 - d as f64);
+                    match normal {
+                        None => [z as f32, 0.0, 0.0, 0.0],
+                        Some(n) => {
+                            let ndc_x = (p[0] as f64 + 0.5) * (2.0 / g.scaled_width as f64) - 1.0;
+                            let ndc_y = (p[1] as f64 + 0.5) * (2.0 / g.scaled_height as f64) - 1.0;
+                            let nd = input.decode.apply([n[0] as f64, n[1] as f64, n[2] as f64]);
+                            let s = ns as f64;
+                            let x = ndc_x * z * cam.tan_half_fov_h as f64 + nd[0] * s;
+                            let y = ndc_y * z * -(cam.tan_half_fov_v as f64) + nd[1] * s;
+                            let zd = z + nd[2] * s;
+                            [z as f32, x as f32, y as f32, zd as f32]
+                        }
+                    }
+                }
+            };
+        }
+    });
+    out
+}
+
+/// The scaled image (`scaled_width * scaled_height`, row-major) of the pre-processed `.x`.
+pub fn reinterleave(pre: &[[f32; 4]], g: &LayerGeom) -> Vec<f32> {
+    assert_eq!(pre.len(), g.slice_count() * g.slice_len(), "pre-processed size");
+    let (w, h) = (g.scaled_width, g.scaled_height);
+    let mut out = Vec::with_capacity(g.scaled_len());
+    for y in 0..h {
+        for x in 0..w {
+            let (s, t) = g.slice_of([x, y]);
+            out.push(pre[g.pre_index(s, t)][0]);
+        }
+    }
+    out
+}
+
+/// The AO pass on pre-processed slices (all slices, as the GPU's one dispatch), for the scaled
+/// image (`scaled_width * scaled_height`), before the R8 store.
+///
+/// A slice cell c (taps reach ±16 slice texels) reads texel clamp(c) of the same slice. Depth
+/// only: z is that texel's `.x` and xy is rebuilt from the unclamped scaled coordinate
+/// `c · F + (sx, sy)` with `rcp2` of the scaled size (xy stored as fp16). With normals: the
+/// texel's `.yzw` is the position. Sky is tested on the raw depth at the pixel's source texel.
+/// Tap offsets are in slice texels; random taps use [`rotation`]`(p, F, slice)`.
+pub fn hdao_preprocessed(input: &RefInput, g: &LayerGeom, pre: &[[f32; 4]]) -> Vec<AoRange> {
+    check_input(input, g);
+    assert_eq!(pre.len(), g.slice_count() * g.slice_len(), "pre-processed size");
+    let sets = tap_sets(input.taps, input.params.valleys);
+    assert!(!sets[0].is_empty(), "no valleys");
+    let pad = tap_reach(&sets);
+
+    let f = g.factor as i64;
+    let (sw, sh) = (g.slice_width as usize, g.slice_height as usize);
+    let stride = sw + 2 * pad;
+    let rows = sh + 2 * pad;
+    let slice_cells = stride * rows;
+    let cam = &input.camera;
+    let (rx, ry) = (rcp2(g.scaled_width), rcp2(g.scaled_height));
+    let with_normals = input.normals.is_some();
+
+    let mut cells = vec![[0.0f64; 4]; g.slice_count() * slice_cells];
+    par_rows(&mut cells, stride, |r, row| {
+        let s = r / rows;
+        let cy = (r % rows) as i64 - pad as i64;
+        let (sx, sy) = (s as i64 % f, s as i64 / f);
+        let ty = cy.clamp(0, sh as i64 - 1) as u32;
+        for (gx, slot) in row.iter_mut().enumerate() {
+            let cx = gx as i64 - pad as i64;
+            let tx = cx.clamp(0, sw as i64 - 1) as u32;
+            let t = pre[g.pre_index(s, [tx, ty])];
+            let pos = if with_normals {
+                [t[1] as f64, t[2] as f64, t[3] as f64]
+            } else {
+                let (qx, qy) = (cx * f + sx, cy * f + sy);
+                let z = t[0];
+                match input.precision {
+                    Precision::Gpu => {
+                        let ndc_x = (qx as f32 + 0.5f32) * rx - 1.0f32;
+                        let ndc_y = (qy as f32 + 0.5f32) * ry - 1.0f32;
+                        let x = (ndc_x * z) * cam.tan_half_fov_h;
+                        let y = (ndc_y * z) * (-cam.tan_half_fov_v);
+                        [round_to_f16(x) as f64, round_to_f16(y) as f64, z as f64]
+                    }
+                    Precision::F64 => {
+                        let ndc_x = (qx as f64 + 0.5) * (2.0 / g.scaled_width as f64) - 1.0;
+                        let ndc_y = (qy as f64 + 0.5) * (2.0 / g.scaled_height as f64) - 1.0;
+                        let z = z as f64;
+                        [
+                            ndc_x * z * cam.tan_half_fov_h as f64,
+                            ndc_y * z * -(cam.tan_half_fov_v as f64),
+                            z,
+                        ]
+                    }
+                }
+            };
+            *slot = cell(pos);
+        }
+    });
+
+    let offs = cell_offsets(&sets, stride);
+    let k = Kernel::new(&input.params, sets[0].len());
+    let w = g.scaled_width as usize;
+    let mut out = vec![AoRange::ONE; g.scaled_len()];
+    par_rows(&mut out, w, |y, row| {
+        let fu = g.factor as usize;
+        let (sy, ty) = (y % fu, y / fu);
+        // Slice by slice, so that the taps of consecutive pixels stay in one slice's cache.
+        for sx in 0..fu.min(w) {
+            let s = sx + fu * sy;
+            let base = s * slice_cells + (ty + pad) * stride + pad;
+            for (tx, x) in (sx..w).step_by(fu).enumerate() {
+                let p = [x as u32, y as u32];
+                let q = g.src(p);
+                if is_sky(input.depth[q[1] as usize * g.width as usize + q[0] as usize]) {
+                    continue; // stays AoRange::ONE
+                }
+                let o: &[isize] = if offs.len() == 1 {
+                    &offs[0]
+                } else {
+                    &offs[rotation(p, g.factor, s as u32)]
+                };
+                row[x] = k.pixel(&cells, base + tx, o);
+            }
+        }
+    });
+    out
+}
+
+fn check_input(input: &RefInput, g: &LayerGeom) {
+    assert_eq!((input.width, input.height), (g.width, g.height), "layer geometry size");
+    let n = g.width as usize * g.height as usize;
+    assert_eq!(input.depth.len(), n, "depth size");
+    if let Some(nrm) = input.normals {
+        assert_eq!(nrm.len(), n, "normal image size");
+    }
+}
+
+/// AMD's point upsample: full pixel p copies scaled texel [`LayerGeom::upsample_src`]`(p)`.
+pub fn upsample_point(ao: &[AoRange], g: &LayerGeom) -> Vec<AoRange> {
+    assert_eq!(ao.len(), g.scaled_len(), "scaled AO size");
+    let (w, fw) = (g.scaled_width as usize, g.width as usize);
+    let cols: Vec<usize> = (0..g.width)
+        .map(|x| g.upsample_src([x, 0])[0] as usize)
+        .collect();
+    let mut out = vec![AoRange::ONE; fw * g.height as usize];
+    par_rows(&mut out, fw, |y, row| {
+        let sy = g.upsample_src([0, y as u32])[1] as usize;
+        for (slot, &sx) in row.iter_mut().zip(&cols) {
+            *slot = ao[sy * w + sx];
+        }
+    });
+    out
+}
+
+/// Per-axis bilinear set-up of the bilateral upsample: the two scaled texels (clamped) and the
+/// fraction toward the second.
+fn bilinear_axis(p: u32, full: u32, scaled: u32) -> ([usize; 2], f64) {
+    let pos = (p as f64 + 0.5) * (scaled as f64 / full as f64) - 0.5;
+    let i0 = pos.floor();
+    let f = pos - i0;
+    let clamp = |i: f64| i.clamp(0.0, scaled as f64 - 1.0) as usize;
+    ([clamp(i0), clamp(i0 + 1.0)], f)
+}
+
+/// Our depth-guided upsample (an option; AMD's is compiled out): the four bilinear neighbours,
+/// each kept only where its view z (at its source texel) is within `threshold` of the pixel's
+/// (strict `<`), renormalised; with no weight above 1e-5 the neighbour nearest in depth (first
+/// of (0,0), (1,0), (0,1), (1,1) on equal). Not R8-stored here.
+pub fn upsample_bilateral(
+    ao: &[AoRange],
+    g: &LayerGeom,
+    depth: &[f32],
+    camera: &CameraConstants,
+    threshold: f32,
+) -> Vec<AoRange> {
+    assert_eq!(ao.len(), g.scaled_len(), "scaled AO size");
+    let (w, fw, fh) = (g.scaled_width as usize, g.width as usize, g.height as usize);
+    assert_eq!(depth.len(), fw * fh, "depth size");
+    let zs: Vec<f64> = (0..g.scaled_len())
+        .map(|i| {
+            let q = g.src([(i % w) as u32, (i / w) as u32]);
+            camera.view_z(depth[q[1] as usize * fw + q[0] as usize])
+        })
+        .collect();
+    let cols: Vec<([usize; 2], f64)> = (0..g.width)
+        .map(|x| bilinear_axis(x, g.width, g.scaled_width))
+        .collect();
+    let t = threshold as f64;
+    let mut out = vec![AoRange::ONE; fw * fh];
+    par_rows(&mut out, fw, |y, row| {
+        let (ys, fy) = bilinear_axis(y as u32, g.height, g.scaled_height);
+        for (x, slot) in row.iter_mut().enumerate() {
+            let (xs, fx) = cols[x];
+            let zp = camera.view_z(depth[y * fw + x]);
+            let eps = DEPTH_TIE * zp.abs();
+            let idx = [
+                ys[0] * w + xs[0],
+                ys[0] * w + xs[1],
+                ys[1] * w + xs[0],
+                ys[1] * w + xs[1],
+            ];
+            let bil = [(1.0 - fx) * (1.0 - fy), fx * (1.0 - fy), (1.0 - fx) * fy, fx * fy];
+            let dz = idx.map(|i| (zs[i] - zp).abs());
+            let pass = dz.map(|d| d < t);
+            let ambiguous = dz.map(|d| (d - t).abs() <= eps);
+            let vals = idx.map(|i| ao[i]);
+            *slot = bilateral_pick(&bil, &dz, pass, ambiguous, &vals, eps);
+        }
+    });
+    out
+}
+
+/// The bilateral upsample's result over every outcome of the ambiguous depth tests.
+fn bilateral_pick(
+    bil: &[f64; 4],
+    dz: &[f64; 4],
+    pass: [bool; 4],
+    ambiguous: [bool; 4],
+    vals: &[AoRange; 4],
+    eps: f64,
+) -> AoRange {
+    let outcome = |mask: [bool; 4]| -> AoRange {
+        let (mut lo, mut hi, mut v, mut ws) = (0.0, 0.0, 0.0, 0.0);
+        for i in 0..4 {
+            if mask[i] {
+                ws += bil[i];
+                lo += bil[i] * vals[i].lo as f64;
+                hi += bil[i] * vals[i].hi as f64;
+                v += bil[i] * vals[i].value as f64;
+            }
+        }
+        if ws > 1e-5 {
+            return AoRange {
+                lo: (lo / ws) as f32,
+                hi: (hi / ws) as f32,
+                value: (v / ws) as f32,
+            };
+        }
+        // The nearest in depth; neighbours within eps of the nearest are possible too.
+        let mut best = 0;
+        for i in 1..4 {
+            if dz[i] < dz[best] {
+                best = i;
+            }
+        }
+        let mut r = vals[best];
+        for i in 0..4 {
+            if dz[i] - dz[best] <= eps {
+                r.lo = r.lo.min(vals[i].lo);
+                r.hi = r.hi.max(vals[i].hi);
+            }
+        }
+        r
+    };
+    let mut r = outcome(pass);
+    if ambiguous.iter().any(|&a| a) {
+        for bits in 0..16u32 {
+            let mut mask = pass;
+            let mut valid = true;
+            for i in 0..4 {
+                let on = bits & (1 << i) != 0;
+                if ambiguous[i] {
+                    mask[i] = on;
+                } else if on {
+                    valid = false; // enumerate each mask once
+                }
+            }
+            if valid {
+                let o = outcome(mask);
+                r.lo = r.lo.min(o.lo);
+                r.hi = r.hi.max(o.hi);
+            }
+        }
+    }
+    r
+}
+
+/// The combine (AMD's "dilate"): per pixel the min over the layers of `ao^pow`, then the R8
+/// store. `layers` holds each active layer's full-resolution AO and its pow intensity.
+pub fn combine(layers: &[(&[AoRange], f32)]) -> Vec<AoRange> {
+    assert!(!layers.is_empty(), "combine of no layers");
+    let n = layers[0].0.len();
+    assert!(layers.iter().all(|(a, _)| a.len() == n), "layer sizes differ");
+    let pw = |a: f32, p: f32| (a as f64).powf(p as f64);
+    (0..n)
+        .map(|i| {
+            let (mut lo, mut hi, mut v) = (f64::INFINITY, f64::INFINITY, f64::INFINITY);
+            for &(a, p) in layers {
+                lo = lo.min(pw(a[i].lo, p));
+                hi = hi.min(pw(a[i].hi, p));
+                v = v.min(pw(a[i].value, p));
+            }
+            store_r8_one(AoRange {
+                lo: lo as f32,
+                hi: hi as f32,
+                value: v as f32,
+            })
+        })
+        .collect()
+}
+
+/// The direction of one blur pass.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum BlurAxis {
+    Horizontal,
+    Vertical,
+}
+
+/// The blur radii AMD's enum offers.
+pub const BLUR_RADII: [u32; 4] = [2, 4, 8, 16];
+
+/// What the blur reads besides the AO: the full-resolution hardware depth, the camera, the
+/// radius (2, 4, 8 or 16) and the depth threshold (view units).
+#[derive(Clone, Copy, Debug)]
+pub struct BlurInput<'a> {
+    pub width: u32,
+    pub height: u32,
+    pub depth: &'a [f32],
+    pub camera: CameraConstants,
+    pub radius: u32,
+    pub threshold: f32,
+}
+
+/// One pass of AMD's separable bilateral blur (§3.4, the approximate filter), then the R8 store.
+///
+/// Radius K, σ = K/2, G(x) = exp(−x²/2σ²)/√(2πσ²). The centre weighs G(0) with no depth test.
+/// For i stepping by 2 over [0, K) and [K+1, 2K+1), the pair (c − K + i, c − K + i + 1), both
+/// clamped to the image along the axis, contributes its mean AO with weight G(i − K + 0.5) where
+/// the view z of the mean *hardware* depth of the pair (f32, each sanitised) is within
+/// `threshold` of the centre's (strict `<`). The result is Σ w·ao / Σ w (the centre's weight
+/// keeps Σ w above AMD's 1e-5 fallback, which is kept anyway).
+pub fn blur_pass(ao: &[AoRange], b: &BlurInput, axis: BlurAxis) -> Vec<AoRange> {
+    assert!(BLUR_RADII.contains(&b.radius), "blur radius {}", b.radius);
+    let (w, h) = (b.width as usize, b.height as usize);
+    assert_eq!(ao.len(), w * h, "AO size");
+    assert_eq!(b.depth.len(), w * h, "depth size");
+    let filter = LineFilter::new(b.radius, b.threshold);
+    let camera = &b.camera;
+    match axis {
+        BlurAxis::Horizontal => {
+            let mut out = vec![AoRange::ONE; w * h];
+            par_rows(&mut out, w, |y, row| {
+                let r = y * w..(y + 1) * w;
+                filter.run(&ao[r.clone()], &b.depth[r], camera, row);
+            });
+            out
+        }
+        BlurAxis::Vertical => {
+            // Along the columns of the transposed images.
+            let at = transpose(ao, w, h);
+            let dt = transpose(b.depth, w, h);
+            let mut out_t = vec![AoRange::ONE; w * h];
+            par_rows(&mut out_t, h, |x, col| {
+                let r = x * h..(x + 1) * h;
+                filter.run(&at[r.clone()], &dt[r], camera, col);
+            });
+            transpose(&out_t, h, w)
+        }
+    }
+}
+
+/// Both passes of the blur: horizontal, R8 store, vertical, R8 store.
+pub fn blur(ao: &[AoRange], b: &BlurInput) -> Vec<AoRange> {
+    blur_pass(&blur_pass(ao, b, BlurAxis::Horizontal), b, BlurAxis::Vertical)
+}
+
+fn transpose<T: Copy>(a: &[T], w: usize, h: usize) -> Vec<T> {
+    let mut out = Vec::with_capacity(a.len());
+    for x in 0..w {
+        out.extend((0..h).map(|y| a[y * w + x]));
+    }
+    out
+}
+
+/// The blur along one line of pixels.
+struct LineFilter {
+    k: i64,
+    threshold: f64,
+    centre_weight: f64,
+    /// (i − K, weight) for every pair tap: the pair starts at c + (i − K).
+    taps: Vec<(i64, f64)>,
+}
+
+impl LineFilter {
+    fn new(radius: u32, threshold: f32) -> Self {
+        let k = radius as i64;
+        let sigma = radius as f64 / 2.0;
+        let g = |x: f64| {
+            (-(x * x) / (2.0 * sigma * sigma)).exp()
+                / (2.0 * std::f64::consts::PI * sigma * sigma).sqrt()
+        };
+        let taps = (0..k)
+            .step_by(2)
+            .chain((k + 1..2 * k + 1).step_by(2))
+            .map(|i| (i - k, g(i as f64 - k as f64 + 0.5)))
+            .collect();
+        LineFilter {
+            k,
+            threshold: threshold as f64,
+            centre_weight: g(0.0),
+            taps,
+        }
+    }
+
+    fn run(&self, ao: &[AoRange], depth: &[f32], camera: &CameraConstants, out: &mut [AoRange]) {
+        let n = ao.len() as i64;
+        let k = self.k;
+        // Pair quantities for every pair start j in [−K, n + K): AO mean, view z of the mean depth.
+        let clamp = |j: i64| j.clamp(0, n - 1) as usize;
+        let pairs: Vec<([f64; 3], f64)> = (-k..n + k)
+            .map(|j| {
+                let (a, b) = (ao[clamp(j)], ao[clamp(j + 1)]);
+                let m = [
+                    (a.lo as f64 + b.lo as f64) * 0.5,
+                    (a.hi as f64 + b.hi as f64) * 0.5,
+                    (a.value as f64 + b.value as f64) * 0.5,
+                ];
+                let d = (sanitize_depth(depth[clamp(j)]) + sanitize_depth(depth[clamp(j + 1)]))
+                    / 2.0f32;
+                (m, camera.view_z(d))
+            })
+            .collect();
+        let mut amb: Vec<(f64, f64, f64)> = Vec::with_capacity(self.taps.len());
+        for (c, slot) in out.iter_mut().enumerate() {
+            let zc = camera.view_z(depth[c]);
+            let eps = DEPTH_TIE * zc.abs();
+            let a = ao[c];
+            let w0 = self.centre_weight;
+            // Sums over the centre and the taps whose test is certain; the ambiguous ones apart.
+            let (mut lo, mut hi, mut v, mut ws) =
+                (w0 * a.lo as f64, w0 * a.hi as f64, w0 * a.value as f64, w0);
+            let (mut v_amb, mut ws_amb) = (0.0, 0.0);
+            amb.clear();
+            for &(off, wt) in &self.taps {
+                let (m, zp) = pairs[(c as i64 + off + k) as usize];
+                let dz = (zp - zc).abs();
+                let pass = dz < self.threshold;
+                if (dz - self.threshold).abs() <= eps {
+                    amb.push((wt, m[0], m[1]));
+                    if pass {
+                        v_amb += wt * m[2];
+                        ws_amb += wt;
+                    }
+                } else if pass {
+                    lo += wt * m[0];
+                    hi += wt * m[1];
+                    v += wt * m[2];
+                    ws += wt;
+                }
+            }
+            let fallback = |s: f64, wsum: f64, centre: f32| {
+                if wsum > 1e-5 {
+                    s / wsum
+                } else {
+                    centre as f64
+                }
+            };
+            let value = fallback(v + v_amb, ws + ws_amb, a.value);
+            let (rlo, rhi) = if amb.is_empty() {
+                (fallback(lo, ws, a.lo), fallback(hi, ws, a.hi))
+            } else {
+                extreme_means(lo, hi, ws, &mut amb, a)
+            };
+            *slot = store_r8_one(AoRange {
+                lo: rlo as f32,
+                hi: rhi as f32,
+                value: value as f32,
+            });
+        }
+    }
+}
+
+/// The least weighted mean of the `lo` values and the greatest of the `hi` values over every
+/// subset of the ambiguous taps `amb` (weight, lo, hi) added to the certain sums. The extreme
+/// subset of a weighted mean is a prefix of the taps sorted by value, so the prefixes suffice.
+fn extreme_means(
+    lo: f64,
+    hi: f64,
+    ws: f64,
+    amb: &mut [(f64, f64, f64)],
+    centre: AoRange,
+) -> (f64, f64) {
+    let mean = |s: f64, wsum: f64, c: f32| if wsum > 1e-5 { s / wsum } else { c as f64 };
+    amb.sort_by(|a, b| a.1.total_cmp(&b.1));
+    let (mut s, mut wsum) = (lo, ws);
+    let mut best_lo = mean(s, wsum, centre.lo);
+    for &(wt, l, _) in amb.iter() {
+        s += wt * l;
+        wsum += wt;
+        best_lo = best_lo.min(mean(s, wsum, centre.lo));
+    }
+    amb.sort_by(|a, b| b.2.total_cmp(&a.2));
+    let (mut s, mut wsum) = (hi, ws);
+    let mut best_hi = mean(s, wsum, centre.hi);
+    for &(wt, _, hv) in amb.iter() {
+        s += wt * hv;
+        wsum += wt;
+        best_hi = best_hi.max(mean(s, wsum, centre.hi));
+    }
+    (best_lo, best_hi)
+}
+
+/// One layer of the pipeline (AMD's per-layer desc fields).
+#[derive(Clone, Copy, Debug)]
+pub struct LayerDesc {
+    /// `m_MultiResLayerScale`, in (0, 1].
+    pub scale: f32,
+    /// De-interleave factor 1, 2, 4 or 8 (`m_LayerProcess`).
+    pub factor: u32,
+    /// Valley pairs 8, 16, 24 or 32 (`m_SampleCount`); overrides `params.valleys`.
+    pub valleys: usize,
+    /// `m_TapType`: RANDOM_CB and RANDOM_SRV are both [`TapKind::Random`].
+    pub taps: TapKind,
+    /// Depth plus normals (the desc's `m_NormalOption` applies to all layers; kept per layer
+    /// here).
+    pub normals: bool,
+    pub params: LayerParams,
+    /// `m_BilateralBlurRadius`: 2, 4, 8, 16, or None.
+    pub blur_radius: Option<u32>,
+    /// `m_DepthUpsampleThreshold`: the blur's (and the bilateral upsample's) depth cutoff, in
+    /// view units.
+    pub upsample_threshold: f32,
+}
+
+/// How a scaled layer comes back to full resolution.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Upsample {
+    /// AMD's point sampling.
+    Point,
+    /// Ours: depth-guided bilinear ([`upsample_bilateral`]).
+    Bilateral,
+}
+
+/// Everything the pipeline reads.
+#[derive(Clone, Debug)]
+pub struct PipelineInput<'a> {
+    pub width: u32,
+    pub height: u32,
+    /// Hardware depth, row-major, row 0 at the top.
+    pub depth: &'a [f32],
+    /// The normal image; needed when any layer has `normals`.
+    pub normals: Option<&'a [[f32; 4]]>,
+    pub camera: CameraConstants,
+    pub decode: NormalDecode,
+    /// Three entries, None = off.
+    pub layers: Vec<Option<LayerDesc>>,
+    pub upsample: Upsample,
+    pub precision: Precision,
+}
+
+/// One active layer's intermediate images.
+#[derive(Clone, Debug)]
+pub struct LayerStages {
+    pub geom: LayerGeom,
+    /// The pre-process output ([`preprocess`]); None for the fused layers (scale 1, F 1).
+    pub preprocessed: Option<Vec<[f32; 4]>>,
+    /// The AO pass, scaled size, after the R8 store.
+    pub ao_scaled: Vec<AoRange>,
+    /// Full size: after the upsample (`== ao_scaled` at scale 1) and the separate blur if any.
+    pub ao_full: Vec<AoRange>,
+}
+
+/// The pipeline's intermediate and final images.
+#[derive(Clone, Debug)]
+pub struct PipelineOutput {
+    /// Per desc layer, None where off.
+    pub layers: Vec<Option<LayerStages>>,
+    /// The combine, when it ran (more than one active layer, or a blur).
+    pub combined: Option<Vec<AoRange>>,
+    /// The blur of the combined image (after H and V), when the layers share a radius.
+    pub blurred: Option<Vec<AoRange>>,
+    /// What the output pass writes (the host path's R32_SFLOAT target).
+    pub output: Vec<AoRange>,
+}
+
+/// The end-to-end reference.
+///
+/// Blur rule (AMD's §3.3 with bugs 4 and 12 fixed): if two active layers have different radii
+/// (None counts as a radius), each active layer with a radius is blurred on its own with its own
+/// threshold, then combined. Otherwise the layers are combined and, if their common radius is
+/// not None, the combined image is blurred once with that radius and the threshold of the first
+/// active layer. The output pass applies the pow only when no combine ran (one layer, no blur).
+/// With every layer off the output is 1 everywhere (AMD counts inactive layers as 1).
+pub fn pipeline(input: &PipelineInput) -> PipelineOutput {
+    let (w, h) = (input.width, input.height);
+    let n = w as usize * h as usize;
+    assert!(n > 0, "empty image");
+    assert_eq!(input.depth.len(), n, "depth size");
+
+    let mut layers: Vec<Option<LayerStages>> = input
+        .layers
+        .iter()
+        .map(|desc| desc.as_ref().map(|d| run_layer(input, d)))
+        .collect();
+    let active: Vec<(usize, LayerDesc)> = input
+        .layers
+        .iter()
+        .enumerate()
+        .filter_map(|(i, d)| d.map(|d| (i, d)))
+        .collect();
+    if active.is_empty() {
+        return PipelineOutput {
+            layers,
+            combined: None,
+            blurred: None,
+            output: vec![AoRange::ONE; n],
+        };
+    }
+
+    let separate = active.windows(2).any(|p| p[0].1.blur_radius != p[1].1.blur_radius);
+    if separate {
+        for &(i, d) in &active {
+            if let Some(r) = d.blur_radius {
+                let st = layers[i].as_mut().expect("active layer");
+                st.ao_full = blur(&st.ao_full, &blur_input(input, r, d.upsample_threshold));
+            }
+        }
+    }
+    let shared_radius = if separate { None } else { active[0].1.blur_radius };
+    let any_blur = active.iter().any(|(_, d)| d.blur_radius.is_some());
+
+    let combined = if active.len() > 1 || any_blur {
+        let ins: Vec<(&[AoRange], f32)> = active
+            .iter()
+            .map(|&(i, d)| {
+                let st = layers[i].as_ref().expect("active layer");
+                (&st.ao_full[..], d.params.pow_intensity)
+            })
+            .collect();
+        Some(combine(&ins))
+    } else {
+        None
+    };
+    let blurred = shared_radius.map(|r| {
+        let c = combined.as_ref().expect("a blur implies a combine");
+        blur(c, &blur_input(input, r, active[0].1.upsample_threshold))
+    });
+    let output = match (&blurred, &combined) {
+        (Some(b), _) => output_pass(b, 1.0),
+        (None, Some(c)) => output_pass(c, 1.0),
+        (None, None) => {
+            let (i, d) = active[0];
+            let st = layers[i].as_ref().expect("active layer");
+            output_pass(&st.ao_full, d.params.pow_intensity)
+        }
+    };
+    PipelineOutput {
+        layers,
+        combined,
+        blurred,
+        output,
+    }
+}
+
+fn blur_input<'a>(input: &PipelineInput<'a>, radius: u32, threshold: f32) -> BlurInput<'a> {
+    BlurInput {
+        width: input.width,
+        height: input.height,
+        depth: input.depth,
+        camera: input.camera,
+        radius,
+        threshold,
+    }
+}
+
+/// The layer's own passes: AO (fused or pre-processed), R8 store, upsample.
+fn run_layer(input: &PipelineInput, d: &LayerDesc) -> LayerStages {
+    let geom = LayerGeom::new(input.width, input.height, d.scale, d.factor);
+    let normals = if d.normals {
+        Some(input.normals.expect("a layer with normals needs the normal image"))
+    } else {
+        None
+    };
+    let rin = RefInput {
+        width: input.width,
+        height: input.height,
+        depth: input.depth,
+        normals,
+        camera: input.camera,
+        decode: input.decode,
+        params: LayerParams {
+            valleys: d.valleys,
+            ..d.params
+        },
+        precision: input.precision,
+        taps: d.taps,
+    };
+    let (preprocessed, ao_scaled) = if geom.is_fused() {
+        (None, store_r8(&hdao_layer(&rin)))
+    } else {
+        let pre = preprocess(&rin, &geom);
+        let ao = store_r8(&hdao_preprocessed(&rin, &geom, &pre));
+        (Some(pre), ao)
+    };
+    let ao_full = if d.scale < 1.0 {
+        let up = match input.upsample {
+            Upsample::Point => upsample_point(&ao_scaled, &geom),
+            Upsample::Bilateral => {
+                upsample_bilateral(&ao_scaled, &geom, input.depth, &input.camera, d.upsample_threshold)
+            }
+        };
+        store_r8(&up)
+    } else {
+        ao_scaled.clone()
+    };
+    LayerStages {
+        geom,
+        preprocessed,
+        ao_scaled,
+        ao_full,
+    }
+}
+
+/// A layer desc with the library's defaults ([`default_params`](super::default_params)) and
+/// no blur; the upsample threshold is AMD's default 0.05.
+pub fn default_layer(scale: f32, factor: u32, valleys: usize, taps: TapKind, normals: bool) -> LayerDesc {
+    LayerDesc {
+        scale,
+        factor,
+        valleys,
+        taps,
+        normals,
+        params: super::default_params(valleys),
+        blur_radius: None,
+        upsample_threshold: 0.05,
+    }
+}
+
+/// AMD's multi-resolution set-up "v1.0": three layers at scales 1, 0.25 and 0.12, none
+/// de-interleaved.
+pub fn amd_v1_layers(valleys: usize, taps: TapKind, normals: bool) -> Vec<Option<LayerDesc>> {
+    [1.0, 0.25, 0.12]
+        .iter()
+        .map(|&s| Some(default_layer(s, 1, valleys, taps, normals)))
+        .collect()
+}
+
+/// AMD's set-up "v2.0": layer 0 at full resolution, layer 1 at full resolution de-interleaved
+/// 8×8, layer 2 off.
+pub fn amd_v2_layers(valleys: usize, taps: TapKind, normals: bool) -> Vec<Option<LayerDesc>> {
+    vec![
+        Some(default_layer(1.0, 1, valleys, taps, normals)),
+        Some(default_layer(1.0, 8, valleys, taps, normals)),
+        None,
+    ]
+}
