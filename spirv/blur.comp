@@ -33,24 +33,30 @@ void main() {
     if (any(greaterThanEqual(uvec2(c), pc.size))) {
         return;
     }
-    ivec2 axis = HORIZONTAL ? ivec2(1, 0) : ivec2(0, 1);
+    // Built from scalars: a vector select on a specialization constant came out as (1, 1)
+    // (a diagonal blur) on llvmpipe.
+    int along_x = HORIZONTAL ? 1 : 0;
+    ivec2 axis = ivec2(along_x, 1 - along_x);
     ivec2 hi = ivec2(pc.size) - 1;
     float ao_c = texelFetch(u_in, c, 0).r;
     float zc = view_z(sanitize_depth(texelFetch(u_depth, c, 0).r), pc.q, pc.q_times_near);
     float w0 = gaussian(0.0);
     float sum = w0 * ao_c;
     float wsum = w0;
-    for (int i = 0; i < 2 * RADIUS + 1; i += 2) {
-        int ii = i < RADIUS ? i : i + 1; // i over [0, K) then [K+1, 2K+1), stepping by 2
-        if (ii >= 2 * RADIUS + 1) break;
-        ivec2 x0 = clamp(c + axis * (ii - RADIUS), ivec2(0), hi);
-        ivec2 x1 = clamp(c + axis * (ii - RADIUS + 1), ivec2(0), hi);
-        float a = (texelFetch(u_in, x0, 0).r + texelFetch(u_in, x1, 0).r) * 0.5;
-        float d = (sanitize_depth(texelFetch(u_depth, x0, 0).r) + sanitize_depth(texelFetch(u_depth, x1, 0).r)) * 0.5;
-        float z = view_z(d, pc.q, pc.q_times_near);
-        float w = abs(z - zc) < pc.threshold ? gaussian(float(ii - RADIUS) + 0.5) : 0.0;
-        sum += w * a;
-        wsum += w;
+    // i over [0, K) and over [K+1, 2K+1), stepping by 2: K/2 pairs on each side.
+    for (int side = 0; side < 2; ++side) {
+        int first = side == 0 ? 0 : RADIUS + 1;
+        for (int j = 0; j < RADIUS / 2; ++j) {
+            int i = first + 2 * j;
+            ivec2 x0 = clamp(c + axis * (i - RADIUS), ivec2(0), hi);
+            ivec2 x1 = clamp(c + axis * (i - RADIUS + 1), ivec2(0), hi);
+            float a = (texelFetch(u_in, x0, 0).r + texelFetch(u_in, x1, 0).r) * 0.5;
+            float d = (sanitize_depth(texelFetch(u_depth, x0, 0).r) + sanitize_depth(texelFetch(u_depth, x1, 0).r)) * 0.5;
+            float z = view_z(d, pc.q, pc.q_times_near);
+            float w = abs(z - zc) < pc.threshold ? gaussian(float(i - RADIUS) + 0.5) : 0.0;
+            sum += w * a;
+            wsum += w;
+        }
     }
     imageStore(u_out, c, vec4(wsum > 1e-5 ? sum / wsum : ao_c));
 }

@@ -35,6 +35,12 @@ layout(push_constant) uniform Push {
     uint normal_decode;
 } pc;
 
+// Round to fp16 here (packHalf2x16 rounds to nearest even), so the R16F store is exact: image
+// stores may round toward zero on some implementations (lavapipe does).
+float f16(float v) {
+    return unpackHalf2x16(packHalf2x16(vec2(v, 0.0))).x;
+}
+
 // Point decimation: the full-resolution texel under the scaled pixel's centre.
 uvec2 source_texel(uvec2 p) {
     return min(((2u * p + 1u) * pc.full_size) / (2u * pc.scaled_size), pc.full_size - 1u);
@@ -51,9 +57,9 @@ void main() {
     vec3 nrm = decode_normal(texelFetch(u_normal, ivec2(src), 0).xyz, pc.normal_decode);
     precise vec2 dxy = xy + nrm.xy * pc.normal_scale;
     precise float dz = z + nrm.z * pc.normal_scale;
-    s_value[t.y][t.x] = vec4(z, dxy, dz);
+    s_value[t.y][t.x] = vec4(f16(z), f16(dxy.x), f16(dxy.y), f16(dz));
 #else
-    s_value[t.y][t.x] = z;
+    s_value[t.y][t.x] = f16(z);
 #endif
     barrier();
 

@@ -55,6 +55,22 @@ pub struct InputKey {
     pub normal_layout: vk::ImageLayout,
 }
 
+/// Which intermediate an image holds (see `Context::read_stages`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum StageKind {
+    /// A layer's pre-processed slices: [z, x, y, z'] per texel (depth only: [z, 0, 0, 0]),
+    /// slice-major (slice · slice_w · slice_h + y · slice_w + x).
+    Preprocessed,
+    /// A layer's AO at its scaled size.
+    Scaled,
+    /// A layer's AO at full size (after its own blur, if any).
+    Full,
+    /// The combined AO (after the combined blur, if any).
+    Combined,
+    /// The last blur's horizontal pass.
+    BlurScratch,
+}
+
 /// What identifies a layer's images: equal keys keep the images across a Resize.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 struct LayerKey {
@@ -337,7 +353,8 @@ fn r8_image(gpu: &Gpu, w: u32, h: u32) -> AoResult<Image> {
         gpu,
         vk::Format::R8_UNORM,
         vk::Extent2D { width: w, height: h },
-        vk::ImageUsageFlags::STORAGE | vk::ImageUsageFlags::SAMPLED,
+        // TRANSFER_SRC: `read_stages` copies them out for the per-pass tests.
+        vk::ImageUsageFlags::STORAGE | vk::ImageUsageFlags::SAMPLED | vk::ImageUsageFlags::TRANSFER_SRC,
         vk::ImageAspectFlags::COLOR,
     )
 }
@@ -490,6 +507,28 @@ impl Context {
         let l = self.sized.as_ref()?.layers.iter().find(|l| l.index == index)?;
         let h = |i: &Option<Image>| i.as_ref().map(|i| i.image).unwrap_or(vk::Image::null());
         Some([h(&l.pre), h(&l.scaled), l.full.image])
+    }
+
+    /// Every internal image with what it holds, in plan order (for `read_stages`).
+    pub(crate) fn stage_images(&self) -> Vec<(StageKind, usize, vk::Image, vk::Format, vk::Extent2D, u32)> {
+        let mut v = Vec::new();
+        let Some(sz) = &self.sized else { return v };
+        for l in &sz.layers {
+            if let Some(p) = &l.pre {
+                v.push((StageKind::Preprocessed, l.index, p.image, p.format, p.extent, p.layers));
+            }
+            if let Some(p) = &l.scaled {
+                v.push((StageKind::Scaled, l.index, p.image, p.format, p.extent, 1));
+            }
+            v.push((StageKind::Full, l.index, l.full.image, l.full.format, l.full.extent, 1));
+        }
+        if let Some(c) = &sz.combined {
+            v.push((StageKind::Combined, 0, c.image, c.format, c.extent, 1));
+        }
+        if let Some(c) = &sz.scratch {
+            v.push((StageKind::BlurScratch, 0, c.image, c.format, c.extent, 1));
+        }
+        v
     }
 
     /// The AO-pass pipeline of active layer `index` (tests check which survive a change).

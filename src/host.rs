@@ -276,3 +276,102 @@ impl Context {
         })
     }
 }
+
+/// The library's intermediate images after the last frame, decoded to floats.
+#[derive(Clone, Debug, Default)]
+pub struct Stages {
+    /// (kind, layer index (0 for Combined), texels: 4 floats each for Preprocessed, else 1).
+    pub images: Vec<(crate::context::StageKind, usize, Vec<f32>)>,
+}
+
+impl Stages {
+    pub fn get(&self, kind: crate::context::StageKind, layer: usize) -> Option<&[f32]> {
+        self.images.iter().find(|(k, l, _)| *k == kind && *l == layer).map(|(_, _, v)| v.as_slice())
+    }
+}
+
+impl Context {
+    /// Copies every intermediate image of the last frame to host memory (the per-pass tests and
+    /// offline tools use it; it waits for the device). Needs a queue, like the host path.
+    pub fn read_stages(&mut self) -> AoResult<Stages> {
+        if self.gpu.queue == vk::Queue::null() {
+            return Err(AoError::invalid_pointer("reading the stages needs m_pQueue"));
+        }
+        let Some(hp) = self.host.as_ref() else {
+            return Err(AoError::new(crate::ffi::desc::AO_RETURN_CODE::AO_RETURN_CODE_FAIL, "run the host path first"));
+        };
+        let (cmd, fence) = (hp.cmd, hp.fence);
+        let list = self.stage_images();
+        let d = self.gpu.device.clone();
+        let mut buffers: Vec<HostBuffer> = Vec::new();
+        let result = (|| -> AoResult<Stages> {
+            // SAFETY: the command buffer and fence are the host path's, idle (waited on).
+            unsafe {
+                d.reset_command_buffer(cmd, vk::CommandBufferResetFlags::empty()).vk("vkResetCommandBuffer")?;
+                let begin = vk::CommandBufferBeginInfo::default().flags(vk::CommandBufferUsageFlags::ONE_TIME_SUBMIT);
+                d.begin_command_buffer(cmd, &begin).vk("vkBeginCommandBuffer")?;
+                let m = [vk::MemoryBarrier::default()
+                    .src_access_mask(vk::AccessFlags::SHADER_WRITE)
+                    .dst_access_mask(vk::AccessFlags::TRANSFER_READ)];
+                d.cmd_pipeline_barrier(cmd, vk::PipelineStageFlags::ALL_COMMANDS, vk::PipelineStageFlags::TRANSFER,
+                    vk::DependencyFlags::empty(), &m, &[], &[]);
+                for &(_, _, image, format, extent, layers) in &list {
+                    let texel = match format {
+                        vk::Format::R8_UNORM => 1,
+                        vk::Format::R16_SFLOAT => 2,
+                        _ => 8,
+                    };
+                    let size = extent.width as u64 * extent.height as u64 * layers as u64 * texel;
+                    let buf = HostBuffer::new(&self.gpu, size, vk::BufferUsageFlags::TRANSFER_DST)?;
+                    let region = vk::BufferImageCopy {
+                        buffer_offset: 0,
+                        buffer_row_length: 0,
+                        buffer_image_height: 0,
+                        image_subresource: vk::ImageSubresourceLayers {
+                            aspect_mask: vk::ImageAspectFlags::COLOR,
+                            mip_level: 0,
+                            base_array_layer: 0,
+                            layer_count: layers,
+                        },
+                        image_offset: vk::Offset3D::default(),
+                        image_extent: vk::Extent3D { width: extent.width, height: extent.height, depth: 1 },
+                    };
+                    d.cmd_copy_image_to_buffer(cmd, image, vk::ImageLayout::GENERAL, buf.buffer, &[region]);
+                    buffers.push(buf);
+                }
+                let m = [vk::MemoryBarrier::default()
+                    .src_access_mask(vk::AccessFlags::TRANSFER_WRITE)
+                    .dst_access_mask(vk::AccessFlags::HOST_READ)];
+                d.cmd_pipeline_barrier(cmd, vk::PipelineStageFlags::TRANSFER, vk::PipelineStageFlags::HOST,
+                    vk::DependencyFlags::empty(), &m, &[], &[]);
+                d.end_command_buffer(cmd).vk("vkEndCommandBuffer")?;
+                let cmds = [cmd];
+                let submit = [vk::SubmitInfo::default().command_buffers(&cmds)];
+                d.queue_submit(self.gpu.queue, &submit, fence).vk("vkQueueSubmit")?;
+                let waited = d.wait_for_fences(&[fence], true, u64::MAX).vk("vkWaitForFences");
+                d.reset_fences(&[fence]).vk("vkResetFences")?;
+                waited?;
+            }
+            let mut stages = Stages::default();
+            for (&(kind, layer, _, format, _, _), buf) in list.iter().zip(&buffers) {
+                let n = buf.size as usize;
+                // SAFETY: mapped, coherent, `size` bytes, written by the copy we waited for.
+                let bytes = unsafe { std::slice::from_raw_parts(buf.mapped as *const u8, n) };
+                let values: Vec<f32> = match format {
+                    vk::Format::R8_UNORM => bytes.iter().map(|&b| b as f32 / 255.0).collect(),
+                    vk::Format::R16_SFLOAT => bytes
+                        .chunks_exact(2)
+                        .flat_map(|c| [crate::hdao::f16_bits_to_f32(u16::from_le_bytes([c[0], c[1]])), 0.0, 0.0, 0.0])
+                        .collect(),
+                    _ => bytes.chunks_exact(2).map(|c| crate::hdao::f16_bits_to_f32(u16::from_le_bytes([c[0], c[1]]))).collect(),
+                };
+                stages.images.push((kind, layer, values));
+            }
+            Ok(stages)
+        })();
+        for mut b in buffers {
+            b.destroy(&self.gpu);
+        }
+        result
+    }
+}

@@ -50,11 +50,7 @@ impl MsvcRand {
 pub fn noise(x: i32) -> f32 {
     let x = (x << 13) ^ x;
     let v = x
-        .wrapping_mul(
-            x.wrapping_mul(x)
-                .wrapping_mul(15731)
-                .wrapping_add(789221),
-        )
+        .wrapping_mul(x.wrapping_mul(x).wrapping_mul(15731).wrapping_add(789221))
         .wrapping_add(1376312589)
         & 0x7fff_ffff;
     (1.0f64 - v as f64 / 1073741824.0f64) as f32
@@ -201,7 +197,10 @@ mod tests {
         assert_eq!(rotation([3, 5], 1, 9), 15);
         assert_eq!(rotation([8, 8], 1, 0), 0);
         assert_eq!(rotation([9, 9], 1, 0), 81 % 64);
-        assert_eq!(rotation([u32::MAX, 2], 1, 0), (u32::MAX.wrapping_mul(2) % 64) as usize);
+        assert_eq!(
+            rotation([u32::MAX, 2], 1, 0),
+            (u32::MAX.wrapping_mul(2) % 64) as usize
+        );
         assert_eq!(rotation([100, 7], 2, 3), 3);
         assert_eq!(rotation([100, 7], 8, 63), 63);
         assert_eq!(rotation([100, 7], 8, 64), 0);

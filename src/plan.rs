@@ -71,7 +71,7 @@ impl Plan {
                     index,
                     config: c,
                     geom,
-                    fused: geom.scaled == full && c.factor == 1,
+                    fused: c.scale == 1.0 && c.factor == 1,
                     upsample: geom.scaled != full,
                     own_blur: if separate { c.blur } else { None },
                 }

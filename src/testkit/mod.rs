@@ -1,6 +1,7 @@
 //! Test support, behind the `testkit` feature and never part of the shipped library's hot path:
-//! synthetic scenes ([`scenes`]), the CPU reference of the HDAO kernel ([`reference`](mod@reference)) and the
-//! error metrics used to compare GPU output with it ([`metrics`]).
+//! synthetic scenes ([`scenes`]), the CPU reference of the HDAO kernel ([`reference`](mod@reference)), the
+//! reference of the whole multi-layer pipeline ([`pipeline`](mod@pipeline)) and the error metrics
+//! used to compare GPU output with them ([`metrics`]).
 //!
 //! Only this module is allowed to be slow; it still runs the reference on all cores because the
 //! GPU tests evaluate it on full-HD images many times.

@@ -8,11 +8,14 @@
 //! Where a strict `<` depth test of the upsample or the blur could go either way in the GPU's f32
 //! arithmetic (within 1e-5 · z), the interval covers both outcomes.
 
-use crate::hdao::{is_sky, round_to_f16, sanitize_depth, CameraConstants, LayerParams, NormalDecode};
+use crate::hdao::{
+    is_sky, round_to_f16, sanitize_depth, CameraConstants, LayerParams, NormalDecode,
+};
 use crate::patterns::rotation;
 use crate::testkit::reference::{
-    cell, cell_offsets, decode_f32, hdao_layer, output_pass, par_rows, store_r8, store_r8_one,
-    tap_reach, tap_sets, AoRange, Kernel, Precision, RefInput, TapKind,
+    cell, cell_offsets, decode_f32, hdao_layer, output_pass, par_from_fn, par_rows,
+    store_r8_in_place, store_r8_one, tap_reach, tap_sets, AoRange, Kernel, PowR8, Precision,
+    RefInput, TapKind,
 };
 
 /// Relative tolerance of the upsample's and the blur's depth tests (and of the upsample's
@@ -40,7 +43,10 @@ impl LayerGeom {
     pub fn new(width: u32, height: u32, scale: f32, factor: u32) -> LayerGeom {
         assert!(width > 0 && height > 0, "empty image");
         assert!(scale > 0.0 && scale <= 1.0, "scale {scale} outside (0, 1]");
-        assert!(matches!(factor, 1 | 2 | 4 | 8), "de-interleave factor {factor}");
+        assert!(
+            matches!(factor, 1 | 2 | 4 | 8),
+            "de-interleave factor {factor}"
+        );
         let scaled = |n: u32| ((n as f32 * scale).floor() as u32).max(1);
         let (w, h) = (scaled(width), scaled(height));
         LayerGeom {
@@ -163,7 +169,12 @@ pub fn preprocess(input: &RefInput, g: &LayerGeom) -> Vec<[f32; 4]> {
                             x += nd[0] * ns;
                             y += nd[1] * ns;
                             let zd = z + nd[2] * ns;
-                            [round_to_f16(z), round_to_f16(x), round_to_f16(y), round_to_f16(zd)]
+                            [
+                                round_to_f16(z),
+                                round_to_f16(x),
+                                round_to_f16(y),
+                                round_to_f16(zd),
+                            ]
                         }
                     }
                 }
@@ -191,7 +202,11 @@ pub fn preprocess(input: &RefInput, g: &LayerGeom) -> Vec<[f32; 4]> {
 
 /// The scaled image (`scaled_width * scaled_height`, row-major) of the pre-processed `.x`.
 pub fn reinterleave(pre: &[[f32; 4]], g: &LayerGeom) -> Vec<f32> {
-    assert_eq!(pre.len(), g.slice_count() * g.slice_len(), "pre-processed size");
+    assert_eq!(
+        pre.len(),
+        g.slice_count() * g.slice_len(),
+        "pre-processed size"
+    );
     let (w, h) = (g.scaled_width, g.scaled_height);
     let mut out = Vec::with_capacity(g.scaled_len());
     for y in 0..h {
@@ -213,7 +228,11 @@ pub fn reinterleave(pre: &[[f32; 4]], g: &LayerGeom) -> Vec<f32> {
 /// Tap offsets are in slice texels; random taps use [`rotation`]`(p, F, slice)`.
 pub fn hdao_preprocessed(input: &RefInput, g: &LayerGeom, pre: &[[f32; 4]]) -> Vec<AoRange> {
     check_input(input, g);
-    assert_eq!(pre.len(), g.slice_count() * g.slice_len(), "pre-processed size");
+    assert_eq!(
+        pre.len(),
+        g.slice_count() * g.slice_len(),
+        "pre-processed size"
+    );
     let sets = tap_sets(input.taps, input.params.valleys);
     assert!(!sets[0].is_empty(), "no valleys");
     let pad = tap_reach(&sets);
@@ -296,7 +315,11 @@ pub fn hdao_preprocessed(input: &RefInput, g: &LayerGeom, pre: &[[f32; 4]]) -> V
 }
 
 fn check_input(input: &RefInput, g: &LayerGeom) {
-    assert_eq!((input.width, input.height), (g.width, g.height), "layer geometry size");
+    assert_eq!(
+        (input.width, input.height),
+        (g.width, g.height),
+        "layer geometry size"
+    );
     let n = g.width as usize * g.height as usize;
     assert_eq!(input.depth.len(), n, "depth size");
     if let Some(nrm) = input.normals {
@@ -368,7 +391,12 @@ pub fn upsample_bilateral(
                 ys[1] * w + xs[0],
                 ys[1] * w + xs[1],
             ];
-            let bil = [(1.0 - fx) * (1.0 - fy), fx * (1.0 - fy), (1.0 - fx) * fy, fx * fy];
+            let bil = [
+                (1.0 - fx) * (1.0 - fy),
+                fx * (1.0 - fy),
+                (1.0 - fx) * fy,
+                fx * fy,
+            ];
             let dz = idx.map(|i| (zs[i] - zp).abs());
             let pass = dz.map(|d| d < t);
             let ambiguous = dz.map(|d| (d - t).abs() <= eps);
@@ -449,23 +477,24 @@ fn bilateral_pick(
 pub fn combine(layers: &[(&[AoRange], f32)]) -> Vec<AoRange> {
     assert!(!layers.is_empty(), "combine of no layers");
     let n = layers[0].0.len();
-    assert!(layers.iter().all(|(a, _)| a.len() == n), "layer sizes differ");
-    let pw = |a: f32, p: f32| (a as f64).powf(p as f64);
-    (0..n)
-        .map(|i| {
-            let (mut lo, mut hi, mut v) = (f64::INFINITY, f64::INFINITY, f64::INFINITY);
-            for &(a, p) in layers {
-                lo = lo.min(pw(a[i].lo, p));
-                hi = hi.min(pw(a[i].hi, p));
-                v = v.min(pw(a[i].value, p));
-            }
-            store_r8_one(AoRange {
-                lo: lo as f32,
-                hi: hi as f32,
-                value: v as f32,
-            })
+    assert!(
+        layers.iter().all(|(a, _)| a.len() == n),
+        "layer sizes differ"
+    );
+    let pows: Vec<PowR8> = layers.iter().map(|&(_, p)| PowR8::new(p)).collect();
+    par_from_fn(n, |i| {
+        let (mut lo, mut hi, mut v) = (f64::INFINITY, f64::INFINITY, f64::INFINITY);
+        for ((a, _), pw) in layers.iter().zip(&pows) {
+            lo = lo.min(pw.apply(a[i].lo));
+            hi = hi.min(pw.apply(a[i].hi));
+            v = v.min(pw.apply(a[i].value));
+        }
+        store_r8_one(AoRange {
+            lo: lo as f32,
+            hi: hi as f32,
+            value: v as f32,
         })
-        .collect()
+    })
 }
 
 /// The direction of one blur pass.
@@ -530,7 +559,11 @@ pub fn blur_pass(ao: &[AoRange], b: &BlurInput, axis: BlurAxis) -> Vec<AoRange> 
 
 /// Both passes of the blur: horizontal, R8 store, vertical, R8 store.
 pub fn blur(ao: &[AoRange], b: &BlurInput) -> Vec<AoRange> {
-    blur_pass(&blur_pass(ao, b, BlurAxis::Horizontal), b, BlurAxis::Vertical)
+    blur_pass(
+        &blur_pass(ao, b, BlurAxis::Horizontal),
+        b,
+        BlurAxis::Vertical,
+    )
 }
 
 fn transpose<T: Copy>(a: &[T], w: usize, h: usize) -> Vec<T> {
@@ -776,7 +809,9 @@ pub fn pipeline(input: &PipelineInput) -> PipelineOutput {
         };
     }
 
-    let separate = active.windows(2).any(|p| p[0].1.blur_radius != p[1].1.blur_radius);
+    let separate = active
+        .windows(2)
+        .any(|p| p[0].1.blur_radius != p[1].1.blur_radius);
     if separate {
         for &(i, d) in &active {
             if let Some(r) = d.blur_radius {
@@ -785,7 +820,11 @@ pub fn pipeline(input: &PipelineInput) -> PipelineOutput {
             }
         }
     }
-    let shared_radius = if separate { None } else { active[0].1.blur_radius };
+    let shared_radius = if separate {
+        None
+    } else {
+        active[0].1.blur_radius
+    };
     let any_blur = active.iter().any(|(_, d)| d.blur_radius.is_some());
 
     let combined = if active.len() > 1 || any_blur {
@@ -836,7 +875,11 @@ fn blur_input<'a>(input: &PipelineInput<'a>, radius: u32, threshold: f32) -> Blu
 fn run_layer(input: &PipelineInput, d: &LayerDesc) -> LayerStages {
     let geom = LayerGeom::new(input.width, input.height, d.scale, d.factor);
     let normals = if d.normals {
-        Some(input.normals.expect("a layer with normals needs the normal image"))
+        Some(
+            input
+                .normals
+                .expect("a layer with normals needs the normal image"),
+        )
     } else {
         None
     };
@@ -854,21 +897,30 @@ fn run_layer(input: &PipelineInput, d: &LayerDesc) -> LayerStages {
         precision: input.precision,
         taps: d.taps,
     };
-    let (preprocessed, ao_scaled) = if geom.is_fused() {
-        (None, store_r8(&hdao_layer(&rin)))
+    let (preprocessed, mut ao_scaled) = if geom.is_fused() {
+        (None, hdao_layer(&rin))
     } else {
         let pre = preprocess(&rin, &geom);
-        let ao = store_r8(&hdao_preprocessed(&rin, &geom, &pre));
+        let ao = hdao_preprocessed(&rin, &geom, &pre);
         (Some(pre), ao)
     };
+    store_r8_in_place(&mut ao_scaled);
     let ao_full = if d.scale < 1.0 {
-        let up = match input.upsample {
+        match input.upsample {
+            // Copies of R8 values: the R8 store would leave them as they are.
             Upsample::Point => upsample_point(&ao_scaled, &geom),
             Upsample::Bilateral => {
-                upsample_bilateral(&ao_scaled, &geom, input.depth, &input.camera, d.upsample_threshold)
+                let mut up = upsample_bilateral(
+                    &ao_scaled,
+                    &geom,
+                    input.depth,
+                    &input.camera,
+                    d.upsample_threshold,
+                );
+                store_r8_in_place(&mut up);
+                up
             }
-        };
-        store_r8(&up)
+        }
     } else {
         ao_scaled.clone()
     };
@@ -882,7 +934,13 @@ fn run_layer(input: &PipelineInput, d: &LayerDesc) -> LayerStages {
 
 /// A layer desc with the library's defaults ([`default_params`](super::default_params)) and
 /// no blur; the upsample threshold is AMD's default 0.05.
-pub fn default_layer(scale: f32, factor: u32, valleys: usize, taps: TapKind, normals: bool) -> LayerDesc {
+pub fn default_layer(
+    scale: f32,
+    factor: u32,
+    valleys: usize,
+    taps: TapKind,
+    normals: bool,
+) -> LayerDesc {
     LayerDesc {
         scale,
         factor,
@@ -912,4 +970,958 @@ pub fn amd_v2_layers(valleys: usize, taps: TapKind, normals: bool) -> Vec<Option
         Some(default_layer(1.0, 8, valleys, taps, normals)),
         None,
     ]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::hdao::{taps, FovMode};
+    use crate::patterns::random_patterns;
+    use crate::testkit::default_params;
+    use crate::testkit::scenes::{render, Scene, SceneKind};
+
+    fn layer_input<'a>(
+        s: &'a Scene,
+        normals: bool,
+        valleys: usize,
+        taps: TapKind,
+        precision: Precision,
+    ) -> RefInput<'a> {
+        RefInput {
+            width: s.width,
+            height: s.height,
+            depth: &s.depth,
+            normals: if normals { Some(&s.normals) } else { None },
+            camera: CameraConstants::new(&s.camera, FovMode::Amd),
+            decode: NormalDecode::Signed,
+            params: default_params(valleys),
+            precision,
+            taps,
+        }
+    }
+
+    fn pipe_input<'a>(
+        s: &'a Scene,
+        layers: Vec<Option<LayerDesc>>,
+        upsample: Upsample,
+    ) -> PipelineInput<'a> {
+        PipelineInput {
+            width: s.width,
+            height: s.height,
+            depth: &s.depth,
+            normals: Some(&s.normals),
+            camera: CameraConstants::new(&s.camera, FovMode::Amd),
+            decode: NormalDecode::Signed,
+            layers,
+            upsample,
+            precision: Precision::Gpu,
+        }
+    }
+
+    fn r(v: f32) -> AoRange {
+        AoRange {
+            lo: v,
+            hi: v,
+            value: v,
+        }
+    }
+
+    fn code(v: f32) -> f32 {
+        (v as f64 * 255.0).round() as f32 / 255.0
+    }
+
+    #[test]
+    fn geometry() {
+        let g = LayerGeom::new(333, 197, 0.25, 8);
+        assert_eq!((g.scaled_width, g.scaled_height), (83, 49));
+        assert_eq!((g.slice_width, g.slice_height), (11, 7));
+        assert_eq!((g.slice_count(), g.slice_len()), (64, 77));
+        assert!(!g.is_fused() && LayerGeom::new(5, 5, 1.0, 1).is_fused());
+        assert_eq!(LayerGeom::new(3, 1, 0.12, 1).scaled_width, 1); // max(1, 0)
+                                                                   // 1920 · 0.12 in f32 is 230.4.
+        assert_eq!(LayerGeom::new(1920, 1080, 0.12, 1).scaled_width, 230);
+        // W = 7 → w = 3: src(p) = min(floor((2p + 1) · 7 / 6), 6); p = 3 is padding.
+        let g = LayerGeom::new(7, 7, 0.5, 2);
+        assert_eq!(g.scaled_width, 3);
+        let src: Vec<u32> = (0..4).map(|p| g.src([p, p])[0]).collect();
+        assert_eq!(src, [1, 3, 5, 6]);
+        let up: Vec<u32> = (0..7).map(|p| g.upsample_src([p, 0])[0]).collect();
+        assert_eq!(up, [0, 0, 1, 1, 1, 2, 2]);
+        // Scale 1: both maps are the identity.
+        let g = LayerGeom::new(41, 3, 1.0, 4);
+        for p in 0..41 {
+            assert_eq!(g.src([p, 0])[0], p);
+            assert_eq!(g.upsample_src([p, 0])[0], p);
+        }
+        assert_eq!(g.src([43, 3]), [40, 2]);
+        // Slices: p = t · F + (sx, sy).
+        let (s, t) = g.slice_of([13, 2]);
+        assert_eq!((s, t), (1 + 4 * 2, [3, 0]));
+        assert_eq!(g.scaled_of(s, t), [13, 2]);
+    }
+
+    #[test]
+    fn reinterleave_is_exact() {
+        let s = render(SceneKind::Room, 333, 197);
+        for normals in [false, true] {
+            let input = layer_input(&s, normals, 16, TapKind::Fixed, Precision::Gpu);
+            let cam = input.camera;
+            for scale in [1.0, 0.5, 0.25] {
+                for f in [1, 2, 4, 8] {
+                    let g = LayerGeom::new(333, 197, scale, f);
+                    let pre = preprocess(&input, &g);
+                    let img = reinterleave(&pre, &g);
+                    assert_eq!(img.len(), g.scaled_len());
+                    for (i, &z) in img.iter().enumerate() {
+                        let p = [
+                            (i % g.scaled_width as usize) as u32,
+                            (i / g.scaled_width as usize) as u32,
+                        ];
+                        let q = g.src(p);
+                        let d = sanitize_depth(s.depth[q[1] as usize * 333 + q[0] as usize]);
+                        let want = round_to_f16(cam.q_times_near / (cam.q - d));
+                        assert_eq!(
+                            z.to_bits(),
+                            want.to_bits(),
+                            "scale {scale} F {f} normals {normals} p {p:?}"
+                        );
+                    }
+                    // The padding texels hold their clamped source.
+                    let last =
+                        g.pre_index(g.slice_count() - 1, [g.slice_width - 1, g.slice_height - 1]);
+                    let q = g.src(
+                        g.scaled_of(g.slice_count() - 1, [g.slice_width - 1, g.slice_height - 1]),
+                    );
+                    let d = sanitize_depth(s.depth[q[1] as usize * 333 + q[0] as usize]);
+                    assert_eq!(pre[last][0], round_to_f16(cam.q_times_near / (cam.q - d)));
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn preprocess_with_normals_by_hand() {
+        let s = render(SceneKind::Stairs, 96, 64);
+        let input = layer_input(&s, true, 16, TapKind::Fixed, Precision::Gpu);
+        let g = LayerGeom::new(96, 64, 0.5, 4);
+        let pre = preprocess(&input, &g);
+        let cam = input.camera;
+        let ns = input.params.normal_scale;
+        for (slice, t) in [(0usize, [0u32, 0u32]), (5, [3, 2]), (15, [11, 7])] {
+            let p = g.scaled_of(slice, t);
+            let q = g.src(p);
+            let i = q[1] as usize * 96 + q[0] as usize;
+            let z = cam.q_times_near / (cam.q - sanitize_depth(s.depth[i]));
+            let ndc_x = (p[0] as f32 + 0.5) * (2.0f64 / 48.0) as f32 - 1.0;
+            let ndc_y = (p[1] as f32 + 0.5) * (2.0f64 / 32.0) as f32 - 1.0;
+            let n = s.normals[i];
+            let x = (ndc_x * z) * cam.tan_half_fov_h + n[0] * ns;
+            let y = (ndc_y * z) * (-cam.tan_half_fov_v) + n[1] * ns;
+            let want = [
+                round_to_f16(z),
+                round_to_f16(x),
+                round_to_f16(y),
+                round_to_f16(z + n[2] * ns),
+            ];
+            assert_eq!(pre[g.pre_index(slice, t)], want, "slice {slice} t {t:?}");
+        }
+    }
+
+    /// The pre-processed AO of pixel p straight from the spec, in f64 (the nominal value).
+    fn brute_ao(input: &RefInput, g: &LayerGeom, pre: &[[f32; 4]], p: [u32; 2]) -> f32 {
+        let q = g.src(p);
+        if is_sky(input.depth[q[1] as usize * g.width as usize + q[0] as usize]) {
+            return 1.0;
+        }
+        let f = g.factor as i64;
+        let (s, t) = g.slice_of(p);
+        let (sx, sy) = (s as i64 % f, s as i64 / f);
+        let cam = input.camera;
+        let fetch = |c: [i64; 2]| -> [f64; 3] {
+            let tc = [
+                c[0].clamp(0, g.slice_width as i64 - 1) as u32,
+                c[1].clamp(0, g.slice_height as i64 - 1) as u32,
+            ];
+            let v = pre[g.pre_index(s, tc)];
+            if input.normals.is_some() {
+                return [v[1] as f64, v[2] as f64, v[3] as f64];
+            }
+            let ndc_x =
+                ((c[0] * f + sx) as f32 + 0.5) * (2.0f64 / g.scaled_width as f64) as f32 - 1.0;
+            let ndc_y =
+                ((c[1] * f + sy) as f32 + 0.5) * (2.0f64 / g.scaled_height as f64) as f32 - 1.0;
+            [
+                round_to_f16((ndc_x * v[0]) * cam.tan_half_fov_h) as f64,
+                round_to_f16((ndc_y * v[0]) * (-cam.tan_half_fov_v)) as f64,
+                v[0] as f64,
+            ]
+        };
+        let prm = &input.params;
+        let c = [t[0] as i64, t[1] as i64];
+        let pc = fetch(c);
+        if pc[2] > prm.view_distance_discard as f64 {
+            return 1.0;
+        }
+        let len = |v: [f64; 3]| (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+        let unit = |v: [f64; 3]| {
+            let l = len(v);
+            [v[0] / l, v[1] / l, v[2] / l]
+        };
+        let weight = |d: f64| {
+            if d > prm.accept_radius as f64 {
+                ((prm.reject_radius as f64 - d) * prm.recip_fade_out_dist as f64).clamp(0.0, 1.0)
+            } else {
+                0.0
+            }
+        };
+        let offsets: Vec<[i32; 2]> = match input.taps {
+            TapKind::Fixed => taps(prm.valleys).to_vec(),
+            TapKind::Random => {
+                random_patterns()[rotation(p, g.factor, s as u32)][..prm.valleys].to_vec()
+            }
+        };
+        let d0 = len(pc);
+        let mut occ = 0.0;
+        for o in &offsets {
+            let a = fetch([c[0] + o[0] as i64, c[1] + o[1] as i64]);
+            let b = fetch([c[0] - o[0] as i64, c[1] - o[1] as i64]);
+            let w = weight(d0 - len(a)) * weight(d0 - len(b));
+            if w > 0.0 {
+                let u = unit([pc[0] - a[0], pc[1] - a[1], pc[2] - a[2]]);
+                let v = unit([pc[0] - b[0], pc[1] - b[1], pc[2] - b[2]]);
+                let ang = ((u[0] * v[0] + u[1] * v[1] + u[2] * v[2]) + 0.9).clamp(0.0, 1.0) * 1.2;
+                occ += w * ang * ang * ang;
+            }
+        }
+        let ao = 1.0 - (occ / offsets.len() as f64 * prm.linear_intensity as f64).clamp(0.0, 1.0);
+        let tf = ((pc[2] - prm.view_distance_fade as f64) * prm.recip_fade_interval() as f64)
+            .clamp(0.0, 1.0);
+        (ao + (1.0 - ao) * tf) as f32
+    }
+
+    #[test]
+    fn preprocessed_ao_matches_the_spec_pixel_by_pixel() {
+        let configs = [
+            (1.0, 2, 8),
+            (0.5, 1, 16),
+            (0.5, 4, 24),
+            (1.0, 8, 32),
+            (0.25, 2, 32),
+        ];
+        // Occluded pixels per configuration, so that each one exercises the taps.
+        let mut occluded = [0usize; 5];
+        for kind in [SceneKind::Room, SceneKind::Stairs] {
+            let s = render(kind, 96, 64);
+            for normals in [false, true] {
+                for taps in [TapKind::Fixed, TapKind::Random] {
+                    for (ci, &(scale, f, valleys)) in configs.iter().enumerate() {
+                        let mut input = layer_input(&s, normals, valleys, taps, Precision::Gpu);
+                        input.params.valleys = valleys;
+                        let g = LayerGeom::new(96, 64, scale, f);
+                        let pre = preprocess(&input, &g);
+                        let ao = hdao_preprocessed(&input, &g, &pre);
+                        for (i, a) in ao.iter().enumerate() {
+                            let p = [
+                                (i % g.scaled_width as usize) as u32,
+                                (i / g.scaled_width as usize) as u32,
+                            ];
+                            let b = brute_ao(&input, &g, &pre, p);
+                            assert!(
+                                (a.value - b).abs() < 1e-6 && a.lo <= a.value && a.value <= a.hi,
+                                "{kind:?} normals {normals} {taps:?} scale {scale} F {f}: p {p:?} {a:?} vs {b}"
+                            );
+                            occluded[ci] += (a.value < 0.99) as usize;
+                        }
+                    }
+                }
+            }
+        }
+        assert!(
+            occluded.iter().all(|&n| n > 0),
+            "occluded pixels per configuration: {occluded:?}"
+        );
+    }
+
+    /// The pre-process at scale 1, F 1 without the fp16 rounding of z (x and y still fp16): what
+    /// the fused kernel caches.
+    fn pre_like_fused(input: &RefInput) -> Vec<[f32; 4]> {
+        let cam = input.camera;
+        let (w, h) = (input.width as usize, input.height as usize);
+        let (rx, ry) = ((2.0f64 / w as f64) as f32, (2.0f64 / h as f64) as f32);
+        (0..w * h)
+            .map(|i| {
+                let z = cam.q_times_near / (cam.q - sanitize_depth(input.depth[i]));
+                match input.normals {
+                    None => [z, 0.0, 0.0, 0.0],
+                    Some(nrm) => {
+                        let ndc_x = ((i % w) as f32 + 0.5) * rx - 1.0;
+                        let ndc_y = ((i / w) as f32 + 0.5) * ry - 1.0;
+                        let nd = decode_f32(input.decode, nrm[i]);
+                        let ns = input.params.normal_scale;
+                        let x = (ndc_x * z) * cam.tan_half_fov_h + nd[0] * ns;
+                        let y = (ndc_y * z) * (-cam.tan_half_fov_v) + nd[1] * ns;
+                        [z, round_to_f16(x), round_to_f16(y), z + nd[2] * ns]
+                    }
+                }
+            })
+            .collect()
+    }
+
+    #[test]
+    fn f1_scale1_preprocessed_path_against_the_fused_kernel() {
+        for kind in SceneKind::all() {
+            let s = render(kind, 333, 197);
+            let g = LayerGeom::new(333, 197, 1.0, 1);
+            for normals in [false, true] {
+                for taps in [TapKind::Fixed, TapKind::Random] {
+                    let input = layer_input(&s, normals, 16, taps, Precision::Gpu);
+                    let fused = hdao_layer(&input);
+                    // Without the fp16 z the two paths are the same computation, bit for bit.
+                    let same = hdao_preprocessed(&input, &g, &pre_like_fused(&input));
+                    for (a, b) in fused.iter().zip(&same) {
+                        assert_eq!(
+                            (a.lo, a.hi, a.value),
+                            (b.lo, b.hi, b.value),
+                            "{kind:?} normals {normals} {taps:?}"
+                        );
+                    }
+                    // With it, the fp16 z is the only difference.
+                    let pre = hdao_preprocessed(&input, &g, &preprocess(&input, &g));
+                    let diffs: Vec<f64> = fused
+                        .iter()
+                        .zip(&pre)
+                        .map(|(a, b)| (a.value as f64 - b.value as f64).abs())
+                        .collect();
+                    let mean = diffs.iter().sum::<f64>() / diffs.len() as f64;
+                    let max = diffs.iter().cloned().fold(0.0, f64::max);
+                    let over = diffs.iter().filter(|&&d| d > 1.0 / 255.0).count();
+                    println!(
+                        "{:>9} normals {normals:5} {taps:?}: fp16-z vs fused mean {:.3}/255 max {:.1}/255, {over} of {} pixels over 1/255",
+                        kind.name(),
+                        mean * 255.0,
+                        max * 255.0,
+                        diffs.len()
+                    );
+                    assert!(
+                        mean < 2.0 / 255.0,
+                        "{kind:?} normals {normals} {taps:?}: mean {mean}"
+                    );
+                    // F64: no fp16 anywhere, the paths agree up to the f32 storage of z.
+                    let input64 = layer_input(&s, normals, 16, taps, Precision::F64);
+                    let fused64 = hdao_layer(&input64);
+                    let pre64 = hdao_preprocessed(&input64, &g, &preprocess(&input64, &g));
+                    for (a, b) in fused64.iter().zip(&pre64) {
+                        let overlap = a.lo <= b.hi + 1e-5 && b.lo <= a.hi + 1e-5;
+                        assert!(
+                            overlap
+                                && ((a.value - b.value).abs() < 1e-4
+                                    || a.is_ambiguous()
+                                    || b.is_ambiguous()),
+                            "{kind:?} normals {normals} {taps:?} F64: {a:?} vs {b:?}"
+                        );
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn random_taps_change_the_fused_result() {
+        let s = render(SceneKind::Room, 256, 144);
+        let fixed = hdao_layer(&layer_input(&s, false, 16, TapKind::Fixed, Precision::Gpu));
+        let random = hdao_layer(&layer_input(&s, false, 16, TapKind::Random, Precision::Gpu));
+        let differ = fixed
+            .iter()
+            .zip(&random)
+            .filter(|(a, b)| a.value != b.value)
+            .count();
+        assert!(differ > 1000, "{differ} pixels differ");
+        // Pixels on row 0 and column 0 use rotation 0: same as the brute force of rotation 0.
+        let input = layer_input(&s, false, 16, TapKind::Random, Precision::Gpu);
+        let same = hdao_preprocessed(
+            &input,
+            &LayerGeom::new(256, 144, 1.0, 1),
+            &pre_like_fused(&input),
+        );
+        for (a, b) in random.iter().zip(&same) {
+            assert_eq!(a.value, b.value);
+        }
+    }
+
+    #[test]
+    fn point_upsample_of_a_known_image() {
+        let g = LayerGeom::new(7, 5, 0.5, 1); // scaled 3 × 2
+        assert_eq!((g.scaled_width, g.scaled_height), (3, 2));
+        let img: Vec<AoRange> = (0..6).map(|i| r(i as f32 / 10.0)).collect();
+        let up = upsample_point(&img, &g);
+        // Columns [0,0,1,1,1,2,2]; rows floor((2y+1)·2/10) = [0,0,1,1,1].
+        let cols = [0, 0, 1, 1, 1, 2, 2];
+        let rows = [0, 0, 1, 1, 1];
+        for y in 0..5 {
+            for x in 0..7 {
+                assert_eq!(
+                    up[y * 7 + x].value,
+                    (rows[y] * 3 + cols[x]) as f32 / 10.0,
+                    "({x}, {y})"
+                );
+            }
+        }
+    }
+
+    /// A scene of two flat halves: left (or top) at view z 2, the rest at z 4.
+    fn two_halves(w: u32, h: u32, vertical_split: bool) -> Scene {
+        let mut s = render(SceneKind::FlatWall, w, h);
+        for y in 0..h as usize {
+            for x in 0..w as usize {
+                let near = if vertical_split {
+                    x < w as usize / 2
+                } else {
+                    y < h as usize / 2
+                };
+                let z = if near { 2.0 } else { 4.0 };
+                s.depth[y * w as usize + x] = crate::hdao::hardware_depth(&s.camera, z) as f32;
+            }
+        }
+        s
+    }
+
+    #[test]
+    fn bilateral_upsample_keeps_to_its_side() {
+        let (w, h) = (64, 40);
+        let s = two_halves(w, h, true);
+        let cam = CameraConstants::new(&s.camera, FovMode::Amd);
+        let g = LayerGeom::new(w, h, 0.25, 1);
+        let lo = code(0.2);
+        let hi = code(0.8);
+        let scaled: Vec<AoRange> = (0..g.scaled_len())
+            .map(|i| {
+                let q = g.src([(i % g.scaled_width as usize) as u32, 0]);
+                r(if q[0] < w / 2 { lo } else { hi })
+            })
+            .collect();
+        let up = upsample_bilateral(&scaled, &g, &s.depth, &cam, 0.05);
+        for (i, a) in up.iter().enumerate() {
+            let want = if (i % w as usize) < w as usize / 2 {
+                lo
+            } else {
+                hi
+            };
+            assert!(
+                (a.value - want).abs() < 1e-6 && !a.is_ambiguous(),
+                "pixel {i}: {a:?}"
+            );
+        }
+        // A huge threshold: plain bilinear, which mixes across the step.
+        let mixed = upsample_bilateral(&scaled, &g, &s.depth, &cam, 100.0);
+        let x = w as usize / 2;
+        assert!(
+            mixed[x].value > lo + 0.05 && mixed[x].value < hi - 0.05,
+            "{:?}",
+            mixed[x]
+        );
+        // A constant image stays constant.
+        let c = vec![r(code(0.6)); g.scaled_len()];
+        for a in upsample_bilateral(&c, &g, &s.depth, &cam, 0.05) {
+            assert!((a.value - code(0.6)).abs() < 1e-6);
+        }
+    }
+
+    #[test]
+    fn bilateral_upsample_tie_takes_both_outcomes() {
+        let (w, h) = (8, 2);
+        let mut s = two_halves(w, h, true);
+        let cam = CameraConstants::new(&s.camera, FovMode::Amd);
+        let g = LayerGeom::new(w, h, 0.5, 1);
+        // Make the right half's z exactly threshold away from the left's: a tie.
+        let zl = cam.view_z(s.depth[0]);
+        let thr = 0.5f32;
+        let dr = crate::hdao::hardware_depth(&s.camera, zl + thr as f64) as f32;
+        for y in 0..h as usize {
+            for x in w as usize / 2..w as usize {
+                s.depth[y * w as usize + x] = dr;
+            }
+        }
+        let scaled: Vec<AoRange> = (0..g.scaled_len())
+            .map(|i| r(if i % 4 < 2 { 0.2 } else { 0.8 }))
+            .collect();
+        let up = upsample_bilateral(&scaled, &g, &s.depth, &cam, thr);
+        // Pixel 3 (left, next to the step) mixes its neighbour's 0.8 in or not.
+        let a = up[3];
+        assert!(
+            a.is_ambiguous() && a.lo <= 0.2 + 1e-6 && a.hi > 0.3,
+            "{a:?}"
+        );
+        assert!(a.lo <= a.value && a.value <= a.hi);
+    }
+
+    #[test]
+    fn combine_is_the_min_of_the_pows() {
+        let a = vec![r(code(0.5)), r(code(0.9)), r(1.0)];
+        let b = vec![r(code(0.8)), r(code(0.3)), r(1.0)];
+        let c = combine(&[(&a, 2.0), (&b, 1.0)]);
+        let want = [
+            (code(0.5) as f64).powi(2).min(code(0.8) as f64),
+            (code(0.9) as f64).powi(2).min(code(0.3) as f64),
+            1.0,
+        ];
+        for (got, want) in c.iter().zip(want) {
+            assert_eq!(got.value, code(want as f32));
+        }
+        // An interval stays ordered through the min.
+        let x = vec![AoRange {
+            lo: 0.2,
+            hi: 0.6,
+            value: 0.4,
+        }];
+        let y = vec![r(0.5)];
+        let m = combine(&[(&x, 1.0), (&y, 1.0)])[0];
+        assert_eq!((m.lo, m.value, m.hi), (code(0.2), code(0.4), code(0.5)));
+    }
+
+    fn blur_in(s: &Scene, radius: u32, threshold: f32) -> BlurInput<'_> {
+        BlurInput {
+            width: s.width,
+            height: s.height,
+            depth: &s.depth,
+            camera: CameraConstants::new(&s.camera, FovMode::Amd),
+            radius,
+            threshold,
+        }
+    }
+
+    #[test]
+    fn blur_of_a_constant_is_the_constant() {
+        let s = render(SceneKind::Room, 96, 64);
+        let c = code(0.37);
+        let img = vec![r(c); 96 * 64];
+        for k in BLUR_RADII {
+            for thr in [0.05, 1e6] {
+                let b = blur_in(&s, k, thr);
+                for axis in [BlurAxis::Horizontal, BlurAxis::Vertical] {
+                    assert!(blur_pass(&img, &b, axis)
+                        .iter()
+                        .all(|a| (a.lo, a.hi, a.value) == (c, c, c)));
+                }
+                assert!(blur(&img, &b).iter().all(|a| a.value == c));
+            }
+        }
+    }
+
+    #[test]
+    fn blur_does_not_cross_a_depth_step() {
+        for vertical_split in [true, false] {
+            let (w, h) = (70, 45);
+            let s = two_halves(w, h, vertical_split);
+            let (a, b) = (code(0.2), code(0.8));
+            let img: Vec<AoRange> = (0..(w * h) as usize)
+                .map(|i| {
+                    let near = if vertical_split {
+                        (i % w as usize) < w as usize / 2
+                    } else {
+                        (i / w as usize) < h as usize / 2
+                    };
+                    r(if near { a } else { b })
+                })
+                .collect();
+            for k in BLUR_RADII {
+                let out = blur(&img, &blur_in(&s, k, 0.05));
+                for (o, i) in out.iter().zip(&img) {
+                    assert_eq!(
+                        (o.lo, o.hi, o.value),
+                        (i.value, i.value, i.value),
+                        "K {k} split {vertical_split}"
+                    );
+                }
+                // Without the depth test the halves mix near the step.
+                let mixed = blur(&img, &blur_in(&s, k, 1e6));
+                assert!(mixed.iter().zip(&img).any(|(o, i)| o.value != i.value));
+            }
+        }
+    }
+
+    /// One blur pass straight from the spec, per pixel, no precomputation.
+    fn brute_blur_pass(ao: &[AoRange], b: &BlurInput, axis: BlurAxis) -> Vec<f32> {
+        let (w, h) = (b.width as i64, b.height as i64);
+        let k = b.radius as i64;
+        let sigma = k as f64 / 2.0;
+        let g = |x: f64| {
+            (-x * x / (2.0 * sigma * sigma)).exp()
+                / (2.0 * std::f64::consts::PI * sigma * sigma).sqrt()
+        };
+        let mut out = Vec::new();
+        for y in 0..h {
+            for x in 0..w {
+                let at = |j: i64| -> usize {
+                    match axis {
+                        BlurAxis::Horizontal => (y * w + j.clamp(0, w - 1)) as usize,
+                        BlurAxis::Vertical => (j.clamp(0, h - 1) * w + x) as usize,
+                    }
+                };
+                let c = (y * w + x) as usize;
+                let pos = if axis == BlurAxis::Horizontal { x } else { y };
+                let zc = b.camera.view_z(b.depth[c]);
+                let (mut sum, mut ws) = (g(0.0) * ao[c].value as f64, g(0.0));
+                for i in (0..k).step_by(2).chain((k + 1..2 * k + 1).step_by(2)) {
+                    let (i0, i1) = (at(pos - k + i), at(pos - k + i + 1));
+                    let ap = (ao[i0].value as f64 + ao[i1].value as f64) / 2.0;
+                    let dp = (sanitize_depth(b.depth[i0]) + sanitize_depth(b.depth[i1])) / 2.0;
+                    if (b.camera.view_z(dp) - zc).abs() < b.threshold as f64 {
+                        let wt = g(i as f64 - k as f64 + 0.5);
+                        sum += wt * ap;
+                        ws += wt;
+                    }
+                }
+                out.push(code((sum / ws) as f32));
+            }
+        }
+        out
+    }
+
+    #[test]
+    fn blur_matches_the_spec_pixel_by_pixel() {
+        let s = render(SceneKind::Room, 61, 43);
+        let ao: Vec<AoRange> = (0..61 * 43)
+            .map(|i| r(((i * 37) % 256) as f32 / 255.0))
+            .collect();
+        for k in BLUR_RADII {
+            for thr in [0.05, 0.5] {
+                let b = blur_in(&s, k, thr);
+                for axis in [BlurAxis::Horizontal, BlurAxis::Vertical] {
+                    let got = blur_pass(&ao, &b, axis);
+                    let want = brute_blur_pass(&ao, &b, axis);
+                    for (i, (g, w)) in got.iter().zip(&want).enumerate() {
+                        assert!(g.lo <= g.value && g.value <= g.hi, "{g:?}");
+                        // Off by a step only where the f64 sum sits on a rounding midpoint.
+                        assert!(
+                            (g.value - w).abs() < 1e-6 || (g.lo..=g.hi).contains(w),
+                            "K {k} {axis:?} pixel {i}: {g:?} vs {w}"
+                        );
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn blur_tie_takes_both_outcomes() {
+        let (w, h) = (16, 1);
+        let mut s = two_halves(w, h, true);
+        let cam = CameraConstants::new(&s.camera, FovMode::Amd);
+        let thr = 0.5f32;
+        // The right half at z = zl + thr (up to the f32 depth): the pairs that lie wholly on the
+        // right sit on the threshold of the left's last pixel.
+        let zl = cam.view_z(s.depth[0]);
+        let dr = crate::hdao::hardware_depth(&s.camera, zl + thr as f64) as f32;
+        for x in 8..16 {
+            s.depth[x] = dr;
+        }
+        let ao: Vec<AoRange> = (0..16)
+            .map(|x| r(if x < 8 { code(0.2) } else { code(0.8) }))
+            .collect();
+        let out = blur_pass(&ao, &blur_in(&s, 4, thr), BlurAxis::Horizontal);
+        let a = out[7];
+        assert!(
+            a.is_ambiguous() && a.lo <= code(0.2) && a.hi > code(0.3),
+            "{a:?}"
+        );
+    }
+
+    fn single(s: &Scene, valleys: usize, taps: TapKind, normals: bool) -> Vec<AoRange> {
+        let mut layers = vec![
+            Some(default_layer(1.0, 1, valleys, taps, normals)),
+            None,
+            None,
+        ];
+        layers[0].as_mut().unwrap().params.pow_intensity = 1.0;
+        pipeline(&pipe_input(s, layers, Upsample::Point)).output
+    }
+
+    #[test]
+    fn amd_setups_run() {
+        let s = render(SceneKind::Room, 333, 197);
+        for normals in [false, true] {
+            for taps in [TapKind::Fixed, TapKind::Random] {
+                let one = single(&s, 16, taps, normals);
+                // The single layer is the existing reference's output.
+                let input = layer_input(&s, normals, 16, taps, Precision::Gpu);
+                let want = output_pass(&hdao_layer(&input), 1.0);
+                assert!(one
+                    .iter()
+                    .zip(&want)
+                    .all(|(a, b)| a.value == b.value && a.lo == b.lo && a.hi == b.hi));
+                for upsample in [Upsample::Point, Upsample::Bilateral] {
+                    for (name, layers) in [
+                        ("v1.0", amd_v1_layers(16, taps, normals)),
+                        ("v2.0", amd_v2_layers(16, taps, normals)),
+                    ] {
+                        let out = pipeline(&pipe_input(&s, layers, upsample));
+                        assert!(out.combined.is_some() && out.blurred.is_none());
+                        assert_eq!(out.output.len(), one.len());
+                        for a in &out.output {
+                            assert!(a.value.is_finite() && a.lo.is_finite() && a.hi.is_finite());
+                            assert!(
+                                (0.0..=1.0).contains(&a.lo)
+                                    && a.hi <= 1.0
+                                    && a.lo <= a.value
+                                    && a.value <= a.hi,
+                                "{a:?}"
+                            );
+                        }
+                        // The min over the layers never exceeds layer 0.
+                        assert!(out
+                            .output
+                            .iter()
+                            .zip(&one)
+                            .all(|(a, b)| a.value <= b.value + 1e-6));
+                        let differ = out
+                            .output
+                            .iter()
+                            .zip(&one)
+                            .filter(|(a, b)| a.value != b.value)
+                            .count();
+                        let mean = |v: &[AoRange]| {
+                            v.iter().map(|a| a.value as f64).sum::<f64>() / v.len() as f64
+                        };
+                        println!(
+                            "{name} normals {normals:5} {taps:?} {upsample:?}: mean AO {:.4} (single layer {:.4}), {differ} pixels differ",
+                            mean(&out.output),
+                            mean(&one)
+                        );
+                        assert!(
+                            differ > one.len() / 50,
+                            "{name}: only {differ} pixels differ"
+                        );
+                        let st = out.layers[1].as_ref().unwrap();
+                        assert!(st.preprocessed.is_some());
+                        assert!(out.layers[0].as_ref().unwrap().preprocessed.is_none());
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn blur_decision() {
+        let (w, h) = (128, 96);
+        let s = render(SceneKind::Room, w, h);
+        let cam = CameraConstants::new(&s.camera, FovMode::Amd);
+        let lay = |scale: f32, f: u32, radius: Option<u32>, thr: f32, pow: f32| {
+            let mut d = default_layer(scale, f, 16, TapKind::Fixed, false);
+            d.blur_radius = radius;
+            d.upsample_threshold = thr;
+            d.params.pow_intensity = pow;
+            Some(d)
+        };
+        let b = |thr: f32, radius: u32| BlurInput {
+            width: w,
+            height: h,
+            depth: &s.depth,
+            camera: cam,
+            radius,
+            threshold: thr,
+        };
+
+        // One layer, no blur: no combine, the output pass applies the pow.
+        let o = pipeline(&pipe_input(
+            &s,
+            vec![lay(1.0, 1, None, 0.05, 2.0), None, None],
+            Upsample::Point,
+        ));
+        assert!(o.combined.is_none() && o.blurred.is_none());
+        let st = o.layers[0].as_ref().unwrap();
+        assert_eq!(
+            o.output.iter().map(|a| a.value).collect::<Vec<_>>(),
+            output_pass(&st.ao_full, 2.0)
+                .iter()
+                .map(|a| a.value)
+                .collect::<Vec<_>>()
+        );
+
+        // One layer with a blur: combine (pow), then one blur, output without pow.
+        let o = pipeline(&pipe_input(
+            &s,
+            vec![None, lay(0.5, 2, Some(4), 0.3, 2.0), None],
+            Upsample::Point,
+        ));
+        let st = o.layers[1].as_ref().unwrap();
+        let c = combine(&[(&st.ao_full, 2.0)]);
+        let bl = blur(&c, &b(0.3, 4));
+        assert_eq!(
+            o.combined
+                .as_ref()
+                .unwrap()
+                .iter()
+                .map(|a| a.value)
+                .collect::<Vec<_>>(),
+            c.iter().map(|a| a.value).collect::<Vec<_>>()
+        );
+        assert_eq!(
+            o.blurred
+                .as_ref()
+                .unwrap()
+                .iter()
+                .map(|a| a.value)
+                .collect::<Vec<_>>(),
+            bl.iter().map(|a| a.value).collect::<Vec<_>>()
+        );
+        assert_eq!(
+            o.output.iter().map(|a| a.value).collect::<Vec<_>>(),
+            bl.iter().map(|a| a.value).collect::<Vec<_>>()
+        );
+
+        // Shared radius, layer 0 off: the first active layer's threshold (AMD's bug 4 fixed).
+        let o = pipeline(&pipe_input(
+            &s,
+            vec![
+                None,
+                lay(1.0, 4, Some(8), 0.001, 1.0),
+                lay(0.5, 1, Some(8), 5.0, 1.0),
+            ],
+            Upsample::Point,
+        ));
+        let l1 = &o.layers[1].as_ref().unwrap().ao_full;
+        let l2 = &o.layers[2].as_ref().unwrap().ao_full;
+        let c = combine(&[(l1, 1.0), (l2, 1.0)]);
+        let bl = blur(&c, &b(0.001, 8));
+        assert_eq!(
+            o.blurred
+                .as_ref()
+                .unwrap()
+                .iter()
+                .map(|a| a.value)
+                .collect::<Vec<_>>(),
+            bl.iter().map(|a| a.value).collect::<Vec<_>>()
+        );
+        let other = blur(&c, &b(5.0, 8));
+        assert!(
+            bl.iter().zip(&other).any(|(x, y)| x.value != y.value),
+            "the thresholds make no difference here"
+        );
+
+        // Different radii: each layer with a radius blurred on its own, then the combine.
+        let o = pipeline(&pipe_input(
+            &s,
+            vec![
+                lay(1.0, 1, Some(2), 0.1, 1.0),
+                lay(0.25, 1, None, 0.05, 3.0),
+                None,
+            ],
+            Upsample::Bilateral,
+        ));
+        assert!(o.combined.is_some() && o.blurred.is_none());
+        let plain = pipeline(&pipe_input(
+            &s,
+            vec![
+                lay(1.0, 1, None, 0.1, 1.0),
+                lay(0.25, 1, None, 0.05, 3.0),
+                None,
+            ],
+            Upsample::Bilateral,
+        ));
+        let l0 = &o.layers[0].as_ref().unwrap().ao_full;
+        let l0_plain = &plain.layers[0].as_ref().unwrap().ao_full;
+        assert_eq!(
+            l0.iter().map(|a| a.value).collect::<Vec<_>>(),
+            blur(l0_plain, &b(0.1, 2))
+                .iter()
+                .map(|a| a.value)
+                .collect::<Vec<_>>()
+        );
+        let l1 = &o.layers[1].as_ref().unwrap().ao_full;
+        let c = combine(&[(l0, 1.0), (l1, 3.0)]);
+        assert_eq!(
+            o.output.iter().map(|a| a.value).collect::<Vec<_>>(),
+            c.iter().map(|a| a.value).collect::<Vec<_>>()
+        );
+
+        // Every layer off: 1.
+        let o = pipeline(&pipe_input(&s, vec![None, None, None], Upsample::Point));
+        assert!(o.output.iter().all(|a| a.value == 1.0));
+    }
+
+    #[test]
+    fn upsampled_layer_at_scale_one_is_the_scaled_one() {
+        let s = render(SceneKind::Stairs, 96, 64);
+        let o = pipeline(&pipe_input(
+            &s,
+            vec![
+                None,
+                Some(default_layer(1.0, 2, 16, TapKind::Random, true)),
+                None,
+            ],
+            Upsample::Bilateral,
+        ));
+        let st = o.layers[1].as_ref().unwrap();
+        assert_eq!(st.ao_full.len(), 96 * 64);
+        assert!(st
+            .ao_full
+            .iter()
+            .zip(&st.ao_scaled)
+            .all(|(a, b)| a.value == b.value));
+        // Point and bilateral upsample agree at scale 1 too.
+        let g = st.geom;
+        let p = upsample_point(&st.ao_scaled, &g);
+        let b = upsample_bilateral(
+            &st.ao_scaled,
+            &g,
+            &s.depth,
+            &CameraConstants::new(&s.camera, FovMode::Amd),
+            0.05,
+        );
+        assert!(p
+            .iter()
+            .zip(&b)
+            .zip(&st.ao_scaled)
+            .all(|((x, y), z)| x.value == z.value && (y.value - z.value).abs() < 1e-6));
+    }
+
+    /// Timings of the reference at 1920 × 1080:
+    /// `cargo test --release --features testkit --lib pipeline::tests::timings -- --ignored --nocapture`
+    #[test]
+    #[ignore]
+    fn timings() {
+        let s = render(SceneKind::Room, 1920, 1080);
+        for normals in [false, true] {
+            for (name, layers) in [
+                (
+                    "single",
+                    vec![
+                        Some(default_layer(1.0, 1, 16, TapKind::Fixed, normals)),
+                        None,
+                        None,
+                    ],
+                ),
+                ("v1.0", amd_v1_layers(16, TapKind::Fixed, normals)),
+                ("v2.0", amd_v2_layers(16, TapKind::Fixed, normals)),
+                ("v2.0 random", amd_v2_layers(16, TapKind::Random, normals)),
+            ] {
+                let input = pipe_input(&s, layers, Upsample::Point);
+                let _ = pipeline(&input);
+                let runs = 3;
+                let t = std::time::Instant::now();
+                for _ in 0..runs {
+                    std::hint::black_box(pipeline(&input));
+                }
+                println!(
+                    "1920x1080 {name:>11} normals {normals:5}: {:.1} ms",
+                    t.elapsed().as_secs_f64() * 1e3 / runs as f64
+                );
+            }
+        }
+        let b = BlurInput {
+            width: 1920,
+            height: 1080,
+            depth: &s.depth,
+            camera: CameraConstants::new(&s.camera, FovMode::Amd),
+            radius: 16,
+            threshold: 0.05,
+        };
+        let img = vec![r(0.5); 1920 * 1080];
+        let t = std::time::Instant::now();
+        std::hint::black_box(blur(&img, &b));
+        println!(
+            "1920x1080 blur K 16 (H + V): {:.1} ms",
+            t.elapsed().as_secs_f64() * 1e3
+        );
+    }
 }

@@ -48,7 +48,7 @@ pub struct RefInput<'a> {
 
 /// One pixel's AO: `value` from the nominal f64 test, and the interval [`lo`, `hi`] the GPU's
 /// result may fall in given the f32 ties on the accept radius. Without ties all three are equal.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Copy, Debug, Default)]
 pub struct AoRange {
     pub lo: f32,
     pub hi: f32,
@@ -149,21 +149,58 @@ pub fn hdao_layer(input: &RefInput) -> Vec<AoRange> {
 /// either way.
 const R8_TIE: f64 = 1e-3;
 
-/// `round(clamp(a, 0, 1) · 255 + bias)` as the R8 code.
+/// `round(clamp(a, 0, 1) · 255 + bias)` (halves away from zero) as the R8 code; None for NaN.
+/// The rounding is done by hand: `f64::round` is a libm call here, and this runs per pixel.
 #[inline]
-fn r8_code(a: f32, bias: f64) -> f64 {
-    ((a as f64).clamp(0.0, 1.0) * 255.0 + bias)
-        .round()
-        .clamp(0.0, 255.0)
+fn r8_code(a: f32, bias: f64) -> Option<usize> {
+    let v = (a as f64).clamp(0.0, 1.0) * 255.0 + bias;
+    if v.is_nan() {
+        return None;
+    }
+    let v = v.max(0.0);
+    let t = v as i64; // floor, v ≥ 0
+    let k = if v - t as f64 >= 0.5 { t + 1 } else { t }; // v − t is exact
+    Some(k.min(255) as usize)
+}
+
+/// The 256 R8_UNORM values as f32, `code / 255`.
+fn r8_table() -> &'static [f32; 256] {
+    static TABLE: std::sync::OnceLock<[f32; 256]> = std::sync::OnceLock::new();
+    TABLE.get_or_init(|| {
+        let mut t = [0.0f32; 256];
+        for (k, v) in t.iter_mut().enumerate() {
+            *v = (k as f64 / 255.0) as f32;
+        }
+        t
+    })
+}
+
+#[inline]
+fn r8_value(table: &[f32; 256], a: f32, bias: f64) -> f32 {
+    r8_code(a, bias).map_or(f32::NAN, |k| table[k])
+}
+
+/// The code of `x` if it is exactly an R8 value.
+#[inline]
+fn r8_exact(table: &[f32; 256], x: f32) -> Option<usize> {
+    let v = x * 255.0;
+    if (0.0..=255.0).contains(&v) {
+        let k = (v + 0.5) as usize;
+        if table[k] == x {
+            return Some(k);
+        }
+    }
+    None
 }
 
 /// One value through an R8_UNORM store (see [`store_r8`]).
 #[inline]
 pub(crate) fn store_r8_one(r: AoRange) -> AoRange {
+    let t = r8_table();
     AoRange {
-        lo: (r8_code(r.lo, -R8_TIE) / 255.0) as f32,
-        hi: (r8_code(r.hi, R8_TIE) / 255.0) as f32,
-        value: (r8_code(r.value, 0.0) / 255.0) as f32,
+        lo: r8_value(t, r.lo, -R8_TIE),
+        hi: r8_value(t, r.hi, R8_TIE),
+        value: r8_value(t, r.value, 0.0),
     }
 }
 
@@ -173,25 +210,114 @@ pub(crate) fn store_r8_one(r: AoRange) -> AoRange {
 /// the interval takes both neighbours (`lo` rounds with a −1e-3 bias, `hi` with +1e-3, `value`
 /// unbiased). Values already on the R8 grid come back unchanged.
 pub fn store_r8(ao: &[AoRange]) -> Vec<AoRange> {
-    ao.iter().map(|&r| store_r8_one(r)).collect()
+    let mut out = ao.to_vec();
+    store_r8_in_place(&mut out);
+    out
+}
+
+/// [`store_r8`] in place.
+pub(crate) fn store_r8_in_place(ao: &mut [AoRange]) {
+    par_chunks_mut(ao, |r| *r = store_r8_one(*r));
+}
+
+/// `x^p` for the 256 R8 values, exactly as `(x as f64).powf(p)` of the f32 value `x`.
+pub(crate) struct PowR8 {
+    p: f64,
+    table: &'static [f32; 256],
+    lut: [f64; 256],
+}
+
+impl PowR8 {
+    pub(crate) fn new(p: f32) -> Self {
+        let p = p as f64;
+        let table = r8_table();
+        let mut lut = [0.0; 256];
+        for (v, &x) in lut.iter_mut().zip(table) {
+            *v = (x as f64).powf(p);
+        }
+        PowR8 { p, table, lut }
+    }
+
+    #[inline]
+    pub(crate) fn apply(&self, x: f32) -> f64 {
+        match r8_exact(self.table, x) {
+            Some(k) => self.lut[k],
+            None => (x as f64).powf(self.p),
+        }
+    }
 }
 
 /// What the output pass writes: the R8_UNORM store ([`store_r8`]), then `q.powf(pow_intensity)`;
 /// applied to `lo`, `hi` and `value` each. The interval widening of the store matters here
 /// since `pow` later magnifies a one-step difference (×p near 1).
 pub fn output_pass(ao: &[AoRange], pow_intensity: f32) -> Vec<AoRange> {
+    // The pow is of the f64 quotient code / 255 (not of its f32 rounding).
     let p = pow_intensity as f64;
-    // The stored value is exactly code / 255; take the code back so the pow is of the f64
-    // quotient, not of its f32 rounding.
-    let pow = |q: f32| -> f32 { ((q as f64 * 255.0).round() / 255.0).powf(p) as f32 };
-    store_r8(ao)
-        .into_iter()
-        .map(|r| AoRange {
-            lo: pow(r.lo),
-            hi: pow(r.hi),
-            value: pow(r.value),
-        })
-        .collect()
+    let mut lut = [0.0f32; 256];
+    for (k, v) in lut.iter_mut().enumerate() {
+        *v = (k as f64 / 255.0).powf(p) as f32;
+    }
+    let pow = |a: f32, bias: f64| -> f32 { r8_code(a, bias).map_or(f32::NAN, |k| lut[k]) };
+    par_map(ao, |r| AoRange {
+        lo: pow(r.lo, -R8_TIE),
+        hi: pow(r.hi, R8_TIE),
+        value: pow(r.value, 0.0),
+    })
+}
+
+/// `data.iter_mut().for_each(f)` on all cores.
+pub(crate) fn par_chunks_mut<T: Send>(data: &mut [T], f: impl Fn(&mut T) + Sync) {
+    let threads = std::thread::available_parallelism()
+        .map(|n| n.get())
+        .unwrap_or(1);
+    if threads == 1 || data.len() < 1 << 14 {
+        data.iter_mut().for_each(f);
+        return;
+    }
+    let chunk = data.len().div_ceil(threads);
+    let f = &f;
+    std::thread::scope(|s| {
+        for c in data.chunks_mut(chunk) {
+            s.spawn(move || c.iter_mut().for_each(f));
+        }
+    });
+}
+
+/// `src.iter().map(f).collect()` on all cores.
+pub(crate) fn par_map<T: Sync, U: Send + Copy + Default>(
+    src: &[T],
+    f: impl Fn(&T) -> U + Sync,
+) -> Vec<U> {
+    par_from_fn(src.len(), |i| f(&src[i]))
+}
+
+/// `(0..n).map(f).collect()` on all cores.
+pub(crate) fn par_from_fn<U: Send + Copy + Default>(
+    n: usize,
+    f: impl Fn(usize) -> U + Sync,
+) -> Vec<U> {
+    let mut out = vec![U::default(); n];
+    let threads = std::thread::available_parallelism()
+        .map(|n| n.get())
+        .unwrap_or(1);
+    if threads == 1 || n < 1 << 14 {
+        for (i, o) in out.iter_mut().enumerate() {
+            *o = f(i);
+        }
+        return out;
+    }
+    let chunk = n.div_ceil(threads);
+    let f = &f;
+    std::thread::scope(|s| {
+        for (c, o) in out.chunks_mut(chunk).enumerate() {
+            s.spawn(move || {
+                for (j, o) in o.iter_mut().enumerate() {
+                    *o = f(c * chunk + j);
+                }
+            });
+        }
+    });
+    out
 }
 
 /// The cached positions of every image coordinate a tap can reach (the image plus `pad` texels
@@ -224,7 +350,12 @@ impl Grid {
 /// A cache cell: the position and its distance to the eye.
 #[inline]
 pub(crate) fn cell(p: [f64; 3]) -> [f64; 4] {
-    [p[0], p[1], p[2], (p[0] * p[0] + p[1] * p[1] + p[2] * p[2]).sqrt()]
+    [
+        p[0],
+        p[1],
+        p[2],
+        (p[0] * p[0] + p[1] * p[1] + p[2] * p[2]).sqrt(),
+    ]
 }
 
 /// Step 1 of the kernel: the position stored for image coordinate (px, py).
@@ -747,6 +878,59 @@ mod tests {
         assert_eq!((q[1].lo, q[1].hi, q[1].value), (0.0, 1.0, 1.0));
         let q2 = output_pass(&ao, 2.0);
         assert_eq!(q2[0].value, ((128.0f64 / 255.0).powi(2)) as f32);
+    }
+
+    #[test]
+    fn r8_rounding_is_round_half_away() {
+        // The hand-made rounding against f64::round, on a dense sweep, the midpoints and the
+        // values just around them.
+        let old = |a: f32, bias: f64| {
+            ((a as f64).clamp(0.0, 1.0) * 255.0 + bias)
+                .round()
+                .clamp(0.0, 255.0)
+        };
+        let mut xs: Vec<f32> = (0..=200_000).map(|i| i as f32 / 200_000.0).collect();
+        for k in 0..256 {
+            let m = (k as f32 + 0.5) / 255.0;
+            xs.extend([
+                m,
+                f32::from_bits(m.to_bits() - 1),
+                f32::from_bits(m.to_bits() + 1),
+                k as f32 / 255.0,
+            ]);
+        }
+        xs.extend([
+            -1.0,
+            -0.0,
+            1.5,
+            f32::INFINITY,
+            f32::NEG_INFINITY,
+            0.499_999_97,
+        ]);
+        for &x in &xs {
+            for bias in [-R8_TIE, 0.0, R8_TIE] {
+                assert_eq!(
+                    r8_code(x, bias).map(|k| k as f64),
+                    Some(old(x, bias)),
+                    "{x} {bias}"
+                );
+            }
+        }
+        assert_eq!(r8_code(f32::NAN, 0.0), None);
+        // R8 values go through the store unchanged, and through PowR8 as powf.
+        let t = r8_table();
+        let p = PowR8::new(2.5);
+        for (k, &v) in t.iter().enumerate() {
+            let r = store_r8_one(AoRange {
+                lo: v,
+                hi: v,
+                value: v,
+            });
+            assert_eq!((r.lo, r.hi, r.value), (v, v, v));
+            assert_eq!(r8_exact(t, v), Some(k));
+            assert_eq!(p.apply(v), (v as f64).powf(2.5));
+        }
+        assert_eq!(p.apply(0.3), (0.3f32 as f64).powf(2.5));
     }
 
     #[test]
