@@ -8,6 +8,13 @@
  * (sky and a flat wall are unoccluded, the crease at a box is occluded), and every bad input
  * is checked for its documented code.
  *
+ * The whole pipeline goes through the engine path too: AMD's v1.0 (three layers at scales 1,
+ * 0.25, 0.12, one blur after the combine) and v2.0 (full plus 8x8 de-interleaved, a blur per
+ * layer) set-ups, depth only and with normals, against the host path and against layer 0 alone
+ * (more layers only darken), on a second scene with a slot between two pillars that the long
+ * taps of those layers see as a valley; RANDOM_CB against RANDOM_SRV and FIXED taps;
+ * AO_ChangeLowResolution without AO_Resize; the bad layer values; and every layer off.
+ *
  * Output: one line per test (`ok   <name>` or `FAIL <name>: <detail>`), then one closing line
  * `N passed, N failed`. The exit status is non-zero on any failure, and any validation message
  * is a failure.
@@ -501,6 +508,13 @@ static void copy_buffer_to_image(VkBuffer src, VkImage dst, VkImageAspectFlags a
    left and top faces are visible and the wall between the box and the view axis is a valley. */
 static const double BOX_LO[3] = {0.35, -1.3, 4.4};
 static const double BOX_HI[3] = {1.4, -0.25, 5.0};
+/* The multi-layer scene: instead of the box, two pillars mirrored across the view axis, from
+   below the view to y = 1, with a slot 0.7 view units (about 30 px) wide between them. The
+   slot's centre is unoccluded for taps a few pixels long, but a valley for the long taps of a
+   scaled or de-interleaved layer (the one-box scene has no concavity that wide: there a
+   de-interleaved 8x8 layer finds no valley from depth alone and reads 1 everywhere). */
+static const double PILLARS_LO[2][3] = {{0.35, -2.5, 4.4}, {-1.4, -2.5, 4.4}};
+static const double PILLARS_HI[2][3] = {{1.4, 1.0, 5.0}, {-0.35, 1.0, 5.0}};
 
 enum { SURF_SKY = 0, SURF_WALL = 1, SURF_BOX = 2 };
 
@@ -513,18 +527,18 @@ typedef struct {
 } Scene;
 
 /* Entry of a ray from the origin into the box: t and the face's normal, or 0 if it misses. */
-static int box_entry(const double dir[3], double *t_out, double normal[3])
+static int box_entry(const double lo[3], const double hi[3], const double dir[3], double *t_out, double normal[3])
 {
     double t_in = -1e300, t_out_max = 1e300;
     int axis_in = -1, a;
     for (a = 0; a < 3; a++) {
         double t0, t1;
         if (dir[a] == 0.0) {
-            if (0.0 < BOX_LO[a] || 0.0 > BOX_HI[a]) return 0;
+            if (0.0 < lo[a] || 0.0 > hi[a]) return 0;
             continue;
         }
-        t0 = BOX_LO[a] / dir[a];
-        t1 = BOX_HI[a] / dir[a];
+        t0 = lo[a] / dir[a];
+        t1 = hi[a] / dir[a];
         if (t0 > t1) {
             double s = t0;
             t0 = t1;
@@ -543,7 +557,8 @@ static int box_entry(const double dir[3], double *t_out, double normal[3])
     return 1;
 }
 
-static int scene_build(Scene *s, uint32_t w, uint32_t h)
+/* The wall with the box, or with `pillars` the wall with the two pillars. */
+static int scene_build(Scene *s, uint32_t w, uint32_t h, int pillars)
 {
     uint32_t px, py;
     const double fov = (double)(PI_F / 4.0f);
@@ -573,9 +588,20 @@ static int scene_build(Scene *s, uint32_t w, uint32_t h)
             dir[0] = ndc_x * aspect * tan_v;
             dir[1] = -ndc_y * tan_v;
             dir[2] = 1.0;
-            if (box_entry(dir, &t, n)) {
-                hit = SURF_BOX;
-            } else if (WALL_Z * dir[1] <= WALL_TOP) {
+            if (!pillars) {
+                if (box_entry(BOX_LO, BOX_HI, dir, &t, n)) hit = SURF_BOX;
+            } else {
+                int b;
+                for (b = 0; b < 2; b++) {
+                    double tb, nb[3];
+                    if (box_entry(PILLARS_LO[b], PILLARS_HI[b], dir, &tb, nb) && (!hit || tb < t)) {
+                        hit = SURF_BOX;
+                        t = tb;
+                        memcpy(n, nb, sizeof nb);
+                    }
+                }
+            }
+            if (!hit && WALL_Z * dir[1] <= WALL_TOP) {
                 hit = SURF_WALL;
                 t = WALL_Z;
                 n[0] = 0.0;
@@ -1022,9 +1048,10 @@ static void bad_render_inputs(AO_DESC *d, const Targets *t)
     b = *d;
     b.m_SampleCount[0] = 7;
     expect_render_fails("Render with m_SampleCount[0] = 7 is INVALID_ARGUMENT", &b, AO_RETURN_CODE_INVALID_ARGUMENT);
+    /* Layer 1 is built now: turning it on is a configuration change like any other. */
     b = *d;
     b.m_LayerProcess[1] = AO_LAYER_PROCESS_DEINTERLEAVE_NONE;
-    expect_render_fails("Render with m_LayerProcess[1] = DEINTERLEAVE_NONE is NOT_IMPLEMENTED", &b, AO_RETURN_CODE_NOT_IMPLEMENTED);
+    expect_render_fails("Render after turning layer 1 on without Resize is RESIZE_REQUIRED", &b, AO_RETURN_CODE_RESIZE_REQUIRED);
     b = *d;
     b.m_OutputChannelsFlag = 16;
     expect_render_fails("Render with m_OutputChannelsFlag = 16 is INVALID_ARGUMENT", &b, AO_RETURN_CODE_INVALID_ARGUMENT);
@@ -1077,9 +1104,14 @@ static void bad_render_inputs(AO_DESC *d, const Targets *t)
                         AO_RETURN_CODE_RESIZE_REQUIRED);
 
     expect_code("AO_ChangeLowResolution with layers 1-2 off is SUCCESS", AO_ChangeLowResolution(d), AO_RETURN_CODE_SUCCESS);
+    /* Turning layer 2 on through AO_ChangeLowResolution rebuilds the context for it: the old
+       desc (layer 2 off) then needs a change back before it renders again. */
     b = *d;
     b.m_LayerProcess[2] = AO_LAYER_PROCESS_DEINTERLEAVE_2;
-    expect_code("AO_ChangeLowResolution with layer 2 on is NOT_IMPLEMENTED", AO_ChangeLowResolution(&b), AO_RETURN_CODE_NOT_IMPLEMENTED);
+    expect_code("AO_ChangeLowResolution with layer 2 on (DEINTERLEAVE_2)", AO_ChangeLowResolution(&b), AO_RETURN_CODE_SUCCESS);
+    expect_render_fails("Render with layer 2 off after AO_ChangeLowResolution turned it on is RESIZE_REQUIRED", d,
+                        AO_RETURN_CODE_RESIZE_REQUIRED);
+    expect_code("AO_ChangeLowResolution back to layer 2 off", AO_ChangeLowResolution(d), AO_RETURN_CODE_SUCCESS);
 }
 
 static void host_memory_bad_inputs(const AO_DESC *d, const Scene *s, float *out)
@@ -1088,6 +1120,446 @@ static void host_memory_bad_inputs(const AO_DESC *d, const Scene *s, float *out)
                 AO_RETURN_CODE_INVALID_POINTER);
     expect_code("AO_RenderHostMemory with ao_out NULL is INVALID_POINTER", AO_RenderHostMemory(d, s->depth, NULL, NULL),
                 AO_RETURN_CODE_INVALID_POINTER);
+}
+
+/* ---- Multi-layer, blur, random taps, AO_ChangeLowResolution ----------------------------------- */
+
+/* Layer 0 alone at full resolution (the default set-up), with `blur0` on it; fixed taps. */
+static void layers_single(AO_DESC *d, AO_BILATERAL_BLUR_RADIUS blur0)
+{
+    static const float default_scale[AO_LAYER_COUNT] = {1.0f, 0.5f, 0.25f};
+    int i;
+    for (i = 0; i < AO_LAYER_COUNT; i++) {
+        d->m_LayerProcess[i] = i == 0 ? AO_LAYER_PROCESS_DEINTERLEAVE_NONE : AO_LAYER_PROCESS_NONE;
+        d->m_MultiResLayerScale[i] = default_scale[i];
+        d->m_BilateralBlurRadius[i] = i == 0 ? blur0 : AO_BILATERAL_BLUR_RADIUS_NONE;
+        d->m_TapType[i] = AO_TAP_TYPE_FIXED;
+    }
+    d->m_UpsampleMode = AO_UPSAMPLE_MODE_POINT;
+}
+
+/* AMD's v1.0 multi-resolution set-up: three layers without de-interleave at scales 1, 0.25 and
+   0.12, each with `blur` (the same radius everywhere: one blur after the combine). */
+static void layers_v1(AO_DESC *d, AO_BILATERAL_BLUR_RADIUS blur)
+{
+    static const float scale[AO_LAYER_COUNT] = {1.0f, 0.25f, 0.12f};
+    int i;
+    layers_single(d, blur);
+    for (i = 0; i < AO_LAYER_COUNT; i++) {
+        d->m_LayerProcess[i] = AO_LAYER_PROCESS_DEINTERLEAVE_NONE;
+        d->m_MultiResLayerScale[i] = scale[i];
+        d->m_BilateralBlurRadius[i] = blur;
+    }
+}
+
+/* AMD's v2.0 set-up: layer 0 at full resolution, layer 1 de-interleaved 8x8 at scale 1, layer 2
+   off; radii `blur0` and `blur1` (different radii: each layer is blurred on its own). */
+static void layers_v2(AO_DESC *d, AO_BILATERAL_BLUR_RADIUS blur0, AO_BILATERAL_BLUR_RADIUS blur1)
+{
+    layers_single(d, blur0);
+    d->m_LayerProcess[1] = AO_LAYER_PROCESS_DEINTERLEAVE_8;
+    d->m_MultiResLayerScale[1] = 1.0f;
+    d->m_BilateralBlurRadius[1] = blur1;
+}
+
+static void set_normals(AO_DESC *d, const Targets *t, int on)
+{
+    d->m_NormalOption = on ? AO_NORMAL_OPTION_READ_FROM_NORMAL_SRV : AO_NORMAL_OPTION_NONE;
+    d->m_NormalDecode = AO_NORMAL_DECODE_SIGNED;
+    d->m_pSrvNormal = on ? t->normal.view : VK_NULL_HANDLE;
+    d->m_SrvNormalLayout = VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL;
+}
+
+/*
+ * AO_Resize, one engine frame into `rgba` and, with `host`, AO_RenderHostMemory on the same desc
+ * and depth compared with it. `what` names the set-up in the test names. Returns 1 when the
+ * engine frame succeeded (and the host comparison, if any, was run).
+ */
+static int resize_and_render(const char *what, AO_DESC *d, const Scene *s, const Targets *t, int normals, uint8_t *rgba,
+                             float *host)
+{
+    char name[400];
+    FrameOptions opt;
+    memset(&opt, 0, sizeof opt);
+    opt.normals = normals;
+    snprintf(name, sizeof name, "%s: AO_Resize", what);
+    if (!expect_code(name, AO_Resize(d), AO_RETURN_CODE_SUCCESS)) return 0;
+    memset(rgba, 0, (size_t)s->w * s->h * 4);
+    snprintf(name, sizeof name, "%s: engine AO_Render", what);
+    if (!expect_code(name, engine_frame(d, t, &opt, rgba), AO_RETURN_CODE_SUCCESS)) return 0;
+    if (host) {
+        size_t i, n = (size_t)s->w * s->h;
+        for (i = 0; i < n; i++) host[i] = -1.0f;
+        snprintf(name, sizeof name, "%s: AO_RenderHostMemory", what);
+        if (!expect_code(name, AO_RenderHostMemory(d, s->depth, normals ? s->normals : NULL, host), AO_RETURN_CODE_SUCCESS))
+            return 0;
+        snprintf(name, sizeof name, "%s: engine path == host-memory path", what);
+        compare_with_host(name, rgba, host, s->w, s->h);
+    }
+    return 1;
+}
+
+/*
+ * A multi-layer result against the single layer 0 with the same blur on it. The combine takes
+ * the minimum over the layers and the blur's weights depend on depth only (it is monotone), so
+ * adding layers can only darken: multi <= single + 1/255 everywhere; and the extra layers must
+ * change something: some pixel darker by more than 2/255.
+ */
+static void compare_layers(const char *what, const uint8_t *multi, const uint8_t *single, uint32_t w, uint32_t h)
+{
+    char name[400];
+    size_t i, n = (size_t)w * h, above = 0, darker = 0, first = 0;
+    int max_gain = 0;
+    for (i = 0; i < n; i++) {
+        int m = multi[i * 4], o = single[i * 4];
+        if (m > o + 1) {
+            if (!above) first = i;
+            above++;
+        }
+        if (o - m > 2) darker++;
+        if (o - m > max_gain) max_gain = o - m;
+    }
+    snprintf(name, sizeof name, "%s: every pixel <= the single layer's + 1/255", what);
+    report(above == 0, name, "%zu of %zu pixels brighter; first at (%zu,%zu): %u vs single %u", above, n, first % w,
+           first / w, (unsigned)multi[first * 4], (unsigned)single[first * 4]);
+    snprintf(name, sizeof name, "%s: the extra layers darken some pixel by > 2/255", what);
+    report(darker > 0, name, "no pixel darker than the single layer by more than 2/255 (max %d/255)", max_gain);
+    printf("# %s: %zu of %zu pixels darker than the single layer by > 2/255 (max %d/255)\n", what, darker, n, max_gain);
+}
+
+/* Pixels whose R differs between two RGBA8 results. */
+static size_t count_differing(const uint8_t *a, const uint8_t *b, uint32_t w, uint32_t h)
+{
+    size_t i, n = (size_t)w * h, k = 0;
+    for (i = 0; i < n; i++)
+        if (a[i * 4] != b[i * 4]) k++;
+    return k;
+}
+
+/* Timings of the newest frame (a v1.0 frame with a blur after the combine): every pass it ran
+   took time, and the parts add up to the total. */
+static void timings_of_multi_layer_frame(const char *what, const AO_DESC *d)
+{
+    char name[400];
+    AO_TIMINGS t;
+    AO_RETURN_CODE code;
+    double sum;
+    memset(&t, 0, sizeof t);
+    code = AO_GetTimings(d, &t);
+    snprintf(name, sizeof name, "%s: AO_GetTimings", what);
+    if (code == AO_RETURN_CODE_UNSUPPORTED_DEVICE) {
+        report(1, name, "n/a");
+        printf("# %s: the queue has no timestamps\n", what);
+        return;
+    }
+    if (!expect_code(name, code, AO_RETURN_CODE_SUCCESS)) return;
+    printf("# %s timings (ms): preprocess %.4f ao %.4f upsample %.4f blur %.4f combine %.4f output %.4f total %.4f\n", what,
+           (double)t.m_PreprocessMs, (double)t.m_AoPassMs, (double)t.m_UpsampleMs, (double)t.m_BlurMs,
+           (double)t.m_CombineMs, (double)t.m_OutputPassMs, (double)t.m_TotalMs);
+    snprintf(name, sizeof name, "%s: pre-process, AO, upsample, blur, combine and output passes all timed > 0", what);
+    report(t.m_PreprocessMs > 0.0f && t.m_AoPassMs > 0.0f && t.m_UpsampleMs > 0.0f && t.m_BlurMs > 0.0f &&
+               t.m_CombineMs > 0.0f && t.m_OutputPassMs > 0.0f,
+           name, "a pass the frame ran reads 0");
+    sum = (double)t.m_PreprocessMs + t.m_AoPassMs + t.m_UpsampleMs + t.m_BlurMs + t.m_CombineMs + t.m_OutputPassMs;
+    snprintf(name, sizeof name, "%s: the passes' times add up to m_TotalMs", what);
+    report(fabs(sum - (double)t.m_TotalMs) <= 1e-3 + 1e-4 * (double)t.m_TotalMs, name, "sum %.6f, total %.6f", sum,
+           (double)t.m_TotalMs);
+}
+
+/* Test 1: AMD's v1.0 and v2.0 set-ups with blur, depth only and with normals, on the pillar
+   scene (its own images, at the size of `main_scene`). */
+static void multi_layer_tests(const char *size, AO_DESC *d, const Scene *main_scene)
+{
+    size_t texels = (size_t)main_scene->w * main_scene->h;
+    uint8_t *single = calloc(texels, 4), *multi = calloc(texels, 4);
+    float *host = calloc(texels, sizeof *host);
+    char what[200];
+    int normals;
+    Scene pillars;
+    Targets targets;
+    const Scene *s = &pillars;
+    const Targets *t = &targets;
+    if (!single || !multi || !host) fatal("multi-layer allocation", VK_ERROR_OUT_OF_HOST_MEMORY);
+    if (!scene_build(&pillars, main_scene->w, main_scene->h, 1)) fatal("pillar scene allocation", VK_ERROR_OUT_OF_HOST_MEMORY);
+    targets_create(&targets, &pillars);
+
+    for (normals = 0; normals < 2; normals++) {
+        const char *mode = normals ? "normals" : "depth only";
+        int ok;
+        set_normals(d, t, normals);
+
+        /* v1.0, one blur (radius 4) after the combine, against layer 0 with the same blur. */
+        layers_single(d, AO_BILATERAL_BLUR_RADIUS_4);
+        snprintf(what, sizeof what, "%s pillars, single layer, blur 4, %s", size, mode);
+        ok = resize_and_render(what, d, s, t, normals, single, NULL);
+        layers_v1(d, AO_BILATERAL_BLUR_RADIUS_4);
+        snprintf(what, sizeof what, "%s pillars, v1.0 layers {1, 0.25, 0.12}, blur 4 after the combine, %s", size, mode);
+        if (resize_and_render(what, d, s, t, normals, multi, host) && ok) compare_layers(what, multi, single, s->w, s->h);
+        if (!normals) timings_of_multi_layer_frame(what, d);
+
+        /* v2.0, per-layer blur (radii 2 and 8), against layer 0 with blur 2. */
+        layers_single(d, AO_BILATERAL_BLUR_RADIUS_2);
+        snprintf(what, sizeof what, "%s pillars, single layer, blur 2, %s", size, mode);
+        ok = resize_and_render(what, d, s, t, normals, single, NULL);
+        layers_v2(d, AO_BILATERAL_BLUR_RADIUS_2, AO_BILATERAL_BLUR_RADIUS_8);
+        snprintf(what, sizeof what, "%s pillars, v2.0 layers {1, 8x8 de-interleaved}, blur 2 and 8 per layer, %s", size, mode);
+        if (resize_and_render(what, d, s, t, normals, multi, host) && ok) compare_layers(what, multi, single, s->w, s->h);
+    }
+    set_normals(d, t, 0);
+    /* The library may still reference these images in recorded work, and caches descriptor
+       sets per view: wait before freeing, and the caller's next AO_Resize drops the sets. */
+    vkDeviceWaitIdle(g.device);
+    targets_destroy(&targets);
+    scene_free(&pillars);
+    free(single);
+    free(multi);
+    free(host);
+}
+
+/* Test 2: RANDOM_CB and RANDOM_SRV read the same pattern; both differ from FIXED. */
+static void random_tap_tests(const char *size, AO_DESC *d, const Scene *s, const Targets *t)
+{
+    size_t texels = (size_t)s->w * s->h;
+    uint8_t *fixed = calloc(texels, 4), *cb = calloc(texels, 4), *srv = calloc(texels, 4);
+    float *host = calloc(texels, sizeof *host);
+    char what[200], name[400];
+    int ok_fixed, ok_cb, ok_srv;
+    if (!fixed || !cb || !srv || !host) fatal("random-tap allocation", VK_ERROR_OUT_OF_HOST_MEMORY);
+    set_normals(d, t, 0);
+
+    layers_single(d, AO_BILATERAL_BLUR_RADIUS_NONE);
+    snprintf(what, sizeof what, "%s layer 0 FIXED taps", size);
+    ok_fixed = resize_and_render(what, d, s, t, 0, fixed, NULL);
+    d->m_TapType[0] = AO_TAP_TYPE_RANDOM_CB;
+    snprintf(what, sizeof what, "%s layer 0 RANDOM_CB taps", size);
+    ok_cb = resize_and_render(what, d, s, t, 0, cb, host);
+    d->m_TapType[0] = AO_TAP_TYPE_RANDOM_SRV;
+    snprintf(what, sizeof what, "%s layer 0 RANDOM_SRV taps", size);
+    ok_srv = resize_and_render(what, d, s, t, 0, srv, host);
+    if (ok_cb && ok_srv) {
+        snprintf(name, sizeof name, "%s layer 0 RANDOM_CB == RANDOM_SRV", size);
+        compare_rgba(name, cb, srv, s->w, s->h);
+    }
+    if (ok_fixed && ok_cb) {
+        size_t k = count_differing(cb, fixed, s->w, s->h);
+        snprintf(name, sizeof name, "%s layer 0 random taps differ from FIXED somewhere", size);
+        report(k > 0, name, "RANDOM_CB and FIXED give the same image");
+        printf("# %s: random taps differ from FIXED at %zu of %zu pixels\n", size, k, texels);
+    }
+
+    /* The de-interleaved layer's random kernel (v2.0 with random taps on both layers). */
+    layers_v2(d, AO_BILATERAL_BLUR_RADIUS_NONE, AO_BILATERAL_BLUR_RADIUS_NONE);
+    d->m_TapType[0] = d->m_TapType[1] = AO_TAP_TYPE_RANDOM_CB;
+    snprintf(what, sizeof what, "%s v2.0 RANDOM_CB taps on both layers", size);
+    ok_cb = resize_and_render(what, d, s, t, 0, cb, host);
+    d->m_TapType[0] = d->m_TapType[1] = AO_TAP_TYPE_RANDOM_SRV;
+    snprintf(what, sizeof what, "%s v2.0 RANDOM_SRV taps on both layers", size);
+    ok_srv = resize_and_render(what, d, s, t, 0, srv, NULL);
+    if (ok_cb && ok_srv) {
+        snprintf(name, sizeof name, "%s v2.0 RANDOM_CB == RANDOM_SRV", size);
+        compare_rgba(name, cb, srv, s->w, s->h);
+    }
+    layers_single(d, AO_BILATERAL_BLUR_RADIUS_NONE);
+    free(fixed);
+    free(cb);
+    free(srv);
+    free(host);
+}
+
+/* Test 3: AO_ChangeLowResolution through the engine path. */
+static void change_low_resolution_tests(const char *size, AO_DESC *d, const Scene *s, const Targets *t)
+{
+    size_t texels = (size_t)s->w * s->h;
+    uint8_t *before = calloc(texels, 4), *after = calloc(texels, 4), *again = calloc(texels, 4);
+    float *host = calloc(texels, sizeof *host);
+    char what[200], name[400];
+    FrameOptions opt;
+    AO_DESC b;
+    if (!before || !after || !again || !host) fatal("ChangeLowResolution allocation", VK_ERROR_OUT_OF_HOST_MEMORY);
+    memset(&opt, 0, sizeof opt);
+    set_normals(d, t, 0);
+
+    layers_v1(d, AO_BILATERAL_BLUR_RADIUS_NONE);
+    snprintf(what, sizeof what, "%s v1.0 before AO_ChangeLowResolution", size);
+    if (!resize_and_render(what, d, s, t, 0, before, NULL)) goto done;
+
+    /* Layer 1 becomes 4x4 de-interleaved at half resolution; layer 0 and the size stay. */
+    d->m_LayerProcess[1] = AO_LAYER_PROCESS_DEINTERLEAVE_4;
+    d->m_MultiResLayerScale[1] = 0.5f;
+    snprintf(what, sizeof what, "%s AO_ChangeLowResolution to layer 1 DEINTERLEAVE_4 at scale 0.5", size);
+    snprintf(name, sizeof name, "%s", what);
+    if (!expect_code(name, AO_ChangeLowResolution(d), AO_RETURN_CODE_SUCCESS)) goto done;
+    snprintf(name, sizeof name, "%s: engine AO_Render without AO_Resize", what);
+    if (!expect_code(name, engine_frame(d, t, &opt, after), AO_RETURN_CODE_SUCCESS)) goto done;
+    snprintf(name, sizeof name, "%s: AO_RenderHostMemory", what);
+    if (expect_code(name, AO_RenderHostMemory(d, s->depth, NULL, host), AO_RETURN_CODE_SUCCESS)) {
+        snprintf(name, sizeof name, "%s: engine path == host-memory path", what);
+        compare_with_host(name, after, host, s->w, s->h);
+    }
+    {
+        size_t k = count_differing(after, before, s->w, s->h);
+        snprintf(name, sizeof name, "%s: the new layer 1 changes the image", what);
+        report(k > 0, name, "the image is the same as before the change");
+        printf("# %s: %zu of %zu pixels changed\n", what, k, texels);
+    }
+
+    /* Layer 0 may not change here: refused, and the context keeps what it had. */
+    b = *d;
+    b.m_SampleCount[0] = AO_SAMPLE_COUNT_MEDIUM;
+    snprintf(name, sizeof name, "%s AO_ChangeLowResolution with a changed m_SampleCount[0] is INVALID_ARGUMENT", size);
+    expect_code(name, AO_ChangeLowResolution(&b), AO_RETURN_CODE_INVALID_ARGUMENT);
+    b = *d;
+    b.m_SrvSize.x = s->w + 1;
+    snprintf(name, sizeof name, "%s AO_ChangeLowResolution with a changed m_SrvSize is INVALID_ARGUMENT", size);
+    expect_code(name, AO_ChangeLowResolution(&b), AO_RETURN_CODE_INVALID_ARGUMENT);
+    b = *d;
+    b.m_NormalOption = AO_NORMAL_OPTION_READ_FROM_NORMAL_SRV;
+    b.m_pSrvNormal = t->normal.view;
+    snprintf(name, sizeof name, "%s AO_ChangeLowResolution with the normal option turned on is INVALID_ARGUMENT", size);
+    expect_code(name, AO_ChangeLowResolution(&b), AO_RETURN_CODE_INVALID_ARGUMENT);
+    memset(again, 0, texels * 4);
+    snprintf(name, sizeof name, "%s AO_Render after the refused AO_ChangeLowResolution (context kept)", size);
+    if (expect_code(name, engine_frame(d, t, &opt, again), AO_RETURN_CODE_SUCCESS)) {
+        snprintf(name, sizeof name, "%s frame after the refused AO_ChangeLowResolution == frame before it", size);
+        compare_rgba(name, again, after, s->w, s->h);
+    }
+
+    /* The upsample mode is AO_ChangeLowResolution's too. */
+    d->m_UpsampleMode = AO_UPSAMPLE_MODE_BILATERAL;
+    snprintf(what, sizeof what, "%s AO_ChangeLowResolution to the bilateral upsample", size);
+    snprintf(name, sizeof name, "%s", what);
+    if (expect_code(name, AO_ChangeLowResolution(d), AO_RETURN_CODE_SUCCESS)) {
+        memset(again, 0, texels * 4);
+        snprintf(name, sizeof name, "%s: engine AO_Render without AO_Resize", what);
+        if (expect_code(name, engine_frame(d, t, &opt, again), AO_RETURN_CODE_SUCCESS)) {
+            snprintf(name, sizeof name, "%s: AO_RenderHostMemory", what);
+            if (expect_code(name, AO_RenderHostMemory(d, s->depth, NULL, host), AO_RETURN_CODE_SUCCESS)) {
+                snprintf(name, sizeof name, "%s: engine path == host-memory path", what);
+                compare_with_host(name, again, host, s->w, s->h);
+            }
+        }
+    }
+
+done:
+    layers_single(d, AO_BILATERAL_BLUR_RADIUS_NONE);
+    free(before);
+    free(after);
+    free(again);
+    free(host);
+}
+
+/* AO_ChangeLowResolution on a context that was never resized. */
+static void change_low_resolution_before_resize(const Scene *s)
+{
+    AO_DESC fresh;
+    memset(&fresh, 0, sizeof fresh);
+    AO_GetDefaultDesc(&fresh);
+    fill_engine_handles(&fresh);
+    set_size(&fresh, s);
+    layers_v1(&fresh, AO_BILATERAL_BLUR_RADIUS_NONE);
+    if (expect_code("fresh engine AO_Initialize (for AO_ChangeLowResolution)", AO_Initialize(&fresh), AO_RETURN_CODE_SUCCESS)) {
+        expect_code("AO_ChangeLowResolution before any AO_Resize is RESIZE_REQUIRED", AO_ChangeLowResolution(&fresh),
+                    AO_RETURN_CODE_RESIZE_REQUIRED);
+        expect_code("AO_Release of the fresh context", AO_Release(&fresh), AO_RETURN_CODE_SUCCESS);
+    }
+}
+
+/* A bad desc refused by AO_Resize and by AO_Render (which records nothing). */
+static void expect_layer_desc_refused(const char *what, const AO_DESC *b)
+{
+    char name[400];
+    snprintf(name, sizeof name, "AO_Resize with %s is INVALID_ARGUMENT", what);
+    expect_code(name, AO_Resize(b), AO_RETURN_CODE_INVALID_ARGUMENT);
+    snprintf(name, sizeof name, "Render with %s is INVALID_ARGUMENT", what);
+    expect_render_fails(name, b, AO_RETURN_CODE_INVALID_ARGUMENT);
+}
+
+/* Test 4: bad layer values, and every layer off. */
+static void layer_bad_inputs(const char *size, AO_DESC *d, const Scene *s, const Targets *t)
+{
+    size_t i, texels = (size_t)s->w * s->h, kept = 0, ones = 0;
+    uint8_t *rgba = calloc(texels, 4), *full = calloc(texels, 4);
+    float *host = calloc(texels, sizeof *host);
+    char name[400];
+    FrameOptions opt;
+    AO_DESC b;
+    if (!rgba || !full || !host) fatal("bad-input allocation", VK_ERROR_OUT_OF_HOST_MEMORY);
+    set_normals(d, t, 0);
+    layers_single(d, AO_BILATERAL_BLUR_RADIUS_NONE);
+    snprintf(name, sizeof name, "%s layer 0 alone, before the bad layer values", size);
+    if (!resize_and_render(name, d, s, t, 0, full, NULL)) goto done;
+
+    /* engine_frame's frame fields, so that the copies below fail on the layer value alone. */
+    d->m_pDeviceContext = g.cmd;
+    d->m_pSrvDepth = t->depth.view;
+    d->m_SrvDepthLayout = VK_IMAGE_LAYOUT_DEPTH_STENCIL_READ_ONLY_OPTIMAL;
+    d->m_pRtvOutputAO = t->out.view;
+    d->m_pRtvOutputImage = VK_NULL_HANDLE;
+    d->m_RtvOutputLayoutBefore = VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL;
+    d->m_RtvOutputLayoutAfter = VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL;
+
+    b = *d;
+    b.m_LayerProcess[1] = AO_LAYER_PROCESS_DEINTERLEAVE_NONE;
+    b.m_MultiResLayerScale[1] = 0.0f;
+    expect_layer_desc_refused("layer 1 on and m_MultiResLayerScale[1] = 0", &b);
+    snprintf(name, sizeof name, "AO_ChangeLowResolution with layer 1 on and m_MultiResLayerScale[1] = 0 is INVALID_ARGUMENT");
+    expect_code(name, AO_ChangeLowResolution(&b), AO_RETURN_CODE_INVALID_ARGUMENT);
+    b.m_MultiResLayerScale[1] = 1.5f;
+    expect_layer_desc_refused("layer 1 on and m_MultiResLayerScale[1] = 1.5", &b);
+    b = *d;
+    b.m_LayerProcess[2] = (AO_LAYER_PROCESS)7;
+    expect_layer_desc_refused("m_LayerProcess[2] = 7", &b);
+    snprintf(name, sizeof name, "AO_ChangeLowResolution with m_LayerProcess[2] = 7 is INVALID_ARGUMENT");
+    expect_code(name, AO_ChangeLowResolution(&b), AO_RETURN_CODE_INVALID_ARGUMENT);
+    b = *d;
+    b.m_LayerProcess[1] = AO_LAYER_PROCESS_DEINTERLEAVE_2;
+    b.m_TapType[1] = (AO_TAP_TYPE)3;
+    expect_layer_desc_refused("m_TapType[1] = 3", &b);
+    b = *d;
+    b.m_BilateralBlurRadius[0] = (AO_BILATERAL_BLUR_RADIUS)4;
+    expect_layer_desc_refused("m_BilateralBlurRadius[0] = 4", &b);
+    b = *d;
+    b.m_UpsampleMode = (AO_UPSAMPLE_MODE)2;
+    expect_layer_desc_refused("m_UpsampleMode = 2", &b);
+    memset(&opt, 0, sizeof opt);
+    memset(rgba, 0, texels * 4);
+    snprintf(name, sizeof name, "%s AO_Render after the refused layer values (context kept)", size);
+    if (expect_code(name, engine_frame(d, t, &opt, rgba), AO_RETURN_CODE_SUCCESS)) {
+        snprintf(name, sizeof name, "%s frame after the refused layer values == frame before them", size);
+        compare_rgba(name, rgba, full, s->w, s->h);
+    }
+
+    /* Every layer off: AMD renders nothing. */
+    for (i = 0; i < AO_LAYER_COUNT; i++) d->m_LayerProcess[i] = AO_LAYER_PROCESS_NONE;
+    snprintf(name, sizeof name, "%s every layer off: AO_Resize", size);
+    if (expect_code(name, AO_Resize(d), AO_RETURN_CODE_SUCCESS)) {
+        memset(&opt, 0, sizeof opt);
+        opt.clear = 1;
+        memset(rgba, 0, texels * 4);
+        snprintf(name, sizeof name, "%s every layer off: AO_Render", size);
+        if (expect_code(name, engine_frame(d, t, &opt, rgba), AO_RETURN_CODE_SUCCESS)) {
+            for (i = 0; i < texels; i++)
+                if (memcmp(rgba + i * 4, CLEAR_RGBA, 4) == 0) kept++;
+            snprintf(name, sizeof name, "%s every layer off: AO_Render records nothing (the cleared image is kept)", size);
+            report(kept == texels, name, "%zu of %zu pixels changed", texels - kept, texels);
+        }
+        for (i = 0; i < texels; i++) host[i] = 0.25f;
+        snprintf(name, sizeof name, "%s every layer off: AO_RenderHostMemory", size);
+        if (expect_code(name, AO_RenderHostMemory(d, s->depth, NULL, host), AO_RETURN_CODE_SUCCESS)) {
+            for (i = 0; i < texels; i++)
+                if (host[i] == 1.0f) ones++;
+            snprintf(name, sizeof name, "%s every layer off: AO_RenderHostMemory writes 1.0 everywhere", size);
+            report(ones == texels, name, "%zu of %zu values are not 1.0", texels - ones, texels);
+        }
+    }
+
+done:
+    layers_single(d, AO_BILATERAL_BLUR_RADIUS_NONE);
+    snprintf(name, sizeof name, "%s AO_Resize back to layer 0 alone", size);
+    expect_code(name, AO_Resize(d), AO_RETURN_CODE_SUCCESS);
+    free(rgba);
+    free(full);
+    free(host);
 }
 
 int main(void)
@@ -1171,7 +1643,7 @@ int main(void)
         FrameOptions opt;
         snprintf(size, sizeof size, "%ux%u", w, h);
 
-        if (!scene_build(&scene, w, h)) fatal("scene allocation", VK_ERROR_OUT_OF_HOST_MEMORY);
+        if (!scene_build(&scene, w, h, 0)) fatal("scene allocation", VK_ERROR_OUT_OF_HOST_MEMORY);
         full = calloc(texels, 4);
         other = calloc(texels, 4);
         host = calloc(texels, sizeof *host);
@@ -1384,6 +1856,17 @@ int main(void)
         snprintf(name, sizeof name, "%s AO_Resize back to depth only", size);
         expect_code(name, AO_Resize(&engine), AO_RETURN_CODE_SUCCESS);
 
+        /* (h) the whole pipeline: layers 1-2, blur, random taps, AO_ChangeLowResolution. */
+        multi_layer_tests(size, &engine, &scene);
+        random_tap_tests(size, &engine, &scene, &targets);
+        change_low_resolution_tests(size, &engine, &scene, &targets);
+        if (si == 0) {
+            change_low_resolution_before_resize(&scene);
+            layer_bad_inputs(size, &engine, &scene, &targets);
+        }
+        snprintf(name, sizeof name, "%s AO_Resize back to layer 0 alone, depth only", size);
+        expect_code(name, AO_Resize(&engine), AO_RETURN_CODE_SUCCESS);
+
     next_size:
         /* The library may still reference these images in recorded work: wait before freeing. */
         vkDeviceWaitIdle(g.device);
@@ -1403,9 +1886,16 @@ int main(void)
         if (code == AO_RETURN_CODE_UNSUPPORTED_DEVICE) {
             report(1, "AO_GetTimings (the queue has no timestamps: UNSUPPORTED_DEVICE)", "n/a");
         } else if (expect_code("AO_GetTimings after a waited frame", code, AO_RETURN_CODE_SUCCESS)) {
-            report(timings.m_AoPassMs >= 0.0f && timings.m_OutputPassMs >= 0.0f && timings.m_TotalMs >= timings.m_AoPassMs,
-                   "AO_GetTimings values are consistent", "ao %.4f output %.4f total %.4f ms", (double)timings.m_AoPassMs,
-                   (double)timings.m_OutputPassMs, (double)timings.m_TotalMs);
+            const AO_TIMINGS *t = &timings;
+            double sum = (double)t->m_PreprocessMs + t->m_AoPassMs + t->m_UpsampleMs + t->m_BlurMs + t->m_CombineMs +
+                         t->m_OutputPassMs;
+            report(t->m_PreprocessMs >= 0.0f && t->m_AoPassMs >= 0.0f && t->m_UpsampleMs >= 0.0f && t->m_BlurMs >= 0.0f &&
+                       t->m_CombineMs >= 0.0f && t->m_OutputPassMs >= 0.0f && t->m_TotalMs >= t->m_AoPassMs &&
+                       fabs(sum - (double)t->m_TotalMs) <= 1e-3 + 1e-4 * (double)t->m_TotalMs,
+                   "AO_GetTimings values are consistent (>= 0, the passes add up to the total)",
+                   "pre %.4f ao %.4f upsample %.4f blur %.4f combine %.4f output %.4f, sum %.4f, total %.4f ms",
+                   (double)t->m_PreprocessMs, (double)t->m_AoPassMs, (double)t->m_UpsampleMs, (double)t->m_BlurMs,
+                   (double)t->m_CombineMs, (double)t->m_OutputPassMs, sum, (double)t->m_TotalMs);
         }
     }
 

@@ -4,15 +4,17 @@
 //!
 //! Variants are interleaved round by round (one context each, so no pipeline is rebuilt
 //! between frames) and medians are reported, since software rasterisers drift between runs.
-//! `cargo run --release --features testkit --example bench -- [frames] [--quick]`
+//! Then the de-interleave / tap-type / normal tables (AMD's ratios beside ours), per-pass times
+//! and AMD's two multi-layer set-ups.
+//! `cargo run --release --features testkit --example bench -- [frames] [--quick] [--pipeline | --no-pipeline]`
 
+use amd_ao::ffi::desc::AO_TIMINGS;
 use amd_ao::hdao::NormalDecode;
-use amd_ao::testkit::runner::{HostRunner, RunConfig};
+use amd_ao::testkit::pipeline::{self, default_layer, LayerDesc, Upsample};
+use amd_ao::testkit::reference::TapKind;
+use amd_ao::testkit::runner::{HostRunner, RandomSource, RunConfig};
 use amd_ao::testkit::scenes::{self, SceneKind};
 
-/// AMD's 1080p and 2560x1600 times (ms), fixed taps, [depth, depth+normal] per valley count.
-const AMD_1080: [[f64; 2]; 4] = [[0.76, 0.85], [1.18, 1.30], [1.59, 1.69], [1.99, 2.10]];
-const AMD_1600: [[f64; 2]; 4] = [[1.41, 1.63], [2.23, 2.46], [3.03, 3.24], [3.84, 4.05]];
 const VALLEYS: [usize; 4] = [8, 16, 24, 32];
 
 fn median(v: &mut [f64]) -> f64 {
@@ -38,14 +40,193 @@ struct Variant {
     total: Vec<f64>,
 }
 
+/// AMD's tables (hdao-presentation.txt), ms on its 2015 GCN GPU: [factor 1/2/4/8][1080p, 1600p]
+/// [8/16/24/32 valleys][fixed D, fixed D+N, CB D, CB D+N, SRV D, SRV D+N].
+const AMD_MS: [[[[f64; 6]; 4]; 2]; 4] = [
+    [
+        [[0.76, 0.85, 0.88, 0.98, 0.86, 0.96], [1.18, 1.3, 1.33, 1.44, 1.32, 1.42], [1.59, 1.69, 1.78, 1.9, 1.77, 1.87], [1.99, 2.1, 2.24, 2.35, 2.21, 2.32]],
+        [[1.41, 1.63, 1.65, 1.87, 1.62, 1.84], [2.23, 2.46, 2.53, 2.75, 2.51, 2.72], [3.03, 3.24, 3.41, 3.64, 3.39, 3.6], [3.84, 4.05, 4.3, 4.52, 4.26, 4.47]],
+    ],
+    [
+        [[0.75, 0.88, 0.83, 0.96, 0.87, 1.0], [1.16, 1.28, 1.29, 1.42, 1.35, 1.47], [1.6, 1.73, 1.75, 1.88, 1.79, 1.92], [1.99, 2.12, 2.21, 2.35, 2.26, 2.38]],
+        [[1.39, 1.64, 1.55, 1.8, 1.63, 1.88], [2.19, 2.43, 2.44, 2.69, 2.56, 2.8], [3.07, 3.31, 3.33, 3.58, 3.42, 3.66], [3.83, 4.06, 4.23, 4.48, 4.33, 4.56]],
+    ],
+    [
+        [[0.77, 0.89, 0.85, 0.99, 0.89, 1.02], [1.17, 1.3, 1.31, 1.44, 1.36, 1.48], [1.63, 1.76, 1.77, 1.9, 1.8, 1.93], [2.02, 2.14, 2.23, 2.36, 2.26, 2.38]],
+        [[1.42, 1.66, 1.58, 1.85, 1.67, 1.89], [2.22, 2.45, 2.47, 2.72, 2.59, 2.81], [3.1, 3.34, 3.37, 3.61, 3.45, 3.68], [3.86, 4.09, 4.27, 4.52, 4.34, 4.57]],
+    ],
+    [
+        [[0.9, 1.03, 1.0, 1.13, 1.03, 1.16], [1.33, 1.45, 1.5, 1.63, 1.54, 1.66], [1.81, 1.94, 1.99, 2.13, 2.01, 2.13], [2.23, 2.36, 2.49, 2.63, 2.5, 2.62]],
+        [[1.53, 1.85, 1.69, 2.04, 1.77, 2.06], [2.33, 2.63, 2.58, 2.92, 2.68, 2.98], [3.19, 3.52, 3.48, 3.81, 3.54, 3.85], [3.95, 4.25, 4.39, 4.71, 4.44, 4.74]],
+    ],
+];
+
+const FACTORS: [u32; 4] = [1, 2, 4, 8];
+const TAPS: [(&str, Option<RandomSource>); 3] = [("fixed", None), ("random CB", Some(RandomSource::Cb)), ("random SRV", Some(RandomSource::Srv))];
+
+/// Medians of every pass over the rounds.
+#[derive(Clone, Copy, Default)]
+struct PassMedians {
+    pre: f64,
+    ao: f64,
+    upsample: f64,
+    blur: f64,
+    combine: f64,
+    output: f64,
+    total: f64,
+}
+
+/// Runs `variants` (each its own context, so nothing is rebuilt between frames) interleaved
+/// round by round after two warm-up frames; returns the per-pass medians of each. `profiled`:
+/// every pass submitted on its own and timed by the CPU clock (llvmpipe's timestamps land one
+/// pass late, so only their first-to-last total is used); otherwise GPU timestamps.
+fn run_group(
+    scene: &scenes::Scene,
+    variants: &[(Vec<Option<LayerDesc>>, RandomSource, bool)],
+    rounds: usize,
+    profiled: bool,
+) -> Vec<PassMedians> {
+    let mut runners: Vec<HostRunner> = variants
+        .iter()
+        .map(|(layers, random, normals)| {
+            let mut r = HostRunner::new(false).unwrap_or_else(|e| fail(&e));
+            r.configure_pipeline(scene, layers, *random, *normals, Upsample::Point);
+            r
+        })
+        .collect();
+    let mut samples: Vec<Vec<AO_TIMINGS>> = vec![Vec::new(); runners.len()];
+    for round in 0..rounds + 2 {
+        for (r, s) in runners.iter_mut().zip(samples.iter_mut()) {
+            let t = if profiled {
+                r.run_desc_profiled(scene).unwrap_or_else(|e| fail(&e))
+            } else {
+                r.run_desc(scene).unwrap_or_else(|e| fail(&e)).1
+            };
+            if round >= 2 {
+                s.push(t);
+            }
+        }
+    }
+    samples
+        .iter()
+        .map(|s| {
+            let m = |f: &dyn Fn(&AO_TIMINGS) -> f32| median(&mut s.iter().map(|t| f(t) as f64).collect::<Vec<_>>());
+            PassMedians {
+                pre: m(&|t| t.m_PreprocessMs),
+                ao: m(&|t| t.m_AoPassMs),
+                upsample: m(&|t| t.m_UpsampleMs),
+                blur: m(&|t| t.m_BlurMs),
+                combine: m(&|t| t.m_CombineMs),
+                output: m(&|t| t.m_OutputPassMs),
+                total: m(&|t| t.m_TotalMs),
+            }
+        })
+        .collect()
+}
+
+fn fail(e: &str) -> ! {
+    eprintln!("bench: {e}");
+    std::process::exit(1)
+}
+
+fn one_layer(factor: u32, valleys: usize, random: bool, normals: bool) -> Vec<Option<LayerDesc>> {
+    let taps = if random { TapKind::Random } else { TapKind::Fixed };
+    vec![Some(default_layer(1.0, factor, valleys, taps, normals)), None, None]
+}
+
+/// Part 2: full resolution against de-interleaved 2x2 / 4x4 / 8x8, every tap type and normal
+/// option (AMD's tables), plus per-pass times and the multi-layer set-ups.
+fn pipeline_tables(sizes: &[(u32, u32)], rounds: usize) {
+    println!();
+    println!("# De-interleaving, tap types and the multi-layer set-ups");
+    println!();
+    println!("Total GPU time per frame (ms), median of {rounds} interleaved frames; each row's four factors run round-robin in separate contexts. Ratio = de-interleaved / full resolution, AMD's beside it.");
+    for &(w, h) in sizes {
+        let scene = scenes::render(SceneKind::Room, w, h);
+        let size_idx = if h == 1600 { Some(1) } else if w == 1920 { Some(0) } else { None };
+        for (ti, (tname, random)) in TAPS.iter().enumerate() {
+            for normals in [false, true] {
+                println!();
+                println!("### {w}x{h}, {tname} taps, {}", if normals { "depth + normal" } else { "depth" });
+                println!();
+                println!("| valleys | full | 2x2 | 4x4 | 8x8 | 2x2/full | 4x4/full | 8x8/full | AMD 2x2/full | AMD 4x4/full | AMD 8x8/full |");
+                println!("|---|---|---|---|---|---|---|---|---|---|---|");
+                for (vi, &valleys) in VALLEYS.iter().enumerate() {
+                    let variants: Vec<_> = FACTORS
+                        .iter()
+                        .map(|&f| (one_layer(f, valleys, random.is_some(), normals), random.unwrap_or(RandomSource::Cb), normals))
+                        .collect();
+                    let m = run_group(&scene, &variants, rounds, false);
+                    let col = ti * 2 + normals as usize;
+                    let amd = |f: usize| size_idx.map(|s| format!("{:.2}", AMD_MS[f][s][vi][col] / AMD_MS[0][s][vi][col])).unwrap_or_default();
+                    println!(
+                        "| {valleys} | {:.1} | {:.1} | {:.1} | {:.1} | {:.2} | {:.2} | {:.2} | {} | {} | {} |",
+                        m[0].total, m[1].total, m[2].total, m[3].total,
+                        m[1].total / m[0].total, m[2].total / m[0].total, m[3].total / m[0].total,
+                        amd(1), amd(2), amd(3)
+                    );
+                }
+            }
+        }
+        // Per pass, 16 valleys, fixed taps, depth only: each factor, and the multi-layer set-ups.
+        let mut blurred = pipeline::amd_v1_layers(16, TapKind::Fixed, false);
+        for l in blurred.iter_mut().flatten() {
+            l.blur_radius = Some(4);
+        }
+        let mut v2_blur = pipeline::amd_v2_layers(16, TapKind::Fixed, false);
+        if let Some(Some(l)) = v2_blur.get_mut(1) {
+            l.blur_radius = Some(8);
+        }
+        let setups: Vec<(String, Vec<Option<LayerDesc>>, &str)> = vec![
+            ("full resolution".into(), one_layer(1, 16, false, false), ""),
+            ("de-interleaved 2x2".into(), one_layer(2, 16, false, false), ""),
+            ("de-interleaved 4x4".into(), one_layer(4, 16, false, false), ""),
+            ("de-interleaved 8x8".into(), one_layer(8, 16, false, false), ""),
+            ("AMD v1.0 {1, 0.25, 0.12}".into(), pipeline::amd_v1_layers(16, TapKind::Fixed, false), "1.18"),
+            ("AMD v2.0 {full, 8x8}".into(), pipeline::amd_v2_layers(16, TapKind::Fixed, false), "1.55"),
+            ("v1.0 + blur 4 (after the combine)".into(), blurred, ""),
+            ("v2.0 + blur 8 on layer 1 (per layer)".into(), v2_blur, ""),
+        ];
+        let variants: Vec<_> = setups.iter().map(|(_, l, _)| (l.clone(), RandomSource::Cb, false)).collect();
+        let m = run_group(&scene, &variants, rounds, true);
+        println!();
+        println!("### {w}x{h}, per pass (ms), 16 valleys, fixed taps, depth only");
+        println!();
+        println!("Each pass submitted and waited for on its own, CPU clock (the sum exceeds the timestamped frame by the submissions).");
+        println!();
+        println!("| set-up | pre-process | AO | upsample | blur | combine | output | total | AMD total (1080p) |");
+        println!("|---|---|---|---|---|---|---|---|---|");
+        for ((name, _, amd), p) in setups.iter().zip(&m) {
+            println!(
+                "| {name} | {:.1} | {:.1} | {:.1} | {:.1} | {:.1} | {:.1} | {:.1} | {} |",
+                p.pre, p.ao, p.upsample, p.blur, p.combine, p.output, p.total,
+                if w == 1920 { *amd } else { "" }
+            );
+        }
+    }
+}
+
 fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let quick = args.iter().any(|a| a == "--quick");
     let frames: usize = args.iter().find_map(|a| a.parse().ok()).unwrap_or(if quick { 3 } else { 10 });
+    let only_pipeline = args.iter().any(|a| a == "--pipeline");
+    let skip_pipeline = args.iter().any(|a| a == "--no-pipeline");
+    let rounds = if quick { 3 } else { 5 };
     let sizes: Vec<(u32, u32)> = if quick { vec![(640, 360)] } else { vec![(1920, 1080), (2560, 1600)] };
+    if !only_pipeline {
+        full_resolution_tables(&sizes, frames);
+    }
+    if !skip_pipeline {
+        pipeline_tables(&sizes, rounds);
+    }
+}
+
+/// Part 1: AMD's "original HDAO, no downscaling" table (fixed taps, full resolution).
+fn full_resolution_tables(sizes: &[(u32, u32)], frames: usize) {
     let mut device = String::new();
     let mut tables = Vec::new();
-    for &(w, h) in &sizes {
+    for &(w, h) in sizes {
         let scene = scenes::render(SceneKind::Room, w, h);
         let mut variants = Vec::new();
         for &valleys in &VALLEYS {
@@ -100,7 +281,9 @@ fn main() {
     println!("Device: {device}. Scene: room (depth + normals), fixed taps, one full-resolution layer.");
     println!("GPU timestamps, median of {frames} frames per variant after 2 warm-up frames, variants interleaved.");
     for ((w, h), med) in &tables {
-        let amd = if *w == 1920 { Some(&AMD_1080) } else if *w == 2560 { Some(&AMD_1600) } else { None };
+        let pick = |s: usize| -> [[f64; 2]; 4] { std::array::from_fn(|v| [AMD_MS[0][s][v][0], AMD_MS[0][s][v][1]]) };
+        let (a1080, a1600) = (pick(0), pick(1));
+        let amd = if *w == 1920 { Some(&a1080) } else if *w == 2560 { Some(&a1600) } else { None };
         println!();
         println!("## {w}x{h}");
         println!();

@@ -299,6 +299,9 @@ pub struct Context {
     frames_recorded: u64,
     sized: Option<Sized>,
     pub(crate) host: Option<crate::host::HostPath>,
+    /// Set by the host path's profiling run: split the frame at each timestamp (see record).
+    pub(crate) profile_fence: Option<vk::Fence>,
+    pub(crate) profile_marks: Vec<(u32, std::time::Instant)>,
     pub verbose: bool,
 }
 
@@ -376,6 +379,8 @@ impl Context {
             frames_recorded: 0,
             sized: None,
             host: None,
+            profile_fence: None,
+            profile_marks: Vec::new(),
             verbose,
         };
         // On failure Drop destroys whatever was made (null handles are ignored).
@@ -1021,10 +1026,33 @@ impl Context {
         let groups = |n: u32, g: u32| n.div_ceil(g);
         let slot = (self.frames_recorded % TIMESTAMP_FRAMES as u64) as u32 * QUERIES_PER_FRAME;
         let queries = self.queries;
+        // Profiling (host path only): at each timestamp point the command buffer is submitted and
+        // waited for, and the CPU clock is read: per-pass times on llvmpipe, whose timestamps
+        // land late (it writes them when it reaches them, not when earlier work completes).
+        let split = self.profile_fence;
+        let queue = self.gpu.queue;
+        let marks = std::cell::RefCell::new(Vec::<(u32, std::time::Instant)>::new());
         let stamp = |i: u32, stage: vk::PipelineStageFlags| {
             if queries != vk::QueryPool::null() {
-                // SAFETY: cmd is recording; the query was reset below.
+                // SAFETY: cmd is recording outside a render pass; the query was reset below.
                 unsafe { d.cmd_write_timestamp(cmd, stage, queries, slot + i) };
+            }
+            if let Some(fence) = split {
+                // SAFETY: the host path's own command buffer (RESET_COMMAND_BUFFER pool) and
+                // fence; nothing else uses them meanwhile.
+                let cmds = [cmd];
+                let submit = [vk::SubmitInfo::default().command_buffers(&cmds)];
+                let begin = vk::CommandBufferBeginInfo::default().flags(vk::CommandBufferUsageFlags::ONE_TIME_SUBMIT);
+                let r = unsafe {
+                    d.end_command_buffer(cmd)
+                        .and_then(|_| d.queue_submit(queue, &submit, fence))
+                        .and_then(|_| d.wait_for_fences(&[fence], true, u64::MAX))
+                        .and_then(|_| d.reset_fences(&[fence]))
+                        .and_then(|_| d.begin_command_buffer(cmd, &begin))
+                };
+                if r.is_ok() {
+                    marks.borrow_mut().push((i, std::time::Instant::now()));
+                }
             }
         };
         let compute_barrier = || {
@@ -1108,7 +1136,7 @@ impl Context {
         if any {
             compute_barrier();
         }
-        stamp(1, cstage);
+        stamp(1, vk::PipelineStageFlags::BOTTOM_OF_PIPE);
         // The AO passes.
         for (lp, lr) in plan.layers.iter().zip(&sz.layers) {
             let p = &s.layers[lp.index];
@@ -1128,7 +1156,7 @@ impl Context {
             }
         }
         compute_barrier();
-        stamp(2, cstage);
+        stamp(2, vk::PipelineStageFlags::BOTTOM_OF_PIPE);
         // Upsample of the scaled layers.
         let mut any = false;
         for (lp, lr) in plan.layers.iter().zip(&sz.layers) {
@@ -1149,7 +1177,7 @@ impl Context {
         if any {
             compute_barrier();
         }
-        stamp(3, cstage);
+        stamp(3, vk::PipelineStageFlags::BOTTOM_OF_PIPE);
         let blur = |radius: u32, threshold: f32, sets: (vk::DescriptorSet, vk::DescriptorSet)| {
             let push = BlurPush { size: [w, h], q: cam.q, q_times_near: cam.q_times_near, threshold };
             k.blur.dispatch(gpu, cmd, &blur_spec(radius, true), input, sets.0, None, push_bytes(&push), [groups(w, 16), groups(h, 16)]);
@@ -1162,7 +1190,7 @@ impl Context {
                 blur(r, s.thresholds[lp.index], (lr.sets.blur_h, lr.sets.blur_v));
             }
         }
-        stamp(4, cstage);
+        stamp(4, vk::PipelineStageFlags::BOTTOM_OF_PIPE);
         if plan.combine {
             let mut pow = [1.0f32; 4];
             for lp in &plan.layers {
@@ -1173,11 +1201,11 @@ impl Context {
                 [groups(w, 16), groups(h, 16)]);
             compute_barrier();
         }
-        stamp(5, cstage);
+        stamp(5, vk::PipelineStageFlags::BOTTOM_OF_PIPE);
         if let Some((r, threshold_layer)) = plan.combined_blur {
             blur(r, s.thresholds[threshold_layer], sz.combined_blur_sets);
         }
-        stamp(6, cstage);
+        stamp(6, vk::PipelineStageFlags::BOTTOM_OF_PIPE);
 
         // The output pass: compute writes -> fragment reads, and the engine image's transition.
         let t = &f.target;
@@ -1224,6 +1252,7 @@ impl Context {
             }
         }
         stamp(7, vk::PipelineStageFlags::BOTTOM_OF_PIPE);
+        self.profile_marks = marks.into_inner();
         self.frames_recorded += 1;
         Ok(())
     }

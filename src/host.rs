@@ -130,6 +130,38 @@ impl HostPath {
 }
 
 impl Context {
+    /// As `render_host`, but each pass is submitted and waited for on its own and timed with
+    /// the CPU clock (the benchmark's per-pass table on llvmpipe; see `record_frame`).
+    pub fn render_host_profiled(
+        &mut self,
+        s: &Settings,
+        depth: &[f32],
+        normals: Option<&[f32]>,
+        out: &mut [f32],
+    ) -> AoResult<AO_TIMINGS> {
+        if self.host.is_none() || self.config() != Some(s.config) {
+            self.render_host(s, depth, normals, out)?; // sizes everything first
+        }
+        let start = std::time::Instant::now();
+        self.profile_fence = self.host.as_ref().map(|h| h.fence);
+        self.profile_marks.clear();
+        let r = self.render_host(s, depth, normals, out);
+        self.profile_fence = None;
+        r?;
+        let marks = std::mem::take(&mut self.profile_marks);
+        let at = |i: u32| marks.iter().find(|m| m.0 == i).map(|m| m.1).unwrap_or(start);
+        let ms = |a: u32, b: u32| at(b).saturating_duration_since(at(a)).as_secs_f32() * 1e3;
+        Ok(AO_TIMINGS {
+            m_PreprocessMs: ms(0, 1),
+            m_AoPassMs: ms(1, 2),
+            m_UpsampleMs: ms(2, 3),
+            m_BlurMs: ms(3, 4) + ms(5, 6),
+            m_CombineMs: ms(4, 5),
+            m_OutputPassMs: ms(6, 7),
+            m_TotalMs: ms(0, 7),
+        })
+    }
+
     /// Runs one frame from host memory. `depth` and `out` hold width×height floats, `normals`
     /// width×height×4. Resizes the context first when the Config changed (waits for idle).
     pub fn render_host(

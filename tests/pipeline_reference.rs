@@ -11,7 +11,7 @@ use amd_ao::hdao::{CameraConstants, FovMode, NormalDecode};
 use amd_ao::testkit::metrics::{compare_to_range, Stats};
 use amd_ao::testkit::pipeline::{self, default_layer, LayerDesc, PipelineInput, PipelineOutput, Upsample};
 use amd_ao::testkit::reference::{AoRange, Precision, TapKind};
-use amd_ao::testkit::runner::HostRunner;
+use amd_ao::testkit::runner::{HostRunner, RandomSource};
 use amd_ao::testkit::scenes::{self, Scene, SceneKind};
 use std::sync::Mutex;
 
@@ -36,47 +36,8 @@ struct Case {
 }
 
 fn configure(r: &mut HostRunner, scene: &Scene, case: &Case) {
-    let d = &mut r.desc;
-    d.m_SrvSize = AO_UINT2 { x: scene.width, y: scene.height };
-    d.m_Camera = AO_CAMERA {
-        m_Fov: scene.camera.fov,
-        m_Aspect: scene.camera.aspect,
-        m_NearPlane: scene.camera.near,
-        m_FarPlane: scene.camera.far,
-    };
-    d.m_FovMode = AO_FOV_MODE::AO_FOV_MODE_AMD as u32;
-    d.m_NormalOption = case.normals as u32;
-    d.m_NormalDecode = AO_NORMAL_DECODE::AO_NORMAL_DECODE_SIGNED as u32;
-    d.m_UpsampleMode = match case.upsample {
-        Upsample::Point => AO_UPSAMPLE_MODE::AO_UPSAMPLE_MODE_POINT as u32,
-        Upsample::Bilateral => AO_UPSAMPLE_MODE::AO_UPSAMPLE_MODE_BILATERAL as u32,
-    };
-    for i in 0..3 {
-        match &case.layers[i] {
-            None => d.m_LayerProcess[i] = AO_LAYER_PROCESS::AO_LAYER_PROCESS_NONE as i32,
-            Some(l) => {
-                d.m_LayerProcess[i] = l.factor.trailing_zeros() as i32;
-                d.m_MultiResLayerScale[i] = l.scale;
-                d.m_SampleCount[i] = (l.valleys / 8 - 1) as u32;
-                d.m_TapType[i] = match (l.taps, case.taps) {
-                    (TapKind::Fixed, _) | (_, DescTaps::Fixed) => 0,
-                    (_, DescTaps::Cb) => 1,
-                    (_, DescTaps::Srv) => 2,
-                };
-                d.m_BilateralBlurRadius[i] = l.blur_radius.map(|r| r.trailing_zeros() as i32 - 1).unwrap_or(-1);
-                d.m_DepthUpsampleThreshold[i] = l.upsample_threshold;
-                let p = &l.params;
-                d.m_RejectRadius[i] = p.reject_radius;
-                d.m_AcceptRadius[i] = p.accept_radius;
-                d.m_RecipFadeOutDist[i] = p.recip_fade_out_dist;
-                d.m_LinearIntensity[i] = p.linear_intensity;
-                d.m_NormalScale[i] = p.normal_scale;
-                d.m_ViewDistanceFade[i] = p.view_distance_fade;
-                d.m_ViewDistanceDiscard[i] = p.view_distance_discard;
-                d.m_PowIntensity[i] = p.pow_intensity;
-            }
-        }
-    }
+    let random = if case.taps == DescTaps::Srv { RandomSource::Srv } else { RandomSource::Cb };
+    r.configure_pipeline(scene, &case.layers, random, case.normals, case.upsample);
 }
 
 fn reference(scene: &Scene, case: &Case) -> PipelineOutput {
@@ -96,13 +57,10 @@ fn reference(scene: &Scene, case: &Case) -> PipelineOutput {
 /// Runs the case on the GPU and compares every stage; returns the failures.
 fn check(r: &mut HostRunner, scene: &Scene, case: &Case, report: &mut Vec<String>) -> Vec<String> {
     configure(r, scene, case);
-    let n = (scene.width * scene.height) as usize;
-    let mut out = vec![f32::NAN; n];
-    let normals = case.normals.then_some(scene.normals.as_ptr() as *const f32).unwrap_or(std::ptr::null());
-    let rc = AO_RenderHostMemory(&r.desc, scene.depth.as_ptr(), normals, out.as_mut_ptr());
-    if rc != AO_RETURN_CODE::AO_RETURN_CODE_SUCCESS {
-        return vec![format!("{}: AO_RenderHostMemory {}", case.name, code_name(rc))];
-    }
+    let out = match r.run_desc(scene) {
+        Ok((out, _)) => out,
+        Err(e) => return vec![format!("{}: {e}", case.name)],
+    };
     // SAFETY: m_pOpaque is the context AO_Initialize made; this thread owns it.
     let ctx = unsafe { &mut *(r.desc.m_pOpaque as *mut Context) };
     let stages = ctx.read_stages().expect("read stages");

@@ -135,3 +135,85 @@ pub fn reference_output(scene: &Scene, cfg: &RunConfig, precision: Precision) ->
     };
     reference::output_pass(&reference::hdao_layer(&input), cfg.params.pow_intensity)
 }
+
+/// Which buffer random-tap layers read (both hold the same pattern).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum RandomSource {
+    /// AO_TAP_TYPE_RANDOM_CB (a storage buffer).
+    Cb,
+    /// AO_TAP_TYPE_RANDOM_SRV (an R8G8_SINT texel buffer).
+    Srv,
+}
+
+impl HostRunner {
+    /// Fills the desc for `scene` and a whole pipeline: three `layers` (None = off; random
+    /// layers read `random`), the normal option (raw signed normals) and the upsample mode.
+    pub fn configure_pipeline(
+        &mut self,
+        scene: &Scene,
+        layers: &[Option<crate::testkit::pipeline::LayerDesc>],
+        random: RandomSource,
+        normals: bool,
+        upsample: crate::testkit::pipeline::Upsample,
+    ) {
+        use crate::testkit::pipeline::Upsample;
+        self.configure(scene, &RunConfig::new(8, normals.then_some(NormalDecode::Signed)));
+        let d = &mut self.desc;
+        d.m_UpsampleMode = match upsample {
+            Upsample::Point => AO_UPSAMPLE_MODE::AO_UPSAMPLE_MODE_POINT as u32,
+            Upsample::Bilateral => AO_UPSAMPLE_MODE::AO_UPSAMPLE_MODE_BILATERAL as u32,
+        };
+        for i in 0..AO_LAYER_COUNT {
+            let Some(Some(l)) = layers.get(i) else {
+                d.m_LayerProcess[i] = AO_LAYER_PROCESS::AO_LAYER_PROCESS_NONE as i32;
+                continue;
+            };
+            d.m_LayerProcess[i] = l.factor.trailing_zeros() as i32;
+            d.m_MultiResLayerScale[i] = l.scale;
+            d.m_SampleCount[i] = (l.valleys / 8).saturating_sub(1) as u32;
+            d.m_TapType[i] = match (l.taps, random) {
+                (crate::testkit::reference::TapKind::Fixed, _) => AO_TAP_TYPE::AO_TAP_TYPE_FIXED as u32,
+                (_, RandomSource::Cb) => AO_TAP_TYPE::AO_TAP_TYPE_RANDOM_CB as u32,
+                (_, RandomSource::Srv) => AO_TAP_TYPE::AO_TAP_TYPE_RANDOM_SRV as u32,
+            };
+            d.m_BilateralBlurRadius[i] = l.blur_radius.map(|r| r.trailing_zeros() as i32 - 1).unwrap_or(-1);
+            d.m_DepthUpsampleThreshold[i] = l.upsample_threshold;
+            let p = &l.params;
+            d.m_RejectRadius[i] = p.reject_radius;
+            d.m_AcceptRadius[i] = p.accept_radius;
+            d.m_RecipFadeOutDist[i] = p.recip_fade_out_dist;
+            d.m_LinearIntensity[i] = p.linear_intensity;
+            d.m_NormalScale[i] = p.normal_scale;
+            d.m_ViewDistanceFade[i] = p.view_distance_fade;
+            d.m_ViewDistanceDiscard[i] = p.view_distance_discard;
+            d.m_PowIntensity[i] = p.pow_intensity;
+        }
+    }
+
+    /// One frame of whatever the desc holds, through AO_RenderHostMemory (raw normals from the
+    /// scene when the normal option is on).
+    pub fn run_desc(&mut self, scene: &Scene) -> Result<(Vec<f32>, AO_TIMINGS), String> {
+        let n = scene.width as usize * scene.height as usize;
+        let mut out = vec![f32::NAN; n];
+        let nptr = if self.desc.m_NormalOption != 0 { scene.normals.as_ptr() as *const f32 } else { std::ptr::null() };
+        check(AO_RenderHostMemory(&self.desc, scene.depth.as_ptr(), nptr, out.as_mut_ptr()), "AO_RenderHostMemory")?;
+        let mut t = AO_TIMINGS::default();
+        let _ = AO_GetTimings(&self.desc, &mut t);
+        Ok((out, t))
+    }
+}
+
+impl HostRunner {
+    /// One frame with every pass submitted and waited for on its own, timed by the CPU clock
+    /// (`Context::render_host_profiled`).
+    pub fn run_desc_profiled(&mut self, scene: &Scene) -> Result<AO_TIMINGS, String> {
+        let s = crate::settings::Settings::from_desc(&self.desc).map_err(|e| e.to_string())?;
+        // SAFETY: m_pOpaque is the context AO_Initialize made; this runner owns the desc.
+        let ctx = unsafe { (self.desc.m_pOpaque as *mut crate::context::Context).as_mut() }.ok_or("no context")?;
+        let n = scene.width as usize * scene.height as usize;
+        let mut out = vec![0.0f32; n];
+        let normals: Option<Vec<f32>> =
+            s.config.normals.then(|| scene.normals.iter().flat_map(|n| n.iter().copied()).collect());
+        ctx.render_host_profiled(&s, &scene.depth, normals.as_deref(), &mut out).map_err(|e| e.to_string())
+    }
+}
