@@ -1437,6 +1437,12 @@ static void change_low_resolution_tests(const char *size, AO_DESC *d, const Scen
                 snprintf(name, sizeof name, "%s: engine path == host-memory path", what);
                 compare_with_host(name, again, host, s->w, s->h);
             }
+            {
+                size_t k = count_differing(again, after, s->w, s->h);
+                snprintf(name, sizeof name, "%s: differs from the point upsample somewhere", what);
+                report(k > 0, name, "the bilateral upsample gives the point upsample's image");
+                printf("# %s: %zu of %zu pixels differ from the point upsample\n", what, k, texels);
+            }
         }
     }
 
@@ -1502,15 +1508,15 @@ static void layer_bad_inputs(const char *size, AO_DESC *d, const Scene *s, const
     b.m_LayerProcess[1] = AO_LAYER_PROCESS_DEINTERLEAVE_NONE;
     b.m_MultiResLayerScale[1] = 0.0f;
     expect_layer_desc_refused("layer 1 on and m_MultiResLayerScale[1] = 0", &b);
-    snprintf(name, sizeof name, "AO_ChangeLowResolution with layer 1 on and m_MultiResLayerScale[1] = 0 is INVALID_ARGUMENT");
-    expect_code(name, AO_ChangeLowResolution(&b), AO_RETURN_CODE_INVALID_ARGUMENT);
+    expect_code("AO_ChangeLowResolution with layer 1 on and m_MultiResLayerScale[1] = 0 is INVALID_ARGUMENT",
+                AO_ChangeLowResolution(&b), AO_RETURN_CODE_INVALID_ARGUMENT);
     b.m_MultiResLayerScale[1] = 1.5f;
     expect_layer_desc_refused("layer 1 on and m_MultiResLayerScale[1] = 1.5", &b);
     b = *d;
     b.m_LayerProcess[2] = (AO_LAYER_PROCESS)7;
     expect_layer_desc_refused("m_LayerProcess[2] = 7", &b);
-    snprintf(name, sizeof name, "AO_ChangeLowResolution with m_LayerProcess[2] = 7 is INVALID_ARGUMENT");
-    expect_code(name, AO_ChangeLowResolution(&b), AO_RETURN_CODE_INVALID_ARGUMENT);
+    expect_code("AO_ChangeLowResolution with m_LayerProcess[2] = 7 is INVALID_ARGUMENT", AO_ChangeLowResolution(&b),
+                AO_RETURN_CODE_INVALID_ARGUMENT);
     b = *d;
     b.m_LayerProcess[1] = AO_LAYER_PROCESS_DEINTERLEAVE_2;
     b.m_TapType[1] = (AO_TAP_TYPE)3;
