@@ -11,9 +11,10 @@
  * The whole pipeline goes through the engine path too: AMD's v1.0 (three layers at scales 1,
  * 0.25, 0.12, one blur after the combine) and v2.0 (full plus 8x8 de-interleaved, a blur per
  * layer) set-ups, depth only and with normals, against the host path and against layer 0 alone
- * (more layers only darken), on a second scene with a slot between two pillars that the long
- * taps of those layers see as a valley; RANDOM_CB against RANDOM_SRV and FIXED taps;
- * AO_ChangeLowResolution without AO_Resize; the bad layer values; and every layer off.
+ * (more layers only darken), and AO_ChangeLowResolution without AO_Resize (the point and the
+ * bilateral upsample), on a second scene with a slot between two pillars that the long taps of
+ * those layers see as a valley; RANDOM_CB against RANDOM_SRV and FIXED taps; the bad layer
+ * values; and every layer off.
  *
  * Output: one line per test (`ok   <name>` or `FAIL <name>: <detail>`), then one closing line
  * `N passed, N failed`. The exit status is non-zero on any failure, and any validation message
@@ -1237,7 +1238,7 @@ static size_t count_differing(const uint8_t *a, const uint8_t *b, uint32_t w, ui
 }
 
 /* Timings of the newest frame (a v1.0 frame with a blur after the combine): every pass it ran
-   took time, and the parts add up to the total. */
+   took time, and the parts (the intervals it ran; skipped ones read 0) stay within the total. */
 static void timings_of_multi_layer_frame(const char *what, const AO_DESC *d)
 {
     char name[400];
@@ -1261,27 +1262,20 @@ static void timings_of_multi_layer_frame(const char *what, const AO_DESC *d)
                t.m_CombineMs > 0.0f && t.m_OutputPassMs > 0.0f,
            name, "a pass the frame ran reads 0");
     sum = (double)t.m_PreprocessMs + t.m_AoPassMs + t.m_UpsampleMs + t.m_BlurMs + t.m_CombineMs + t.m_OutputPassMs;
-    snprintf(name, sizeof name, "%s: the passes' times add up to m_TotalMs", what);
-    report(fabs(sum - (double)t.m_TotalMs) <= 1e-3 + 1e-4 * (double)t.m_TotalMs, name, "sum %.6f, total %.6f", sum,
+    snprintf(name, sizeof name, "%s: the passes' times stay within m_TotalMs", what);
+    report(sum <= (double)t.m_TotalMs + 1e-3 + 1e-4 * (double)t.m_TotalMs, name, "sum %.6f, total %.6f", sum,
            (double)t.m_TotalMs);
 }
 
-/* Test 1: AMD's v1.0 and v2.0 set-ups with blur, depth only and with normals, on the pillar
-   scene (its own images, at the size of `main_scene`). */
-static void multi_layer_tests(const char *size, AO_DESC *d, const Scene *main_scene)
+/* Test 1: AMD's v1.0 and v2.0 set-ups with blur, depth only and with normals. */
+static void multi_layer_tests(const char *size, AO_DESC *d, const Scene *s, const Targets *t)
 {
-    size_t texels = (size_t)main_scene->w * main_scene->h;
+    size_t texels = (size_t)s->w * s->h;
     uint8_t *single = calloc(texels, 4), *multi = calloc(texels, 4);
     float *host = calloc(texels, sizeof *host);
     char what[200];
     int normals;
-    Scene pillars;
-    Targets targets;
-    const Scene *s = &pillars;
-    const Targets *t = &targets;
     if (!single || !multi || !host) fatal("multi-layer allocation", VK_ERROR_OUT_OF_HOST_MEMORY);
-    if (!scene_build(&pillars, main_scene->w, main_scene->h, 1)) fatal("pillar scene allocation", VK_ERROR_OUT_OF_HOST_MEMORY);
-    targets_create(&targets, &pillars);
 
     for (normals = 0; normals < 2; normals++) {
         const char *mode = normals ? "normals" : "depth only";
@@ -1290,27 +1284,22 @@ static void multi_layer_tests(const char *size, AO_DESC *d, const Scene *main_sc
 
         /* v1.0, one blur (radius 4) after the combine, against layer 0 with the same blur. */
         layers_single(d, AO_BILATERAL_BLUR_RADIUS_4);
-        snprintf(what, sizeof what, "%s pillars, single layer, blur 4, %s", size, mode);
+        snprintf(what, sizeof what, "%s single layer, blur 4, %s", size, mode);
         ok = resize_and_render(what, d, s, t, normals, single, NULL);
         layers_v1(d, AO_BILATERAL_BLUR_RADIUS_4);
-        snprintf(what, sizeof what, "%s pillars, v1.0 layers {1, 0.25, 0.12}, blur 4 after the combine, %s", size, mode);
+        snprintf(what, sizeof what, "%s v1.0 layers {1, 0.25, 0.12}, blur 4 after the combine, %s", size, mode);
         if (resize_and_render(what, d, s, t, normals, multi, host) && ok) compare_layers(what, multi, single, s->w, s->h);
         if (!normals) timings_of_multi_layer_frame(what, d);
 
         /* v2.0, per-layer blur (radii 2 and 8), against layer 0 with blur 2. */
         layers_single(d, AO_BILATERAL_BLUR_RADIUS_2);
-        snprintf(what, sizeof what, "%s pillars, single layer, blur 2, %s", size, mode);
+        snprintf(what, sizeof what, "%s single layer, blur 2, %s", size, mode);
         ok = resize_and_render(what, d, s, t, normals, single, NULL);
         layers_v2(d, AO_BILATERAL_BLUR_RADIUS_2, AO_BILATERAL_BLUR_RADIUS_8);
-        snprintf(what, sizeof what, "%s pillars, v2.0 layers {1, 8x8 de-interleaved}, blur 2 and 8 per layer, %s", size, mode);
+        snprintf(what, sizeof what, "%s v2.0 layers {1, 8x8 de-interleaved}, blur 2 and 8 per layer, %s", size, mode);
         if (resize_and_render(what, d, s, t, normals, multi, host) && ok) compare_layers(what, multi, single, s->w, s->h);
     }
     set_normals(d, t, 0);
-    /* The library may still reference these images in recorded work, and caches descriptor
-       sets per view: wait before freeing, and the caller's next AO_Resize drops the sets. */
-    vkDeviceWaitIdle(g.device);
-    targets_destroy(&targets);
-    scene_free(&pillars);
     free(single);
     free(multi);
     free(host);
@@ -1452,6 +1441,24 @@ done:
     free(after);
     free(again);
     free(host);
+}
+
+/* Tests 1 and 3 on the pillar scene, with its own images at the size of `main_scene`. */
+static void pillar_scene_tests(const char *size, AO_DESC *d, const Scene *main_scene)
+{
+    Scene pillars;
+    Targets targets;
+    char where[64];
+    if (!scene_build(&pillars, main_scene->w, main_scene->h, 1)) fatal("pillar scene allocation", VK_ERROR_OUT_OF_HOST_MEMORY);
+    targets_create(&targets, &pillars);
+    snprintf(where, sizeof where, "%s pillars,", size);
+    multi_layer_tests(where, d, &pillars, &targets);
+    change_low_resolution_tests(where, d, &pillars, &targets);
+    /* The library may still reference these images in recorded work, and caches descriptor
+       sets per view: wait before freeing; the caller's next AO_Resize drops the sets. */
+    vkDeviceWaitIdle(g.device);
+    targets_destroy(&targets);
+    scene_free(&pillars);
 }
 
 /* AO_ChangeLowResolution on a context that was never resized. */
@@ -1863,9 +1870,8 @@ int main(void)
         expect_code(name, AO_Resize(&engine), AO_RETURN_CODE_SUCCESS);
 
         /* (h) the whole pipeline: layers 1-2, blur, random taps, AO_ChangeLowResolution. */
-        multi_layer_tests(size, &engine, &scene);
+        pillar_scene_tests(size, &engine, &scene);
         random_tap_tests(size, &engine, &scene, &targets);
-        change_low_resolution_tests(size, &engine, &scene, &targets);
         if (si == 0) {
             change_low_resolution_before_resize(&scene);
             layer_bad_inputs(size, &engine, &scene, &targets);
@@ -1897,8 +1903,8 @@ int main(void)
                          t->m_OutputPassMs;
             report(t->m_PreprocessMs >= 0.0f && t->m_AoPassMs >= 0.0f && t->m_UpsampleMs >= 0.0f && t->m_BlurMs >= 0.0f &&
                        t->m_CombineMs >= 0.0f && t->m_OutputPassMs >= 0.0f && t->m_TotalMs >= t->m_AoPassMs &&
-                       fabs(sum - (double)t->m_TotalMs) <= 1e-3 + 1e-4 * (double)t->m_TotalMs,
-                   "AO_GetTimings values are consistent (>= 0, the passes add up to the total)",
+                       sum <= (double)t->m_TotalMs + 1e-3 + 1e-4 * (double)t->m_TotalMs,
+                   "AO_GetTimings values are consistent (>= 0, the passes within the total)",
                    "pre %.4f ao %.4f upsample %.4f blur %.4f combine %.4f output %.4f, sum %.4f, total %.4f ms",
                    (double)t->m_PreprocessMs, (double)t->m_AoPassMs, (double)t->m_UpsampleMs, (double)t->m_BlurMs,
                    (double)t->m_CombineMs, (double)t->m_OutputPassMs, sum, (double)t->m_TotalMs);

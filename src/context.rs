@@ -297,6 +297,9 @@ pub struct Context {
     output: OutputPass,
     queries: vk::QueryPool,
     frames_recorded: u64,
+    /// Per timestamp slot: which of the 7 intervals (pre, AO, upsample, layer blur, combine,
+    /// combined blur, output) that frame ran; the others read 0 in AO_GetTimings.
+    slot_stages: [[bool; 7]; TIMESTAMP_FRAMES as usize],
     sized: Option<Sized>,
     pub(crate) host: Option<crate::host::HostPath>,
     /// Set by the host path's profiling run: split the frame at each timestamp (see record).
@@ -377,6 +380,7 @@ impl Context {
             output: OutputPass::empty(),
             queries: vk::QueryPool::null(),
             frames_recorded: 0,
+            slot_stages: [[false; 7]; TIMESTAMP_FRAMES as usize],
             sized: None,
             host: None,
             profile_fence: None,
@@ -922,10 +926,11 @@ impl Context {
                 s.config, sized.plan.config
             )));
         }
-        if sized.plan.is_empty() {
-            return Ok(()); // AMD: every layer off, nothing to record
-        }
-        if (engine && sized.engine_output != Some(f.target.key)) || !self.output.has(&f.target.key) {
+        // With every layer off nothing is drawn (AMD returns at once), so no output pipeline is
+        // needed; the layouts are still checked since the image is still transitioned.
+        if !sized.plan.is_empty()
+            && ((engine && sized.engine_output != Some(f.target.key)) || !self.output.has(&f.target.key))
+        {
             return Err(AoError::resize_required(format!(
                 "output format / channel mask / blend state {:?} changed since AO_Resize; call AO_Resize",
                 f.target.key
@@ -1008,7 +1013,31 @@ impl Context {
     fn record_frame(&mut self, s: &Settings, f: &Frame, engine: bool) -> AoResult<()> {
         self.check_frame(s, f, engine)?;
         if self.sized.as_ref().is_some_and(|z| z.plan.is_empty()) {
-            self.log("every layer is off: nothing recorded");
+            // Nothing to compute or draw; the engine's image still goes from Before to After
+            // when the library was given it.
+            let t = &f.target;
+            if t.image != vk::Image::null() && t.before != t.after {
+                let b = color_barrier(
+                    t.image,
+                    t.before,
+                    t.after,
+                    vk::AccessFlags::MEMORY_WRITE,
+                    vk::AccessFlags::MEMORY_READ | vk::AccessFlags::MEMORY_WRITE,
+                );
+                // SAFETY: cmd is recording outside a render pass (the caller's contract).
+                unsafe {
+                    self.gpu.device.cmd_pipeline_barrier(
+                        f.cmd,
+                        vk::PipelineStageFlags::ALL_COMMANDS,
+                        vk::PipelineStageFlags::ALL_COMMANDS,
+                        vk::DependencyFlags::empty(),
+                        &[],
+                        &[],
+                        &[b],
+                    )
+                };
+            }
+            self.log("every layer is off: no pass recorded");
             return Ok(());
         }
         let (normal, normal_layout) =
@@ -1253,8 +1282,24 @@ impl Context {
         }
         stamp(7, vk::PipelineStageFlags::BOTTOM_OF_PIPE);
         self.profile_marks = marks.into_inner();
+        let ran = [
+            plan.layers.iter().any(|l| !l.fused),
+            true,
+            plan.layers.iter().any(|l| l.upsample),
+            plan.layers.iter().any(|l| l.own_blur.is_some()),
+            plan.combine,
+            plan.combined_blur.is_some(),
+            true,
+        ];
+        self.slot_stages[(self.frames_recorded % TIMESTAMP_FRAMES as u64) as usize] = ran;
         self.frames_recorded += 1;
         Ok(())
+    }
+
+    /// Which timing intervals the last recorded frame ran.
+    pub(crate) fn last_frame_stages(&self) -> [bool; 7] {
+        let last = self.frames_recorded.wrapping_sub(1) % TIMESTAMP_FRAMES as u64;
+        self.slot_stages[last as usize]
     }
 
     /// The newest frame whose timestamps are available, without waiting.
@@ -1285,14 +1330,16 @@ impl Context {
             }
             if data.iter().all(|q| q[1] != 0) {
                 let t: Vec<u64> = data.iter().map(|q| q[0]).collect();
+                let ran = self.slot_stages[(frame % TIMESTAMP_FRAMES as u64) as usize];
                 let ms = |a: usize, b: usize| ((t[b].wrapping_sub(t[a]) & mask) as f64 * period * 1e-6) as f32;
+                let stage = |i: usize| if ran[i] { ms(i, i + 1) } else { 0.0 };
                 return Ok(AO_TIMINGS {
-                    m_PreprocessMs: ms(0, 1),
-                    m_AoPassMs: ms(1, 2),
-                    m_UpsampleMs: ms(2, 3),
-                    m_BlurMs: ms(3, 4) + ms(5, 6),
-                    m_CombineMs: ms(4, 5),
-                    m_OutputPassMs: ms(6, 7),
+                    m_PreprocessMs: stage(0),
+                    m_AoPassMs: stage(1),
+                    m_UpsampleMs: stage(2),
+                    m_BlurMs: stage(3) + stage(5),
+                    m_CombineMs: stage(4),
+                    m_OutputPassMs: stage(6),
                     m_TotalMs: ms(0, 7),
                 });
             }

@@ -151,13 +151,15 @@ impl Context {
         let marks = std::mem::take(&mut self.profile_marks);
         let at = |i: u32| marks.iter().find(|m| m.0 == i).map(|m| m.1).unwrap_or(start);
         let ms = |a: u32, b: u32| at(b).saturating_duration_since(at(a)).as_secs_f32() * 1e3;
+        let ran = self.last_frame_stages();
+        let stage = |i: u32| if ran[i as usize] { ms(i, i + 1) } else { 0.0 };
         Ok(AO_TIMINGS {
-            m_PreprocessMs: ms(0, 1),
-            m_AoPassMs: ms(1, 2),
-            m_UpsampleMs: ms(2, 3),
-            m_BlurMs: ms(3, 4) + ms(5, 6),
-            m_CombineMs: ms(4, 5),
-            m_OutputPassMs: ms(6, 7),
+            m_PreprocessMs: stage(0),
+            m_AoPassMs: stage(1),
+            m_UpsampleMs: stage(2),
+            m_BlurMs: stage(3) + stage(5),
+            m_CombineMs: stage(4),
+            m_OutputPassMs: stage(6),
             m_TotalMs: ms(0, 7),
         })
     }

@@ -174,7 +174,8 @@ pub extern "C" fn AO_Resize(desc: *const AO_DESC) -> AO_RETURN_CODE {
 }
 
 /// Records the AO of one frame into `m_pDeviceContext` (see the README for the barriers the
-/// caller provides and the layouts). Records nothing and returns a code when anything is
+/// caller provides and the layouts). With every layer off it records no pass (AMD's behaviour)
+/// and only moves `m_pRtvOutputImage`, when given, from Before to After. Records nothing and returns a code when anything is
 /// wrong: INVALID_POINTER (NULL desc, depth view, output view, or normal view with the normal
 /// option), NOT_INITIALIZED, INVALID_DEVICE_CONTEXT (NULL command buffer), INVALID_ARGUMENT,
 /// NOT_IMPLEMENTED, RESIZE_REQUIRED (no AO_Resize yet, or size / sample count / normal option /
