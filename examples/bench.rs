@@ -6,7 +6,8 @@
 //! between frames) and medians are reported, since software rasterisers drift between runs.
 //! Then the de-interleave / tap-type / normal tables (AMD's ratios beside ours), per-pass times
 //! and AMD's two multi-layer set-ups.
-//! `cargo run --release --features testkit --example bench -- [frames] [--quick] [--pipeline | --no-pipeline]`
+//! `cargo run --release --features testkit --example bench -- [frames] [--quick] [--size WxH]
+//! [--pipeline | --no-pipeline] [--per-pass]`
 
 use amd_ao::ffi::desc::AO_TIMINGS;
 use amd_ao::hdao::NormalDecode;
@@ -136,7 +137,7 @@ fn one_layer(factor: u32, valleys: usize, random: bool, normals: bool) -> Vec<Op
 
 /// Part 2: full resolution against de-interleaved 2x2 / 4x4 / 8x8, every tap type and normal
 /// option (AMD's tables), plus per-pass times and the multi-layer set-ups.
-fn pipeline_tables(sizes: &[(u32, u32)], rounds: usize) {
+fn pipeline_tables(sizes: &[(u32, u32)], rounds: usize, per_pass_only: bool) {
     println!();
     println!("# De-interleaving, tap types and the multi-layer set-ups");
     println!();
@@ -144,7 +145,7 @@ fn pipeline_tables(sizes: &[(u32, u32)], rounds: usize) {
     for &(w, h) in sizes {
         let scene = scenes::render(SceneKind::Room, w, h);
         let size_idx = if h == 1600 { Some(1) } else if w == 1920 { Some(0) } else { None };
-        for (ti, (tname, random)) in TAPS.iter().enumerate() {
+        for (ti, (tname, random)) in TAPS.iter().enumerate().filter(|_| !per_pass_only) {
             for normals in [false, true] {
                 println!();
                 println!("### {w}x{h}, {tname} taps, {}", if normals { "depth + normal" } else { "depth" });
@@ -213,12 +214,19 @@ fn main() {
     let only_pipeline = args.iter().any(|a| a == "--pipeline");
     let skip_pipeline = args.iter().any(|a| a == "--no-pipeline");
     let rounds = if quick { 3 } else { 5 };
-    let sizes: Vec<(u32, u32)> = if quick { vec![(640, 360)] } else { vec![(1920, 1080), (2560, 1600)] };
+    let mut sizes: Vec<(u32, u32)> = if quick { vec![(640, 360)] } else { vec![(1920, 1080), (2560, 1600)] };
+    // --size WxH: one size only.
+    if let Some(sz) = args.iter().position(|a| a == "--size").and_then(|i| args.get(i + 1)) {
+        if let Some((w, h)) = sz.split_once('x').and_then(|(a, b)| Some((a.parse().ok()?, b.parse().ok()?))) {
+            sizes = vec![(w, h)];
+        }
+    }
+    let per_pass_only = args.iter().any(|a| a == "--per-pass");
     if !only_pipeline {
         full_resolution_tables(&sizes, frames);
     }
     if !skip_pipeline {
-        pipeline_tables(&sizes, rounds);
+        pipeline_tables(&sizes, rounds, per_pass_only);
     }
 }
 
@@ -254,10 +262,12 @@ fn full_resolution_tables(sizes: &[(u32, u32)], frames: usize) {
         }
         for round in 0..frames {
             for v in variants.iter_mut() {
-                match v.runner.run(&scene, &v.cfg) {
-                    Ok((_, t)) => {
-                        v.ao.push(t.m_AoPassMs as f64);
-                        v.output.push(t.m_OutputPassMs as f64);
+                // The frame's total from GPU timestamps; the split between the AO and the output
+                // pass from a profiled frame (llvmpipe's per-pass timestamps land a pass late).
+                match v.runner.run(&scene, &v.cfg).and_then(|(_, t)| Ok((t, v.runner.run_desc_profiled(&scene)?))) {
+                    Ok((t, p)) => {
+                        v.ao.push(p.m_AoPassMs as f64);
+                        v.output.push(p.m_OutputPassMs as f64);
                         v.total.push(t.m_TotalMs as f64);
                     }
                     Err(e) => {
@@ -279,7 +289,7 @@ fn full_resolution_tables(sizes: &[(u32, u32)], frames: usize) {
     println!("# amd_ao benchmark");
     println!();
     println!("Device: {device}. Scene: room (depth + normals), fixed taps, one full-resolution layer.");
-    println!("GPU timestamps, median of {frames} frames per variant after 2 warm-up frames, variants interleaved.");
+    println!("Total: GPU timestamps, median of {frames} frames per variant after 2 warm-up frames, variants interleaved. AO / output pass: the same from a profiled frame each round (each pass submitted on its own, CPU clock), since llvmpipe's per-pass timestamps land a pass late.");
     for ((w, h), med) in &tables {
         let pick = |s: usize| -> [[f64; 2]; 4] { std::array::from_fn(|v| [AMD_MS[0][s][v][0], AMD_MS[0][s][v][1]]) };
         let (a1080, a1600) = (pick(0), pick(1));

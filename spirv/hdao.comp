@@ -94,7 +94,12 @@ void main() {
     // run time costs up to 7x on llvmpipe at 16 and 24 valleys).
     [[unroll]] for (int k = 0; k < VALLEYS; ++k) {
 #ifdef RANDOM_TAPS
-        ivec2 o = TAP_SOURCE == 0u ? u_pattern[base + k] : texelFetch(u_pattern_texels, base + k).xy;
+        ivec2 o;
+        if (TAP_SOURCE == 0u) { // an if: vector selects on specialization constants miscompile on llvmpipe
+            o = u_pattern[base + k];
+        } else {
+            o = texelFetch(u_pattern_texels, base + k).xy;
+        }
 #else
         ivec2 o = fixed_tap(VALLEYS, k);
 #endif

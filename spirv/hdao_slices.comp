@@ -13,6 +13,7 @@ layout(constant_id = 0) const int VALLEYS = 8;
 layout(constant_id = 1) const bool USE_NORMALS = false;
 layout(constant_id = 2) const uint TAP_SOURCE = 0u;
 layout(constant_id = 3) const uint FACTOR = 1u;
+layout(constant_id = 4) const bool SCALED = false; // scale < 1: the source texel needs the division
 
 INPUT_SET
 layout(set = 1, binding = 0) uniform sampler2DArray u_pre;
@@ -42,7 +43,13 @@ shared uint s_xy[64][64];
 shared float s_z[64][64];
 
 uvec2 source_texel(uvec2 p) {
-    return min(((2u * p + 1u) * pc.full_size) / (2u * pc.scaled_size), pc.full_size - 1u);
+    // At scale 1 the source texel is p itself (the formula reduces to it); skipping the vector
+    // integer division matters on CPU rasterisers.
+    // (An if, not ?: : a vector select on a specialization constant miscompiles on llvmpipe.)
+    if (SCALED) {
+        return min(((2u * p + 1u) * pc.full_size) / (2u * pc.scaled_size), pc.full_size - 1u);
+    }
+    return p;
 }
 
 void load_texel(ivec2 c, uvec2 layer, int slice, ivec2 cell) {
@@ -96,7 +103,12 @@ void main() {
 #endif
     [[unroll]] for (int k = 0; k < VALLEYS; ++k) {
 #ifdef RANDOM_TAPS
-        ivec2 o = TAP_SOURCE == 0u ? u_pattern[base + k] : texelFetch(u_pattern_texels, base + k).xy;
+        ivec2 o;
+        if (TAP_SOURCE == 0u) { // an if: vector selects on specialization constants miscompile on llvmpipe
+            o = u_pattern[base + k];
+        } else {
+            o = texelFetch(u_pattern_texels, base + k).xy;
+        }
 #else
         ivec2 o = fixed_tap(VALLEYS, k);
 #endif

@@ -11,6 +11,7 @@
 layout(local_size_x = 32, local_size_y = 32, local_size_z = 1) in;
 
 layout(constant_id = 0) const uint FACTOR = 1u; // 1, 2, 4 or 8
+layout(constant_id = 1) const bool SCALED = false; // scale < 1: the source texel needs the division
 
 INPUT_SET
 #ifdef NORMALS
@@ -43,7 +44,12 @@ float f16(float v) {
 
 // Point decimation: the full-resolution texel under the scaled pixel's centre.
 uvec2 source_texel(uvec2 p) {
-    return min(((2u * p + 1u) * pc.full_size) / (2u * pc.scaled_size), pc.full_size - 1u);
+    // At scale 1 the formula reduces to p (clamped for the padding past the image).
+    // (An if, not ?: : a vector select on a specialization constant miscompiles on llvmpipe.)
+    if (SCALED) {
+        return min(((2u * p + 1u) * pc.full_size) / (2u * pc.scaled_size), pc.full_size - 1u);
+    }
+    return min(p, pc.full_size - 1u);
 }
 
 void main() {

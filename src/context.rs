@@ -342,8 +342,18 @@ fn ao_spec(l: &LayerPlan, normals: bool) -> SpecKey {
     let mut k = vec![(0, l.config.valleys as u32), (1, normals as u32), (2, tap_source(l.config.taps))];
     if !l.fused {
         k.push((3, l.config.factor));
+        k.push((4, scaled(l) as u32));
     }
     k
+}
+
+/// The layer's source texels need the decimation formula (else they are the pixels themselves).
+fn scaled(l: &LayerPlan) -> bool {
+    l.geom.scaled != l.geom.full
+}
+
+fn pre_spec(l: &LayerPlan) -> SpecKey {
+    vec![(0, l.config.factor), (1, scaled(l) as u32)]
 }
 
 fn blur_spec(radius: u32, horizontal: bool) -> SpecKey {
@@ -750,7 +760,7 @@ impl Context {
                 add(i, kern, ao_spec(l, normals), report)?;
             } else {
                 let (i, kern) = if normals { (3, &mut k.pre_normals) } else { (2, &mut k.pre) };
-                add(i, kern, vec![(0, l.config.factor)], report)?;
+                add(i, kern, pre_spec(l), report)?;
                 let (i, kern) = if random { (5, &mut k.slices_random) } else { (4, &mut k.slices) };
                 add(i, kern, ao_spec(l, normals), report)?;
             }
@@ -1157,7 +1167,7 @@ impl Context {
             let push = PrePush::new(&lp.geom, &cam, &s.layers[lp.index], s.decode);
             let kern = if plan.config.normals { &k.pre_normals } else { &k.pre };
             let g = &lp.geom;
-            let spec = vec![(0, lp.config.factor)];
+            let spec = pre_spec(lp);
             kern.dispatch(gpu, cmd, &spec, input, lr.sets.pre, None, push_bytes(&push),
                 [groups(g.slice.0 * g.factor, 32), groups(g.slice.1 * g.factor, 32)]);
             any = true;

@@ -78,6 +78,41 @@ fn change_low_resolution_and_timings() {
     assert_eq!(AO_GetValidationMessageCount(), 0);
 }
 
+/// AO_Resize with an unchanged desc re-creates nothing; a layer or a blur that is off builds no
+/// pipeline and no image; switching them on and off again adds and removes exactly theirs.
+#[test]
+fn resize_builds_only_what_the_desc_needs() {
+    let _g = GPU.lock().unwrap_or_else(|e| e.into_inner());
+    let mut r = HostRunner::new(true).expect("init");
+    let scene = scenes::render(SceneKind::Room, 96, 64);
+    r.run(&scene, &RunConfig::new(16, None)).expect("render");
+    let ctx = |r: &mut HostRunner| unsafe { &mut *(r.desc.m_pOpaque as *mut amd_ao::context::Context) };
+    // One fused layer: its AO pipeline and the host path's output pipeline, nothing else.
+    assert_eq!(ctx(&mut r).pipeline_count(), 2);
+    assert_eq!(ctx(&mut r).layer_images(1), None);
+    let images = ctx(&mut r).layer_images(0);
+    assert_eq!(AO_Resize(&r.desc), Rc::AO_RETURN_CODE_SUCCESS);
+    assert_eq!(ctx(&mut r).layer_images(0), images, "an unchanged Resize keeps the images");
+    assert_eq!(ctx(&mut r).pipeline_count(), 2, "and builds no pipeline");
+    assert_eq!(ctx(&mut r).plan().map(|p| p.dispatch_count()), Some(1));
+    // Layer 1 de-interleaved 2x2 with blur 4 (radii differ: per layer): pre-process, AO over
+    // slices and two blur directions more; layer 0 keeps its images.
+    r.desc.m_LayerProcess[1] = AO_LAYER_PROCESS::AO_LAYER_PROCESS_DEINTERLEAVE_2 as i32;
+    r.desc.m_MultiResLayerScale[1] = 1.0;
+    r.desc.m_BilateralBlurRadius[1] = AO_BILATERAL_BLUR_RADIUS::AO_BILATERAL_BLUR_RADIUS_4 as i32;
+    assert_eq!(AO_Resize(&r.desc), Rc::AO_RETURN_CODE_SUCCESS);
+    assert_eq!(ctx(&mut r).layer_images(0), images);
+    assert_eq!(ctx(&mut r).pipeline_count(), 2 + 2 + 2 + 1, "pre-process, slices, blur H+V, combine");
+    assert_eq!(ctx(&mut r).plan().map(|p| p.dispatch_count()), Some(1 + 2 + 2 + 1));
+    // Off again: back to what one layer needs.
+    r.desc.m_LayerProcess[1] = AO_LAYER_PROCESS::AO_LAYER_PROCESS_NONE as i32;
+    assert_eq!(AO_Resize(&r.desc), Rc::AO_RETURN_CODE_SUCCESS);
+    assert_eq!(ctx(&mut r).pipeline_count(), 2);
+    assert_eq!(ctx(&mut r).layer_images(1), None);
+    assert_eq!(ctx(&mut r).layer_images(0), images);
+    assert_eq!(AO_GetValidationMessageCount(), 0);
+}
+
 #[test]
 fn failed_initialize_leaves_the_desc_unchanged_and_release_is_harmless() {
     let _g = GPU.lock().unwrap_or_else(|e| e.into_inner());
