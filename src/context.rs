@@ -347,6 +347,21 @@ fn ao_spec(l: &LayerPlan, normals: bool) -> SpecKey {
     k
 }
 
+/// AO_TIMINGS from the 8 timestamp points of a frame (`ms(a, b)`: milliseconds from point a to
+/// point b) and which of its 7 intervals ran (the others read 0).
+pub(crate) fn timings_from(ran: [bool; 7], ms: impl Fn(usize, usize) -> f32) -> AO_TIMINGS {
+    let stage = |i: usize| if ran[i] { ms(i, i + 1) } else { 0.0 };
+    AO_TIMINGS {
+        m_PreprocessMs: stage(0),
+        m_AoPassMs: stage(1),
+        m_UpsampleMs: stage(2),
+        m_BlurMs: stage(3) + stage(5),
+        m_CombineMs: stage(4),
+        m_OutputPassMs: stage(6),
+        m_TotalMs: ms(0, 7),
+    }
+}
+
 /// The layer's source texels need the decimation formula (else they are the pixels themselves).
 fn scaled(l: &LayerPlan) -> bool {
     l.geom.scaled != l.geom.full
@@ -1342,16 +1357,7 @@ impl Context {
                 let t: Vec<u64> = data.iter().map(|q| q[0]).collect();
                 let ran = self.slot_stages[(frame % TIMESTAMP_FRAMES as u64) as usize];
                 let ms = |a: usize, b: usize| ((t[b].wrapping_sub(t[a]) & mask) as f64 * period * 1e-6) as f32;
-                let stage = |i: usize| if ran[i] { ms(i, i + 1) } else { 0.0 };
-                return Ok(AO_TIMINGS {
-                    m_PreprocessMs: stage(0),
-                    m_AoPassMs: stage(1),
-                    m_UpsampleMs: stage(2),
-                    m_BlurMs: stage(3) + stage(5),
-                    m_CombineMs: stage(4),
-                    m_OutputPassMs: stage(6),
-                    m_TotalMs: ms(0, 7),
-                });
+                return Ok(timings_from(ran, ms));
             }
         }
         Err(AoError::new(AO_RETURN_CODE::AO_RETURN_CODE_NOT_READY, "no frame's timestamps are available yet"))

@@ -149,19 +149,9 @@ impl Context {
         self.profile_fence = None;
         r?;
         let marks = std::mem::take(&mut self.profile_marks);
-        let at = |i: u32| marks.iter().find(|m| m.0 == i).map(|m| m.1).unwrap_or(start);
-        let ms = |a: u32, b: u32| at(b).saturating_duration_since(at(a)).as_secs_f32() * 1e3;
-        let ran = self.last_frame_stages();
-        let stage = |i: u32| if ran[i as usize] { ms(i, i + 1) } else { 0.0 };
-        Ok(AO_TIMINGS {
-            m_PreprocessMs: stage(0),
-            m_AoPassMs: stage(1),
-            m_UpsampleMs: stage(2),
-            m_BlurMs: stage(3) + stage(5),
-            m_CombineMs: stage(4),
-            m_OutputPassMs: stage(6),
-            m_TotalMs: ms(0, 7),
-        })
+        let at = |i: usize| marks.iter().find(|m| m.0 as usize == i).map(|m| m.1).unwrap_or(start);
+        let ms = |a: usize, b: usize| at(b).saturating_duration_since(at(a)).as_secs_f32() * 1e3;
+        Ok(crate::context::timings_from(self.last_frame_stages(), ms))
     }
 
     /// Runs one frame from host memory. `depth` and `out` hold width×height floats, `normals`
