@@ -56,37 +56,11 @@ impl HdaoPush {
 mod tests {
     use super::*;
 
-    /// The push block's member offsets as glslang laid them out in hdao_comp.spv
-    /// (OpMemberDecorate ... Offset), against the Rust struct.
+    /// The push block's member offsets as glslang laid them out in hdao_comp.spv, against the
+    /// Rust struct.
     #[test]
     fn push_layout_matches_spirv() {
-        let words: Vec<u32> = crate::shaders::HDAO_COMP
-            .chunks_exact(4)
-            .map(|c| u32::from_le_bytes([c[0], c[1], c[2], c[3]]))
-            .collect();
-        // Find the struct id named "Push" (OpName = 5), then its member offsets
-        // (OpMemberDecorate = 72, decoration Offset = 35).
-        let mut i = 5;
-        let mut push_id = None;
-        let mut offsets = std::collections::BTreeMap::new();
-        while i < words.len() {
-            let op = words[i] & 0xffff;
-            let len = (words[i] >> 16) as usize;
-            if op == 5 {
-                let bytes: Vec<u8> = words[i + 2..i + len].iter().flat_map(|w| w.to_le_bytes()).collect();
-                let name: String = bytes.iter().take_while(|&&b| b != 0).map(|&b| b as char).collect();
-                if name == "Push" {
-                    push_id = Some(words[i + 1]);
-                }
-            }
-            if op == 72 && words[i + 3] == 35 {
-                offsets.entry(words[i + 1]).or_insert_with(Vec::new).push((words[i + 2], words[i + 4]));
-            }
-            i += len.max(1);
-        }
-        let id = push_id.expect("Push block in hdao_comp.spv");
-        let mut got = offsets.remove(&id).expect("offsets of Push");
-        got.sort();
+        let spirv = crate::passes::layers::tests::push_offsets(crate::shaders::HDAO_COMP);
         let p = HdaoPush::default();
         let base = &p as *const _ as usize;
         let rust = [
@@ -107,7 +81,6 @@ mod tests {
             &p.normal_decode as *const _ as usize,
         ]
         .map(|a| (a - base) as u32);
-        let spirv: Vec<u32> = got.iter().map(|&(_, off)| off).collect();
         assert_eq!(spirv, rust.to_vec());
         assert_eq!(std::mem::size_of::<HdaoPush>(), 68);
     }

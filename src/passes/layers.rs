@@ -107,7 +107,7 @@ pub struct BlurPush {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
 
     /// Member offsets of the block named "Push" in a SPIR-V module.
