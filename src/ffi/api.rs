@@ -150,9 +150,10 @@ fn blend_of(d: &AO_DESC) -> Option<BlendKey> {
     unsafe { d.m_pOutputBlendState.as_ref() }.map(BlendKey::from_state)
 }
 
-/// Builds what the desc's size and configuration need (the AO image, the HDAO permutation,
-/// the output pipeline for m_RtvOutputFormat + channel mask / blend state) and frees what
-/// they no longer need; unchanged parts are kept. Waits for the device to be idle first.
+/// Builds what the desc's size and configuration need (each active layer's images, the
+/// pipelines of the passes its plan runs, the random-pattern buffers when a layer uses them,
+/// the output pipeline for m_RtvOutputFormat + channel mask / blend state) and frees what they
+/// no longer need; unchanged parts are kept. Waits for the device to be idle first.
 /// m_RtvOutputFormat VK_FORMAT_UNDEFINED builds no engine output (host-memory use only).
 /// Codes: INVALID_POINTER, NOT_INITIALIZED, INVALID_ARGUMENT, NOT_IMPLEMENTED,
 /// UNSUPPORTED_FORMAT, OUT_OF_*_MEMORY, VULKAN_CALL_FAILED. On failure the context keeps
@@ -178,8 +179,9 @@ pub extern "C" fn AO_Resize(desc: *const AO_DESC) -> AO_RETURN_CODE {
 /// and only moves `m_pRtvOutputImage`, when given, from Before to After. Records nothing and returns a code when anything is
 /// wrong: INVALID_POINTER (NULL desc, depth view, output view, or normal view with the normal
 /// option), NOT_INITIALIZED, INVALID_DEVICE_CONTEXT (NULL command buffer), INVALID_ARGUMENT,
-/// NOT_IMPLEMENTED, RESIZE_REQUIRED (no AO_Resize yet, or size / sample count / normal option /
-/// output format / mask / blend changed since), OUT_OF_*_MEMORY.
+/// NOT_IMPLEMENTED, RESIZE_REQUIRED (no AO_Resize yet, or the size, the normal option, the
+/// upsample mode, a layer's process / scale / sample count / tap type / blur radius, the output
+/// format, mask or blend state changed since), OUT_OF_*_MEMORY.
 #[no_mangle]
 pub extern "C" fn AO_Render(desc: *const AO_DESC) -> AO_RETURN_CODE {
     guard("AO_Render", verbose(desc), || {
