@@ -207,7 +207,25 @@ struct Sized {
     engine_output: Option<OutputKey>,
 }
 
+impl LayerRes {
+    fn destroy(mut self, gpu: &Gpu) {
+        self.pre.iter_mut().for_each(|i| i.destroy(gpu));
+        self.scaled.iter_mut().for_each(|i| i.destroy(gpu));
+        self.full.destroy(gpu);
+    }
+}
+
 impl Sized {
+    /// Destroys its images (the device is idle).
+    fn destroy(self, gpu: &Gpu) {
+        for l in self.layers {
+            l.destroy(gpu);
+        }
+        for mut i in self.combined.into_iter().chain(self.scratch) {
+            i.destroy(gpu);
+        }
+    }
+
     /// The image the output pass reads.
     fn final_view(&self) -> Option<vk::ImageView> {
         if let Some(c) = &self.combined {
@@ -724,10 +742,8 @@ impl Context {
         };
         let combined = pick(fresh.combined, &mut old_combined, plan.combine);
         let scratch = pick(fresh.scratch, &mut old_scratch, plan.any_blur());
-        for mut l in old_layers {
-            l.pre.iter_mut().for_each(|i| i.destroy(&self.gpu));
-            l.scaled.iter_mut().for_each(|i| i.destroy(&self.gpu));
-            l.full.destroy(&self.gpu);
+        for l in old_layers {
+            l.destroy(&self.gpu);
         }
         old_combined.iter_mut().for_each(|i| i.destroy(&self.gpu));
         old_scratch.iter_mut().for_each(|i| i.destroy(&self.gpu));
@@ -743,7 +759,14 @@ impl Context {
             engine_output,
         });
         self.retain_pipelines(&keep);
-        self.write_sets()?;
+        if let Err(e) = self.write_sets() {
+            // Without its descriptor sets the plan cannot be recorded: drop it, so AO_Render
+            // answers RESIZE_REQUIRED instead of binding null sets.
+            if let Some(sz) = self.sized.take() {
+                sz.destroy(&self.gpu);
+            }
+            return Err(e);
+        }
         self.log(&format!("resize {}x{}: {report:?}", config.width, config.height));
         Ok(report)
     }
@@ -1372,14 +1395,7 @@ impl Drop for Context {
             h.destroy(&self.gpu);
         }
         if let Some(s) = self.sized.take() {
-            for mut l in s.layers {
-                l.pre.iter_mut().for_each(|i| i.destroy(&self.gpu));
-                l.scaled.iter_mut().for_each(|i| i.destroy(&self.gpu));
-                l.full.destroy(&self.gpu);
-            }
-            for mut i in s.combined.into_iter().chain(s.scratch) {
-                i.destroy(&self.gpu);
-            }
+            s.destroy(&self.gpu);
         }
         if let Some(mut p) = self.patterns.take() {
             p.destroy(&self.gpu);
