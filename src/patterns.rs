@@ -89,12 +89,9 @@ pub fn random_patterns_i8() -> Vec<[i8; 2]> {
     random_patterns()
         .iter()
         .flatten()
-        .map(|o| {
-            [
-                i8::try_from(o[0]).expect("offset fits i8"),
-                i8::try_from(o[1]).expect("offset fits i8"),
-            ]
-        })
+        // Offsets lie in [-16, 16] by construction (a unit test checks it); the clamp only keeps
+        // this library path free of panics.
+        .map(|o| [o[0].clamp(-128, 127) as i8, o[1].clamp(-128, 127) as i8])
         .collect()
 }
 
