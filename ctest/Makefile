@@ -81,9 +81,33 @@ $(BUILD)/harness: harness.c $(HEADER) $(LIB) $(SOLINK) $(STAMP) | $(BUILD)
 
 # The slide's code first (on the embedded device; its summary line starts with "slide:"),
 # then the harness, whose closing line is the last line.
-run: header slide harness
+run: header slide harness badinput
 	$(WITH_ICD) ./$(BUILD)/slide
 	$(WITH_ICD) ./$(BUILD)/harness
+	$(WITH_ICD) ./$(BUILD)/badinput
+	$(MAKE) --no-print-directory check-badinput-table
+
+# The bad-input table (ctest/badinput.c): every entry point given one bad value at a time, on
+# the program's own device with the validation layer.
+.PHONY: badinput check-badinput-table
+badinput: $(BUILD)/badinput
+
+$(BUILD)/badinput: badinput.c $(HEADER) $(LIB) $(SOLINK) $(STAMP) | $(BUILD)
+	$(CC) $(C_STD) $(OPT) $(CPPFLAGS) -o $@ $< $(AO_LIBS) $(VK_LIBS) -lm
+
+# The README carries the table (`badinput --markdown`) between <!-- bad-inputs --> and
+# <!-- /bad-inputs -->; a diff fails. Skipped (with a message) while README.md has no markers.
+README_MD := ../README.md
+check-badinput-table: $(BUILD)/badinput
+	@if ! grep -q '^<!-- bad-inputs -->' $(README_MD); then \
+	  echo "check-badinput-table: $(README_MD) has no <!-- bad-inputs --> markers; skipped"; \
+	else \
+	  ./$(BUILD)/badinput --markdown | grep -v '^$$' > $(BUILD)/badinput-table.md && \
+	  sed -n '/^<!-- bad-inputs -->/,/^<!-- \/bad-inputs -->/p' $(README_MD) | sed '1d;$$d' | grep -v '^$$' \
+	    > $(BUILD)/badinput-readme.md; \
+	  diff -u $(BUILD)/badinput-readme.md $(BUILD)/badinput-table.md \
+	    && echo "check-badinput-table: README.md's table matches badinput --markdown"; \
+	fi
 
 run-slide: slide
 	$(WITH_ICD) ./$(BUILD)/slide

@@ -1,0 +1,1074 @@
+/*
+ * The bad-input table of amd_ao: every entry point given one bad value at a time, on a device
+ * the program owns (Vulkan 1.3 instance with VK_LAYER_KHRONOS_validation and synchronization
+ * validation, a messenger counting every message), the way an engine would pass it.
+ *
+ * Each row of CASES is {name, mutation, expected code, entry point}. The mutation edits a copy
+ * of a valid desc (or swaps in a never-initialised, released or never-resized one, or asks for
+ * a NULL desc / NULL buffer). For every row the program checks:
+ *   - the code is the expected one (no crash: the process survives to the next row);
+ *   - no validation message (the program's messenger and AO_GetValidationMessageCount());
+ *   - for AO_Render, the command buffer stays usable: a barrier is recorded before and after
+ *     the failing call, then it is ended, submitted and waited for, which must succeed without
+ *     a validation message;
+ *   - the context still renders as before: a good AO_Render after the row gives the same bytes
+ *     as the baseline frame (compared byte for byte).
+ * The baseline itself is checked against the host-memory path of the same context (within
+ * 1.5/255) and must show occlusion at the depth step, so a broken render cannot pass.
+ *
+ * What is not in the table, because the library cannot detect it: views of the wrong aspect,
+ * type (2D array, 3D), format, size or sample count (Vulkan has no query of a view's
+ * properties from its handle; the README states these as the caller's contract), and a
+ * command buffer that is not recording (Vulkan has no query of a command buffer's state;
+ * recording into one is undefined behaviour).
+ *
+ *   ./badinput              run the table (one line per row, then "N passed, N failed")
+ *   ./badinput --markdown   print the table as markdown (case | entry point | code); no device
+ *
+ * Environment: AO_BADINPUT_TIMEOUT (seconds before the watchdog aborts; 0 = none; default 60).
+ */
+#define _POSIX_C_SOURCE 200112L /* alarm */
+
+#include "AMD_AO.h"
+
+#include <math.h>
+#include <stdarg.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+#include <vulkan/vulkan.h>
+
+/* ---- Results ------------------------------------------------------------------------------ */
+
+static unsigned g_passed, g_failed, g_messages;
+
+static void report(int ok, const char *name, const char *fmt, ...)
+{
+    if (ok) {
+        printf("ok   %s\n", name);
+        g_passed++;
+    } else {
+        va_list ap;
+        printf("FAIL %s: ", name);
+        va_start(ap, fmt);
+        vprintf(fmt, ap);
+        va_end(ap);
+        printf("\n");
+        g_failed++;
+    }
+    fflush(stdout);
+}
+
+static void summary(void) { printf("%u passed, %u failed\n", g_passed, g_failed); }
+
+static void fatal(const char *what, VkResult r)
+{
+    printf("FAIL badinput setup: %s returned %d\n", what, (int)r);
+    g_failed++;
+    summary();
+    exit(1);
+}
+
+#define VK_OK(call)                                                                                 \
+    do {                                                                                            \
+        VkResult vk_ok_r_ = (call);                                                                 \
+        if (vk_ok_r_ != VK_SUCCESS) fatal(#call, vk_ok_r_);                                         \
+    } while (0)
+
+static const char *code_name(AO_RETURN_CODE c) { return AO_GetReturnCodeString((uint32_t)c); }
+
+/* ---- Vulkan objects ----------------------------------------------------------------------- */
+
+static struct {
+    VkInstance instance;
+    VkDebugUtilsMessengerEXT messenger;
+    VkPhysicalDevice physical;
+    VkPhysicalDeviceMemoryProperties memory;
+    uint32_t max_dim;
+    VkDevice device;
+    uint32_t family;
+    VkQueue queue;
+    VkCommandPool pool;
+    VkCommandBuffer cmd;
+    VkFence fence;
+} g;
+
+static VKAPI_ATTR VkBool32 VKAPI_CALL on_message(VkDebugUtilsMessageSeverityFlagBitsEXT severity,
+                                                 VkDebugUtilsMessageTypeFlagsEXT types,
+                                                 const VkDebugUtilsMessengerCallbackDataEXT *data, void *user)
+{
+    (void)user;
+    (void)types;
+    g_messages++;
+    printf("VALIDATION %s: %s\n", (severity & VK_DEBUG_UTILS_MESSAGE_SEVERITY_ERROR_BIT_EXT) ? "error" : "warning",
+           data && data->pMessage ? data->pMessage : "(no message)");
+    fflush(stdout);
+    return VK_FALSE;
+}
+
+static int has_layer(const char *name)
+{
+    uint32_t n = 0, i;
+    int found = 0;
+    VkLayerProperties *p;
+    if (vkEnumerateInstanceLayerProperties(&n, NULL) != VK_SUCCESS || n == 0) return 0;
+    p = calloc(n, sizeof *p);
+    if (!p) return 0;
+    if (vkEnumerateInstanceLayerProperties(&n, p) == VK_SUCCESS)
+        for (i = 0; i < n; i++)
+            if (strcmp(p[i].layerName, name) == 0) found = 1;
+    free(p);
+    return found;
+}
+
+static void create_instance(void)
+{
+    static const char *layers[] = {"VK_LAYER_KHRONOS_validation"};
+    static const char *exts[] = {VK_EXT_DEBUG_UTILS_EXTENSION_NAME};
+    static const VkValidationFeatureEnableEXT enables[] = {VK_VALIDATION_FEATURE_ENABLE_SYNCHRONIZATION_VALIDATION_EXT};
+    VkApplicationInfo app;
+    VkInstanceCreateInfo info;
+    VkDebugUtilsMessengerCreateInfoEXT dbg;
+    VkValidationFeaturesEXT features;
+    PFN_vkCreateDebugUtilsMessengerEXT create;
+    int layer = has_layer(layers[0]);
+
+    /* Zero validation messages is a pass condition: without the layer the run cannot pass. */
+    report(layer, "VK_LAYER_KHRONOS_validation is installed", "the layer is missing");
+
+    memset(&dbg, 0, sizeof dbg);
+    dbg.sType = VK_STRUCTURE_TYPE_DEBUG_UTILS_MESSENGER_CREATE_INFO_EXT;
+    dbg.messageSeverity = VK_DEBUG_UTILS_MESSAGE_SEVERITY_WARNING_BIT_EXT | VK_DEBUG_UTILS_MESSAGE_SEVERITY_ERROR_BIT_EXT;
+    dbg.messageType = VK_DEBUG_UTILS_MESSAGE_TYPE_VALIDATION_BIT_EXT | VK_DEBUG_UTILS_MESSAGE_TYPE_GENERAL_BIT_EXT;
+    dbg.pfnUserCallback = on_message;
+
+    memset(&features, 0, sizeof features);
+    features.sType = VK_STRUCTURE_TYPE_VALIDATION_FEATURES_EXT;
+    features.enabledValidationFeatureCount = 1;
+    features.pEnabledValidationFeatures = enables;
+    features.pNext = &dbg;
+
+    memset(&app, 0, sizeof app);
+    app.sType = VK_STRUCTURE_TYPE_APPLICATION_INFO;
+    app.pApplicationName = "amd_ao badinput";
+    app.apiVersion = VK_API_VERSION_1_3;
+
+    memset(&info, 0, sizeof info);
+    info.sType = VK_STRUCTURE_TYPE_INSTANCE_CREATE_INFO;
+    info.pApplicationInfo = &app;
+    info.enabledExtensionCount = 1;
+    info.ppEnabledExtensionNames = exts;
+    info.pNext = layer ? (const void *)&features : (const void *)&dbg;
+    if (layer) {
+        info.enabledLayerCount = 1;
+        info.ppEnabledLayerNames = layers;
+    }
+    VK_OK(vkCreateInstance(&info, NULL, &g.instance));
+    create = (PFN_vkCreateDebugUtilsMessengerEXT)vkGetInstanceProcAddr(g.instance, "vkCreateDebugUtilsMessengerEXT");
+    if (!create) fatal("vkGetInstanceProcAddr(vkCreateDebugUtilsMessengerEXT)", VK_ERROR_EXTENSION_NOT_PRESENT);
+    VK_OK(create(g.instance, &dbg, NULL, &g.messenger));
+}
+
+static void create_device(void)
+{
+    uint32_t n = 0, i, f;
+    VkPhysicalDevice list[16];
+    VkPhysicalDeviceVulkan13Features f13;
+    VkPhysicalDeviceFeatures2 f2;
+    VkDeviceQueueCreateInfo queue;
+    VkDeviceCreateInfo info;
+    VkCommandPoolCreateInfo pool;
+    VkCommandBufferAllocateInfo alloc;
+    VkFenceCreateInfo fence;
+    float priority = 1.0f;
+
+    VK_OK(vkEnumeratePhysicalDevices(g.instance, &n, NULL));
+    if (n > 16) n = 16;
+    if (n == 0) fatal("vkEnumeratePhysicalDevices (no device)", VK_ERROR_INITIALIZATION_FAILED);
+    {
+        VkResult r = vkEnumeratePhysicalDevices(g.instance, &n, list);
+        if (r != VK_SUCCESS && r != VK_INCOMPLETE) fatal("vkEnumeratePhysicalDevices", r);
+    }
+    for (i = 0; i < n && !g.physical; i++) {
+        VkPhysicalDeviceProperties props;
+        VkQueueFamilyProperties fams[16];
+        uint32_t nf = 16;
+        vkGetPhysicalDeviceProperties(list[i], &props);
+        if (props.apiVersion < VK_API_VERSION_1_3) continue;
+        vkGetPhysicalDeviceQueueFamilyProperties(list[i], &nf, fams);
+        for (f = 0; f < nf; f++)
+            if ((fams[f].queueFlags & (VK_QUEUE_GRAPHICS_BIT | VK_QUEUE_COMPUTE_BIT)) ==
+                (VK_QUEUE_GRAPHICS_BIT | VK_QUEUE_COMPUTE_BIT)) {
+                g.physical = list[i];
+                g.family = f;
+                g.max_dim = props.limits.maxImageDimension2D;
+                printf("# device: %s, maxImageDimension2D %u\n", props.deviceName, g.max_dim);
+                break;
+            }
+    }
+    if (!g.physical) fatal("no Vulkan 1.3 device with a graphics+compute queue", VK_ERROR_INITIALIZATION_FAILED);
+    vkGetPhysicalDeviceMemoryProperties(g.physical, &g.memory);
+
+    memset(&f13, 0, sizeof f13);
+    f13.sType = VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_3_FEATURES;
+    f13.dynamicRendering = VK_TRUE;
+    memset(&f2, 0, sizeof f2);
+    f2.sType = VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2;
+    f2.pNext = &f13;
+    f2.features.shaderStorageImageExtendedFormats = VK_TRUE;
+    memset(&queue, 0, sizeof queue);
+    queue.sType = VK_STRUCTURE_TYPE_DEVICE_QUEUE_CREATE_INFO;
+    queue.queueFamilyIndex = g.family;
+    queue.queueCount = 1;
+    queue.pQueuePriorities = &priority;
+    memset(&info, 0, sizeof info);
+    info.sType = VK_STRUCTURE_TYPE_DEVICE_CREATE_INFO;
+    info.pNext = &f2;
+    info.queueCreateInfoCount = 1;
+    info.pQueueCreateInfos = &queue;
+    VK_OK(vkCreateDevice(g.physical, &info, NULL, &g.device));
+    vkGetDeviceQueue(g.device, g.family, 0, &g.queue);
+
+    memset(&pool, 0, sizeof pool);
+    pool.sType = VK_STRUCTURE_TYPE_COMMAND_POOL_CREATE_INFO;
+    pool.flags = VK_COMMAND_POOL_CREATE_RESET_COMMAND_BUFFER_BIT;
+    pool.queueFamilyIndex = g.family;
+    VK_OK(vkCreateCommandPool(g.device, &pool, NULL, &g.pool));
+    memset(&alloc, 0, sizeof alloc);
+    alloc.sType = VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO;
+    alloc.commandPool = g.pool;
+    alloc.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
+    alloc.commandBufferCount = 1;
+    VK_OK(vkAllocateCommandBuffers(g.device, &alloc, &g.cmd));
+    memset(&fence, 0, sizeof fence);
+    fence.sType = VK_STRUCTURE_TYPE_FENCE_CREATE_INFO;
+    VK_OK(vkCreateFence(g.device, &fence, NULL, &g.fence));
+}
+
+static uint32_t memory_type(uint32_t bits, VkMemoryPropertyFlags want)
+{
+    uint32_t i;
+    for (i = 0; i < g.memory.memoryTypeCount; i++)
+        if ((bits & (1u << i)) && (g.memory.memoryTypes[i].propertyFlags & want) == want) return i;
+    fatal("no suitable memory type", VK_ERROR_OUT_OF_DEVICE_MEMORY);
+    return 0;
+}
+
+typedef struct {
+    VkImage image;
+    VkDeviceMemory memory;
+    VkImageView view;
+} Image;
+
+typedef struct {
+    VkBuffer buffer;
+    VkDeviceMemory memory;
+    void *mapped;
+} Buffer;
+
+static void image_create(Image *img, VkFormat format, uint32_t w, uint32_t h, VkImageUsageFlags usage,
+                         VkImageAspectFlags aspect)
+{
+    VkImageCreateInfo info;
+    VkMemoryRequirements req;
+    VkMemoryAllocateInfo alloc;
+    VkImageViewCreateInfo view;
+    memset(&info, 0, sizeof info);
+    info.sType = VK_STRUCTURE_TYPE_IMAGE_CREATE_INFO;
+    info.imageType = VK_IMAGE_TYPE_2D;
+    info.format = format;
+    info.extent.width = w;
+    info.extent.height = h;
+    info.extent.depth = 1;
+    info.mipLevels = 1;
+    info.arrayLayers = 1;
+    info.samples = VK_SAMPLE_COUNT_1_BIT;
+    info.tiling = VK_IMAGE_TILING_OPTIMAL;
+    info.usage = usage;
+    info.initialLayout = VK_IMAGE_LAYOUT_UNDEFINED;
+    VK_OK(vkCreateImage(g.device, &info, NULL, &img->image));
+    vkGetImageMemoryRequirements(g.device, img->image, &req);
+    memset(&alloc, 0, sizeof alloc);
+    alloc.sType = VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO;
+    alloc.allocationSize = req.size;
+    alloc.memoryTypeIndex = memory_type(req.memoryTypeBits, VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT);
+    VK_OK(vkAllocateMemory(g.device, &alloc, NULL, &img->memory));
+    VK_OK(vkBindImageMemory(g.device, img->image, img->memory, 0));
+    memset(&view, 0, sizeof view);
+    view.sType = VK_STRUCTURE_TYPE_IMAGE_VIEW_CREATE_INFO;
+    view.image = img->image;
+    view.viewType = VK_IMAGE_VIEW_TYPE_2D;
+    view.format = format;
+    view.subresourceRange.aspectMask = aspect;
+    view.subresourceRange.levelCount = 1;
+    view.subresourceRange.layerCount = 1;
+    VK_OK(vkCreateImageView(g.device, &view, NULL, &img->view));
+}
+
+static void image_destroy(Image *img)
+{
+    vkDestroyImageView(g.device, img->view, NULL);
+    vkDestroyImage(g.device, img->image, NULL);
+    vkFreeMemory(g.device, img->memory, NULL);
+}
+
+static void buffer_create(Buffer *b, VkDeviceSize size, VkBufferUsageFlags usage)
+{
+    VkBufferCreateInfo info;
+    VkMemoryRequirements req;
+    VkMemoryAllocateInfo alloc;
+    memset(&info, 0, sizeof info);
+    info.sType = VK_STRUCTURE_TYPE_BUFFER_CREATE_INFO;
+    info.size = size;
+    info.usage = usage;
+    VK_OK(vkCreateBuffer(g.device, &info, NULL, &b->buffer));
+    vkGetBufferMemoryRequirements(g.device, b->buffer, &req);
+    memset(&alloc, 0, sizeof alloc);
+    alloc.sType = VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO;
+    alloc.allocationSize = req.size;
+    alloc.memoryTypeIndex =
+        memory_type(req.memoryTypeBits, VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT);
+    VK_OK(vkAllocateMemory(g.device, &alloc, NULL, &b->memory));
+    VK_OK(vkBindBufferMemory(g.device, b->buffer, b->memory, 0));
+    VK_OK(vkMapMemory(g.device, b->memory, 0, VK_WHOLE_SIZE, 0, &b->mapped));
+}
+
+static void buffer_destroy(Buffer *b)
+{
+    vkUnmapMemory(g.device, b->memory);
+    vkDestroyBuffer(g.device, b->buffer, NULL);
+    vkFreeMemory(g.device, b->memory, NULL);
+}
+
+static void begin_cmd(void)
+{
+    VkCommandBufferBeginInfo begin;
+    memset(&begin, 0, sizeof begin);
+    begin.sType = VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO;
+    begin.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
+    VK_OK(vkBeginCommandBuffer(g.cmd, &begin));
+}
+
+/* Ends, submits and waits (bounded: 20 s); returns the first failing VkResult. */
+static VkResult submit_and_wait(void)
+{
+    VkSubmitInfo submit;
+    VkResult r = vkEndCommandBuffer(g.cmd);
+    if (r != VK_SUCCESS) return r;
+    memset(&submit, 0, sizeof submit);
+    submit.sType = VK_STRUCTURE_TYPE_SUBMIT_INFO;
+    submit.commandBufferCount = 1;
+    submit.pCommandBuffers = &g.cmd;
+    r = vkQueueSubmit(g.queue, 1, &submit, g.fence);
+    if (r != VK_SUCCESS) return r;
+    r = vkWaitForFences(g.device, 1, &g.fence, VK_TRUE, 20ull * 1000 * 1000 * 1000);
+    if (r != VK_SUCCESS) return r;
+    return vkResetFences(g.device, 1, &g.fence);
+}
+
+static void barrier(VkImage image, VkImageAspectFlags aspect, VkImageLayout from, VkImageLayout to, VkAccessFlags src_access,
+                    VkAccessFlags dst_access, VkPipelineStageFlags src_stage, VkPipelineStageFlags dst_stage)
+{
+    VkImageMemoryBarrier b;
+    memset(&b, 0, sizeof b);
+    b.sType = VK_STRUCTURE_TYPE_IMAGE_MEMORY_BARRIER;
+    b.srcAccessMask = src_access;
+    b.dstAccessMask = dst_access;
+    b.oldLayout = from;
+    b.newLayout = to;
+    b.srcQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
+    b.dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
+    b.image = image;
+    b.subresourceRange.aspectMask = aspect;
+    b.subresourceRange.levelCount = 1;
+    b.subresourceRange.layerCount = 1;
+    vkCmdPipelineBarrier(g.cmd, src_stage, dst_stage, 0, 0, NULL, 0, NULL, 1, &b);
+}
+
+static void copy_to_image(VkBuffer src, VkImage dst, VkImageAspectFlags aspect, uint32_t w, uint32_t h)
+{
+    VkBufferImageCopy region;
+    memset(&region, 0, sizeof region);
+    region.imageSubresource.aspectMask = aspect;
+    region.imageSubresource.layerCount = 1;
+    region.imageExtent.width = w;
+    region.imageExtent.height = h;
+    region.imageExtent.depth = 1;
+    vkCmdCopyBufferToImage(g.cmd, src, dst, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1, &region);
+}
+
+/* ---- The frame ---------------------------------------------------------------------------- */
+
+/* Small and not a multiple of the 32x32 tile. */
+#define W 40u
+#define H 24u
+#define TEXELS ((size_t)W * H)
+#define NEAR_PLANE 0.1f
+#define FAR_PLANE 1000.0f
+
+static const VkAccessFlags ATTACHMENT_RW = VK_ACCESS_COLOR_ATTACHMENT_READ_BIT | VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT;
+
+static struct {
+    Image depth;  /* D32_SFLOAT, kept in DEPTH_STENCIL_READ_ONLY_OPTIMAL after the upload */
+    Image normal; /* R32G32B32A32_SFLOAT, kept in SHADER_READ_ONLY_OPTIMAL */
+    Image out;    /* R8G8B8A8_UNORM */
+    Buffer readback;
+    float depth_host[TEXELS];
+    float normal_host[TEXELS * 4];
+} t;
+
+/* Hardware depth of view z for the Vulkan [0,1] projection (1 = far). */
+static float hw_depth(float z) { return FAR_PLANE * (z - NEAR_PLANE) / (z * (FAR_PLANE - NEAR_PLANE)); }
+
+/* A wall at z = 5 with its right half stepped forward to z = 3.5 (occlusion at the step); the
+   top four rows are sky (depth 1). Normals face the camera, AMD's encoding (n + 0.5). */
+static void scene_fill(void)
+{
+    uint32_t x, y;
+    for (y = 0; y < H; y++)
+        for (x = 0; x < W; x++) {
+            size_t i = (size_t)y * W + x;
+            t.depth_host[i] = y < 4 ? 1.0f : hw_depth(x < W / 2 ? 5.0f : 3.5f);
+            t.normal_host[i * 4 + 0] = 0.5f;
+            t.normal_host[i * 4 + 1] = 0.5f;
+            t.normal_host[i * 4 + 2] = 0.0f;
+            t.normal_host[i * 4 + 3] = 1.0f;
+        }
+}
+
+/* Creates the images and uploads depth and normals once; they stay in their read layouts. */
+static void targets_create(void)
+{
+    Buffer up;
+    image_create(&t.depth, VK_FORMAT_D32_SFLOAT, W, H,
+                 VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT | VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT,
+                 VK_IMAGE_ASPECT_DEPTH_BIT);
+    image_create(&t.normal, VK_FORMAT_R32G32B32A32_SFLOAT, W, H, VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT,
+                 VK_IMAGE_ASPECT_COLOR_BIT);
+    image_create(&t.out, VK_FORMAT_R8G8B8A8_UNORM, W, H, VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT,
+                 VK_IMAGE_ASPECT_COLOR_BIT);
+    buffer_create(&t.readback, TEXELS * 4, VK_BUFFER_USAGE_TRANSFER_DST_BIT);
+    buffer_create(&up, TEXELS * 20, VK_BUFFER_USAGE_TRANSFER_SRC_BIT);
+    memcpy(up.mapped, t.depth_host, TEXELS * 4);
+    memcpy((char *)up.mapped + TEXELS * 4, t.normal_host, TEXELS * 16);
+    begin_cmd();
+    barrier(t.depth.image, VK_IMAGE_ASPECT_DEPTH_BIT, VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 0,
+            VK_ACCESS_TRANSFER_WRITE_BIT, VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT);
+    barrier(t.normal.image, VK_IMAGE_ASPECT_COLOR_BIT, VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 0,
+            VK_ACCESS_TRANSFER_WRITE_BIT, VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT);
+    copy_to_image(up.buffer, t.depth.image, VK_IMAGE_ASPECT_DEPTH_BIT, W, H);
+    {
+        VkBufferImageCopy region;
+        memset(&region, 0, sizeof region);
+        region.bufferOffset = TEXELS * 4;
+        region.imageSubresource.aspectMask = VK_IMAGE_ASPECT_COLOR_BIT;
+        region.imageSubresource.layerCount = 1;
+        region.imageExtent.width = W;
+        region.imageExtent.height = H;
+        region.imageExtent.depth = 1;
+        vkCmdCopyBufferToImage(g.cmd, up.buffer, t.normal.image, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1, &region);
+    }
+    barrier(t.depth.image, VK_IMAGE_ASPECT_DEPTH_BIT, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL,
+            VK_IMAGE_LAYOUT_DEPTH_STENCIL_READ_ONLY_OPTIMAL, VK_ACCESS_TRANSFER_WRITE_BIT, VK_ACCESS_SHADER_READ_BIT,
+            VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT);
+    barrier(t.normal.image, VK_IMAGE_ASPECT_COLOR_BIT, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL,
+            VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL, VK_ACCESS_TRANSFER_WRITE_BIT, VK_ACCESS_SHADER_READ_BIT,
+            VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT);
+    VK_OK(submit_and_wait());
+    buffer_destroy(&up);
+}
+
+static void targets_destroy(void)
+{
+    image_destroy(&t.depth);
+    image_destroy(&t.normal);
+    image_destroy(&t.out);
+    buffer_destroy(&t.readback);
+}
+
+/* Points a desc at the frame's views, in the layouts they are in (what a good frame passes). */
+static void set_frame(AO_DESC *d)
+{
+    d->m_pDeviceContext = g.cmd;
+    d->m_pSrvDepth = t.depth.view;
+    d->m_SrvDepthLayout = VK_IMAGE_LAYOUT_DEPTH_STENCIL_READ_ONLY_OPTIMAL;
+    d->m_NormalOption = AO_NORMAL_OPTION_READ_FROM_NORMAL_SRV;
+    d->m_pSrvNormal = t.normal.view;
+    d->m_SrvNormalLayout = VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL;
+    d->m_pRtvOutputAO = t.out.view;
+    d->m_RtvOutputFormat = VK_FORMAT_R8G8B8A8_UNORM;
+    d->m_pRtvOutputImage = VK_NULL_HANDLE;
+    d->m_RtvOutputLayoutBefore = VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL;
+    d->m_RtvOutputLayoutAfter = VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL;
+    d->m_SrvSize.x = W;
+    d->m_SrvSize.y = H;
+    d->m_Camera.m_Aspect = (float)W / (float)H;
+    d->m_Camera.m_NearPlane = NEAR_PLANE;
+    d->m_Camera.m_FarPlane = FAR_PLANE;
+}
+
+/* One good engine frame: output to COLOR_ATTACHMENT_OPTIMAL, AO_Render, copy out. */
+static AO_RETURN_CODE good_frame(const AO_DESC *d, uint8_t *rgba)
+{
+    AO_RETURN_CODE code;
+    VkResult r;
+    begin_cmd();
+    barrier(t.out.image, VK_IMAGE_ASPECT_COLOR_BIT, VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL, 0,
+            ATTACHMENT_RW, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT);
+    code = AO_Render(d);
+    if (code == AO_RETURN_CODE_SUCCESS) {
+        VkBufferImageCopy region;
+        VkBufferMemoryBarrier to_host;
+        barrier(t.out.image, VK_IMAGE_ASPECT_COLOR_BIT, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL,
+                VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT, VK_ACCESS_TRANSFER_READ_BIT,
+                VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT);
+        memset(&region, 0, sizeof region);
+        region.imageSubresource.aspectMask = VK_IMAGE_ASPECT_COLOR_BIT;
+        region.imageSubresource.layerCount = 1;
+        region.imageExtent.width = W;
+        region.imageExtent.height = H;
+        region.imageExtent.depth = 1;
+        vkCmdCopyImageToBuffer(g.cmd, t.out.image, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, t.readback.buffer, 1, &region);
+        memset(&to_host, 0, sizeof to_host);
+        to_host.sType = VK_STRUCTURE_TYPE_BUFFER_MEMORY_BARRIER;
+        to_host.srcAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT;
+        to_host.dstAccessMask = VK_ACCESS_HOST_READ_BIT;
+        to_host.srcQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
+        to_host.dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
+        to_host.buffer = t.readback.buffer;
+        to_host.size = VK_WHOLE_SIZE;
+        vkCmdPipelineBarrier(g.cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_HOST_BIT, 0, 0, NULL, 1, &to_host, 0,
+                             NULL);
+    }
+    r = submit_and_wait();
+    if (r != VK_SUCCESS) fatal("submit of a good frame", r);
+    if (code == AO_RETURN_CODE_SUCCESS) memcpy(rgba, t.readback.mapped, TEXELS * 4);
+    return code;
+}
+
+/* ---- The table ------------------------------------------------------------------------------ */
+
+typedef enum {
+    EP_GET_DEFAULT_DESC,
+    EP_INITIALIZE,
+    EP_RESIZE,
+    EP_RENDER,
+    EP_CHANGE_LOW_RESOLUTION,
+    EP_RELEASE,
+    EP_RENDER_HOST_MEMORY,
+    EP_GET_TIMINGS,
+    EP_GET_DEVICE_NAME
+} Entry;
+
+static const char *const ENTRY_NAMES[] = {"AO_GetDefaultDesc", "AO_Initialize",          "AO_Resize",
+                                          "AO_Render",         "AO_ChangeLowResolution", "AO_Release",
+                                          "AO_RenderHostMemory", "AO_GetTimings",        "AO_GetDeviceName"};
+
+/* What a mutation may change besides the desc: the other arguments of the entry point. */
+typedef struct {
+    const float *depth, *normals;
+    float *ao;
+    AO_TIMINGS *timings;
+    char *name;
+    uint32_t name_size;
+} Args;
+
+/* The descs a mutation may start from instead of the live one. */
+static struct {
+    AO_DESC fresh;    /* defaults + the engine's handles, never initialised */
+    AO_DESC released; /* initialised on the engine device, then released */
+    AO_DESC unsized;  /* initialised with m_pQueue NULL, never resized */
+} base;
+
+/* Returns the desc to pass (NULL: pass a NULL desc). `d` is a copy of the live desc. */
+typedef AO_DESC *(*Mutation)(AO_DESC *d, Args *a);
+
+typedef struct {
+    const char *name;
+    Mutation mutate;
+    AO_RETURN_CODE expected;
+    Entry entry;
+} Case;
+
+#define MUT(fn, ...)                                                                                \
+    static AO_DESC *fn(AO_DESC *d, Args *a)                                                         \
+    {                                                                                               \
+        (void)a;                                                                                    \
+        __VA_ARGS__;                                                                                \
+        return d;                                                                                   \
+    }
+
+static AO_DESC *null_desc(AO_DESC *d, Args *a)
+{
+    (void)d;
+    (void)a;
+    return NULL;
+}
+
+/* Lifecycle. */
+MUT(use_fresh, *d = base.fresh)
+MUT(use_released, *d = base.released)
+MUT(use_unsized, *d = base.unsized)
+MUT(unchanged, (void)d)
+MUT(fresh_no_instance, *d = base.fresh; d->m_pInstance = VK_NULL_HANDLE)
+MUT(fresh_no_physical, *d = base.fresh; d->m_pPhysicalDevice = VK_NULL_HANDLE)
+MUT(fresh_no_instance_physical, *d = base.fresh; d->m_pInstance = VK_NULL_HANDLE; d->m_pPhysicalDevice = VK_NULL_HANDLE)
+/* Handles and pointers. */
+MUT(no_cmd, d->m_pDeviceContext = VK_NULL_HANDLE)
+MUT(no_depth, d->m_pSrvDepth = VK_NULL_HANDLE)
+MUT(no_output, d->m_pRtvOutputAO = VK_NULL_HANDLE)
+MUT(no_normal, d->m_pSrvNormal = VK_NULL_HANDLE)
+MUT(no_image_before_ne_after, d->m_RtvOutputLayoutAfter = VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL)
+MUT(host_no_depth, a->depth = NULL)
+MUT(host_no_ao, a->ao = NULL)
+MUT(host_no_normals, a->normals = NULL)
+MUT(timings_null, a->timings = NULL)
+MUT(name_null, a->name = NULL)
+MUT(name_size_0, a->name_size = 0)
+/* Layouts. */
+MUT(depth_layout_undefined, d->m_SrvDepthLayout = VK_IMAGE_LAYOUT_UNDEFINED)
+MUT(depth_layout_transfer_dst, d->m_SrvDepthLayout = VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL)
+MUT(depth_layout_attachment, d->m_SrvDepthLayout = VK_IMAGE_LAYOUT_DEPTH_STENCIL_ATTACHMENT_OPTIMAL)
+MUT(depth_layout_raw, d->m_SrvDepthLayout = (VkImageLayout)0x7fffffff)
+MUT(normal_layout_undefined, d->m_SrvNormalLayout = VK_IMAGE_LAYOUT_UNDEFINED)
+MUT(normal_layout_color, d->m_SrvNormalLayout = VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL)
+MUT(normal_layout_raw, d->m_SrvNormalLayout = (VkImageLayout)0x7fffffff)
+MUT(out_layout_transfer_dst, d->m_RtvOutputLayoutBefore = d->m_RtvOutputLayoutAfter = VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL)
+MUT(out_layout_shader_read, d->m_RtvOutputLayoutBefore = d->m_RtvOutputLayoutAfter = VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL)
+MUT(out_layout_undefined, d->m_RtvOutputLayoutBefore = d->m_RtvOutputLayoutAfter = VK_IMAGE_LAYOUT_UNDEFINED)
+MUT(out_layout_raw, d->m_RtvOutputLayoutBefore = d->m_RtvOutputLayoutAfter = (VkImageLayout)0x7fffffff)
+MUT(img_after_undefined, d->m_pRtvOutputImage = t.out.image; d->m_RtvOutputLayoutBefore = VK_IMAGE_LAYOUT_UNDEFINED;
+    d->m_RtvOutputLayoutAfter = VK_IMAGE_LAYOUT_UNDEFINED)
+MUT(img_after_preinitialized, d->m_pRtvOutputImage = t.out.image; d->m_RtvOutputLayoutBefore = VK_IMAGE_LAYOUT_UNDEFINED;
+    d->m_RtvOutputLayoutAfter = VK_IMAGE_LAYOUT_PREINITIALIZED)
+MUT(img_after_depth, d->m_pRtvOutputImage = t.out.image; d->m_RtvOutputLayoutBefore = VK_IMAGE_LAYOUT_UNDEFINED;
+    d->m_RtvOutputLayoutAfter = VK_IMAGE_LAYOUT_DEPTH_STENCIL_ATTACHMENT_OPTIMAL)
+MUT(img_before_preinitialized, d->m_pRtvOutputImage = t.out.image; d->m_RtvOutputLayoutBefore = VK_IMAGE_LAYOUT_PREINITIALIZED;
+    d->m_RtvOutputLayoutAfter = VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL)
+MUT(img_before_raw, d->m_pRtvOutputImage = t.out.image; d->m_RtvOutputLayoutBefore = (VkImageLayout)0x7fffffff;
+    d->m_RtvOutputLayoutAfter = VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL)
+/* Sizes. */
+MUT(width_0, d->m_SrvSize.x = 0)
+MUT(height_0, d->m_SrvSize.y = 0)
+MUT(width_over, d->m_SrvSize.x = g.max_dim + 1)
+MUT(height_over, d->m_SrvSize.y = g.max_dim + 1)
+MUT(size_max_u32, d->m_SrvSize.x = 0xffffffffu; d->m_SrvSize.y = 0xffffffffu)
+MUT(size_other, d->m_SrvSize.x = W + 1)
+/* Enums: one past the last, and a raw 0x7fffffff (and below NONE for the signed ones). */
+MUT(normal_option_2, d->m_NormalOption = 2)
+MUT(normal_option_raw, d->m_NormalOption = 0x7fffffff)
+MUT(normal_decode_3, d->m_NormalDecode = 3)
+MUT(normal_decode_raw, d->m_NormalDecode = 0x7fffffff)
+MUT(fov_mode_2, d->m_FovMode = 2)
+MUT(fov_mode_raw, d->m_FovMode = 0x7fffffff)
+MUT(upsample_2, d->m_UpsampleMode = 2)
+MUT(upsample_raw, d->m_UpsampleMode = 0x7fffffff)
+MUT(channels_16, d->m_OutputChannelsFlag = 16)
+MUT(channels_raw, d->m_OutputChannelsFlag = 0x7fffffff)
+MUT(layer0_process_4, d->m_LayerProcess[0] = 4)
+MUT(layer1_process_raw, d->m_LayerProcess[1] = 0x7fffffff)
+MUT(layer2_process_m2, d->m_LayerProcess[2] = -2)
+MUT(layer0_samples_4, d->m_SampleCount[0] = 4)
+MUT(layer1_samples_raw, d->m_SampleCount[1] = 0x7fffffff)
+MUT(layer2_samples_u32, d->m_SampleCount[2] = 0x80000000u)
+MUT(layer0_taps_3, d->m_TapType[0] = 3)
+MUT(layer1_taps_raw, d->m_TapType[1] = 0x7fffffff)
+MUT(layer0_blur_4, d->m_BilateralBlurRadius[0] = 4)
+MUT(layer1_blur_m2, d->m_BilateralBlurRadius[1] = -2)
+MUT(layer2_blur_raw, d->m_BilateralBlurRadius[2] = 0x7fffffff)
+MUT(format_r8g8, d->m_RtvOutputFormat = VK_FORMAT_R8G8_UNORM)
+MUT(format_d32, d->m_RtvOutputFormat = VK_FORMAT_D32_SFLOAT)
+MUT(format_raw, d->m_RtvOutputFormat = (VkFormat)0x7fffffff)
+MUT(capture, d->m_EnableCapture = true)
+/* Camera. */
+MUT(fov_nan, d->m_Camera.m_Fov = NAN)
+MUT(fov_inf, d->m_Camera.m_Fov = INFINITY)
+MUT(fov_0, d->m_Camera.m_Fov = 0.0f)
+MUT(fov_neg, d->m_Camera.m_Fov = -0.5f)
+MUT(fov_pi, d->m_Camera.m_Fov = 3.14159274f)
+MUT(fov_amd_undefined, d->m_Camera.m_Fov = 2.0f; d->m_Camera.m_Aspect = 1.6f)
+MUT(aspect_nan, d->m_Camera.m_Aspect = NAN)
+MUT(aspect_0, d->m_Camera.m_Aspect = 0.0f)
+MUT(aspect_neg, d->m_Camera.m_Aspect = -1.0f)
+MUT(aspect_inf, d->m_Camera.m_Aspect = INFINITY)
+MUT(near_nan, d->m_Camera.m_NearPlane = NAN)
+MUT(near_0, d->m_Camera.m_NearPlane = 0.0f)
+MUT(near_neg, d->m_Camera.m_NearPlane = -0.1f)
+MUT(far_nan, d->m_Camera.m_FarPlane = NAN)
+MUT(far_inf, d->m_Camera.m_FarPlane = INFINITY)
+MUT(far_neg, d->m_Camera.m_FarPlane = -1000.0f)
+MUT(near_eq_far, d->m_Camera.m_FarPlane = d->m_Camera.m_NearPlane)
+MUT(near_gt_far, d->m_Camera.m_NearPlane = 10.0f; d->m_Camera.m_FarPlane = 5.0f)
+/* Layer parameters (layers 1 and 2 are off but still validated). */
+MUT(fade_eq_discard, d->m_ViewDistanceFade[0] = d->m_ViewDistanceDiscard[0])
+MUT(fade_gt_discard, d->m_ViewDistanceFade[1] = 200.0f)
+MUT(fade_neg, d->m_ViewDistanceFade[0] = -1.0f)
+MUT(fade_nan, d->m_ViewDistanceFade[2] = NAN)
+MUT(discard_0, d->m_ViewDistanceDiscard[0] = 0.0f; d->m_ViewDistanceFade[0] = 0.0f)
+MUT(discard_inf, d->m_ViewDistanceDiscard[0] = INFINITY)
+MUT(scale_0, d->m_MultiResLayerScale[0] = 0.0f)
+MUT(scale_neg, d->m_MultiResLayerScale[1] = -0.5f)
+MUT(scale_over_1, d->m_MultiResLayerScale[0] = 1.0001f)
+MUT(scale_nan, d->m_MultiResLayerScale[2] = NAN)
+MUT(scale_inf, d->m_MultiResLayerScale[1] = INFINITY)
+MUT(reject_neg, d->m_RejectRadius[0] = -0.8f)
+MUT(reject_0, d->m_RejectRadius[1] = 0.0f)
+MUT(reject_nan, d->m_RejectRadius[0] = NAN)
+MUT(accept_neg, d->m_AcceptRadius[0] = -0.003f)
+MUT(accept_nan, d->m_AcceptRadius[2] = NAN)
+MUT(recip_fade_0, d->m_RecipFadeOutDist[0] = 0.0f)
+MUT(recip_fade_nan, d->m_RecipFadeOutDist[1] = NAN)
+MUT(intensity_nan, d->m_LinearIntensity[0] = NAN)
+MUT(intensity_neg, d->m_LinearIntensity[0] = -0.6f)
+MUT(normal_scale_neg, d->m_NormalScale[0] = -0.1f)
+MUT(normal_scale_nan, d->m_NormalScale[1] = NAN)
+MUT(pow_0, d->m_PowIntensity[0] = 0.0f)
+MUT(pow_nan, d->m_PowIntensity[2] = NAN)
+MUT(threshold_neg, d->m_DepthUpsampleThreshold[0] = -0.05f)
+MUT(threshold_nan, d->m_DepthUpsampleThreshold[1] = NAN)
+/* Configuration changes an entry point refuses. */
+MUT(layer1_on, d->m_LayerProcess[1] = AO_LAYER_PROCESS_DEINTERLEAVE_NONE)
+MUT(samples_changed, d->m_SampleCount[0] = AO_SAMPLE_COUNT_MEDIUM)
+MUT(normals_off, d->m_NormalOption = AO_NORMAL_OPTION_NONE)
+MUT(format_changed, d->m_RtvOutputFormat = VK_FORMAT_R8_UNORM)
+MUT(layer0_changed, d->m_LayerProcess[0] = AO_LAYER_PROCESS_DEINTERLEAVE_2)
+
+#define IA AO_RETURN_CODE_INVALID_ARGUMENT
+#define IP AO_RETURN_CODE_INVALID_POINTER
+
+static const Case CASES[] = {
+    /* NULL desc, every entry point that takes one. */
+    {"NULL desc", null_desc, IP, EP_GET_DEFAULT_DESC},
+    {"NULL desc", null_desc, IP, EP_INITIALIZE},
+    {"NULL desc", null_desc, IP, EP_RESIZE},
+    {"NULL desc", null_desc, IP, EP_RENDER},
+    {"NULL desc", null_desc, IP, EP_CHANGE_LOW_RESOLUTION},
+    {"NULL desc", null_desc, IP, EP_RELEASE},
+    {"NULL desc", null_desc, IP, EP_RENDER_HOST_MEMORY},
+    {"NULL desc", null_desc, IP, EP_GET_TIMINGS},
+    {"NULL desc", null_desc, IP, EP_GET_DEVICE_NAME},
+    /* NULL handles and buffers. */
+    {"m_pDevice set, m_pInstance NULL", fresh_no_instance, AO_RETURN_CODE_INVALID_DEVICE, EP_INITIALIZE},
+    {"m_pDevice set, m_pPhysicalDevice NULL", fresh_no_physical, AO_RETURN_CODE_INVALID_DEVICE, EP_INITIALIZE},
+    {"m_pDevice set, m_pInstance and m_pPhysicalDevice NULL", fresh_no_instance_physical, AO_RETURN_CODE_INVALID_DEVICE,
+     EP_INITIALIZE},
+    {"m_pDeviceContext NULL", no_cmd, AO_RETURN_CODE_INVALID_DEVICE_CONTEXT, EP_RENDER},
+    {"m_pSrvDepth NULL", no_depth, IP, EP_RENDER},
+    {"m_pRtvOutputAO NULL", no_output, IP, EP_RENDER},
+    {"m_pSrvNormal NULL with READ_FROM_NORMAL_SRV", no_normal, IP, EP_RENDER},
+    {"m_pRtvOutputImage NULL with Before != After", no_image_before_ne_after, IA, EP_RENDER},
+    {"m_pQueue NULL at AO_Initialize", use_unsized, IP, EP_RENDER_HOST_MEMORY},
+    {"depth buffer NULL", host_no_depth, IP, EP_RENDER_HOST_MEMORY},
+    {"ao_out buffer NULL", host_no_ao, IP, EP_RENDER_HOST_MEMORY},
+    {"normals buffer NULL with READ_FROM_NORMAL_SRV", host_no_normals, IP, EP_RENDER_HOST_MEMORY},
+    {"timings NULL", timings_null, IP, EP_GET_TIMINGS},
+    {"name NULL", name_null, IP, EP_GET_DEVICE_NAME},
+    {"name size 0", name_size_0, IA, EP_GET_DEVICE_NAME},
+    /* Layouts. */
+    {"m_SrvDepthLayout UNDEFINED", depth_layout_undefined, IA, EP_RENDER},
+    {"m_SrvDepthLayout TRANSFER_DST_OPTIMAL", depth_layout_transfer_dst, IA, EP_RENDER},
+    {"m_SrvDepthLayout DEPTH_STENCIL_ATTACHMENT_OPTIMAL", depth_layout_attachment, IA, EP_RENDER},
+    {"m_SrvDepthLayout 0x7fffffff", depth_layout_raw, IA, EP_RENDER},
+    {"m_SrvNormalLayout UNDEFINED", normal_layout_undefined, IA, EP_RENDER},
+    {"m_SrvNormalLayout COLOR_ATTACHMENT_OPTIMAL", normal_layout_color, IA, EP_RENDER},
+    {"m_SrvNormalLayout 0x7fffffff", normal_layout_raw, IA, EP_RENDER},
+    {"no image, output layouts TRANSFER_DST_OPTIMAL", out_layout_transfer_dst, IA, EP_RENDER},
+    {"no image, output layouts SHADER_READ_ONLY_OPTIMAL", out_layout_shader_read, IA, EP_RENDER},
+    {"no image, output layouts UNDEFINED", out_layout_undefined, IA, EP_RENDER},
+    {"no image, output layouts 0x7fffffff", out_layout_raw, IA, EP_RENDER},
+    {"image, m_RtvOutputLayoutAfter UNDEFINED", img_after_undefined, IA, EP_RENDER},
+    {"image, m_RtvOutputLayoutAfter PREINITIALIZED", img_after_preinitialized, IA, EP_RENDER},
+    {"image, m_RtvOutputLayoutAfter DEPTH_STENCIL_ATTACHMENT_OPTIMAL", img_after_depth, IA, EP_RENDER},
+    {"image, m_RtvOutputLayoutBefore PREINITIALIZED", img_before_preinitialized, IA, EP_RENDER},
+    {"image, m_RtvOutputLayoutBefore 0x7fffffff", img_before_raw, IA, EP_RENDER},
+    /* Sizes. */
+    {"m_SrvSize.x 0", width_0, IA, EP_RESIZE},
+    {"m_SrvSize.y 0", height_0, IA, EP_RESIZE},
+    {"m_SrvSize.x 0", width_0, IA, EP_RENDER},
+    {"m_SrvSize.x maxImageDimension2D + 1", width_over, IA, EP_RESIZE},
+    {"m_SrvSize.y maxImageDimension2D + 1", height_over, IA, EP_RESIZE},
+    {"m_SrvSize 0xffffffff x 0xffffffff", size_max_u32, IA, EP_RESIZE},
+    {"m_SrvSize.x maxImageDimension2D + 1", width_over, IA, EP_CHANGE_LOW_RESOLUTION},
+    {"m_SrvSize differs from the last Resize", size_other, AO_RETURN_CODE_RESIZE_REQUIRED, EP_RENDER},
+    {"m_SrvSize differs from the last Resize", size_other, IA, EP_CHANGE_LOW_RESOLUTION},
+    /* Enums. */
+    {"m_NormalOption 2", normal_option_2, IA, EP_RENDER},
+    {"m_NormalOption 0x7fffffff", normal_option_raw, IA, EP_RESIZE},
+    {"m_NormalDecode 3", normal_decode_3, IA, EP_RENDER},
+    {"m_NormalDecode 0x7fffffff", normal_decode_raw, IA, EP_RESIZE},
+    {"m_FovMode 2", fov_mode_2, IA, EP_RENDER},
+    {"m_FovMode 0x7fffffff", fov_mode_raw, IA, EP_RESIZE},
+    {"m_UpsampleMode 2", upsample_2, IA, EP_RENDER},
+    {"m_UpsampleMode 0x7fffffff", upsample_raw, IA, EP_CHANGE_LOW_RESOLUTION},
+    {"m_OutputChannelsFlag 16", channels_16, IA, EP_RENDER},
+    {"m_OutputChannelsFlag 0x7fffffff", channels_raw, IA, EP_RESIZE},
+    {"m_LayerProcess[0] 4", layer0_process_4, IA, EP_RENDER},
+    {"m_LayerProcess[1] 0x7fffffff", layer1_process_raw, IA, EP_CHANGE_LOW_RESOLUTION},
+    {"m_LayerProcess[2] -2", layer2_process_m2, IA, EP_RESIZE},
+    {"m_SampleCount[0] 4", layer0_samples_4, IA, EP_RENDER},
+    {"m_SampleCount[1] 0x7fffffff", layer1_samples_raw, IA, EP_CHANGE_LOW_RESOLUTION},
+    {"m_SampleCount[2] 0x80000000", layer2_samples_u32, IA, EP_RESIZE},
+    {"m_TapType[0] 3", layer0_taps_3, IA, EP_RENDER},
+    {"m_TapType[1] 0x7fffffff", layer1_taps_raw, IA, EP_RESIZE},
+    {"m_BilateralBlurRadius[0] 4", layer0_blur_4, IA, EP_RENDER},
+    {"m_BilateralBlurRadius[1] -2", layer1_blur_m2, IA, EP_CHANGE_LOW_RESOLUTION},
+    {"m_BilateralBlurRadius[2] 0x7fffffff", layer2_blur_raw, IA, EP_RESIZE},
+    {"m_RtvOutputFormat R8G8_UNORM", format_r8g8, AO_RETURN_CODE_UNSUPPORTED_FORMAT, EP_RESIZE},
+    {"m_RtvOutputFormat D32_SFLOAT", format_d32, AO_RETURN_CODE_UNSUPPORTED_FORMAT, EP_RESIZE},
+    {"m_RtvOutputFormat 0x7fffffff", format_raw, AO_RETURN_CODE_UNSUPPORTED_FORMAT, EP_RESIZE},
+    {"m_RtvOutputFormat 0x7fffffff", format_raw, AO_RETURN_CODE_RESIZE_REQUIRED, EP_RENDER},
+    {"m_EnableCapture", capture, AO_RETURN_CODE_NOT_IMPLEMENTED, EP_RESIZE},
+    {"m_EnableCapture", capture, AO_RETURN_CODE_NOT_IMPLEMENTED, EP_RENDER},
+    /* Camera. */
+    {"m_Fov NaN", fov_nan, IA, EP_RENDER},
+    {"m_Fov +Inf", fov_inf, IA, EP_RENDER},
+    {"m_Fov 0", fov_0, IA, EP_RENDER},
+    {"m_Fov -0.5", fov_neg, IA, EP_RESIZE},
+    {"m_Fov pi", fov_pi, IA, EP_RENDER},
+    {"m_Fov 2, m_Aspect 1.6 with AO_FOV_MODE_AMD", fov_amd_undefined, IA, EP_RENDER},
+    {"m_Aspect NaN", aspect_nan, IA, EP_RENDER},
+    {"m_Aspect 0", aspect_0, IA, EP_RENDER},
+    {"m_Aspect -1", aspect_neg, IA, EP_RESIZE},
+    {"m_Aspect +Inf", aspect_inf, IA, EP_RENDER},
+    {"m_NearPlane NaN", near_nan, IA, EP_RENDER},
+    {"m_NearPlane 0", near_0, IA, EP_RENDER},
+    {"m_NearPlane -0.1", near_neg, IA, EP_RENDER_HOST_MEMORY},
+    {"m_FarPlane NaN", far_nan, IA, EP_RENDER},
+    {"m_FarPlane +Inf", far_inf, IA, EP_RENDER},
+    {"m_FarPlane -1000", far_neg, IA, EP_RESIZE},
+    {"m_FarPlane == m_NearPlane", near_eq_far, IA, EP_RENDER},
+    {"m_NearPlane 10 > m_FarPlane 5", near_gt_far, IA, EP_RENDER_HOST_MEMORY},
+    /* Layer parameters. */
+    {"m_ViewDistanceFade[0] == m_ViewDistanceDiscard[0]", fade_eq_discard, IA, EP_RENDER},
+    {"m_ViewDistanceFade[1] 200 > discard 100", fade_gt_discard, IA, EP_RESIZE},
+    {"m_ViewDistanceFade[0] -1", fade_neg, IA, EP_RENDER},
+    {"m_ViewDistanceFade[2] NaN", fade_nan, IA, EP_RENDER},
+    {"m_ViewDistanceDiscard[0] 0", discard_0, IA, EP_RENDER},
+    {"m_ViewDistanceDiscard[0] +Inf", discard_inf, IA, EP_RENDER},
+    {"m_MultiResLayerScale[0] 0", scale_0, IA, EP_RENDER},
+    {"m_MultiResLayerScale[1] -0.5", scale_neg, IA, EP_CHANGE_LOW_RESOLUTION},
+    {"m_MultiResLayerScale[0] 1.0001", scale_over_1, IA, EP_RESIZE},
+    {"m_MultiResLayerScale[2] NaN", scale_nan, IA, EP_RENDER},
+    {"m_MultiResLayerScale[1] +Inf", scale_inf, IA, EP_RESIZE},
+    {"m_RejectRadius[0] -0.8", reject_neg, IA, EP_RENDER},
+    {"m_RejectRadius[1] 0", reject_0, IA, EP_RENDER},
+    {"m_RejectRadius[0] NaN", reject_nan, IA, EP_RESIZE},
+    {"m_AcceptRadius[0] -0.003", accept_neg, IA, EP_RENDER},
+    {"m_AcceptRadius[2] NaN", accept_nan, IA, EP_RENDER},
+    {"m_RecipFadeOutDist[0] 0", recip_fade_0, IA, EP_RENDER},
+    {"m_RecipFadeOutDist[1] NaN", recip_fade_nan, IA, EP_RENDER},
+    {"m_LinearIntensity[0] NaN", intensity_nan, IA, EP_RENDER},
+    {"m_LinearIntensity[0] -0.6", intensity_neg, IA, EP_RENDER_HOST_MEMORY},
+    {"m_NormalScale[0] -0.1", normal_scale_neg, IA, EP_RENDER},
+    {"m_NormalScale[1] NaN", normal_scale_nan, IA, EP_RENDER},
+    {"m_PowIntensity[0] 0", pow_0, IA, EP_RENDER},
+    {"m_PowIntensity[2] NaN", pow_nan, IA, EP_RENDER},
+    {"m_DepthUpsampleThreshold[0] -0.05", threshold_neg, IA, EP_RENDER},
+    {"m_DepthUpsampleThreshold[1] NaN", threshold_nan, IA, EP_CHANGE_LOW_RESOLUTION},
+    /* Configuration changed since the last Resize. */
+    {"layer 1 turned on without Resize", layer1_on, AO_RETURN_CODE_RESIZE_REQUIRED, EP_RENDER},
+    {"m_SampleCount[0] changed without Resize", samples_changed, AO_RETURN_CODE_RESIZE_REQUIRED, EP_RENDER},
+    {"m_NormalOption changed without Resize", normals_off, AO_RETURN_CODE_RESIZE_REQUIRED, EP_RENDER},
+    {"m_RtvOutputFormat changed without Resize", format_changed, AO_RETURN_CODE_RESIZE_REQUIRED, EP_RENDER},
+    {"layer 0 changed", layer0_changed, IA, EP_CHANGE_LOW_RESOLUTION},
+    /* Lifecycle. */
+    {"never initialised", use_fresh, AO_RETURN_CODE_NOT_INITIALIZED, EP_RENDER},
+    {"never initialised", use_fresh, AO_RETURN_CODE_NOT_INITIALIZED, EP_RESIZE},
+    {"never initialised", use_fresh, AO_RETURN_CODE_NOT_INITIALIZED, EP_CHANGE_LOW_RESOLUTION},
+    {"never initialised", use_fresh, AO_RETURN_CODE_NOT_INITIALIZED, EP_RENDER_HOST_MEMORY},
+    {"never initialised", use_fresh, AO_RETURN_CODE_NOT_INITIALIZED, EP_GET_TIMINGS},
+    {"never initialised", use_fresh, AO_RETURN_CODE_SUCCESS, EP_RELEASE},
+    {"after AO_Release", use_released, AO_RETURN_CODE_NOT_INITIALIZED, EP_RENDER},
+    {"after AO_Release", use_released, AO_RETURN_CODE_NOT_INITIALIZED, EP_RESIZE},
+    {"after AO_Release", use_released, AO_RETURN_CODE_NOT_INITIALIZED, EP_GET_DEVICE_NAME},
+    {"after AO_Release (Release twice)", use_released, AO_RETURN_CODE_SUCCESS, EP_RELEASE},
+    {"already initialised (Initialize twice)", unchanged, AO_RETURN_CODE_ALREADY_INITIALIZED, EP_INITIALIZE},
+    {"holds a context", unchanged, AO_RETURN_CODE_ALREADY_INITIALIZED, EP_GET_DEFAULT_DESC},
+    {"before any AO_Resize", use_unsized, AO_RETURN_CODE_RESIZE_REQUIRED, EP_RENDER},
+    {"before any AO_Resize", use_unsized, AO_RETURN_CODE_RESIZE_REQUIRED, EP_CHANGE_LOW_RESOLUTION},
+    {"before any frame", use_unsized, AO_RETURN_CODE_NOT_READY, EP_GET_TIMINGS},
+    {"same size again (state unchanged)", unchanged, AO_RETURN_CODE_SUCCESS, EP_RESIZE},
+};
+
+#define CASE_COUNT (sizeof CASES / sizeof CASES[0])
+
+static void print_markdown(void)
+{
+    size_t i;
+    printf("| case | entry point | code |\n|---|---|---|\n");
+    for (i = 0; i < CASE_COUNT; i++)
+        printf("| %s | %s | %s |\n", CASES[i].name, ENTRY_NAMES[CASES[i].entry], code_name(CASES[i].expected));
+}
+
+/* ---- Running a row ------------------------------------------------------------------------- */
+
+static unsigned all_messages(void) { return g_messages + AO_GetValidationMessageCount(); }
+
+static AO_RETURN_CODE call(const Case *c, AO_DESC *p, Args *a, VkResult *cmd_result)
+{
+    AO_RETURN_CODE code = AO_RETURN_CODE_FAIL;
+    *cmd_result = VK_SUCCESS;
+    switch (c->entry) {
+    case EP_GET_DEFAULT_DESC: code = AO_GetDefaultDesc(p); break;
+    case EP_INITIALIZE: code = AO_Initialize(p); break;
+    case EP_RESIZE: code = AO_Resize(p); break;
+    case EP_CHANGE_LOW_RESOLUTION: code = AO_ChangeLowResolution(p); break;
+    case EP_RELEASE: code = AO_Release(p); break;
+    case EP_RENDER_HOST_MEMORY: code = AO_RenderHostMemory(p, a->depth, a->normals, a->ao); break;
+    case EP_GET_TIMINGS: code = AO_GetTimings(p, a->timings); break;
+    case EP_GET_DEVICE_NAME: code = AO_GetDeviceName(p, a->name, a->name_size); break;
+    case EP_RENDER:
+        /* The engine's own commands around the failing call: the buffer must stay usable. */
+        begin_cmd();
+        barrier(t.out.image, VK_IMAGE_ASPECT_COLOR_BIT, VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL, 0,
+                ATTACHMENT_RW, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT);
+        code = AO_Render(p);
+        barrier(t.out.image, VK_IMAGE_ASPECT_COLOR_BIT, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL,
+                VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT, VK_ACCESS_TRANSFER_READ_BIT,
+                VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT);
+        *cmd_result = submit_and_wait();
+        break;
+    }
+    return code;
+}
+
+static void run_case(size_t index, AO_DESC *live, const uint8_t *baseline, uint8_t *rgba, float *ao)
+{
+    const Case *c = &CASES[index];
+    AO_DESC copy = *live, *p;
+    AO_TIMINGS timings;
+    char device_name[64];
+    Args a;
+    AO_RETURN_CODE code, after;
+    VkResult cmd_result;
+    unsigned before = all_messages();
+    char name[200];
+    char problems[400] = "";
+    size_t n = 0;
+
+    a.depth = t.depth_host;
+    a.normals = t.normal_host;
+    a.ao = ao;
+    a.timings = &timings;
+    a.name = device_name;
+    a.name_size = sizeof device_name;
+    p = c->mutate(&copy, &a);
+    code = call(c, p, &a, &cmd_result);
+
+    /* A bad Initialize that succeeded would hold a context of its own: release it. */
+    if (c->entry == EP_INITIALIZE && p && code == AO_RETURN_CODE_SUCCESS && p->m_pOpaque && p->m_pOpaque != live->m_pOpaque)
+        AO_Release(p);
+
+    if (code != c->expected)
+        n += (size_t)snprintf(problems + n, sizeof problems - n, " got %s (%u);", code_name(code), (unsigned)code);
+    if (cmd_result != VK_SUCCESS && n < sizeof problems)
+        n += (size_t)snprintf(problems + n, sizeof problems - n, " ending/submitting the command buffer gave %d;",
+                              (int)cmd_result);
+    if (all_messages() != before && n < sizeof problems)
+        n += (size_t)snprintf(problems + n, sizeof problems - n, " %u validation message(s);", all_messages() - before);
+
+    /* The live context still renders what it rendered before. */
+    before = all_messages();
+    after = good_frame(live, rgba);
+    if (after != AO_RETURN_CODE_SUCCESS && n < sizeof problems)
+        n += (size_t)snprintf(problems + n, sizeof problems - n, " the good frame after it gave %s;", code_name(after));
+    else if (memcmp(rgba, baseline, TEXELS * 4) != 0 && n < sizeof problems) {
+        size_t i, diff = 0;
+        for (i = 0; i < TEXELS * 4; i++) diff += rgba[i] != baseline[i];
+        n += (size_t)snprintf(problems + n, sizeof problems - n, " the good frame after it differs from the baseline in %zu bytes;",
+                              diff);
+    }
+    if (all_messages() != before && n < sizeof problems)
+        n += (size_t)snprintf(problems + n, sizeof problems - n, " %u validation message(s) in the good frame;",
+                              all_messages() - before);
+
+    snprintf(name, sizeof name, "%s: %s is %s", ENTRY_NAMES[c->entry], c->name, code_name(c->expected));
+    report(n == 0, name, "%s", problems);
+}
+
+/* ---- Main ---------------------------------------------------------------------------------- */
+
+static void engine_desc(AO_DESC *d)
+{
+    memset(d, 0, sizeof *d);
+    if (AO_GetDefaultDesc(d) != AO_RETURN_CODE_SUCCESS) fatal("AO_GetDefaultDesc", VK_ERROR_UNKNOWN);
+    d->m_pInstance = g.instance;
+    d->m_pPhysicalDevice = g.physical;
+    d->m_pDevice = g.device;
+    d->m_pQueue = g.queue;
+    d->m_QueueFamilyIndex = g.family;
+    set_frame(d);
+}
+
+int main(int argc, char **argv)
+{
+    const char *timeout_env = getenv("AO_BADINPUT_TIMEOUT");
+    unsigned timeout = timeout_env ? (unsigned)strtoul(timeout_env, NULL, 10) : 60u;
+    static uint8_t baseline[TEXELS * 4], again[TEXELS * 4], rgba[TEXELS * 4];
+    static float host[TEXELS], scratch[TEXELS];
+    AO_DESC live;
+    size_t i, bad = 0, occluded = 0;
+
+    if (argc == 2 && strcmp(argv[1], "--markdown") == 0) {
+        print_markdown();
+        return 0;
+    }
+    if (argc != 1) {
+        fprintf(stderr, "usage: %s [--markdown]\n", argv[0]);
+        return 2;
+    }
+    if (timeout) alarm(timeout);
+
+    create_instance();
+    create_device();
+    scene_fill();
+    targets_create();
+
+    engine_desc(&live);
+    if (AO_Initialize(&live) != AO_RETURN_CODE_SUCCESS || AO_Resize(&live) != AO_RETURN_CODE_SUCCESS)
+        fatal("AO_Initialize / AO_Resize of the live desc", VK_ERROR_UNKNOWN);
+    engine_desc(&base.fresh);
+    engine_desc(&base.released);
+    report(AO_Initialize(&base.released) == AO_RETURN_CODE_SUCCESS && AO_Release(&base.released) == AO_RETURN_CODE_SUCCESS &&
+               base.released.m_pOpaque == NULL,
+           "set-up: a desc initialised and released", "Initialize / Release failed");
+    engine_desc(&base.unsized);
+    base.unsized.m_pQueue = VK_NULL_HANDLE;
+    report(AO_Initialize(&base.unsized) == AO_RETURN_CODE_SUCCESS, "set-up: a desc initialised without m_pQueue",
+           "AO_Initialize failed");
+
+    /* The baseline: deterministic, equal to the host path, occluded at the step. */
+    report(good_frame(&live, baseline) == AO_RETURN_CODE_SUCCESS && good_frame(&live, again) == AO_RETURN_CODE_SUCCESS &&
+               memcmp(baseline, again, sizeof baseline) == 0,
+           "baseline: two good frames give the same bytes", "they differ or failed");
+    report(AO_RenderHostMemory(&live, t.depth_host, t.normal_host, host) == AO_RETURN_CODE_SUCCESS, "baseline: host path",
+           "AO_RenderHostMemory failed");
+    for (i = 0; i < TEXELS; i++) {
+        if (!(fabs(baseline[i * 4] / 255.0 - host[i]) <= 1.5 / 255.0)) bad++;
+        if (baseline[i * 4] < 250) occluded++;
+    }
+    report(bad == 0, "baseline: engine frame == host path within 1.5/255", "%zu of %zu pixels differ", bad, TEXELS);
+    report(occluded > 0 && baseline[0] == 255, "baseline: sky is 255 and the step is occluded",
+           "%zu pixels below 250, sky %u", occluded, (unsigned)baseline[0]);
+    printf("# %zu rows; baseline: %zu of %zu pixels below 250/255\n", CASE_COUNT, occluded, TEXELS);
+
+    for (i = 0; i < CASE_COUNT; i++) run_case(i, &live, baseline, rgba, scratch);
+
+    report(AO_Release(&base.unsized) == AO_RETURN_CODE_SUCCESS && AO_Release(&live) == AO_RETURN_CODE_SUCCESS,
+           "release the contexts", "AO_Release failed");
+    report(all_messages() == 0, "no validation message in the whole run", "%u message(s)", all_messages());
+    targets_destroy();
+    vkDestroyFence(g.device, g.fence, NULL);
+    vkDestroyCommandPool(g.device, g.pool, NULL);
+    vkDestroyDevice(g.device, NULL);
+    {
+        PFN_vkDestroyDebugUtilsMessengerEXT destroy =
+            (PFN_vkDestroyDebugUtilsMessengerEXT)vkGetInstanceProcAddr(g.instance, "vkDestroyDebugUtilsMessengerEXT");
+        if (destroy) destroy(g.instance, g.messenger, NULL);
+    }
+    vkDestroyInstance(g.instance, NULL);
+    summary();
+    return g_failed ? 1 : 0;
+}
