@@ -6,6 +6,7 @@
 //! Only this module is allowed to be slow; it still runs the reference on all cores because the
 //! GPU tests evaluate it on full-HD images many times.
 
+pub mod fuzz;
 pub mod metrics;
 pub mod pipeline;
 pub mod reference;
