@@ -3,7 +3,7 @@
 
 CARGO   ?= cargo
 FEATURES = --features testkit
-DEB_PKGS = mesa-vulkan-drivers libvulkan1 libvulkan-dev glslang-tools spirv-tools vulkan-validationlayers
+DEB_PKGS = mesa-vulkan-drivers libvulkan1 libvulkan-dev glslang-tools spirv-tools vulkan-validationlayers pkgconf
 LVP_ICD  = /usr/share/vulkan/icd.d/lvp_icd.x86_64.json
 
 .PHONY: all deps build demo test test-rust check-spirv check-symbols ctest bench header spirv clean
@@ -28,8 +28,9 @@ demo: deps
 	$(CARGO) run --release $(FEATURES) --example demo -- ao.png
 
 # Every test: Rust unit + GPU-vs-reference tests (validation layer on, lavapipe), header and
-# SPIR-V freshness, spirv-val, exported symbols, and the C harness.
-test: deps check-spirv test-rust check-symbols ctest
+# SPIR-V freshness, spirv-val, exported symbols, the C programs (also under Valgrind and
+# AddressSanitizer), and the installed library used through pkg-config.
+test: deps check-spirv test-rust check-symbols ctest check-install ctest-asan
 	@echo "make test: all checks passed"
 
 test-rust:
@@ -58,6 +59,72 @@ ctest: build
 
 bench: deps
 	$(CARGO) run --release $(FEATURES) --example bench
+
+# ---- Installing: `make install` (PREFIX=/usr/local, DESTDIR for staging), `make uninstall` ----
+# The library is installed as libamd_ao.so.MAJOR.MINOR.PATCH (Cargo.toml's version) with the
+# soname link libamd_ao.so.MAJOR and the development link libamd_ao.so; AMD_AO.h and amd_ao.pc
+# (from amd_ao.pc.in) beside it. libdir / includedir may be given (e.g. lib/x86_64-linux-gnu).
+PREFIX     ?= /usr/local
+libdir     ?= $(PREFIX)/lib
+includedir ?= $(PREFIX)/include
+LDCONFIG   ?= ldconfig
+AO_VERSION := $(shell sed -n 's/^version = "\([0-9]*\.[0-9]*\.[0-9]*\)"$$/\1/p' Cargo.toml | head -n 1)
+AO_MAJOR   := $(firstword $(subst ., ,$(AO_VERSION)))
+AO_REAL    := libamd_ao.so.$(AO_VERSION)
+AO_SONAME  := libamd_ao.so.$(AO_MAJOR)
+# cargo's output folder (CARGO_TARGET_DIR, as cargo reads it, else target).
+AO_RELEASE := $(abspath $(or $(CARGO_TARGET_DIR),target)/release)
+
+.PHONY: install uninstall check-install ctest-asan
+install: build
+	install -d $(DESTDIR)$(includedir) $(DESTDIR)$(libdir)/pkgconfig
+	install -m 644 include/AMD_AO.h $(DESTDIR)$(includedir)/AMD_AO.h
+	install -m 755 $(AO_RELEASE)/libamd_ao.so $(DESTDIR)$(libdir)/$(AO_REAL)
+	ln -sfn $(AO_REAL) $(DESTDIR)$(libdir)/$(AO_SONAME)
+	ln -sfn $(AO_SONAME) $(DESTDIR)$(libdir)/libamd_ao.so
+	sed -e 's|@PREFIX@|$(PREFIX)|' -e 's|@LIBDIR@|$(libdir)|' -e 's|@INCLUDEDIR@|$(includedir)|' \
+	    -e 's|@VERSION@|$(AO_VERSION)|' amd_ao.pc.in > $(DESTDIR)$(libdir)/pkgconfig/amd_ao.pc
+	chmod 644 $(DESTDIR)$(libdir)/pkgconfig/amd_ao.pc
+	@if [ -z "$(DESTDIR)" ] && [ "$$(id -u)" = 0 ]; then $(LDCONFIG) || true; fi
+
+uninstall:
+	rm -f $(DESTDIR)$(includedir)/AMD_AO.h $(DESTDIR)$(libdir)/pkgconfig/amd_ao.pc \
+	      $(DESTDIR)$(libdir)/libamd_ao.so $(DESTDIR)$(libdir)/$(AO_SONAME) $(DESTDIR)$(libdir)/$(AO_REAL)
+
+# Installs into a scratch prefix and uses it as a program would: ctest/installed.c built with
+# only `pkg-config --cflags --libs amd_ao`, run on lavapipe with LD_LIBRARY_PATH (no rpath),
+# NEEDing the soname; then a DESTDIR staging install and uninstall leave nothing behind.
+check-install: build
+	@set -e; start=$$(date +%s); tmp=$$(mktemp -d); trap 'rm -rf "$$tmp"' EXIT; \
+	p=$$tmp/prefix; lib=$$p/lib; \
+	$(MAKE) --no-print-directory -o build install PREFIX=$$p DESTDIR= LDCONFIG=true >/dev/null; \
+	test -f $$lib/$(AO_REAL) && test ! -L $$lib/$(AO_REAL) || { echo "check-install: $(AO_REAL) is not a file"; exit 1; }; \
+	test "$$(readlink $$lib/$(AO_SONAME))" = $(AO_REAL) && test "$$(readlink $$lib/libamd_ao.so)" = $(AO_SONAME) \
+	  || { echo "check-install: wrong links in $$lib"; ls -l $$lib; exit 1; }; \
+	readelf -d $$lib/$(AO_REAL) | grep -q 'SONAME.*\[$(AO_SONAME)\]' || { echo "check-install: soname is not $(AO_SONAME)"; exit 1; }; \
+	export PKG_CONFIG_PATH=$$lib/pkgconfig; \
+	v=$$(pkg-config --modversion amd_ao); \
+	test "$$v" = "$(AO_VERSION)" || { echo "check-install: amd_ao.pc says $$v, Cargo.toml $(AO_VERSION)"; exit 1; }; \
+	flags=$$(pkg-config --cflags --libs amd_ao); echo "check-install: pkg-config --cflags --libs amd_ao: $$flags"; \
+	$(CC) -std=c99 -Wall -Wextra -Werror -pedantic -O2 -DAO_EXPECT_VERSION="\"$$v\"" -o $$tmp/installed ctest/installed.c $$flags; \
+	readelf -d $$tmp/installed | grep -q 'NEEDED.*\[$(AO_SONAME)\]' || { echo "check-install: the program does not NEED $(AO_SONAME)"; exit 1; }; \
+	if readelf -d $$tmp/installed | grep -Eq 'RPATH|RUNPATH'; then echo "check-install: the program has an rpath"; exit 1; fi; \
+	LD_LIBRARY_PATH=$$lib ldd $$tmp/installed | grep -q "$(AO_SONAME) => $$lib/$(AO_SONAME)" \
+	  || { echo "check-install: $(AO_SONAME) does not resolve into $$lib"; exit 1; }; \
+	VK_ICD_FILENAMES=$${VK_ICD_FILENAMES:-$(LVP_ICD)} LD_LIBRARY_PATH=$$lib $$tmp/installed; \
+	$(MAKE) --no-print-directory uninstall PREFIX=$$p DESTDIR= >/dev/null; \
+	left=$$(find $$p ! -type d); test -z "$$left" || { echo "check-install: uninstall left $$left"; exit 1; }; \
+	$(MAKE) --no-print-directory -o build install PREFIX=/opt/amd_ao DESTDIR=$$tmp/stage >/dev/null; \
+	grep -qx 'prefix=/opt/amd_ao' $$tmp/stage/opt/amd_ao/lib/pkgconfig/amd_ao.pc && test -f $$tmp/stage/opt/amd_ao/include/AMD_AO.h \
+	  && test -L $$tmp/stage/opt/amd_ao/lib/libamd_ao.so || { echo "check-install: DESTDIR install is wrong"; exit 1; }; \
+	$(MAKE) --no-print-directory uninstall PREFIX=/opt/amd_ao DESTDIR=$$tmp/stage >/dev/null; \
+	left=$$(find $$tmp/stage ! -type d); test -z "$$left" || { echo "check-install: DESTDIR uninstall left $$left"; exit 1; }; \
+	echo "check-install: install, pkg-config build, run and uninstall passed ($$(( $$(date +%s) - start )) s)"
+
+# The C harness and ctest/threads.c under AddressSanitizer + LeakSanitizer (ctest/lsan.supp:
+# leaks inside the validation layer only), against the release library.
+ctest-asan: build
+	VK_ICD_FILENAMES=$${VK_ICD_FILENAMES:-$(LVP_ICD)} $(MAKE) -C ctest asan LIBDIR=$(AO_RELEASE) INCDIR=$(CURDIR)/include
 
 # Regenerate the committed generated files.
 header:

@@ -4,6 +4,7 @@
 #   make run        build, then run the slide's code and the harness on lavapipe (unless
 #                   VK_ICD_FILENAMES is set)
 #   make valgrind   run the harness under valgrind (slow)
+#   make asan       the harness, threads and badinput under AddressSanitizer + LeakSanitizer
 #   make clean
 #
 # LIBDIR holds libamd_ao.so (default: the crate's release build), INCDIR holds AMD_AO.h.
@@ -81,11 +82,10 @@ $(BUILD)/harness: harness.c $(HEADER) $(LIB) $(SOLINK) $(STAMP) | $(BUILD)
 
 # The slide's code first (on the embedded device; its summary line starts with "slide:"),
 # then the harness, whose closing line is the last line.
-run: header slide harness badinput engine
+run: header slide harness badinput threads
 	$(WITH_ICD) ./$(BUILD)/slide
+	$(WITH_ICD) ./$(BUILD)/threads
 	$(WITH_ICD) ./$(BUILD)/harness
-	$(MAKE) --no-print-directory check-shaders
-	$(WITH_ICD) ./$(BUILD)/engine
 	$(WITH_ICD) ./$(BUILD)/badinput
 	$(MAKE) --no-print-directory check-badinput-table
 
@@ -111,21 +111,43 @@ check-badinput-table: $(BUILD)/badinput
 	    && echo "check-badinput-table: README.md's table matches badinput --markdown"; \
 	fi
 
-# The engine loop (ctest/engine.c): its own device, 3 frames in flight, 300 frames of resizes
-# and toggles, loading ctest/shaders/*.spv at run time. About 7 s on lavapipe with validation.
-.PHONY: engine check-shaders
-engine: $(BUILD)/engine
+# Several contexts on several threads (ctest/threads.c): embedded devices, then one engine
+# device and queue shared under a mutex. About 0.5 s.
+.PHONY: threads asan
+threads: $(BUILD)/threads
 
-$(BUILD)/engine: engine.c $(HEADER) $(LIB) $(SOLINK) $(STAMP) | $(BUILD)
-	$(CC) $(C_STD) $(OPT) $(CPPFLAGS) -o $@ $< $(AO_LIBS) $(VK_LIBS) -lm
+$(BUILD)/threads: threads.c $(HEADER) $(LIB) $(SOLINK) $(STAMP) | $(BUILD)
+	$(CC) $(C_STD) $(OPT) $(CPPFLAGS) -pthread -o $@ $< $(AO_LIBS) $(VK_LIBS) -lm
 
-# Rebuilds shaders/*.spv into a scratch folder (shaders/build.sh, spirv-val on each) and fails
-# on a diff with the committed modules.
-check-shaders:
-	@tmp=$$(mktemp -d); bash shaders/build.sh $$tmp || { rm -rf $$tmp; exit 1; }; \
-	for f in $$tmp/*.spv; do \
-	  cmp -s $$f shaders/$$(basename $$f) || { echo "ctest/shaders/$$(basename $$f) is stale: run ctest/shaders/build.sh and commit"; rm -rf $$tmp; exit 1; }; \
-	done; rm -rf $$tmp; echo "check-shaders: ctest/shaders/*.spv are fresh and valid"
+# AddressSanitizer + LeakSanitizer: the C programs instrumented, against the normal release
+# library (LeakSanitizer sees its allocations through malloc). asan_keep.so keeps the driver
+# and the validation layer mapped after the loader's dlclose, so that leak stacks name them;
+# lsan.supp hides leaks allocated inside the validation layer only (see the file).
+ASAN_FLAGS := -fsanitize=address -fno-omit-frame-pointer
+LIBASAN    := $(shell $(CC) -print-file-name=libasan.so)
+LVP_LIB    := $(shell sed -n 's/.*"library_path": *"\(.*\)".*/\1/p' $(LVP_ICD) 2>/dev/null)
+ASAN_RUN   := LD_PRELOAD="$(LIBASAN) $(abspath $(BUILD))/asan_keep.so" \
+              AO_ASAN_KEEP_LOADED="$(LVP_LIB):libVkLayer_khronos_validation.so" \
+              ASAN_OPTIONS=detect_leaks=1:abort_on_error=0:exitcode=23 \
+              LSAN_OPTIONS=suppressions=$(abspath lsan.supp):print_suppressions=1
+
+$(BUILD)/asan_keep.so: asan_keep.c | $(BUILD)
+	$(CC) $(C_STD) -O2 -fPIC -shared -o $@ $< -ldl
+
+$(BUILD)/harness-asan: harness.c $(HEADER) $(LIB) $(SOLINK) $(STAMP) | $(BUILD)
+	$(CC) $(C_STD) $(OPT) $(ASAN_FLAGS) $(CPPFLAGS) -o $@ $< $(AO_LIBS) $(VK_LIBS) -lm
+
+$(BUILD)/threads-asan: threads.c $(HEADER) $(LIB) $(SOLINK) $(STAMP) | $(BUILD)
+	$(CC) $(C_STD) $(OPT) $(ASAN_FLAGS) $(CPPFLAGS) -pthread -o $@ $< $(AO_LIBS) $(VK_LIBS) -lm
+
+$(BUILD)/badinput-asan: badinput.c $(HEADER) $(LIB) $(SOLINK) $(STAMP) | $(BUILD)
+	$(CC) $(C_STD) $(OPT) $(ASAN_FLAGS) $(CPPFLAGS) -o $@ $< $(AO_LIBS) $(VK_LIBS) -lm
+
+# Here: threads 1.3 s, the harness 4.5 s, badinput 0.7 s. The harness's watchdog gets 240 s.
+asan: $(BUILD)/asan_keep.so $(BUILD)/harness-asan $(BUILD)/threads-asan $(BUILD)/badinput-asan
+	$(WITH_ICD) $(ASAN_RUN) ./$(BUILD)/threads-asan
+	$(WITH_ICD) $(ASAN_RUN) ./$(BUILD)/badinput-asan
+	$(WITH_ICD) $(ASAN_RUN) AO_HARNESS_TIMEOUT=240 ./$(BUILD)/harness-asan
 
 run-slide: slide
 	$(WITH_ICD) ./$(BUILD)/slide

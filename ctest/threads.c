@@ -1,0 +1,821 @@
+/*
+ * Several amd_ao contexts on several threads at once, as the README's threading rule allows:
+ * a context is used by one thread at a time, several contexts by several threads.
+ *
+ * (a) Embedded devices: THREADS threads, each with its own context and so its own instance
+ *     and device (m_pDevice NULL), run AO_Resize + AO_RenderHostMemory over the four scenes
+ *     (64x48 ... 160x120, each a wall with a slot between two bars and sky above) in turn.
+ *     Every result must equal, within 1/255, the same scene rendered beforehand by one
+ *     context on the main thread alone.
+ * (b) One engine device: the test creates the instance (validation layer with
+ *     synchronization validation, a messenger counting messages) and a device with one queue.
+ *     THREADS threads each have their own context on it (m_pDevice set), their own images,
+ *     command pool, command buffer and fence, and record AO_Render into their own command
+ *     buffer. The queue is externally synchronised (Vulkan), and AO_Resize and AO_Release use
+ *     it (vkDeviceWaitIdle): those calls and every vkQueueSubmit hold one mutex; AO_Initialize,
+ *     recording and the fence waits do not. Every frame must equal byte for byte the same job
+ *     run on the main thread alone, which must match (a)'s host-memory result within 1.5/255.
+ *
+ * Pass conditions also: sky is exactly 1 (255), the slot is occluded (< 250/255), zero
+ * validation messages on the test's instance and on the library's embedded ones
+ * (AMD_AO_VALIDATION=1 is set here unless given).
+ *
+ * Output: one line per check (`ok   <name>` or `FAIL <name>: <detail>`), then
+ * `N passed, N failed`; non-zero exit status on any failure.
+ * Environment: AO_THREADS_TIMEOUT (watchdog seconds, 0 = none, default 60), AO_THREADS_FRAMES
+ * (frames per thread, default 3).
+ */
+#define _POSIX_C_SOURCE 200112L /* setenv, alarm */
+
+#include "AMD_AO.h"
+
+#include <math.h>
+#include <pthread.h>
+#include <stdarg.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+#include <vulkan/vulkan.h>
+
+#define THREADS 4
+#define SCENES 4
+
+/* ---- Results (any thread) ------------------------------------------------------------------ */
+
+static pthread_mutex_t g_report_lock = PTHREAD_MUTEX_INITIALIZER;
+static unsigned g_passed, g_failed, g_validation_messages;
+
+static void report(int ok, const char *name, const char *fmt, ...)
+{
+    va_list ap;
+    pthread_mutex_lock(&g_report_lock);
+    if (ok) {
+        printf("ok   %s\n", name);
+        g_passed++;
+    } else {
+        printf("FAIL %s: ", name);
+        va_start(ap, fmt);
+        vprintf(fmt, ap);
+        va_end(ap);
+        printf("\n");
+        g_failed++;
+    }
+    fflush(stdout);
+    pthread_mutex_unlock(&g_report_lock);
+}
+
+static int expect_code(const char *name, AO_RETURN_CODE got, AO_RETURN_CODE want)
+{
+    report(got == want, name, "got %s (%u), expected %s", AO_GetReturnCodeString((uint32_t)got), (unsigned)got,
+           AO_GetReturnCodeString((uint32_t)want));
+    return got == want;
+}
+
+static void print_summary(void)
+{
+    pthread_mutex_lock(&g_report_lock);
+    printf("%u passed, %u failed\n", g_passed, g_failed);
+    fflush(stdout);
+    pthread_mutex_unlock(&g_report_lock);
+}
+
+/* A Vulkan call of the test itself failed: nothing after it can be trusted. */
+static void fatal(const char *what, VkResult r)
+{
+    pthread_mutex_lock(&g_report_lock);
+    printf("FAIL threads setup: %s returned %d\n", what, (int)r);
+    g_failed++;
+    printf("%u passed, %u failed\n", g_passed, g_failed);
+    fflush(stdout);
+    exit(1);
+}
+
+#define VK_OK(call)                                                                             \
+    do {                                                                                        \
+        VkResult vk_ok_r_ = (call);                                                             \
+        if (vk_ok_r_ != VK_SUCCESS) fatal(#call, vk_ok_r_);                                     \
+    } while (0)
+
+/* ---- The scenes ---------------------------------------------------------------------------- */
+
+#define NEAR_PLANE 0.1f
+#define FAR_PLANE 1000.0f
+
+static const uint32_t SIZES[SCENES][2] = {{64, 48}, {96, 72}, {128, 96}, {160, 120}};
+
+typedef struct {
+    uint32_t w, h;
+    AO_CAMERA camera;
+    float *depth;      /* hardware depth, row 0 at the top */
+    uint8_t *sky;      /* 1 where depth is 1 */
+    uint8_t *slot;     /* 1 on the wall in the slot between the bars */
+} Scene;
+
+static float hardware_depth(double z)
+{
+    const double q = (double)FAR_PLANE / ((double)FAR_PLANE - (double)NEAR_PLANE);
+    return (float)(q * (1.0 - (double)NEAR_PLANE / z));
+}
+
+/* A wall at z 5, two bars at z 4.7 with a 6 px slot between them (placed per scene), sky in
+   the top rows. The slot's wall pixels are valleys for taps longer than 3 px. */
+static int scene_build(Scene *s, unsigned k)
+{
+    uint32_t x, y, w = SIZES[k][0], h = SIZES[k][1];
+    uint32_t sky_rows = h / 6 + k, slot_x0 = w / 3 + 4 * k, slot_x1 = slot_x0 + 6;
+    uint32_t bar_x0 = slot_x0 - w / 5, bar_x1 = slot_x1 + w / 5, bar_y0 = h / 3, bar_y1 = h - h / 8;
+    memset(s, 0, sizeof *s);
+    s->w = w;
+    s->h = h;
+    s->camera.m_Fov = 0.78539816f;
+    s->camera.m_Aspect = (float)w / (float)h;
+    s->camera.m_NearPlane = NEAR_PLANE;
+    s->camera.m_FarPlane = FAR_PLANE;
+    s->depth = calloc((size_t)w * h, sizeof *s->depth);
+    s->sky = calloc((size_t)w * h, 1);
+    s->slot = calloc((size_t)w * h, 1);
+    if (!s->depth || !s->sky || !s->slot) return 0;
+    for (y = 0; y < h; y++)
+        for (x = 0; x < w; x++) {
+            size_t i = (size_t)y * w + x;
+            int in_bars = y >= bar_y0 && y < bar_y1 && x >= bar_x0 && x < bar_x1;
+            int in_slot = in_bars && x >= slot_x0 && x < slot_x1;
+            if (y < sky_rows) {
+                s->depth[i] = 1.0f;
+                s->sky[i] = 1;
+            } else if (in_bars && !in_slot) {
+                s->depth[i] = hardware_depth(4.7);
+            } else {
+                s->depth[i] = hardware_depth(5.0);
+                /* Away from the slot's ends, where the taps reach past the bars. */
+                s->slot[i] = in_slot && y >= bar_y0 + 8 && y + 8 < bar_y1;
+            }
+        }
+    return 1;
+}
+
+static void scene_free(Scene *s)
+{
+    free(s->depth);
+    free(s->sky);
+    free(s->slot);
+    memset(s, 0, sizeof *s);
+}
+
+static Scene g_scenes[SCENES];
+static float *g_host_ref[SCENES]; /* (a)'s single-threaded host-memory results */
+
+/* The closed forms every reference must meet: sky exactly 1, the slot occluded. */
+static void closed_form(const char *what, unsigned k, const float *ao)
+{
+    const Scene *s = &g_scenes[k];
+    size_t i, n = (size_t)s->w * s->h, sky_bad = 0, slot = 0;
+    float slot_min = 1.0f;
+    char name[160];
+    for (i = 0; i < n; i++) {
+        if (s->sky[i] && ao[i] != 1.0f) sky_bad++;
+        if (s->slot[i]) {
+            slot++;
+            if (ao[i] < slot_min) slot_min = ao[i];
+        }
+    }
+    snprintf(name, sizeof name, "%s %ux%u: sky is exactly 1, the slot is occluded (< 250/255)", what, s->w, s->h);
+    report(sky_bad == 0 && slot > 0 && slot_min < 250.0f / 255.0f, name, "%zu sky pixels not 1; slot of %zu px, min %.4f", sky_bad,
+           slot, (double)slot_min);
+}
+
+/* ---- (a) embedded devices ------------------------------------------------------------------ */
+
+static unsigned g_frames = 3;
+
+static void embedded_desc(AO_DESC *d)
+{
+    memset(d, 0, sizeof *d);
+    AO_GetDefaultDesc(d);
+    d->m_pDevice = VK_NULL_HANDLE;
+    d->m_RtvOutputFormat = VK_FORMAT_UNDEFINED;
+}
+
+static void set_scene(AO_DESC *d, unsigned k)
+{
+    d->m_SrvSize.x = g_scenes[k].w;
+    d->m_SrvSize.y = g_scenes[k].h;
+    d->m_Camera = g_scenes[k].camera;
+}
+
+/* The reference: one context on the main thread renders every scene in turn. */
+static int embedded_reference(void)
+{
+    AO_DESC d;
+    unsigned k;
+    int ok = 1;
+    char name[160];
+    embedded_desc(&d);
+    if (!expect_code("(a) reference: AO_Initialize (embedded)", AO_Initialize(&d), AO_RETURN_CODE_SUCCESS)) return 0;
+    for (k = 0; k < SCENES && ok; k++) {
+        set_scene(&d, k);
+        g_host_ref[k] = calloc((size_t)g_scenes[k].w * g_scenes[k].h, sizeof(float));
+        if (!g_host_ref[k]) fatal("calloc", VK_ERROR_OUT_OF_HOST_MEMORY);
+        snprintf(name, sizeof name, "(a) reference %ux%u: AO_Resize + AO_RenderHostMemory", g_scenes[k].w, g_scenes[k].h);
+        ok = AO_Resize(&d) == AO_RETURN_CODE_SUCCESS &&
+             AO_RenderHostMemory(&d, g_scenes[k].depth, NULL, g_host_ref[k]) == AO_RETURN_CODE_SUCCESS;
+        report(ok, name, "a call failed");
+        if (ok) closed_form("(a) reference", k, g_host_ref[k]);
+    }
+    expect_code("(a) reference: AO_Release", AO_Release(&d), AO_RETURN_CODE_SUCCESS);
+    return ok;
+}
+
+typedef struct {
+    unsigned index;
+    unsigned frames_ok;
+    double max_delta;
+} EmbeddedJob;
+
+/* One thread of (a): its own context, every scene in turn starting at its own. */
+static void *embedded_thread(void *arg)
+{
+    EmbeddedJob *job = arg;
+    AO_DESC d;
+    unsigned f;
+    float *ao = calloc((size_t)SIZES[SCENES - 1][0] * SIZES[SCENES - 1][1], sizeof *ao);
+    char name[160];
+    if (!ao) fatal("calloc", VK_ERROR_OUT_OF_HOST_MEMORY);
+    embedded_desc(&d);
+    snprintf(name, sizeof name, "(a) thread %u: AO_Initialize (embedded)", job->index);
+    if (expect_code(name, AO_Initialize(&d), AO_RETURN_CODE_SUCCESS)) {
+        for (f = 0; f < g_frames + 1; f++) {
+            unsigned k = (job->index + f) % SCENES;
+            size_t i, n = (size_t)g_scenes[k].w * g_scenes[k].h, bad = 0;
+            AO_RETURN_CODE code;
+            set_scene(&d, k);
+            code = AO_Resize(&d);
+            if (code == AO_RETURN_CODE_SUCCESS) code = AO_RenderHostMemory(&d, g_scenes[k].depth, NULL, ao);
+            if (code != AO_RETURN_CODE_SUCCESS) {
+                snprintf(name, sizeof name, "(a) thread %u frame %u %ux%u: AO_Resize + AO_RenderHostMemory", job->index, f,
+                         g_scenes[k].w, g_scenes[k].h);
+                expect_code(name, code, AO_RETURN_CODE_SUCCESS);
+                break;
+            }
+            for (i = 0; i < n; i++) {
+                double delta = fabs((double)ao[i] - (double)g_host_ref[k][i]);
+                if (!(delta <= 1.0 / 255.0)) bad++;
+                if (delta > job->max_delta) job->max_delta = delta;
+            }
+            if (bad) {
+                snprintf(name, sizeof name, "(a) thread %u frame %u %ux%u == single-threaded", job->index, f, g_scenes[k].w,
+                         g_scenes[k].h);
+                report(0, name, "%zu of %zu pixels differ by more than 1/255", bad, n);
+            } else {
+                job->frames_ok++;
+            }
+        }
+        snprintf(name, sizeof name, "(a) thread %u: AO_Release", job->index);
+        expect_code(name, AO_Release(&d), AO_RETURN_CODE_SUCCESS);
+    }
+    free(ao);
+    return NULL;
+}
+
+static void embedded_threads(void)
+{
+    pthread_t threads[THREADS];
+    EmbeddedJob jobs[THREADS];
+    unsigned t, frames_ok = 0;
+    double max_delta = 0.0;
+    char name[160];
+    for (t = 0; t < THREADS; t++) {
+        memset(&jobs[t], 0, sizeof jobs[t]);
+        jobs[t].index = t;
+        if (pthread_create(&threads[t], NULL, embedded_thread, &jobs[t]) != 0) fatal("pthread_create", VK_ERROR_UNKNOWN);
+    }
+    for (t = 0; t < THREADS; t++) {
+        pthread_join(threads[t], NULL);
+        frames_ok += jobs[t].frames_ok;
+        if (jobs[t].max_delta > max_delta) max_delta = jobs[t].max_delta;
+    }
+    snprintf(name, sizeof name, "(a) %u threads x %u frames, each == single-threaded within 1/255", THREADS, g_frames + 1);
+    report(frames_ok == THREADS * (g_frames + 1), name, "%u of %u frames matched", frames_ok, THREADS * (g_frames + 1));
+    printf("# (a) largest difference from the single-threaded results: %.3g\n", max_delta);
+}
+
+/* ---- (b) one engine device ----------------------------------------------------------------- */
+
+typedef struct {
+    VkInstance instance;
+    VkDebugUtilsMessengerEXT messenger;
+    VkPhysicalDevice physical;
+    VkPhysicalDeviceMemoryProperties memory;
+    VkDevice device;
+    uint32_t family;
+    VkQueue queue;
+    pthread_mutex_t queue_lock; /* the queue, and the library calls that use it */
+} Gpu;
+
+static Gpu g;
+
+static VKAPI_ATTR VkBool32 VKAPI_CALL on_message(VkDebugUtilsMessageSeverityFlagBitsEXT severity,
+                                                 VkDebugUtilsMessageTypeFlagsEXT types,
+                                                 const VkDebugUtilsMessengerCallbackDataEXT *data, void *user)
+{
+    (void)user;
+    pthread_mutex_lock(&g_report_lock);
+    g_validation_messages++;
+    printf("VALIDATION %s (types 0x%x): %s\n",
+           (severity & VK_DEBUG_UTILS_MESSAGE_SEVERITY_ERROR_BIT_EXT) ? "error" : "warning", (unsigned)types,
+           data && data->pMessage ? data->pMessage : "(no message)");
+    fflush(stdout);
+    pthread_mutex_unlock(&g_report_lock);
+    return VK_FALSE;
+}
+
+static void create_gpu(void)
+{
+    static const char *layers[] = {"VK_LAYER_KHRONOS_validation"};
+    static const char *extensions[] = {VK_EXT_DEBUG_UTILS_EXTENSION_NAME, VK_EXT_VALIDATION_FEATURES_EXTENSION_NAME};
+    static const VkValidationFeatureEnableEXT enables[] = {VK_VALIDATION_FEATURE_ENABLE_SYNCHRONIZATION_VALIDATION_EXT};
+    VkApplicationInfo app;
+    VkInstanceCreateInfo info;
+    VkDebugUtilsMessengerCreateInfoEXT dbg;
+    VkValidationFeaturesEXT features;
+    PFN_vkCreateDebugUtilsMessengerEXT create_messenger;
+    uint32_t n = 0, i;
+    VkPhysicalDevice *list;
+    float priority = 1.0f;
+
+    memset(&dbg, 0, sizeof dbg);
+    dbg.sType = VK_STRUCTURE_TYPE_DEBUG_UTILS_MESSENGER_CREATE_INFO_EXT;
+    dbg.messageSeverity = VK_DEBUG_UTILS_MESSAGE_SEVERITY_WARNING_BIT_EXT | VK_DEBUG_UTILS_MESSAGE_SEVERITY_ERROR_BIT_EXT;
+    dbg.messageType = VK_DEBUG_UTILS_MESSAGE_TYPE_VALIDATION_BIT_EXT | VK_DEBUG_UTILS_MESSAGE_TYPE_GENERAL_BIT_EXT;
+    dbg.pfnUserCallback = on_message;
+    memset(&features, 0, sizeof features);
+    features.sType = VK_STRUCTURE_TYPE_VALIDATION_FEATURES_EXT;
+    features.enabledValidationFeatureCount = 1;
+    features.pEnabledValidationFeatures = enables;
+    features.pNext = &dbg;
+    memset(&app, 0, sizeof app);
+    app.sType = VK_STRUCTURE_TYPE_APPLICATION_INFO;
+    app.pApplicationName = "amd_ao ctest threads";
+    app.apiVersion = VK_API_VERSION_1_3;
+    memset(&info, 0, sizeof info);
+    info.sType = VK_STRUCTURE_TYPE_INSTANCE_CREATE_INFO;
+    info.pNext = &features;
+    info.pApplicationInfo = &app;
+    info.enabledLayerCount = 1;
+    info.ppEnabledLayerNames = layers;
+    info.enabledExtensionCount = 2;
+    info.ppEnabledExtensionNames = extensions;
+    /* The validation layer is a pass condition here: without it the test fails. */
+    VK_OK(vkCreateInstance(&info, NULL, &g.instance));
+    create_messenger =
+        (PFN_vkCreateDebugUtilsMessengerEXT)vkGetInstanceProcAddr(g.instance, "vkCreateDebugUtilsMessengerEXT");
+    if (!create_messenger) fatal("vkGetInstanceProcAddr(vkCreateDebugUtilsMessengerEXT)", VK_ERROR_EXTENSION_NOT_PRESENT);
+    VK_OK(create_messenger(g.instance, &dbg, NULL, &g.messenger));
+
+    VK_OK(vkEnumeratePhysicalDevices(g.instance, &n, NULL));
+    if (n == 0) fatal("vkEnumeratePhysicalDevices (no device)", VK_ERROR_INITIALIZATION_FAILED);
+    list = calloc(n, sizeof *list);
+    if (!list) fatal("calloc", VK_ERROR_OUT_OF_HOST_MEMORY);
+    VK_OK(vkEnumeratePhysicalDevices(g.instance, &n, list));
+    for (i = 0; i < n && g.physical == VK_NULL_HANDLE; i++) {
+        VkPhysicalDeviceProperties props;
+        VkQueueFamilyProperties families[16];
+        uint32_t nf = 16, f;
+        vkGetPhysicalDeviceProperties(list[i], &props);
+        if (props.apiVersion < VK_API_VERSION_1_3) continue;
+        vkGetPhysicalDeviceQueueFamilyProperties(list[i], &nf, families);
+        for (f = 0; f < nf; f++)
+            if ((families[f].queueFlags & (VK_QUEUE_GRAPHICS_BIT | VK_QUEUE_COMPUTE_BIT)) ==
+                (VK_QUEUE_GRAPHICS_BIT | VK_QUEUE_COMPUTE_BIT)) {
+                g.physical = list[i];
+                g.family = f;
+                printf("# (b) device: %s, queue family %u\n", props.deviceName, f);
+                break;
+            }
+    }
+    free(list);
+    if (g.physical == VK_NULL_HANDLE) fatal("no Vulkan 1.3 device with a graphics+compute queue", VK_ERROR_INITIALIZATION_FAILED);
+    vkGetPhysicalDeviceMemoryProperties(g.physical, &g.memory);
+
+    {
+        VkPhysicalDeviceVulkan13Features f13;
+        VkPhysicalDeviceFeatures2 f2;
+        VkDeviceQueueCreateInfo queue;
+        VkDeviceCreateInfo dev;
+        memset(&f13, 0, sizeof f13);
+        f13.sType = VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_3_FEATURES;
+        f13.dynamicRendering = VK_TRUE;
+        memset(&f2, 0, sizeof f2);
+        f2.sType = VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2;
+        f2.pNext = &f13;
+        f2.features.shaderStorageImageExtendedFormats = VK_TRUE;
+        memset(&queue, 0, sizeof queue);
+        queue.sType = VK_STRUCTURE_TYPE_DEVICE_QUEUE_CREATE_INFO;
+        queue.queueFamilyIndex = g.family;
+        queue.queueCount = 1;
+        queue.pQueuePriorities = &priority;
+        memset(&dev, 0, sizeof dev);
+        dev.sType = VK_STRUCTURE_TYPE_DEVICE_CREATE_INFO;
+        dev.pNext = &f2;
+        dev.queueCreateInfoCount = 1;
+        dev.pQueueCreateInfos = &queue;
+        VK_OK(vkCreateDevice(g.physical, &dev, NULL, &g.device));
+    }
+    vkGetDeviceQueue(g.device, g.family, 0, &g.queue);
+    if (pthread_mutex_init(&g.queue_lock, NULL) != 0) fatal("pthread_mutex_init", VK_ERROR_UNKNOWN);
+}
+
+static void destroy_gpu(void)
+{
+    PFN_vkDestroyDebugUtilsMessengerEXT destroy_messenger;
+    VK_OK(vkDeviceWaitIdle(g.device));
+    vkDestroyDevice(g.device, NULL);
+    destroy_messenger =
+        (PFN_vkDestroyDebugUtilsMessengerEXT)vkGetInstanceProcAddr(g.instance, "vkDestroyDebugUtilsMessengerEXT");
+    if (destroy_messenger) destroy_messenger(g.instance, g.messenger, NULL);
+    vkDestroyInstance(g.instance, NULL);
+    pthread_mutex_destroy(&g.queue_lock);
+}
+
+static uint32_t memory_type(uint32_t bits, VkMemoryPropertyFlags want)
+{
+    uint32_t i;
+    for (i = 0; i < g.memory.memoryTypeCount; i++)
+        if ((bits & (1u << i)) && (g.memory.memoryTypes[i].propertyFlags & want) == want) return i;
+    fatal("no suitable memory type", VK_ERROR_OUT_OF_DEVICE_MEMORY);
+    return 0;
+}
+
+static VkDeviceMemory bind_memory(VkMemoryRequirements req, VkMemoryPropertyFlags want)
+{
+    VkMemoryAllocateInfo alloc;
+    VkDeviceMemory memory;
+    memset(&alloc, 0, sizeof alloc);
+    alloc.sType = VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO;
+    alloc.allocationSize = req.size;
+    alloc.memoryTypeIndex = memory_type(req.memoryTypeBits, want);
+    VK_OK(vkAllocateMemory(g.device, &alloc, NULL, &memory));
+    return memory;
+}
+
+typedef struct {
+    VkImage image;
+    VkDeviceMemory memory;
+    VkImageView view;
+} Image;
+
+typedef struct {
+    VkBuffer buffer;
+    VkDeviceMemory memory;
+    void *mapped;
+} Buffer;
+
+static void image_create(Image *img, VkFormat format, uint32_t w, uint32_t h, VkImageUsageFlags usage,
+                         VkImageAspectFlags aspect)
+{
+    VkImageCreateInfo info;
+    VkMemoryRequirements req;
+    VkImageViewCreateInfo view;
+    memset(&info, 0, sizeof info);
+    info.sType = VK_STRUCTURE_TYPE_IMAGE_CREATE_INFO;
+    info.imageType = VK_IMAGE_TYPE_2D;
+    info.format = format;
+    info.extent.width = w;
+    info.extent.height = h;
+    info.extent.depth = 1;
+    info.mipLevels = 1;
+    info.arrayLayers = 1;
+    info.samples = VK_SAMPLE_COUNT_1_BIT;
+    info.tiling = VK_IMAGE_TILING_OPTIMAL;
+    info.usage = usage;
+    info.sharingMode = VK_SHARING_MODE_EXCLUSIVE;
+    info.initialLayout = VK_IMAGE_LAYOUT_UNDEFINED;
+    VK_OK(vkCreateImage(g.device, &info, NULL, &img->image));
+    vkGetImageMemoryRequirements(g.device, img->image, &req);
+    img->memory = bind_memory(req, VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT);
+    VK_OK(vkBindImageMemory(g.device, img->image, img->memory, 0));
+    memset(&view, 0, sizeof view);
+    view.sType = VK_STRUCTURE_TYPE_IMAGE_VIEW_CREATE_INFO;
+    view.image = img->image;
+    view.viewType = VK_IMAGE_VIEW_TYPE_2D;
+    view.format = format;
+    view.subresourceRange.aspectMask = aspect;
+    view.subresourceRange.levelCount = 1;
+    view.subresourceRange.layerCount = 1;
+    VK_OK(vkCreateImageView(g.device, &view, NULL, &img->view));
+}
+
+static void image_destroy(Image *img)
+{
+    vkDestroyImageView(g.device, img->view, NULL);
+    vkDestroyImage(g.device, img->image, NULL);
+    vkFreeMemory(g.device, img->memory, NULL);
+}
+
+static void buffer_create(Buffer *b, VkDeviceSize size, VkBufferUsageFlags usage)
+{
+    VkBufferCreateInfo info;
+    VkMemoryRequirements req;
+    memset(&info, 0, sizeof info);
+    info.sType = VK_STRUCTURE_TYPE_BUFFER_CREATE_INFO;
+    info.size = size;
+    info.usage = usage;
+    info.sharingMode = VK_SHARING_MODE_EXCLUSIVE;
+    VK_OK(vkCreateBuffer(g.device, &info, NULL, &b->buffer));
+    vkGetBufferMemoryRequirements(g.device, b->buffer, &req);
+    b->memory = bind_memory(req, VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT);
+    VK_OK(vkBindBufferMemory(g.device, b->buffer, b->memory, 0));
+    VK_OK(vkMapMemory(g.device, b->memory, 0, VK_WHOLE_SIZE, 0, &b->mapped));
+}
+
+static void buffer_destroy(Buffer *b)
+{
+    vkUnmapMemory(g.device, b->memory);
+    vkDestroyBuffer(g.device, b->buffer, NULL);
+    vkFreeMemory(g.device, b->memory, NULL);
+}
+
+static void image_barrier(VkCommandBuffer cmd, VkImage image, VkImageAspectFlags aspect, VkImageLayout from,
+                          VkImageLayout to, VkAccessFlags src_access, VkAccessFlags dst_access,
+                          VkPipelineStageFlags src_stage, VkPipelineStageFlags dst_stage)
+{
+    VkImageMemoryBarrier b;
+    memset(&b, 0, sizeof b);
+    b.sType = VK_STRUCTURE_TYPE_IMAGE_MEMORY_BARRIER;
+    b.srcAccessMask = src_access;
+    b.dstAccessMask = dst_access;
+    b.oldLayout = from;
+    b.newLayout = to;
+    b.srcQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
+    b.dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
+    b.image = image;
+    b.subresourceRange.aspectMask = aspect;
+    b.subresourceRange.levelCount = 1;
+    b.subresourceRange.layerCount = 1;
+    vkCmdPipelineBarrier(cmd, src_stage, dst_stage, 0, 0, NULL, 0, NULL, 1, &b);
+}
+
+/* What one engine thread owns. */
+typedef struct {
+    unsigned index; /* the scene */
+    unsigned frames;
+    const uint8_t *expect; /* NULL: the single-threaded run, which fills `result` */
+    uint8_t *result;
+    unsigned frames_ok;
+    VkCommandPool pool;
+    VkCommandBuffer cmd;
+    VkFence fence;
+    Image depth, out;
+    Buffer upload, readback;
+    AO_DESC desc;
+} EngineJob;
+
+static void record_frame(EngineJob *j)
+{
+    const Scene *s = &g_scenes[j->index];
+    const VkImageAspectFlags depth_aspect = VK_IMAGE_ASPECT_DEPTH_BIT, color = VK_IMAGE_ASPECT_COLOR_BIT;
+    VkCommandBufferBeginInfo begin;
+    VkBufferImageCopy region;
+    VkBufferMemoryBarrier to_host;
+
+    memset(&begin, 0, sizeof begin);
+    begin.sType = VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO;
+    begin.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
+    VK_OK(vkBeginCommandBuffer(j->cmd, &begin));
+    memset(&region, 0, sizeof region);
+    region.imageSubresource.layerCount = 1;
+    region.imageExtent.width = s->w;
+    region.imageExtent.height = s->h;
+    region.imageExtent.depth = 1;
+
+    /* Depth: the previous frame's compute reads are done (its fence); upload. */
+    image_barrier(j->cmd, j->depth.image, depth_aspect, VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 0,
+                  VK_ACCESS_TRANSFER_WRITE_BIT, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT);
+    region.imageSubresource.aspectMask = depth_aspect;
+    vkCmdCopyBufferToImage(j->cmd, j->upload.buffer, j->depth.image, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1, &region);
+    image_barrier(j->cmd, j->depth.image, depth_aspect, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL,
+                  VK_IMAGE_LAYOUT_DEPTH_STENCIL_READ_ONLY_OPTIMAL, VK_ACCESS_TRANSFER_WRITE_BIT, VK_ACCESS_SHADER_READ_BIT,
+                  VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT);
+    /* Output: the previous frame's copy out is done (its fence). */
+    image_barrier(j->cmd, j->out.image, color, VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL, 0,
+                  VK_ACCESS_COLOR_ATTACHMENT_READ_BIT | VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT,
+                  VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT);
+
+    j->desc.m_pDeviceContext = j->cmd;
+    j->desc.m_pSrvDepth = j->depth.view;
+    j->desc.m_SrvDepthLayout = VK_IMAGE_LAYOUT_DEPTH_STENCIL_READ_ONLY_OPTIMAL;
+    j->desc.m_pRtvOutputAO = j->out.view;
+    j->desc.m_RtvOutputLayoutBefore = VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL;
+    j->desc.m_RtvOutputLayoutAfter = VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL;
+    if (AO_Render(&j->desc) != AO_RETURN_CODE_SUCCESS) {
+        char name[160];
+        snprintf(name, sizeof name, "(b) thread %u: AO_Render", j->index);
+        report(0, name, "not SUCCESS");
+    }
+
+    image_barrier(j->cmd, j->out.image, color, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL,
+                  VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT, VK_ACCESS_TRANSFER_READ_BIT, VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT,
+                  VK_PIPELINE_STAGE_TRANSFER_BIT);
+    region.imageSubresource.aspectMask = color;
+    vkCmdCopyImageToBuffer(j->cmd, j->out.image, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, j->readback.buffer, 1, &region);
+    memset(&to_host, 0, sizeof to_host);
+    to_host.sType = VK_STRUCTURE_TYPE_BUFFER_MEMORY_BARRIER;
+    to_host.srcAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT;
+    to_host.dstAccessMask = VK_ACCESS_HOST_READ_BIT;
+    to_host.srcQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
+    to_host.dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
+    to_host.buffer = j->readback.buffer;
+    to_host.size = VK_WHOLE_SIZE;
+    vkCmdPipelineBarrier(j->cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_HOST_BIT, 0, 0, NULL, 1, &to_host, 0, NULL);
+    VK_OK(vkEndCommandBuffer(j->cmd));
+}
+
+static AO_RETURN_CODE locked(AO_RETURN_CODE (*call)(const AO_DESC *), const AO_DESC *d)
+{
+    AO_RETURN_CODE code;
+    pthread_mutex_lock(&g.queue_lock);
+    code = call(d);
+    pthread_mutex_unlock(&g.queue_lock);
+    return code;
+}
+
+static void *engine_thread(void *arg)
+{
+    EngineJob *j = arg;
+    const Scene *s = &g_scenes[j->index];
+    size_t texels = (size_t)s->w * s->h;
+    unsigned f;
+    char name[160];
+    const char *phase = j->expect ? "threaded" : "single-threaded";
+
+    {
+        VkCommandPoolCreateInfo pool;
+        VkCommandBufferAllocateInfo alloc;
+        VkFenceCreateInfo fence;
+        memset(&pool, 0, sizeof pool);
+        pool.sType = VK_STRUCTURE_TYPE_COMMAND_POOL_CREATE_INFO;
+        pool.flags = VK_COMMAND_POOL_CREATE_RESET_COMMAND_BUFFER_BIT;
+        pool.queueFamilyIndex = g.family;
+        VK_OK(vkCreateCommandPool(g.device, &pool, NULL, &j->pool));
+        memset(&alloc, 0, sizeof alloc);
+        alloc.sType = VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO;
+        alloc.commandPool = j->pool;
+        alloc.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
+        alloc.commandBufferCount = 1;
+        VK_OK(vkAllocateCommandBuffers(g.device, &alloc, &j->cmd));
+        memset(&fence, 0, sizeof fence);
+        fence.sType = VK_STRUCTURE_TYPE_FENCE_CREATE_INFO;
+        VK_OK(vkCreateFence(g.device, &fence, NULL, &j->fence));
+    }
+    image_create(&j->depth, VK_FORMAT_D32_SFLOAT, s->w, s->h,
+                 VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT | VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT,
+                 VK_IMAGE_ASPECT_DEPTH_BIT);
+    image_create(&j->out, VK_FORMAT_R8G8B8A8_UNORM, s->w, s->h,
+                 VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT, VK_IMAGE_ASPECT_COLOR_BIT);
+    buffer_create(&j->upload, texels * 4, VK_BUFFER_USAGE_TRANSFER_SRC_BIT);
+    buffer_create(&j->readback, texels * 4, VK_BUFFER_USAGE_TRANSFER_DST_BIT);
+    memcpy(j->upload.mapped, s->depth, texels * 4);
+
+    memset(&j->desc, 0, sizeof j->desc);
+    AO_GetDefaultDesc(&j->desc);
+    j->desc.m_pInstance = g.instance;
+    j->desc.m_pPhysicalDevice = g.physical;
+    j->desc.m_pDevice = g.device;
+    j->desc.m_pQueue = g.queue;
+    j->desc.m_QueueFamilyIndex = g.family;
+    j->desc.m_RtvOutputFormat = VK_FORMAT_R8G8B8A8_UNORM;
+    j->desc.m_SrvSize.x = s->w;
+    j->desc.m_SrvSize.y = s->h;
+    j->desc.m_Camera = s->camera;
+
+    /* AO_Initialize creates objects only; AO_Resize waits for the device (its queue). */
+    snprintf(name, sizeof name, "(b) %s %ux%u: AO_Initialize", phase, s->w, s->h);
+    if (expect_code(name, AO_Initialize(&j->desc), AO_RETURN_CODE_SUCCESS)) {
+        snprintf(name, sizeof name, "(b) %s %ux%u: AO_Resize", phase, s->w, s->h);
+        if (expect_code(name, locked(AO_Resize, &j->desc), AO_RETURN_CODE_SUCCESS)) {
+            for (f = 0; f < j->frames; f++) {
+                VkSubmitInfo submit;
+                VkResult r;
+                record_frame(j);
+                memset(&submit, 0, sizeof submit);
+                submit.sType = VK_STRUCTURE_TYPE_SUBMIT_INFO;
+                submit.commandBufferCount = 1;
+                submit.pCommandBuffers = &j->cmd;
+                pthread_mutex_lock(&g.queue_lock);
+                r = vkQueueSubmit(g.queue, 1, &submit, j->fence);
+                pthread_mutex_unlock(&g.queue_lock);
+                VK_OK(r);
+                VK_OK(vkWaitForFences(g.device, 1, &j->fence, VK_TRUE, 20ull * 1000 * 1000 * 1000));
+                VK_OK(vkResetFences(g.device, 1, &j->fence));
+                if (!j->expect) {
+                    memcpy(j->result, j->readback.mapped, texels * 4);
+                    j->frames_ok++;
+                } else if (memcmp(j->expect, j->readback.mapped, texels * 4) == 0) {
+                    j->frames_ok++;
+                } else {
+                    snprintf(name, sizeof name, "(b) thread %u frame %u %ux%u == single-threaded, byte for byte", j->index, f,
+                             s->w, s->h);
+                    report(0, name, "the RGBA8 results differ");
+                }
+            }
+        }
+        /* AO_Release waits for the device. */
+        snprintf(name, sizeof name, "(b) %s %ux%u: AO_Release", phase, s->w, s->h);
+        pthread_mutex_lock(&g.queue_lock);
+        expect_code(name, AO_Release(&j->desc), AO_RETURN_CODE_SUCCESS);
+        pthread_mutex_unlock(&g.queue_lock);
+    }
+    buffer_destroy(&j->readback);
+    buffer_destroy(&j->upload);
+    image_destroy(&j->out);
+    image_destroy(&j->depth);
+    vkDestroyFence(g.device, j->fence, NULL);
+    vkDestroyCommandPool(g.device, j->pool, NULL);
+    return NULL;
+}
+
+static void engine_tests(void)
+{
+    static EngineJob jobs[THREADS];
+    uint8_t *single[THREADS];
+    pthread_t threads[THREADS];
+    unsigned t, frames_ok = 0;
+    char name[160];
+
+    create_gpu();
+
+    /* Each job alone on the main thread first: the reference. */
+    for (t = 0; t < THREADS; t++) {
+        const Scene *s = &g_scenes[t];
+        size_t i, texels = (size_t)s->w * s->h, bad = 0, channels = 0;
+        single[t] = calloc(texels, 4);
+        if (!single[t]) fatal("calloc", VK_ERROR_OUT_OF_HOST_MEMORY);
+        memset(&jobs[t], 0, sizeof jobs[t]);
+        jobs[t].index = t;
+        jobs[t].frames = 1;
+        jobs[t].result = single[t];
+        engine_thread(&jobs[t]);
+        for (i = 0; i < texels; i++) {
+            const uint8_t *p = single[t] + i * 4;
+            if (!(fabs(p[0] / 255.0 - (double)g_host_ref[t][i]) <= 1.5 / 255.0)) bad++;
+            if (p[1] != p[0] || p[2] != p[0] || p[3] != p[0]) channels++;
+        }
+        snprintf(name, sizeof name, "(b) single-threaded %ux%u engine frame == (a)'s host-memory result within 1.5/255", s->w,
+                 s->h);
+        report(jobs[t].frames_ok == 1 && bad == 0 && channels == 0, name, "%u frames, %zu pixels differ, %zu unequal channels",
+               jobs[t].frames_ok, bad, channels);
+    }
+
+    for (t = 0; t < THREADS; t++) {
+        memset(&jobs[t], 0, sizeof jobs[t]);
+        jobs[t].index = t;
+        jobs[t].frames = g_frames;
+        jobs[t].expect = single[t];
+        if (pthread_create(&threads[t], NULL, engine_thread, &jobs[t]) != 0) fatal("pthread_create", VK_ERROR_UNKNOWN);
+    }
+    for (t = 0; t < THREADS; t++) {
+        pthread_join(threads[t], NULL);
+        frames_ok += jobs[t].frames_ok;
+        free(single[t]);
+    }
+    snprintf(name, sizeof name, "(b) %u threads x %u frames on one device and queue, each == single-threaded", THREADS, g_frames);
+    report(frames_ok == THREADS * g_frames, name, "%u of %u frames matched", frames_ok, THREADS * g_frames);
+
+    /* The layer reports objects the library leaked on this device at vkDestroyDevice. */
+    destroy_gpu();
+}
+
+int main(void)
+{
+    const char *timeout_env = getenv("AO_THREADS_TIMEOUT");
+    const char *frames_env = getenv("AO_THREADS_FRAMES");
+    unsigned timeout = timeout_env ? (unsigned)strtoul(timeout_env, NULL, 10) : 60u;
+    unsigned k;
+
+    /* The watchdog: a deadlock must end the run; SIGALRM's default action does. */
+    if (timeout) alarm(timeout);
+    if (frames_env && strtoul(frames_env, NULL, 10) > 0) g_frames = (unsigned)strtoul(frames_env, NULL, 10);
+    if (!getenv("AMD_AO_VALIDATION")) setenv("AMD_AO_VALIDATION", "1", 1);
+
+    for (k = 0; k < SCENES; k++)
+        if (!scene_build(&g_scenes[k], k)) fatal("scene allocation", VK_ERROR_OUT_OF_HOST_MEMORY);
+
+    if (embedded_reference()) {
+        embedded_threads();
+        engine_tests();
+    }
+    if (strcmp(getenv("AMD_AO_VALIDATION"), "1") == 0)
+        report(AO_GetValidationMessageCount() == 0, "zero validation messages on the embedded devices",
+               "%u message(s) (printed above by the library)", AO_GetValidationMessageCount());
+    report(g_validation_messages == 0, "zero validation messages on the test's device", "%u message(s) (printed above)",
+           g_validation_messages);
+
+    for (k = 0; k < SCENES; k++) {
+        scene_free(&g_scenes[k]);
+        free(g_host_ref[k]);
+    }
+    print_summary();
+    return g_failed == 0 ? 0 : 1;
+}
