@@ -82,10 +82,12 @@ $(BUILD)/harness: harness.c $(HEADER) $(LIB) $(SOLINK) $(STAMP) | $(BUILD)
 
 # The slide's code first (on the embedded device; its summary line starts with "slide:"),
 # then the harness, whose closing line is the last line.
-run: header slide harness badinput threads
+run: header slide harness badinput engine threads
 	$(WITH_ICD) ./$(BUILD)/slide
 	$(WITH_ICD) ./$(BUILD)/threads
 	$(WITH_ICD) ./$(BUILD)/harness
+	$(MAKE) --no-print-directory check-shaders
+	$(WITH_ICD) ./$(BUILD)/engine
 	$(WITH_ICD) ./$(BUILD)/badinput
 	$(MAKE) --no-print-directory check-badinput-table
 
@@ -110,6 +112,22 @@ check-badinput-table: $(BUILD)/badinput
 	  diff -u $(BUILD)/badinput-readme.md $(BUILD)/badinput-table.md \
 	    && echo "check-badinput-table: README.md's table matches badinput --markdown"; \
 	fi
+
+# The engine loop (ctest/engine.c): its own device, 3 frames in flight, 300 frames of resizes
+# and toggles, loading ctest/shaders/*.spv at run time. About 7 s on lavapipe with validation.
+.PHONY: engine check-shaders
+engine: $(BUILD)/engine
+
+$(BUILD)/engine: engine.c $(HEADER) $(LIB) $(SOLINK) $(STAMP) | $(BUILD)
+	$(CC) $(C_STD) $(OPT) $(CPPFLAGS) -o $@ $< $(AO_LIBS) $(VK_LIBS) -lm
+
+# Rebuilds shaders/*.spv into a scratch folder (shaders/build.sh, spirv-val on each) and fails
+# on a diff with the committed modules.
+check-shaders:
+	@tmp=$$(mktemp -d); bash shaders/build.sh $$tmp || { rm -rf $$tmp; exit 1; }; \
+	for f in $$tmp/*.spv; do \
+	  cmp -s $$f shaders/$$(basename $$f) || { echo "ctest/shaders/$$(basename $$f) is stale: run ctest/shaders/build.sh and commit"; rm -rf $$tmp; exit 1; }; \
+	done; rm -rf $$tmp; echo "check-shaders: ctest/shaders/*.spv are fresh and valid"
 
 # Several contexts on several threads (ctest/threads.c): embedded devices, then one engine
 # device and queue shared under a mutex. About 0.5 s.
