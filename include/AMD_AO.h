@@ -395,6 +395,12 @@ typedef struct {
   float m_TotalMs;
 } AO_TIMINGS;
 
+// The engine's log function (`AO_SetLogCallback`): one NUL-terminated line without the
+// newline (`amd_ao: AO_Resize: ...`), and the user pointer given with it. It is called on the
+// thread that makes the library call, so with several contexts on several threads it may be
+// called from several threads at once; the line is valid only during the call.
+typedef void (*AO_LOG_CALLBACK)(const char *line, void *user);
+
 #ifdef __cplusplus
 extern "C" {
 #endif // __cplusplus
@@ -481,6 +487,11 @@ AO_RETURN_CODE AO_GetDeviceName(const AO_DESC *desc, char *name, uint32_t size);
 // Validation-layer messages (warnings and errors) seen so far by the embedded instance's
 // messenger (enabled with AMD_AO_VALIDATION=1). Tests fail when it is not 0.
 uint32_t AO_GetValidationMessageCount(void);
+
+// Sends the library's lines (verbose logging, and the embedded device's validation messages)
+// to `callback` with `user`, instead of stderr; NULL restores stderr. Process-wide; may be
+// called at any time from any thread. Returns SUCCESS.
+AO_RETURN_CODE AO_SetLogCallback(AO_LOG_CALLBACK callback, void *user);
 
 #ifdef __cplusplus
 }  // extern "C"

@@ -14,6 +14,8 @@ build hdao_comp.spv hdao.comp
 build hdao_random_comp.spv hdao.comp -DRANDOM_TAPS
 build hdao_slices_comp.spv hdao_slices.comp
 build hdao_slices_random_comp.spv hdao_slices.comp -DRANDOM_TAPS
+build hdao_slices_direct_comp.spv hdao_slices.comp -DDIRECT
+build hdao_slices_direct_random_comp.spv hdao_slices.comp -DDIRECT -DRANDOM_TAPS
 build preprocess_comp.spv preprocess.comp
 build preprocess_normals_comp.spv preprocess.comp -DNORMALS
 build upsample_comp.spv upsample.comp

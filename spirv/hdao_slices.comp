@@ -1,8 +1,10 @@
 #version 450
 // The HDAO pass on pre-processed input (AMD_AOFX_Deinterleave.hlsl, hdao-reference.md 2.3):
-// one dispatch over all F*F slices, the slice from the group index (group mod F), taps in slice
+// one dispatch over all F*F slices, the slice from the group index (group.x mod F*F), taps in slice
 // texels, positions re-projected with the slice's texel offset, the result scattered straight
-// into the layer's (scaled) AO image. Built twice: fixed taps, and with -DRANDOM_TAPS.
+// into the layer's (scaled) AO image. Built four times: fixed taps or -DRANDOM_TAPS, each
+// reading the pre-processed slices (scale < 1) or, with -DDIRECT (scale 1), the engine's depth
+// and normals at the slice texels, linearised in the tile fill (no pre-process pass).
 #extension GL_GOOGLE_include_directive : require
 #extension GL_EXT_control_flow_attributes : require
 #include "common.glsl"
@@ -16,8 +18,12 @@ layout(constant_id = 3) const uint FACTOR = 1u;
 layout(constant_id = 4) const bool SCALED = false; // scale < 1: the source texel needs the division
 
 INPUT_SET
+#ifdef DIRECT
+layout(set = 1, binding = 0, r8) uniform writeonly image2D u_ao;
+#else
 layout(set = 1, binding = 0) uniform sampler2DArray u_pre;
 layout(set = 1, binding = 1, r8) uniform writeonly image2D u_ao;
+#endif
 #ifdef RANDOM_TAPS
 PATTERN_SET
 #endif
@@ -37,6 +43,10 @@ layout(push_constant) uniform Push {
     float view_distance_fade;
     float view_distance_discard;
     float recip_fade_interval;
+    float q;
+    float q_times_near;
+    float normal_scale;
+    uint normal_decode;
 } pc;
 
 shared uint s_xy[64][64];
@@ -54,9 +64,30 @@ uvec2 source_texel(uvec2 p) {
 
 void load_texel(ivec2 c, uvec2 layer, int slice, ivec2 cell) {
     ivec2 cc = clamp(c, ivec2(0), ivec2(pc.slice_size) - 1);
-    vec4 v = texelFetch(u_pre, ivec3(cc, slice), 0);
     vec2 xy;
     float z;
+#ifdef DIRECT
+    {
+        // Scale 1: the slice texel cc is the engine's texel cc * F + layer (clamped at the
+        // image's edge for the padding slices of an odd size), linearised here in fp32.
+        ivec2 q = cc * int(FACTOR) + ivec2(layer);
+        ivec2 src = min(q, ivec2(pc.full_size) - 1);
+        float d = sanitize_depth(texelFetch(u_depth, src, 0).r);
+        z = view_z(d, pc.q, pc.q_times_near);
+        if (USE_NORMALS) {
+            xy = view_xy(q, z, pc.rcp2_scaled, pc.tan_h, pc.tan_v);
+            vec3 n = decode_normal(texelFetch(u_normal, src, 0).xyz, pc.normal_decode);
+            precise vec2 dxy = xy + n.xy * pc.normal_scale;
+            precise float dz = z + n.z * pc.normal_scale;
+            xy = dxy;
+            z = dz;
+        } else {
+            ivec2 qu = c * int(FACTOR) + ivec2(layer);
+            xy = view_xy(qu, z, pc.rcp2_scaled, pc.tan_h, pc.tan_v);
+        }
+    }
+#else
+    vec4 v = texelFetch(u_pre, ivec3(cc, slice), 0);
     if (USE_NORMALS) {
         xy = v.yz;
         z = v.w;
@@ -66,6 +97,7 @@ void load_texel(ivec2 c, uvec2 layer, int slice, ivec2 cell) {
         ivec2 q = c * int(FACTOR) + ivec2(layer);
         xy = view_xy(q, z, pc.rcp2_scaled, pc.tan_h, pc.tan_v);
     }
+#endif
     s_xy[cell.y][cell.x] = packHalf2x16(xy);
     s_z[cell.y][cell.x] = z;
 }
@@ -75,9 +107,12 @@ vec3 cached(ivec2 cell) {
 }
 
 void main() {
-    uvec2 layer = gl_WorkGroupID.xy % FACTOR;
-    uvec2 tile = gl_WorkGroupID.xy / FACTOR;
-    int slice = int(layer.x + FACTOR * layer.y);
+    // The F*F slices of one tile are consecutive groups (x = tile.x * F*F + slice), so that
+    // groups running together read neighbouring texels of the engine's image (or of the slices).
+    uint ff = FACTOR * FACTOR;
+    int slice = int(gl_WorkGroupID.x % ff);
+    uvec2 layer = uvec2(uint(slice) % FACTOR, uint(slice) / FACTOR);
+    uvec2 tile = uvec2(gl_WorkGroupID.x / ff, gl_WorkGroupID.y);
     ivec2 lt = ivec2(gl_LocalInvocationID.xy);
     ivec2 st = ivec2(tile * 32u) + lt; // slice texel
     load_texel(st + ivec2(-16, -16), layer, slice, lt);

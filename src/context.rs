@@ -76,6 +76,7 @@ pub enum StageKind {
 struct LayerKey {
     geom: LayerGeom,
     fused: bool,
+    preprocess: bool,
     normals: bool,
 }
 
@@ -83,7 +84,7 @@ struct LayerKey {
 struct LayerRes {
     index: usize,
     key: LayerKey,
-    /// Pre-processed slices (2D array, F² layers; R16F or RGBA16F), unless fused.
+    /// Pre-processed slices (2D array, F² layers; R16F or RGBA16F), for a scaled layer.
     pre: Option<Image>,
     /// The AO at the scaled size (scale < 1).
     scaled: Option<Image>,
@@ -285,10 +286,26 @@ struct Kernels {
     upsample: Kernel,
     combine: Kernel,
     blur: Kernel,
+    slices_direct: Kernel,
+    slices_direct_random: Kernel,
 }
 
+/// The debug-utils label of each of the 7 stages between the timestamp points.
+pub const STAGE_LABELS: [&str; 7] = [
+    "amd_ao pre-process",
+    "amd_ao AO",
+    "amd_ao upsample",
+    "amd_ao blur (per layer)",
+    "amd_ao combine",
+    "amd_ao blur (combined)",
+    "amd_ao output",
+];
+
+/// The compute kernels; `prepare_pipelines` indexes its keep-lists in `all_mut` order.
+const KERNEL_COUNT: usize = 11;
+
 impl Kernels {
-    fn all_mut(&mut self) -> [&mut Kernel; 9] {
+    fn all_mut(&mut self) -> [&mut Kernel; KERNEL_COUNT] {
         [
             &mut self.fused,
             &mut self.fused_random,
@@ -299,6 +316,8 @@ impl Kernels {
             &mut self.upsample,
             &mut self.combine,
             &mut self.blur,
+            &mut self.slices_direct,
+            &mut self.slices_direct_random,
         ]
     }
 }
@@ -324,6 +343,8 @@ pub struct Context {
     pub(crate) profile_fence: Option<vk::Fence>,
     pub(crate) profile_marks: Vec<(u32, std::time::Instant)>,
     pub verbose: bool,
+    /// The debug-utils labels the last recorded frame opened, in order (tests read them).
+    pub last_labels: Vec<&'static str>,
 }
 
 const DEPTH_LAYOUTS: [vk::ImageLayout; 5] = [
@@ -354,6 +375,20 @@ fn valid_after_layout(l: vk::ImageLayout) -> bool {
 
 fn tap_source(t: TapKind) -> u32 {
     (t == TapKind::RandomSrv) as u32
+}
+
+/// The AO-pass kernel of a layer: fused, over the engine's images de-interleaved (direct), or
+/// over pre-processed slices; each with fixed or random taps.
+fn ao_kernel<'a>(k: &'a Kernels, l: &LayerPlan) -> &'a Kernel {
+    let random = l.config.taps.is_random();
+    match (l.fused, l.direct(), random) {
+        (true, _, false) => &k.fused,
+        (true, _, true) => &k.fused_random,
+        (false, true, false) => &k.slices_direct,
+        (false, true, true) => &k.slices_direct_random,
+        (false, false, false) => &k.slices,
+        (false, false, true) => &k.slices_random,
+    }
 }
 
 fn ao_spec(l: &LayerPlan, normals: bool) -> SpecKey {
@@ -429,6 +464,7 @@ impl Context {
             profile_fence: None,
             profile_marks: Vec::new(),
             verbose,
+            last_labels: Vec::new(),
         };
         // On failure Drop destroys whatever was made (null handles are ignored).
         ctx.create()?;
@@ -489,7 +525,7 @@ impl Context {
         let pre = std::mem::size_of::<PrePush>() as u32;
         // Built one after the other; on failure the ones made so far are destroyed.
         let mut made: Vec<Kernel> = Vec::new();
-        let specs: [(&'static str, &[u8], &[Binding], bool, u32); 9] = [
+        let specs: [(&'static str, &[u8], &[Binding], bool, u32); KERNEL_COUNT] = [
             ("hdao", HDAO_COMP, &[W], false, hdao),
             ("hdao random", HDAO_RANDOM_COMP, &[W], true, hdao),
             ("preprocess", PREPROCESS_COMP, &[W], false, pre),
@@ -499,6 +535,8 @@ impl Context {
             ("upsample", UPSAMPLE_COMP, &[S, W], false, std::mem::size_of::<UpsamplePush>() as u32),
             ("combine", COMBINE_COMP, &[S, S, S, W], false, std::mem::size_of::<CombinePush>() as u32),
             ("blur", BLUR_COMP, &[S, W], false, std::mem::size_of::<BlurPush>() as u32),
+            ("hdao slices direct", HDAO_SLICES_DIRECT_COMP, &[W], false, slice),
+            ("hdao slices direct random", HDAO_SLICES_DIRECT_RANDOM_COMP, &[W], true, slice),
         ];
         for (name, spv, bindings, random, push) in specs {
             match Kernel::new(gpu, name, spv, il, bindings, random.then_some(pl), push) {
@@ -523,6 +561,8 @@ impl Context {
             upsample: next()?,
             combine: next()?,
             blur: next()?,
+            slices_direct: next()?,
+            slices_direct_random: next()?,
         });
         self.output = OutputPass::new(gpu)?;
         if gpu.timestamp_valid_bits > 0 {
@@ -537,8 +577,13 @@ impl Context {
 
     pub fn log(&self, msg: &str) {
         if self.verbose {
-            eprintln!("amd_ao: {msg}");
+            crate::log::emit(msg);
         }
+    }
+
+    /// Whether AO_Render labels its passes (VK_EXT_debug_utils is enabled on the instance).
+    pub fn debug_labels(&self) -> bool {
+        self.gpu.labels.is_some()
     }
 
     pub fn device_name(&self) -> String {
@@ -588,13 +633,7 @@ impl Context {
         let sz = self.sized.as_ref()?;
         let k = self.kernels.as_ref()?;
         let l = sz.plan.layers.iter().find(|l| l.index == index)?;
-        let kern = match (l.fused, l.config.taps.is_random()) {
-            (true, false) => &k.fused,
-            (true, true) => &k.fused_random,
-            (false, false) => &k.slices,
-            (false, true) => &k.slices_random,
-        };
-        kern.pipeline(&ao_spec(l, sz.plan.config.normals))
+        ao_kernel(k, l).pipeline(&ao_spec(l, sz.plan.config.normals))
     }
 
     /// AO_ChangeLowResolution: layers 1 and 2 (and the upsample mode) from `config`, the rest
@@ -660,7 +699,7 @@ impl Context {
             }
         }
         let pre_format = if plan.config.normals { vk::Format::R16G16B16A16_SFLOAT } else { vk::Format::R16_SFLOAT };
-        if plan.layers.iter().any(|l| !l.fused)
+        if plan.layers.iter().any(|l| l.preprocess)
             && !self.gpu.format_features(pre_format).contains(vk::FormatFeatureFlags::STORAGE_IMAGE)
         {
             return Err(AoError::unsupported_device(format!("{pre_format:?} storage images are needed for the pre-process")));
@@ -709,7 +748,7 @@ impl Context {
         };
         let mut layers = Vec::new();
         for (l, f) in plan.layers.iter().zip(fresh.layers) {
-            let key = LayerKey { geom: l.geom, fused: l.fused, normals: plan.config.normals };
+            let key = LayerKey { geom: l.geom, fused: l.fused, preprocess: l.preprocess, normals: plan.config.normals };
             let (pre, scaled, full) = match f {
                 Some(t) => {
                     report.images_created += 1 + t.0.is_some() as usize + t.1.is_some() as usize;
@@ -767,7 +806,16 @@ impl Context {
             }
             return Err(e);
         }
-        self.log(&format!("resize {}x{}: {report:?}", config.width, config.height));
+        if self.verbose {
+            for line in self.sized.as_ref().map(|s| s.plan.describe()).unwrap_or_default() {
+                self.log(&format!("AO_Resize {}x{}: {line}", config.width, config.height));
+            }
+        }
+        let held = self.pipeline_count();
+        self.log(&format!(
+            "AO_Resize {}x{}: {} image(s) created, {} kept, {} pipeline(s) created, {held} held",
+            config.width, config.height, report.images_created, report.images_kept, report.pipelines_created
+        ));
         Ok(report)
     }
 
@@ -783,7 +831,7 @@ impl Context {
         };
         let gpu = &self.gpu;
         let normals = plan.config.normals;
-        let mut keep: Vec<Vec<SpecKey>> = vec![Vec::new(); 9];
+        let mut keep: Vec<Vec<SpecKey>> = vec![Vec::new(); KERNEL_COUNT];
         let mut add = |idx: usize, kernel: &mut Kernel, spec: SpecKey, report: &mut ResizeReport| -> AoResult<()> {
             if kernel.prepare(gpu, &spec)? {
                 report.pipelines_created += 1;
@@ -795,6 +843,9 @@ impl Context {
             let random = l.config.taps.is_random();
             if l.fused {
                 let (i, kern) = if random { (1, &mut k.fused_random) } else { (0, &mut k.fused) };
+                add(i, kern, ao_spec(l, normals), report)?;
+            } else if l.direct() {
+                let (i, kern) = if random { (10, &mut k.slices_direct_random) } else { (9, &mut k.slices_direct) };
                 add(i, kern, ao_spec(l, normals), report)?;
             } else {
                 let (i, kern) = if normals { (3, &mut k.pre_normals) } else { (2, &mut k.pre) };
@@ -847,14 +898,14 @@ impl Context {
         let mut fresh = FreshImages { layers: Vec::new(), combined: None, scratch: None };
         let result = (|| -> AoResult<()> {
             for l in &plan.layers {
-                let key = LayerKey { geom: l.geom, fused: l.fused, normals: plan.config.normals };
+                let key = LayerKey { geom: l.geom, fused: l.fused, preprocess: l.preprocess, normals: plan.config.normals };
                 if old.is_some_and(|o| o.layers.iter().any(|o| o.index == l.index && o.key == key)) {
                     fresh.layers.push(None);
                     continue;
                 }
                 let mut slot = (None, None, None);
                 let made = (|| -> AoResult<()> {
-                    if !l.fused {
+                    if l.preprocess {
                         let format =
                             if plan.config.normals { vk::Format::R16G16B16A16_SFLOAT } else { vk::Format::R16_SFLOAT };
                         slot.0 = Some(Image::with_layers(
@@ -921,6 +972,9 @@ impl Context {
             if lp.fused {
                 let kern = if random { &k.fused_random } else { &k.fused };
                 lr.sets.ao = kern.own_set(gpu, sampler, &[lr.full.view])?;
+            } else if lp.direct() {
+                let kern = if random { &k.slices_direct_random } else { &k.slices_direct };
+                lr.sets.ao = kern.own_set(gpu, sampler, &[target])?;
             } else if let Some(pre) = &lr.pre {
                 let kp = if normals { &k.pre_normals } else { &k.pre };
                 lr.sets.pre = kp.own_set(gpu, sampler, &[pre.view])?;
@@ -1109,7 +1163,47 @@ impl Context {
         let split = self.profile_fence;
         let queue = self.gpu.queue;
         let marks = std::cell::RefCell::new(Vec::<(u32, std::time::Instant)>::new());
+        // Which of the 7 stages between the 8 timestamp points run (the others read 0).
+        let ran = {
+            let plan = &sz.plan;
+            [
+                plan.layers.iter().any(|l| l.preprocess),
+                true,
+                plan.layers.iter().any(|l| l.upsample),
+                plan.layers.iter().any(|l| l.own_blur.is_some()),
+                plan.combine,
+                plan.combined_blur.is_some(),
+                true,
+            ]
+        };
+        // VK_EXT_debug_utils labels around each stage that runs, inside one "amd_ao" label (not
+        // in the profiled split, which ends and restarts the command buffer between stages).
+        let labels = if split.is_none() { gpu.labels.as_ref() } else { None };
+        let recorded_labels = std::cell::RefCell::new(Vec::<&'static str>::new());
+        let label = |name: Option<&'static str>| {
+            if let Some(l) = labels {
+                // SAFETY: cmd is recording; the extension's commands were loaded for this instance.
+                unsafe {
+                    match name {
+                        Some(n) => {
+                            let c = std::ffi::CString::new(n).unwrap_or_default();
+                            let info = vk::DebugUtilsLabelEXT::default().label_name(&c).color([0.35, 0.7, 0.35, 1.0]);
+                            l.cmd_begin_debug_utils_label(cmd, &info);
+                            recorded_labels.borrow_mut().push(n);
+                        }
+                        None => l.cmd_end_debug_utils_label(cmd),
+                    }
+                }
+            }
+        };
         let stamp = |i: u32, stage: vk::PipelineStageFlags| {
+            let i_us = i as usize;
+            if i_us > 0 && ran[i_us - 1] {
+                label(None);
+            }
+            if i == 0 {
+                label(Some("amd_ao"));
+            }
             if queries != vk::QueryPool::null() {
                 // SAFETY: cmd is recording outside a render pass; the query was reset below.
                 unsafe { d.cmd_write_timestamp(cmd, stage, queries, slot + i) };
@@ -1130,6 +1224,12 @@ impl Context {
                 if r.is_ok() {
                     marks.borrow_mut().push((i, std::time::Instant::now()));
                 }
+            }
+            if i_us < STAGE_LABELS.len() && ran[i_us] {
+                label(Some(STAGE_LABELS[i_us]));
+            }
+            if i == 7 {
+                label(None);
             }
         };
         let compute_barrier = || {
@@ -1199,7 +1299,7 @@ impl Context {
         let plan = &sz.plan;
         let mut any = false;
         for (lp, lr) in plan.layers.iter().zip(&sz.layers) {
-            if lp.fused {
+            if !lp.preprocess {
                 continue;
             }
             let push = PrePush::new(&lp.geom, &cam, &s.layers[lp.index], s.decode);
@@ -1226,10 +1326,10 @@ impl Context {
                 kern.dispatch(gpu, cmd, &spec, input, lr.sets.ao, pat, push.bytes(), [groups(w, 32), groups(h, 32)]);
             } else {
                 let g = &lp.geom;
-                let push = SlicePush::new(g, &cam, p);
-                let kern = if random { &k.slices_random } else { &k.slices };
+                let push = SlicePush::new(g, &cam, p, s.decode);
+                let kern = ao_kernel(k, lp);
                 kern.dispatch(gpu, cmd, &spec, input, lr.sets.ao, pat, push_bytes(&push),
-                    [groups(g.slice.0, 32) * g.factor, groups(g.slice.1, 32) * g.factor]);
+                    [groups(g.slice.0, 32) * g.factor * g.factor, groups(g.slice.1, 32)]);
             }
         }
         compute_barrier();
@@ -1330,15 +1430,7 @@ impl Context {
         }
         stamp(7, vk::PipelineStageFlags::BOTTOM_OF_PIPE);
         self.profile_marks = marks.into_inner();
-        let ran = [
-            plan.layers.iter().any(|l| !l.fused),
-            true,
-            plan.layers.iter().any(|l| l.upsample),
-            plan.layers.iter().any(|l| l.own_blur.is_some()),
-            plan.combine,
-            plan.combined_blur.is_some(),
-            true,
-        ];
+        self.last_labels = recorded_labels.into_inner();
         self.slot_stages[(self.frames_recorded % TIMESTAMP_FRAMES as u64) as usize] = ran;
         self.frames_recorded += 1;
         Ok(())

@@ -10,6 +10,7 @@ pub mod context;
 pub mod error;
 pub mod ffi;
 pub mod hdao;
+pub mod log;
 pub mod patterns;
 pub mod host;
 pub mod passes;

@@ -33,12 +33,25 @@ pub struct LayerPlan {
     pub config: LayerConfig,
     pub geom: LayerGeom,
     /// Scale 1 without de-interleave: the AO pass linearises while filling its tile (AMD's v1.0
-    /// kernel), no pre-process pass. Otherwise pre-process, then the AO pass over the slices.
+    /// kernel), no pre-process pass. Otherwise the AO pass runs over the F² slices.
     pub fused: bool,
+    /// Scale < 1: a pre-process pass (point decimation, linearisation, normal displacement,
+    /// de-interleave) writes the slices the AO pass reads. At scale 1 with de-interleaving the
+    /// AO pass reads the engine's depth (and normals) at the slice texels itself and linearises
+    /// in fp32 while filling its tile, as the fused kernel does: no pre-process pass, no slice
+    /// image, no fp16 rounding of z ([`LayerPlan::direct`]).
+    pub preprocess: bool,
     /// An upsample pass to full resolution (scale < 1).
     pub upsample: bool,
     /// This layer is blurred on its own before the combine (radius, threshold layer = itself).
     pub own_blur: Option<u32>,
+}
+
+impl LayerPlan {
+    /// De-interleaved at scale 1: the slice AO pass reads the engine's images directly.
+    pub fn direct(&self) -> bool {
+        !self.fused && !self.preprocess
+    }
 }
 
 /// The whole frame.
@@ -72,6 +85,7 @@ impl Plan {
                     config: c,
                     geom,
                     fused: c.scale == 1.0 && c.factor == 1,
+                    preprocess: c.scale < 1.0,
                     upsample: geom.scaled != full,
                     own_blur: if separate { c.blur } else { None },
                 }
@@ -96,12 +110,44 @@ impl Plan {
         self.layers.iter().any(|l| l.config.taps.is_random())
     }
 
+    /// The plan's decisions, one line each (verbose logging at AO_Resize).
+    pub fn describe(&self) -> Vec<String> {
+        let mut v = Vec::new();
+        if self.layers.is_empty() {
+            v.push("plan: every layer is off: AO_Render records nothing but the output of 1".into());
+            return v;
+        }
+        for l in &self.layers {
+            let c = &l.config;
+            let how = if l.fused {
+                "fused AO pass (linearised in the tile fill, no pre-process)".to_string()
+            } else if l.direct() {
+                format!("de-interleaved {f}x{f}: AO over {n} slices read from the engine's depth (no pre-process)", f = c.factor, n = c.factor * c.factor)
+            } else {
+                format!(
+                    "pre-process to {}x{} in {} slice(s) of {}x{}, then AO over the slices",
+                    l.geom.scaled.0, l.geom.scaled.1, c.factor * c.factor, l.geom.slice.0, l.geom.slice.1
+                )
+            };
+            let up = if l.upsample { format!(", {:?} upsample", self.upsample_mode).to_lowercase() } else { String::new() };
+            let blur = l.own_blur.map(|r| format!(", its own blur of radius {r}")).unwrap_or_default();
+            v.push(format!("plan: layer {}: scale {}, {} valleys, {:?} taps: {how}{up}{blur}", l.index, c.scale, c.valleys, c.taps));
+        }
+        v.push(match (self.combine, self.combined_blur) {
+            (true, Some((r, t))) => format!("plan: combine (pow, min) of {} layer(s), then one blur of radius {r} with layer {t}'s threshold", self.layers.len()),
+            (true, None) => format!("plan: combine (pow, min) of {} layer(s)", self.layers.len()),
+            (false, _) => format!("plan: no combine; the output pass applies layer {}'s pow", self.output_pow_layer.unwrap_or(0)),
+        });
+        v.push(format!("plan: {} dispatch(es) and the output draw per frame", self.dispatch_count()));
+        v
+    }
+
     /// Dispatches AO_Render records for this plan (the tests count them).
     pub fn dispatch_count(&self) -> usize {
         let per_layer: usize = self
             .layers
             .iter()
-            .map(|l| (!l.fused) as usize + 1 + l.upsample as usize + 2 * l.own_blur.is_some() as usize)
+            .map(|l| l.preprocess as usize + 1 + l.upsample as usize + 2 * l.own_blur.is_some() as usize)
             .sum();
         per_layer + self.combine as usize + 2 * self.combined_blur.is_some() as usize
     }
@@ -151,13 +197,20 @@ mod tests {
         // v1.0 multi-res {1, 0.25, 0.12}: one fused + two pre-processed scaled layers, combine.
         let p = Plan::new(&config([layer(1, 1.0, None), layer(1, 0.25, None), layer(1, 0.12, None)]));
         assert_eq!(p.layers.iter().map(|l| l.fused).collect::<Vec<_>>(), [true, false, false]);
+        assert_eq!(p.layers.iter().map(|l| l.preprocess).collect::<Vec<_>>(), [false, true, true]);
         assert_eq!(p.layers.iter().map(|l| l.upsample).collect::<Vec<_>>(), [false, true, true]);
         assert!(p.combine && p.output_pow_layer.is_none());
         assert_eq!(p.dispatch_count(), 1 + 3 + 3 + 1);
-        // v2.0 {full, 8x8 de-interleaved}.
+        // v2.0 {full, 8x8 de-interleaved}: the 8x8 layer at scale 1 reads the engine's depth
+        // in its slice AO pass (direct), no pre-process pass.
         let p = Plan::new(&config([layer(1, 1.0, None), layer(8, 1.0, None), None]));
         assert_eq!(p.layers.iter().map(|l| (l.fused, l.upsample)).collect::<Vec<_>>(), [(true, false), (false, false)]);
-        assert_eq!(p.dispatch_count(), 1 + 2 + 1);
+        assert_eq!(p.layers.iter().map(|l| (l.preprocess, l.direct())).collect::<Vec<_>>(), [(false, false), (false, true)]);
+        assert_eq!(p.dispatch_count(), 1 + 1 + 1);
+        // De-interleaved and scaled: pre-process, slice AO, upsample.
+        let p = Plan::new(&config([layer(4, 0.5, None), None, None]));
+        assert!(p.layers[0].preprocess && !p.layers[0].direct() && p.layers[0].upsample);
+        assert_eq!(p.dispatch_count(), 3);
     }
 
     #[test]
@@ -174,7 +227,7 @@ mod tests {
         let p = Plan::new(&config([layer(1, 1.0, Some(2)), layer(1, 0.5, None), layer(4, 1.0, Some(16))]));
         assert_eq!(p.combined_blur, None);
         assert_eq!(p.layers.iter().map(|l| l.own_blur).collect::<Vec<_>>(), [Some(2), None, Some(16)]);
-        assert_eq!(p.dispatch_count(), (1 + 2) + (2 + 1) + (2 + 2) + 1);
+        assert_eq!(p.dispatch_count(), (1 + 2) + (2 + 1) + (1 + 2) + 1);
         // Radius NONE everywhere: no blur pass at all.
         let p = Plan::new(&config([layer(1, 1.0, None), layer(1, 0.5, None), None]));
         assert!(!p.any_blur());

@@ -95,15 +95,21 @@ fn resize_builds_only_what_the_desc_needs() {
     assert_eq!(ctx(&mut r).layer_images(0), images, "an unchanged Resize keeps the images");
     assert_eq!(ctx(&mut r).pipeline_count(), 2, "and builds no pipeline");
     assert_eq!(ctx(&mut r).plan().map(|p| p.dispatch_count()), Some(1));
-    // Layer 1 de-interleaved 2x2 with blur 4 (radii differ: per layer): pre-process, AO over
-    // slices and two blur directions more; layer 0 keeps its images.
+    // Layer 1 de-interleaved 2x2 at scale 1 with blur 4 (radii differ: per layer): the AO over
+    // the slices (reading the engine's depth: no pre-process pass) and two blur directions
+    // more; layer 0 keeps its images.
     r.desc.m_LayerProcess[1] = AO_LAYER_PROCESS::AO_LAYER_PROCESS_DEINTERLEAVE_2 as i32;
     r.desc.m_MultiResLayerScale[1] = 1.0;
     r.desc.m_BilateralBlurRadius[1] = AO_BILATERAL_BLUR_RADIUS::AO_BILATERAL_BLUR_RADIUS_4 as i32;
     assert_eq!(AO_Resize(&r.desc), Rc::AO_RETURN_CODE_SUCCESS);
     assert_eq!(ctx(&mut r).layer_images(0), images);
-    assert_eq!(ctx(&mut r).pipeline_count(), 2 + 2 + 2 + 1, "pre-process, slices, blur H+V, combine");
-    assert_eq!(ctx(&mut r).plan().map(|p| p.dispatch_count()), Some(1 + 2 + 2 + 1));
+    assert_eq!(ctx(&mut r).pipeline_count(), 2 + 1 + 2 + 1, "slices, blur H+V, combine");
+    assert_eq!(ctx(&mut r).plan().map(|p| p.dispatch_count()), Some(1 + 1 + 2 + 1));
+    // At scale 0.5 the pre-process pass and the upsample join in.
+    r.desc.m_MultiResLayerScale[1] = 0.5;
+    assert_eq!(AO_Resize(&r.desc), Rc::AO_RETURN_CODE_SUCCESS);
+    assert_eq!(ctx(&mut r).pipeline_count(), 2 + 3 + 2 + 1, "pre-process, slices, upsample, blur H+V, combine");
+    assert_eq!(ctx(&mut r).plan().map(|p| p.dispatch_count()), Some(1 + 3 + 2 + 1));
     // Off again: back to what one layer needs.
     r.desc.m_LayerProcess[1] = AO_LAYER_PROCESS::AO_LAYER_PROCESS_NONE as i32;
     assert_eq!(AO_Resize(&r.desc), Rc::AO_RETURN_CODE_SUCCESS);

@@ -134,15 +134,17 @@ fn scenes_at(w: u32, h: u32, kinds: &[SceneKind]) -> Vec<Scene> {
     kinds.iter().map(|&k| scenes::render(k, w, h)).collect()
 }
 
-/// Every de-interleave factor × tap type × normal option, one layer at scale 1.
-fn factor_cases() -> Vec<Case> {
+/// Every de-interleave factor × tap type × normal option, one layer at `scale`: at 1 the
+/// slice AO pass reads the engine's images (F > 1) or is the fused kernel (F 1); below 1 the
+/// pre-process pass writes the slices it reads.
+fn factor_cases(scale: f32) -> Vec<Case> {
     let mut cases = Vec::new();
     for factor in [1, 2, 4, 8] {
         for taps in [DescTaps::Fixed, DescTaps::Cb, DescTaps::Srv] {
             for normals in [false, true] {
                 cases.push(Case {
-                    name: format!("F{factor} {taps:?} normals {normals}"),
-                    layers: vec![layer(1.0, factor, 16, taps, normals), None, None],
+                    name: format!("F{factor} scale {scale} {taps:?} normals {normals}"),
+                    layers: vec![layer(scale, factor, 16, taps, normals), None, None],
                     taps,
                     normals,
                     upsample: Upsample::Point,
@@ -155,12 +157,17 @@ fn factor_cases() -> Vec<Case> {
 
 #[test]
 fn every_factor_tap_type_and_normal_option_at_333x197() {
-    run(&factor_cases(), &scenes_at(333, 197, &SceneKind::all()));
+    run(&factor_cases(1.0), &scenes_at(333, 197, &SceneKind::all()));
+}
+
+#[test]
+fn every_factor_tap_type_and_normal_option_pre_processed_at_333x197() {
+    run(&factor_cases(0.5), &scenes_at(333, 197, &SceneKind::all()));
 }
 
 #[test]
 fn every_factor_tap_type_and_normal_option_at_1080p() {
-    run(&factor_cases(), &scenes_at(1920, 1080, &[SceneKind::Room, SceneKind::Stairs]));
+    run(&factor_cases(1.0), &scenes_at(1920, 1080, &[SceneKind::Room, SceneKind::Stairs]));
 }
 
 fn setup_cases() -> Vec<Case> {
@@ -247,7 +254,8 @@ fn amd_setups_blur_and_upsample_at_1080p() {
 }
 
 /// Re-interleaving the GPU's de-interleaved input gives the linearised depth exactly (fp16 z
-/// of the source texel), for every factor and scale.
+/// of the source texel), for every factor and scale the pre-process pass runs at (< 1); at
+/// scale 1 no slice image exists.
 #[test]
 fn reinterleaving_reproduces_the_linearised_depth() {
     let _g = GPU.lock().unwrap_or_else(|e| e.into_inner());
@@ -259,6 +267,7 @@ fn reinterleaving_reproduces_the_linearised_depth() {
             if factor == 1 && scale == 1.0 {
                 continue; // fused: no pre-process pass
             }
+            let direct = scale == 1.0;
             let case = Case {
                 name: format!("F{factor} scale {scale}"),
                 layers: vec![layer(scale, factor, 8, DescTaps::Fixed, false), None, None],
@@ -274,6 +283,10 @@ fn reinterleaving_reproduces_the_linearised_depth() {
             );
             let ctx = unsafe { &mut *(r.desc.m_pOpaque as *mut Context) };
             let stages = ctx.read_stages().expect("stages");
+            if direct {
+                assert!(stages.get(StageKind::Preprocessed, 0).is_none(), "{}: a slice image at scale 1", case.name);
+                continue;
+            }
             let gpu = stages.get(StageKind::Preprocessed, 0).expect("pre-processed image");
             let g = pipeline::LayerGeom::new(333, 197, scale, factor);
             let pre: Vec<[f32; 4]> = gpu.chunks_exact(4).map(|c| [c[0], c[1], c[2], c[3]]).collect();

@@ -133,6 +133,12 @@ pub extern "C" fn AO_Initialize(desc: *mut AO_DESC) -> AO_RETURN_CODE {
         let owned = gpu.is_owned();
         let handles = (gpu.instance.handle(), gpu.physical, gpu.device.handle(), gpu.queue, gpu.queue_family);
         let ctx = Context::new(gpu, d.m_EnableVerboseLogging)?;
+        ctx.log(&format!(
+            "AO_Initialize: {} device {} ({})",
+            if owned { "embedded" } else { "the engine's" },
+            ctx.device_name(),
+            if ctx.debug_labels() { "debug-utils labels on" } else { "no debug-utils labels" }
+        ));
         if owned {
             d.m_pInstance = handles.0;
             d.m_pPhysicalDevice = handles.1;
@@ -358,4 +364,13 @@ pub extern "C" fn AO_GetDeviceName(desc: *const AO_DESC, name: *mut c_char, size
 #[no_mangle]
 pub extern "C" fn AO_GetValidationMessageCount() -> u32 {
     crate::vk::device::VALIDATION_MESSAGES.load(std::sync::atomic::Ordering::SeqCst)
+}
+
+/// Sends the library's lines (verbose logging, and the embedded device's validation messages)
+/// to `callback` with `user`, instead of stderr; NULL restores stderr. Process-wide; may be
+/// called at any time from any thread. Returns SUCCESS.
+#[no_mangle]
+pub extern "C" fn AO_SetLogCallback(callback: AO_LOG_CALLBACK, user: *mut std::ffi::c_void) -> AO_RETURN_CODE {
+    crate::log::set_callback(callback, user);
+    AO_RETURN_CODE::AO_RETURN_CODE_SUCCESS
 }

@@ -12,13 +12,13 @@ pub(crate) fn guard(name: &str, verbose: bool, f: impl FnOnce() -> AoResult<()>)
         Ok(Ok(())) => AO_RETURN_CODE::AO_RETURN_CODE_SUCCESS,
         Ok(Err(e)) => {
             if verbose {
-                eprintln!("amd_ao: {name}: {e}");
+                crate::log::emit(&format!("{name}: {e}"));
             }
             e.code
         }
         Err(_) => {
             if verbose {
-                eprintln!("amd_ao: {name}: internal panic caught");
+                crate::log::emit(&format!("{name}: internal panic caught"));
             }
             AO_RETURN_CODE::AO_RETURN_CODE_FAIL
         }

@@ -7,7 +7,7 @@
 #![allow(non_camel_case_types, non_snake_case)]
 
 use ash::vk;
-use std::os::raw::c_void;
+use std::os::raw::{c_char, c_void};
 
 /// Vulkan handle and struct types under the names `<vulkan/vulkan.h>` gives them. The header
 /// includes vulkan.h, so cbindgen must not emit these (cbindgen.toml excludes them).
@@ -73,6 +73,12 @@ pub enum AO_RETURN_CODE {
     /// No timings are available yet (see `AO_GetTimings`).
     AO_RETURN_CODE_NOT_READY = 16,
 }
+
+/// The engine's log function (`AO_SetLogCallback`): one NUL-terminated line without the
+/// newline (`amd_ao: AO_Resize: ...`), and the user pointer given with it. It is called on the
+/// thread that makes the library call, so with several contexts on several threads it may be
+/// called from several threads at once; the line is valid only during the call.
+pub type AO_LOG_CALLBACK = Option<unsafe extern "C" fn(line: *const c_char, user: *mut c_void)>;
 
 /// Per-layer process (AMD's AOFX_LAYER_PROCESS): on with a de-interleave factor, or off.
 /// NONE is -1 here (AMD: 0xFFFFFFFF, the same bits) because ISO C limits enumerators to int.

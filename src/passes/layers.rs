@@ -57,10 +57,14 @@ pub struct SlicePush {
     pub view_distance_fade: f32,
     pub view_distance_discard: f32,
     pub recip_fade_interval: f32,
+    pub q: f32,
+    pub q_times_near: f32,
+    pub normal_scale: f32,
+    pub normal_decode: u32,
 }
 
 impl SlicePush {
-    pub fn new(g: &LayerGeom, cam: &CameraConstants, p: &LayerParams) -> Self {
+    pub fn new(g: &LayerGeom, cam: &CameraConstants, p: &LayerParams, decode: NormalDecode) -> Self {
         SlicePush {
             full_size: [g.full.0, g.full.1],
             scaled_size: [g.scaled.0, g.scaled.1],
@@ -75,6 +79,10 @@ impl SlicePush {
             view_distance_fade: p.view_distance_fade,
             view_distance_discard: p.view_distance_discard,
             recip_fade_interval: p.recip_fade_interval(),
+            q: cam.q,
+            q_times_near: cam.q_times_near,
+            normal_scale: p.normal_scale,
+            normal_decode: decode.index(),
         }
     }
 }
@@ -156,7 +164,7 @@ pub(crate) mod tests {
         let cases: [(&str, &[u8], Vec<usize>, usize); 6] = [
             ("preprocess", PREPROCESS_COMP, vec![8, 8, 8, 8, 4, 4, 4, 4, 4, 4], std::mem::size_of::<PrePush>()),
             ("preprocess normals", PREPROCESS_NORMALS_COMP, vec![8, 8, 8, 8, 4, 4, 4, 4, 4, 4], std::mem::size_of::<PrePush>()),
-            ("slices", HDAO_SLICES_COMP, vec![8, 8, 8, 8, 4, 4, 4, 4, 4, 4, 4, 4, 4], std::mem::size_of::<SlicePush>()),
+            ("slices", HDAO_SLICES_COMP, vec![8, 8, 8, 8, 4, 4, 4, 4, 4, 4, 4, 4, 4, 4, 4, 4, 4], std::mem::size_of::<SlicePush>()),
             ("upsample", UPSAMPLE_COMP, vec![8, 8, 4, 4, 4], std::mem::size_of::<UpsamplePush>()),
             ("blur", BLUR_COMP, vec![8, 4, 4, 4], std::mem::size_of::<BlurPush>()),
             ("combine", COMBINE_COMP, vec![8, 8, 16], std::mem::size_of::<CombinePush>()),

@@ -139,7 +139,20 @@ fn rcp2(n: u32) -> f32 {
 /// from the scaled coordinate, whose padding texels lie past the image. [`Precision::F64`]
 /// computes in f64 and rounds to f32 only (no fp16).
 pub fn preprocess(input: &RefInput, g: &LayerGeom) -> Vec<[f32; 4]> {
+    slices_of(input, g, true)
+}
+
+/// What the direct slice AO pass (scale 1, F > 1: no pre-process pass) caches, as slices in the
+/// layout of [`preprocess`]: z linearised in f32 without the fp16 rounding; with normals the
+/// displaced x and y rounded to fp16 (the tile's packed xy) and z in f32.
+pub fn slices_direct(input: &RefInput, g: &LayerGeom) -> Vec<[f32; 4]> {
+    assert_eq!(g.scale, 1.0, "the direct slice pass is for scale-1 layers");
+    slices_of(input, g, false)
+}
+
+fn slices_of(input: &RefInput, g: &LayerGeom, fp16_z: bool) -> Vec<[f32; 4]> {
     check_input(input, g);
+    let zr = |z: f32| if fp16_z { round_to_f16(z) } else { z };
     let cam = &input.camera;
     let ns = input.params.normal_scale;
     let (rx, ry) = (rcp2(g.scaled_width), rcp2(g.scaled_height));
@@ -159,7 +172,7 @@ pub fn preprocess(input: &RefInput, g: &LayerGeom) -> Vec<[f32; 4]> {
                 Precision::Gpu => {
                     let z = cam.q_times_near / (cam.q - d);
                     match normal {
-                        None => [round_to_f16(z), 0.0, 0.0, 0.0],
+                        None => [zr(z), 0.0, 0.0, 0.0],
                         Some(n) => {
                             let ndc_x = (p[0] as f32 + 0.5f32) * rx - 1.0f32;
                             let ndc_y = (p[1] as f32 + 0.5f32) * ry - 1.0f32;
@@ -169,12 +182,7 @@ pub fn preprocess(input: &RefInput, g: &LayerGeom) -> Vec<[f32; 4]> {
                             x += nd[0] * ns;
                             y += nd[1] * ns;
                             let zd = z + nd[2] * ns;
-                            [
-                                round_to_f16(z),
-                                round_to_f16(x),
-                                round_to_f16(y),
-                                round_to_f16(zd),
-                            ]
+                            [zr(z), round_to_f16(x), round_to_f16(y), zr(zd)]
                         }
                     }
                 }
@@ -899,6 +907,9 @@ fn run_layer(input: &PipelineInput, d: &LayerDesc) -> LayerStages {
     };
     let (preprocessed, mut ao_scaled) = if geom.is_fused() {
         (None, hdao_layer(&rin))
+    } else if d.scale == 1.0 {
+        // De-interleaved at scale 1: no pre-process pass (nothing stored to compare).
+        (None, hdao_preprocessed(&rin, &geom, &slices_direct(&rin, &geom)))
     } else {
         let pre = preprocess(&rin, &geom);
         let ao = hdao_preprocessed(&rin, &geom, &pre);
@@ -1691,8 +1702,10 @@ mod tests {
                             differ > one.len() / 50,
                             "{name}: only {differ} pixels differ"
                         );
+                        // v1.0's layer 1 (scale 0.25) is pre-processed; v2.0's (8x8 at scale
+                        // 1) reads the depth in its slice pass.
                         let st = out.layers[1].as_ref().unwrap();
-                        assert!(st.preprocessed.is_some());
+                        assert_eq!(st.preprocessed.is_some(), name == "v1.0");
                         assert!(out.layers[0].as_ref().unwrap().preprocessed.is_none());
                     }
                 }

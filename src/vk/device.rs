@@ -29,6 +29,10 @@ pub struct Gpu {
     /// True for the embedded device: the library destroys device and instance at Release.
     owned: bool,
     debug: Option<(ash::ext::debug_utils::Instance, vk::DebugUtilsMessengerEXT)>,
+    /// VK_EXT_debug_utils's command functions, when the extension is enabled on the instance
+    /// (the embedded instance enables it when the loader offers it; for the engine's instance,
+    /// vkGetInstanceProcAddr returns its commands only when the engine enabled it).
+    pub labels: Option<ash::ext::debug_utils::Device>,
 }
 
 impl Gpu {
@@ -75,7 +79,10 @@ impl Gpu {
             )
         };
         let timestamp_valid_bits = families.get(queue_family as usize).map(|f| f.timestamp_valid_bits).unwrap_or(0);
-        Gpu { entry, instance, physical, device, queue, queue_family, props, memory, timestamp_valid_bits, owned, debug: None }
+        // SAFETY: a live instance; the name is a valid C string.
+        let has_labels = unsafe { entry.get_instance_proc_addr(instance.handle(), c"vkCmdBeginDebugUtilsLabelEXT".as_ptr()) }.is_some();
+        let labels = has_labels.then(|| ash::ext::debug_utils::Device::new(&instance, &device));
+        Gpu { entry, instance, physical, device, queue, queue_family, props, memory, timestamp_valid_bits, owned, debug: None, labels }
     }
 
     /// Creates the embedded instance and device.
@@ -90,11 +97,18 @@ impl Gpu {
             .api_version(vk::API_VERSION_1_3);
         let layer_names = [c"VK_LAYER_KHRONOS_validation".as_ptr()];
         let ext_names = [ash::ext::debug_utils::NAME.as_ptr()];
+        // SAFETY: enumerating the loader's instance extensions.
+        let has_debug_utils = unsafe { entry.enumerate_instance_extension_properties(None) }
+            .map(|v| v.iter().any(|e| e.extension_name_as_c_str() == Ok(ash::ext::debug_utils::NAME)))
+            .unwrap_or(false);
         let enables = [vk::ValidationFeatureEnableEXT::SYNCHRONIZATION_VALIDATION];
         let mut features = vk::ValidationFeaturesEXT::default().enabled_validation_features(&enables);
         let mut info = vk::InstanceCreateInfo::default().application_info(&app);
         if validation {
             info = info.enabled_layer_names(&layer_names).enabled_extension_names(&ext_names).push_next(&mut features);
+        } else if has_debug_utils {
+            // For the labels around the passes (captures show them by name).
+            info = info.enabled_extension_names(&ext_names);
         }
         // SAFETY: valid create info; the instance is destroyed in Drop.
         let instance = unsafe { entry.create_instance(&info, None) }.map_err(|r| {
@@ -284,7 +298,7 @@ unsafe extern "system" fn on_validation_message(
     } else {
         CStr::from_ptr((*data).p_message).to_string_lossy().into_owned()
     };
-    eprintln!("amd_ao: validation {severity:?}: {msg}");
+    crate::log::emit(&format!("validation {severity:?}: {msg}"));
     vk::FALSE
 }
 

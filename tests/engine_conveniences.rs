@@ -1,0 +1,126 @@
+//! What engines expect beyond the AO itself: VK_EXT_debug_utils labels around the passes, and
+//! the log callback with one line per decision. Embedded device, validation layer on (its
+//! checks include begin/end label balance); any validation message fails.
+
+use amd_ao::context::Context;
+use amd_ao::ffi::api::*;
+use amd_ao::ffi::desc::*;
+use amd_ao::testkit::pipeline::{self, Upsample};
+use amd_ao::testkit::reference::TapKind;
+use amd_ao::testkit::runner::{HostRunner, RandomSource};
+use amd_ao::testkit::scenes::{self, SceneKind};
+use std::ffi::{c_char, c_void, CStr};
+use std::sync::Mutex;
+
+static GPU: Mutex<()> = Mutex::new(());
+type Rc = AO_RETURN_CODE;
+
+fn ctx(r: &HostRunner) -> &Context {
+    // SAFETY: m_pOpaque is the context AO_Initialize made; this test owns the desc.
+    unsafe { &*(r.desc.m_pOpaque as *const Context) }
+}
+
+#[test]
+fn debug_labels_name_each_pass_that_runs() {
+    let _g = GPU.lock().unwrap_or_else(|e| e.into_inner());
+    let mut r = HostRunner::new(true).expect("init");
+    assert!(ctx(&r).debug_labels(), "the embedded instance enables VK_EXT_debug_utils");
+    let scene = scenes::render(SceneKind::Room, 160, 96);
+    // One fused layer: the AO pass and the output.
+    r.configure_pipeline(&scene, &[Some(pipeline::default_layer(1.0, 1, 8, TapKind::Fixed, false)), None, None],
+        RandomSource::Cb, false, Upsample::Point);
+    r.run_desc(&scene).expect("render");
+    assert_eq!(ctx(&r).last_labels, ["amd_ao", "amd_ao AO", "amd_ao output"]);
+    // AMD's v1.0 with one blur after the combine: every stage but the per-layer blur.
+    let mut v1 = pipeline::amd_v1_layers(8, TapKind::Fixed, false);
+    for l in v1.iter_mut().flatten() {
+        l.blur_radius = Some(4);
+    }
+    r.configure_pipeline(&scene, &v1, RandomSource::Cb, false, Upsample::Point);
+    r.run_desc(&scene).expect("render");
+    assert_eq!(
+        ctx(&r).last_labels,
+        ["amd_ao", "amd_ao pre-process", "amd_ao AO", "amd_ao upsample", "amd_ao combine", "amd_ao blur (combined)", "amd_ao output"]
+    );
+    // v2.0 with a blur on layer 1 only: a per-layer blur, no pre-process (8x8 at scale 1).
+    let mut v2 = pipeline::amd_v2_layers(8, TapKind::Fixed, false);
+    if let Some(Some(l)) = v2.get_mut(1) {
+        l.blur_radius = Some(8);
+    }
+    r.configure_pipeline(&scene, &v2, RandomSource::Cb, false, Upsample::Point);
+    r.run_desc(&scene).expect("render");
+    assert_eq!(ctx(&r).last_labels, ["amd_ao", "amd_ao AO", "amd_ao blur (per layer)", "amd_ao combine", "amd_ao output"]);
+    assert_eq!(AO_GetValidationMessageCount(), 0, "validation messages");
+}
+
+/// An instance without VK_EXT_debug_utils: the wrapped device records no labels.
+#[test]
+fn no_labels_without_the_extension() {
+    use ash::vk;
+    let _g = GPU.lock().unwrap_or_else(|e| e.into_inner());
+    std::env::set_var("VK_ICD_FILENAMES", std::env::var("VK_ICD_FILENAMES").unwrap_or_else(|_| "/usr/share/vulkan/icd.d/lvp_icd.x86_64.json".into()));
+    // SAFETY: plain instance and device creation and destruction, nothing else uses them.
+    unsafe {
+        let entry = ash::Entry::load().expect("libvulkan");
+        let app = vk::ApplicationInfo::default().api_version(vk::API_VERSION_1_3);
+        let instance = entry.create_instance(&vk::InstanceCreateInfo::default().application_info(&app), None).expect("instance");
+        let physical = instance.enumerate_physical_devices().expect("devices")[0];
+        let prio = [1.0f32];
+        let queues = [vk::DeviceQueueCreateInfo::default().queue_family_index(0).queue_priorities(&prio)];
+        let device = instance.create_device(physical, &vk::DeviceCreateInfo::default().queue_create_infos(&queues), None).expect("device");
+        let queue = device.get_device_queue(0, 0);
+        let gpu = amd_ao::vk::device::Gpu::wrap(instance.handle(), physical, device.handle(), queue, 0, None).expect("wrap");
+        assert!(gpu.labels.is_none(), "no debug-utils commands on an instance that did not enable the extension");
+        drop(gpu);
+        device.destroy_device(None);
+        instance.destroy_instance(None);
+    }
+}
+
+static LINES: Mutex<Vec<String>> = Mutex::new(Vec::new());
+
+unsafe extern "C" fn collect(line: *const c_char, user: *mut c_void) {
+    assert_eq!(user as usize, 0xA0, "the user pointer comes back");
+    let s = CStr::from_ptr(line).to_string_lossy().into_owned();
+    LINES.lock().unwrap_or_else(|e| e.into_inner()).push(s);
+}
+
+fn take_lines() -> Vec<String> {
+    std::mem::take(&mut *LINES.lock().unwrap_or_else(|e| e.into_inner()))
+}
+
+#[test]
+fn log_callback_gets_one_line_per_decision() {
+    let _g = GPU.lock().unwrap_or_else(|e| e.into_inner());
+    assert_eq!(AO_SetLogCallback(Some(collect), 0xA0 as *mut c_void), Rc::AO_RETURN_CODE_SUCCESS);
+    take_lines();
+    let mut r = HostRunner::new(true).expect("init");
+    let scene = scenes::render(SceneKind::Stairs, 128, 96);
+    r.desc.m_EnableVerboseLogging = true;
+    r.configure_pipeline(&scene, &pipeline::amd_v2_layers(8, TapKind::Fixed, false), RandomSource::Cb, false, Upsample::Point);
+    r.desc.m_EnableVerboseLogging = true;
+    assert_eq!(AO_Resize(&r.desc), Rc::AO_RETURN_CODE_SUCCESS);
+    let lines = take_lines();
+    let has = |s: &str| lines.iter().any(|l| l.contains(s));
+    assert!(lines.iter().all(|l| l.starts_with("amd_ao: ") && !l.contains('\n')), "{lines:#?}");
+    assert!(has("plan: layer 0: scale 1, 8 valleys, Fixed taps: fused AO pass"), "{lines:#?}");
+    assert!(has("plan: layer 1: scale 1, 8 valleys, Fixed taps: de-interleaved 8x8: AO over 64 slices read from the engine's depth"), "{lines:#?}");
+    assert!(has("plan: combine (pow, min) of 2 layer(s)"), "{lines:#?}");
+    assert!(has("plan: 3 dispatch(es) and the output draw per frame"), "{lines:#?}");
+    assert!(has("image(s) created"), "{lines:#?}");
+    // A refused call: its one-line reason.
+    r.desc.m_Camera.m_NearPlane = f32::NAN;
+    assert_eq!(AO_Resize(&r.desc), Rc::AO_RETURN_CODE_INVALID_ARGUMENT);
+    let lines = take_lines();
+    assert_eq!(lines.len(), 1, "{lines:#?}");
+    assert!(lines[0].starts_with("amd_ao: AO_Resize: AO_RETURN_CODE_INVALID_ARGUMENT") && lines[0].contains("m_NearPlane"), "{lines:#?}");
+    // Quiet without verbose logging; back to stderr with NULL.
+    r.desc.m_EnableVerboseLogging = false;
+    assert_eq!(AO_Resize(&r.desc), Rc::AO_RETURN_CODE_INVALID_ARGUMENT);
+    assert!(take_lines().is_empty());
+    assert_eq!(AO_SetLogCallback(None, std::ptr::null_mut()), Rc::AO_RETURN_CODE_SUCCESS);
+    r.desc.m_EnableVerboseLogging = true;
+    assert_eq!(AO_Resize(&r.desc), Rc::AO_RETURN_CODE_INVALID_ARGUMENT);
+    assert!(take_lines().is_empty(), "NULL restores stderr");
+    assert_eq!(AO_GetValidationMessageCount(), 0);
+}
