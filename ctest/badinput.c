@@ -681,7 +681,6 @@ MUT(layer2_blur_raw, d->m_BilateralBlurRadius[2] = 0x7fffffff)
 MUT(format_r8g8, d->m_RtvOutputFormat = VK_FORMAT_R8G8_UNORM)
 MUT(format_d32, d->m_RtvOutputFormat = VK_FORMAT_D32_SFLOAT)
 MUT(format_raw, d->m_RtvOutputFormat = (VkFormat)0x7fffffff)
-MUT(capture, d->m_EnableCapture = true)
 /* Camera. */
 MUT(fov_nan, d->m_Camera.m_Fov = NAN)
 MUT(fov_inf, d->m_Camera.m_Fov = INFINITY)
@@ -819,8 +818,6 @@ static const Case CASES[] = {
     {"m_RtvOutputFormat D32_SFLOAT", format_d32, AO_RETURN_CODE_UNSUPPORTED_FORMAT, EP_RESIZE},
     {"m_RtvOutputFormat 0x7fffffff", format_raw, AO_RETURN_CODE_UNSUPPORTED_FORMAT, EP_RESIZE},
     {"m_RtvOutputFormat 0x7fffffff", format_raw, AO_RETURN_CODE_RESIZE_REQUIRED, EP_RENDER},
-    {"m_EnableCapture", capture, AO_RETURN_CODE_NOT_IMPLEMENTED, EP_RESIZE},
-    {"m_EnableCapture", capture, AO_RETURN_CODE_NOT_IMPLEMENTED, EP_RENDER},
     /* Camera. */
     {"m_Fov NaN", fov_nan, IA, EP_RENDER},
     {"m_Fov +Inf", fov_inf, IA, EP_RENDER},

@@ -827,6 +827,65 @@ static void expect_render_fails(const char *name, const AO_DESC *desc, AO_RETURN
                g_validation_messages - messages);
 }
 
+/* ---- Capture --------------------------------------------------------------------------------- */
+
+/* Reads `n` floats from `dir/name`; 1 when the file holds exactly that many. */
+static int read_floats(const char *dir, const char *name, float *out, size_t n)
+{
+    char path[512];
+    FILE *f;
+    size_t got;
+    int extra;
+    snprintf(path, sizeof path, "%s/%s", dir, name);
+    f = fopen(path, "rb");
+    if (!f) return 0;
+    got = fread(out, sizeof *out, n, f);
+    extra = fgetc(f);
+    fclose(f);
+    return got == n && extra == EOF;
+}
+
+/* m_EnableCapture through the engine path: the flagged frame is copied in the engine's command
+ * buffer, and the next AO_Render writes the files (AO_Render never waits). The captured AO is
+ * the RGBA8 frame's value before the 8-bit store (within 0.5/255), the captured depth the
+ * engine's. */
+static void capture_test(const char *size, AO_DESC *d, const Targets *t, const Scene *s, const FrameOptions *o)
+{
+    char root[128], dir[192], name[256];
+    size_t i, n = (size_t)s->w * s->h, bad_ao = 0, bad_depth = 0;
+    uint8_t *rgba = calloc(n, 4), *second = calloc(n, 4);
+    float *ao = calloc(n, sizeof *ao), *depth = calloc(n, sizeof *depth);
+    if (!rgba || !second || !ao || !depth) fatal("capture allocation", VK_ERROR_OUT_OF_HOST_MEMORY);
+    snprintf(root, sizeof root, "build/captures-%ld", (long)getpid());
+    snprintf(dir, sizeof dir, "%s/capture_0000", root);
+    setenv("AMD_AO_CAPTURE_DIR", root, 1);
+    d->m_EnableCapture = true;
+    snprintf(name, sizeof name, "%s AO_Render with m_EnableCapture", size);
+    if (expect_code(name, engine_frame(d, t, o, rgba), AO_RETURN_CODE_SUCCESS)) {
+        d->m_EnableCapture = false;
+        snprintf(name, sizeof name, "%s the next AO_Render writes the capture", size);
+        expect_code(name, engine_frame(d, t, o, second), AO_RETURN_CODE_SUCCESS);
+        snprintf(name, sizeof name, "%s capture files (ao.f32, depth.f32) of the right size", size);
+        if (read_floats(dir, "ao.f32", ao, n) && read_floats(dir, "depth.f32", depth, n)) {
+            report(1, name, "");
+            for (i = 0; i < n; i++) {
+                if (!(fabs(ao[i] * 255.0 - rgba[i * 4]) <= 0.5 + 1e-3)) bad_ao++;
+                if (memcmp(&depth[i], &s->depth[i], sizeof depth[i]) != 0) bad_depth++;
+            }
+            snprintf(name, sizeof name, "%s captured AO is the frame's output, captured depth the engine's", size);
+            report(bad_ao == 0 && bad_depth == 0, name, "%zu AO and %zu depth texels differ", bad_ao, bad_depth);
+        } else {
+            report(0, name, "missing or short in %s", dir);
+        }
+    }
+    d->m_EnableCapture = false;
+    unsetenv("AMD_AO_CAPTURE_DIR");
+    free(rgba);
+    free(second);
+    free(ao);
+    free(depth);
+}
+
 /* ---- Comparisons ----------------------------------------------------------------------------- */
 
 /* Engine R8 (as value / 255) against the host float AO: |delta| <= 1.5 / 255 everywhere. */
@@ -1056,9 +1115,6 @@ static void bad_render_inputs(AO_DESC *d, const Targets *t)
     b = *d;
     b.m_OutputChannelsFlag = 16;
     expect_render_fails("Render with m_OutputChannelsFlag = 16 is INVALID_ARGUMENT", &b, AO_RETURN_CODE_INVALID_ARGUMENT);
-    b = *d;
-    b.m_EnableCapture = true;
-    expect_render_fails("Render with m_EnableCapture is NOT_IMPLEMENTED", &b, AO_RETURN_CODE_NOT_IMPLEMENTED);
     b = *d;
     b.m_Camera.m_FarPlane = b.m_Camera.m_NearPlane;
     expect_render_fails("Render with m_FarPlane == m_NearPlane is INVALID_ARGUMENT", &b, AO_RETURN_CODE_INVALID_ARGUMENT);
@@ -1691,6 +1747,7 @@ int main(void)
         snprintf(name, sizeof name, "%s engine AO_Render", size);
         if (!expect_code(name, engine_frame(&engine, &targets, &opt, full), AO_RETURN_CODE_SUCCESS)) goto next_size;
         channels_equal(size, full, w, h);
+        if (si == 0) capture_test(size, &engine, &targets, &scene, &opt);
         snprintf(name, sizeof name, "%s engine AO_RenderHostMemory", size);
         if (expect_code(name, AO_RenderHostMemory(&engine, scene.depth, NULL, host), AO_RETURN_CODE_SUCCESS)) {
             snprintf(name, sizeof name, "%s engine path == host-memory path (same context)", size);

@@ -57,8 +57,8 @@ enum AO_RETURN_CODE
   AO_RETURN_CODE_OUT_OF_DEVICE_MEMORY = 12,
   // The device was lost (VK_ERROR_DEVICE_LOST); release the context.
   AO_RETURN_CODE_DEVICE_LOST = 13,
-  // The desc asks for something this version does not build yet (m_EnableCapture).
-  // Nothing is recorded.
+  // The desc asks for something this version does not build. Reserved: no call of this
+  // version returns it (m_EnableCapture, which did, is built).
   AO_RETURN_CODE_NOT_IMPLEMENTED = 14,
   // `AO_Render` with a size or configuration that differs from the last `AO_Resize` (or with
   // no `AO_Resize` yet). Call `AO_Resize` first; nothing is recorded.
@@ -335,9 +335,13 @@ typedef struct {
   // Channels written: R=1 G=2 B=4 A=8; 0 means all four (AMD: a NULL blend state, D3D's
   // default of writing every channel). Values above 15 are INVALID_ARGUMENT.
   uint32_t m_OutputChannelsFlag;
-  // One line per decision and per rejected input on stderr.
+  // One line per decision and per rejected input, on stderr or to AO_SetLogCallback's
+  // callback.
   bool m_EnableVerboseLogging;
-  // Write one frame's inputs and output to disk (not built yet: NOT_IMPLEMENTED if set).
+  // Capture this frame (AMD's DebugSerialize): AO_Render copies the depth, normals and
+  // output in the frame's command buffer; the next call on the context writes them with
+  // every desc field to `$AMD_AO_CAPTURE_DIR/capture_NNNN/` (default `amd_ao_capture`).
+  // AO_RenderHostMemory writes them before it returns. `examples/replay.rs` re-runs one.
   bool m_EnableCapture;
   // Per layer (AOFX's arrays of 3): off (NONE), or on with a de-interleave factor 1/2/4/8.
   // Default: layer 0 on without de-interleave, layers 1 and 2 off.
@@ -433,7 +437,7 @@ AO_RETURN_CODE AO_Initialize(AO_DESC *desc);
 // the output pipeline for m_RtvOutputFormat + channel mask / blend state) and frees what they
 // no longer need; unchanged parts are kept. Waits for the device to be idle first.
 // m_RtvOutputFormat VK_FORMAT_UNDEFINED builds no engine output (host-memory use only).
-// Codes: INVALID_POINTER, NOT_INITIALIZED, INVALID_ARGUMENT, NOT_IMPLEMENTED,
+// Codes: INVALID_POINTER, NOT_INITIALIZED, INVALID_ARGUMENT,
 // UNSUPPORTED_FORMAT, OUT_OF_*_MEMORY, VULKAN_CALL_FAILED. On failure the context keeps
 // what it had.
 AO_RETURN_CODE AO_Resize(const AO_DESC *desc);
@@ -443,7 +447,7 @@ AO_RETURN_CODE AO_Resize(const AO_DESC *desc);
 // and only moves `m_pRtvOutputImage`, when given, from Before to After. Records nothing and returns a code when anything is
 // wrong: INVALID_POINTER (NULL desc, depth view, output view, or normal view with the normal
 // option), NOT_INITIALIZED, INVALID_DEVICE_CONTEXT (NULL command buffer), INVALID_ARGUMENT,
-// NOT_IMPLEMENTED, RESIZE_REQUIRED (no AO_Resize yet, or the size, the normal option, the
+// RESIZE_REQUIRED (no AO_Resize yet, or the size, the normal option, the
 // upsample mode, a layer's process / scale / sample count / tap type / blur radius, the output
 // format, mask or blend state changed since), OUT_OF_*_MEMORY.
 AO_RETURN_CODE AO_Render(const AO_DESC *desc);

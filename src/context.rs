@@ -345,6 +345,11 @@ pub struct Context {
     pub verbose: bool,
     /// The debug-utils labels the last recorded frame opened, in order (tests read them).
     pub last_labels: Vec<&'static str>,
+    /// m_EnableCapture: the capture pass and the captures in flight (made at the first one).
+    pub capture: Option<crate::capture::Capture>,
+    /// The desc text of the frame about to be recorded with m_EnableCapture (set by the
+    /// entry point, taken by record_frame).
+    pub capture_request: Option<String>,
 }
 
 const DEPTH_LAYOUTS: [vk::ImageLayout; 5] = [
@@ -465,6 +470,8 @@ impl Context {
             profile_marks: Vec::new(),
             verbose,
             last_labels: Vec::new(),
+            capture: None,
+            capture_request: None,
         };
         // On failure Drop destroys whatever was made (null handles are ignored).
         ctx.create()?;
@@ -578,6 +585,19 @@ impl Context {
     pub fn log(&self, msg: &str) {
         if self.verbose {
             crate::log::emit(msg);
+        }
+    }
+
+    /// Writes the captures whose frames the GPU has finished (`idle`: the device is idle, so
+    /// a capture still pending was never submitted and is dropped).
+    pub fn poll_captures(&mut self, idle: bool) {
+        let lines = match self.capture.as_mut() {
+            Some(c) if c.pending() > 0 => c.poll(&self.gpu, idle),
+            _ => return,
+        };
+        for l in lines {
+            // A capture is asked for explicitly: its outcome is logged even without verbose.
+            crate::log::emit(&l);
         }
     }
 
@@ -714,6 +734,7 @@ impl Context {
         let plan = Plan::new(&config);
         self.check_plan_support(&plan)?;
         self.gpu.wait_idle()?;
+        self.poll_captures(true);
         let mut report = ResizeReport::default();
 
         // 1. Pipelines for the plan (new ones are added; the unused are dropped at the end).
@@ -1104,6 +1125,7 @@ impl Context {
 
     /// Records one engine frame into `f.cmd` (AO_Render). On error nothing has been recorded.
     pub fn render(&mut self, s: &Settings, f: &Frame) -> AoResult<()> {
+        self.poll_captures(false);
         self.record_frame(s, f, true)
     }
 
@@ -1429,7 +1451,19 @@ impl Context {
             }
         }
         stamp(7, vk::PipelineStageFlags::BOTTOM_OF_PIPE);
+        // m_EnableCapture: copy this frame's depth, normals and output for the files.
+        let capture_src = sz.final_view().map(|v| (v, plan.output_pow_layer.map(|i| s.layers[i].pow_intensity).unwrap_or(1.0)));
         self.profile_marks = marks.into_inner();
+        if let (Some(text), Some((view, pow))) = (self.capture_request.take().filter(|_| s.capture), capture_src) {
+            if self.capture.is_none() {
+                self.capture = Some(crate::capture::Capture::new(&self.gpu, self.input_layout)?);
+            }
+            let push = crate::capture::CapturePush { size: [w, h], pow_intensity: pow, normals: s.config.normals as u32 };
+            let camera = CameraConstants::new(&s.camera, s.fov_mode);
+            if let Some(c) = self.capture.as_mut() {
+                c.record(&self.gpu, cmd, input, self.sampler, view, push, text, camera)?;
+            }
+        }
         self.last_labels = recorded_labels.into_inner();
         self.slot_stages[(self.frames_recorded % TIMESTAMP_FRAMES as u64) as usize] = ran;
         self.frames_recorded += 1;
@@ -1483,6 +1517,10 @@ impl Drop for Context {
     fn drop(&mut self) {
         // Explicit teardown in reverse creation order, after the GPU is done.
         let _ = self.gpu.wait_idle();
+        self.poll_captures(true);
+        if let Some(mut c) = self.capture.take() {
+            c.destroy(&self.gpu);
+        }
         if let Some(mut h) = self.host.take() {
             h.destroy(&self.gpu);
         }

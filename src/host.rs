@@ -293,6 +293,7 @@ impl Context {
             let Some(hp) = self.host.as_ref() else { unreachable!() };
             std::ptr::copy_nonoverlapping(hp.download.mapped as *const f32, out.as_mut_ptr(), texels);
         }
+        self.poll_captures(false); // the fence was waited: a capture of this frame is complete
         self.timings().or_else(|e| if e.code == crate::ffi::desc::AO_RETURN_CODE::AO_RETURN_CODE_UNSUPPORTED_DEVICE {
             Ok(AO_TIMINGS::default())
         } else {

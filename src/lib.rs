@@ -6,6 +6,7 @@
 //! (Initialize / Resize / Render) → `passes/` records each pass → `vk/` wraps ash.
 //! `hdao.rs` holds the kernel's constants shared with the CPU reference in `testkit/`.
 
+pub mod capture;
 pub mod context;
 pub mod error;
 pub mod ffi;

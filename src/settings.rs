@@ -133,6 +133,8 @@ pub struct Settings {
     /// m_DepthUpsampleThreshold per layer: the blur's (and the bilateral upsample's) cutoff.
     pub thresholds: [f32; AO_LAYER_COUNT],
     pub verbose: bool,
+    /// m_EnableCapture: this frame's inputs and output are written to files (src/capture.rs).
+    pub capture: bool,
 }
 
 fn finite(name: &str, v: f32) -> AoResult<f32> {
@@ -279,9 +281,6 @@ impl Settings {
                 )))
             }
         };
-        if desc.m_EnableCapture {
-            return Err(AoError::not_implemented("m_EnableCapture is not built yet"));
-        }
         let mut layers = [None; AO_LAYER_COUNT];
         let mut params = [crate::hdao::LayerParams {
             valleys: 8,
@@ -310,6 +309,7 @@ impl Settings {
             layers: params,
             thresholds,
             verbose: desc.m_EnableVerboseLogging,
+            capture: desc.m_EnableCapture,
         })
     }
 }
@@ -361,7 +361,6 @@ mod tests {
             ("tap 3", Box::new(|d| d.m_TapType[0] = 3), AO_RETURN_CODE_INVALID_ARGUMENT),
             ("layer1 fade>=discard", Box::new(|d| d.m_ViewDistanceFade[1] = 200.0), AO_RETURN_CODE_INVALID_ARGUMENT),
             ("blur -2", Box::new(|d| d.m_BilateralBlurRadius[0] = -2), AO_RETURN_CODE_INVALID_ARGUMENT),
-            ("capture", Box::new(|d| d.m_EnableCapture = true), AO_RETURN_CODE_NOT_IMPLEMENTED),
             ("amd fov too wide", Box::new(|d| { d.m_Camera.m_Fov = 2.0; d.m_Camera.m_Aspect = 2.0 }), AO_RETURN_CODE_INVALID_ARGUMENT),
         ];
         for (name, edit, code) in cases {

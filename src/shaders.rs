@@ -10,6 +10,7 @@ pub const PREPROCESS_COMP: &[u8] = include_bytes!("../spirv/preprocess_comp.spv"
 pub const PREPROCESS_NORMALS_COMP: &[u8] = include_bytes!("../spirv/preprocess_normals_comp.spv");
 pub const UPSAMPLE_COMP: &[u8] = include_bytes!("../spirv/upsample_comp.spv");
 pub const COMBINE_COMP: &[u8] = include_bytes!("../spirv/combine_comp.spv");
+pub const CAPTURE_COMP: &[u8] = include_bytes!("../spirv/capture_comp.spv");
 pub const BLUR_COMP: &[u8] = include_bytes!("../spirv/blur_comp.spv");
 pub const OUTPUT_VERT: &[u8] = include_bytes!("../spirv/output_vert.spv");
 pub const OUTPUT_FRAG: &[u8] = include_bytes!("../spirv/output_frag.spv");

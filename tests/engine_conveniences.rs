@@ -124,3 +124,49 @@ fn log_callback_gets_one_line_per_decision() {
     assert!(take_lines().is_empty(), "NULL restores stderr");
     assert_eq!(AO_GetValidationMessageCount(), 0);
 }
+
+/// m_EnableCapture on the host path (written before AO_RenderHostMemory returns), with
+/// normals and AMD's v1.0 layers: the raw files hold exactly the inputs and the output, the
+/// PNGs decode to them, desc.txt round-trips the desc, and the replay gives the same AO.
+#[test]
+fn host_path_capture_writes_inputs_output_and_desc() {
+    let _g = GPU.lock().unwrap_or_else(|e| e.into_inner());
+    let root = std::path::PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(format!("capture-host-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&root);
+    std::env::set_var(amd_ao::capture::ENV_CAPTURE_DIR, &root);
+    let mut r = HostRunner::new(true).expect("init");
+    let scene = scenes::render(SceneKind::Room, 120, 72);
+    r.configure_pipeline(&scene, &pipeline::amd_v1_layers(16, TapKind::Fixed, true), RandomSource::Cb, true, Upsample::Point);
+    r.desc.m_EnableCapture = true;
+    let (ao, _) = r.run_desc(&scene).expect("render");
+    r.desc.m_EnableCapture = false;
+    r.run_desc(&scene).expect("render without capture");
+    let written = ctx(&r).capture.as_ref().map(|c| c.written.clone()).unwrap_or_default();
+    assert_eq!(written, [root.join("capture_0000")], "one capture, written before the call returned");
+    let dir = &written[0];
+    let c = amd_ao::capture::load(dir).expect("load");
+    let bits = |v: &[f32]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+    assert_eq!(bits(&c.ao), bits(&ao), "captured AO = the returned AO");
+    assert_eq!(bits(&c.depth), bits(&scene.depth));
+    let normals: Vec<f32> = scene.normals.iter().flatten().copied().collect();
+    assert_eq!(c.normals.as_deref().map(bits), Some(bits(&normals)));
+    let mut back = amd_ao::settings::default_desc();
+    amd_ao::ffi::serialize::apply_text(&mut back, &c.desc_text).expect("desc.txt parses");
+    let mut want = amd_ao::settings::default_desc();
+    amd_ao::ffi::serialize::apply_text(&mut want, &amd_ao::ffi::serialize::desc_to_text(&r.desc)).expect("parses");
+    want.m_EnableCapture = true;
+    assert_eq!(amd_ao::ffi::serialize::desc_to_text(&back).lines().filter(|l| !l.starts_with('#')).collect::<Vec<_>>(),
+        amd_ao::ffi::serialize::desc_to_text(&want).lines().filter(|l| !l.starts_with('#')).collect::<Vec<_>>());
+    let png = image::open(dir.join("ao.png")).expect("ao.png decodes").to_rgb8();
+    assert_eq!(png.dimensions(), (120, 72));
+    for (p, v) in png.pixels().zip(&ao) {
+        assert_eq!(p.0[0], (v.clamp(0.0, 1.0) * 255.0).round() as u8);
+    }
+    for f in ["depth.png", "normals.png"] {
+        assert_eq!(image::open(dir.join(f)).expect(f).to_rgb8().dimensions(), (120, 72), "{f}");
+    }
+    let rep = amd_ao::capture::replay(dir).expect("replay");
+    assert_eq!(rep.max_abs, 0.0, "{rep:?}");
+    std::env::remove_var(amd_ao::capture::ENV_CAPTURE_DIR);
+    assert_eq!(AO_GetValidationMessageCount(), 0);
+}

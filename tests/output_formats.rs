@@ -891,3 +891,48 @@ fn host_paths_output_configuration_still_needs_resize() {
     }
     finish(start, validation_before, "host_paths_output_configuration_still_needs_resize");
 }
+
+/// m_EnableCapture on the engine path: the frame's depth and output are copied in its own
+/// command buffer, AO_Render does not wait, and the next call on the context writes the files.
+/// The captured AO is the engine image's R32 values bit for bit, the captured depth the
+/// engine's, and the capture replays through the host path to the same AO.
+#[test]
+fn capture_of_an_engine_frame_replays_exactly() {
+    let _gpu = gpu_lock();
+    let start = Instant::now();
+    let scene = scenes::render(SceneKind::Room, W, H);
+    let mut runner = HostRunner::new(true).unwrap_or_else(|e| panic!("{e}"));
+    let validation_before = AO_GetValidationMessageCount();
+    host_ao(&mut runner, &scene); // configures the desc for the scene
+    let root = std::path::PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(format!("capture-engine-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&root);
+    std::env::set_var(amd_ao::capture::ENV_CAPTURE_DIR, &root);
+    {
+        let mut eng = Engine::new(&runner.desc);
+        let depth = eng.depth_image(vk::Format::D32_SFLOAT, &scene.depth);
+        let desc = &mut runner.desc;
+        let format = vk::Format::R32_SFLOAT;
+        desc.m_RtvOutputFormat = format;
+        resize(desc, "R32_SFLOAT");
+        let out = eng.output(format);
+        desc.m_EnableCapture = true;
+        let captured = render_frame(&mut eng, desc, &depth, &out, vk::ImageLayout::UNDEFINED, None, "captured frame");
+        assert!(!root.join("capture_0000").exists(), "AO_Render itself writes no file");
+        desc.m_EnableCapture = false;
+        render_frame(&mut eng, desc, &depth, &out, vk::ImageLayout::TRANSFER_SRC_OPTIMAL, None, "next frame");
+        let dir = root.join("capture_0000");
+        let c = amd_ao::capture::load(&dir).unwrap_or_else(|e| panic!("{e}"));
+        assert!(!root.join("capture_0001").exists(), "only the flagged frame is captured");
+        let engine: Vec<f32> = decode(format, &captured).iter().map(|t| t[0]).collect();
+        assert_eq!(c.ao.len(), N);
+        assert!(c.ao.iter().zip(&engine).all(|(a, b)| a.to_bits() == b.to_bits()), "captured AO = the engine image's values");
+        assert!(c.depth.iter().zip(&scene.depth).all(|(a, b)| a.to_bits() == b.to_bits()), "captured depth = the engine's");
+        for f in ["desc.txt", "depth.png", "ao.png"] {
+            assert!(dir.join(f).is_file(), "{f}");
+        }
+        let r = amd_ao::capture::replay(&dir).unwrap_or_else(|e| panic!("{e}"));
+        assert_eq!(r.max_abs, 0.0, "replay through the host path: {r:?}");
+    }
+    std::env::remove_var(amd_ao::capture::ENV_CAPTURE_DIR);
+    finish(start, validation_before, "capture_of_an_engine_frame_replays_exactly");
+}

@@ -161,7 +161,7 @@ fn blend_of(d: &AO_DESC) -> Option<BlendKey> {
 /// the output pipeline for m_RtvOutputFormat + channel mask / blend state) and frees what they
 /// no longer need; unchanged parts are kept. Waits for the device to be idle first.
 /// m_RtvOutputFormat VK_FORMAT_UNDEFINED builds no engine output (host-memory use only).
-/// Codes: INVALID_POINTER, NOT_INITIALIZED, INVALID_ARGUMENT, NOT_IMPLEMENTED,
+/// Codes: INVALID_POINTER, NOT_INITIALIZED, INVALID_ARGUMENT,
 /// UNSUPPORTED_FORMAT, OUT_OF_*_MEMORY, VULKAN_CALL_FAILED. On failure the context keeps
 /// what it had.
 #[no_mangle]
@@ -185,7 +185,7 @@ pub extern "C" fn AO_Resize(desc: *const AO_DESC) -> AO_RETURN_CODE {
 /// and only moves `m_pRtvOutputImage`, when given, from Before to After. Records nothing and returns a code when anything is
 /// wrong: INVALID_POINTER (NULL desc, depth view, output view, or normal view with the normal
 /// option), NOT_INITIALIZED, INVALID_DEVICE_CONTEXT (NULL command buffer), INVALID_ARGUMENT,
-/// NOT_IMPLEMENTED, RESIZE_REQUIRED (no AO_Resize yet, or the size, the normal option, the
+/// RESIZE_REQUIRED (no AO_Resize yet, or the size, the normal option, the
 /// upsample mode, a layer's process / scale / sample count / tap type / blur radius, the output
 /// format, mask or blend state changed since), OUT_OF_*_MEMORY.
 #[no_mangle]
@@ -226,6 +226,7 @@ pub extern "C" fn AO_Render(desc: *const AO_DESC) -> AO_RETURN_CODE {
                 key,
             },
         };
+        ctx.capture_request = s.capture.then(|| super::serialize::desc_to_text(d));
         ctx.render(&s, &frame)
     })
 }
@@ -313,6 +314,7 @@ pub extern "C" fn AO_RenderHostMemory(
         } else {
             None
         };
+        ctx.capture_request = s.capture.then(|| super::serialize::desc_to_text(d));
         ctx.render_host(&s, depth, normals, out).map(|_| ())
     })
 }

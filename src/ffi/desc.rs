@@ -64,8 +64,8 @@ pub enum AO_RETURN_CODE {
     AO_RETURN_CODE_OUT_OF_DEVICE_MEMORY = 12,
     /// The device was lost (VK_ERROR_DEVICE_LOST); release the context.
     AO_RETURN_CODE_DEVICE_LOST = 13,
-    /// The desc asks for something this version does not build yet (m_EnableCapture).
-    /// Nothing is recorded.
+    /// The desc asks for something this version does not build. Reserved: no call of this
+    /// version returns it (m_EnableCapture, which did, is built).
     AO_RETURN_CODE_NOT_IMPLEMENTED = 14,
     /// `AO_Render` with a size or configuration that differs from the last `AO_Resize` (or with
     /// no `AO_Resize` yet). Call `AO_Resize` first; nothing is recorded.
@@ -296,9 +296,13 @@ pub struct AO_DESC {
     /// Channels written: R=1 G=2 B=4 A=8; 0 means all four (AMD: a NULL blend state, D3D's
     /// default of writing every channel). Values above 15 are INVALID_ARGUMENT.
     pub m_OutputChannelsFlag: u32,
-    /// One line per decision and per rejected input on stderr.
+    /// One line per decision and per rejected input, on stderr or to AO_SetLogCallback's
+    /// callback.
     pub m_EnableVerboseLogging: bool,
-    /// Write one frame's inputs and output to disk (not built yet: NOT_IMPLEMENTED if set).
+    /// Capture this frame (AMD's DebugSerialize): AO_Render copies the depth, normals and
+    /// output in the frame's command buffer; the next call on the context writes them with
+    /// every desc field to `$AMD_AO_CAPTURE_DIR/capture_NNNN/` (default `amd_ao_capture`).
+    /// AO_RenderHostMemory writes them before it returns. `examples/replay.rs` re-runs one.
     pub m_EnableCapture: bool,
 
     /// Per layer (AOFX's arrays of 3): off (NONE), or on with a de-interleave factor 1/2/4/8.

@@ -3,3 +3,4 @@
 pub mod api;
 pub(crate) mod boundary;
 pub mod desc;
+pub mod serialize;

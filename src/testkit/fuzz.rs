@@ -413,6 +413,8 @@ pub fn run(cfg: &FuzzConfig) -> Result<Report, String> {
         } else {
             std::ptr::null()
         };
+        // m_EnableCapture writes files (src/capture.rs; tested on its own): not from the fuzzer.
+        d.m_EnableCapture = false;
         let code = AO_RenderHostMemory(&d, depth.as_ptr(), np, ao.as_mut_ptr());
         report.count(code, || {
             format!(
