@@ -21,6 +21,7 @@ build preprocess_normals_comp.spv preprocess.comp -DNORMALS
 build upsample_comp.spv upsample.comp
 build combine_comp.spv combine.comp
 build blur_comp.spv blur.comp
+build capture_comp.spv capture.comp
 build output_vert.spv output.vert
 build output_frag.spv output.frag
 # Benchmark-only kernels (examples/bench_floor.rs): floors, the naive kernel, hdao.comp variants.
