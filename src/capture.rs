@@ -12,7 +12,7 @@
 //! `ao.png` (grey) and `normals.png` (RGB = the stored texel's xyz mapped from [-1, 1]).
 //! `examples/replay.rs` re-runs a capture and compares.
 
-use crate::error::{AoError, AoResult, VkResultExt};
+use crate::error::{AoError, AoResult};
 use crate::ffi::desc::AO_RETURN_CODE;
 use crate::hdao::CameraConstants;
 use crate::vk::device::Gpu;
@@ -97,7 +97,7 @@ impl Capture {
         let ranges = [vk::PushConstantRange { stage_flags: cs, offset: 0, size: std::mem::size_of::<CapturePush>() as u32 }];
         let info = vk::PipelineLayoutCreateInfo::default().set_layouts(&sets).push_constant_ranges(&ranges);
         // SAFETY (this function): valid create infos; everything is destroyed in `destroy`.
-        self.layout = unsafe { gpu.device.create_pipeline_layout(&info, None) }.vk("vkCreatePipelineLayout")?;
+        self.layout = crate::vk::fault::guard("vkCreatePipelineLayout", || unsafe { gpu.device.create_pipeline_layout(&info, None) })?;
         self.module = pipeline::shader_module(gpu, crate::shaders::CAPTURE_COMP)?;
         self.pipeline = pipeline::compute_pipeline(gpu, self.layout, self.module, &pipeline::Specialization::new(&[]))?;
         let sizes = [
@@ -108,7 +108,7 @@ impl Capture {
             .flags(vk::DescriptorPoolCreateFlags::FREE_DESCRIPTOR_SET)
             .max_sets(MAX_PENDING)
             .pool_sizes(&sizes);
-        self.pool = unsafe { gpu.device.create_descriptor_pool(&pool, None) }.vk("vkCreateDescriptorPool")?;
+        self.pool = crate::vk::fault::guard("vkCreateDescriptorPool", || unsafe { gpu.device.create_descriptor_pool(&pool, None) })?;
         Ok(())
     }
 
@@ -142,7 +142,7 @@ impl Capture {
         let mut buffer = HostBuffer::new(gpu, bytes, vk::BufferUsageFlags::STORAGE_BUFFER)?;
         let d = &gpu.device;
         // SAFETY (this block): valid create infos; on failure everything made here is freed.
-        let event = match unsafe { d.create_event(&vk::EventCreateInfo::default(), None) }.vk("vkCreateEvent") {
+        let event = match crate::vk::fault::guard("vkCreateEvent", || unsafe { d.create_event(&vk::EventCreateInfo::default(), None) }) {
             Ok(e) => e,
             Err(e) => {
                 buffer.destroy(gpu);
@@ -151,7 +151,7 @@ impl Capture {
         };
         let layouts = [self.set_layout];
         let alloc = vk::DescriptorSetAllocateInfo::default().descriptor_pool(self.pool).set_layouts(&layouts);
-        let set = match unsafe { d.allocate_descriptor_sets(&alloc) }.vk("vkAllocateDescriptorSets") {
+        let set = match crate::vk::fault::guard("vkAllocateDescriptorSets", || unsafe { d.allocate_descriptor_sets(&alloc) }) {
             Ok(s) => s[0],
             Err(e) => {
                 unsafe { d.destroy_event(event, None) };

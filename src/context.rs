@@ -132,13 +132,13 @@ impl Patterns {
             let vi = vk::BufferViewCreateInfo::default().buffer(b.buffer).format(vk::Format::R8G8_SINT).range(vk::WHOLE_SIZE);
             // SAFETY: valid create infos; destroyed in `destroy` or below.
             unsafe {
-                let view = gpu.device.create_buffer_view(&vi, None).vk("vkCreateBufferView")?;
+                let view = crate::vk::fault::guard("vkCreateBufferView", || gpu.device.create_buffer_view(&vi, None))?;
                 let sizes = [
                     vk::DescriptorPoolSize { ty: vk::DescriptorType::STORAGE_BUFFER, descriptor_count: 1 },
                     vk::DescriptorPoolSize { ty: vk::DescriptorType::UNIFORM_TEXEL_BUFFER, descriptor_count: 1 },
                 ];
                 let pi = vk::DescriptorPoolCreateInfo::default().max_sets(1).pool_sizes(&sizes);
-                let pool = match gpu.device.create_descriptor_pool(&pi, None).vk("vkCreateDescriptorPool") {
+                let pool = match crate::vk::fault::guard("vkCreateDescriptorPool", || gpu.device.create_descriptor_pool(&pi, None)) {
                     Ok(p) => p,
                     Err(e) => {
                         gpu.device.destroy_buffer_view(view, None);
@@ -147,7 +147,7 @@ impl Patterns {
                 };
                 let layouts = [layout];
                 let alloc = vk::DescriptorSetAllocateInfo::default().descriptor_pool(pool).set_layouts(&layouts);
-                let set = match gpu.device.allocate_descriptor_sets(&alloc).vk("vkAllocateDescriptorSets") {
+                let set = match crate::vk::fault::guard("vkAllocateDescriptorSets", || gpu.device.allocate_descriptor_sets(&alloc)) {
                     Ok(s) => s[0],
                     Err(e) => {
                         gpu.device.destroy_descriptor_pool(pool, None);
@@ -495,7 +495,7 @@ impl Context {
             .address_mode_w(vk::SamplerAddressMode::CLAMP_TO_EDGE)
             .max_lod(0.0);
         // SAFETY: valid create infos; Drop destroys them.
-        self.sampler = unsafe { gpu.device.create_sampler(&sampler_info, None) }.vk("vkCreateSampler")?;
+        self.sampler = crate::vk::fault::guard("vkCreateSampler", || unsafe { gpu.device.create_sampler(&sampler_info, None) })?;
         let cs = vk::ShaderStageFlags::COMPUTE;
         let input = [0, 1].map(|b| {
             vk::DescriptorSetLayoutBinding::default()
@@ -510,7 +510,7 @@ impl Context {
             descriptor_count: 2 * MAX_INPUT_SETS,
         }];
         let info = vk::DescriptorPoolCreateInfo::default().max_sets(MAX_INPUT_SETS).pool_sizes(&sizes);
-        self.input_pool = unsafe { gpu.device.create_descriptor_pool(&info, None) }.vk("vkCreateDescriptorPool")?;
+        self.input_pool = crate::vk::fault::guard("vkCreateDescriptorPool", || unsafe { gpu.device.create_descriptor_pool(&info, None) })?;
         let patterns = [
             vk::DescriptorSetLayoutBinding::default()
                 .binding(0)
@@ -585,6 +585,14 @@ impl Context {
     pub fn log(&self, msg: &str) {
         if self.verbose {
             crate::log::emit(msg);
+        }
+    }
+
+    /// The last recorded frame did not run (a failed submit): the next frame moves the
+    /// library's images out of UNDEFINED again (harmless if they had left it).
+    pub(crate) fn forget_frame(&mut self) {
+        if let Some(sz) = self.sized.as_mut() {
+            sz.initialised = false;
         }
     }
 
@@ -1101,7 +1109,7 @@ impl Context {
         let layouts = [self.input_layout];
         let alloc = vk::DescriptorSetAllocateInfo::default().descriptor_pool(self.input_pool).set_layouts(&layouts);
         // SAFETY: the pool has room (counted above).
-        let set = unsafe { self.gpu.device.allocate_descriptor_sets(&alloc) }.vk("vkAllocateDescriptorSets")?[0];
+        let set = crate::vk::fault::guard("vkAllocateDescriptorSets", || unsafe { self.gpu.device.allocate_descriptor_sets(&alloc) })?[0];
         let depth = [vk::DescriptorImageInfo { sampler: self.sampler, image_view: key.depth, image_layout: key.depth_layout }];
         let normal =
             [vk::DescriptorImageInfo { sampler: self.sampler, image_view: key.normal, image_layout: key.normal_layout }];
@@ -1454,14 +1462,21 @@ impl Context {
         // m_EnableCapture: copy this frame's depth, normals and output for the files.
         let capture_src = sz.final_view().map(|v| (v, plan.output_pow_layer.map(|i| s.layers[i].pow_intensity).unwrap_or(1.0)));
         self.profile_marks = marks.into_inner();
+        // The frame is recorded by now, so a capture that cannot be made (no memory for its
+        // buffer, too many in flight) is logged and skipped, never an error of the frame.
         if let (Some(text), Some((view, pow))) = (self.capture_request.take().filter(|_| s.capture), capture_src) {
             if self.capture.is_none() {
-                self.capture = Some(crate::capture::Capture::new(&self.gpu, self.input_layout)?);
+                match crate::capture::Capture::new(&self.gpu, self.input_layout) {
+                    Ok(c) => self.capture = Some(c),
+                    Err(e) => crate::log::emit(&format!("AO_Render: capture skipped: {e}")),
+                }
             }
             let push = crate::capture::CapturePush { size: [w, h], pow_intensity: pow, normals: s.config.normals as u32 };
             let camera = CameraConstants::new(&s.camera, s.fov_mode);
             if let Some(c) = self.capture.as_mut() {
-                c.record(&self.gpu, cmd, input, self.sampler, view, push, text, camera)?;
+                if let Err(e) = c.record(&self.gpu, cmd, input, self.sampler, view, push, text, camera) {
+                    crate::log::emit(&format!("AO_Render: capture skipped: {e}"));
+                }
             }
         }
         self.last_labels = recorded_labels.into_inner();

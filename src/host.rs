@@ -80,19 +80,19 @@ impl HostPath {
                 .flags(vk::CommandPoolCreateFlags::RESET_COMMAND_BUFFER);
             // SAFETY: valid create infos.
             unsafe {
-                let pool = gpu.device.create_command_pool(&info, None).vk("vkCreateCommandPool")?;
+                let pool = crate::vk::fault::guard("vkCreateCommandPool", || gpu.device.create_command_pool(&info, None))?;
                 let alloc = vk::CommandBufferAllocateInfo::default()
                     .command_pool(pool)
                     .level(vk::CommandBufferLevel::PRIMARY)
                     .command_buffer_count(1);
-                let cmd = match gpu.device.allocate_command_buffers(&alloc).vk("vkAllocateCommandBuffers") {
+                let cmd = match crate::vk::fault::guard("vkAllocateCommandBuffers", || gpu.device.allocate_command_buffers(&alloc)) {
                     Ok(c) => c[0],
                     Err(e) => {
                         gpu.device.destroy_command_pool(pool, None);
                         return Err(e);
                     }
                 };
-                let fence = match gpu.device.create_fence(&vk::FenceCreateInfo::default(), None).vk("vkCreateFence") {
+                let fence = match crate::vk::fault::guard("vkCreateFence", || gpu.device.create_fence(&vk::FenceCreateInfo::default(), None)) {
                     Ok(f) => f,
                     Err(e) => {
                         gpu.device.destroy_command_pool(pool, None);
@@ -268,11 +268,40 @@ impl Context {
             unsafe {
                 let _ = d.end_command_buffer(cmd);
             }
+            self.forget_frame();
             return Err(e);
         }
+        // A frame that is recorded but not run must not count as having moved the library's
+        // images out of UNDEFINED.
+        let submitted = self.submit_host_frame(&d, cmd, fence, ho, down, region(0), out, texels);
+        if submitted.is_err() {
+            self.forget_frame();
+        }
+        submitted?;
+        self.poll_captures(false); // the fence was waited: a capture of this frame is complete
+        self.timings().or_else(|e| if e.code == crate::ffi::desc::AO_RETURN_CODE::AO_RETURN_CODE_UNSUPPORTED_DEVICE {
+            Ok(AO_TIMINGS::default())
+        } else {
+            Err(e)
+        })
+    }
+
+    /// Copies the host path's output to its download buffer, submits, waits, reads back.
+    #[allow(clippy::too_many_arguments)]
+    fn submit_host_frame(
+        &self,
+        d: &ash::Device,
+        cmd: vk::CommandBuffer,
+        fence: vk::Fence,
+        ho: vk::Image,
+        down: vk::Buffer,
+        region: vk::BufferImageCopy,
+        out: &mut [f32],
+        texels: usize,
+    ) -> AoResult<()> {
         // SAFETY: as above; the queue is externally synchronised by the caller (README).
         unsafe {
-            d.cmd_copy_image_to_buffer(cmd, ho, vk::ImageLayout::TRANSFER_SRC_OPTIMAL, down, &[region(0)]);
+            d.cmd_copy_image_to_buffer(cmd, ho, vk::ImageLayout::TRANSFER_SRC_OPTIMAL, down, &[region]);
             let to_host = vk::BufferMemoryBarrier::default()
                 .src_access_mask(vk::AccessFlags::TRANSFER_WRITE)
                 .dst_access_mask(vk::AccessFlags::HOST_READ)
@@ -286,19 +315,14 @@ impl Context {
             d.end_command_buffer(cmd).vk("vkEndCommandBuffer")?;
             let cmds = [cmd];
             let submit = [vk::SubmitInfo::default().command_buffers(&cmds)];
-            d.queue_submit(self.gpu.queue, &submit, fence).vk("vkQueueSubmit")?;
+            crate::vk::fault::guard("vkQueueSubmit", || d.queue_submit(self.gpu.queue, &submit, fence))?;
             let waited = d.wait_for_fences(&[fence], true, u64::MAX).vk("vkWaitForFences");
             d.reset_fences(&[fence]).vk("vkResetFences")?;
             waited?;
             let Some(hp) = self.host.as_ref() else { unreachable!() };
             std::ptr::copy_nonoverlapping(hp.download.mapped as *const f32, out.as_mut_ptr(), texels);
         }
-        self.poll_captures(false); // the fence was waited: a capture of this frame is complete
-        self.timings().or_else(|e| if e.code == crate::ffi::desc::AO_RETURN_CODE::AO_RETURN_CODE_UNSUPPORTED_DEVICE {
-            Ok(AO_TIMINGS::default())
-        } else {
-            Err(e)
-        })
+        Ok(())
     }
 }
 
@@ -372,7 +396,7 @@ impl Context {
                 d.end_command_buffer(cmd).vk("vkEndCommandBuffer")?;
                 let cmds = [cmd];
                 let submit = [vk::SubmitInfo::default().command_buffers(&cmds)];
-                d.queue_submit(self.gpu.queue, &submit, fence).vk("vkQueueSubmit")?;
+                crate::vk::fault::guard("vkQueueSubmit", || d.queue_submit(self.gpu.queue, &submit, fence))?;
                 let waited = d.wait_for_fences(&[fence], true, u64::MAX).vk("vkWaitForFences");
                 d.reset_fences(&[fence]).vk("vkResetFences")?;
                 waited?;

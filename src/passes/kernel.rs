@@ -89,7 +89,7 @@ impl Kernel {
         let ranges = [vk::PushConstantRange { stage_flags: cs, offset: 0, size: self.push_size }];
         let info = vk::PipelineLayoutCreateInfo::default().set_layouts(&sets).push_constant_ranges(&ranges);
         // SAFETY: valid create infos.
-        self.layout = unsafe { gpu.device.create_pipeline_layout(&info, None) }.vk("vkCreatePipelineLayout")?;
+        self.layout = crate::vk::fault::guard("vkCreatePipelineLayout", || unsafe { gpu.device.create_pipeline_layout(&info, None) })?;
         self.module = pipeline::shader_module(gpu, spv)?;
         let sampled = self.bindings.iter().filter(|b| matches!(b, Binding::Sampled)).count() as u32;
         let storage = self.bindings.len() as u32 - sampled;
@@ -108,7 +108,7 @@ impl Kernel {
         }
         let pool_info = vk::DescriptorPoolCreateInfo::default().max_sets(SETS_PER_KERNEL).pool_sizes(&sizes);
         // SAFETY: valid create info.
-        self.pool = unsafe { gpu.device.create_descriptor_pool(&pool_info, None) }.vk("vkCreateDescriptorPool")?;
+        self.pool = crate::vk::fault::guard("vkCreateDescriptorPool", || unsafe { gpu.device.create_descriptor_pool(&pool_info, None) })?;
         Ok(())
     }
 
@@ -169,7 +169,7 @@ impl Kernel {
         let layouts = [self.own_layout];
         let alloc = vk::DescriptorSetAllocateInfo::default().descriptor_pool(self.pool).set_layouts(&layouts);
         // SAFETY: the pool holds SETS_PER_KERNEL sets; the plan never needs more per Resize.
-        let set = unsafe { gpu.device.allocate_descriptor_sets(&alloc) }.vk("vkAllocateDescriptorSets")?[0];
+        let set = crate::vk::fault::guard("vkAllocateDescriptorSets", || unsafe { gpu.device.allocate_descriptor_sets(&alloc) })?[0];
         let infos: Vec<[vk::DescriptorImageInfo; 1]> = views
             .iter()
             .zip(&self.bindings)

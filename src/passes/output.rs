@@ -2,7 +2,7 @@
 //! m_PowIntensity, drawn into the engine's image with dynamic rendering under the channel mask
 //! or the engine's blend state.
 
-use crate::error::{AoResult, VkResultExt};
+use crate::error::AoResult;
 use crate::vk::device::Gpu;
 use crate::vk::pipeline;
 use ash::vk;
@@ -121,10 +121,10 @@ impl OutputPass {
         let info = vk::DescriptorPoolCreateInfo::default().max_sets(1).pool_sizes(&sizes);
         // SAFETY: valid create infos.
         unsafe {
-            self.pool = gpu.device.create_descriptor_pool(&info, None).vk("vkCreateDescriptorPool")?;
+            self.pool = crate::vk::fault::guard("vkCreateDescriptorPool", || gpu.device.create_descriptor_pool(&info, None))?;
             let layouts = [self.set_layout];
             let alloc = vk::DescriptorSetAllocateInfo::default().descriptor_pool(self.pool).set_layouts(&layouts);
-            self.set = gpu.device.allocate_descriptor_sets(&alloc).vk("vkAllocateDescriptorSets")?[0];
+            self.set = crate::vk::fault::guard("vkAllocateDescriptorSets", || gpu.device.allocate_descriptor_sets(&alloc))?[0];
         }
         Ok(())
     }

@@ -201,7 +201,7 @@ impl Gpu {
             .enabled_features(&features)
             .push_next(&mut f13);
         // SAFETY: valid create info; destroyed in Drop.
-        let device = unsafe { instance.create_device(physical, &info, None) }.vk("vkCreateDevice")?;
+        let device = crate::vk::fault::guard("vkCreateDevice", || unsafe { instance.create_device(physical, &info, None) })?;
         let queue = unsafe { device.get_device_queue(family, 0) };
         Ok(Gpu::from_parts(entry, instance, physical, device, queue, family, true))
     }
@@ -283,7 +283,7 @@ fn create_messenger(loader: &ash::ext::debug_utils::Instance) -> AoResult<vk::De
         .message_type(vk::DebugUtilsMessageTypeFlagsEXT::VALIDATION | vk::DebugUtilsMessageTypeFlagsEXT::GENERAL)
         .pfn_user_callback(Some(on_validation_message));
     // SAFETY: valid create info.
-    unsafe { loader.create_debug_utils_messenger(&info, None) }.vk("vkCreateDebugUtilsMessengerEXT")
+    crate::vk::fault::guard("vkCreateDebugUtilsMessengerEXT", || unsafe { loader.create_debug_utils_messenger(&info, None) })
 }
 
 unsafe extern "system" fn on_validation_message(

@@ -1,7 +1,7 @@
 //! Shader modules, layouts and pipelines.
 
 use super::device::Gpu;
-use crate::error::{AoError, AoResult, VkResultExt};
+use crate::error::{AoError, AoResult};
 use ash::vk;
 
 pub fn shader_module(gpu: &Gpu, spv: &[u8]) -> AoResult<vk::ShaderModule> {
@@ -9,13 +9,13 @@ pub fn shader_module(gpu: &Gpu, spv: &[u8]) -> AoResult<vk::ShaderModule> {
         .map_err(|e| AoError::new(crate::ffi::desc::AO_RETURN_CODE::AO_RETURN_CODE_FAIL, format!("bad SPIR-V: {e}")))?;
     let info = vk::ShaderModuleCreateInfo::default().code(&words);
     // SAFETY: valid SPIR-V (spirv-val checked); destroyed by the caller.
-    unsafe { gpu.device.create_shader_module(&info, None) }.vk("vkCreateShaderModule")
+    crate::vk::fault::guard("vkCreateShaderModule", || unsafe { gpu.device.create_shader_module(&info, None) })
 }
 
 pub fn set_layout(gpu: &Gpu, bindings: &[vk::DescriptorSetLayoutBinding]) -> AoResult<vk::DescriptorSetLayout> {
     let info = vk::DescriptorSetLayoutCreateInfo::default().bindings(bindings);
     // SAFETY: valid create info.
-    unsafe { gpu.device.create_descriptor_set_layout(&info, None) }.vk("vkCreateDescriptorSetLayout")
+    crate::vk::fault::guard("vkCreateDescriptorSetLayout", || unsafe { gpu.device.create_descriptor_set_layout(&info, None) })
 }
 
 pub fn pipeline_layout(
@@ -28,7 +28,7 @@ pub fn pipeline_layout(
     let ranges = [vk::PushConstantRange { stage_flags: stages, offset: 0, size: push_size }];
     let info = vk::PipelineLayoutCreateInfo::default().set_layouts(&sets).push_constant_ranges(&ranges);
     // SAFETY: valid create info.
-    unsafe { gpu.device.create_pipeline_layout(&info, None) }.vk("vkCreatePipelineLayout")
+    crate::vk::fault::guard("vkCreatePipelineLayout", || unsafe { gpu.device.create_pipeline_layout(&info, None) })
 }
 
 /// Specialization data: (constant id, u32 value) pairs.
@@ -66,9 +66,10 @@ pub fn compute_pipeline(
         .specialization_info(&spec_info);
     let info = [vk::ComputePipelineCreateInfo::default().stage(stage).layout(layout)];
     // SAFETY: valid create info.
-    unsafe { gpu.device.create_compute_pipelines(vk::PipelineCache::null(), &info, None) }
-        .map_err(|(_, r)| AoError::vulkan("vkCreateComputePipelines", r))
-        .map(|p| p[0])
+    crate::vk::fault::guard("vkCreateComputePipelines", || unsafe {
+        gpu.device.create_compute_pipelines(vk::PipelineCache::null(), &info, None).map_err(|(_, r)| r)
+    })
+    .and_then(|p| p.first().copied().ok_or_else(|| AoError::vulkan("vkCreateComputePipelines", vk::Result::ERROR_UNKNOWN)))
 }
 
 /// A full-screen-triangle graphics pipeline for dynamic rendering into one colour attachment.
@@ -112,7 +113,8 @@ pub fn fullscreen_pipeline(
         .layout(layout)
         .push_next(&mut rendering)];
     // SAFETY: valid create info.
-    unsafe { gpu.device.create_graphics_pipelines(vk::PipelineCache::null(), &info, None) }
-        .map_err(|(_, r)| AoError::vulkan("vkCreateGraphicsPipelines", r))
-        .map(|p| p[0])
+    crate::vk::fault::guard("vkCreateGraphicsPipelines", || unsafe {
+        gpu.device.create_graphics_pipelines(vk::PipelineCache::null(), &info, None).map_err(|(_, r)| r)
+    })
+    .and_then(|p| p.first().copied().ok_or_else(|| AoError::vulkan("vkCreateGraphicsPipelines", vk::Result::ERROR_UNKNOWN)))
 }

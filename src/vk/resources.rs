@@ -48,13 +48,13 @@ impl Image {
             .initial_layout(vk::ImageLayout::UNDEFINED);
         // SAFETY: valid create infos; every object is destroyed in `destroy` or on the error path.
         unsafe {
-            let image = d.create_image(&info, None).vk("vkCreateImage")?;
+            let image = crate::vk::fault::guard("vkCreateImage", || d.create_image(&info, None))?;
             let req = d.get_image_memory_requirements(image);
             let memory = match gpu
                 .memory_type(req.memory_type_bits, vk::MemoryPropertyFlags::DEVICE_LOCAL)
                 .and_then(|t| {
                     let alloc = vk::MemoryAllocateInfo::default().allocation_size(req.size).memory_type_index(t);
-                    d.allocate_memory(&alloc, None).vk("vkAllocateMemory")
+                    crate::vk::fault::guard("vkAllocateMemory", || d.allocate_memory(&alloc, None))
                 }) {
                 Ok(m) => m,
                 Err(e) => {
@@ -74,7 +74,7 @@ impl Image {
                 .view_type(if layers == 0 { vk::ImageViewType::TYPE_2D } else { vk::ImageViewType::TYPE_2D_ARRAY })
                 .format(format)
                 .subresource_range(range);
-            let view = match d.create_image_view(&view_info, None).vk("vkCreateImageView") {
+            let view = match crate::vk::fault::guard("vkCreateImageView", || d.create_image_view(&view_info, None)) {
                 Ok(v) => v,
                 Err(e) => {
                     d.destroy_image(image, None);
@@ -147,12 +147,12 @@ impl HostBuffer {
         let info = vk::BufferCreateInfo::default().size(size.max(4)).usage(usage).sharing_mode(vk::SharingMode::EXCLUSIVE);
         // SAFETY: valid create infos; destroyed in `destroy` or on the error path.
         unsafe {
-            let buffer = d.create_buffer(&info, None).vk("vkCreateBuffer")?;
+            let buffer = crate::vk::fault::guard("vkCreateBuffer", || d.create_buffer(&info, None))?;
             let req = d.get_buffer_memory_requirements(buffer);
             let want = vk::MemoryPropertyFlags::HOST_VISIBLE | vk::MemoryPropertyFlags::HOST_COHERENT;
             let memory = match gpu.memory_type(req.memory_type_bits, want).and_then(|t| {
                 let alloc = vk::MemoryAllocateInfo::default().allocation_size(req.size).memory_type_index(t);
-                d.allocate_memory(&alloc, None).vk("vkAllocateMemory")
+                crate::vk::fault::guard("vkAllocateMemory", || d.allocate_memory(&alloc, None))
             }) {
                 Ok(m) => m,
                 Err(e) => {
