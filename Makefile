@@ -3,7 +3,7 @@
 
 CARGO   ?= cargo
 FEATURES = --features testkit
-DEB_PKGS = mesa-vulkan-drivers libvulkan1 libvulkan-dev glslang-tools spirv-tools vulkan-validationlayers pkgconf
+DEB_PKGS = mesa-vulkan-drivers libvulkan1 libvulkan-dev glslang-tools spirv-tools vulkan-validationlayers pkgconf valgrind
 LVP_ICD  = /usr/share/vulkan/icd.d/lvp_icd.x86_64.json
 
 .PHONY: all deps build demo test test-rust check-spirv check-symbols ctest bench header spirv clean
