@@ -7,6 +7,7 @@
 //! GPU tests evaluate it on full-HD images many times.
 
 pub mod fuzz;
+pub mod gt;
 pub mod metrics;
 pub mod pipeline;
 pub mod reference;

@@ -1,0 +1,291 @@
+//! The ground-truth scenes: analytic geometry in world space (y up, metres-ish units), a
+//! camera pose, and the world-space AO radius each one is traced with. `GtScene::new` moves the
+//! geometry into the library's view space (x right, y up, z forward) once.
+//!
+//! Scales are picked for HDAO's defaults: the reject radius is 0.8 view units and the fade
+//! starts at 0.8 − 1/6, so the AO radius of the room-scale scenes is 0.8–1.0.
+
+use super::geom::{v3, Geometry, Heightfield, Object, Prim, Rigid, V3};
+use crate::hdao::Camera;
+
+/// The scenes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum GtKind {
+    /// A 10 × 3 × 10 room (the inside of a box) with a table on four legs, a cabinet against
+    /// the back wall, a rotated sofa block, spheres on the floor and the table, a floor lamp
+    /// (thin pole + ball) and a small rotated crate.
+    Room,
+    /// Twelve solid steps (rise 0.22, run 0.4, 3 wide) against a back wall and a left side wall,
+    /// on a floor, seen from the front right.
+    Stairs,
+    /// 25 thin poles (radius 0.035, 0.25 apart) and two rails 0.37 in front of a wall, on
+    /// the ground: thin occluders close to a background.
+    Fence,
+    /// A procedural heightfield (four sines + one V-creased ridge term) with eight half-buried
+    /// rocks (spheres centred on the surface), to the horizon; sky above.
+    Terrain,
+    /// The inside corner of two walls and a floor, 0.4–1 units from the camera, with a small
+    /// cube in the corner.
+    CornerNear,
+    /// A finite floor with boxes, spheres and a pole, all below the eye of a level camera: the
+    /// upper half of the image is exactly sky.
+    HalfSky,
+}
+
+impl GtKind {
+    pub fn all() -> [GtKind; 6] {
+        [
+            GtKind::Room,
+            GtKind::Stairs,
+            GtKind::Fence,
+            GtKind::Terrain,
+            GtKind::CornerNear,
+            GtKind::HalfSky,
+        ]
+    }
+    pub fn name(self) -> &'static str {
+        match self {
+            GtKind::Room => "room",
+            GtKind::Stairs => "stairs",
+            GtKind::Fence => "fence",
+            GtKind::Terrain => "terrain",
+            GtKind::CornerNear => "corner_near",
+            GtKind::HalfSky => "half_sky",
+        }
+    }
+    pub fn from_name(s: &str) -> Option<GtKind> {
+        GtKind::all().into_iter().find(|k| k.name() == s)
+    }
+}
+
+/// A scene ready to trace: geometry in view space, the camera's intrinsics and pose, the radius.
+#[derive(Clone, Debug)]
+pub struct GtScene {
+    pub kind: GtKind,
+    /// Vertical field of view, radians.
+    pub fov: f32,
+    pub near: f32,
+    pub far: f32,
+    /// World-space eye and look-at target (world up = +y).
+    pub eye: [f64; 3],
+    pub target: [f64; 3],
+    /// World-space (= view-space: the camera is rigid) AO ray length.
+    pub radius: f64,
+    /// World → view transform.
+    pub view: Rigid,
+    /// The geometry in view space.
+    pub geometry: Geometry,
+}
+
+impl GtScene {
+    pub fn new(kind: GtKind) -> GtScene {
+        let d = define(kind);
+        let view = Rigid::look_at(d.eye, d.target);
+        GtScene {
+            kind,
+            fov: d.fov_deg.to_radians(),
+            near: d.near,
+            far: d.far,
+            eye: [d.eye.x, d.eye.y, d.eye.z],
+            target: [d.target.x, d.target.y, d.target.z],
+            radius: d.radius,
+            view,
+            geometry: d.geometry.transformed(&view),
+        }
+    }
+    /// A view-space point back in world space.
+    pub fn to_world(&self, p: [f32; 3]) -> V3 {
+        let r = &self.view.rows;
+        self.view.origin + r[0] * p[0] as f64 + r[1] * p[1] as f64 + r[2] * p[2] as f64
+    }
+    /// The library's camera for an image of `width` × `height` (aspect = width / height).
+    pub fn camera(&self, width: u32, height: u32) -> Camera {
+        Camera {
+            fov: self.fov,
+            aspect: width as f32 / height as f32,
+            near: self.near,
+            far: self.far,
+        }
+    }
+}
+
+struct Def {
+    fov_deg: f32,
+    near: f32,
+    far: f32,
+    eye: V3,
+    target: V3,
+    radius: f64,
+    geometry: Geometry,
+}
+
+fn g(objects: Vec<Object>) -> Geometry {
+    Geometry::new(objects)
+}
+fn one(p: Prim) -> Object {
+    Object::group(vec![p])
+}
+
+fn define(kind: GtKind) -> Def {
+    match kind {
+        GtKind::Room => room(),
+        GtKind::Stairs => stairs(),
+        GtKind::Fence => fence(),
+        GtKind::Terrain => terrain(),
+        GtKind::CornerNear => corner_near(),
+        GtKind::HalfSky => half_sky(),
+    }
+}
+
+fn room() -> Def {
+    let mut table = vec![Prim::aabb(v3(0.6, 0.72, 0.5), v3(2.2, 0.78, 1.5))];
+    for (x, z) in [(0.65, 0.55), (2.09, 0.55), (0.65, 1.39), (2.09, 1.39)] {
+        table.push(Prim::aabb(v3(x, 0.0, z), v3(x + 0.06, 0.72, z + 0.06)));
+    }
+    table.push(Prim::sphere(v3(1.8, 0.98, 1.0), 0.2));
+    Def {
+        fov_deg: 60.0,
+        near: 0.1,
+        far: 100.0,
+        eye: v3(-3.5, 1.7, -4.3),
+        target: v3(1.0, 0.5, 2.5),
+        radius: 1.0,
+        geometry: g(vec![
+            // The room: the inside of a box (the camera is in it).
+            one(Prim::aabb(v3(-5.0, 0.0, -5.0), v3(5.0, 3.0, 5.0))),
+            Object::group(table),
+            one(Prim::aabb(v3(-4.2, 0.0, 4.4), v3(-2.4, 1.9, 5.0))),
+            one(Prim::box_yaw(v3(-1.5, 0.4, 2.0), [1.0, 0.4, 0.45], 0.5)),
+            one(Prim::sphere(v3(2.8, 0.5, 3.5), 0.5)),
+            Object::group(vec![
+                Prim::pole(v3(3.8, 0.0, -1.0), 1.6, 0.04),
+                Prim::sphere(v3(3.8, 1.75, -1.0), 0.18),
+            ]),
+            one(Prim::box_yaw(v3(0.0, 0.25, 3.6), [0.25, 0.25, 0.25], 0.35)),
+        ]),
+    }
+}
+
+fn stairs() -> Def {
+    let steps: Vec<Prim> = (0..12)
+        .map(|i| Prim::aabb(v3(-1.5, 0.0, 1.0 + 0.4 * i as f64), v3(1.5, 0.22 * (i + 1) as f64, 6.0)))
+        .collect();
+    Def {
+        fov_deg: 50.0,
+        near: 0.1,
+        far: 100.0,
+        eye: v3(3.0, 2.2, -2.5),
+        target: v3(-0.3, 1.0, 3.0),
+        radius: 0.6,
+        geometry: g(vec![
+            one(Prim::quad(v3(0.0, 0.0, -2.0), v3(8.0, 0.0, 0.0), v3(0.0, 0.0, 8.0))),
+            one(Prim::quad(v3(0.0, 2.5, 6.0), v3(8.0, 0.0, 0.0), v3(0.0, 2.5, 0.0))),
+            one(Prim::quad(v3(-1.5, 2.5, -2.0), v3(0.0, 2.5, 0.0), v3(0.0, 0.0, 8.0))),
+            Object::group(steps),
+        ]),
+    }
+}
+
+fn fence() -> Def {
+    let mut fence: Vec<Prim> = (0..25)
+        .map(|i| Prim::pole(v3(-3.0 + 0.25 * i as f64, 0.0, 5.6), 1.4, 0.035))
+        .collect();
+    for y in [0.3, 1.1] {
+        fence.push(Prim::aabb(v3(-3.05, y, 5.635), v3(3.05, y + 0.06, 5.675)));
+    }
+    Def {
+        fov_deg: 45.0,
+        near: 0.1,
+        far: 100.0,
+        eye: v3(0.6, 1.3, 0.5),
+        target: v3(-0.2, 0.8, 6.0),
+        radius: 0.8,
+        geometry: g(vec![
+            one(Prim::quad(v3(0.0, 0.0, 12.0), v3(20.0, 0.0, 0.0), v3(0.0, 0.0, 18.0))),
+            one(Prim::quad(v3(0.0, 1.25, 6.0), v3(8.0, 0.0, 0.0), v3(0.0, 1.25, 0.0))),
+            Object::group(fence),
+        ]),
+    }
+}
+
+/// The terrain's height function (world space).
+pub fn terrain_field() -> Heightfield {
+    Heightfield {
+        origin: v3(0.0, 0.0, 0.0),
+        axes: [v3(1.0, 0.0, 0.0), v3(0.0, 1.0, 0.0), v3(0.0, 0.0, 1.0)],
+        x_range: [-90.0, 90.0],
+        z_range: [-12.0, 90.0],
+        waves: vec![
+            [1.4, 0.21, 0.13, 0.0],
+            [0.7, -0.17, 0.43, 1.3],
+            [0.35, 0.71, 0.52, 2.1],
+            [0.15, -1.3, 1.1, 0.4],
+        ],
+        creases: vec![[0.6, 0.55, 0.25, 0.7]],
+        base: 0.0,
+    }
+}
+
+fn terrain() -> Def {
+    let hf = terrain_field();
+    let h = |x: f64, z: f64| hf.height(x, z).0;
+    let rocks: Vec<Prim> = [
+        (-2.0, 4.0, 0.6),
+        (1.5, 6.0, 0.9),
+        (3.5, 3.0, 0.4),
+        (-4.5, 9.0, 1.2),
+        (0.2, 10.0, 0.5),
+        (5.0, 12.0, 1.5),
+        (-6.0, 15.0, 1.0),
+        (2.0, 18.0, 1.8),
+    ]
+    .iter()
+    .map(|&(x, z, r)| Prim::sphere(v3(x, h(x, z), z), r))
+    .collect();
+    let eye = v3(0.0, h(0.0, -6.0) + 4.0, -6.0);
+    Def {
+        fov_deg: 50.0,
+        near: 0.1,
+        far: 1000.0,
+        eye,
+        target: v3(0.0, eye.y - 5.0, 12.0),
+        radius: 1.0,
+        geometry: g(vec![one(Prim::Height(Box::new(hf), 0.02)), Object::group(rocks)]),
+    }
+}
+
+fn corner_near() -> Def {
+    Def {
+        fov_deg: 60.0,
+        near: 0.05,
+        far: 100.0,
+        eye: v3(0.55, 0.5, 0.6),
+        target: v3(0.0, 0.1, 0.0),
+        radius: 0.5,
+        geometry: g(vec![
+            one(Prim::quad(v3(1.5, 0.0, 1.5), v3(1.5, 0.0, 0.0), v3(0.0, 0.0, 1.5))),
+            one(Prim::quad(v3(0.0, 1.25, 1.5), v3(0.0, 1.25, 0.0), v3(0.0, 0.0, 1.5))),
+            one(Prim::quad(v3(1.5, 1.25, 0.0), v3(1.5, 0.0, 0.0), v3(0.0, 1.25, 0.0))),
+            one(Prim::aabb(v3(0.0, 0.0, 0.0), v3(0.12, 0.12, 0.12))),
+        ]),
+    }
+}
+
+fn half_sky() -> Def {
+    Def {
+        fov_deg: 45.0,
+        near: 0.1,
+        far: 100.0,
+        eye: v3(0.0, 1.5, 0.0),
+        target: v3(0.0, 1.5, 10.0),
+        radius: 0.8,
+        geometry: g(vec![
+            one(Prim::quad(v3(0.0, 0.0, 17.5), v3(30.0, 0.0, 0.0), v3(0.0, 0.0, 22.5))),
+            one(Prim::aabb(v3(-2.5, 0.0, 5.0), v3(-1.0, 1.2, 6.5))),
+            one(Prim::box_yaw(v3(1.8, 0.5, 7.0), [0.6, 0.5, 0.6], 0.6)),
+            one(Prim::sphere(v3(0.2, 0.6, 9.0), 0.6)),
+            one(Prim::sphere(v3(3.5, 0.35, 4.5), 0.35)),
+            one(Prim::pole(v3(-0.5, 0.0, 4.0), 1.3, 0.05)),
+        ]),
+    }
+}

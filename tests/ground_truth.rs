@@ -1,0 +1,375 @@
+//! The ray-traced ground truth (`amd_ao::testkit::gt`): the estimator against closed forms,
+//! the scenes' depth / normals / positions against the library's camera model, determinism and
+//! the disk cache, the metrics on known inputs, and the GPU's HDAO against the truth.
+
+use amd_ao::hdao::{CameraConstants, FovMode};
+use amd_ao::testkit::gt::geom::{v3, Geometry, Prim, V3};
+use amd_ao::testkit::gt::trace::{ambient, render_with};
+use amd_ao::testkit::gt::{self, cache, metrics, GtKind, GtScene, Source, Target};
+use std::f64::consts::PI;
+
+/// Mean (visibility, obscurance) at `p` over `keys` pixels' worth of `spp` rays each.
+fn estimate(geom: &Geometry, p: V3, n: V3, radius: f64, spp: u32, keys: u64) -> (f64, f64) {
+    let (mut v, mut o) = (0.0, 0.0);
+    for k in 0..keys {
+        let (a, b) = ambient(geom, p, n, radius, spp, k);
+        v += a;
+        o += b;
+    }
+    (v / keys as f64, o / keys as f64)
+}
+
+/// 4 standard errors of a mean of `n` independent samples of a [0, 1] variable with mean `p`
+/// (variance ≤ p(1 − p) for visibility; ≤ 1/4 for obscurance, pass p = 0.5). Stratification
+/// only lowers the variance, so this is conservative.
+fn tol(p: f64, n: f64) -> f64 {
+    4.0 * (p * (1.0 - p) / n).sqrt() + 1e-9
+}
+
+const UP: V3 = v3(0.0, 1.0, 0.0);
+
+#[test]
+fn open_plane_is_exactly_unoccluded() {
+    let g = Geometry::from_prims(vec![Prim::plane(v3(0.0, 0.0, 0.0), UP)]);
+    for k in 0..16 {
+        let (v, o) = ambient(&g, v3(0.3, 0.0, 0.7), UP, 1.0, 256, k);
+        assert_eq!((v, o), (1.0, 1.0), "key {k}");
+    }
+    // Also with a tilted plane and a huge radius.
+    let n = v3(0.3, 0.9, -0.2).unit();
+    let g = Geometry::from_prims(vec![Prim::plane(v3(1.0, 2.0, 3.0), n)]);
+    assert_eq!(ambient(&g, v3(1.0, 2.0, 3.0), n, 1e6, 1024, 7), (1.0, 1.0));
+}
+
+#[test]
+fn floor_next_to_a_wall_matches_the_circular_segment() {
+    // A point on the floor (normal +y) at distance h from the wall x = h: in Malley's mapping the
+    // ray's x is the disk point's x, so the ray hits within R iff x > a = h/R. Visibility =
+    // 1 − (acos a − a√(1−a²))/π; obscurance = 1 − (acos a + a√(1−a²) − 2a·ln((1+√(1−a²))/a))/π.
+    let (spp, keys) = (1024, 32);
+    let n = (spp as u64 * keys) as f64;
+    for (h, r) in [(0.1, 1.0), (0.3, 1.0), (0.6, 1.0), (0.45, 0.5)] {
+        let g = Geometry::from_prims(vec![
+            Prim::plane(v3(0.0, 0.0, 0.0), UP),
+            Prim::plane(v3(h, 0.0, 0.0), v3(-1.0, 0.0, 0.0)),
+        ]);
+        let a: f64 = h / r;
+        let s = (1.0 - a * a).sqrt();
+        let vis = 1.0 - (a.acos() - a * s) / PI;
+        let obs = 1.0 - (a.acos() + a * s - 2.0 * a * ((1.0 + s) / a).ln()) / PI;
+        let (v, o) = estimate(&g, v3(0.0, 0.0, 0.0), UP, r, spp, keys);
+        println!("wall at a = {a:.2}: visibility {v:.5} (exact {vis:.5}), obscurance {o:.5} (exact {obs:.5})");
+        assert!((v - vis).abs() <= tol(vis, n), "a = {a}: visibility {v} vs {vis}");
+        assert!((o - obs).abs() <= tol(0.5, n), "a = {a}: obscurance {o} vs {obs}");
+    }
+    // Without a radius bound the wall hides exactly half of the cosine-weighted hemisphere.
+    let g = Geometry::from_prims(vec![
+        Prim::plane(v3(0.0, 0.0, 0.0), UP),
+        Prim::plane(v3(0.2, 0.0, 0.0), v3(-1.0, 0.0, 0.0)),
+    ]);
+    let (v, _) = estimate(&g, v3(0.0, 0.0, 0.0), UP, 1e9, spp, keys);
+    assert!((v - 0.5).abs() <= tol(0.5, n), "infinite radius: {v}");
+}
+
+#[test]
+fn floor_under_a_ceiling_and_inside_a_sphere() {
+    let (spp, keys) = (1024, 32);
+    let n = (spp as u64 * keys) as f64;
+    // Ceiling at height H: hit within R iff cos θ > a = H/R, P = 1 − a² (cos²θ is uniform).
+    // Visibility a², obscurance a² + 2a(1 − a).
+    for a in [0.25, 0.5, 0.8] {
+        let g = Geometry::from_prims(vec![
+            Prim::plane(v3(0.0, 0.0, 0.0), UP),
+            Prim::plane(v3(0.0, a, 0.0), -UP),
+        ]);
+        let (v, o) = estimate(&g, v3(0.5, 0.0, -0.5), UP, 1.0, spp, keys);
+        let (vis, obs) = (a * a, a * a + 2.0 * a * (1.0 - a));
+        assert!((v - vis).abs() <= tol(vis, n), "ceiling {a}: visibility {v} vs {vis}");
+        assert!((o - obs).abs() <= tol(0.5, n), "ceiling {a}: obscurance {o} vs {obs}");
+    }
+    // The bottom of a spherical cavity of radius r: chord 2r·cos θ. With c = R/(2r) < 1:
+    // visibility 1 − c², obscurance 1 − c²/3; with R ≥ 2r visibility is exactly 0 and the
+    // obscurance (2r/R)·2/3.
+    let r = 0.7;
+    let g = Geometry::from_prims(vec![Prim::sphere(v3(0.0, 0.0, 0.0), r)]);
+    let bottom = v3(0.0, -r, 0.0);
+    for c in [0.3, 0.6, 0.9] {
+        let (v, o) = estimate(&g, bottom, UP, 2.0 * r * c, spp, keys);
+        let (vis, obs) = (1.0 - c * c, 1.0 - c * c / 3.0);
+        assert!(
+            (v - vis).abs() <= tol(vis, n),
+            "cavity c = {c}: visibility {v} vs {vis}"
+        );
+        assert!(
+            (o - obs).abs() <= tol(0.5, n),
+            "cavity c = {c}: obscurance {o} vs {obs}"
+        );
+    }
+    let (v, o) = estimate(&g, bottom, UP, 4.0 * r, spp, 4);
+    assert_eq!(v, 0.0);
+    assert!(
+        (o - 1.0 / 3.0).abs() <= tol(0.5, 4.0 * spp as f64),
+        "closed cavity obscurance {o}"
+    );
+}
+
+#[test]
+fn scenes_match_the_library_camera() {
+    let (w, h) = (96u32, 54u32);
+    for kind in GtKind::all() {
+        let t = render_with(&GtScene::new(kind), w, h, 0, 2);
+        let k = CameraConstants::new(&t.camera, FovMode::Exact);
+        let mut geometry = 0;
+        for py in 0..h {
+            for px in 0..w {
+                let i = (py * w + px) as usize;
+                if t.is_sky(i) {
+                    assert_eq!((t.normals[i], t.ao[i]), ([0.0; 4], 1.0), "{kind:?} ({px},{py})");
+                    continue;
+                }
+                geometry += 1;
+                let p = t.positions[i];
+                // The library's reconstruction (FovMode::Exact) lands on the traced point.
+                let z = k.view_z(t.depth[i]);
+                let ndc_x = (px as f64 + 0.5) * 2.0 / w as f64 - 1.0;
+                let ndc_y = (py as f64 + 0.5) * 2.0 / h as f64 - 1.0;
+                let x = ndc_x * k.tan_half_fov_h as f64 * z;
+                let y = -ndc_y * k.tan_half_fov_v as f64 * z;
+                let tol = 2e-4 * p[2] as f64;
+                assert!(
+                    (z - p[2] as f64).abs() <= tol && (x - p[0] as f64).abs() <= tol && (y - p[1] as f64).abs() <= tol,
+                    "{kind:?} ({px},{py}): traced {p:?}, rebuilt ({x}, {y}, {z})"
+                );
+                let n = t.normals[i];
+                let len = ((n[0] * n[0] + n[1] * n[1] + n[2] * n[2]) as f64).sqrt();
+                assert!((len - 1.0).abs() < 1e-6 && n[3] == 0.0, "{kind:?} ({px},{py}) {n:?}");
+                let facing = n[0] as f64 * p[0] as f64 + n[1] as f64 * p[1] as f64 + n[2] as f64 * p[2] as f64;
+                assert!(facing < 0.0, "{kind:?} ({px},{py}) normal {n:?} faces away");
+            }
+        }
+        let sky = (w * h) as usize - geometry;
+        match kind {
+            GtKind::Room | GtKind::Stairs | GtKind::CornerNear => assert_eq!(sky, 0, "{kind:?}"),
+            GtKind::Fence | GtKind::Terrain => assert!(sky > 0 && geometry > sky, "{kind:?}: {sky} sky"),
+            GtKind::HalfSky => {
+                // The upper half is exactly sky, the bottom row is floor.
+                assert!(t.depth[..(w * h / 2) as usize].iter().all(|&d| d == 1.0));
+                assert!(t.depth[((h - 1) * w) as usize..].iter().all(|&d| d < 1.0));
+            }
+        }
+        // corner_near really is near: its nearest point is within 0.5 units.
+        if kind == GtKind::CornerNear {
+            let zmin = t.positions.iter().map(|p| p[2]).fold(f32::INFINITY, f32::min);
+            assert!(zmin < 0.5 && zmin > t.camera.near, "nearest z {zmin}");
+        }
+    }
+}
+
+#[test]
+fn tracing_is_deterministic_and_the_cache_round_trips() {
+    let scene = GtScene::new(GtKind::Fence);
+    let a = render_with(&scene, 64, 36, 16, 1);
+    let b = render_with(&scene, 64, 36, 16, 3);
+    let bits = |g: &gt::GroundTruth| -> Vec<u32> {
+        g.depth
+            .iter()
+            .chain(g.normals.iter().flatten())
+            .chain(g.positions.iter().flatten())
+            .chain(&g.ao)
+            .chain(&g.obscurance)
+            .map(|v| v.to_bits())
+            .collect()
+    };
+    assert_eq!(bits(&a), bits(&b), "1 thread vs 3 threads");
+    assert!(a.ao.iter().any(|&v| v < 0.9), "the fence occludes something");
+
+    let dir = std::env::temp_dir().join(format!("amd_ao_gt_test_{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let path = cache::store(&dir, &a).expect("store");
+    let back = cache::load(&dir, GtKind::Fence, 64, 36, 16).expect("load");
+    assert_eq!(bits(&back), bits(&a));
+    assert_eq!((back.camera, back.radius), (a.camera, a.radius));
+    // Another key is a miss, not a wrong image.
+    assert!(cache::load(&dir, GtKind::Fence, 64, 36, 64).is_none());
+    assert!(cache::decode(&std::fs::read(&path).unwrap(), GtKind::Room, 64, 36, 16).is_none());
+    // A flipped payload byte or a truncated file is rejected and traced again.
+    let mut bytes = std::fs::read(&path).unwrap();
+    let last = bytes.len() - 5;
+    bytes[last] ^= 0x40;
+    std::fs::write(&path, &bytes).unwrap();
+    assert!(cache::load(&dir, GtKind::Fence, 64, 36, 16).is_none());
+    std::fs::write(&path, &bytes[..bytes.len() / 2]).unwrap();
+    assert!(cache::load(&dir, GtKind::Fence, 64, 36, 16).is_none());
+    let (c, src) = cache::load_or_render_in(&dir, GtKind::Fence, 64, 36, 16);
+    assert_eq!(src, Source::Traced);
+    assert_eq!(bits(&c), bits(&a));
+    let (_, src) = cache::load_or_render_in(&dir, GtKind::Fence, 64, 36, 16);
+    assert_eq!(src, Source::Cache);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn metrics_on_known_images() {
+    let (w, h) = (40u32, 30u32);
+    let n = (w * h) as usize;
+    let reference: Vec<f32> = (0..n).map(|i| 0.3 + 0.5 * ((i % 7) as f32 / 6.0)).collect();
+    let valid = vec![true; n];
+    let none = vec![false; n];
+    let same = metrics::compare(&reference, &reference, &valid, &none, w, h);
+    assert_eq!(
+        (same.rmse, same.mean_signed, same.max_abs, same.edge_count),
+        (0.0, 0.0, 0.0, 0)
+    );
+    assert!(same.psnr.is_infinite() && (same.ssim - 1.0).abs() < 1e-12 && (same.correlation - 1.0).abs() < 1e-9);
+    // A uniform offset: RMSE = max = |bias| = 0.1, PSNR 20 dB; SSIM's structure terms stay 1,
+    // so SSIM is the mean of the luminance term (2·μa·μb + C1)/(μa² + μb² + C1) < 1.
+    let darker: Vec<f32> = reference.iter().map(|&v| v - 0.1).collect();
+    let r = metrics::compare(&darker, &reference, &valid, &valid, w, h);
+    assert!((r.rmse - 0.1).abs() < 1e-6 && (r.max_abs - 0.1).abs() < 1e-6 && (r.mean_signed + 0.1).abs() < 1e-6);
+    assert!((r.psnr - 20.0).abs() < 1e-4 && (r.edge_rmse - 0.1).abs() < 1e-6 && r.edge_count == n);
+    assert!(r.ssim < 0.99 && r.ssim > 0.9, "ssim {}", r.ssim);
+    // Sky (invalid) pixels do not count, however wrong.
+    let mut sky_wrong = reference.clone();
+    let mut valid2 = valid.clone();
+    for i in 0..100 {
+        sky_wrong[i] = 0.0;
+        valid2[i] = false;
+    }
+    let r = metrics::compare(&sky_wrong, &reference, &valid2, &none, w, h);
+    assert_eq!((r.count, r.rmse, r.max_abs), (n - 100, 0.0, 0.0));
+    assert!((r.ssim - 1.0).abs() < 1e-12);
+    // A NaN is an error of 1 and an infinite max.
+    let mut nan = reference.clone();
+    nan[500] = f32::NAN;
+    assert!(metrics::compare(&nan, &reference, &valid, &none, w, h)
+        .max_abs
+        .is_infinite());
+}
+
+#[test]
+fn depth_edges_are_silhouettes_not_planes_or_creases() {
+    // corner_near: three planes and a cube in the corner meet only in creases and convex edges,
+    // with no depth discontinuity: no edge pixel at all.
+    let t = render_with(&GtScene::new(GtKind::CornerNear), 160, 90, 0, 2);
+    let e = metrics::depth_edges(&t, gt::EDGE_THRESHOLD);
+    assert_eq!(e.iter().filter(|&&b| b).count(), 0, "corner_near has no silhouette");
+    // The room: the table, spheres, lamp and furniture outlines are edges, a small fraction.
+    let t = render_with(&GtScene::new(GtKind::Room), 160, 90, 0, 2);
+    let count = metrics::depth_edges(&t, gt::EDGE_THRESHOLD)
+        .iter()
+        .filter(|&&b| b)
+        .count();
+    println!("room 160x90: {count} edge pixels");
+    assert!(count > 100 && count < 160 * 90 / 10, "{count} edge pixels");
+    // half_sky: every geometry pixel next to the sky is an edge.
+    let t = render_with(&GtScene::new(GtKind::HalfSky), 160, 90, 0, 2);
+    let e = metrics::depth_edges(&t, gt::EDGE_THRESHOLD);
+    for y in 1..89usize {
+        for x in 1..159usize {
+            let i = y * 160 + x;
+            if !t.is_sky(i) && t.is_sky(i - 160) {
+                assert!(e[i], "({x},{y})");
+            }
+        }
+    }
+}
+
+/// The library's HDAO (host path, embedded device, default parameters with the exact
+/// projection) against the truth of the room at 320×180: the two agree on where AO is.
+#[test]
+fn gpu_hdao_correlates_with_the_ground_truth() {
+    use amd_ao::ffi::api::AO_GetValidationMessageCount;
+    use amd_ao::testkit::runner::{HostRunner, RunConfig};
+    let (w, h) = (320, 180);
+    let truth = gt::ground_truth(GtKind::Room, w, h, gt::DEFAULT_SPP);
+    let scene = GtScene::new(GtKind::Room);
+
+    // The truth alone: the floor–wall creases are darker than the open floor.
+    let (mut crease, mut open) = (Vec::new(), Vec::new());
+    for i in 0..truth.ao.len() {
+        if truth.is_sky(i) || truth.normals[i][1] < 0.0 {
+            continue;
+        }
+        let p = scene.to_world(truth.positions[i]);
+        if p.y.abs() > 1e-3 {
+            continue; // not the floor
+        }
+        // Within 0.4 of the back or the right wall, away from the furniture.
+        if (p.z > 4.6 && p.x > -2.0 && p.x < 2.0) || (p.x > 4.6 && p.z > 0.0 && p.z < 2.8) {
+            crease.push(i);
+        } else if p.x > -1.5 && p.x < 0.0 && p.z > -2.5 && p.z < -0.8 {
+            open.push(i);
+        }
+    }
+    assert!(
+        crease.len() > 20 && open.len() > 200,
+        "{} crease, {} open pixels",
+        crease.len(),
+        open.len()
+    );
+    let mean = |img: &[f32], px: &[usize]| px.iter().map(|&i| img[i] as f64).sum::<f64>() / px.len() as f64;
+    let (gc, go) = (mean(&truth.ao, &crease), mean(&truth.ao, &open));
+    println!("truth: crease {gc:.3}, open floor {go:.3}");
+    assert!(go > 0.99 && gc < go - 0.2, "crease {gc} vs open {go}");
+
+    let mut runner = HostRunner::new(true).expect("AO_Initialize on the embedded device");
+    let mut cfg = RunConfig::new(8, None);
+    cfg.fov_mode = FovMode::Exact;
+    let (ao, _) = runner.run(&truth.scene(), &cfg).expect("render");
+    let with_normals = runner
+        .run(&truth.scene(), &truth.run_config(8))
+        .expect("render with normals")
+        .0;
+    assert_eq!(AO_GetValidationMessageCount(), 0, "validation messages");
+    let rep = truth.evaluate(&ao, Target::Visibility);
+    let rep_n = truth.evaluate(&with_normals, Target::Visibility);
+    let rep_o = truth.evaluate(&ao, Target::Obscurance);
+    println!("HDAO defaults vs visibility:  {rep}");
+    println!("HDAO + normals vs visibility: {rep_n}");
+    println!("HDAO defaults vs obscurance:  {rep_o}");
+    // HDAO misses the far floor–wall creases at this size (its 9-pixel taps reach past the
+    // reject radius along the grazing floor), so compare where the truth is dark anywhere.
+    println!(
+        "HDAO: crease {:.3}, open floor {:.3}",
+        mean(&ao, &crease),
+        mean(&ao, &open)
+    );
+    let dark: Vec<usize> = (0..ao.len())
+        .filter(|&i| !truth.is_sky(i) && truth.ao[i] < 0.7)
+        .collect();
+    let lit: Vec<usize> = (0..ao.len())
+        .filter(|&i| !truth.is_sky(i) && truth.ao[i] > 0.99)
+        .collect();
+    let (hd, hl) = (mean(&ao, &dark), mean(&ao, &lit));
+    println!(
+        "HDAO where the truth is < 0.7: {hd:.3} ({} px); where it is > 0.99: {hl:.3} ({} px)",
+        dark.len(),
+        lit.len()
+    );
+    // …and it beats "no AO at all" (an all-white image) on every error measure.
+    let white = truth.evaluate(&vec![1.0; ao.len()], Target::Visibility);
+    println!("all white vs visibility:      {white}");
+    for r in [&rep, &rep_n] {
+        assert!(
+            r.rmse < white.rmse && r.edge_rmse < white.edge_rmse && r.ssim > white.ssim,
+            "{r} vs white {white}"
+        );
+    }
+    assert!(
+        hd < hl - DARK_GAP,
+        "HDAO {hd} where the truth is dark vs {hl} where it is open"
+    );
+    assert!(rep.psnr > PSNR_FLOOR && rep.correlation > CORRELATION_FLOOR, "{rep}");
+    assert!(
+        rep_n.psnr > PSNR_FLOOR && rep_n.correlation > CORRELATION_FLOOR,
+        "{rep_n}"
+    );
+}
+
+/// Floors under what was measured on lavapipe (room 320×180, 256 spp; readme-gt.md; an
+/// all-white image scores 15.13 dB and r = 0): PSNR
+/// 15.7 dB (16.2 with normals), correlation 0.50 (0.56), HDAO's mean where the truth is < 0.7 lies 0.034 under its
+/// mean where the truth is > 0.99.
+const PSNR_FLOOR: f64 = 15.3;
+const CORRELATION_FLOOR: f64 = 0.35;
+const DARK_GAP: f64 = 0.02;
