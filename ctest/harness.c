@@ -452,6 +452,10 @@ static void begin_cmd(void)
 }
 
 /* Ends, submits and waits for the command buffer (bounded: 20 s). */
+/* How long a submit may take: 20 s, or without limit when the watchdog is off
+ * (AO_HARNESS_TIMEOUT=0, as under Valgrind, where lavapipe runs many times slower). */
+static uint64_t g_fence_timeout_ns = 20ull * 1000 * 1000 * 1000;
+
 static void submit_and_wait(void)
 {
     VkSubmitInfo submit;
@@ -461,7 +465,7 @@ static void submit_and_wait(void)
     submit.commandBufferCount = 1;
     submit.pCommandBuffers = &g.cmd;
     VK_OK(vkQueueSubmit(g.queue, 1, &submit, g.fence));
-    VK_OK(vkWaitForFences(g.device, 1, &g.fence, VK_TRUE, 20ull * 1000 * 1000 * 1000));
+    VK_OK(vkWaitForFences(g.device, 1, &g.fence, VK_TRUE, g_fence_timeout_ns));
     VK_OK(vkResetFences(g.device, 1, &g.fence));
 }
 
@@ -1648,6 +1652,7 @@ int main(void)
 
     /* The watchdog: the run must finish in bounded time; SIGALRM's default action ends it. */
     if (timeout) alarm(timeout);
+    else g_fence_timeout_ns = UINT64_MAX;
     /* Validation of the embedded device the library creates (its own instance). */
     if (!getenv("AMD_AO_VALIDATION")) setenv("AMD_AO_VALIDATION", "1", 1);
 

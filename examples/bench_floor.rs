@@ -18,7 +18,7 @@
 use amd_ao::error::AoResult;
 use amd_ao::hdao::{CameraConstants, FovMode, NormalDecode};
 use amd_ao::passes::hdao::HdaoPush;
-use amd_ao::passes::kernel::{Binding, Kernel, SpecKey};
+use amd_ao::passes::kernel::{Binding, Kernel, Res, SpecKey};
 use amd_ao::testkit::runner::{HostRunner, RunConfig};
 use amd_ao::testkit::scenes::{self, Scene, SceneKind};
 use amd_ao::vk::device::{Gpu, VALIDATION_MESSAGES};
@@ -80,6 +80,9 @@ struct Variant {
     role: Role,
     /// None: the empty submission (one barrier, no dispatch).
     kernel: Option<Kernel>,
+    /// The library's kernel runs over a tile list (every tile listed here, as the library's
+    /// classification lists every tile of a frame without sky).
+    tiles: Option<HostBuffer>,
     cmd: vk::CommandBuffer,
     samples: Vec<f64>,
     output: Vec<u8>,
@@ -286,6 +289,7 @@ impl Harness {
         let d = &self.gpu.device;
         let cmd = self.command_buffer();
         let mut made = None;
+        let mut tiles = None;
         // SAFETY: cmd is new; the objects are live until `destroy`.
         unsafe {
             self.begin(cmd);
@@ -297,16 +301,31 @@ impl Harness {
             if let Some((spv, input, spec, local)) = kernel {
                 let layout = self.layouts[input as usize];
                 let size = std::mem::size_of::<HdaoPush>() as u32;
-                let mut k = ok(Kernel::new(&self.gpu, "bench", spv, layout, &[Binding::Storage], None, size));
-                ok(k.prepare(&self.gpu, &spec));
-                let own = ok(k.own_set(&self.gpu, self.sampler, &[self.out.view]));
                 let groups = [self.extent.width.div_ceil(local), self.extent.height.div_ceil(local)];
-                k.dispatch(&self.gpu, cmd, &spec, self.input_sets[input as usize], own, None, push.bytes(), groups);
-                made = Some(k);
+                if role == Role::Library {
+                    // The library's kernel: set 1 = (AO image, tile list), one group per listed tile.
+                    let n = groups[0] * groups[1];
+                    let buf = ok(HostBuffer::new(&self.gpu, 16 + 4 * n as u64, vk::BufferUsageFlags::STORAGE_BUFFER));
+                    let mut words = vec![n, 1, 1, 0];
+                    words.extend((0..n).map(|i| (i % groups[0]) | ((i / groups[0]) << 10)));
+                    std::ptr::copy_nonoverlapping(words.as_ptr() as *const u8, buf.mapped, words.len() * 4);
+                    let mut k = ok(Kernel::new(&self.gpu, "bench", spv, layout, &[Binding::Storage, Binding::Buffer], None, size));
+                    ok(k.prepare(&self.gpu, &spec));
+                    let own = ok(k.own_set_with(&self.gpu, self.sampler, &[Res::View(self.out.view), Res::Buffer(buf.buffer)]));
+                    k.dispatch(&self.gpu, cmd, &spec, self.input_sets[input as usize], own, None, push.bytes(), [n, 1]);
+                    made = Some(k);
+                    tiles = Some(buf);
+                } else {
+                    let mut k = ok(Kernel::new(&self.gpu, "bench", spv, layout, &[Binding::Storage], None, size));
+                    ok(k.prepare(&self.gpu, &spec));
+                    let own = ok(k.own_set(&self.gpu, self.sampler, &[self.out.view]));
+                    k.dispatch(&self.gpu, cmd, &spec, self.input_sets[input as usize], own, None, push.bytes(), groups);
+                    made = Some(k);
+                }
             }
             vk_ok(d.end_command_buffer(cmd), "vkEndCommandBuffer");
         }
-        Variant { name, role, kernel: made, cmd, samples: Vec::new(), output: Vec::new() }
+        Variant { name, role, kernel: made, tiles, cmd, samples: Vec::new(), output: Vec::new() }
     }
 
     /// Runs `v` once and reads its output back.
@@ -324,6 +343,9 @@ impl Harness {
         for mut v in variants {
             if let Some(k) = v.kernel.as_mut() {
                 k.destroy(&self.gpu);
+            }
+            if let Some(b) = v.tiles.as_mut() {
+                b.destroy(&self.gpu);
             }
         }
         // SAFETY: the device is idle; every object is ours.

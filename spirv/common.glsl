@@ -102,4 +102,36 @@ float finish_ao(float occ, int valleys, float intensity, float z, float fade, fl
     layout(set = 2, binding = 0, std430) readonly buffer Patterns { ivec2 u_pattern[]; }; \
     layout(set = 2, binding = 1) uniform isamplerBuffer u_pattern_texels;
 
+// The tile list of an AO pass (set 1, binding b): the vkCmdDispatchIndirect arguments, then one
+// entry per tile that holds a pixel needing AO: x | y << 10 | slice << 20 (in 32x32 tiles).
+#define TILE_BUFFER(b) \
+    layout(set = 1, binding = b, std430) buffer Tiles { uint u_groups[4]; uint u_tiles[]; };
+
+// The tile the AO pass's group `index` works on: (x, y, slice).
+#define LISTED_TILE(index) \
+    uvec3(u_tiles[index] & 1023u, (u_tiles[index] >> 10) & 1023u, u_tiles[index] >> 20)
+
+// The classification (-DCLASSIFY): classify_tile(need, tile, slice), called by every thread of
+// the group, appends the tile to the list when any thread needs AO; tile_needed() says whether
+// it did.
+#define CLASSIFY_FUNCTIONS \
+    shared uint s_need; \
+    void classify_tile(bool need, uvec2 tile, uint slice) { \
+        if (gl_LocalInvocationIndex == 0u) { s_need = 0u; } \
+        barrier(); \
+        if (need) { atomicOr(s_need, 1u); } \
+        barrier(); \
+        if (gl_LocalInvocationIndex == 0u && s_need != 0u) { \
+            uint i = atomicAdd(u_groups[0], 1u); \
+            u_tiles[i] = tile.x | (tile.y << 10) | (slice << 20); \
+        } \
+    } \
+    bool tile_needed() { return s_need != 0u; }
+
+#ifdef CLASSIFY
+#define TILE_SET(b) TILE_BUFFER(b) CLASSIFY_FUNCTIONS
+#else
+#define TILE_SET(b) TILE_BUFFER(b)
+#endif
+
 #endif

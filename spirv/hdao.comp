@@ -3,7 +3,8 @@
 // depth is linearised while the tile is filled, no pre-process pass): each 32x32 group loads a
 // 64x64 tile (16-texel apron) of view-space positions into shared memory (xy as fp16 pair, z as
 // fp32: 8 B a texel, 32 KiB a group), then each thread tests its valley pairs
-// (hdao-reference.md 2.3-2.4). Built twice: fixed taps, and with -DRANDOM_TAPS.
+// (hdao-reference.md 2.3-2.4). Dispatched over the tiles the classification listed. Built three
+// times: fixed taps, -DRANDOM_TAPS, and -DCLASSIFY (the tile classification, below).
 #extension GL_GOOGLE_include_directive : require
 #extension GL_EXT_control_flow_attributes : require
 #include "common.glsl"
@@ -16,6 +17,7 @@ layout(constant_id = 2) const uint TAP_SOURCE = 0u;     // random taps: 0 storag
 
 INPUT_SET
 layout(set = 1, binding = 0, r8) uniform writeonly image2D u_ao;
+TILE_SET(1)
 #ifdef RANDOM_TAPS
 PATTERN_SET
 #endif
@@ -39,10 +41,13 @@ layout(push_constant) uniform Push {
     uint normal_decode;
 } pc;
 
+#ifndef CLASSIFY
 shared uint s_xy[64][64]; // [y][x], packHalf2x16(x, y)
 shared float s_z[64][64];
+#endif
 
-void load_texel(ivec2 p, ivec2 cell) {
+// The position the tile caches for tap position p (xy before the fp16 packing).
+vec3 position(ivec2 p) {
     ivec2 c = clamp(p, ivec2(0), ivec2(pc.size) - 1);
     float d = sanitize_depth(texelFetch(u_depth, c, 0).r);
     float z = view_z(d, pc.q, pc.q_times_near);
@@ -59,17 +64,39 @@ void load_texel(ivec2 p, ivec2 cell) {
         // AMD rebuilds xy from the (unclamped) tap position, z from the clamped texel.
         xy = view_xy(p, z, pc.rcp2_size, pc.tan_h, pc.tan_v);
     }
-    s_xy[cell.y][cell.x] = packHalf2x16(xy);
-    s_z[cell.y][cell.x] = z;
+    return vec3(xy, z);
+}
+
+#ifndef CLASSIFY
+void load_texel(ivec2 p, ivec2 cell) {
+    vec3 v = position(p);
+    s_xy[cell.y][cell.x] = packHalf2x16(v.xy);
+    s_z[cell.y][cell.x] = v.z;
 }
 
 vec3 cached(ivec2 cell) {
     return vec3(unpackHalf2x16(s_xy[cell.y][cell.x]), s_z[cell.y][cell.x]);
 }
+#endif
 
+#ifdef CLASSIFY
+// The tile classification (-DCLASSIFY): a tile whose every pixel is sky or beyond the discard
+// distance (the AO pass's own early-out, on the same position) is written as 1 here; the others
+// are appended to the tile list the AO pass is dispatched over (vkCmdDispatchIndirect).
 void main() {
-    ivec2 g = ivec2(gl_GlobalInvocationID.xy);
     ivec2 t = ivec2(gl_LocalInvocationID.xy);
+    ivec2 g = ivec2(gl_WorkGroupID.xy) * 32 + t;
+    bool inside = all(lessThan(g, ivec2(pc.size)));
+    bool need = inside && !(is_sky(texelFetch(u_depth, g, 0).r) || position(g).z > pc.view_distance_discard);
+    classify_tile(need, gl_WorkGroupID.xy, 0u);
+    if (!tile_needed() && inside) {
+        imageStore(u_ao, g, vec4(1.0));
+    }
+}
+#else
+void main() {
+    ivec2 t = ivec2(gl_LocalInvocationID.xy);
+    ivec2 g = ivec2(LISTED_TILE(gl_WorkGroupID.x).xy) * 32 + t;
     load_texel(g + ivec2(-16, -16), t);
     load_texel(g + ivec2(-16, 16), t + ivec2(0, 32));
     load_texel(g + ivec2(16, -16), t + ivec2(32, 0));
@@ -110,3 +137,4 @@ void main() {
                          pc.view_distance_fade, pc.recip_fade_interval);
     imageStore(u_ao, g, vec4(ao));
 }
+#endif

@@ -20,9 +20,11 @@ layout(constant_id = 4) const bool SCALED = false; // scale < 1: the source texe
 INPUT_SET
 #ifdef DIRECT
 layout(set = 1, binding = 0, r8) uniform writeonly image2D u_ao;
+TILE_SET(1)
 #else
 layout(set = 1, binding = 0) uniform sampler2DArray u_pre;
 layout(set = 1, binding = 1, r8) uniform writeonly image2D u_ao;
+TILE_SET(2)
 #endif
 #ifdef RANDOM_TAPS
 PATTERN_SET
@@ -49,8 +51,10 @@ layout(push_constant) uniform Push {
     uint normal_decode;
 } pc;
 
+#ifndef CLASSIFY
 shared uint s_xy[64][64];
 shared float s_z[64][64];
+#endif
 
 uvec2 source_texel(uvec2 p) {
     // At scale 1 the source texel is p itself (the formula reduces to it); skipping the vector
@@ -62,7 +66,9 @@ uvec2 source_texel(uvec2 p) {
     return p;
 }
 
-void load_texel(ivec2 c, uvec2 layer, int slice, ivec2 cell) {
+// The position the tile caches for slice texel c of slice (layer, slice) (xy before the fp16
+// packing).
+vec3 position(ivec2 c, uvec2 layer, int slice) {
     ivec2 cc = clamp(c, ivec2(0), ivec2(pc.slice_size) - 1);
     vec2 xy;
     float z;
@@ -98,8 +104,34 @@ void load_texel(ivec2 c, uvec2 layer, int slice, ivec2 cell) {
         xy = view_xy(q, z, pc.rcp2_scaled, pc.tan_h, pc.tan_v);
     }
 #endif
-    s_xy[cell.y][cell.x] = packHalf2x16(xy);
-    s_z[cell.y][cell.x] = z;
+    return vec3(xy, z);
+}
+
+#ifdef CLASSIFY
+// The tile classification (-DCLASSIFY): one group per tile of one slice (x = tile.x * F*F +
+// slice, y = tile.y, so that the slices of a tile run as neighbouring groups). A tile whose every
+// pixel is sky or beyond the discard distance (the AO pass's own early-out, on the same
+// position) is written as 1 here; the others are appended to the list the AO pass runs over.
+void main() {
+    uint ff = FACTOR * FACTOR;
+    int slice = int(gl_WorkGroupID.x % ff);
+    uvec2 layer = uvec2(uint(slice) % FACTOR, uint(slice) / FACTOR);
+    uvec2 tile = uvec2(gl_WorkGroupID.x / ff, gl_WorkGroupID.y);
+    ivec2 st = ivec2(tile * 32u) + ivec2(gl_LocalInvocationID.xy);
+    uvec2 p = uvec2(st) * FACTOR + layer;
+    bool inside = all(lessThan(uvec2(st), pc.slice_size)) && all(lessThan(p, pc.scaled_size));
+    bool need = inside && !(is_sky(texelFetch(u_depth, ivec2(source_texel(p)), 0).r)
+                            || position(st, layer, slice).z > pc.view_distance_discard);
+    classify_tile(need, tile, uint(slice));
+    if (!tile_needed() && inside) {
+        imageStore(u_ao, ivec2(p), vec4(1.0));
+    }
+}
+#else
+void load_texel(ivec2 c, uvec2 layer, int slice, ivec2 cell) {
+    vec3 v = position(c, layer, slice);
+    s_xy[cell.y][cell.x] = packHalf2x16(v.xy);
+    s_z[cell.y][cell.x] = v.z;
 }
 
 vec3 cached(ivec2 cell) {
@@ -107,12 +139,11 @@ vec3 cached(ivec2 cell) {
 }
 
 void main() {
-    // The F*F slices of one tile are consecutive groups (x = tile.x * F*F + slice), so that
-    // groups running together read neighbouring texels of the engine's image (or of the slices).
-    uint ff = FACTOR * FACTOR;
-    int slice = int(gl_WorkGroupID.x % ff);
-    uvec2 layer = uvec2(uint(slice) % FACTOR, uint(slice) / FACTOR);
-    uvec2 tile = uvec2(gl_WorkGroupID.x / ff, gl_WorkGroupID.y);
+    // The group works on a listed tile of one slice.
+    uvec3 entry = LISTED_TILE(gl_WorkGroupID.x);
+    int slice = int(entry.z);
+    uvec2 layer = uvec2(entry.z % FACTOR, entry.z / FACTOR);
+    uvec2 tile = entry.xy;
     ivec2 lt = ivec2(gl_LocalInvocationID.xy);
     ivec2 st = ivec2(tile * 32u) + lt; // slice texel
     load_texel(st + ivec2(-16, -16), layer, slice, lt);
@@ -154,3 +185,4 @@ void main() {
                          pc.view_distance_fade, pc.recip_fade_interval);
     imageStore(u_ao, ivec2(p), vec4(ao));
 }
+#endif

@@ -7,14 +7,14 @@ use crate::error::{AoError, AoResult, VkResultExt};
 use crate::ffi::desc::{AO_RETURN_CODE, AO_TIMINGS};
 use crate::hdao::CameraConstants;
 use crate::passes::hdao::HdaoPush;
-use crate::passes::kernel::{push_bytes, Binding, Kernel, SpecKey};
+use crate::passes::kernel::{push_bytes, Binding, Kernel, Res, SpecKey};
 use crate::passes::layers::{BlurPush, CombinePush, PrePush, SlicePush, UpsamplePush};
 use crate::passes::output::{BlendKey, OutputKey, OutputPass, OUTPUT_FORMATS};
 use crate::plan::{LayerGeom, LayerPlan, Plan};
 use crate::settings::{Config, Settings, TapKind, UpsampleMode};
 use crate::vk::device::Gpu;
 use crate::vk::pipeline;
-use crate::vk::resources::{all_layers, color_barrier, HostBuffer, Image};
+use crate::vk::resources::{all_layers, color_barrier, Buffer, HostBuffer, Image};
 use ash::vk;
 
 /// Timestamp slots (frames) kept for AO_GetTimings.
@@ -90,12 +90,15 @@ struct LayerRes {
     scaled: Option<Image>,
     /// The AO at full size (the AO pass writes here at scale 1; the upsample otherwise).
     full: Image,
+    /// The tile classification's output: the AO pass's indirect arguments and tile list.
+    tiles: Buffer,
     sets: LayerSets,
 }
 
 #[derive(Default, Clone, Copy)]
 struct LayerSets {
     pre: vk::DescriptorSet,
+    classify: vk::DescriptorSet,
     ao: vk::DescriptorSet,
     upsample: vk::DescriptorSet,
     blur_h: vk::DescriptorSet,
@@ -213,6 +216,7 @@ impl LayerRes {
         self.pre.iter_mut().for_each(|i| i.destroy(gpu));
         self.scaled.iter_mut().for_each(|i| i.destroy(gpu));
         self.full.destroy(gpu);
+        self.tiles.destroy(gpu);
     }
 }
 
@@ -250,17 +254,18 @@ impl Sized {
 
 /// Images a Resize made before it swaps them in.
 struct FreshImages {
-    layers: Vec<Option<(Option<Image>, Option<Image>, Image)>>,
+    layers: Vec<Option<(Option<Image>, Option<Image>, Image, Buffer)>>,
     combined: Option<Image>,
     scratch: Option<Image>,
 }
 
 impl FreshImages {
     fn destroy(self, gpu: &Gpu) {
-        for (pre, scaled, full) in self.layers.into_iter().flatten() {
+        for (pre, scaled, full, mut tiles) in self.layers.into_iter().flatten() {
             for mut i in pre.into_iter().chain(scaled).chain(Some(full)) {
                 i.destroy(gpu);
             }
+            tiles.destroy(gpu);
         }
         for mut i in self.combined.into_iter().chain(self.scratch) {
             i.destroy(gpu);
@@ -288,6 +293,9 @@ struct Kernels {
     blur: Kernel,
     slices_direct: Kernel,
     slices_direct_random: Kernel,
+    classify: Kernel,
+    classify_slices: Kernel,
+    classify_direct: Kernel,
 }
 
 /// The debug-utils label of each of the 7 stages between the timestamp points.
@@ -302,7 +310,7 @@ pub const STAGE_LABELS: [&str; 7] = [
 ];
 
 /// The compute kernels; `prepare_pipelines` indexes its keep-lists in `all_mut` order.
-const KERNEL_COUNT: usize = 11;
+const KERNEL_COUNT: usize = 14;
 
 impl Kernels {
     fn all_mut(&mut self) -> [&mut Kernel; KERNEL_COUNT] {
@@ -318,6 +326,9 @@ impl Kernels {
             &mut self.blur,
             &mut self.slices_direct,
             &mut self.slices_direct_random,
+            &mut self.classify,
+            &mut self.classify_slices,
+            &mut self.classify_direct,
         ]
     }
 }
@@ -396,6 +407,28 @@ fn ao_kernel<'a>(k: &'a Kernels, l: &LayerPlan) -> &'a Kernel {
     }
 }
 
+/// The tile-classification kernel of a layer (the AO kernel's kind, built with -DCLASSIFY).
+fn classify_kernel<'a>(k: &'a Kernels, l: &LayerPlan) -> &'a Kernel {
+    if l.fused {
+        &k.classify
+    } else if l.direct() {
+        &k.classify_direct
+    } else {
+        &k.classify_slices
+    }
+}
+
+/// The classification reads what the AO pass's early-out reads: the normal option, and for
+/// slices the factor and whether the source texel needs the division.
+fn classify_spec(l: &LayerPlan, normals: bool) -> SpecKey {
+    let mut k = vec![(1, normals as u32)];
+    if !l.fused {
+        k.push((3, l.config.factor));
+        k.push((4, scaled(l) as u32));
+    }
+    k
+}
+
 fn ao_spec(l: &LayerPlan, normals: bool) -> SpecKey {
     let mut k = vec![(0, l.config.valleys as u32), (1, normals as u32), (2, tap_source(l.config.taps))];
     if !l.fused {
@@ -435,6 +468,31 @@ fn blur_spec(radius: u32, horizontal: bool) -> SpecKey {
 
 fn active_mask(plan: &Plan) -> u32 {
     plan.layers.iter().map(|l| 1u32 << l.index).sum()
+}
+
+/// 32x32 tiles of a layer's AO pass: (x, y, slices) for the fused kernel (1 slice) or the
+/// slices of a de-interleaved one.
+fn tile_grid(l: &LayerPlan) -> (u32, u32, u32) {
+    let g = &l.geom;
+    if l.fused {
+        (g.full.0.div_ceil(32), g.full.1.div_ceil(32), 1)
+    } else {
+        (g.slice.0.div_ceil(32), g.slice.1.div_ceil(32), g.factor * g.factor)
+    }
+}
+
+/// An empty tile list: 0 groups in x (the classification counts them), 1 in y and z.
+const TILE_ARGS_EMPTY: [u8; 16] = {
+    let mut b = [0u8; 16];
+    b[4] = 1;
+    b[8] = 1;
+    b
+};
+
+/// The indirect arguments (4 u32) and one u32 per tile.
+fn tile_buffer_size(l: &LayerPlan) -> u64 {
+    let (x, y, s) = tile_grid(l);
+    16 + 4 * (x as u64 * y as u64 * s as u64)
 }
 
 fn r8_image(gpu: &Gpu, w: u32, h: u32) -> AoResult<Image> {
@@ -525,7 +583,7 @@ impl Context {
         ];
         self.pattern_layout = pipeline::set_layout(gpu, &patterns)?;
         use crate::shaders::*;
-        use Binding::{Sampled as S, Storage as W};
+        use Binding::{Buffer as B, Sampled as S, Storage as W};
         let (il, pl) = (self.input_layout, self.pattern_layout);
         let hdao = std::mem::size_of::<HdaoPush>() as u32;
         let slice = std::mem::size_of::<SlicePush>() as u32;
@@ -533,17 +591,20 @@ impl Context {
         // Built one after the other; on failure the ones made so far are destroyed.
         let mut made: Vec<Kernel> = Vec::new();
         let specs: [(&'static str, &[u8], &[Binding], bool, u32); KERNEL_COUNT] = [
-            ("hdao", HDAO_COMP, &[W], false, hdao),
-            ("hdao random", HDAO_RANDOM_COMP, &[W], true, hdao),
+            ("hdao", HDAO_COMP, &[W, B], false, hdao),
+            ("hdao random", HDAO_RANDOM_COMP, &[W, B], true, hdao),
             ("preprocess", PREPROCESS_COMP, &[W], false, pre),
             ("preprocess normals", PREPROCESS_NORMALS_COMP, &[W], false, pre),
-            ("hdao slices", HDAO_SLICES_COMP, &[S, W], false, slice),
-            ("hdao slices random", HDAO_SLICES_RANDOM_COMP, &[S, W], true, slice),
+            ("hdao slices", HDAO_SLICES_COMP, &[S, W, B], false, slice),
+            ("hdao slices random", HDAO_SLICES_RANDOM_COMP, &[S, W, B], true, slice),
             ("upsample", UPSAMPLE_COMP, &[S, W], false, std::mem::size_of::<UpsamplePush>() as u32),
             ("combine", COMBINE_COMP, &[S, S, S, W], false, std::mem::size_of::<CombinePush>() as u32),
             ("blur", BLUR_COMP, &[S, W], false, std::mem::size_of::<BlurPush>() as u32),
-            ("hdao slices direct", HDAO_SLICES_DIRECT_COMP, &[W], false, slice),
-            ("hdao slices direct random", HDAO_SLICES_DIRECT_RANDOM_COMP, &[W], true, slice),
+            ("hdao slices direct", HDAO_SLICES_DIRECT_COMP, &[W, B], false, slice),
+            ("hdao slices direct random", HDAO_SLICES_DIRECT_RANDOM_COMP, &[W, B], true, slice),
+            ("hdao classify", HDAO_CLASSIFY_COMP, &[W, B], false, hdao),
+            ("hdao slices classify", HDAO_SLICES_CLASSIFY_COMP, &[S, W, B], false, slice),
+            ("hdao slices direct classify", HDAO_SLICES_DIRECT_CLASSIFY_COMP, &[W, B], false, slice),
         ];
         for (name, spv, bindings, random, push) in specs {
             match Kernel::new(gpu, name, spv, il, bindings, random.then_some(pl), push) {
@@ -570,6 +631,9 @@ impl Context {
             blur: next()?,
             slices_direct: next()?,
             slices_direct_random: next()?,
+            classify: next()?,
+            classify_slices: next()?,
+            classify_direct: next()?,
         });
         self.output = OutputPass::new(gpu)?;
         if gpu.timestamp_valid_bits > 0 {
@@ -654,6 +718,20 @@ impl Context {
             v.push((StageKind::BlurScratch, 0, c.image, c.format, c.extent, 1));
         }
         v
+    }
+
+    /// Every active layer's tile buffer with its tile count (for `read_stages`).
+    pub(crate) fn stage_tiles(&self) -> Vec<(usize, vk::Buffer, u32)> {
+        let Some(sz) = &self.sized else { return Vec::new() };
+        sz.plan
+            .layers
+            .iter()
+            .zip(&sz.layers)
+            .map(|(lp, lr)| {
+                let (x, y, s) = tile_grid(lp);
+                (lr.index, lr.tiles.buffer, x * y * s)
+            })
+            .collect()
     }
 
     /// The AO-pass pipeline of active layer `index` (tests check which survive a change).
@@ -778,7 +856,7 @@ impl Context {
         let mut layers = Vec::new();
         for (l, f) in plan.layers.iter().zip(fresh.layers) {
             let key = LayerKey { geom: l.geom, fused: l.fused, preprocess: l.preprocess, normals: plan.config.normals };
-            let (pre, scaled, full) = match f {
+            let (pre, scaled, full, tiles) = match f {
                 Some(t) => {
                     report.images_created += 1 + t.0.is_some() as usize + t.1.is_some() as usize;
                     t
@@ -788,10 +866,10 @@ impl Context {
                     let Some(pos) = pos else { unreachable!("create_images made every layer it did not find") };
                     let o = old_layers.remove(pos);
                     report.images_kept += 1 + o.pre.is_some() as usize + o.scaled.is_some() as usize;
-                    (o.pre, o.scaled, o.full)
+                    (o.pre, o.scaled, o.full, o.tiles)
                 }
             };
-            layers.push(LayerRes { index: l.index, key, pre, scaled, full, sets: LayerSets::default() });
+            layers.push(LayerRes { index: l.index, key, pre, scaled, full, tiles, sets: LayerSets::default() });
         }
         let mut pick = |new: Option<Image>, old: &mut Option<Image>, needed: bool| -> Option<Image> {
             if !needed {
@@ -870,6 +948,14 @@ impl Context {
         };
         for l in &plan.layers {
             let random = l.config.taps.is_random();
+            let (ci, ck) = if l.fused {
+                (11, &mut k.classify)
+            } else if l.direct() {
+                (13, &mut k.classify_direct)
+            } else {
+                (12, &mut k.classify_slices)
+            };
+            add(ci, ck, classify_spec(l, normals), report)?;
             if l.fused {
                 let (i, kern) = if random { (1, &mut k.fused_random) } else { (0, &mut k.fused) };
                 add(i, kern, ao_spec(l, normals), report)?;
@@ -932,7 +1018,7 @@ impl Context {
                     fresh.layers.push(None);
                     continue;
                 }
-                let mut slot = (None, None, None);
+                let mut slot = (None, None, None, None);
                 let made = (|| -> AoResult<()> {
                     if l.preprocess {
                         let format =
@@ -950,13 +1036,22 @@ impl Context {
                         slot.1 = Some(r8_image(gpu, l.geom.scaled.0, l.geom.scaled.1)?);
                     }
                     slot.2 = Some(r8_image(gpu, w, h)?);
+                    // TRANSFER_SRC: `read_stages` copies the tile count out for the tests.
+                    let usage = vk::BufferUsageFlags::STORAGE_BUFFER
+                        | vk::BufferUsageFlags::INDIRECT_BUFFER
+                        | vk::BufferUsageFlags::TRANSFER_DST
+                        | vk::BufferUsageFlags::TRANSFER_SRC;
+                    slot.3 = Some(Buffer::new(gpu, tile_buffer_size(l), usage)?);
                     Ok(())
                 })();
                 match (made, slot) {
-                    (Ok(()), (pre, scaled, Some(full))) => fresh.layers.push(Some((pre, scaled, full))),
-                    (r, (pre, scaled, full)) => {
+                    (Ok(()), (pre, scaled, Some(full), Some(tiles))) => fresh.layers.push(Some((pre, scaled, full, tiles))),
+                    (r, (pre, scaled, full, tiles)) => {
                         for mut i in pre.into_iter().chain(scaled).chain(full) {
                             i.destroy(gpu);
+                        }
+                        if let Some(mut b) = tiles {
+                            b.destroy(gpu);
                         }
                         return Err(r.err().unwrap_or_else(|| AoError::new(AO_RETURN_CODE::AO_RETURN_CODE_FAIL, "image")));
                     }
@@ -998,17 +1093,24 @@ impl Context {
         for (lp, lr) in s.plan.layers.iter().zip(s.layers.iter_mut()) {
             let target = lr.scaled.as_ref().map(|i| i.view).unwrap_or(lr.full.view);
             let random = lp.config.taps.is_random();
+            let tiles = Res::Buffer(lr.tiles.buffer);
             if lp.fused {
                 let kern = if random { &k.fused_random } else { &k.fused };
-                lr.sets.ao = kern.own_set(gpu, sampler, &[lr.full.view])?;
+                let res = [Res::View(lr.full.view), tiles];
+                lr.sets.ao = kern.own_set_with(gpu, sampler, &res)?;
+                lr.sets.classify = k.classify.own_set_with(gpu, sampler, &res)?;
             } else if lp.direct() {
                 let kern = if random { &k.slices_direct_random } else { &k.slices_direct };
-                lr.sets.ao = kern.own_set(gpu, sampler, &[target])?;
+                let res = [Res::View(target), tiles];
+                lr.sets.ao = kern.own_set_with(gpu, sampler, &res)?;
+                lr.sets.classify = k.classify_direct.own_set_with(gpu, sampler, &res)?;
             } else if let Some(pre) = &lr.pre {
                 let kp = if normals { &k.pre_normals } else { &k.pre };
                 lr.sets.pre = kp.own_set(gpu, sampler, &[pre.view])?;
                 let ks = if random { &k.slices_random } else { &k.slices };
-                lr.sets.ao = ks.own_set(gpu, sampler, &[pre.view, target])?;
+                let res = [Res::View(pre.view), Res::View(target), tiles];
+                lr.sets.ao = ks.own_set_with(gpu, sampler, &res)?;
+                lr.sets.classify = k.classify_slices.own_set_with(gpu, sampler, &res)?;
             }
             if let Some(scaled) = &lr.scaled {
                 lr.sets.upsample = k.upsample.own_set(gpu, sampler, &[scaled.view, lr.full.view])?;
@@ -1325,9 +1427,21 @@ impl Context {
                 );
             }
         }
-        // Pre-process of every layer that needs one.
+        // The tile lists start empty: the previous frame's indirect and shader reads of them
+        // finish first; the classification below appends to them.
         let plan = &sz.plan;
-        let mut any = false;
+        let m = [vk::MemoryBarrier::default()
+            .src_access_mask(vk::AccessFlags::INDIRECT_COMMAND_READ | vk::AccessFlags::SHADER_READ | vk::AccessFlags::SHADER_WRITE)
+            .dst_access_mask(vk::AccessFlags::TRANSFER_WRITE)];
+        // SAFETY: cmd is recording outside a render pass; the tile buffers are ours.
+        unsafe {
+            d.cmd_pipeline_barrier(cmd, cstage | vk::PipelineStageFlags::DRAW_INDIRECT, vk::PipelineStageFlags::TRANSFER,
+                vk::DependencyFlags::empty(), &m, &[], &[]);
+            for lr in &sz.layers {
+                d.cmd_update_buffer(cmd, lr.tiles.buffer, 0, &TILE_ARGS_EMPTY);
+            }
+        }
+        // Pre-process of every layer that needs one.
         for (lp, lr) in plan.layers.iter().zip(&sz.layers) {
             if !lp.preprocess {
                 continue;
@@ -1338,13 +1452,38 @@ impl Context {
             let spec = pre_spec(lp);
             kern.dispatch(gpu, cmd, &spec, input, lr.sets.pre, None, push_bytes(&push),
                 [groups(g.slice.0 * g.factor, 32), groups(g.slice.1 * g.factor, 32)]);
-            any = true;
         }
-        if any {
-            compute_barrier();
+        // The cleared lists and the pre-processed slices, before the classification reads them.
+        let m = [vk::MemoryBarrier::default()
+            .src_access_mask(vk::AccessFlags::TRANSFER_WRITE | vk::AccessFlags::SHADER_WRITE)
+            .dst_access_mask(vk::AccessFlags::SHADER_READ | vk::AccessFlags::SHADER_WRITE)];
+        // SAFETY: as above.
+        unsafe {
+            d.cmd_pipeline_barrier(cmd, vk::PipelineStageFlags::TRANSFER | cstage, cstage, vk::DependencyFlags::empty(), &m, &[], &[]);
         }
         stamp(1, vk::PipelineStageFlags::BOTTOM_OF_PIPE);
-        // The AO passes.
+        // Tile classification: tiles with no pixel to compute are written as 1 and left out of
+        // the list the AO pass is dispatched over.
+        for (lp, lr) in plan.layers.iter().zip(&sz.layers) {
+            let p = &s.layers[lp.index];
+            let spec = classify_spec(lp, plan.config.normals);
+            let (tx, ty, slices) = tile_grid(lp);
+            if lp.fused {
+                let push = HdaoPush::new(w, h, &cam, p, s.decode);
+                k.classify.dispatch(gpu, cmd, &spec, input, lr.sets.classify, None, push.bytes(), [tx, ty]);
+            } else {
+                let push = SlicePush::new(&lp.geom, &cam, p, s.decode);
+                classify_kernel(k, lp).dispatch(gpu, cmd, &spec, input, lr.sets.classify, None, push_bytes(&push), [tx * slices, ty]);
+            }
+        }
+        let m = [vk::MemoryBarrier::default()
+            .src_access_mask(vk::AccessFlags::SHADER_WRITE)
+            .dst_access_mask(vk::AccessFlags::INDIRECT_COMMAND_READ | vk::AccessFlags::SHADER_READ | vk::AccessFlags::SHADER_WRITE)];
+        // SAFETY: as above.
+        unsafe {
+            d.cmd_pipeline_barrier(cmd, cstage, vk::PipelineStageFlags::DRAW_INDIRECT | cstage, vk::DependencyFlags::empty(), &m, &[], &[]);
+        }
+        // The AO passes, over the listed tiles.
         for (lp, lr) in plan.layers.iter().zip(&sz.layers) {
             let p = &s.layers[lp.index];
             let random = lp.config.taps.is_random();
@@ -1353,13 +1492,10 @@ impl Context {
             if lp.fused {
                 let push = HdaoPush::new(w, h, &cam, p, s.decode);
                 let kern = if random { &k.fused_random } else { &k.fused };
-                kern.dispatch(gpu, cmd, &spec, input, lr.sets.ao, pat, push.bytes(), [groups(w, 32), groups(h, 32)]);
+                kern.dispatch_indirect(gpu, cmd, &spec, input, lr.sets.ao, pat, push.bytes(), lr.tiles.buffer);
             } else {
-                let g = &lp.geom;
-                let push = SlicePush::new(g, &cam, p, s.decode);
-                let kern = ao_kernel(k, lp);
-                kern.dispatch(gpu, cmd, &spec, input, lr.sets.ao, pat, push_bytes(&push),
-                    [groups(g.slice.0, 32) * g.factor * g.factor, groups(g.slice.1, 32)]);
+                let push = SlicePush::new(&lp.geom, &cam, p, s.decode);
+                ao_kernel(k, lp).dispatch_indirect(gpu, cmd, &spec, input, lr.sets.ao, pat, push_bytes(&push), lr.tiles.buffer);
             }
         }
         compute_barrier();

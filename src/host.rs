@@ -331,6 +331,8 @@ impl Context {
 pub struct Stages {
     /// (kind, layer index (0 for Combined), texels: 4 floats each for Preprocessed, else 1).
     pub images: Vec<(crate::context::StageKind, usize, Vec<f32>)>,
+    /// Per active layer: (layer index, tiles the classification listed, tiles in all).
+    pub tiles: Vec<(usize, u32, u32)>,
 }
 
 impl Stages {
@@ -351,8 +353,10 @@ impl Context {
         };
         let (cmd, fence) = (hp.cmd, hp.fence);
         let list = self.stage_images();
+        let tile_list = self.stage_tiles();
         let d = self.gpu.device.clone();
         let mut buffers: Vec<HostBuffer> = Vec::new();
+        let mut tile_buffers: Vec<HostBuffer> = Vec::new();
         let result = (|| -> AoResult<Stages> {
             // SAFETY: the command buffer and fence are the host path's, idle (waited on).
             unsafe {
@@ -388,6 +392,11 @@ impl Context {
                     d.cmd_copy_image_to_buffer(cmd, image, vk::ImageLayout::GENERAL, buf.buffer, &[region]);
                     buffers.push(buf);
                 }
+                for &(_, tiles, _) in &tile_list {
+                    let buf = HostBuffer::new(&self.gpu, 16, vk::BufferUsageFlags::TRANSFER_DST)?;
+                    d.cmd_copy_buffer(cmd, tiles, buf.buffer, &[vk::BufferCopy { src_offset: 0, dst_offset: 0, size: 16 }]);
+                    tile_buffers.push(buf);
+                }
                 let m = [vk::MemoryBarrier::default()
                     .src_access_mask(vk::AccessFlags::TRANSFER_WRITE)
                     .dst_access_mask(vk::AccessFlags::HOST_READ)];
@@ -416,9 +425,14 @@ impl Context {
                 };
                 stages.images.push((kind, layer, values));
             }
+            for (&(layer, _, total), buf) in tile_list.iter().zip(&tile_buffers) {
+                // SAFETY: mapped, coherent, 16 bytes, written by the copy we waited for.
+                let listed = unsafe { *(buf.mapped as *const u32) };
+                stages.tiles.push((layer, listed, total));
+            }
             Ok(stages)
         })();
-        for mut b in buffers {
+        for mut b in buffers.into_iter().chain(tile_buffers) {
             b.destroy(&self.gpu);
         }
         result

@@ -142,12 +142,14 @@ impl Plan {
         v
     }
 
-    /// Dispatches AO_Render records for this plan (the tests count them).
+    /// Dispatches AO_Render records for this plan (the tests count them): per layer the
+    /// pre-process (scaled layers), the tile classification and the AO pass (indirect), the
+    /// upsample and its own blur (2); then the combine and the combined blur (2).
     pub fn dispatch_count(&self) -> usize {
         let per_layer: usize = self
             .layers
             .iter()
-            .map(|l| l.preprocess as usize + 1 + l.upsample as usize + 2 * l.own_blur.is_some() as usize)
+            .map(|l| l.preprocess as usize + 2 + l.upsample as usize + 2 * l.own_blur.is_some() as usize)
             .sum();
         per_layer + self.combine as usize + 2 * self.combined_blur.is_some() as usize
     }
@@ -189,7 +191,7 @@ mod tests {
         assert!(p.layers[0].fused && !p.layers[0].upsample);
         assert!(!p.combine && p.combined_blur.is_none());
         assert_eq!(p.output_pow_layer, Some(0));
-        assert_eq!(p.dispatch_count(), 1);
+        assert_eq!(p.dispatch_count(), 2, "classification and AO");
     }
 
     #[test]
@@ -200,17 +202,17 @@ mod tests {
         assert_eq!(p.layers.iter().map(|l| l.preprocess).collect::<Vec<_>>(), [false, true, true]);
         assert_eq!(p.layers.iter().map(|l| l.upsample).collect::<Vec<_>>(), [false, true, true]);
         assert!(p.combine && p.output_pow_layer.is_none());
-        assert_eq!(p.dispatch_count(), 1 + 3 + 3 + 1);
+        assert_eq!(p.dispatch_count(), 2 + 4 + 4 + 1);
         // v2.0 {full, 8x8 de-interleaved}: the 8x8 layer at scale 1 reads the engine's depth
         // in its slice AO pass (direct), no pre-process pass.
         let p = Plan::new(&config([layer(1, 1.0, None), layer(8, 1.0, None), None]));
         assert_eq!(p.layers.iter().map(|l| (l.fused, l.upsample)).collect::<Vec<_>>(), [(true, false), (false, false)]);
         assert_eq!(p.layers.iter().map(|l| (l.preprocess, l.direct())).collect::<Vec<_>>(), [(false, false), (false, true)]);
-        assert_eq!(p.dispatch_count(), 1 + 1 + 1);
+        assert_eq!(p.dispatch_count(), 2 + 2 + 1);
         // De-interleaved and scaled: pre-process, slice AO, upsample.
         let p = Plan::new(&config([layer(4, 0.5, None), None, None]));
         assert!(p.layers[0].preprocess && !p.layers[0].direct() && p.layers[0].upsample);
-        assert_eq!(p.dispatch_count(), 3);
+        assert_eq!(p.dispatch_count(), 4);
     }
 
     #[test]
@@ -219,7 +221,7 @@ mod tests {
         let p = Plan::new(&config([layer(1, 1.0, Some(4)), None, None]));
         assert_eq!(p.combined_blur, Some((4, 0)));
         assert!(p.combine && p.output_pow_layer.is_none());
-        assert_eq!(p.dispatch_count(), 1 + 1 + 2);
+        assert_eq!(p.dispatch_count(), 2 + 1 + 2);
         // Layer 0 off: the first active layer's threshold, never layer 0's (AMD's bug 4).
         let p = Plan::new(&config([None, layer(2, 1.0, Some(8)), layer(1, 0.5, Some(8))]));
         assert_eq!(p.combined_blur, Some((8, 1)));
@@ -227,7 +229,7 @@ mod tests {
         let p = Plan::new(&config([layer(1, 1.0, Some(2)), layer(1, 0.5, None), layer(4, 1.0, Some(16))]));
         assert_eq!(p.combined_blur, None);
         assert_eq!(p.layers.iter().map(|l| l.own_blur).collect::<Vec<_>>(), [Some(2), None, Some(16)]);
-        assert_eq!(p.dispatch_count(), (1 + 2) + (2 + 1) + (1 + 2) + 1);
+        assert_eq!(p.dispatch_count(), (2 + 2) + (3 + 1) + (2 + 2) + 1);
         // Radius NONE everywhere: no blur pass at all.
         let p = Plan::new(&config([layer(1, 1.0, None), layer(1, 0.5, None), None]));
         assert!(!p.any_blur());

@@ -106,7 +106,7 @@ fn log_callback_gets_one_line_per_decision() {
     assert!(has("plan: layer 0: scale 1, 8 valleys, Fixed taps: fused AO pass"), "{lines:#?}");
     assert!(has("plan: layer 1: scale 1, 8 valleys, Fixed taps: de-interleaved 8x8: AO over 64 slices read from the engine's depth"), "{lines:#?}");
     assert!(has("plan: combine (pow, min) of 2 layer(s)"), "{lines:#?}");
-    assert!(has("plan: 3 dispatch(es) and the output draw per frame"), "{lines:#?}");
+    assert!(has("plan: 5 dispatch(es) and the output draw per frame"), "{lines:#?}");
     assert!(has("image(s) created"), "{lines:#?}");
     // A refused call: its one-line reason.
     r.desc.m_Camera.m_NearPlane = f32::NAN;

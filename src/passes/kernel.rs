@@ -13,6 +13,15 @@ use ash::vk;
 pub enum Binding {
     Sampled,
     Storage,
+    /// A storage buffer (the tile list).
+    Buffer,
+}
+
+/// What a binding of a pass's own set is given.
+#[derive(Clone, Copy)]
+pub enum Res {
+    View(vk::ImageView),
+    Buffer(vk::Buffer),
 }
 
 /// Specialization constants, as (id, value) pairs: the pipeline cache key.
@@ -78,6 +87,7 @@ impl Kernel {
                     .descriptor_type(match b {
                         Binding::Sampled => vk::DescriptorType::COMBINED_IMAGE_SAMPLER,
                         Binding::Storage => vk::DescriptorType::STORAGE_IMAGE,
+                        Binding::Buffer => vk::DescriptorType::STORAGE_BUFFER,
                     })
                     .descriptor_count(1)
                     .stage_flags(cs)
@@ -91,9 +101,17 @@ impl Kernel {
         // SAFETY: valid create infos.
         self.layout = crate::vk::fault::guard("vkCreatePipelineLayout", || unsafe { gpu.device.create_pipeline_layout(&info, None) })?;
         self.module = pipeline::shader_module(gpu, spv)?;
-        let sampled = self.bindings.iter().filter(|b| matches!(b, Binding::Sampled)).count() as u32;
-        let storage = self.bindings.len() as u32 - sampled;
+        let count = |f: fn(&Binding) -> bool| self.bindings.iter().filter(|b| f(b)).count() as u32;
+        let sampled = count(|b| matches!(b, Binding::Sampled));
+        let storage = count(|b| matches!(b, Binding::Storage));
+        let buffers = count(|b| matches!(b, Binding::Buffer));
         let mut sizes = Vec::new();
+        if buffers > 0 {
+            sizes.push(vk::DescriptorPoolSize {
+                ty: vk::DescriptorType::STORAGE_BUFFER,
+                descriptor_count: buffers * SETS_PER_KERNEL,
+            });
+        }
         if sampled > 0 {
             sizes.push(vk::DescriptorPoolSize {
                 ty: vk::DescriptorType::COMBINED_IMAGE_SAMPLER,
@@ -160,40 +178,56 @@ impl Kernel {
     /// A set-1 descriptor set with one image per binding (sampled ones with `sampler`, in
     /// GENERAL layout: the library keeps its own images in GENERAL).
     pub fn own_set(&self, gpu: &Gpu, sampler: vk::Sampler, views: &[vk::ImageView]) -> AoResult<vk::DescriptorSet> {
-        if views.len() != self.bindings.len() {
+        let res: Vec<Res> = views.iter().map(|&v| Res::View(v)).collect();
+        self.own_set_with(gpu, sampler, &res)
+    }
+
+    /// A set-1 descriptor set with one image or buffer per binding.
+    pub fn own_set_with(&self, gpu: &Gpu, sampler: vk::Sampler, res: &[Res]) -> AoResult<vk::DescriptorSet> {
+        let fits = res.len() == self.bindings.len()
+            && res.iter().zip(&self.bindings).all(|(r, b)| matches!((r, b), (Res::Buffer(_), Binding::Buffer) | (Res::View(_), Binding::Sampled | Binding::Storage)));
+        if !fits {
             return Err(AoError::new(
                 crate::ffi::desc::AO_RETURN_CODE::AO_RETURN_CODE_FAIL,
-                format!("{}: {} views for {} bindings", self.name, views.len(), self.bindings.len()),
+                format!("{}: {} resources do not fit its {} bindings", self.name, res.len(), self.bindings.len()),
             ));
         }
         let layouts = [self.own_layout];
         let alloc = vk::DescriptorSetAllocateInfo::default().descriptor_pool(self.pool).set_layouts(&layouts);
         // SAFETY: the pool holds SETS_PER_KERNEL sets; the plan never needs more per Resize.
         let set = crate::vk::fault::guard("vkAllocateDescriptorSets", || unsafe { gpu.device.allocate_descriptor_sets(&alloc) })?[0];
-        let infos: Vec<[vk::DescriptorImageInfo; 1]> = views
+        let images: Vec<[vk::DescriptorImageInfo; 1]> = res
             .iter()
             .zip(&self.bindings)
-            .map(|(&v, b)| {
+            .map(|(r, b)| {
                 [vk::DescriptorImageInfo {
                     sampler: if matches!(b, Binding::Sampled) { sampler } else { vk::Sampler::null() },
-                    image_view: v,
+                    image_view: if let Res::View(v) = r { *v } else { vk::ImageView::null() },
                     image_layout: vk::ImageLayout::GENERAL,
                 }]
             })
             .collect();
-        let writes: Vec<_> = infos
+        let buffers: Vec<[vk::DescriptorBufferInfo; 1]> = res
             .iter()
-            .zip(&self.bindings)
+            .map(|r| {
+                [vk::DescriptorBufferInfo {
+                    buffer: if let Res::Buffer(b) = r { *b } else { vk::Buffer::null() },
+                    offset: 0,
+                    range: vk::WHOLE_SIZE,
+                }]
+            })
+            .collect();
+        let writes: Vec<_> = self
+            .bindings
+            .iter()
             .enumerate()
-            .map(|(i, (info, b))| {
-                vk::WriteDescriptorSet::default()
-                    .dst_set(set)
-                    .dst_binding(i as u32)
-                    .descriptor_type(match b {
-                        Binding::Sampled => vk::DescriptorType::COMBINED_IMAGE_SAMPLER,
-                        Binding::Storage => vk::DescriptorType::STORAGE_IMAGE,
-                    })
-                    .image_info(info)
+            .map(|(i, b)| {
+                let w = vk::WriteDescriptorSet::default().dst_set(set).dst_binding(i as u32);
+                match b {
+                    Binding::Sampled => w.descriptor_type(vk::DescriptorType::COMBINED_IMAGE_SAMPLER).image_info(&images[i]),
+                    Binding::Storage => w.descriptor_type(vk::DescriptorType::STORAGE_IMAGE).image_info(&images[i]),
+                    Binding::Buffer => w.descriptor_type(vk::DescriptorType::STORAGE_BUFFER).buffer_info(&buffers[i]),
+                }
             })
             .collect();
         // SAFETY: the set is new.
@@ -224,6 +258,33 @@ impl Kernel {
             d.cmd_bind_descriptor_sets(cmd, vk::PipelineBindPoint::COMPUTE, self.layout, 0, &sets, &[]);
             d.cmd_push_constants(cmd, self.layout, vk::ShaderStageFlags::COMPUTE, 0, push);
             d.cmd_dispatch(cmd, groups[0].max(1), groups[1].max(1), 1);
+        }
+    }
+
+    /// As `dispatch`, with the group count read from `args` (vkCmdDispatchIndirect).
+    #[allow(clippy::too_many_arguments)]
+    pub fn dispatch_indirect(
+        &self,
+        gpu: &Gpu,
+        cmd: vk::CommandBuffer,
+        spec: &SpecKey,
+        input: vk::DescriptorSet,
+        own: vk::DescriptorSet,
+        patterns: Option<vk::DescriptorSet>,
+        push: &[u8],
+        args: vk::Buffer,
+    ) {
+        let Some(&(_, pipeline)) = self.pipelines.iter().find(|(k, _)| k == spec) else { return };
+        let mut sets = vec![input, own];
+        sets.extend(patterns);
+        let d = &gpu.device;
+        // SAFETY: cmd is recording outside a render pass; the objects are live; `args` holds
+        // the 3 group counts at offset 0 (written by the classification before a barrier).
+        unsafe {
+            d.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::COMPUTE, pipeline);
+            d.cmd_bind_descriptor_sets(cmd, vk::PipelineBindPoint::COMPUTE, self.layout, 0, &sets, &[]);
+            d.cmd_push_constants(cmd, self.layout, vk::ShaderStageFlags::COMPUTE, 0, push);
+            d.cmd_dispatch_indirect(cmd, args, 0);
         }
     }
 

@@ -133,6 +133,51 @@ pub fn all_layers() -> vk::ImageSubresourceRange {
     }
 }
 
+/// A device-local buffer and its memory.
+pub struct Buffer {
+    pub buffer: vk::Buffer,
+    pub memory: vk::DeviceMemory,
+    pub size: u64,
+}
+
+impl Buffer {
+    pub fn new(gpu: &Gpu, size: u64, usage: vk::BufferUsageFlags) -> AoResult<Buffer> {
+        let d = &gpu.device;
+        let info = vk::BufferCreateInfo::default().size(size.max(4)).usage(usage).sharing_mode(vk::SharingMode::EXCLUSIVE);
+        // SAFETY: valid create infos; destroyed in `destroy` or on the error path.
+        unsafe {
+            let buffer = crate::vk::fault::guard("vkCreateBuffer", || d.create_buffer(&info, None))?;
+            let req = d.get_buffer_memory_requirements(buffer);
+            let memory = match gpu.memory_type(req.memory_type_bits, vk::MemoryPropertyFlags::DEVICE_LOCAL).and_then(|t| {
+                let alloc = vk::MemoryAllocateInfo::default().allocation_size(req.size).memory_type_index(t);
+                crate::vk::fault::guard("vkAllocateMemory", || d.allocate_memory(&alloc, None))
+            }) {
+                Ok(m) => m,
+                Err(e) => {
+                    d.destroy_buffer(buffer, None);
+                    return Err(e);
+                }
+            };
+            if let Err(e) = d.bind_buffer_memory(buffer, memory, 0).vk("vkBindBufferMemory") {
+                d.destroy_buffer(buffer, None);
+                d.free_memory(memory, None);
+                return Err(e);
+            }
+            Ok(Buffer { buffer, memory, size })
+        }
+    }
+
+    pub fn destroy(&mut self, gpu: &Gpu) {
+        // SAFETY: the GPU is done with the buffer (device idle).
+        unsafe {
+            gpu.device.destroy_buffer(self.buffer, None);
+            gpu.device.free_memory(self.memory, None);
+        }
+        self.buffer = vk::Buffer::null();
+        self.memory = vk::DeviceMemory::null();
+    }
+}
+
 /// A host-visible, coherent buffer, persistently mapped.
 pub struct HostBuffer {
     pub buffer: vk::Buffer,

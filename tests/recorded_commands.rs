@@ -1,0 +1,252 @@
+//! What AO_Render records, counted at the Vulkan API: the test hands the library its own
+//! `m_pfnGetInstanceProcAddr`, which passes every function through but wraps
+//! vkCmdDispatch, vkCmdDispatchIndirect, vkCmdPipelineBarrier and vkCmdDraw in counters. For a
+//! set of descs the counts of one frame are checked against the numbers the passes need;
+//! anything the desc leaves off (normals, random taps, blur, layers 1-2, upsample) must add
+//! nothing. The frame goes through the host-memory path on the engine's device (its upload and
+//! readback add 3 barriers, no dispatch). Also: AO_Render builds no pipeline (vkCreate*Pipelines
+//! counted too).
+
+use amd_ao::ffi::api::*;
+use amd_ao::ffi::desc::*;
+use amd_ao::testkit::pipeline::{self, default_layer, LayerDesc, Upsample};
+use amd_ao::testkit::reference::TapKind;
+use amd_ao::testkit::runner::{HostRunner, RandomSource};
+use amd_ao::testkit::scenes::{self, SceneKind};
+use ash::vk;
+use std::ffi::{c_char, CStr};
+use std::sync::atomic::{AtomicU32, AtomicUsize, Ordering};
+use std::sync::Mutex;
+
+static GPU: Mutex<()> = Mutex::new(());
+
+static REAL_GIPA: AtomicUsize = AtomicUsize::new(0);
+static REAL_GDPA: AtomicUsize = AtomicUsize::new(0);
+static REAL_DISPATCH: AtomicUsize = AtomicUsize::new(0);
+static REAL_DISPATCH_INDIRECT: AtomicUsize = AtomicUsize::new(0);
+static REAL_BARRIER: AtomicUsize = AtomicUsize::new(0);
+static REAL_DRAW: AtomicUsize = AtomicUsize::new(0);
+static REAL_COMPUTE_PIPELINES: AtomicUsize = AtomicUsize::new(0);
+static REAL_GRAPHICS_PIPELINES: AtomicUsize = AtomicUsize::new(0);
+
+static DISPATCHES: AtomicU32 = AtomicU32::new(0);
+static INDIRECT: AtomicU32 = AtomicU32::new(0);
+static BARRIERS: AtomicU32 = AtomicU32::new(0);
+static DRAWS: AtomicU32 = AtomicU32::new(0);
+static PIPELINES: AtomicU32 = AtomicU32::new(0);
+
+macro_rules! real {
+    ($slot:ident, $ty:ty) => {
+        // SAFETY: the slot holds the driver's function of this type (stored below).
+        unsafe { std::mem::transmute::<usize, $ty>($slot.load(Ordering::SeqCst)) }
+    };
+}
+
+unsafe extern "system" fn dispatch(cmd: vk::CommandBuffer, x: u32, y: u32, z: u32) {
+    DISPATCHES.fetch_add(1, Ordering::SeqCst);
+    real!(REAL_DISPATCH, vk::PFN_vkCmdDispatch)(cmd, x, y, z)
+}
+
+unsafe extern "system" fn dispatch_indirect(cmd: vk::CommandBuffer, buffer: vk::Buffer, offset: vk::DeviceSize) {
+    INDIRECT.fetch_add(1, Ordering::SeqCst);
+    real!(REAL_DISPATCH_INDIRECT, vk::PFN_vkCmdDispatchIndirect)(cmd, buffer, offset)
+}
+
+#[allow(clippy::too_many_arguments)]
+unsafe extern "system" fn barrier(
+    cmd: vk::CommandBuffer,
+    src: vk::PipelineStageFlags,
+    dst: vk::PipelineStageFlags,
+    flags: vk::DependencyFlags,
+    nm: u32,
+    m: *const vk::MemoryBarrier<'_>,
+    nb: u32,
+    b: *const vk::BufferMemoryBarrier<'_>,
+    ni: u32,
+    i: *const vk::ImageMemoryBarrier<'_>,
+) {
+    BARRIERS.fetch_add(1, Ordering::SeqCst);
+    real!(REAL_BARRIER, vk::PFN_vkCmdPipelineBarrier)(cmd, src, dst, flags, nm, m, nb, b, ni, i)
+}
+
+unsafe extern "system" fn draw(cmd: vk::CommandBuffer, vertices: u32, instances: u32, first_vertex: u32, first_instance: u32) {
+    DRAWS.fetch_add(1, Ordering::SeqCst);
+    real!(REAL_DRAW, vk::PFN_vkCmdDraw)(cmd, vertices, instances, first_vertex, first_instance)
+}
+
+unsafe extern "system" fn compute_pipelines(
+    device: vk::Device,
+    cache: vk::PipelineCache,
+    n: u32,
+    infos: *const vk::ComputePipelineCreateInfo<'_>,
+    alloc: *const vk::AllocationCallbacks<'_>,
+    out: *mut vk::Pipeline,
+) -> vk::Result {
+    PIPELINES.fetch_add(n, Ordering::SeqCst);
+    real!(REAL_COMPUTE_PIPELINES, vk::PFN_vkCreateComputePipelines)(device, cache, n, infos, alloc, out)
+}
+
+unsafe extern "system" fn graphics_pipelines(
+    device: vk::Device,
+    cache: vk::PipelineCache,
+    n: u32,
+    infos: *const vk::GraphicsPipelineCreateInfo<'_>,
+    alloc: *const vk::AllocationCallbacks<'_>,
+    out: *mut vk::Pipeline,
+) -> vk::Result {
+    PIPELINES.fetch_add(n, Ordering::SeqCst);
+    real!(REAL_GRAPHICS_PIPELINES, vk::PFN_vkCreateGraphicsPipelines)(device, cache, n, infos, alloc, out)
+}
+
+unsafe extern "system" fn gdpa(device: vk::Device, name: *const c_char) -> vk::PFN_vkVoidFunction {
+    let real = real!(REAL_GDPA, vk::PFN_vkGetDeviceProcAddr)(device, name);
+    let wrap = |slot: &AtomicUsize, ours: usize| -> vk::PFN_vkVoidFunction {
+        slot.store(real.map(|f| f as usize).unwrap_or(0), Ordering::SeqCst);
+        // SAFETY: `ours` is one of the wrappers above, of the same signature as `name`.
+        real.map(|_| unsafe { std::mem::transmute::<usize, unsafe extern "system" fn()>(ours) })
+    };
+    match CStr::from_ptr(name).to_bytes() {
+        b"vkCmdDispatch" => wrap(&REAL_DISPATCH, dispatch as usize),
+        b"vkCmdDispatchIndirect" => wrap(&REAL_DISPATCH_INDIRECT, dispatch_indirect as usize),
+        b"vkCmdPipelineBarrier" => wrap(&REAL_BARRIER, barrier as usize),
+        b"vkCmdDraw" => wrap(&REAL_DRAW, draw as usize),
+        b"vkCreateComputePipelines" => wrap(&REAL_COMPUTE_PIPELINES, compute_pipelines as usize),
+        b"vkCreateGraphicsPipelines" => wrap(&REAL_GRAPHICS_PIPELINES, graphics_pipelines as usize),
+        _ => real,
+    }
+}
+
+unsafe extern "system" fn gipa(instance: vk::Instance, name: *const c_char) -> vk::PFN_vkVoidFunction {
+    let real = real!(REAL_GIPA, vk::PFN_vkGetInstanceProcAddr)(instance, name);
+    if CStr::from_ptr(name).to_bytes() == b"vkGetDeviceProcAddr" {
+        REAL_GDPA.store(real.map(|f| f as usize).unwrap_or(0), Ordering::SeqCst);
+        // SAFETY: gdpa has vkGetDeviceProcAddr's signature.
+        return real.map(|_| std::mem::transmute::<usize, unsafe extern "system" fn()>(gdpa as usize));
+    }
+    real
+}
+
+#[derive(Debug, PartialEq, Clone, Copy)]
+struct Counts {
+    dispatches: u32,
+    indirect: u32,
+    barriers: u32,
+    draws: u32,
+}
+
+fn take() -> Counts {
+    Counts {
+        dispatches: DISPATCHES.swap(0, Ordering::SeqCst),
+        indirect: INDIRECT.swap(0, Ordering::SeqCst),
+        barriers: BARRIERS.swap(0, Ordering::SeqCst),
+        draws: DRAWS.swap(0, Ordering::SeqCst),
+    }
+}
+
+fn layers_with(mut v: Vec<Option<LayerDesc>>, f: impl Fn(&mut LayerDesc)) -> Vec<Option<LayerDesc>> {
+    v.iter_mut().flatten().for_each(f);
+    v
+}
+
+#[test]
+fn each_desc_records_exactly_the_passes_it_needs() {
+    let _g = GPU.lock().unwrap_or_else(|e| e.into_inner());
+    std::env::set_var("VK_ICD_FILENAMES", std::env::var("VK_ICD_FILENAMES").unwrap_or_else(|_| "/usr/share/vulkan/icd.d/lvp_icd.x86_64.json".into()));
+    // SAFETY: plain instance and device creation; destroyed at the end.
+    let (entry, instance, physical, device, queue) = unsafe {
+        let entry = ash::Entry::load().expect("libvulkan");
+        REAL_GIPA.store(entry.static_fn().get_instance_proc_addr as usize, Ordering::SeqCst);
+        let app = vk::ApplicationInfo::default().api_version(vk::API_VERSION_1_3);
+        let instance = entry.create_instance(&vk::InstanceCreateInfo::default().application_info(&app), None).expect("instance");
+        let physical = instance.enumerate_physical_devices().expect("devices")[0];
+        let prio = [1.0f32];
+        let queues = [vk::DeviceQueueCreateInfo::default().queue_family_index(0).queue_priorities(&prio)];
+        let mut f13 = vk::PhysicalDeviceVulkan13Features::default().dynamic_rendering(true);
+        let features = vk::PhysicalDeviceFeatures::default().shader_storage_image_extended_formats(true);
+        let info = vk::DeviceCreateInfo::default().queue_create_infos(&queues).enabled_features(&features).push_next(&mut f13);
+        let device = instance.create_device(physical, &info, None).expect("device");
+        let queue = device.get_device_queue(0, 0);
+        (entry, instance, physical, device, queue)
+    };
+    let mut r = HostRunner::new(false).expect("runner");
+    let _ = AO_Release(&mut r.desc); // the runner's embedded context: replaced by the engine's
+    let d = &mut r.desc;
+    d.m_pInstance = instance.handle();
+    d.m_pPhysicalDevice = physical;
+    d.m_pDevice = device.handle();
+    d.m_pQueue = queue;
+    d.m_QueueFamilyIndex = 0;
+    // SAFETY: gipa has vkGetInstanceProcAddr's signature.
+    d.m_pfnGetInstanceProcAddr = Some(unsafe { std::mem::transmute::<usize, vk::PFN_vkGetInstanceProcAddr>(gipa as usize) });
+    assert_eq!(AO_Initialize(d), AO_RETURN_CODE::AO_RETURN_CODE_SUCCESS);
+    let scene = scenes::render(SceneKind::Room, 96, 64);
+    let one = |f: u32, scale: f32, taps: TapKind, normals: bool| vec![Some(default_layer(scale, f, 8, taps, normals)), None, None];
+    // The host path: upload barrier, post-upload barrier, readback barrier; and, since it gives
+    // the library its output image, the transition after the output draw.
+    const HOST: u32 = 3 + 1;
+    // Every frame: the library's images, the tile lists' reuse, the lists and slices before
+    // the classification, the lists before the AO pass, the AO before what follows, and the
+    // barrier before the output draw.
+    const FRAME: u32 = 6;
+    #[allow(clippy::type_complexity)]
+    let cases: Vec<(&str, Vec<Option<LayerDesc>>, bool, Upsample, Counts)> = vec![
+        // One fused layer: classification + AO (indirect), the output draw.
+        ("one fused layer", one(1, 1.0, TapKind::Fixed, false), false, Upsample::Point,
+            Counts { dispatches: 1, indirect: 1, barriers: HOST + FRAME, draws: 1 }),
+        ("with normals", one(1, 1.0, TapKind::Fixed, true), true, Upsample::Point,
+            Counts { dispatches: 1, indirect: 1, barriers: HOST + FRAME, draws: 1 }),
+        ("random taps", one(1, 1.0, TapKind::Random, false), false, Upsample::Point,
+            Counts { dispatches: 1, indirect: 1, barriers: HOST + FRAME, draws: 1 }),
+        // De-interleaved at scale 1: no pre-process pass either.
+        ("de-interleaved 4x4", one(4, 1.0, TapKind::Fixed, false), false, Upsample::Point,
+            Counts { dispatches: 1, indirect: 1, barriers: HOST + FRAME, draws: 1 }),
+        // Scaled: pre-process, classification, AO, upsample (+ its barrier).
+        ("scale 0.5", one(2, 0.5, TapKind::Fixed, false), false, Upsample::Point,
+            Counts { dispatches: 3, indirect: 1, barriers: HOST + FRAME + 1, draws: 1 }),
+        // A blur of radius 4 on one layer: combine (+1 barrier), blur H and V (+2).
+        ("one layer, blur 4", layers_with(one(1, 1.0, TapKind::Fixed, false), |l| l.blur_radius = Some(4)), false, Upsample::Point,
+            Counts { dispatches: 1 + 1 + 2, indirect: 1, barriers: HOST + FRAME + 3, draws: 1 }),
+        // AMD v1.0: 3 classifications, 3 AO, 2 pre-processes, 2 upsamples (+1 barrier), the
+        // combine (+1).
+        ("AMD v1.0", pipeline::amd_v1_layers(8, TapKind::Fixed, false), false, Upsample::Point,
+            Counts { dispatches: 3 + 2 + 2 + 1, indirect: 3, barriers: HOST + FRAME + 2, draws: 1 }),
+        ("AMD v1.0, bilateral upsample, blur after the combine", layers_with(pipeline::amd_v1_layers(8, TapKind::Fixed, false), |l| l.blur_radius = Some(2)), false, Upsample::Bilateral,
+            Counts { dispatches: 3 + 2 + 2 + 1 + 2, indirect: 3, barriers: HOST + FRAME + 4, draws: 1 }),
+        // AMD v2.0 with a blur on layer 1 only: 2 classifications, 2 AO, blur H+V (+2), combine (+1).
+        ("AMD v2.0, blur on layer 1", {
+            let mut v = pipeline::amd_v2_layers(8, TapKind::Fixed, false);
+            if let Some(Some(l)) = v.get_mut(1) {
+                l.blur_radius = Some(8);
+            }
+            v
+        }, false, Upsample::Point, Counts { dispatches: 2 + 2 + 1, indirect: 2, barriers: HOST + FRAME + 3, draws: 1 }),
+    ];
+    let mut report = Vec::new();
+    for (name, layers, normals, upsample, want) in &cases {
+        r.configure_pipeline(&scene, layers, RandomSource::Cb, *normals, *upsample);
+        let (_, _) = r.run_desc(&scene).expect("first frame");
+        take();
+        let pipelines_before = PIPELINES.load(Ordering::SeqCst);
+        let (ao, _) = r.run_desc(&scene).expect("frame");
+        let got = take();
+        assert!(ao.iter().all(|v| (0.0..=1.0).contains(v)));
+        assert_eq!(PIPELINES.load(Ordering::SeqCst), pipelines_before, "{name}: a frame built a pipeline");
+        report.push(format!("{name}: {got:?}"));
+        assert_eq!(got, *want, "{name}");
+    }
+    // Every layer off: the host path writes 1 and records nothing.
+    let d = &mut r.desc;
+    d.m_LayerProcess = [AO_LAYER_PROCESS::AO_LAYER_PROCESS_NONE as i32; 3];
+    r.run_desc(&scene).expect("no layer");
+    assert_eq!(take(), Counts { dispatches: 0, indirect: 0, barriers: 0, draws: 0 }, "every layer off");
+    for l in &report {
+        eprintln!("{l}");
+    }
+    assert_eq!(AO_Release(&mut r.desc), AO_RETURN_CODE::AO_RETURN_CODE_SUCCESS);
+    // SAFETY: the context is released; nothing else uses them.
+    unsafe {
+        device.destroy_device(None);
+        instance.destroy_instance(None);
+    }
+    drop(entry);
+}
