@@ -222,11 +222,151 @@ fn main() {
         }
     }
     let per_pass_only = args.iter().any(|a| a == "--per-pass");
+    let only_skip = args.iter().any(|a| a == "--skip");
+    if only_skip {
+        skip_tables(&sizes, rounds.max(5));
+        return;
+    }
     if !only_pipeline {
         full_resolution_tables(&sizes, frames);
     }
     if !skip_pipeline {
         pipeline_tables(&sizes, rounds, per_pass_only);
+    }
+    if !only_pipeline {
+        skip_tables(&sizes[..1], rounds.max(5));
+    }
+}
+
+/// The room with its top `rows` rows set to `depth` (1: sky; 0.9999: z ≈ 500, beyond the
+/// default discard distance of 100).
+fn with_rows(w: u32, h: u32, rows: u32, depth: f32) -> scenes::Scene {
+    let mut s = scenes::render(SceneKind::Room, w, h);
+    for i in 0..(rows.min(h) * w) as usize {
+        s.depth[i] = depth;
+        s.normals[i] = [0.0; 4];
+    }
+    s
+}
+
+/// Issue 5: what sky and far pixels cost with the tile classification (the same desc on the
+/// same scene with part of it turned to sky or pushed past the discard distance), the CPU cost
+/// of recording a frame, Initialize time and GPU memory per configuration.
+fn skip_tables(sizes: &[(u32, u32)], rounds: usize) {
+    println!();
+    println!("# Skipping what a frame does not need");
+    for &(w, h) in sizes {
+        let cases: [(&str, u32, f32, &str); 7] = [
+            ("no sky", 0, 1.0, ""),
+            ("50 % sky", h / 2, 1.0, "<= 0.60"),
+            ("90 % sky", h * 9 / 10, 1.0, "<= 0.20"),
+            ("all sky", h, 1.0, "<= 0.05 + fixed"),
+            ("50 % beyond the discard distance", h / 2, 0.9999, "<= 0.60"),
+            ("90 % beyond the discard distance", h * 9 / 10, 0.9999, "<= 0.20"),
+            ("all beyond the discard distance", h, 0.9999, "<= 0.05 + fixed"),
+        ];
+        let setups: [(&str, u32); 2] = [("full resolution", 1), ("de-interleaved 4x4", 4)];
+        // One context per (case, set-up), interleaved round by round.
+        let mut runs: Vec<(scenes::Scene, HostRunner, Vec<f64>, Vec<f64>)> = Vec::new();
+        for &(_, rows, depth, _) in &cases {
+            for &(_, f) in &setups {
+                let scene = with_rows(w, h, rows, depth);
+                let mut r = HostRunner::new(false).unwrap_or_else(|e| fail(&e));
+                r.configure_pipeline(&scene, &one_layer(f, 16, false, false), RandomSource::Cb, false, Upsample::Point);
+                runs.push((scene, r, Vec::new(), Vec::new()));
+            }
+        }
+        let device = runs[0].1.device_name();
+        for round in 0..rounds + 2 {
+            for (scene, r, total, ao) in runs.iter_mut() {
+                let t = r.run_desc(scene).unwrap_or_else(|e| fail(&e)).1;
+                let p = r.run_desc_profiled(scene).unwrap_or_else(|e| fail(&e));
+                if round >= 2 {
+                    total.push(t.m_TotalMs as f64);
+                    ao.push(p.m_AoPassMs as f64);
+                }
+            }
+        }
+        let med: Vec<(f64, f64)> = runs.iter().map(|(_, _, t, a)| (median(&mut t.clone()), median(&mut a.clone()))).collect();
+        println!();
+        println!("### {w}x{h}, 16 valleys, fixed taps, depth only ({device}; median of {rounds} interleaved frames)");
+        println!();
+        println!("Total = GPU timestamps of the whole frame (classification, AO, output); AO = the classification and the AO pass, profiled. Ratio = total / the no-sky total of the same set-up.");
+        println!();
+        println!("| frame | full: total ms | full: AO ms | full: ratio | 4x4: total ms | 4x4: AO ms | 4x4: ratio | target |");
+        println!("|---|---|---|---|---|---|---|---|");
+        for (ci, &(name, _, _, target)) in cases.iter().enumerate() {
+            let (a, b) = (med[ci * 2], med[ci * 2 + 1]);
+            println!(
+                "| {name} | {:.1} | {:.1} | {:.3} | {:.1} | {:.1} | {:.3} | {target} |",
+                a.0, a.1, a.0 / med[0].0, b.0, b.1, b.0 / med[1].0
+            );
+        }
+        drop(runs);
+        // The CPU cost of AO_Render: recording only, no GPU work, no wait.
+        println!();
+        println!("### CPU cost of recording a frame (what AO_Render does), {w}x{h}");
+        println!();
+        println!("| set-up | dispatches | median µs | 90th percentile µs |");
+        println!("|---|---|---|---|");
+        let scene = scenes::render(SceneKind::Room, w, h);
+        let mut v1_blur = pipeline::amd_v1_layers(16, TapKind::Fixed, false);
+        for l in v1_blur.iter_mut().flatten() {
+            l.blur_radius = Some(4);
+        }
+        for (name, layers) in [
+            ("one layer", one_layer(1, 16, false, false)),
+            ("de-interleaved 4x4", one_layer(4, 16, false, false)),
+            ("AMD v1.0 + blur 4", v1_blur),
+        ] {
+            let mut r = HostRunner::new(false).unwrap_or_else(|e| fail(&e));
+            r.configure_pipeline(&scene, &layers, RandomSource::Cb, false, Upsample::Point);
+            r.run_desc(&scene).unwrap_or_else(|e| fail(&e));
+            let s = amd_ao::settings::Settings::from_desc(&r.desc).unwrap_or_else(|e| fail(&e.to_string()));
+            // SAFETY: m_pOpaque is the runner's context.
+            let ctx = unsafe { &mut *(r.desc.m_pOpaque as *mut amd_ao::context::Context) };
+            let dispatches = ctx.plan().map(|p| p.dispatch_count()).unwrap_or(0);
+            let mut us: Vec<f64> = ctx.bench_record(&s, 300).unwrap_or_else(|e| fail(&e.to_string())).iter().map(|t| t * 1e6).collect();
+            us.drain(..20); // warm-up
+            us.sort_by(|a, b| a.total_cmp(b));
+            let p90 = us[us.len() * 9 / 10];
+            println!("| {name} | {dispatches} | {:.1} | {:.1} |", median(&mut us), p90);
+        }
+        // Initialize and first Resize, and the memory each set-up holds after its Resize.
+        println!();
+        println!("### AO_Initialize + AO_Resize time and GPU memory, {w}x{h}");
+        println!();
+        println!("| set-up | AO_Initialize ms | AO_Resize ms | pipelines | GPU memory after AO_Resize (MiB) |");
+        println!("|---|---|---|---|---|");
+        let v1 = pipeline::amd_v1_layers(16, TapKind::Fixed, false);
+        let v2 = pipeline::amd_v2_layers(16, TapKind::Fixed, false);
+        let mut v1b = v1.clone();
+        for l in v1b.iter_mut().flatten() {
+            l.blur_radius = Some(4);
+        }
+        for (name, layers, normals) in [
+            ("one layer, depth", one_layer(1, 16, false, false), false),
+            ("one layer, depth + normals", one_layer(1, 16, false, true), true),
+            ("de-interleaved 4x4", one_layer(4, 16, false, false), false),
+            ("AMD v1.0", v1.clone(), false),
+            ("AMD v1.0 + blur 4", v1b.clone(), false),
+            ("AMD v2.0", v2.clone(), false),
+        ] {
+            let t0 = std::time::Instant::now();
+            let mut r = HostRunner::new(false).unwrap_or_else(|e| fail(&e));
+            let init = t0.elapsed().as_secs_f64() * 1e3;
+            r.configure_pipeline(&scene, &layers, RandomSource::Cb, normals, Upsample::Point);
+            let t1 = std::time::Instant::now();
+            if amd_ao::ffi::api::AO_Resize(&r.desc) != amd_ao::ffi::desc::AO_RETURN_CODE::AO_RETURN_CODE_SUCCESS {
+                fail("AO_Resize");
+            }
+            let resize = t1.elapsed().as_secs_f64() * 1e3;
+            let mut bytes = 0u64;
+            let _ = amd_ao::ffi::api::AO_GetMemoryUsage(&r.desc, &mut bytes);
+            // SAFETY: m_pOpaque is the runner's context.
+            let pipelines = unsafe { &mut *(r.desc.m_pOpaque as *mut amd_ao::context::Context) }.pipeline_count();
+            println!("| {name} | {init:.1} | {resize:.1} | {pipelines} | {:.2} |", bytes as f64 / (1 << 20) as f64);
+        }
     }
 }
 

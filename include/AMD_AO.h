@@ -286,6 +286,10 @@ typedef struct {
   // Optional: the engine's vkGetInstanceProcAddr, for engines that load Vulkan themselves.
   // NULL: the library loads libvulkan.so.1.
   PFN_vkGetInstanceProcAddr m_pfnGetInstanceProcAddr;
+  // Optional (with m_pDevice): the engine's VkPipelineCache, used for every pipeline the
+  // library creates (at AO_Initialize and AO_Resize; AO_Render creates none). It must
+  // outlive the context; the library only adds to it. NULL: no cache.
+  VkPipelineCache m_pPipelineCache;
   // The command buffer `AO_Render` records into, in the recording state, outside a render
   // pass (AMD's device context). Not needed by Initialize, Resize or Release.
   VkCommandBuffer m_pDeviceContext;
@@ -496,6 +500,12 @@ uint32_t AO_GetValidationMessageCount(void);
 // to `callback` with `user`, instead of stderr; NULL restores stderr. Process-wide; may be
 // called at any time from any thread. Returns SUCCESS.
 AO_RETURN_CODE AO_SetLogCallback(AO_LOG_CALLBACK callback, void *user);
+
+// Device memory the context holds now, in bytes: every image and buffer it allocated (the
+// layers' images and tile lists, the combine and blur images, the random patterns, the
+// host-memory path's staging buffers and images once it has run, a capture in flight).
+// Codes: INVALID_POINTER, NOT_INITIALIZED.
+AO_RETURN_CODE AO_GetMemoryUsage(const AO_DESC *desc, uint64_t *bytes);
 
 #ifdef __cplusplus
 }  // extern "C"

@@ -673,6 +673,11 @@ impl Context {
         }
     }
 
+    /// Device memory the context holds, in bytes (AO_GetMemoryUsage).
+    pub fn memory_usage(&self) -> u64 {
+        self.gpu.allocated.load(std::sync::atomic::Ordering::SeqCst)
+    }
+
     /// Whether AO_Render labels its passes (VK_EXT_debug_utils is enabled on the instance).
     pub fn debug_labels(&self) -> bool {
         self.gpu.labels.is_some()

@@ -342,6 +342,50 @@ impl Stages {
 }
 
 impl Context {
+    /// The CPU cost of recording a frame (what AO_Render does, without any GPU work or wait):
+    /// records `n` frames of the host path's images into its command buffer, one at a time,
+    /// each timed alone (seconds), and never submits them (the next frame starts its images
+    /// from UNDEFINED again). Run the host path once first.
+    pub fn bench_record(&mut self, s: &Settings, n: usize) -> AoResult<Vec<f64>> {
+        let Some(hp) = self.host.as_ref() else {
+            return Err(AoError::new(crate::ffi::desc::AO_RETURN_CODE::AO_RETURN_CODE_FAIL, "run the host path first"));
+        };
+        let frame = Frame {
+            cmd: hp.cmd,
+            depth: hp.depth.view,
+            depth_layout: vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL,
+            normal: hp.normal.view,
+            normal_layout: vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL,
+            target: Target {
+                view: hp.out.view,
+                image: hp.out.image,
+                before: vk::ImageLayout::UNDEFINED,
+                after: vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
+                key: hp.output_key(),
+            },
+        };
+        let d = self.gpu.device.clone();
+        let mut times = Vec::with_capacity(n);
+        for _ in 0..n {
+            // SAFETY: the host path's own command buffer, idle (its last submit was waited on).
+            unsafe {
+                d.reset_command_buffer(frame.cmd, vk::CommandBufferResetFlags::empty()).vk("vkResetCommandBuffer")?;
+                let begin = vk::CommandBufferBeginInfo::default().flags(vk::CommandBufferUsageFlags::ONE_TIME_SUBMIT);
+                d.begin_command_buffer(frame.cmd, &begin).vk("vkBeginCommandBuffer")?;
+            }
+            let t = std::time::Instant::now();
+            let r = self.render_host_frame(s, &frame);
+            times.push(t.elapsed().as_secs_f64());
+            // SAFETY: as above.
+            unsafe {
+                let _ = d.end_command_buffer(frame.cmd);
+            }
+            self.forget_frame();
+            r?;
+        }
+        Ok(times)
+    }
+
     /// Copies every intermediate image of the last frame to host memory (the per-pass tests and
     /// offline tools use it; it waits for the device). Needs a queue, like the host path.
     pub fn read_stages(&mut self) -> AoResult<Stages> {

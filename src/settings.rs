@@ -18,6 +18,7 @@ pub fn default_desc() -> AO_DESC {
         m_pQueue: vk::Queue::null(),
         m_QueueFamilyIndex: 0,
         m_pfnGetInstanceProcAddr: None,
+        m_pPipelineCache: vk::PipelineCache::null(),
         m_pDeviceContext: vk::CommandBuffer::null(),
         m_pSrvDepth: vk::ImageView::null(),
         m_SrvDepthLayout: vk::ImageLayout::DEPTH_STENCIL_READ_ONLY_OPTIMAL,

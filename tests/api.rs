@@ -148,3 +148,34 @@ fn failed_initialize_leaves_the_desc_unchanged_and_release_is_harmless() {
     let s = unsafe { std::ffi::CStr::from_ptr(AO_GetReturnCodeString(15)) };
     assert_eq!(s.to_str(), Ok("AO_RETURN_CODE_RESIZE_REQUIRED"));
 }
+
+/// AO_GetMemoryUsage counts every allocation: a layer's images and tile list come and go
+/// with it, exactly.
+#[test]
+fn memory_usage_follows_the_layers() {
+    let _g = GPU.lock().unwrap_or_else(|e| e.into_inner());
+    let mut r = HostRunner::new(true).expect("init");
+    let scene = scenes::render(SceneKind::Room, 96, 64);
+    r.run(&scene, &RunConfig::new(8, None)).expect("render");
+    let usage = |r: &HostRunner| {
+        let mut b = 0u64;
+        assert_eq!(AO_GetMemoryUsage(&r.desc, &mut b), Rc::AO_RETURN_CODE_SUCCESS);
+        b
+    };
+    let one = usage(&r);
+    // One R8 96x64 image, its tile list, and the host path's images and staging buffers.
+    assert!(one >= 96 * 64 * (1 + 4 + 4) && one < 64 << 20, "{one} bytes for one small layer");
+    // Layer 1: 4x4 de-interleaved at scale 0.5: slices (16 x 12x8 R16F), the scaled and the full
+    // R8 image, its tile list, and the combine image.
+    r.desc.m_LayerProcess[1] = AO_LAYER_PROCESS::AO_LAYER_PROCESS_DEINTERLEAVE_4 as i32;
+    r.desc.m_MultiResLayerScale[1] = 0.5;
+    assert_eq!(AO_Resize(&r.desc), Rc::AO_RETURN_CODE_SUCCESS);
+    let two = usage(&r);
+    assert!(two >= one + 16 * 12 * 8 * 2 + 48 * 32 + 96 * 64 * 2, "{one} -> {two} bytes");
+    r.desc.m_LayerProcess[1] = AO_LAYER_PROCESS::AO_LAYER_PROCESS_NONE as i32;
+    assert_eq!(AO_Resize(&r.desc), Rc::AO_RETURN_CODE_SUCCESS);
+    assert_eq!(usage(&r), one, "turning the layer off frees exactly what it took");
+    assert_eq!(AO_GetMemoryUsage(&r.desc, std::ptr::null_mut()), Rc::AO_RETURN_CODE_INVALID_POINTER);
+    assert_eq!(AO_GetMemoryUsage(std::ptr::null(), std::ptr::null_mut()), Rc::AO_RETURN_CODE_INVALID_POINTER);
+    assert_eq!(AO_GetValidationMessageCount(), 0);
+}

@@ -34,6 +34,9 @@ static INDIRECT: AtomicU32 = AtomicU32::new(0);
 static BARRIERS: AtomicU32 = AtomicU32::new(0);
 static DRAWS: AtomicU32 = AtomicU32::new(0);
 static PIPELINES: AtomicU32 = AtomicU32::new(0);
+/// Pipelines created with a cache other than the desc's m_pPipelineCache.
+static UNCACHED: AtomicU32 = AtomicU32::new(0);
+static CACHE: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
 
 macro_rules! real {
     ($slot:ident, $ty:ty) => {
@@ -83,6 +86,9 @@ unsafe extern "system" fn compute_pipelines(
     out: *mut vk::Pipeline,
 ) -> vk::Result {
     PIPELINES.fetch_add(n, Ordering::SeqCst);
+    if ash::vk::Handle::as_raw(cache) != CACHE.load(Ordering::SeqCst) {
+        UNCACHED.fetch_add(n, Ordering::SeqCst);
+    }
     real!(REAL_COMPUTE_PIPELINES, vk::PFN_vkCreateComputePipelines)(device, cache, n, infos, alloc, out)
 }
 
@@ -95,6 +101,9 @@ unsafe extern "system" fn graphics_pipelines(
     out: *mut vk::Pipeline,
 ) -> vk::Result {
     PIPELINES.fetch_add(n, Ordering::SeqCst);
+    if ash::vk::Handle::as_raw(cache) != CACHE.load(Ordering::SeqCst) {
+        UNCACHED.fetch_add(n, Ordering::SeqCst);
+    }
     real!(REAL_GRAPHICS_PIPELINES, vk::PFN_vkCreateGraphicsPipelines)(device, cache, n, infos, alloc, out)
 }
 
@@ -168,6 +177,10 @@ fn each_desc_records_exactly_the_passes_it_needs() {
         let queue = device.get_device_queue(0, 0);
         (entry, instance, physical, device, queue)
     };
+    // The engine's pipeline cache: every pipeline the library creates must go through it.
+    // SAFETY: a live device.
+    let cache = unsafe { device.create_pipeline_cache(&vk::PipelineCacheCreateInfo::default(), None) }.expect("cache");
+    CACHE.store(ash::vk::Handle::as_raw(cache), Ordering::SeqCst);
     let mut r = HostRunner::new(false).expect("runner");
     let _ = AO_Release(&mut r.desc); // the runner's embedded context: replaced by the engine's
     let d = &mut r.desc;
@@ -176,6 +189,7 @@ fn each_desc_records_exactly_the_passes_it_needs() {
     d.m_pDevice = device.handle();
     d.m_pQueue = queue;
     d.m_QueueFamilyIndex = 0;
+    d.m_pPipelineCache = cache;
     // SAFETY: gipa has vkGetInstanceProcAddr's signature.
     d.m_pfnGetInstanceProcAddr = Some(unsafe { std::mem::transmute::<usize, vk::PFN_vkGetInstanceProcAddr>(gipa as usize) });
     assert_eq!(AO_Initialize(d), AO_RETURN_CODE::AO_RETURN_CODE_SUCCESS);
@@ -242,9 +256,12 @@ fn each_desc_records_exactly_the_passes_it_needs() {
     for l in &report {
         eprintln!("{l}");
     }
+    assert!(PIPELINES.load(Ordering::SeqCst) > 10, "pipelines were created");
+    assert_eq!(UNCACHED.load(Ordering::SeqCst), 0, "pipelines created without the engine's m_pPipelineCache");
     assert_eq!(AO_Release(&mut r.desc), AO_RETURN_CODE::AO_RETURN_CODE_SUCCESS);
     // SAFETY: the context is released; nothing else uses them.
     unsafe {
+        device.destroy_pipeline_cache(cache, None);
         device.destroy_device(None);
         instance.destroy_instance(None);
     }

@@ -121,14 +121,16 @@ pub extern "C" fn AO_Initialize(desc: *mut AO_DESC) -> AO_RETURN_CODE {
                     "m_pDevice is set but m_pInstance or m_pPhysicalDevice is NULL",
                 ));
             }
-            Gpu::wrap(
+            let mut gpu = Gpu::wrap(
                 d.m_pInstance,
                 d.m_pPhysicalDevice,
                 d.m_pDevice,
                 d.m_pQueue,
                 d.m_QueueFamilyIndex,
                 d.m_pfnGetInstanceProcAddr,
-            )?
+            )?;
+            gpu.pipeline_cache = d.m_pPipelineCache;
+            gpu
         };
         let owned = gpu.is_owned();
         let handles = (gpu.instance.handle(), gpu.physical, gpu.device.handle(), gpu.queue, gpu.queue_family);
@@ -375,4 +377,20 @@ pub extern "C" fn AO_GetValidationMessageCount() -> u32 {
 pub extern "C" fn AO_SetLogCallback(callback: AO_LOG_CALLBACK, user: *mut std::ffi::c_void) -> AO_RETURN_CODE {
     crate::log::set_callback(callback, user);
     AO_RETURN_CODE::AO_RETURN_CODE_SUCCESS
+}
+
+/// Device memory the context holds now, in bytes: every image and buffer it allocated (the
+/// layers' images and tile lists, the combine and blur images, the random patterns, the
+/// host-memory path's staging buffers and images once it has run, a capture in flight).
+/// Codes: INVALID_POINTER, NOT_INITIALIZED.
+#[no_mangle]
+pub extern "C" fn AO_GetMemoryUsage(desc: *const AO_DESC, bytes: *mut u64) -> AO_RETURN_CODE {
+    guard("AO_GetMemoryUsage", verbose(desc), || {
+        let d = desc_ref(desc)?;
+        let ctx = context(d)?;
+        // SAFETY: a non-NULL pointer to a u64 the caller owns.
+        let out = unsafe { bytes.as_mut() }.ok_or_else(|| AoError::invalid_pointer("bytes is NULL"))?;
+        *out = ctx.memory_usage();
+        Ok(())
+    })
 }

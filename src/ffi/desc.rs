@@ -20,6 +20,7 @@ pub type VkImage = vk::Image;
 pub type VkImageView = vk::ImageView;
 pub type VkImageLayout = vk::ImageLayout;
 pub type VkFormat = vk::Format;
+pub type VkPipelineCache = vk::PipelineCache;
 pub type VkPipelineColorBlendAttachmentState = vk::PipelineColorBlendAttachmentState;
 pub type PFN_vkGetInstanceProcAddr = Option<vk::PFN_vkGetInstanceProcAddr>;
 
@@ -247,6 +248,10 @@ pub struct AO_DESC {
     /// Optional: the engine's vkGetInstanceProcAddr, for engines that load Vulkan themselves.
     /// NULL: the library loads libvulkan.so.1.
     pub m_pfnGetInstanceProcAddr: PFN_vkGetInstanceProcAddr,
+    /// Optional (with m_pDevice): the engine's VkPipelineCache, used for every pipeline the
+    /// library creates (at AO_Initialize and AO_Resize; AO_Render creates none). It must
+    /// outlive the context; the library only adds to it. NULL: no cache.
+    pub m_pPipelineCache: VkPipelineCache,
     /// The command buffer `AO_Render` records into, in the recording state, outside a render
     /// pass (AMD's device context). Not needed by Initialize, Resize or Release.
     pub m_pDeviceContext: VkCommandBuffer,

@@ -63,12 +63,13 @@ const FIELDS: &[(&str, bool, Get, Set)] = &[
 /// Every field of `d`: handles as `# name = 0x...` comments, value fields as `name = value`.
 pub fn desc_to_text(d: &AO_DESC) -> String {
     let mut t = String::from("# amd_ao AO_DESC (m_EnableCapture); value fields are read back by examples/replay.rs\n");
-    let handles: [(&str, u64); 11] = [
+    let handles: [(&str, u64); 12] = [
         ("m_pInstance", vk::Handle::as_raw(d.m_pInstance)),
         ("m_pPhysicalDevice", vk::Handle::as_raw(d.m_pPhysicalDevice)),
         ("m_pDevice", vk::Handle::as_raw(d.m_pDevice)),
         ("m_pQueue", vk::Handle::as_raw(d.m_pQueue)),
         ("m_pfnGetInstanceProcAddr", d.m_pfnGetInstanceProcAddr.map(|p| p as usize as u64).unwrap_or(0)),
+        ("m_pPipelineCache", vk::Handle::as_raw(d.m_pPipelineCache)),
         ("m_pDeviceContext", vk::Handle::as_raw(d.m_pDeviceContext)),
         ("m_pSrvDepth", vk::Handle::as_raw(d.m_pSrvDepth)),
         ("m_pSrvNormal", vk::Handle::as_raw(d.m_pSrvNormal)),

@@ -33,6 +33,10 @@ pub struct Gpu {
     /// (the embedded instance enables it when the loader offers it; for the engine's instance,
     /// vkGetInstanceProcAddr returns its commands only when the engine enabled it).
     pub labels: Option<ash::ext::debug_utils::Device>,
+    /// Device memory the library holds (bytes of every allocation it made and has not freed).
+    pub allocated: std::sync::atomic::AtomicU64,
+    /// The engine's pipeline cache (m_pPipelineCache), or null.
+    pub pipeline_cache: vk::PipelineCache,
 }
 
 impl Gpu {
@@ -82,7 +86,22 @@ impl Gpu {
         // SAFETY: a live instance; the name is a valid C string.
         let has_labels = unsafe { entry.get_instance_proc_addr(instance.handle(), c"vkCmdBeginDebugUtilsLabelEXT".as_ptr()) }.is_some();
         let labels = has_labels.then(|| ash::ext::debug_utils::Device::new(&instance, &device));
-        Gpu { entry, instance, physical, device, queue, queue_family, props, memory, timestamp_valid_bits, owned, debug: None, labels }
+        Gpu {
+            entry,
+            instance,
+            physical,
+            device,
+            queue,
+            queue_family,
+            props,
+            memory,
+            timestamp_valid_bits,
+            owned,
+            debug: None,
+            labels,
+            allocated: std::sync::atomic::AtomicU64::new(0),
+            pipeline_cache: vk::PipelineCache::null(),
+        }
     }
 
     /// Creates the embedded instance and device.
@@ -237,6 +256,25 @@ impl Gpu {
                     format!("no memory type with {want:?} in {bits:#b}"),
                 )
             })
+    }
+
+    /// Allocates memory for `req` from a type with `want`, counted in `allocated`.
+    pub fn allocate(&self, req: vk::MemoryRequirements, want: vk::MemoryPropertyFlags) -> AoResult<vk::DeviceMemory> {
+        let t = self.memory_type(req.memory_type_bits, want)?;
+        let alloc = vk::MemoryAllocateInfo::default().allocation_size(req.size).memory_type_index(t);
+        // SAFETY: a valid allocate info; the caller frees it with `free`.
+        let m = crate::vk::fault::guard("vkAllocateMemory", || unsafe { self.device.allocate_memory(&alloc, None) })?;
+        self.allocated.fetch_add(req.size, Ordering::SeqCst);
+        Ok(m)
+    }
+
+    /// Frees memory from `allocate` (`bytes`: its size); null is ignored.
+    pub fn free(&self, memory: vk::DeviceMemory, bytes: u64) {
+        if memory != vk::DeviceMemory::null() {
+            // SAFETY: the GPU is done with it (callers wait first).
+            unsafe { self.device.free_memory(memory, None) };
+            self.allocated.fetch_sub(bytes, Ordering::SeqCst);
+        }
     }
 
     /// Waits until the device is idle (Resize and Release do, see the README).

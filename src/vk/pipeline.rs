@@ -67,7 +67,7 @@ pub fn compute_pipeline(
     let info = [vk::ComputePipelineCreateInfo::default().stage(stage).layout(layout)];
     // SAFETY: valid create info.
     crate::vk::fault::guard("vkCreateComputePipelines", || unsafe {
-        gpu.device.create_compute_pipelines(vk::PipelineCache::null(), &info, None).map_err(|(_, r)| r)
+        gpu.device.create_compute_pipelines(gpu.pipeline_cache, &info, None).map_err(|(_, r)| r)
     })
     .and_then(|p| p.first().copied().ok_or_else(|| AoError::vulkan("vkCreateComputePipelines", vk::Result::ERROR_UNKNOWN)))
 }
@@ -114,7 +114,7 @@ pub fn fullscreen_pipeline(
         .push_next(&mut rendering)];
     // SAFETY: valid create info.
     crate::vk::fault::guard("vkCreateGraphicsPipelines", || unsafe {
-        gpu.device.create_graphics_pipelines(vk::PipelineCache::null(), &info, None).map_err(|(_, r)| r)
+        gpu.device.create_graphics_pipelines(gpu.pipeline_cache, &info, None).map_err(|(_, r)| r)
     })
     .and_then(|p| p.first().copied().ok_or_else(|| AoError::vulkan("vkCreateGraphicsPipelines", vk::Result::ERROR_UNKNOWN)))
 }

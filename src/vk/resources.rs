@@ -8,6 +8,8 @@ use ash::vk;
 pub struct Image {
     pub image: vk::Image,
     pub memory: vk::DeviceMemory,
+    /// Bytes of `memory` (counted in `Gpu::allocated`).
+    pub bytes: u64,
     pub view: vk::ImageView,
     pub format: vk::Format,
     pub extent: vk::Extent2D,
@@ -50,12 +52,7 @@ impl Image {
         unsafe {
             let image = crate::vk::fault::guard("vkCreateImage", || d.create_image(&info, None))?;
             let req = d.get_image_memory_requirements(image);
-            let memory = match gpu
-                .memory_type(req.memory_type_bits, vk::MemoryPropertyFlags::DEVICE_LOCAL)
-                .and_then(|t| {
-                    let alloc = vk::MemoryAllocateInfo::default().allocation_size(req.size).memory_type_index(t);
-                    crate::vk::fault::guard("vkAllocateMemory", || d.allocate_memory(&alloc, None))
-                }) {
+            let memory = match gpu.allocate(req, vk::MemoryPropertyFlags::DEVICE_LOCAL) {
                 Ok(m) => m,
                 Err(e) => {
                     d.destroy_image(image, None);
@@ -64,7 +61,7 @@ impl Image {
             };
             if let Err(e) = d.bind_image_memory(image, memory, 0).vk("vkBindImageMemory") {
                 d.destroy_image(image, None);
-                d.free_memory(memory, None);
+                gpu.free(memory, req.size);
                 return Err(e);
             }
             let mut range = subresource(aspect);
@@ -78,11 +75,11 @@ impl Image {
                 Ok(v) => v,
                 Err(e) => {
                     d.destroy_image(image, None);
-                    d.free_memory(memory, None);
+                    gpu.free(memory, req.size);
                     return Err(e);
                 }
             };
-            Ok(Image { image, memory, view, format, extent, layers: layers.max(1) })
+            Ok(Image { image, memory, bytes: req.size, view, format, extent, layers: layers.max(1) })
         }
     }
 
@@ -91,7 +88,7 @@ impl Image {
         unsafe {
             gpu.device.destroy_image_view(self.view, None);
             gpu.device.destroy_image(self.image, None);
-            gpu.device.free_memory(self.memory, None);
+            gpu.free(self.memory, self.bytes);
         }
         self.view = vk::ImageView::null();
         self.image = vk::Image::null();
@@ -137,6 +134,8 @@ pub fn all_layers() -> vk::ImageSubresourceRange {
 pub struct Buffer {
     pub buffer: vk::Buffer,
     pub memory: vk::DeviceMemory,
+    /// Bytes of `memory` (counted in `Gpu::allocated`).
+    pub bytes: u64,
     pub size: u64,
 }
 
@@ -148,10 +147,7 @@ impl Buffer {
         unsafe {
             let buffer = crate::vk::fault::guard("vkCreateBuffer", || d.create_buffer(&info, None))?;
             let req = d.get_buffer_memory_requirements(buffer);
-            let memory = match gpu.memory_type(req.memory_type_bits, vk::MemoryPropertyFlags::DEVICE_LOCAL).and_then(|t| {
-                let alloc = vk::MemoryAllocateInfo::default().allocation_size(req.size).memory_type_index(t);
-                crate::vk::fault::guard("vkAllocateMemory", || d.allocate_memory(&alloc, None))
-            }) {
+            let memory = match gpu.allocate(req, vk::MemoryPropertyFlags::DEVICE_LOCAL) {
                 Ok(m) => m,
                 Err(e) => {
                     d.destroy_buffer(buffer, None);
@@ -160,10 +156,10 @@ impl Buffer {
             };
             if let Err(e) = d.bind_buffer_memory(buffer, memory, 0).vk("vkBindBufferMemory") {
                 d.destroy_buffer(buffer, None);
-                d.free_memory(memory, None);
+                gpu.free(memory, req.size);
                 return Err(e);
             }
-            Ok(Buffer { buffer, memory, size })
+            Ok(Buffer { buffer, memory, bytes: req.size, size })
         }
     }
 
@@ -171,7 +167,7 @@ impl Buffer {
         // SAFETY: the GPU is done with the buffer (device idle).
         unsafe {
             gpu.device.destroy_buffer(self.buffer, None);
-            gpu.device.free_memory(self.memory, None);
+            gpu.free(self.memory, self.bytes);
         }
         self.buffer = vk::Buffer::null();
         self.memory = vk::DeviceMemory::null();
@@ -182,6 +178,8 @@ impl Buffer {
 pub struct HostBuffer {
     pub buffer: vk::Buffer,
     pub memory: vk::DeviceMemory,
+    /// Bytes of `memory` (counted in `Gpu::allocated`).
+    pub bytes: u64,
     pub mapped: *mut u8,
     pub size: u64,
 }
@@ -195,10 +193,7 @@ impl HostBuffer {
             let buffer = crate::vk::fault::guard("vkCreateBuffer", || d.create_buffer(&info, None))?;
             let req = d.get_buffer_memory_requirements(buffer);
             let want = vk::MemoryPropertyFlags::HOST_VISIBLE | vk::MemoryPropertyFlags::HOST_COHERENT;
-            let memory = match gpu.memory_type(req.memory_type_bits, want).and_then(|t| {
-                let alloc = vk::MemoryAllocateInfo::default().allocation_size(req.size).memory_type_index(t);
-                crate::vk::fault::guard("vkAllocateMemory", || d.allocate_memory(&alloc, None))
-            }) {
+            let memory = match gpu.allocate(req, want) {
                 Ok(m) => m,
                 Err(e) => {
                     d.destroy_buffer(buffer, None);
@@ -213,11 +208,11 @@ impl HostBuffer {
                 Ok(p) => p as *mut u8,
                 Err(e) => {
                     d.destroy_buffer(buffer, None);
-                    d.free_memory(memory, None);
+                    gpu.free(memory, req.size);
                     return Err(e);
                 }
             };
-            Ok(HostBuffer { buffer, memory, mapped, size })
+            Ok(HostBuffer { buffer, memory, bytes: req.size, mapped, size })
         }
     }
 
@@ -225,7 +220,7 @@ impl HostBuffer {
         // SAFETY: the GPU is done with the buffer (callers wait on their fence first).
         unsafe {
             gpu.device.destroy_buffer(self.buffer, None);
-            gpu.device.free_memory(self.memory, None);
+            gpu.free(self.memory, self.bytes);
         }
         self.buffer = vk::Buffer::null();
         self.memory = vk::DeviceMemory::null();
