@@ -4,6 +4,7 @@
 // average of a texel pair (AO and raw hardware depth, linearised after averaging) weighted by
 // Gaussian(i - K + 0.5) and kept only if its linear depth is within m_DepthUpsampleThreshold of
 // the centre's. sigma = K / 2. Both axes are clamped (AMD checked only the pass axis).
+// Dispatched over the 16x16 blocks that blur_list.comp listed (the others are all 1).
 #extension GL_GOOGLE_include_directive : require
 #include "common.glsl"
 
@@ -15,6 +16,8 @@ layout(constant_id = 1) const bool HORIZONTAL = true;
 INPUT_SET
 layout(set = 1, binding = 0) uniform sampler2D u_in;
 layout(set = 1, binding = 1, r8) uniform writeonly image2D u_out;
+// The blocks blur_list.comp listed (the blur runs only there, one group per 16x16 block).
+layout(set = 1, binding = 2, std430) readonly buffer Blocks { uint u_groups[4]; uint u_blocks[]; };
 
 layout(push_constant) uniform Push {
     uvec2 size;
@@ -29,7 +32,8 @@ float gaussian(float x) {
 }
 
 void main() {
-    ivec2 c = ivec2(gl_GlobalInvocationID.xy);
+    uint e = u_blocks[gl_WorkGroupID.x];
+    ivec2 c = ivec2(e & 0xFFFFu, e >> 16) * 16 + ivec2(gl_LocalInvocationID.xy);
     if (any(greaterThanEqual(uvec2(c), pc.size))) {
         return;
     }

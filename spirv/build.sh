@@ -24,6 +24,8 @@ build preprocess_normals_comp.spv preprocess.comp -DNORMALS
 build upsample_comp.spv upsample.comp
 build combine_comp.spv combine.comp
 build blur_comp.spv blur.comp
+build blur_flags_comp.spv blur_flags.comp
+build blur_list_comp.spv blur_list.comp
 build capture_comp.spv capture.comp
 build output_vert.spv output.vert
 build output_frag.spv output.frag

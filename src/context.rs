@@ -8,7 +8,7 @@ use crate::ffi::desc::{AO_RETURN_CODE, AO_TIMINGS};
 use crate::hdao::CameraConstants;
 use crate::passes::hdao::HdaoPush;
 use crate::passes::kernel::{push_bytes, Binding, Kernel, Res, SpecKey};
-use crate::passes::layers::{BlurPush, CombinePush, PrePush, SlicePush, UpsamplePush};
+use crate::passes::layers::{BlockPush, BlurPush, CombinePush, PrePush, SlicePush, UpsamplePush};
 use crate::passes::output::{BlendKey, OutputKey, OutputPass, OUTPUT_FORMATS};
 use crate::plan::{LayerGeom, LayerPlan, Plan};
 use crate::settings::{Config, Settings, TapKind, UpsampleMode};
@@ -101,8 +101,18 @@ struct LayerSets {
     classify: vk::DescriptorSet,
     ao: vk::DescriptorSet,
     upsample: vk::DescriptorSet,
-    blur_h: vk::DescriptorSet,
-    blur_v: vk::DescriptorSet,
+    blur: BlurSets,
+}
+
+/// One blur's sets: the block flags, the block list, the two directions.
+#[derive(Default, Clone, Copy)]
+struct BlurSets {
+    flags: vk::DescriptorSet,
+    list: vk::DescriptorSet,
+    h: vk::DescriptorSet,
+    v: vk::DescriptorSet,
+    /// Index into `Sized::blur_lists`.
+    buffer: usize,
 }
 
 /// The random patterns (set 2): a storage buffer of ivec2 and an R8G8_SINT texel buffer.
@@ -204,7 +214,10 @@ struct Sized {
     combined: Option<Image>,
     scratch: Option<Image>,
     combine_set: vk::DescriptorSet,
-    combined_blur_sets: (vk::DescriptorSet, vk::DescriptorSet),
+    combined_blur_sets: BlurSets,
+    /// One block buffer per blur of the plan (the layers' own, in plan order, then the
+    /// combined one): indirect arguments, block list, block flags.
+    blur_lists: Vec<Buffer>,
     /// False until the first recorded frame has moved the images out of UNDEFINED.
     initialised: bool,
     /// The engine's output pipeline built at Resize (None for a host-only desc).
@@ -228,6 +241,9 @@ impl Sized {
         }
         for mut i in self.combined.into_iter().chain(self.scratch) {
             i.destroy(gpu);
+        }
+        for mut b in self.blur_lists {
+            b.destroy(gpu);
         }
     }
 
@@ -257,6 +273,7 @@ struct FreshImages {
     layers: Vec<Option<(Option<Image>, Option<Image>, Image, Buffer)>>,
     combined: Option<Image>,
     scratch: Option<Image>,
+    blur_lists: Vec<Buffer>,
 }
 
 impl FreshImages {
@@ -269,6 +286,9 @@ impl FreshImages {
         }
         for mut i in self.combined.into_iter().chain(self.scratch) {
             i.destroy(gpu);
+        }
+        for mut b in self.blur_lists {
+            b.destroy(gpu);
         }
     }
 }
@@ -296,6 +316,8 @@ struct Kernels {
     classify: Kernel,
     classify_slices: Kernel,
     classify_direct: Kernel,
+    blur_flags: Kernel,
+    blur_list: Kernel,
 }
 
 /// The debug-utils label of each of the 7 stages between the timestamp points.
@@ -310,7 +332,7 @@ pub const STAGE_LABELS: [&str; 7] = [
 ];
 
 /// The compute kernels; `prepare_pipelines` indexes its keep-lists in `all_mut` order.
-const KERNEL_COUNT: usize = 14;
+const KERNEL_COUNT: usize = 16;
 
 impl Kernels {
     fn all_mut(&mut self) -> [&mut Kernel; KERNEL_COUNT] {
@@ -329,6 +351,8 @@ impl Kernels {
             &mut self.classify,
             &mut self.classify_slices,
             &mut self.classify_direct,
+            &mut self.blur_flags,
+            &mut self.blur_list,
         ]
     }
 }
@@ -481,6 +505,31 @@ fn tile_grid(l: &LayerPlan) -> (u32, u32, u32) {
     }
 }
 
+/// The sets of one blur of `image` through `scratch` with block buffer `list`.
+fn blur_sets(
+    k: &Kernels,
+    gpu: &Gpu,
+    sampler: vk::Sampler,
+    image: vk::ImageView,
+    scratch: vk::ImageView,
+    list: vk::Buffer,
+    buffer: usize,
+) -> AoResult<BlurSets> {
+    let b = Res::Buffer(list);
+    Ok(BlurSets {
+        flags: k.blur_flags.own_set_with(gpu, sampler, &[Res::View(image), b])?,
+        list: k.blur_list.own_set_with(gpu, sampler, &[Res::View(scratch), b])?,
+        h: k.blur.own_set_with(gpu, sampler, &[Res::View(image), Res::View(scratch), b])?,
+        v: k.blur.own_set_with(gpu, sampler, &[Res::View(scratch), Res::View(image), b])?,
+        buffer,
+    })
+}
+
+/// 16x16 blocks of a full-size blur.
+fn blur_blocks(w: u32, h: u32) -> (u32, u32) {
+    (w.div_ceil(16), h.div_ceil(16))
+}
+
 /// An empty tile list: 0 groups in x (the classification counts them), 1 in y and z.
 const TILE_ARGS_EMPTY: [u8; 16] = {
     let mut b = [0u8; 16];
@@ -599,12 +648,14 @@ impl Context {
             ("hdao slices random", HDAO_SLICES_RANDOM_COMP, &[S, W, B], true, slice),
             ("upsample", UPSAMPLE_COMP, &[S, W], false, std::mem::size_of::<UpsamplePush>() as u32),
             ("combine", COMBINE_COMP, &[S, S, S, W], false, std::mem::size_of::<CombinePush>() as u32),
-            ("blur", BLUR_COMP, &[S, W], false, std::mem::size_of::<BlurPush>() as u32),
+            ("blur", BLUR_COMP, &[S, W, B], false, std::mem::size_of::<BlurPush>() as u32),
             ("hdao slices direct", HDAO_SLICES_DIRECT_COMP, &[W, B], false, slice),
             ("hdao slices direct random", HDAO_SLICES_DIRECT_RANDOM_COMP, &[W, B], true, slice),
             ("hdao classify", HDAO_CLASSIFY_COMP, &[W, B], false, hdao),
             ("hdao slices classify", HDAO_SLICES_CLASSIFY_COMP, &[S, W, B], false, slice),
             ("hdao slices direct classify", HDAO_SLICES_DIRECT_CLASSIFY_COMP, &[W, B], false, slice),
+            ("blur flags", BLUR_FLAGS_COMP, &[S, B], false, std::mem::size_of::<BlockPush>() as u32),
+            ("blur list", BLUR_LIST_COMP, &[W, B], false, std::mem::size_of::<BlockPush>() as u32),
         ];
         for (name, spv, bindings, random, push) in specs {
             match Kernel::new(gpu, name, spv, il, bindings, random.then_some(pl), push) {
@@ -634,6 +685,8 @@ impl Context {
             classify: next()?,
             classify_slices: next()?,
             classify_direct: next()?,
+            blur_flags: next()?,
+            blur_list: next()?,
         });
         self.output = OutputPass::new(gpu)?;
         if gpu.timestamp_valid_bits > 0 {
@@ -725,10 +778,12 @@ impl Context {
         v
     }
 
-    /// Every active layer's tile buffer with its tile count (for `read_stages`).
+    /// Every active layer's tile buffer with its tile count, then every blur's block buffer
+    /// (index 100 + its position) with its block count (for `read_stages`).
     pub(crate) fn stage_tiles(&self) -> Vec<(usize, vk::Buffer, u32)> {
         let Some(sz) = &self.sized else { return Vec::new() };
-        sz.plan
+        let mut v: Vec<(usize, vk::Buffer, u32)> = sz
+            .plan
             .layers
             .iter()
             .zip(&sz.layers)
@@ -736,7 +791,10 @@ impl Context {
                 let (x, y, s) = tile_grid(lp);
                 (lr.index, lr.tiles.buffer, x * y * s)
             })
-            .collect()
+            .collect();
+        let (bx, by) = blur_blocks(sz.plan.config.width, sz.plan.config.height);
+        v.extend(sz.blur_lists.iter().enumerate().map(|(i, b)| (100 + i, b.buffer, bx * by)));
+        v
     }
 
     /// The AO-pass pipeline of active layer `index` (tests check which survive a change).
@@ -855,10 +913,16 @@ impl Context {
             }
         }
         let (mut old_layers, mut old_combined, mut old_scratch) = match self.sized.take() {
-            Some(o) => (o.layers, o.combined, o.scratch),
+            Some(o) => {
+                for mut b in o.blur_lists {
+                    b.destroy(&self.gpu);
+                }
+                (o.layers, o.combined, o.scratch)
+            }
             None => (Vec::new(), None, None),
         };
         let mut layers = Vec::new();
+        let fresh_blur_lists = fresh.blur_lists;
         for (l, f) in plan.layers.iter().zip(fresh.layers) {
             let key = LayerKey { geom: l.geom, fused: l.fused, preprocess: l.preprocess, normals: plan.config.normals };
             let (pre, scaled, full, tiles) = match f {
@@ -905,7 +969,8 @@ impl Context {
             combined,
             scratch,
             combine_set: vk::DescriptorSet::null(),
-            combined_blur_sets: (vk::DescriptorSet::null(), vk::DescriptorSet::null()),
+            combined_blur_sets: BlurSets::default(),
+            blur_lists: fresh_blur_lists,
             initialised: false,
             engine_output,
         });
@@ -979,6 +1044,8 @@ impl Context {
             if let Some(r) = l.own_blur {
                 add(8, &mut k.blur, blur_spec(r, true), report)?;
                 add(8, &mut k.blur, blur_spec(r, false), report)?;
+                add(14, &mut k.blur_flags, vec![], report)?;
+                add(15, &mut k.blur_list, vec![], report)?;
             }
         }
         if plan.combine {
@@ -987,6 +1054,8 @@ impl Context {
         if let Some((r, _)) = plan.combined_blur {
             add(8, &mut k.blur, blur_spec(r, true), report)?;
             add(8, &mut k.blur, blur_spec(r, false), report)?;
+            add(14, &mut k.blur_flags, vec![], report)?;
+            add(15, &mut k.blur_list, vec![], report)?;
         }
         if let Some(key) = engine_output {
             if self.output.prepare(&self.gpu, key)? {
@@ -1015,7 +1084,7 @@ impl Context {
         let gpu = &self.gpu;
         let (w, h) = (plan.config.width, plan.config.height);
         let old = self.sized.as_ref();
-        let mut fresh = FreshImages { layers: Vec::new(), combined: None, scratch: None };
+        let mut fresh = FreshImages { layers: Vec::new(), combined: None, scratch: None, blur_lists: Vec::new() };
         let result = (|| -> AoResult<()> {
             for l in &plan.layers {
                 let key = LayerKey { geom: l.geom, fused: l.fused, preprocess: l.preprocess, normals: plan.config.normals };
@@ -1069,6 +1138,16 @@ impl Context {
             if plan.any_blur() && !reusable(old.and_then(|o| o.scratch.as_ref())) {
                 fresh.scratch = Some(r8_image(gpu, w, h)?);
             }
+            // Each blur's block buffer (made anew at every Resize: a few KiB).
+            let blurs = plan.layers.iter().filter(|l| l.own_blur.is_some()).count() + plan.combined_blur.is_some() as usize;
+            let (bx, by) = blur_blocks(w, h);
+            for _ in 0..blurs {
+                let usage = vk::BufferUsageFlags::STORAGE_BUFFER
+                    | vk::BufferUsageFlags::INDIRECT_BUFFER
+                    | vk::BufferUsageFlags::TRANSFER_DST
+                    | vk::BufferUsageFlags::TRANSFER_SRC; // read_stages copies the count out
+                fresh.blur_lists.push(Buffer::new(gpu, 16 + 8 * bx as u64 * by as u64, usage)?);
+            }
             Ok(())
         })();
         match result {
@@ -1095,6 +1174,7 @@ impl Context {
         }
         let sampler = self.sampler;
         let normals = s.plan.config.normals;
+        let mut next_blur = 0;
         for (lp, lr) in s.plan.layers.iter().zip(s.layers.iter_mut()) {
             let target = lr.scaled.as_ref().map(|i| i.view).unwrap_or(lr.full.view);
             let random = lp.config.taps.is_random();
@@ -1121,8 +1201,9 @@ impl Context {
                 lr.sets.upsample = k.upsample.own_set(gpu, sampler, &[scaled.view, lr.full.view])?;
             }
             if let (Some(_), Some(scratch)) = (lp.own_blur, &s.scratch) {
-                lr.sets.blur_h = k.blur.own_set(gpu, sampler, &[lr.full.view, scratch.view])?;
-                lr.sets.blur_v = k.blur.own_set(gpu, sampler, &[scratch.view, lr.full.view])?;
+                let list = s.blur_lists.get(next_blur).map(|b| b.buffer).unwrap_or_default();
+                lr.sets.blur = blur_sets(k, gpu, sampler, lr.full.view, scratch.view, list, next_blur)?;
+                next_blur += 1;
             }
         }
         if let Some(c) = &s.combined {
@@ -1131,10 +1212,8 @@ impl Context {
             };
             s.combine_set = k.combine.own_set(gpu, sampler, &[view(0), view(1), view(2), c.view])?;
             if let (Some(_), Some(scratch)) = (s.plan.combined_blur, &s.scratch) {
-                s.combined_blur_sets = (
-                    k.blur.own_set(gpu, sampler, &[c.view, scratch.view])?,
-                    k.blur.own_set(gpu, sampler, &[scratch.view, c.view])?,
-                );
+                let list = s.blur_lists.get(next_blur).map(|b| b.buffer).unwrap_or_default();
+                s.combined_blur_sets = blur_sets(k, gpu, sampler, c.view, scratch.view, list, next_blur)?;
             }
         }
         if let Some(v) = s.final_view() {
@@ -1387,6 +1466,16 @@ impl Context {
             };
         };
         let cstage = vk::PipelineStageFlags::COMPUTE_SHADER;
+        // A list a compute pass wrote, before the indirect dispatch and the shaders that read it.
+        let indirect_barrier = || {
+            let m = [vk::MemoryBarrier::default()
+                .src_access_mask(vk::AccessFlags::SHADER_WRITE)
+                .dst_access_mask(vk::AccessFlags::INDIRECT_COMMAND_READ | vk::AccessFlags::SHADER_READ | vk::AccessFlags::SHADER_WRITE)];
+            // SAFETY: cmd is recording outside a render pass.
+            unsafe {
+                d.cmd_pipeline_barrier(cmd, cstage, vk::PipelineStageFlags::DRAW_INDIRECT | cstage, vk::DependencyFlags::empty(), &m, &[], &[]);
+            }
+        };
         // SAFETY (every unsafe block below): cmd is in the recording state outside a render
         // pass (the caller's contract, README); every handle was checked or created by us.
         unsafe {
@@ -1445,6 +1534,9 @@ impl Context {
             for lr in &sz.layers {
                 d.cmd_update_buffer(cmd, lr.tiles.buffer, 0, &TILE_ARGS_EMPTY);
             }
+            for b in &sz.blur_lists {
+                d.cmd_update_buffer(cmd, b.buffer, 0, &TILE_ARGS_EMPTY);
+            }
         }
         // Pre-process of every layer that needs one.
         for (lp, lr) in plan.layers.iter().zip(&sz.layers) {
@@ -1481,13 +1573,7 @@ impl Context {
                 classify_kernel(k, lp).dispatch(gpu, cmd, &spec, input, lr.sets.classify, None, push_bytes(&push), [tx * slices, ty]);
             }
         }
-        let m = [vk::MemoryBarrier::default()
-            .src_access_mask(vk::AccessFlags::SHADER_WRITE)
-            .dst_access_mask(vk::AccessFlags::INDIRECT_COMMAND_READ | vk::AccessFlags::SHADER_READ | vk::AccessFlags::SHADER_WRITE)];
-        // SAFETY: as above.
-        unsafe {
-            d.cmd_pipeline_barrier(cmd, cstage, vk::PipelineStageFlags::DRAW_INDIRECT | cstage, vk::DependencyFlags::empty(), &m, &[], &[]);
-        }
+        indirect_barrier();
         // The AO passes, over the listed tiles.
         for (lp, lr) in plan.layers.iter().zip(&sz.layers) {
             let p = &s.layers[lp.index];
@@ -1526,16 +1612,26 @@ impl Context {
             compute_barrier();
         }
         stamp(3, vk::PipelineStageFlags::BOTTOM_OF_PIPE);
-        let blur = |radius: u32, threshold: f32, sets: (vk::DescriptorSet, vk::DescriptorSet)| {
-            let push = BlurPush { size: [w, h], q: cam.q, q_times_near: cam.q_times_near, threshold };
-            k.blur.dispatch(gpu, cmd, &blur_spec(radius, true), input, sets.0, None, push_bytes(&push), [groups(w, 16), groups(h, 16)]);
+        // A blur: flag the 16x16 blocks of the input that are all 1, list the blocks whose
+        // neighbourhood is not (the others get 1 in the scratch image), then the two
+        // directions over the listed blocks only.
+        let blur = |radius: u32, threshold: f32, sets: BlurSets| {
+            let Some(list) = sz.blur_lists.get(sets.buffer).map(|b| b.buffer) else { return };
+            let (bx, by) = blur_blocks(w, h);
+            let blocks = BlockPush { size: [w, h], blocks: [bx, by] };
+            k.blur_flags.dispatch(gpu, cmd, &vec![], input, sets.flags, None, push_bytes(&blocks), [bx, by]);
             compute_barrier();
-            k.blur.dispatch(gpu, cmd, &blur_spec(radius, false), input, sets.1, None, push_bytes(&push), [groups(w, 16), groups(h, 16)]);
+            k.blur_list.dispatch(gpu, cmd, &vec![], input, sets.list, None, push_bytes(&blocks), [bx, by]);
+            indirect_barrier();
+            let push = BlurPush { size: [w, h], q: cam.q, q_times_near: cam.q_times_near, threshold };
+            k.blur.dispatch_indirect(gpu, cmd, &blur_spec(radius, true), input, sets.h, None, push_bytes(&push), list);
+            compute_barrier();
+            k.blur.dispatch_indirect(gpu, cmd, &blur_spec(radius, false), input, sets.v, None, push_bytes(&push), list);
             compute_barrier();
         };
         for (lp, lr) in plan.layers.iter().zip(&sz.layers) {
             if let Some(r) = lp.own_blur {
-                blur(r, s.thresholds[lp.index], (lr.sets.blur_h, lr.sets.blur_v));
+                blur(r, s.thresholds[lp.index], lr.sets.blur);
             }
         }
         stamp(4, vk::PipelineStageFlags::BOTTOM_OF_PIPE);

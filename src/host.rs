@@ -331,7 +331,8 @@ impl Context {
 pub struct Stages {
     /// (kind, layer index (0 for Combined), texels: 4 floats each for Preprocessed, else 1).
     pub images: Vec<(crate::context::StageKind, usize, Vec<f32>)>,
-    /// Per active layer: (layer index, tiles the classification listed, tiles in all).
+    /// Per active layer: (layer index, tiles the classification listed, tiles in all); then
+    /// per blur: (100 + its position in the plan, blocks listed, blocks in all).
     pub tiles: Vec<(usize, u32, u32)>,
 }
 

@@ -144,14 +144,15 @@ impl Plan {
 
     /// Dispatches AO_Render records for this plan (the tests count them): per layer the
     /// pre-process (scaled layers), the tile classification and the AO pass (indirect), the
-    /// upsample and its own blur (2); then the combine and the combined blur (2).
+    /// upsample and its own blur; then the combine and the combined blur. A blur is 4: the
+    /// block flags, the block list, and its two directions (indirect).
     pub fn dispatch_count(&self) -> usize {
         let per_layer: usize = self
             .layers
             .iter()
-            .map(|l| l.preprocess as usize + 2 + l.upsample as usize + 2 * l.own_blur.is_some() as usize)
+            .map(|l| l.preprocess as usize + 2 + l.upsample as usize + 4 * l.own_blur.is_some() as usize)
             .sum();
-        per_layer + self.combine as usize + 2 * self.combined_blur.is_some() as usize
+        per_layer + self.combine as usize + 4 * self.combined_blur.is_some() as usize
     }
 }
 
@@ -221,7 +222,7 @@ mod tests {
         let p = Plan::new(&config([layer(1, 1.0, Some(4)), None, None]));
         assert_eq!(p.combined_blur, Some((4, 0)));
         assert!(p.combine && p.output_pow_layer.is_none());
-        assert_eq!(p.dispatch_count(), 2 + 1 + 2);
+        assert_eq!(p.dispatch_count(), 2 + 1 + 4);
         // Layer 0 off: the first active layer's threshold, never layer 0's (AMD's bug 4).
         let p = Plan::new(&config([None, layer(2, 1.0, Some(8)), layer(1, 0.5, Some(8))]));
         assert_eq!(p.combined_blur, Some((8, 1)));
@@ -229,7 +230,7 @@ mod tests {
         let p = Plan::new(&config([layer(1, 1.0, Some(2)), layer(1, 0.5, None), layer(4, 1.0, Some(16))]));
         assert_eq!(p.combined_blur, None);
         assert_eq!(p.layers.iter().map(|l| l.own_blur).collect::<Vec<_>>(), [Some(2), None, Some(16)]);
-        assert_eq!(p.dispatch_count(), (2 + 2) + (3 + 1) + (2 + 2) + 1);
+        assert_eq!(p.dispatch_count(), (2 + 4) + (3 + 1) + (2 + 4) + 1);
         // Radius NONE everywhere: no blur pass at all.
         let p = Plan::new(&config([layer(1, 1.0, None), layer(1, 0.5, None), None]));
         assert!(!p.any_blur());

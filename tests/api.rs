@@ -104,13 +104,13 @@ fn resize_builds_only_what_the_desc_needs() {
     r.desc.m_BilateralBlurRadius[1] = AO_BILATERAL_BLUR_RADIUS::AO_BILATERAL_BLUR_RADIUS_4 as i32;
     assert_eq!(AO_Resize(&r.desc), Rc::AO_RETURN_CODE_SUCCESS);
     assert_eq!(ctx(&mut r).layer_images(0), images);
-    assert_eq!(ctx(&mut r).pipeline_count(), 3 + 2 + 2 + 1, "classification and slices, blur H+V, combine");
-    assert_eq!(ctx(&mut r).plan().map(|p| p.dispatch_count()), Some(2 + 2 + 2 + 1));
+    assert_eq!(ctx(&mut r).pipeline_count(), 3 + 2 + 4 + 1, "classification and slices, blur flags, list, H+V, combine");
+    assert_eq!(ctx(&mut r).plan().map(|p| p.dispatch_count()), Some(2 + 2 + 4 + 1));
     // At scale 0.5 the pre-process pass and the upsample join in.
     r.desc.m_MultiResLayerScale[1] = 0.5;
     assert_eq!(AO_Resize(&r.desc), Rc::AO_RETURN_CODE_SUCCESS);
-    assert_eq!(ctx(&mut r).pipeline_count(), 3 + 4 + 2 + 1, "pre-process, classification, slices, upsample, blur H+V, combine");
-    assert_eq!(ctx(&mut r).plan().map(|p| p.dispatch_count()), Some(2 + 4 + 2 + 1));
+    assert_eq!(ctx(&mut r).pipeline_count(), 3 + 4 + 4 + 1, "pre-process, classification, slices, upsample, blur flags, list, H+V, combine");
+    assert_eq!(ctx(&mut r).plan().map(|p| p.dispatch_count()), Some(2 + 4 + 4 + 1));
     // Off again: back to what one layer needs.
     r.desc.m_LayerProcess[1] = AO_LAYER_PROCESS::AO_LAYER_PROCESS_NONE as i32;
     assert_eq!(AO_Resize(&r.desc), Rc::AO_RETURN_CODE_SUCCESS);

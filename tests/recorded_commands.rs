@@ -217,23 +217,25 @@ fn each_desc_records_exactly_the_passes_it_needs() {
         // Scaled: pre-process, classification, AO, upsample (+ its barrier).
         ("scale 0.5", one(2, 0.5, TapKind::Fixed, false), false, Upsample::Point,
             Counts { dispatches: 3, indirect: 1, barriers: HOST + FRAME + 1, draws: 1 }),
-        // A blur of radius 4 on one layer: combine (+1 barrier), blur H and V (+2).
+        // A blur of radius 4 on one layer: combine (+1 barrier), the blur's block flags and
+        // list (+2 barriers), its two directions over the listed blocks (indirect, +2).
         ("one layer, blur 4", layers_with(one(1, 1.0, TapKind::Fixed, false), |l| l.blur_radius = Some(4)), false, Upsample::Point,
-            Counts { dispatches: 1 + 1 + 2, indirect: 1, barriers: HOST + FRAME + 3, draws: 1 }),
+            Counts { dispatches: 1 + 1 + 2, indirect: 1 + 2, barriers: HOST + FRAME + 5, draws: 1 }),
         // AMD v1.0: 3 classifications, 3 AO, 2 pre-processes, 2 upsamples (+1 barrier), the
         // combine (+1).
         ("AMD v1.0", pipeline::amd_v1_layers(8, TapKind::Fixed, false), false, Upsample::Point,
             Counts { dispatches: 3 + 2 + 2 + 1, indirect: 3, barriers: HOST + FRAME + 2, draws: 1 }),
         ("AMD v1.0, bilateral upsample, blur after the combine", layers_with(pipeline::amd_v1_layers(8, TapKind::Fixed, false), |l| l.blur_radius = Some(2)), false, Upsample::Bilateral,
-            Counts { dispatches: 3 + 2 + 2 + 1 + 2, indirect: 3, barriers: HOST + FRAME + 4, draws: 1 }),
-        // AMD v2.0 with a blur on layer 1 only: 2 classifications, 2 AO, blur H+V (+2), combine (+1).
+            Counts { dispatches: 3 + 2 + 2 + 1 + 2, indirect: 3 + 2, barriers: HOST + FRAME + 6, draws: 1 }),
+        // AMD v2.0 with a blur on layer 1 only: 2 classifications, 2 AO, the blur (flags and
+        // list +2 dispatches, H+V indirect, +4 barriers), combine (+1).
         ("AMD v2.0, blur on layer 1", {
             let mut v = pipeline::amd_v2_layers(8, TapKind::Fixed, false);
             if let Some(Some(l)) = v.get_mut(1) {
                 l.blur_radius = Some(8);
             }
             v
-        }, false, Upsample::Point, Counts { dispatches: 2 + 2 + 1, indirect: 2, barriers: HOST + FRAME + 3, draws: 1 }),
+        }, false, Upsample::Point, Counts { dispatches: 2 + 2 + 1, indirect: 2 + 2, barriers: HOST + FRAME + 5, draws: 1 }),
     ];
     let mut report = Vec::new();
     for (name, layers, normals, upsample, want) in &cases {

@@ -77,10 +77,11 @@ fn only_tiles_with_work_are_dispatched() {
     let mut r = HostRunner::new(true).expect("init");
     let (w, h) = (333, 197);
     let mut report = Vec::new();
-    for (f, scale) in [(1u32, 1.0f32), (4, 1.0), (2, 0.5), (8, 1.0)] {
+    for (f, scale, blur) in [(1u32, 1.0f32, None), (4, 1.0, None), (2, 0.5, None), (8, 1.0, None), (1, 1.0, Some(4)), (4, 1.0, Some(16))] {
         for (sky_rows, discard) in [(0, 100.0f32), (99, 100.0), (180, 100.0), (197, 100.0), (0, 6.0)] {
             let scene = with_sky(w, h, sky_rows);
             let mut layer = default_layer(scale, f, 8, TapKind::Fixed, false);
+            layer.blur_radius = blur;
             layer.params.view_distance_discard = discard;
             layer.params.view_distance_fade = discard * 0.5;
             let layers = vec![Some(layer), None, None];
@@ -92,8 +93,28 @@ fn only_tiles_with_work_are_dispatched() {
             let g = LayerGeom::new(w, h, scale, f);
             let (want, total) = expected_tiles(&scene, &g, discard);
             let got = stages.tiles.first().copied().expect("one layer's tiles");
-            let what = format!("F{f} scale {scale}, {sky_rows} sky rows, discard {discard}");
+            let what = format!("F{f} scale {scale} blur {blur:?}, {sky_rows} sky rows, discard {discard}");
             report.push(format!("{what}: {} of {} tiles listed", got.1, got.2));
+            if blur.is_some() {
+                // The blur runs on the 16x16 blocks whose 48x48 neighbourhood holds a texel < 1.
+                let ao = stages.get(amd_ao::context::StageKind::Full, 0).expect("layer 0's AO");
+                let (bx, by) = (w.div_ceil(16), h.div_ceil(16));
+                let mut want_blocks = 0;
+                for by_i in 0..by {
+                    for bx_i in 0..bx {
+                        let mut any = false;
+                        for y in (by_i * 16).saturating_sub(16)..((by_i + 2) * 16).min(h) {
+                            for x in (bx_i * 16).saturating_sub(16)..((bx_i + 2) * 16).min(w) {
+                                any |= ao[(y * w + x) as usize] < 1.0;
+                            }
+                        }
+                        want_blocks += any as u32;
+                    }
+                }
+                let b = stages.tiles.iter().find(|t| t.0 == 100).copied().expect("the blur's blocks");
+                report.push(format!("{what}: {} of {} blur blocks listed", b.1, b.2));
+                assert_eq!((b.1, b.2), (want_blocks, bx * by), "{what}: listed blur blocks");
+            }
             assert_eq!((got.1, got.2), (want, total), "{what}: listed tiles");
             let reference = pipeline::pipeline(&PipelineInput {
                 width: w,

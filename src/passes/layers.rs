@@ -107,6 +107,14 @@ pub struct CombinePush {
 
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct BlockPush {
+    pub size: [u32; 2],
+    /// 16x16 blocks in x and y.
+    pub blocks: [u32; 2],
+}
+
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct BlurPush {
     pub size: [u32; 2],
     pub q: f32,
@@ -161,13 +169,15 @@ pub(crate) mod tests {
     #[test]
     fn push_blocks_match_the_shaders() {
         use crate::shaders::*;
-        let cases: [(&str, &[u8], Vec<usize>, usize); 6] = [
+        let cases: [(&str, &[u8], Vec<usize>, usize); 8] = [
             ("preprocess", PREPROCESS_COMP, vec![8, 8, 8, 8, 4, 4, 4, 4, 4, 4], std::mem::size_of::<PrePush>()),
             ("preprocess normals", PREPROCESS_NORMALS_COMP, vec![8, 8, 8, 8, 4, 4, 4, 4, 4, 4], std::mem::size_of::<PrePush>()),
             ("slices", HDAO_SLICES_COMP, vec![8, 8, 8, 8, 4, 4, 4, 4, 4, 4, 4, 4, 4, 4, 4, 4, 4], std::mem::size_of::<SlicePush>()),
             ("upsample", UPSAMPLE_COMP, vec![8, 8, 4, 4, 4], std::mem::size_of::<UpsamplePush>()),
             ("blur", BLUR_COMP, vec![8, 4, 4, 4], std::mem::size_of::<BlurPush>()),
             ("combine", COMBINE_COMP, vec![8, 8, 16], std::mem::size_of::<CombinePush>()),
+            ("blur flags", BLUR_FLAGS_COMP, vec![8, 8], std::mem::size_of::<BlockPush>()),
+            ("blur list", BLUR_LIST_COMP, vec![8, 8], std::mem::size_of::<BlockPush>()),
         ];
         for (name, spv, sizes, rust_size) in cases {
             let mut expected = rust_offsets(&sizes);

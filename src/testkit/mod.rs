@@ -13,6 +13,7 @@ pub mod pipeline;
 pub mod reference;
 pub mod runner;
 pub mod scenes;
+pub mod tradeoff;
 
 use crate::hdao::LayerParams;
 

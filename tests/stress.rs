@@ -1,0 +1,146 @@
+//! The numerical stress matrix (issue 4, the part that needs no new desc field): extreme
+//! cameras, every special depth value, broken normals and degenerate sizes. Invariant: every
+//! call either succeeds with every output pixel finite and in [0, 1], or is refused with
+//! INVALID_ARGUMENT (a value the README's table refuses); never a crash, a panic, a NaN or a
+//! validation message. Where the closed form is known it is checked too: sky is exactly 1.
+
+use amd_ao::ffi::api::*;
+use amd_ao::ffi::desc::*;
+use amd_ao::testkit::runner::{HostRunner, RunConfig};
+use amd_ao::testkit::scenes::{self, SceneKind};
+use std::sync::Mutex;
+
+static GPU: Mutex<()> = Mutex::new(());
+type Rc = AO_RETURN_CODE;
+
+fn check_output(what: &str, out: &[f32]) {
+    let bad = out.iter().filter(|v| !(v.is_finite() && (0.0..=1.0).contains(*v))).count();
+    assert_eq!(bad, 0, "{what}: {bad} pixels outside [0, 1] or not finite");
+}
+
+/// Renders `depth` (w×h) with `normals` (None: depth only) through the host path.
+fn render(r: &mut HostRunner, w: u32, h: u32, depth: &[f32], normals: Option<&[f32]>) -> (Rc, Vec<f32>) {
+    r.desc.m_SrvSize = AO_UINT2 { x: w, y: h };
+    r.desc.m_NormalOption = normals.is_some() as u32;
+    let mut out = vec![f32::NAN; (w * h) as usize];
+    let n = normals.map(|n| n.as_ptr()).unwrap_or(std::ptr::null());
+    let rc = AO_RenderHostMemory(&r.desc, depth.as_ptr(), n, out.as_mut_ptr());
+    (rc, out)
+}
+
+#[test]
+fn special_depth_values_and_normals() {
+    let _g = GPU.lock().unwrap_or_else(|e| e.into_inner());
+    let mut r = HostRunner::new(true).expect("init");
+    let scene = scenes::render(SceneKind::Room, 96, 64);
+    r.run(&scene, &RunConfig::new(16, None)).expect("configure");
+    let specials = [0.0f32, -0.0, 1.0, 0.99999994, f32::NAN, f32::INFINITY, f32::NEG_INFINITY, -1.0, 2.0, 1e-45, f32::MIN_POSITIVE, 0.5];
+    // Every special value in a stripe pattern over the room, and each alone over a whole frame.
+    let mut depth = scene.depth.clone();
+    for (i, d) in depth.iter_mut().enumerate() {
+        if (i / 7) % 3 == 0 {
+            *d = specials[i % specials.len()];
+        }
+    }
+    let (rc, out) = render(&mut r, 96, 64, &depth, None);
+    assert_eq!(rc, Rc::AO_RETURN_CODE_SUCCESS);
+    check_output("stripes of special depths", &out);
+    for &v in &specials {
+        let (rc, out) = render(&mut r, 96, 64, &vec![v; 96 * 64], None);
+        assert_eq!(rc, Rc::AO_RETURN_CODE_SUCCESS);
+        check_output(&format!("a frame of depth {v:e}"), &out);
+        // One depth everywhere is a plane facing the camera (or sky): nothing occludes.
+        assert!(out.iter().all(|&a| a == 1.0), "a frame of depth {v:e} must be unoccluded");
+    }
+    // Normals: zero length, NaN, Inf, unnormalised, in both encodings.
+    let n = 96 * 64;
+    let specials_n = [[0.0f32, 0.0, 0.0, 0.0], [f32::NAN; 4], [f32::INFINITY, 0.0, -1.0, 0.0], [3.0, -4.0, 12.0, 0.0], [1e30, 1e30, 1e30, 1.0]];
+    for decode in [AO_NORMAL_DECODE::AO_NORMAL_DECODE_AMD, AO_NORMAL_DECODE::AO_NORMAL_DECODE_UNORM, AO_NORMAL_DECODE::AO_NORMAL_DECODE_SIGNED] {
+        r.desc.m_NormalDecode = decode as u32;
+        let mut normals: Vec<f32> = scene.normals.iter().flatten().copied().collect();
+        for i in 0..n {
+            if i % 5 == 0 {
+                normals[i * 4..i * 4 + 4].copy_from_slice(&specials_n[(i / 5) % specials_n.len()]);
+            }
+        }
+        let (rc, out) = render(&mut r, 96, 64, &scene.depth, Some(&normals));
+        assert_eq!(rc, Rc::AO_RETURN_CODE_SUCCESS, "{decode:?}");
+        check_output(&format!("broken normals, {decode:?}"), &out);
+    }
+    assert_eq!(AO_GetValidationMessageCount(), 0);
+}
+
+#[test]
+fn extreme_cameras_are_finite_or_refused() {
+    let _g = GPU.lock().unwrap_or_else(|e| e.into_inner());
+    let mut r = HostRunner::new(true).expect("init");
+    let scene = scenes::render(SceneKind::Stairs, 80, 48);
+    r.run(&scene, &RunConfig::new(8, None)).expect("configure");
+    let mut rendered = 0;
+    let mut refused = 0;
+    for near in [1e-4f32, 1e-2, 1.0, 10.0] {
+        for far in [10.0f32, 1e3, 1e5, 1e7] {
+            for fov_deg in [1.0f32, 45.0, 120.0, 170.0] {
+                for aspect in [0.1f32, 1.0, 10.0] {
+                    for mode in [AO_FOV_MODE::AO_FOV_MODE_AMD, AO_FOV_MODE::AO_FOV_MODE_EXACT] {
+                        let c = &mut r.desc.m_Camera;
+                        (c.m_NearPlane, c.m_FarPlane, c.m_Fov, c.m_Aspect) = (near, far, fov_deg.to_radians(), aspect);
+                        r.desc.m_FovMode = mode as u32;
+                        let what = format!("near {near} far {far} fov {fov_deg}° aspect {aspect} {mode:?}");
+                        let (rc, out) = render(&mut r, 80, 48, &scene.depth, None);
+                        match rc {
+                            Rc::AO_RETURN_CODE_SUCCESS => {
+                                check_output(&what, &out);
+                                for (o, d) in out.iter().zip(&scene.depth) {
+                                    assert!(*d < 1.0 || *o == 1.0, "{what}: sky must be 1");
+                                }
+                                rendered += 1;
+                            }
+                            // near >= far, or AMD's tan(fov/2 * aspect) past 90 degrees.
+                            Rc::AO_RETURN_CODE_INVALID_ARGUMENT => {
+                                assert!(near >= far || (mode == AO_FOV_MODE::AO_FOV_MODE_AMD && fov_deg.to_radians() * 0.5 * aspect >= std::f32::consts::FRAC_PI_2),
+                                    "{what}: refused");
+                                refused += 1;
+                            }
+                            other => panic!("{what}: {other:?}"),
+                        }
+                    }
+                }
+            }
+        }
+    }
+    eprintln!("{rendered} cameras rendered, {refused} refused");
+    assert!(rendered > 250 && refused > 0);
+    assert_eq!(AO_GetValidationMessageCount(), 0);
+}
+
+#[test]
+fn degenerate_sizes() {
+    let _g = GPU.lock().unwrap_or_else(|e| e.into_inner());
+    let mut r = HostRunner::new(true).expect("init");
+    let scene = scenes::render(SceneKind::Corner, 64, 64);
+    r.run(&scene, &RunConfig::new(16, None)).expect("configure");
+    for (w, h) in [(1u32, 1u32), (1, 4096), (4096, 1), (33, 17), (4097, 3), (2, 2)] {
+        let s = scenes::render(SceneKind::Corner, w, h);
+        for process in [AO_LAYER_PROCESS::AO_LAYER_PROCESS_DEINTERLEAVE_NONE, AO_LAYER_PROCESS::AO_LAYER_PROCESS_DEINTERLEAVE_8] {
+            r.desc.m_LayerProcess[0] = process as i32;
+            let (rc, out) = render(&mut r, w, h, &s.depth, None);
+            assert_eq!(rc, Rc::AO_RETURN_CODE_SUCCESS, "{w}x{h} {process:?}");
+            check_output(&format!("{w}x{h} {process:?}"), &out);
+        }
+        // With a scaled layer whose size rounds to 1 texel.
+        r.desc.m_LayerProcess[1] = AO_LAYER_PROCESS::AO_LAYER_PROCESS_DEINTERLEAVE_2 as i32;
+        r.desc.m_MultiResLayerScale[1] = 0.01;
+        let (rc, out) = render(&mut r, w, h, &s.depth, None);
+        assert_eq!(rc, Rc::AO_RETURN_CODE_SUCCESS, "{w}x{h} with a 0.01 layer");
+        check_output(&format!("{w}x{h} with a 0.01 layer"), &out);
+        r.desc.m_LayerProcess[1] = AO_LAYER_PROCESS::AO_LAYER_PROCESS_NONE as i32;
+    }
+    // Larger than the device allows: a clear code, and the context still works.
+    r.desc.m_SrvSize = AO_UINT2 { x: 1 << 20, y: 2 };
+    assert_eq!(AO_Resize(&r.desc), Rc::AO_RETURN_CODE_INVALID_ARGUMENT);
+    let (rc, out) = render(&mut r, 64, 64, &scene.depth, None);
+    assert_eq!(rc, Rc::AO_RETURN_CODE_SUCCESS);
+    check_output("64x64 after the refused size", &out);
+    assert_eq!(AO_GetValidationMessageCount(), 0);
+}
