@@ -60,6 +60,12 @@ ctest: build
 bench: deps
 	$(CARGO) run --release $(FEATURES) --example bench
 
+# Run time against error against the ray-traced ground truth (issue 4): CSV, markdown, plots in
+# docs/tradeoff/full (1920x1080, tens of minutes); TRADEOFF_ARGS=--quick: docs/tradeoff/quick.
+.PHONY: tradeoff
+tradeoff: deps
+	$(CARGO) run --release $(FEATURES) --example tradeoff -- $(TRADEOFF_ARGS)
+
 # ---- Installing: `make install` (PREFIX=/usr/local, DESTDIR for staging), `make uninstall` ----
 # The library is installed as libamd_ao.so.MAJOR.MINOR.PATCH (Cargo.toml's version) with the
 # soname link libamd_ao.so.MAJOR and the development link libamd_ao.so; AMD_AO.h and amd_ao.pc
