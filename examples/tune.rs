@@ -3,14 +3,15 @@
 //! set-up) is run on the GPU with layer 0's reject radius, accept radius, recip fade-out
 //! distance, linear intensity and pow intensity varied one at a time over a grid around the
 //! current best (cyclic coordinate search), keeping the value with the lowest mean MSE against
-//! the visibility over the tuning scenes; each sweep narrows the grid. One scene is held out of
+//! the visibility over the tuning scenes; each sweep narrows the grid of a dimension whose best
+//! value was inside it. One scene is held out of
 //! the search and reported with the others, to show whether the result generalises. The search
 //! runs at the small size; the result is confirmed at a larger one.
 //!
 //! `cargo run --release --features testkit --example tune -- [--valleys 8,16,24,32]
 //! [--hold-out SCENE] [--size WxH] [--confirm WxH|none] [--sweeps N] [--normals] [--out FILE]`
 //! (defaults: all four valley counts, hold out `stairs`, search at 480x270, confirm at 1920x1080,
-//! 4 sweeps, depth only; the report goes to stdout and to FILE when given).
+//! 6 sweeps, depth only; the report goes to stdout and to FILE when given).
 
 use amd_ao::hdao::LayerParams;
 use amd_ao::testkit::default_params;
@@ -85,30 +86,38 @@ impl Evaluator {
 fn search(ev: &mut Evaluator, scenes: &[&SceneData], start: LayerParams, sweeps: usize) -> (LayerParams, f64) {
     let mut best = start;
     let mut best_mse = ev.mean_mse(scenes, best);
-    let mut span = FIRST_SPAN;
+    // One span per dimension, square-rooted after a sweep unless that dimension's best value
+    // was at the edge of its grid (the search then walks on at the same span instead of
+    // narrowing onto a boundary).
+    let mut span = [FIRST_SPAN; DIMS.len()];
     for sweep in 0..sweeps {
-        for d in &DIMS {
+        for (di, d) in DIMS.iter().enumerate() {
             let centre = (d.get)(&best) as f64;
+            let mut best_k = 0;
             for k in -(GRID / 2)..=GRID / 2 {
                 if k == 0 {
                     continue;
                 }
-                let v = (centre * span.powf(k as f64 / (GRID / 2) as f64)).clamp(d.lo as f64, d.hi as f64) as f32;
+                let v = (centre * span[di].powf(k as f64 / (GRID / 2) as f64)).clamp(d.lo as f64, d.hi as f64) as f32;
                 let mut p = best;
                 (d.set)(&mut p, v);
-                if p.accept_radius >= p.reject_radius {
+                if p.accept_radius >= p.reject_radius || v as f64 == centre {
                     continue;
                 }
                 let m = ev.mean_mse(scenes, p);
                 if m < best_mse {
                     best_mse = m;
                     best = p;
+                    best_k = k;
                 }
             }
+            let at_bound = (d.get)(&best) <= d.lo || (d.get)(&best) >= d.hi;
+            if best_k.abs() < GRID / 2 || at_bound {
+                span[di] = span[di].sqrt();
+            }
         }
-        let vals: Vec<String> = DIMS.iter().map(|d| format!("{} {:.4}", d.name, (d.get)(&best))).collect();
-        eprintln!("    sweep {}: span x/{span:.3}, mean MSE {best_mse:.6} (PSNR {:.2} dB): {}", sweep + 1, psnr(best_mse), vals.join(", "));
-        span = span.sqrt();
+        let vals: Vec<String> = DIMS.iter().zip(&span).map(|(d, s)| format!("{} {:.4} (x/{s:.3})", d.name, (d.get)(&best))).collect();
+        eprintln!("    sweep {}: mean MSE {best_mse:.6} (PSNR {:.2} dB): {}", sweep + 1, psnr(best_mse), vals.join(", "));
     }
     (best, best_mse)
 }
@@ -132,7 +141,7 @@ fn main() {
         Some(s) => Some(parse_size(s).unwrap_or_else(|| fail("--confirm WxH"))),
         None => Some((1920, 1080)),
     };
-    let sweeps: usize = arg_value(&args, "--sweeps").and_then(|s| s.parse().ok()).unwrap_or(4);
+    let sweeps: usize = arg_value(&args, "--sweeps").and_then(|s| s.parse().ok()).unwrap_or(6);
     let normals = args.iter().any(|a| a == "--normals");
     let start = Instant::now();
 
@@ -183,7 +192,7 @@ fn main() {
     let _ = writeln!(md, "Device: **{device}**. `cargo run --release --features testkit --example tune -- {}`.\n", args.join(" "));
     let _ = writeln!(
         md,
-        "Method (XeGTAO's auto-tune): one full-resolution layer, fixed taps, {}, exact projection; layer 0's reject radius, accept radius, recip fade-out distance, linear intensity and pow intensity searched one at a time over a {GRID}-point geometric grid around the current best (first span ×/÷ {FIRST_SPAN}, the span square-rooted after each of the {sweeps} sweeps), minimising the mean MSE against the ray-traced visibility (256 spp, non-sky pixels) over {} scenes at {w}x{h}; **{}** is held out of the search. {} GPU frames, {search_s:.0} s of search. Normal scale and the view-distance fade stay at their defaults.\n",
+        "Method (XeGTAO's auto-tune): one full-resolution layer, fixed taps, {}, exact projection; layer 0's reject radius, accept radius, recip fade-out distance, linear intensity and pow intensity searched one at a time over a {GRID}-point geometric grid around the current best (first span ×/÷ {FIRST_SPAN}; after each of the {sweeps} sweeps a dimension's span is square-rooted unless its best value was at the grid's edge), minimising the mean MSE against the ray-traced visibility (256 spp, non-sky pixels) over {} scenes at {w}x{h}; **{}** is held out of the search. {} GPU frames, {search_s:.0} s of search. Normal scale and the view-distance fade stay at their defaults.\n",
         if normals { "depth + signed normals" } else { "depth only" },
         tune_set.len(),
         hold.name(),
