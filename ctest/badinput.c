@@ -696,8 +696,9 @@ MUT(near_nan, d->m_Camera.m_NearPlane = NAN)
 MUT(near_0, d->m_Camera.m_NearPlane = 0.0f)
 MUT(near_neg, d->m_Camera.m_NearPlane = -0.1f)
 MUT(far_nan, d->m_Camera.m_FarPlane = NAN)
-MUT(far_inf, d->m_Camera.m_FarPlane = INFINITY)
+MUT(far_inf, d->m_Camera.m_FarPlane = -INFINITY)
 MUT(far_neg, d->m_Camera.m_FarPlane = -1000.0f)
+MUT(depth_convention_2, d->m_DepthConvention = 2)
 MUT(near_eq_far, d->m_Camera.m_FarPlane = d->m_Camera.m_NearPlane)
 MUT(near_gt_far, d->m_Camera.m_NearPlane = 10.0f; d->m_Camera.m_FarPlane = 5.0f)
 /* Layer parameters (layers 1 and 2 are off but still validated). */
@@ -833,7 +834,8 @@ static const Case CASES[] = {
     {"m_NearPlane 0", near_0, IA, EP_RENDER},
     {"m_NearPlane -0.1", near_neg, IA, EP_RENDER_HOST_MEMORY},
     {"m_FarPlane NaN", far_nan, IA, EP_RENDER},
-    {"m_FarPlane +Inf", far_inf, IA, EP_RENDER},
+    {"m_FarPlane -Inf", far_inf, IA, EP_RENDER},
+    {"m_DepthConvention 2", depth_convention_2, IA, EP_RESIZE},
     {"m_FarPlane -1000", far_neg, IA, EP_RESIZE},
     {"m_FarPlane == m_NearPlane", near_eq_far, IA, EP_RENDER},
     {"m_NearPlane 10 > m_FarPlane 5", near_gt_far, IA, EP_RENDER_HOST_MEMORY},

@@ -189,6 +189,26 @@ typedef uint32_t AO_FOV_MODE;
 #endif // __STDC_VERSION__ >= 202311L
 #endif // __cplusplus
 
+// Which end of the hardware depth range is the near plane.
+enum AO_DEPTH_CONVENTION
+#if defined(__cplusplus) || __STDC_VERSION__ >= 202311L
+  : uint32_t
+#endif // defined(__cplusplus) || __STDC_VERSION__ >= 202311L
+ {
+  // 0 at the near plane, 1 at the far plane (D3D's and AMD's convention; the default).
+  AO_DEPTH_CONVENTION_STANDARD = 0,
+  // Reversed-Z: 1 at the near plane, 0 at the far plane (sky). With an infinite far plane
+  // (m_FarPlane = +INFINITY) depth is near / z.
+  AO_DEPTH_CONVENTION_REVERSED = 1,
+};
+#ifndef __cplusplus
+#if __STDC_VERSION__ >= 202311L
+typedef enum AO_DEPTH_CONVENTION AO_DEPTH_CONVENTION;
+#else
+typedef uint32_t AO_DEPTH_CONVENTION;
+#endif // __STDC_VERSION__ >= 202311L
+#endif // __cplusplus
+
 // How layers with m_MultiResLayerScale < 1 are brought to full resolution.
 enum AO_UPSAMPLE_MODE
 #if defined(__cplusplus) || __STDC_VERSION__ >= 202311L
@@ -334,6 +354,9 @@ typedef struct {
   AO_NORMAL_DECODE m_NormalDecode;
   // AO_FOV_MODE (default AMD's tan(fov * 0.5 * aspect)).
   AO_FOV_MODE m_FovMode;
+  // Standard (0 near, 1 far) or reversed (1 near, 0 far) depth. m_Camera.m_FarPlane may be
+  // +INFINITY for an infinite projection with either.
+  AO_DEPTH_CONVENTION m_DepthConvention;
   // AO_UPSAMPLE_MODE for scaled layers (default AMD's point upsample).
   AO_UPSAMPLE_MODE m_UpsampleMode;
   // Channels written: R=1 G=2 B=4 A=8; 0 means all four (AMD: a NULL blend state, D3D's

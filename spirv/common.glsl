@@ -30,17 +30,35 @@ uint pattern_rotation(uvec2 pixel, uint factor, uint slice) {
     return factor == 1u ? (pixel.x * pixel.y) % 64u : slice % 64u;
 }
 
-// NaN and >= 1 become 1 (the far plane), < 0 becomes 0 (src/hdao.rs sanitize_depth).
+// The depth convention, a specialization constant of every pass that reads depth
+// (m_DepthConvention): false: 0 at the near plane, 1 at the far plane (D3D's, AMD's); true:
+// reversed, 1 at the near plane, 0 at the far plane. (If/else, not ?: on the constant: llvmpipe
+// miscompiles selects on specialization constants.)
+layout(constant_id = 10) const bool REVERSED_DEPTH = false;
+
+// Standard: NaN and >= 1 become 1 (the far plane), < 0 becomes 0 (src/hdao.rs sanitize_depth).
+// Reversed: NaN and <= 0 become 0 (the far plane), > 1 becomes 1.
 float sanitize_depth(float d) {
+    if (REVERSED_DEPTH) {
+        return d > 0.0 ? min(d, 1.0) : 0.0;
+    }
     return d < 1.0 ? max(d, 0.0) : 1.0;
 }
 
+// At or past the far plane, or NaN.
 bool is_sky(float d) {
+    if (REVERSED_DEPTH) {
+        return !(d > 0.0);
+    }
     return !(d < 1.0);
 }
 
-// z = Q * n / (Q - d)
+// Standard: z = Q * n / (Q - d). Reversed: z = Q * n / (Q - 1 + d), with q = Q - 1 passed
+// (src/hdao.rs CameraConstants). An infinite far plane is Q = 1.
 float view_z(float d, float q, float q_times_near) {
+    if (REVERSED_DEPTH) {
+        return q_times_near / (q + d);
+    }
     return q_times_near / (q - d);
 }
 

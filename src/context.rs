@@ -450,7 +450,7 @@ fn classify_spec(l: &LayerPlan, normals: bool) -> SpecKey {
         k.push((3, l.config.factor));
         k.push((4, scaled(l) as u32));
     }
-    k
+    with_depth_spec(k, l.reversed)
 }
 
 fn ao_spec(l: &LayerPlan, normals: bool) -> SpecKey {
@@ -459,7 +459,7 @@ fn ao_spec(l: &LayerPlan, normals: bool) -> SpecKey {
         k.push((3, l.config.factor));
         k.push((4, scaled(l) as u32));
     }
-    k
+    with_depth_spec(k, l.reversed)
 }
 
 /// AO_TIMINGS from the 8 timestamp points of a frame (`ms(a, b)`: milliseconds from point a to
@@ -482,12 +482,25 @@ fn scaled(l: &LayerPlan) -> bool {
     l.geom.scaled != l.geom.full
 }
 
-fn pre_spec(l: &LayerPlan) -> SpecKey {
-    vec![(0, l.config.factor), (1, scaled(l) as u32)]
+/// Reversed depth is specialization constant 10 of every pass that reads depth (absent for
+/// the standard convention, so its pipelines keep their keys).
+fn with_depth_spec(mut k: SpecKey, reversed: bool) -> SpecKey {
+    if reversed {
+        k.push((10, 1));
+    }
+    k
 }
 
-fn blur_spec(radius: u32, horizontal: bool) -> SpecKey {
-    vec![(0, radius), (1, horizontal as u32)]
+fn pre_spec(l: &LayerPlan) -> SpecKey {
+    with_depth_spec(vec![(0, l.config.factor), (1, scaled(l) as u32)], l.reversed)
+}
+
+fn blur_spec(radius: u32, horizontal: bool, reversed: bool) -> SpecKey {
+    with_depth_spec(vec![(0, radius), (1, horizontal as u32)], reversed)
+}
+
+fn upsample_spec(plan: &Plan) -> SpecKey {
+    with_depth_spec(vec![(0, (plan.upsample_mode == UpsampleMode::Bilateral) as u32)], plan.config.reversed)
 }
 
 fn active_mask(plan: &Plan) -> u32 {
@@ -1039,11 +1052,11 @@ impl Context {
                 add(i, kern, ao_spec(l, normals), report)?;
             }
             if l.upsample {
-                add(6, &mut k.upsample, vec![(0, (plan.upsample_mode == UpsampleMode::Bilateral) as u32)], report)?;
+                add(6, &mut k.upsample, upsample_spec(plan), report)?;
             }
             if let Some(r) = l.own_blur {
-                add(8, &mut k.blur, blur_spec(r, true), report)?;
-                add(8, &mut k.blur, blur_spec(r, false), report)?;
+                add(8, &mut k.blur, blur_spec(r, true, plan.config.reversed), report)?;
+                add(8, &mut k.blur, blur_spec(r, false, plan.config.reversed), report)?;
                 add(14, &mut k.blur_flags, vec![], report)?;
                 add(15, &mut k.blur_list, vec![], report)?;
             }
@@ -1052,8 +1065,8 @@ impl Context {
             add(7, &mut k.combine, vec![(0, active_mask(plan))], report)?;
         }
         if let Some((r, _)) = plan.combined_blur {
-            add(8, &mut k.blur, blur_spec(r, true), report)?;
-            add(8, &mut k.blur, blur_spec(r, false), report)?;
+            add(8, &mut k.blur, blur_spec(r, true, plan.config.reversed), report)?;
+            add(8, &mut k.blur, blur_spec(r, false, plan.config.reversed), report)?;
             add(14, &mut k.blur_flags, vec![], report)?;
             add(15, &mut k.blur_list, vec![], report)?;
         }
@@ -1367,7 +1380,7 @@ impl Context {
         let gpu = &self.gpu;
         let d = &gpu.device;
         let cmd = f.cmd;
-        let cam = CameraConstants::new(&s.camera, s.fov_mode);
+        let cam = CameraConstants::with_depth(&s.camera, s.fov_mode, s.config.reversed);
         let patterns = self.patterns.as_ref().map(|p| p.set);
         let (w, h) = (s.config.width, s.config.height);
         let groups = |n: u32, g: u32| n.div_ceil(g);
@@ -1604,7 +1617,7 @@ impl Context {
                 q_times_near: cam.q_times_near,
                 threshold: s.thresholds[lp.index],
             };
-            let spec = vec![(0, (plan.upsample_mode == UpsampleMode::Bilateral) as u32)];
+            let spec = upsample_spec(plan);
             k.upsample.dispatch(gpu, cmd, &spec, input, lr.sets.upsample, None, push_bytes(&push), [groups(w, 16), groups(h, 16)]);
             any = true;
         }
@@ -1624,9 +1637,9 @@ impl Context {
             k.blur_list.dispatch(gpu, cmd, &vec![], input, sets.list, None, push_bytes(&blocks), [bx, by]);
             indirect_barrier();
             let push = BlurPush { size: [w, h], q: cam.q, q_times_near: cam.q_times_near, threshold };
-            k.blur.dispatch_indirect(gpu, cmd, &blur_spec(radius, true), input, sets.h, None, push_bytes(&push), list);
+            k.blur.dispatch_indirect(gpu, cmd, &blur_spec(radius, true, plan.config.reversed), input, sets.h, None, push_bytes(&push), list);
             compute_barrier();
-            k.blur.dispatch_indirect(gpu, cmd, &blur_spec(radius, false), input, sets.v, None, push_bytes(&push), list);
+            k.blur.dispatch_indirect(gpu, cmd, &blur_spec(radius, false, plan.config.reversed), input, sets.v, None, push_bytes(&push), list);
             compute_barrier();
         };
         for (lp, lr) in plan.layers.iter().zip(&sz.layers) {
@@ -1709,7 +1722,7 @@ impl Context {
                 }
             }
             let push = crate::capture::CapturePush { size: [w, h], pow_intensity: pow, normals: s.config.normals as u32 };
-            let camera = CameraConstants::new(&s.camera, s.fov_mode);
+            let camera = CameraConstants::with_depth(&s.camera, s.fov_mode, s.config.reversed);
             if let Some(c) = self.capture.as_mut() {
                 if let Err(e) = c.record(&self.gpu, cmd, input, self.sampler, view, push, text, camera) {
                     crate::log::emit(&format!("AO_Render: capture skipped: {e}"));

@@ -137,11 +137,18 @@ pub struct CameraConstants {
 
 impl CameraConstants {
     pub fn new(camera: &Camera, mode: FovMode) -> Self {
+        Self::with_depth(camera, mode, false)
+    }
+
+    /// With the depth convention: `reversed` passes `q = Q − 1` (the shaders then compute
+    /// `z = Q·n / (q + d)`, i.e. `Q·n / (Q − 1 + d)`); an infinite far plane has Q = 1.
+    pub fn with_depth(camera: &Camera, mode: FovMode, reversed: bool) -> Self {
         let fov = camera.fov as f64;
         let aspect = camera.aspect as f64;
         let near = camera.near as f64;
         let far = camera.far as f64;
-        let q = far / (far - near);
+        let q_full = if far.is_infinite() { 1.0 } else { far / (far - near) };
+        let q = if reversed { q_full - 1.0 } else { q_full };
         let tan_v = (fov * 0.5).tan();
         let tan_h = match mode {
             FovMode::Amd => (fov * 0.5 * aspect).tan(),
@@ -149,7 +156,7 @@ impl CameraConstants {
         };
         CameraConstants {
             q: q as f32,
-            q_times_near: (q * near) as f32,
+            q_times_near: (q_full * near) as f32,
             tan_half_fov_h: tan_h as f32,
             tan_half_fov_v: tan_v as f32,
         }

@@ -45,6 +45,8 @@ pub struct LayerPlan {
     pub upsample: bool,
     /// This layer is blurred on its own before the combine (radius, threshold layer = itself).
     pub own_blur: Option<u32>,
+    /// Reversed depth (the plan's m_DepthConvention; a specialization of its passes).
+    pub reversed: bool,
 }
 
 impl LayerPlan {
@@ -88,6 +90,7 @@ impl Plan {
                     preprocess: c.scale < 1.0,
                     upsample: geom.scaled != full,
                     own_blur: if separate { c.blur } else { None },
+                    reversed: config.reversed,
                 }
             })
             .collect();
@@ -166,7 +169,7 @@ mod tests {
     }
 
     fn config(layers: [Option<LayerConfig>; 3]) -> Config {
-        Config { width: 1920, height: 1080, normals: false, layers, upsample: UpsampleMode::Point }
+        Config { width: 1920, height: 1080, normals: false, layers, upsample: UpsampleMode::Point, reversed: false }
     }
 
     #[test]

@@ -40,6 +40,7 @@ pub fn default_desc() -> AO_DESC {
         m_NormalOption: AO_NORMAL_OPTION::AO_NORMAL_OPTION_NONE as u32,
         m_NormalDecode: AO_NORMAL_DECODE::AO_NORMAL_DECODE_AMD as u32,
         m_FovMode: AO_FOV_MODE::AO_FOV_MODE_AMD as u32,
+        m_DepthConvention: AO_DEPTH_CONVENTION::AO_DEPTH_CONVENTION_STANDARD as u32,
         m_UpsampleMode: AO_UPSAMPLE_MODE::AO_UPSAMPLE_MODE_POINT as u32,
         m_OutputChannelsFlag: 0xF,
         m_EnableVerboseLogging: false,
@@ -112,6 +113,8 @@ pub struct Config {
     pub normals: bool,
     pub layers: [Option<LayerConfig>; AO_LAYER_COUNT],
     pub upsample: UpsampleMode,
+    /// Reversed depth (m_DepthConvention): a specialization of every pass that reads depth.
+    pub reversed: bool,
 }
 
 impl Config {
@@ -234,12 +237,18 @@ impl Settings {
         }
         let aspect = positive("m_Camera.m_Aspect", cam.m_Aspect)?;
         let near = positive("m_Camera.m_NearPlane", cam.m_NearPlane)?;
-        let far = positive("m_Camera.m_FarPlane", cam.m_FarPlane)?;
+        // +INFINITY: an infinite projection (Q = 1).
+        let far = if cam.m_FarPlane == f32::INFINITY { f32::INFINITY } else { positive("m_Camera.m_FarPlane", cam.m_FarPlane)? };
         if far <= near {
             return Err(AoError::invalid_argument(format!(
                 "m_Camera.m_FarPlane ({far}) must be > m_NearPlane ({near})"
             )));
         }
+        let reversed = match desc.m_DepthConvention {
+            0 => false,
+            1 => true,
+            v => return Err(AoError::invalid_argument(format!("m_DepthConvention {v} is not an AO_DEPTH_CONVENTION"))),
+        };
         let fov_mode = match desc.m_FovMode {
             0 => FovMode::Amd,
             1 => FovMode::Exact,
@@ -302,7 +311,7 @@ impl Settings {
             thresholds[i] = t;
         }
         Ok(Settings {
-            config: Config { width: w, height: h, normals, layers, upsample },
+            config: Config { width: w, height: h, normals, layers, upsample, reversed },
             camera: Camera { fov, aspect, near, far },
             fov_mode,
             decode,
@@ -343,7 +352,8 @@ mod tests {
             ("zero width", Box::new(|d| d.m_SrvSize.x = 0), AO_RETURN_CODE_INVALID_ARGUMENT),
             ("nan fov", Box::new(|d| d.m_Camera.m_Fov = f32::NAN), AO_RETURN_CODE_INVALID_ARGUMENT),
             ("far<near", Box::new(|d| d.m_Camera.m_FarPlane = 0.05), AO_RETURN_CODE_INVALID_ARGUMENT),
-            ("inf far", Box::new(|d| d.m_Camera.m_FarPlane = f32::INFINITY), AO_RETURN_CODE_INVALID_ARGUMENT),
+            ("-inf far", Box::new(|d| d.m_Camera.m_FarPlane = f32::NEG_INFINITY), AO_RETURN_CODE_INVALID_ARGUMENT),
+            ("depth convention 2", Box::new(|d| d.m_DepthConvention = 2), AO_RETURN_CODE_INVALID_ARGUMENT),
             ("neg aspect", Box::new(|d| d.m_Camera.m_Aspect = -1.0), AO_RETURN_CODE_INVALID_ARGUMENT),
             ("sample 4", Box::new(|d| d.m_SampleCount[0] = 4), AO_RETURN_CODE_INVALID_ARGUMENT),
             ("normal 2", Box::new(|d| d.m_NormalOption = 2), AO_RETURN_CODE_INVALID_ARGUMENT),

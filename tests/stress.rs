@@ -144,3 +144,64 @@ fn degenerate_sizes() {
     check_output("64x64 after the refused size", &out);
     assert_eq!(AO_GetValidationMessageCount(), 0);
 }
+
+/// m_DepthConvention and infinite far planes: the same view-space scene given as standard
+/// depth, reversed depth, and both with an infinite far plane, gives the same AO within 2/255
+/// (the AO depends on the positions only; what differs is the f32 rounding of depth), with
+/// sky exactly 1 in each. Also through the de-interleaved and scaled paths and with a blur.
+#[test]
+fn reversed_and_infinite_depth_match_standard() {
+    let _g = GPU.lock().unwrap_or_else(|e| e.into_inner());
+    let mut r = HostRunner::new(true).expect("init");
+    let (w, h) = (160u32, 96u32);
+    let scene = scenes::render(SceneKind::Room, w, h);
+    let cam = scene.camera;
+    let (n, f) = (cam.near as f64, cam.far as f64);
+    let q = f / (f - n);
+    // View z of each texel (inf for sky), from the standard depth.
+    let z: Vec<f64> = scene.depth.iter().map(|&d| if d < 1.0 { q * n / (q - d as f64) } else { f64::INFINITY }).collect();
+    let conv = |g: &dyn Fn(f64) -> f64, sky: f32| -> Vec<f32> {
+        z.iter().map(|&z| if z.is_finite() { g(z) as f32 } else { sky }).collect()
+    };
+    let reversed = conv(&|z| q * n / z - (q - 1.0), 0.0);
+    let infinite = conv(&|z| 1.0 - n / z, 1.0);
+    let infinite_reversed = conv(&|z| n / z, 0.0);
+    r.run(&scene, &RunConfig::new(16, None)).expect("configure");
+    let layer_setups: [(&str, i32, f32, i32); 4] = [
+        ("one layer", AO_LAYER_PROCESS::AO_LAYER_PROCESS_DEINTERLEAVE_NONE as i32, 1.0, -1),
+        ("4x4", AO_LAYER_PROCESS::AO_LAYER_PROCESS_DEINTERLEAVE_4 as i32, 1.0, -1),
+        ("scale 0.5, 2x2", AO_LAYER_PROCESS::AO_LAYER_PROCESS_DEINTERLEAVE_2 as i32, 0.5, -1),
+        ("one layer, blur 8", AO_LAYER_PROCESS::AO_LAYER_PROCESS_DEINTERLEAVE_NONE as i32, 1.0, AO_BILATERAL_BLUR_RADIUS::AO_BILATERAL_BLUR_RADIUS_8 as i32),
+    ];
+    for (name, process, scale, blur) in layer_setups {
+        r.desc.m_LayerProcess[0] = process;
+        r.desc.m_MultiResLayerScale[0] = scale;
+        r.desc.m_BilateralBlurRadius[0] = blur;
+        r.desc.m_DepthConvention = AO_DEPTH_CONVENTION::AO_DEPTH_CONVENTION_STANDARD as u32;
+        r.desc.m_Camera.m_FarPlane = cam.far;
+        let (rc, standard) = render(&mut r, w, h, &scene.depth, None);
+        assert_eq!(rc, Rc::AO_RETURN_CODE_SUCCESS, "{name}");
+        let occluded = standard.iter().filter(|&&v| v < 0.99).count();
+        assert!(occluded > 50, "{name}: the scene must have occlusion to compare ({occluded})");
+        for (what, conv, depth, far) in [
+            ("reversed", AO_DEPTH_CONVENTION::AO_DEPTH_CONVENTION_REVERSED, &reversed, cam.far),
+            ("standard, infinite far", AO_DEPTH_CONVENTION::AO_DEPTH_CONVENTION_STANDARD, &infinite, f32::INFINITY),
+            ("reversed, infinite far", AO_DEPTH_CONVENTION::AO_DEPTH_CONVENTION_REVERSED, &infinite_reversed, f32::INFINITY),
+        ] {
+            r.desc.m_DepthConvention = conv as u32;
+            r.desc.m_Camera.m_FarPlane = far;
+            let (rc, out) = render(&mut r, w, h, depth, None);
+            assert_eq!(rc, Rc::AO_RETURN_CODE_SUCCESS, "{name}, {what}");
+            check_output(&format!("{name}, {what}"), &out);
+            let worst = out.iter().zip(&standard).map(|(a, b)| (a - b).abs()).fold(0.0f32, f32::max);
+            eprintln!("{name}, {what}: max |delta| {:.2}/255 against standard depth", worst * 255.0);
+            assert!(worst <= 2.0 / 255.0 + 1e-6, "{name}, {what}: max |delta| {:.2}/255 against standard depth", worst * 255.0);
+            for (o, zz) in out.iter().zip(&z) {
+                assert!(zz.is_finite() || *o == 1.0, "{name}, {what}: sky must be 1");
+            }
+        }
+    }
+    r.desc.m_DepthConvention = AO_DEPTH_CONVENTION::AO_DEPTH_CONVENTION_STANDARD as u32;
+    r.desc.m_Camera.m_FarPlane = cam.far;
+    assert_eq!(AO_GetValidationMessageCount(), 0);
+}

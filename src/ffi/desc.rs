@@ -142,6 +142,17 @@ pub enum AO_FOV_MODE {
     AO_FOV_MODE_EXACT = 1,
 }
 
+/// Which end of the hardware depth range is the near plane.
+#[repr(u32)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum AO_DEPTH_CONVENTION {
+    /// 0 at the near plane, 1 at the far plane (D3D's and AMD's convention; the default).
+    AO_DEPTH_CONVENTION_STANDARD = 0,
+    /// Reversed-Z: 1 at the near plane, 0 at the far plane (sky). With an infinite far plane
+    /// (m_FarPlane = +INFINITY) depth is near / z.
+    AO_DEPTH_CONVENTION_REVERSED = 1,
+}
+
 /// How layers with m_MultiResLayerScale < 1 are brought to full resolution.
 #[repr(u32)]
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -181,6 +192,7 @@ pub type AO_TAP_TYPE_RAW = u32;
 pub type AO_NORMAL_OPTION_RAW = u32;
 pub type AO_NORMAL_DECODE_RAW = u32;
 pub type AO_FOV_MODE_RAW = u32;
+pub type AO_DEPTH_CONVENTION_RAW = u32;
 pub type AO_UPSAMPLE_MODE_RAW = u32;
 pub type AO_BILATERAL_BLUR_RADIUS_RAW = i32;
 
@@ -296,6 +308,9 @@ pub struct AO_DESC {
     pub m_NormalDecode: AO_NORMAL_DECODE_RAW,
     /// AO_FOV_MODE (default AMD's tan(fov * 0.5 * aspect)).
     pub m_FovMode: AO_FOV_MODE_RAW,
+    /// Standard (0 near, 1 far) or reversed (1 near, 0 far) depth. m_Camera.m_FarPlane may be
+    /// +INFINITY for an infinite projection with either.
+    pub m_DepthConvention: AO_DEPTH_CONVENTION_RAW,
     /// AO_UPSAMPLE_MODE for scaled layers (default AMD's point upsample).
     pub m_UpsampleMode: AO_UPSAMPLE_MODE_RAW,
     /// Channels written: R=1 G=2 B=4 A=8; 0 means all four (AMD: a NULL blend state, D3D's
