@@ -209,6 +209,28 @@ typedef uint32_t AO_DEPTH_CONVENTION;
 #endif // __STDC_VERSION__ >= 202311L
 #endif // __cplusplus
 
+// Named parameter sets for AO_ApplyPreset. AMD_DEFAULT is AO_GetDefaultDesc's (AMD's values);
+// LOW..ULTRA are 8/16/24/32 valleys with layer 0's radii, fade, intensity and power tuned
+// against ray-traced ground truth (examples/tune.rs, docs/tradeoff/tune.md), and the exact FOV.
+enum AO_PRESET
+#if defined(__cplusplus) || __STDC_VERSION__ >= 202311L
+  : uint32_t
+#endif // defined(__cplusplus) || __STDC_VERSION__ >= 202311L
+ {
+  AO_PRESET_AMD_DEFAULT = 0,
+  AO_PRESET_LOW = 1,
+  AO_PRESET_MEDIUM = 2,
+  AO_PRESET_HIGH = 3,
+  AO_PRESET_ULTRA = 4,
+};
+#ifndef __cplusplus
+#if __STDC_VERSION__ >= 202311L
+typedef enum AO_PRESET AO_PRESET;
+#else
+typedef uint32_t AO_PRESET;
+#endif // __STDC_VERSION__ >= 202311L
+#endif // __cplusplus
+
 // How layers with m_MultiResLayerScale < 1 are brought to full resolution.
 enum AO_UPSAMPLE_MODE
 #if defined(__cplusplus) || __STDC_VERSION__ >= 202311L
@@ -529,6 +551,12 @@ AO_RETURN_CODE AO_SetLogCallback(AO_LOG_CALLBACK callback, void *user);
 // host-memory path's staging buffers and images once it has run, a capture in flight).
 // Codes: INVALID_POINTER, NOT_INITIALIZED.
 AO_RETURN_CODE AO_GetMemoryUsage(const AO_DESC *desc, uint64_t *bytes);
+
+// Sets layer 0's sample count and parameters (and the FOV mode) to a named preset
+// (AO_PRESET): AMD_DEFAULT, or LOW / MEDIUM / HIGH / ULTRA, tuned against ray-traced ground
+// truth. Nothing else in the desc changes; call AO_Resize after it on an initialised desc.
+// Codes: INVALID_POINTER, INVALID_ARGUMENT (not an AO_PRESET).
+AO_RETURN_CODE AO_ApplyPreset(AO_DESC *desc, uint32_t preset);
 
 #ifdef __cplusplus
 }  // extern "C"

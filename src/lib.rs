@@ -16,6 +16,7 @@ pub mod patterns;
 pub mod host;
 pub mod passes;
 pub mod plan;
+pub mod presets;
 pub mod settings;
 pub mod shaders;
 pub mod vk;

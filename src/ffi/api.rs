@@ -394,3 +394,16 @@ pub extern "C" fn AO_GetMemoryUsage(desc: *const AO_DESC, bytes: *mut u64) -> AO
         Ok(())
     })
 }
+
+/// Sets layer 0's sample count and parameters (and the FOV mode) to a named preset
+/// (AO_PRESET): AMD_DEFAULT, or LOW / MEDIUM / HIGH / ULTRA, tuned against ray-traced ground
+/// truth. Nothing else in the desc changes; call AO_Resize after it on an initialised desc.
+/// Codes: INVALID_POINTER, INVALID_ARGUMENT (not an AO_PRESET).
+#[no_mangle]
+pub extern "C" fn AO_ApplyPreset(desc: *mut AO_DESC, preset: u32) -> AO_RETURN_CODE {
+    guard("AO_ApplyPreset", verbose(desc), || {
+        // SAFETY: a non-NULL desc points at a live AO_DESC.
+        let d = unsafe { desc.as_mut() }.ok_or_else(|| AoError::invalid_pointer("the desc pointer is NULL"))?;
+        crate::presets::apply(d, preset)
+    })
+}

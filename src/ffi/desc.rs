@@ -142,6 +142,19 @@ pub enum AO_FOV_MODE {
     AO_FOV_MODE_EXACT = 1,
 }
 
+/// Named parameter sets for AO_ApplyPreset. AMD_DEFAULT is AO_GetDefaultDesc's (AMD's values);
+/// LOW..ULTRA are 8/16/24/32 valleys with layer 0's radii, fade, intensity and power tuned
+/// against ray-traced ground truth (examples/tune.rs, docs/tradeoff/tune.md), and the exact FOV.
+#[repr(u32)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum AO_PRESET {
+    AO_PRESET_AMD_DEFAULT = 0,
+    AO_PRESET_LOW = 1,
+    AO_PRESET_MEDIUM = 2,
+    AO_PRESET_HIGH = 3,
+    AO_PRESET_ULTRA = 4,
+}
+
 /// Which end of the hardware depth range is the near plane.
 #[repr(u32)]
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

@@ -1,0 +1,47 @@
+//! AO_ApplyPreset's parameter sets. AMD_DEFAULT is the one source of defaults
+//! (`settings::default_desc`); LOW..ULTRA were found by `examples/tune.rs` (XeGTAO's narrowing
+//! grid search of layer 0's reject radius, accept radius, recip fade-out distance, linear
+//! intensity and pow intensity, minimising the mean MSE against the ray-traced visibility of
+//! five scenes at 480x270 with a sixth held out; docs/tradeoff/tune.md has the before/after PSNR
+//! of every scene). They set the exact FOV (the positions the tuning saw) and leave layers 1
+//! and 2, the size, the camera, the normal option and every handle as they are.
+
+use crate::error::{AoError, AoResult};
+use crate::ffi::desc::*;
+
+/// (valleys, reject radius, accept radius, recip fade-out distance, linear intensity, pow).
+const TUNED: [(u32, f32, f32, f32, f32, f32); 4] = [
+    (8, 1.6232725, 1e-5, 1.2254366, 0.5582053, 1.8077143),
+    (16, 1.4254379, 1e-5, 0.75, 0.73443216, 2.0885475),
+    (24, 1.9869726, 1e-5, 0.89190537, 0.48314708, 2.0885475),
+    (32, 1.7959392, 1e-5, 3.779763, 0.574562, 1.7562522),
+];
+
+/// Applies preset `raw` to layer 0 of `d`.
+pub fn apply(d: &mut AO_DESC, raw: u32) -> AoResult<()> {
+    let def = crate::settings::default_desc();
+    let (valleys, reject, accept, recip, intensity, pow, fov_mode) = match raw {
+        0 => (
+            (def.m_SampleCount[0] + 1) * 8,
+            def.m_RejectRadius[0],
+            def.m_AcceptRadius[0],
+            def.m_RecipFadeOutDist[0],
+            def.m_LinearIntensity[0],
+            def.m_PowIntensity[0],
+            def.m_FovMode,
+        ),
+        1..=4 => {
+            let t = TUNED[raw as usize - 1];
+            (t.0, t.1, t.2, t.3, t.4, t.5, AO_FOV_MODE::AO_FOV_MODE_EXACT as u32)
+        }
+        v => return Err(AoError::invalid_argument(format!("preset {v} is not an AO_PRESET"))),
+    };
+    d.m_SampleCount[0] = valleys / 8 - 1;
+    d.m_RejectRadius[0] = reject;
+    d.m_AcceptRadius[0] = accept;
+    d.m_RecipFadeOutDist[0] = recip;
+    d.m_LinearIntensity[0] = intensity;
+    d.m_PowIntensity[0] = pow;
+    d.m_FovMode = fov_mode;
+    Ok(())
+}
