@@ -77,8 +77,8 @@ $(BUILD)/header_cpp: header_cpp.cpp $(HEADER) | $(BUILD)
 $(BUILD)/slide: slide.cpp $(HEADER) $(LIB) $(SOLINK) $(STAMP) | $(BUILD)
 	$(CXX) $(CXX_STD) $(OPT) $(CPPFLAGS) -o $@ $< $(AO_LIBS) $(VK_LIBS)
 
-$(BUILD)/harness: harness.c $(HEADER) $(LIB) $(SOLINK) $(STAMP) | $(BUILD)
-	$(CC) $(C_STD) $(OPT) $(CPPFLAGS) -o $@ $< $(AO_LIBS) $(VK_LIBS) -lm
+$(BUILD)/harness: harness.c vkutil.c vkutil.h $(HEADER) $(LIB) $(SOLINK) $(STAMP) | $(BUILD)
+	$(CC) $(C_STD) $(OPT) $(CPPFLAGS) -o $@ $< vkutil.c $(AO_LIBS) $(VK_LIBS) -lm
 
 # The slide's code first (on the embedded device; its summary line starts with "slide:"),
 # then the harness, whose closing line is the last line.
@@ -96,8 +96,8 @@ run: header slide harness badinput engine threads
 .PHONY: badinput check-badinput-table
 badinput: $(BUILD)/badinput
 
-$(BUILD)/badinput: badinput.c $(HEADER) $(LIB) $(SOLINK) $(STAMP) | $(BUILD)
-	$(CC) $(C_STD) $(OPT) $(CPPFLAGS) -o $@ $< $(AO_LIBS) $(VK_LIBS) -lm
+$(BUILD)/badinput: badinput.c vkutil.c vkutil.h $(HEADER) $(LIB) $(SOLINK) $(STAMP) | $(BUILD)
+	$(CC) $(C_STD) $(OPT) $(CPPFLAGS) -o $@ $< vkutil.c $(AO_LIBS) $(VK_LIBS) -lm
 
 # The README carries the table (`badinput --markdown`) between <!-- bad-inputs --> and
 # <!-- /bad-inputs -->; a diff fails. Skipped (with a message) while README.md has no markers.
@@ -118,8 +118,8 @@ check-badinput-table: $(BUILD)/badinput
 .PHONY: engine check-shaders
 engine: $(BUILD)/engine
 
-$(BUILD)/engine: engine.c $(HEADER) $(LIB) $(SOLINK) $(STAMP) | $(BUILD)
-	$(CC) $(C_STD) $(OPT) $(CPPFLAGS) -o $@ $< $(AO_LIBS) $(VK_LIBS) -lm
+$(BUILD)/engine: engine.c vkutil.c vkutil.h $(HEADER) $(LIB) $(SOLINK) $(STAMP) | $(BUILD)
+	$(CC) $(C_STD) $(OPT) $(CPPFLAGS) -o $@ $< vkutil.c $(AO_LIBS) $(VK_LIBS) -lm
 
 # Rebuilds shaders/*.spv into a scratch folder (shaders/build.sh, spirv-val on each) and fails
 # on a diff with the committed modules.
@@ -134,8 +134,8 @@ check-shaders:
 .PHONY: threads asan
 threads: $(BUILD)/threads
 
-$(BUILD)/threads: threads.c $(HEADER) $(LIB) $(SOLINK) $(STAMP) | $(BUILD)
-	$(CC) $(C_STD) $(OPT) $(CPPFLAGS) -pthread -o $@ $< $(AO_LIBS) $(VK_LIBS) -lm
+$(BUILD)/threads: threads.c vkutil.c vkutil.h $(HEADER) $(LIB) $(SOLINK) $(STAMP) | $(BUILD)
+	$(CC) $(C_STD) $(OPT) $(CPPFLAGS) -pthread -o $@ $< vkutil.c $(AO_LIBS) $(VK_LIBS) -lm
 
 # AddressSanitizer + LeakSanitizer: the C programs instrumented, against the normal release
 # library (LeakSanitizer sees its allocations through malloc). asan_keep.so keeps the driver
@@ -152,14 +152,14 @@ ASAN_RUN   := LD_PRELOAD="$(LIBASAN) $(abspath $(BUILD))/asan_keep.so" \
 $(BUILD)/asan_keep.so: asan_keep.c | $(BUILD)
 	$(CC) $(C_STD) -O2 -fPIC -shared -o $@ $< -ldl
 
-$(BUILD)/harness-asan: harness.c $(HEADER) $(LIB) $(SOLINK) $(STAMP) | $(BUILD)
-	$(CC) $(C_STD) $(OPT) $(ASAN_FLAGS) $(CPPFLAGS) -o $@ $< $(AO_LIBS) $(VK_LIBS) -lm
+$(BUILD)/harness-asan: harness.c vkutil.c vkutil.h $(HEADER) $(LIB) $(SOLINK) $(STAMP) | $(BUILD)
+	$(CC) $(C_STD) $(OPT) $(ASAN_FLAGS) $(CPPFLAGS) -o $@ $< vkutil.c $(AO_LIBS) $(VK_LIBS) -lm
 
-$(BUILD)/threads-asan: threads.c $(HEADER) $(LIB) $(SOLINK) $(STAMP) | $(BUILD)
-	$(CC) $(C_STD) $(OPT) $(ASAN_FLAGS) $(CPPFLAGS) -pthread -o $@ $< $(AO_LIBS) $(VK_LIBS) -lm
+$(BUILD)/threads-asan: threads.c vkutil.c vkutil.h $(HEADER) $(LIB) $(SOLINK) $(STAMP) | $(BUILD)
+	$(CC) $(C_STD) $(OPT) $(ASAN_FLAGS) $(CPPFLAGS) -pthread -o $@ $< vkutil.c $(AO_LIBS) $(VK_LIBS) -lm
 
-$(BUILD)/badinput-asan: badinput.c $(HEADER) $(LIB) $(SOLINK) $(STAMP) | $(BUILD)
-	$(CC) $(C_STD) $(OPT) $(ASAN_FLAGS) $(CPPFLAGS) -o $@ $< $(AO_LIBS) $(VK_LIBS) -lm
+$(BUILD)/badinput-asan: badinput.c vkutil.c vkutil.h $(HEADER) $(LIB) $(SOLINK) $(STAMP) | $(BUILD)
+	$(CC) $(C_STD) $(OPT) $(ASAN_FLAGS) $(CPPFLAGS) -o $@ $< vkutil.c $(AO_LIBS) $(VK_LIBS) -lm
 
 # Here: threads 1.3 s, the harness 4.5 s, badinput 0.7 s. The harness's watchdog gets 240 s.
 asan: $(BUILD)/asan_keep.so $(BUILD)/harness-asan $(BUILD)/threads-asan $(BUILD)/badinput-asan

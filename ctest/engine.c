@@ -37,6 +37,7 @@
 #define _POSIX_C_SOURCE 200112L /* alarm, readlink, clock_gettime */
 
 #include "AMD_AO.h"
+#include "vkutil.h"
 
 #include <math.h>
 #include <stdarg.h>
@@ -103,11 +104,6 @@ static void *xcalloc(size_t n, size_t size)
     return p;
 }
 
-static int env_flag(const char *name)
-{
-    const char *v = getenv(name);
-    return v && strcmp(v, "1") == 0;
-}
 
 static double now_s(void)
 {
@@ -372,33 +368,7 @@ static VkDebugUtilsMessengerCreateInfoEXT messenger_info(void)
     return info;
 }
 
-static int has_layer(const char *name)
-{
-    uint32_t n = 0, i;
-    int found = 0;
-    VkLayerProperties *props;
-    if (vkEnumerateInstanceLayerProperties(&n, NULL) != VK_SUCCESS || n == 0) return 0;
-    props = xcalloc(n, sizeof *props);
-    if (vkEnumerateInstanceLayerProperties(&n, props) == VK_SUCCESS)
-        for (i = 0; i < n; i++)
-            if (strcmp(props[i].layerName, name) == 0) found = 1;
-    free(props);
-    return found;
-}
 
-static int has_layer_extension(const char *layer, const char *extension)
-{
-    uint32_t n = 0, i;
-    int found = 0;
-    VkExtensionProperties *props;
-    if (vkEnumerateInstanceExtensionProperties(layer, &n, NULL) != VK_SUCCESS || n == 0) return 0;
-    props = xcalloc(n, sizeof *props);
-    if (vkEnumerateInstanceExtensionProperties(layer, &n, props) == VK_SUCCESS)
-        for (i = 0; i < n; i++)
-            if (strcmp(props[i].extensionName, extension) == 0) found = 1;
-    free(props);
-    return found;
-}
 
 static void create_instance(void)
 {
@@ -412,9 +382,9 @@ static void create_instance(void)
     PFN_vkCreateDebugUtilsMessengerEXT create;
     int sync;
 
-    g.validation = has_layer(layers[0]);
+    g.validation = vku_has_layer(layers[0]);
     report(g.validation, "VK_LAYER_KHRONOS_validation is installed", "the layer is missing");
-    sync = g.validation && has_layer_extension(layers[0], VK_EXT_VALIDATION_FEATURES_EXTENSION_NAME);
+    sync = g.validation && vku_has_layer_extension(layers[0], VK_EXT_VALIDATION_FEATURES_EXTENSION_NAME);
     report(sync, "synchronization validation is available", "the layer lacks VK_EXT_validation_features");
 
     memset(&app, 0, sizeof app);
@@ -532,107 +502,26 @@ static void create_device(void)
     VK_OK(vkCreateCommandPool(g.device, &pool, NULL, &g.pool));
 }
 
-static uint32_t memory_type(uint32_t bits, VkMemoryPropertyFlags want)
-{
-    uint32_t i;
-    for (i = 0; i < g.memory.memoryTypeCount; i++)
-        if ((bits & (1u << i)) && (g.memory.memoryTypes[i].propertyFlags & want) == want) return i;
-    fatal("no suitable memory type", VK_ERROR_OUT_OF_DEVICE_MEMORY);
-    return 0;
-}
 
-typedef struct {
-    VkImage image;
-    VkDeviceMemory memory;
-    VkImageView view;
-} Image;
-
-typedef struct {
-    VkBuffer buffer;
-    VkDeviceMemory memory;
-    void *mapped;
-} Buffer;
-
+/* The shared helpers (vkutil.c) on this program's device; a failure is fatal. */
 static void image_create(Image *img, VkFormat format, uint32_t w, uint32_t h, VkImageUsageFlags usage,
                          VkImageAspectFlags aspect)
 {
-    VkImageCreateInfo info;
-    VkMemoryRequirements req;
-    VkMemoryAllocateInfo alloc;
-    VkImageViewCreateInfo view;
-
-    memset(&info, 0, sizeof info);
-    info.sType = VK_STRUCTURE_TYPE_IMAGE_CREATE_INFO;
-    info.imageType = VK_IMAGE_TYPE_2D;
-    info.format = format;
-    info.extent.width = w;
-    info.extent.height = h;
-    info.extent.depth = 1;
-    info.mipLevels = 1;
-    info.arrayLayers = 1;
-    info.samples = VK_SAMPLE_COUNT_1_BIT;
-    info.tiling = VK_IMAGE_TILING_OPTIMAL;
-    info.usage = usage;
-    info.sharingMode = VK_SHARING_MODE_EXCLUSIVE;
-    info.initialLayout = VK_IMAGE_LAYOUT_UNDEFINED;
-    VK_OK(vkCreateImage(g.device, &info, NULL, &img->image));
-    vkGetImageMemoryRequirements(g.device, img->image, &req);
-    memset(&alloc, 0, sizeof alloc);
-    alloc.sType = VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO;
-    alloc.allocationSize = req.size;
-    alloc.memoryTypeIndex = memory_type(req.memoryTypeBits, VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT);
-    VK_OK(vkAllocateMemory(g.device, &alloc, NULL, &img->memory));
-    VK_OK(vkBindImageMemory(g.device, img->image, img->memory, 0));
-
-    memset(&view, 0, sizeof view);
-    view.sType = VK_STRUCTURE_TYPE_IMAGE_VIEW_CREATE_INFO;
-    view.image = img->image;
-    view.viewType = VK_IMAGE_VIEW_TYPE_2D;
-    view.format = format;
-    view.subresourceRange.aspectMask = aspect;
-    view.subresourceRange.levelCount = 1;
-    view.subresourceRange.layerCount = 1;
-    VK_OK(vkCreateImageView(g.device, &view, NULL, &img->view));
+    VK_OK(vku_image_create(g.device, &g.memory, img, format, w, h, usage, aspect));
 }
 
-static void image_destroy(Image *img)
-{
-    vkDestroyImageView(g.device, img->view, NULL);
-    vkDestroyImage(g.device, img->image, NULL);
-    vkFreeMemory(g.device, img->memory, NULL);
-    memset(img, 0, sizeof *img);
-}
+static void image_destroy(Image *img) { vku_image_destroy(g.device, img); }
 
 static void buffer_create(Buffer *b, VkDeviceSize size, VkBufferUsageFlags usage)
 {
-    VkBufferCreateInfo info;
-    VkMemoryRequirements req;
-    VkMemoryAllocateInfo alloc;
-    memset(&info, 0, sizeof info);
-    info.sType = VK_STRUCTURE_TYPE_BUFFER_CREATE_INFO;
-    info.size = size;
-    info.usage = usage;
-    info.sharingMode = VK_SHARING_MODE_EXCLUSIVE;
-    VK_OK(vkCreateBuffer(g.device, &info, NULL, &b->buffer));
-    vkGetBufferMemoryRequirements(g.device, b->buffer, &req);
-    memset(&alloc, 0, sizeof alloc);
-    alloc.sType = VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO;
-    alloc.allocationSize = req.size;
-    alloc.memoryTypeIndex =
-        memory_type(req.memoryTypeBits, VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT);
-    VK_OK(vkAllocateMemory(g.device, &alloc, NULL, &b->memory));
-    VK_OK(vkBindBufferMemory(g.device, b->buffer, b->memory, 0));
-    VK_OK(vkMapMemory(g.device, b->memory, 0, VK_WHOLE_SIZE, 0, &b->mapped));
+    VK_OK(vku_buffer_create(g.device, &g.memory, b, size, usage));
 }
 
-static void buffer_destroy(Buffer *b)
-{
-    if (!b->buffer) return;
-    vkUnmapMemory(g.device, b->memory);
-    vkDestroyBuffer(g.device, b->buffer, NULL);
-    vkFreeMemory(g.device, b->memory, NULL);
-    memset(b, 0, sizeof *b);
-}
+static void buffer_destroy(Buffer *b) { vku_buffer_destroy(g.device, b); }
+
+
+
+
 
 static VkImageMemoryBarrier2 image_barrier(VkImage image, VkImageAspectFlags aspect, VkImageLayout from, VkImageLayout to,
                                            VkPipelineStageFlags2 src_stage, VkAccessFlags2 src_access,
@@ -1858,7 +1747,7 @@ static void fill_engine_handles(AO_DESC *d)
     d->m_pDevice = g.device;
     d->m_pQueue = g.queue;
     d->m_QueueFamilyIndex = g.family;
-    d->m_EnableVerboseLogging = env_flag("AO_ENGINE_VERBOSE");
+    d->m_EnableVerboseLogging = vku_env_flag("AO_ENGINE_VERBOSE");
 }
 
 /* The desc fields a Resize depends on, from the schedule's configuration. */

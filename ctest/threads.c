@@ -28,6 +28,7 @@
 #define _POSIX_C_SOURCE 200112L /* setenv, alarm */
 
 #include "AMD_AO.h"
+#include "vkutil.h"
 
 #include <math.h>
 #include <pthread.h>
@@ -439,103 +440,27 @@ static void destroy_gpu(void)
     pthread_mutex_destroy(&g.queue_lock);
 }
 
-static uint32_t memory_type(uint32_t bits, VkMemoryPropertyFlags want)
-{
-    uint32_t i;
-    for (i = 0; i < g.memory.memoryTypeCount; i++)
-        if ((bits & (1u << i)) && (g.memory.memoryTypes[i].propertyFlags & want) == want) return i;
-    fatal("no suitable memory type", VK_ERROR_OUT_OF_DEVICE_MEMORY);
-    return 0;
-}
 
-static VkDeviceMemory bind_memory(VkMemoryRequirements req, VkMemoryPropertyFlags want)
-{
-    VkMemoryAllocateInfo alloc;
-    VkDeviceMemory memory;
-    memset(&alloc, 0, sizeof alloc);
-    alloc.sType = VK_STRUCTURE_TYPE_MEMORY_ALLOCATE_INFO;
-    alloc.allocationSize = req.size;
-    alloc.memoryTypeIndex = memory_type(req.memoryTypeBits, want);
-    VK_OK(vkAllocateMemory(g.device, &alloc, NULL, &memory));
-    return memory;
-}
 
-typedef struct {
-    VkImage image;
-    VkDeviceMemory memory;
-    VkImageView view;
-} Image;
-
-typedef struct {
-    VkBuffer buffer;
-    VkDeviceMemory memory;
-    void *mapped;
-} Buffer;
-
+/* The shared helpers (vkutil.c) on this program's device; a failure is fatal. */
 static void image_create(Image *img, VkFormat format, uint32_t w, uint32_t h, VkImageUsageFlags usage,
                          VkImageAspectFlags aspect)
 {
-    VkImageCreateInfo info;
-    VkMemoryRequirements req;
-    VkImageViewCreateInfo view;
-    memset(&info, 0, sizeof info);
-    info.sType = VK_STRUCTURE_TYPE_IMAGE_CREATE_INFO;
-    info.imageType = VK_IMAGE_TYPE_2D;
-    info.format = format;
-    info.extent.width = w;
-    info.extent.height = h;
-    info.extent.depth = 1;
-    info.mipLevels = 1;
-    info.arrayLayers = 1;
-    info.samples = VK_SAMPLE_COUNT_1_BIT;
-    info.tiling = VK_IMAGE_TILING_OPTIMAL;
-    info.usage = usage;
-    info.sharingMode = VK_SHARING_MODE_EXCLUSIVE;
-    info.initialLayout = VK_IMAGE_LAYOUT_UNDEFINED;
-    VK_OK(vkCreateImage(g.device, &info, NULL, &img->image));
-    vkGetImageMemoryRequirements(g.device, img->image, &req);
-    img->memory = bind_memory(req, VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT);
-    VK_OK(vkBindImageMemory(g.device, img->image, img->memory, 0));
-    memset(&view, 0, sizeof view);
-    view.sType = VK_STRUCTURE_TYPE_IMAGE_VIEW_CREATE_INFO;
-    view.image = img->image;
-    view.viewType = VK_IMAGE_VIEW_TYPE_2D;
-    view.format = format;
-    view.subresourceRange.aspectMask = aspect;
-    view.subresourceRange.levelCount = 1;
-    view.subresourceRange.layerCount = 1;
-    VK_OK(vkCreateImageView(g.device, &view, NULL, &img->view));
+    VK_OK(vku_image_create(g.device, &g.memory, img, format, w, h, usage, aspect));
 }
 
-static void image_destroy(Image *img)
-{
-    vkDestroyImageView(g.device, img->view, NULL);
-    vkDestroyImage(g.device, img->image, NULL);
-    vkFreeMemory(g.device, img->memory, NULL);
-}
+static void image_destroy(Image *img) { vku_image_destroy(g.device, img); }
 
 static void buffer_create(Buffer *b, VkDeviceSize size, VkBufferUsageFlags usage)
 {
-    VkBufferCreateInfo info;
-    VkMemoryRequirements req;
-    memset(&info, 0, sizeof info);
-    info.sType = VK_STRUCTURE_TYPE_BUFFER_CREATE_INFO;
-    info.size = size;
-    info.usage = usage;
-    info.sharingMode = VK_SHARING_MODE_EXCLUSIVE;
-    VK_OK(vkCreateBuffer(g.device, &info, NULL, &b->buffer));
-    vkGetBufferMemoryRequirements(g.device, b->buffer, &req);
-    b->memory = bind_memory(req, VK_MEMORY_PROPERTY_HOST_VISIBLE_BIT | VK_MEMORY_PROPERTY_HOST_COHERENT_BIT);
-    VK_OK(vkBindBufferMemory(g.device, b->buffer, b->memory, 0));
-    VK_OK(vkMapMemory(g.device, b->memory, 0, VK_WHOLE_SIZE, 0, &b->mapped));
+    VK_OK(vku_buffer_create(g.device, &g.memory, b, size, usage));
 }
 
-static void buffer_destroy(Buffer *b)
-{
-    vkUnmapMemory(g.device, b->memory);
-    vkDestroyBuffer(g.device, b->buffer, NULL);
-    vkFreeMemory(g.device, b->memory, NULL);
-}
+static void buffer_destroy(Buffer *b) { vku_buffer_destroy(g.device, b); }
+
+
+
+
 
 static void image_barrier(VkCommandBuffer cmd, VkImage image, VkImageAspectFlags aspect, VkImageLayout from,
                           VkImageLayout to, VkAccessFlags src_access, VkAccessFlags dst_access,
