@@ -209,6 +209,26 @@ typedef uint32_t AO_DEPTH_CONVENTION;
 #endif // __STDC_VERSION__ >= 202311L
 #endif // __cplusplus
 
+// The camera's projection.
+enum AO_PROJECTION
+#if defined(__cplusplus) || __STDC_VERSION__ >= 202311L
+  : uint32_t
+#endif // defined(__cplusplus) || __STDC_VERSION__ >= 202311L
+ {
+  // Perspective (AMD's): m_Fov is the vertical field of view in radians.
+  AO_PROJECTION_PERSPECTIVE = 0,
+  // Orthographic: m_Fov is the view volume's full height in view-space units (its width is
+  // m_Fov * m_Aspect); depth is linear between the near and far planes.
+  AO_PROJECTION_ORTHOGRAPHIC = 1,
+};
+#ifndef __cplusplus
+#if __STDC_VERSION__ >= 202311L
+typedef enum AO_PROJECTION AO_PROJECTION;
+#else
+typedef uint32_t AO_PROJECTION;
+#endif // __STDC_VERSION__ >= 202311L
+#endif // __cplusplus
+
 // Named parameter sets for AO_ApplyPreset. AMD_DEFAULT is AO_GetDefaultDesc's (AMD's values);
 // LOW..ULTRA are 8/16/24/32 valleys with layer 0's radii, fade, intensity and power tuned
 // against ray-traced ground truth (examples/tune.rs, docs/tradeoff/tune.md), and the exact FOV.
@@ -379,6 +399,8 @@ typedef struct {
   // Standard (0 near, 1 far) or reversed (1 near, 0 far) depth. m_Camera.m_FarPlane may be
   // +INFINITY for an infinite projection with either.
   AO_DEPTH_CONVENTION m_DepthConvention;
+  // Perspective or orthographic (then m_Camera.m_Fov is the view height, not an angle).
+  AO_PROJECTION m_Projection;
   // AO_UPSAMPLE_MODE for scaled layers (default AMD's point upsample).
   AO_UPSAMPLE_MODE m_UpsampleMode;
   // Channels written: R=1 G=2 B=4 A=8; 0 means all four (AMD: a NULL blend state, D3D's

@@ -35,6 +35,9 @@ uint pattern_rotation(uvec2 pixel, uint factor, uint slice) {
 // reversed, 1 at the near plane, 0 at the far plane. (If/else, not ?: on the constant: llvmpipe
 // miscompiles selects on specialization constants.)
 layout(constant_id = 10) const bool REVERSED_DEPTH = false;
+// The projection (m_Projection): false: perspective; true: orthographic, depth linear between
+// the planes (z = q_times_near + q * d) and xy = ndc times the view volume's half extents.
+layout(constant_id = 11) const bool ORTHOGRAPHIC = false;
 
 // Standard: NaN and >= 1 become 1 (the far plane), < 0 becomes 0 (src/hdao.rs sanitize_depth).
 // Reversed: NaN and <= 0 become 0 (the far plane), > 1 becomes 1.
@@ -56,6 +59,10 @@ bool is_sky(float d) {
 // Standard: z = Q * n / (Q - d). Reversed: z = Q * n / (Q - 1 + d), with q = Q - 1 passed
 // (src/hdao.rs CameraConstants). An infinite far plane is Q = 1.
 float view_z(float d, float q, float q_times_near) {
+    if (ORTHOGRAPHIC) {
+        precise float z = q_times_near + q * d;
+        return z;
+    }
     if (REVERSED_DEPTH) {
         return q_times_near / (q + d);
     }
@@ -67,6 +74,11 @@ float view_z(float d, float q, float q_times_near) {
 vec2 view_xy(ivec2 p, float z, vec2 rcp2_size, float tan_h, float tan_v) {
     precise float ndc_x = (float(p.x) + 0.5) * rcp2_size.x - 1.0;
     precise float ndc_y = (float(p.y) + 0.5) * rcp2_size.y - 1.0;
+    if (ORTHOGRAPHIC) {
+        precise float ox = ndc_x * tan_h;
+        precise float oy = ndc_y * (-tan_v);
+        return vec2(ox, oy);
+    }
     precise float x = (ndc_x * z) * tan_h;
     precise float y = (ndc_y * z) * (-tan_v);
     return vec2(x, y);

@@ -450,7 +450,7 @@ fn classify_spec(l: &LayerPlan, normals: bool) -> SpecKey {
         k.push((3, l.config.factor));
         k.push((4, scaled(l) as u32));
     }
-    with_depth_spec(k, l.reversed)
+    with_depth_spec(k, (l.reversed, l.ortho))
 }
 
 fn ao_spec(l: &LayerPlan, normals: bool) -> SpecKey {
@@ -459,7 +459,7 @@ fn ao_spec(l: &LayerPlan, normals: bool) -> SpecKey {
         k.push((3, l.config.factor));
         k.push((4, scaled(l) as u32));
     }
-    with_depth_spec(k, l.reversed)
+    with_depth_spec(k, (l.reversed, l.ortho))
 }
 
 /// AO_TIMINGS from the 8 timestamp points of a frame (`ms(a, b)`: milliseconds from point a to
@@ -484,23 +484,26 @@ fn scaled(l: &LayerPlan) -> bool {
 
 /// Reversed depth is specialization constant 10 of every pass that reads depth (absent for
 /// the standard convention, so its pipelines keep their keys).
-fn with_depth_spec(mut k: SpecKey, reversed: bool) -> SpecKey {
+fn with_depth_spec(mut k: SpecKey, (reversed, ortho): (bool, bool)) -> SpecKey {
     if reversed {
         k.push((10, 1));
+    }
+    if ortho {
+        k.push((11, 1));
     }
     k
 }
 
 fn pre_spec(l: &LayerPlan) -> SpecKey {
-    with_depth_spec(vec![(0, l.config.factor), (1, scaled(l) as u32)], l.reversed)
+    with_depth_spec(vec![(0, l.config.factor), (1, scaled(l) as u32)], (l.reversed, l.ortho))
 }
 
-fn blur_spec(radius: u32, horizontal: bool, reversed: bool) -> SpecKey {
-    with_depth_spec(vec![(0, radius), (1, horizontal as u32)], reversed)
+fn blur_spec(radius: u32, horizontal: bool, depth: (bool, bool)) -> SpecKey {
+    with_depth_spec(vec![(0, radius), (1, horizontal as u32)], depth)
 }
 
 fn upsample_spec(plan: &Plan) -> SpecKey {
-    with_depth_spec(vec![(0, (plan.upsample_mode == UpsampleMode::Bilateral) as u32)], plan.config.reversed)
+    with_depth_spec(vec![(0, (plan.upsample_mode == UpsampleMode::Bilateral) as u32)], (plan.config.reversed, plan.config.ortho))
 }
 
 fn active_mask(plan: &Plan) -> u32 {
@@ -1055,8 +1058,8 @@ impl Context {
                 add(6, &mut k.upsample, upsample_spec(plan), report)?;
             }
             if let Some(r) = l.own_blur {
-                add(8, &mut k.blur, blur_spec(r, true, plan.config.reversed), report)?;
-                add(8, &mut k.blur, blur_spec(r, false, plan.config.reversed), report)?;
+                add(8, &mut k.blur, blur_spec(r, true, (plan.config.reversed, plan.config.ortho)), report)?;
+                add(8, &mut k.blur, blur_spec(r, false, (plan.config.reversed, plan.config.ortho)), report)?;
                 add(14, &mut k.blur_flags, vec![], report)?;
                 add(15, &mut k.blur_list, vec![], report)?;
             }
@@ -1065,8 +1068,8 @@ impl Context {
             add(7, &mut k.combine, vec![(0, active_mask(plan))], report)?;
         }
         if let Some((r, _)) = plan.combined_blur {
-            add(8, &mut k.blur, blur_spec(r, true, plan.config.reversed), report)?;
-            add(8, &mut k.blur, blur_spec(r, false, plan.config.reversed), report)?;
+            add(8, &mut k.blur, blur_spec(r, true, (plan.config.reversed, plan.config.ortho)), report)?;
+            add(8, &mut k.blur, blur_spec(r, false, (plan.config.reversed, plan.config.ortho)), report)?;
             add(14, &mut k.blur_flags, vec![], report)?;
             add(15, &mut k.blur_list, vec![], report)?;
         }
@@ -1380,7 +1383,7 @@ impl Context {
         let gpu = &self.gpu;
         let d = &gpu.device;
         let cmd = f.cmd;
-        let cam = CameraConstants::with_depth(&s.camera, s.fov_mode, s.config.reversed);
+        let cam = CameraConstants::with_projection(&s.camera, s.fov_mode, s.config.reversed, s.config.ortho);
         let patterns = self.patterns.as_ref().map(|p| p.set);
         let (w, h) = (s.config.width, s.config.height);
         let groups = |n: u32, g: u32| n.div_ceil(g);
@@ -1637,9 +1640,9 @@ impl Context {
             k.blur_list.dispatch(gpu, cmd, &vec![], input, sets.list, None, push_bytes(&blocks), [bx, by]);
             indirect_barrier();
             let push = BlurPush { size: [w, h], q: cam.q, q_times_near: cam.q_times_near, threshold };
-            k.blur.dispatch_indirect(gpu, cmd, &blur_spec(radius, true, plan.config.reversed), input, sets.h, None, push_bytes(&push), list);
+            k.blur.dispatch_indirect(gpu, cmd, &blur_spec(radius, true, (plan.config.reversed, plan.config.ortho)), input, sets.h, None, push_bytes(&push), list);
             compute_barrier();
-            k.blur.dispatch_indirect(gpu, cmd, &blur_spec(radius, false, plan.config.reversed), input, sets.v, None, push_bytes(&push), list);
+            k.blur.dispatch_indirect(gpu, cmd, &blur_spec(radius, false, (plan.config.reversed, plan.config.ortho)), input, sets.v, None, push_bytes(&push), list);
             compute_barrier();
         };
         for (lp, lr) in plan.layers.iter().zip(&sz.layers) {
@@ -1722,7 +1725,7 @@ impl Context {
                 }
             }
             let push = crate::capture::CapturePush { size: [w, h], pow_intensity: pow, normals: s.config.normals as u32 };
-            let camera = CameraConstants::with_depth(&s.camera, s.fov_mode, s.config.reversed);
+            let camera = CameraConstants::with_projection(&s.camera, s.fov_mode, s.config.reversed, s.config.ortho);
             if let Some(c) = self.capture.as_mut() {
                 if let Err(e) = c.record(&self.gpu, cmd, input, self.sampler, view, push, text, camera) {
                     crate::log::emit(&format!("AO_Render: capture skipped: {e}"));

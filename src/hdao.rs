@@ -143,6 +143,24 @@ impl CameraConstants {
     /// With the depth convention: `reversed` passes `q = Q − 1` (the shaders then compute
     /// `z = Q·n / (q + d)`, i.e. `Q·n / (Q − 1 + d)`); an infinite far plane has Q = 1.
     pub fn with_depth(camera: &Camera, mode: FovMode, reversed: bool) -> Self {
+        Self::with_projection(camera, mode, reversed, false)
+    }
+
+    /// Orthographic (`ortho`): the shaders compute `z = q_times_near + q·d` with
+    /// `q_times_near = n, q = f − n` (reversed: `f` and `−(f − n)`), and `x = ndc_x·tan_h`,
+    /// `y = −ndc_y·tan_v` with `tan_h`, `tan_v` the view volume's half width and half height
+    /// (`m_Fov` is its height).
+    pub fn with_projection(camera: &Camera, mode: FovMode, reversed: bool, ortho: bool) -> Self {
+        if ortho {
+            let (near, far) = (camera.near as f64, camera.far as f64);
+            let half_h = camera.fov as f64 * 0.5;
+            return CameraConstants {
+                q: if reversed { -(far - near) } else { far - near } as f32,
+                q_times_near: if reversed { far } else { near } as f32,
+                tan_half_fov_h: (half_h * camera.aspect as f64) as f32,
+                tan_half_fov_v: half_h as f32,
+            };
+        }
         let fov = camera.fov as f64;
         let aspect = camera.aspect as f64;
         let near = camera.near as f64;

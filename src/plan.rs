@@ -47,6 +47,8 @@ pub struct LayerPlan {
     pub own_blur: Option<u32>,
     /// Reversed depth (the plan's m_DepthConvention; a specialization of its passes).
     pub reversed: bool,
+    /// Orthographic projection (m_Projection; a specialization of its passes).
+    pub ortho: bool,
 }
 
 impl LayerPlan {
@@ -91,6 +93,7 @@ impl Plan {
                     upsample: geom.scaled != full,
                     own_blur: if separate { c.blur } else { None },
                     reversed: config.reversed,
+                    ortho: config.ortho,
                 }
             })
             .collect();
@@ -169,7 +172,7 @@ mod tests {
     }
 
     fn config(layers: [Option<LayerConfig>; 3]) -> Config {
-        Config { width: 1920, height: 1080, normals: false, layers, upsample: UpsampleMode::Point, reversed: false }
+        Config { width: 1920, height: 1080, normals: false, layers, upsample: UpsampleMode::Point, reversed: false, ortho: false }
     }
 
     #[test]

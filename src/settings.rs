@@ -41,6 +41,7 @@ pub fn default_desc() -> AO_DESC {
         m_NormalDecode: AO_NORMAL_DECODE::AO_NORMAL_DECODE_AMD as u32,
         m_FovMode: AO_FOV_MODE::AO_FOV_MODE_AMD as u32,
         m_DepthConvention: AO_DEPTH_CONVENTION::AO_DEPTH_CONVENTION_STANDARD as u32,
+        m_Projection: AO_PROJECTION::AO_PROJECTION_PERSPECTIVE as u32,
         m_UpsampleMode: AO_UPSAMPLE_MODE::AO_UPSAMPLE_MODE_POINT as u32,
         m_OutputChannelsFlag: 0xF,
         m_EnableVerboseLogging: false,
@@ -115,6 +116,8 @@ pub struct Config {
     pub upsample: UpsampleMode,
     /// Reversed depth (m_DepthConvention): a specialization of every pass that reads depth.
     pub reversed: bool,
+    /// Orthographic projection (m_Projection): also a specialization of those passes.
+    pub ortho: bool,
 }
 
 impl Config {
@@ -231,14 +234,23 @@ impl Settings {
         }
 
         let cam = &desc.m_Camera;
+        let ortho = match desc.m_Projection {
+            0 => false,
+            1 => true,
+            v => return Err(AoError::invalid_argument(format!("m_Projection {v} is not an AO_PROJECTION"))),
+        };
         let fov = positive("m_Camera.m_Fov", cam.m_Fov)?;
-        if fov >= std::f32::consts::PI {
+        if !ortho && fov >= std::f32::consts::PI {
             return Err(AoError::invalid_argument(format!("m_Camera.m_Fov is {fov} rad; must be < pi")));
         }
         let aspect = positive("m_Camera.m_Aspect", cam.m_Aspect)?;
         let near = positive("m_Camera.m_NearPlane", cam.m_NearPlane)?;
-        // +INFINITY: an infinite projection (Q = 1).
-        let far = if cam.m_FarPlane == f32::INFINITY { f32::INFINITY } else { positive("m_Camera.m_FarPlane", cam.m_FarPlane)? };
+        // +INFINITY: an infinite projection (Q = 1); not for an orthographic one.
+        let far = if cam.m_FarPlane == f32::INFINITY && !ortho {
+            f32::INFINITY
+        } else {
+            positive("m_Camera.m_FarPlane", cam.m_FarPlane)?
+        };
         if far <= near {
             return Err(AoError::invalid_argument(format!(
                 "m_Camera.m_FarPlane ({far}) must be > m_NearPlane ({near})"
@@ -254,7 +266,7 @@ impl Settings {
             1 => FovMode::Exact,
             v => return Err(AoError::invalid_argument(format!("m_FovMode {v} is not an AO_FOV_MODE"))),
         };
-        if fov_mode == FovMode::Amd && fov * 0.5 * aspect >= std::f32::consts::FRAC_PI_2 {
+        if !ortho && fov_mode == FovMode::Amd && fov * 0.5 * aspect >= std::f32::consts::FRAC_PI_2 {
             return Err(AoError::invalid_argument(format!(
                 "AMD's tan(m_Fov * 0.5 * m_Aspect) is undefined for fov {fov} and aspect {aspect}; use AO_FOV_MODE_EXACT"
             )));
@@ -311,7 +323,7 @@ impl Settings {
             thresholds[i] = t;
         }
         Ok(Settings {
-            config: Config { width: w, height: h, normals, layers, upsample, reversed },
+            config: Config { width: w, height: h, normals, layers, upsample, reversed, ortho },
             camera: Camera { fov, aspect, near, far },
             fov_mode,
             decode,
@@ -354,6 +366,8 @@ mod tests {
             ("far<near", Box::new(|d| d.m_Camera.m_FarPlane = 0.05), AO_RETURN_CODE_INVALID_ARGUMENT),
             ("-inf far", Box::new(|d| d.m_Camera.m_FarPlane = f32::NEG_INFINITY), AO_RETURN_CODE_INVALID_ARGUMENT),
             ("depth convention 2", Box::new(|d| d.m_DepthConvention = 2), AO_RETURN_CODE_INVALID_ARGUMENT),
+            ("projection 2", Box::new(|d| d.m_Projection = 2), AO_RETURN_CODE_INVALID_ARGUMENT),
+            ("ortho inf far", Box::new(|d| { d.m_Projection = 1; d.m_Camera.m_FarPlane = f32::INFINITY }), AO_RETURN_CODE_INVALID_ARGUMENT),
             ("neg aspect", Box::new(|d| d.m_Camera.m_Aspect = -1.0), AO_RETURN_CODE_INVALID_ARGUMENT),
             ("sample 4", Box::new(|d| d.m_SampleCount[0] = 4), AO_RETURN_CODE_INVALID_ARGUMENT),
             ("normal 2", Box::new(|d| d.m_NormalOption = 2), AO_RETURN_CODE_INVALID_ARGUMENT),

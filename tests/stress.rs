@@ -205,3 +205,83 @@ fn reversed_and_infinite_depth_match_standard() {
     r.desc.m_Camera.m_FarPlane = cam.far;
     assert_eq!(AO_GetValidationMessageCount(), 0);
 }
+
+/// m_Projection ORTHOGRAPHIC (m_Fov = the view height): depth linear between the planes, xy
+/// from the pixel alone. Closed forms on analytic ortho depth: a plane facing the camera and a
+/// tilted plane are unoccluded (≥ 254/255), a concave V crease is occluded at its fold and
+/// near it on both sides, nearly symmetrically, sky is 1; reversed depth gives the same AO (within 2/255).
+#[test]
+fn orthographic_projection_closed_forms() {
+    let _g = GPU.lock().unwrap_or_else(|e| e.into_inner());
+    let mut r = HostRunner::new(true).expect("init");
+    let scene = scenes::render(SceneKind::Room, 64, 64);
+    r.run(&scene, &RunConfig::new(16, None)).expect("configure");
+    let (w, h) = (192u32, 96u32);
+    let (near, far, height) = (0.1f64, 100.0f64, 4.0f64);
+    let aspect = w as f64 / h as f64;
+    r.desc.m_Projection = AO_PROJECTION::AO_PROJECTION_ORTHOGRAPHIC as u32;
+    r.desc.m_Camera.m_Fov = height as f32;
+    r.desc.m_Camera.m_Aspect = aspect as f32;
+    r.desc.m_Camera.m_NearPlane = near as f32;
+    r.desc.m_Camera.m_FarPlane = far as f32;
+    // View x of a pixel column; three regions side by side: a plane facing the camera (z = 5),
+    // a tilted plane (z = 5 + 0.5 x), a concave V crease folded at its centre (z = 6 − 1.5|x − xc|);
+    // the top 8 rows are sky.
+    let xv = |px: u32| ((px as f64 + 0.5) * 2.0 / w as f64 - 1.0) * height * 0.5 * aspect;
+    let third = w / 3;
+    let xc = xv(2 * third + third / 2);
+    let z_of = |px: u32| -> f64 {
+        match px / third {
+            0 => 5.0,
+            1 => 5.0 + 0.5 * xv(px),
+            _ => 6.0 - 1.5 * (xv(px) - xc).abs(),
+        }
+    };
+    let mut standard = vec![1.0f32; (w * h) as usize];
+    let mut reversed = vec![0.0f32; (w * h) as usize];
+    for y in 8..h {
+        for x in 0..w {
+            let z = z_of(x);
+            standard[(y * w + x) as usize] = ((z - near) / (far - near)) as f32;
+            reversed[(y * w + x) as usize] = ((far - z) / (far - near)) as f32;
+        }
+    }
+    let (rc, out) = render(&mut r, w, h, &standard, None);
+    assert_eq!(rc, Rc::AO_RETURN_CODE_SUCCESS);
+    check_output("orthographic", &out);
+    let at = |x: u32, y: u32| out[(y * w + x) as usize];
+    for y in 0..8 {
+        for x in 0..w {
+            assert_eq!(at(x, y), 1.0, "sky at ({x}, {y})");
+        }
+    }
+    // Away from the region borders (the taps reach ~14 pixels).
+    for y in 30..h - 20 {
+        for x in 20..third - 20 {
+            assert!(at(x, y) >= 254.0 / 255.0, "the facing plane at ({x}, {y}): {}", at(x, y));
+        }
+        for x in third + 20..2 * third - 20 {
+            assert!(at(x, y) >= 254.0 / 255.0, "the tilted plane at ({x}, {y}): {}", at(x, y));
+        }
+    }
+    let fold = 2 * third + third / 2;
+    let y = h / 2 + 10;
+    assert!(at(fold, y) < 0.9, "the crease's fold is occluded: {}", at(fold, y));
+    // Nearly symmetric: AMD's tap set is mirror-symmetric in x but for one pair, (9, 6).
+    for d in 1..12u32 {
+        let (a, b) = (at(fold - d, y), at(fold + d, y));
+        assert!((a - b).abs() <= 16.0 / 255.0, "the crease is symmetric: {a} at -{d}, {b} at +{d}");
+        if d <= 2 {
+            assert!(a < 0.9 && b < 0.9, "the crease is occluded next to its fold: {a} at -{d}, {b} at +{d}");
+        }
+    }
+    r.desc.m_DepthConvention = AO_DEPTH_CONVENTION::AO_DEPTH_CONVENTION_REVERSED as u32;
+    let (rc, rev) = render(&mut r, w, h, &reversed, None);
+    assert_eq!(rc, Rc::AO_RETURN_CODE_SUCCESS);
+    let worst = rev.iter().zip(&out).map(|(a, b)| (a - b).abs()).fold(0.0f32, f32::max);
+    eprintln!("orthographic: fold {:.3}, reversed against standard max |delta| {:.2}/255", at(fold, y), worst * 255.0);
+    assert!(worst <= 2.0 / 255.0 + 1e-6, "reversed orthographic depth: {:.2}/255", worst * 255.0);
+    r.desc.m_DepthConvention = AO_DEPTH_CONVENTION::AO_DEPTH_CONVENTION_STANDARD as u32;
+    r.desc.m_Projection = AO_PROJECTION::AO_PROJECTION_PERSPECTIVE as u32;
+    assert_eq!(AO_GetValidationMessageCount(), 0);
+}

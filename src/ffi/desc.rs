@@ -155,6 +155,17 @@ pub enum AO_PRESET {
     AO_PRESET_ULTRA = 4,
 }
 
+/// The camera's projection.
+#[repr(u32)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum AO_PROJECTION {
+    /// Perspective (AMD's): m_Fov is the vertical field of view in radians.
+    AO_PROJECTION_PERSPECTIVE = 0,
+    /// Orthographic: m_Fov is the view volume's full height in view-space units (its width is
+    /// m_Fov * m_Aspect); depth is linear between the near and far planes.
+    AO_PROJECTION_ORTHOGRAPHIC = 1,
+}
+
 /// Which end of the hardware depth range is the near plane.
 #[repr(u32)]
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -206,6 +217,7 @@ pub type AO_NORMAL_OPTION_RAW = u32;
 pub type AO_NORMAL_DECODE_RAW = u32;
 pub type AO_FOV_MODE_RAW = u32;
 pub type AO_DEPTH_CONVENTION_RAW = u32;
+pub type AO_PROJECTION_RAW = u32;
 pub type AO_UPSAMPLE_MODE_RAW = u32;
 pub type AO_BILATERAL_BLUR_RADIUS_RAW = i32;
 
@@ -324,6 +336,8 @@ pub struct AO_DESC {
     /// Standard (0 near, 1 far) or reversed (1 near, 0 far) depth. m_Camera.m_FarPlane may be
     /// +INFINITY for an infinite projection with either.
     pub m_DepthConvention: AO_DEPTH_CONVENTION_RAW,
+    /// Perspective or orthographic (then m_Camera.m_Fov is the view height, not an angle).
+    pub m_Projection: AO_PROJECTION_RAW,
     /// AO_UPSAMPLE_MODE for scaled layers (default AMD's point upsample).
     pub m_UpsampleMode: AO_UPSAMPLE_MODE_RAW,
     /// Channels written: R=1 G=2 B=4 A=8; 0 means all four (AMD: a NULL blend state, D3D's
