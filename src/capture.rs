@@ -44,7 +44,35 @@ struct Pending {
     height: u32,
     normals: bool,
     desc_text: String,
-    camera: CameraConstants,
+    depth: DepthModel,
+}
+
+/// How the capture turns its raw depth into view z for `depth.png`: the frame's camera
+/// constants, depth convention and projection.
+#[derive(Clone, Copy, Debug)]
+pub struct DepthModel {
+    pub camera: CameraConstants,
+    pub reversed: bool,
+    pub ortho: bool,
+}
+
+impl DepthModel {
+    /// View z of hardware depth `d`, or None for sky (as the shaders decide it).
+    fn view_z(&self, d: f32) -> Option<f32> {
+        let sky = if self.reversed { !(d > 0.0) } else { !(d < 1.0) };
+        if sky {
+            return None;
+        }
+        let d = d.clamp(0.0, 1.0);
+        let c = &self.camera;
+        Some(if self.ortho {
+            c.q_times_near + c.q * d
+        } else if self.reversed {
+            c.q_times_near / (c.q + d)
+        } else {
+            c.q_times_near / (c.q - d)
+        })
+    }
 }
 
 /// The capture pass and the captures in flight. Created at the first capture.
@@ -128,7 +156,7 @@ impl Capture {
         ao_view: vk::ImageView,
         push: CapturePush,
         desc_text: String,
-        camera: CameraConstants,
+        depth: DepthModel,
     ) -> AoResult<()> {
         if self.pending.len() as u32 >= MAX_PENDING {
             return Err(AoError::new(
@@ -194,7 +222,7 @@ impl Capture {
                 vk::DependencyFlags::empty(), &m, &[], &[]);
             d.cmd_set_event(cmd, event, vk::PipelineStageFlags::COMPUTE_SHADER);
         }
-        self.pending.push(Pending { buffer, event, set, width: w, height: h, normals: push.normals != 0, desc_text, camera });
+        self.pending.push(Pending { buffer, event, set, width: w, height: h, normals: push.normals != 0, desc_text, depth });
         Ok(())
     }
 
@@ -299,7 +327,7 @@ fn write_capture(p: &Pending) -> Result<PathBuf, String> {
     // Linear view depth: near black, the farthest non-sky texel white, sky red.
     let z: Vec<f32> = depth
         .iter()
-        .map(|&d| if d < 1.0 { p.camera.q_times_near / (p.camera.q - d.max(0.0)) } else { f32::INFINITY })
+        .map(|&d| p.depth.view_z(d).unwrap_or(f32::INFINITY))
         .collect();
     let far = z.iter().copied().filter(|v| v.is_finite()).fold(0.0f32, f32::max).max(1e-6);
     let vis: Vec<u8> = z
@@ -430,6 +458,23 @@ mod tests {
     fn checksums_match_their_published_check_values() {
         assert_eq!(crc32(b"123456789"), 0xCBF4_3926);
         assert_eq!(adler32(b"Wikipedia"), 0x11E6_0398);
+    }
+
+    #[test]
+    fn depth_png_reads_every_convention() {
+        use crate::hdao::{Camera, FovMode};
+        let cam = Camera { fov: 1.0, aspect: 1.0, near: 0.5, far: 50.0 };
+        let m = |reversed, ortho| DepthModel { camera: CameraConstants::with_projection(&cam, FovMode::Exact, reversed, ortho), reversed, ortho };
+        let close = |a: Option<f32>, b: f32| a.is_some_and(|a| (a - b).abs() <= 1e-3 * b);
+        let q = 50.0f64 / 49.5;
+        let d_std = (q * (1.0 - 0.5 / 5.0)) as f32; // z = 5
+        assert!(close(m(false, false).view_z(d_std), 5.0));
+        assert!(close(m(true, false).view_z(1.0 - d_std), 5.0));
+        assert!(close(m(false, true).view_z(0.5), 25.25));
+        assert!(close(m(true, true).view_z(0.5), 25.25));
+        assert_eq!(m(false, false).view_z(1.0), None);
+        assert_eq!(m(true, false).view_z(0.0), None);
+        assert_eq!(m(true, true).view_z(f32::NAN), None);
     }
 
     #[test]

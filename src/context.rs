@@ -1725,9 +1725,13 @@ impl Context {
                 }
             }
             let push = crate::capture::CapturePush { size: [w, h], pow_intensity: pow, normals: s.config.normals as u32 };
-            let camera = CameraConstants::with_projection(&s.camera, s.fov_mode, s.config.reversed, s.config.ortho);
+            let depth = crate::capture::DepthModel {
+                camera: CameraConstants::with_projection(&s.camera, s.fov_mode, s.config.reversed, s.config.ortho),
+                reversed: s.config.reversed,
+                ortho: s.config.ortho,
+            };
             if let Some(c) = self.capture.as_mut() {
-                if let Err(e) = c.record(&self.gpu, cmd, input, self.sampler, view, push, text, camera) {
+                if let Err(e) = c.record(&self.gpu, cmd, input, self.sampler, view, push, text, depth) {
                     crate::log::emit(&format!("AO_Render: capture skipped: {e}"));
                 }
             }
