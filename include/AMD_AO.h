@@ -229,6 +229,28 @@ typedef uint32_t AO_PROJECTION;
 #endif // __STDC_VERSION__ >= 202311L
 #endif // __cplusplus
 
+// The working precision of the AO passes' positions (m_WorkingPrecision).
+enum AO_WORKING_PRECISION
+#if defined(__cplusplus) || __STDC_VERSION__ >= 202311L
+  : uint32_t
+#endif // defined(__cplusplus) || __STDC_VERSION__ >= 202311L
+ {
+  // AMD's: the shared tile holds xy as an fp16 pair and z as fp32; pre-processed slices are
+  // R16F / RGBA16F. Far from the camera the fp16 step of xy outgrows the accept radius.
+  AO_WORKING_PRECISION_AMD_FP16 = 0,
+  // fp32: the tile holds z in fp32 and xy is rebuilt per tap from the tap's pixel (with
+  // normals, plus the displacement's fp16 deviation from that rebuild, bounded by the normal
+  // scale); pre-processed slices are R32F / RGBA32F.
+  AO_WORKING_PRECISION_FP32 = 1,
+};
+#ifndef __cplusplus
+#if __STDC_VERSION__ >= 202311L
+typedef enum AO_WORKING_PRECISION AO_WORKING_PRECISION;
+#else
+typedef uint32_t AO_WORKING_PRECISION;
+#endif // __STDC_VERSION__ >= 202311L
+#endif // __cplusplus
+
 // Named parameter sets for AO_ApplyPreset. AMD_DEFAULT is AO_GetDefaultDesc's (AMD's values);
 // LOW..ULTRA are 8/16/24/32 valleys with layer 0's radii, fade, intensity and power tuned
 // against ray-traced ground truth (examples/tune.rs, docs/tradeoff/tune.md), and the exact FOV.
@@ -401,6 +423,8 @@ typedef struct {
   AO_DEPTH_CONVENTION m_DepthConvention;
   // Perspective or orthographic (then m_Camera.m_Fov is the view height, not an angle).
   AO_PROJECTION m_Projection;
+  // AMD's fp16 positions (default) or fp32 (AO_WORKING_PRECISION).
+  AO_WORKING_PRECISION m_WorkingPrecision;
   // AO_UPSAMPLE_MODE for scaled layers (default AMD's point upsample).
   AO_UPSAMPLE_MODE m_UpsampleMode;
   // Channels written: R=1 G=2 B=4 A=8; 0 means all four (AMD: a NULL blend state, D3D's

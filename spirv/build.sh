@@ -21,6 +21,8 @@ build hdao_slices_classify_comp.spv hdao_slices.comp -DCLASSIFY
 build hdao_slices_direct_classify_comp.spv hdao_slices.comp -DDIRECT -DCLASSIFY
 build preprocess_comp.spv preprocess.comp
 build preprocess_normals_comp.spv preprocess.comp -DNORMALS
+build preprocess_fp32_comp.spv preprocess.comp -DFP32
+build preprocess_normals_fp32_comp.spv preprocess.comp -DNORMALS -DFP32
 build upsample_comp.spv upsample.comp
 build combine_comp.spv combine.comp
 build blur_comp.spv blur.comp

@@ -38,6 +38,11 @@ layout(constant_id = 10) const bool REVERSED_DEPTH = false;
 // The projection (m_Projection): false: perspective; true: orthographic, depth linear between
 // the planes (z = q_times_near + q * d) and xy = ndc times the view volume's half extents.
 layout(constant_id = 11) const bool ORTHOGRAPHIC = false;
+// The working precision of the AO passes' shared tile (m_WorkingPrecision): false: AMD's (xy as
+// an fp16 pair, z fp32); true: fp32: z fp32 and xy rebuilt per tap from the tap's pixel, with
+// normals plus the displacement's deviation from that rebuild in fp16 (bounded by the normal
+// scale, so its error does not grow with distance).
+layout(constant_id = 12) const bool FP32_POSITIONS = false;
 
 // Standard: NaN and >= 1 become 1 (the far plane), < 0 becomes 0 (src/hdao.rs sanitize_depth).
 // Reversed: NaN and <= 0 become 0 (the far plane), > 1 becomes 1.

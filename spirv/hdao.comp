@@ -70,12 +70,29 @@ vec3 position(ivec2 p) {
 #ifndef CLASSIFY
 void load_texel(ivec2 p, ivec2 cell) {
     vec3 v = position(p);
-    s_xy[cell.y][cell.x] = packHalf2x16(v.xy);
+    if (FP32_POSITIONS) {
+        if (USE_NORMALS) {
+            precise vec2 dev = v.xy - view_xy(p, v.z, pc.rcp2_size, pc.tan_h, pc.tan_v);
+            s_xy[cell.y][cell.x] = packHalf2x16(dev);
+        }
+    } else {
+        s_xy[cell.y][cell.x] = packHalf2x16(v.xy);
+    }
     s_z[cell.y][cell.x] = v.z;
 }
 
-vec3 cached(ivec2 cell) {
-    return vec3(unpackHalf2x16(s_xy[cell.y][cell.x]), s_z[cell.y][cell.x]);
+// The position cached for tap pixel p.
+vec3 cached(ivec2 cell, ivec2 p) {
+    float z = s_z[cell.y][cell.x];
+    if (FP32_POSITIONS) {
+        vec2 xy = view_xy(p, z, pc.rcp2_size, pc.tan_h, pc.tan_v);
+        if (USE_NORMALS) {
+            precise vec2 d = xy + unpackHalf2x16(s_xy[cell.y][cell.x]);
+            xy = d;
+        }
+        return vec3(xy, z);
+    }
+    return vec3(unpackHalf2x16(s_xy[cell.y][cell.x]), z);
 }
 #endif
 
@@ -107,7 +124,7 @@ void main() {
         return;
     }
     ivec2 c = t + 16;
-    vec3 P = cached(c);
+    vec3 P = cached(c, g);
     if (is_sky(texelFetch(u_depth, g, 0).r) || P.z > pc.view_distance_discard) {
         imageStore(u_ao, g, vec4(1.0));
         return;
@@ -130,7 +147,7 @@ void main() {
 #else
         ivec2 o = fixed_tap(VALLEYS, k);
 #endif
-        occ += valley(P, D0, cached(c + o), cached(c - o),
+        occ += valley(P, D0, cached(c + o, g + o), cached(c - o, g - o),
                       pc.reject_radius, pc.accept_radius, pc.recip_fade_out_dist);
     }
     float ao = finish_ao(occ, VALLEYS, pc.linear_intensity, P.z,

@@ -130,12 +130,31 @@ void main() {
 #else
 void load_texel(ivec2 c, uvec2 layer, int slice, ivec2 cell) {
     vec3 v = position(c, layer, slice);
-    s_xy[cell.y][cell.x] = packHalf2x16(v.xy);
+    if (FP32_POSITIONS) {
+        if (USE_NORMALS) {
+            ivec2 q = c * int(FACTOR) + ivec2(layer);
+            precise vec2 dev = v.xy - view_xy(q, v.z, pc.rcp2_scaled, pc.tan_h, pc.tan_v);
+            s_xy[cell.y][cell.x] = packHalf2x16(dev);
+        }
+    } else {
+        s_xy[cell.y][cell.x] = packHalf2x16(v.xy);
+    }
     s_z[cell.y][cell.x] = v.z;
 }
 
-vec3 cached(ivec2 cell) {
-    return vec3(unpackHalf2x16(s_xy[cell.y][cell.x]), s_z[cell.y][cell.x]);
+// The position cached for slice texel t of slice `layer` (its scaled pixel t * F + layer).
+vec3 cached(ivec2 cell, ivec2 t, uvec2 layer) {
+    float z = s_z[cell.y][cell.x];
+    if (FP32_POSITIONS) {
+        ivec2 q = t * int(FACTOR) + ivec2(layer);
+        vec2 xy = view_xy(q, z, pc.rcp2_scaled, pc.tan_h, pc.tan_v);
+        if (USE_NORMALS) {
+            precise vec2 d = xy + unpackHalf2x16(s_xy[cell.y][cell.x]);
+            xy = d;
+        }
+        return vec3(xy, z);
+    }
+    return vec3(unpackHalf2x16(s_xy[cell.y][cell.x]), z);
 }
 
 void main() {
@@ -157,7 +176,7 @@ void main() {
         return;
     }
     ivec2 c = lt + 16;
-    vec3 P = cached(c);
+    vec3 P = cached(c, st, layer);
     if (is_sky(texelFetch(u_depth, ivec2(source_texel(p)), 0).r) || P.z > pc.view_distance_discard) {
         imageStore(u_ao, ivec2(p), vec4(1.0));
         return;
@@ -178,7 +197,7 @@ void main() {
 #else
         ivec2 o = fixed_tap(VALLEYS, k);
 #endif
-        occ += valley(P, D0, cached(c + o), cached(c - o),
+        occ += valley(P, D0, cached(c + o, st + o, layer), cached(c - o, st - o, layer),
                       pc.reject_radius, pc.accept_radius, pc.recip_fade_out_dist);
     }
     float ao = finish_ao(occ, VALLEYS, pc.linear_intensity, P.z,

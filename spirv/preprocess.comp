@@ -4,7 +4,8 @@
 // normal, and de-interleave it into F*F slices of a 2D-array image. Each 32x32 group stages its
 // values in a 32x33 shared array (the extra column against bank conflicts) and the threads are
 // re-arranged so that each writes one texel of one slice.
-// Built twice: depth only (R16_SFLOAT z) and with -DNORMALS (RGBA16F: z, displaced x, y, z).
+// Built four times: depth only (R16_SFLOAT z) and with -DNORMALS (RGBA16F: z, displaced x, y,
+// z), each also with -DFP32 (R32_SFLOAT / RGBA32F, for m_WorkingPrecision FP32).
 #extension GL_GOOGLE_include_directive : require
 #include "common.glsl"
 
@@ -14,9 +15,15 @@ layout(constant_id = 0) const uint FACTOR = 1u; // 1, 2, 4 or 8
 layout(constant_id = 1) const bool SCALED = false; // scale < 1: the source texel needs the division
 
 INPUT_SET
-#ifdef NORMALS
+#if defined(NORMALS) && defined(FP32)
+layout(set = 1, binding = 0, rgba32f) uniform writeonly image2DArray u_out;
+shared vec4 s_value[32][33];
+#elif defined(NORMALS)
 layout(set = 1, binding = 0, rgba16f) uniform writeonly image2DArray u_out;
 shared vec4 s_value[32][33];
+#elif defined(FP32)
+layout(set = 1, binding = 0, r32f) uniform writeonly image2DArray u_out;
+shared float s_value[32][33];
 #else
 layout(set = 1, binding = 0, r16f) uniform writeonly image2DArray u_out;
 shared float s_value[32][33];
@@ -39,7 +46,11 @@ layout(push_constant) uniform Push {
 // Round to fp16 here (packHalf2x16 rounds to nearest even), so the R16F store is exact: image
 // stores may round toward zero on some implementations (lavapipe does).
 float f16(float v) {
+#ifdef FP32
+    return v; // m_WorkingPrecision FP32: R32F / RGBA32F slices, no rounding
+#else
     return unpackHalf2x16(packHalf2x16(vec2(v, 0.0))).x;
+#endif
 }
 
 // Point decimation: the full-resolution texel under the scaled pixel's centre.

@@ -78,6 +78,8 @@ struct LayerKey {
     fused: bool,
     preprocess: bool,
     normals: bool,
+    /// fp32 slices (m_WorkingPrecision FP32).
+    fp32: bool,
 }
 
 /// One active layer's images and descriptor sets.
@@ -318,6 +320,8 @@ struct Kernels {
     classify_direct: Kernel,
     blur_flags: Kernel,
     blur_list: Kernel,
+    pre_fp32: Kernel,
+    pre_normals_fp32: Kernel,
 }
 
 /// The debug-utils label of each of the 7 stages between the timestamp points.
@@ -332,7 +336,7 @@ pub const STAGE_LABELS: [&str; 7] = [
 ];
 
 /// The compute kernels; `prepare_pipelines` indexes its keep-lists in `all_mut` order.
-const KERNEL_COUNT: usize = 16;
+const KERNEL_COUNT: usize = 18;
 
 impl Kernels {
     fn all_mut(&mut self) -> [&mut Kernel; KERNEL_COUNT] {
@@ -353,6 +357,8 @@ impl Kernels {
             &mut self.classify_direct,
             &mut self.blur_flags,
             &mut self.blur_list,
+            &mut self.pre_fp32,
+            &mut self.pre_normals_fp32,
         ]
     }
 }
@@ -431,6 +437,26 @@ fn ao_kernel<'a>(k: &'a Kernels, l: &LayerPlan) -> &'a Kernel {
     }
 }
 
+/// The pre-process kernel: depth only or with normals, fp16 (AMD's) or fp32 slices.
+fn pre_kernel(k: &Kernels, normals: bool, fp32: bool) -> &Kernel {
+    match (normals, fp32) {
+        (false, false) => &k.pre,
+        (true, false) => &k.pre_normals,
+        (false, true) => &k.pre_fp32,
+        (true, true) => &k.pre_normals_fp32,
+    }
+}
+
+/// The pre-processed slices' format.
+fn slice_format(normals: bool, fp32: bool) -> vk::Format {
+    match (normals, fp32) {
+        (false, false) => vk::Format::R16_SFLOAT,
+        (true, false) => vk::Format::R16G16B16A16_SFLOAT,
+        (false, true) => vk::Format::R32_SFLOAT,
+        (true, true) => vk::Format::R32G32B32A32_SFLOAT,
+    }
+}
+
 /// The tile-classification kernel of a layer (the AO kernel's kind, built with -DCLASSIFY).
 fn classify_kernel<'a>(k: &'a Kernels, l: &LayerPlan) -> &'a Kernel {
     if l.fused {
@@ -458,6 +484,9 @@ fn ao_spec(l: &LayerPlan, normals: bool) -> SpecKey {
     if !l.fused {
         k.push((3, l.config.factor));
         k.push((4, scaled(l) as u32));
+    }
+    if l.fp32 {
+        k.push((12, 1));
     }
     with_depth_spec(k, (l.reversed, l.ortho))
 }
@@ -672,6 +701,8 @@ impl Context {
             ("hdao slices direct classify", HDAO_SLICES_DIRECT_CLASSIFY_COMP, &[W, B], false, slice),
             ("blur flags", BLUR_FLAGS_COMP, &[S, B], false, std::mem::size_of::<BlockPush>() as u32),
             ("blur list", BLUR_LIST_COMP, &[W, B], false, std::mem::size_of::<BlockPush>() as u32),
+            ("preprocess fp32", PREPROCESS_FP32_COMP, &[W], false, pre),
+            ("preprocess normals fp32", PREPROCESS_NORMALS_FP32_COMP, &[W], false, pre),
         ];
         for (name, spv, bindings, random, push) in specs {
             match Kernel::new(gpu, name, spv, il, bindings, random.then_some(pl), push) {
@@ -703,6 +734,8 @@ impl Context {
             classify_direct: next()?,
             blur_flags: next()?,
             blur_list: next()?,
+            pre_fp32: next()?,
+            pre_normals_fp32: next()?,
         });
         self.output = OutputPass::new(gpu)?;
         if gpu.timestamp_valid_bits > 0 {
@@ -883,7 +916,7 @@ impl Context {
                 return Err(AoError::unsupported_device("AO_TAP_TYPE_RANDOM_SRV needs R8G8_SINT uniform texel buffers"));
             }
         }
-        let pre_format = if plan.config.normals { vk::Format::R16G16B16A16_SFLOAT } else { vk::Format::R16_SFLOAT };
+        let pre_format = slice_format(plan.config.normals, plan.config.fp32);
         if plan.layers.iter().any(|l| l.preprocess)
             && !self.gpu.format_features(pre_format).contains(vk::FormatFeatureFlags::STORAGE_IMAGE)
         {
@@ -940,7 +973,7 @@ impl Context {
         let mut layers = Vec::new();
         let fresh_blur_lists = fresh.blur_lists;
         for (l, f) in plan.layers.iter().zip(fresh.layers) {
-            let key = LayerKey { geom: l.geom, fused: l.fused, preprocess: l.preprocess, normals: plan.config.normals };
+            let key = LayerKey { geom: l.geom, fused: l.fused, preprocess: l.preprocess, normals: plan.config.normals, fp32: plan.config.fp32 };
             let (pre, scaled, full, tiles) = match f {
                 Some(t) => {
                     report.images_created += 1 + t.0.is_some() as usize + t.1.is_some() as usize;
@@ -1049,7 +1082,12 @@ impl Context {
                 let (i, kern) = if random { (10, &mut k.slices_direct_random) } else { (9, &mut k.slices_direct) };
                 add(i, kern, ao_spec(l, normals), report)?;
             } else {
-                let (i, kern) = if normals { (3, &mut k.pre_normals) } else { (2, &mut k.pre) };
+                let (i, kern) = match (normals, plan.config.fp32) {
+                    (true, false) => (3, &mut k.pre_normals),
+                    (false, false) => (2, &mut k.pre),
+                    (false, true) => (16, &mut k.pre_fp32),
+                    (true, true) => (17, &mut k.pre_normals_fp32),
+                };
                 add(i, kern, pre_spec(l), report)?;
                 let (i, kern) = if random { (5, &mut k.slices_random) } else { (4, &mut k.slices) };
                 add(i, kern, ao_spec(l, normals), report)?;
@@ -1103,7 +1141,7 @@ impl Context {
         let mut fresh = FreshImages { layers: Vec::new(), combined: None, scratch: None, blur_lists: Vec::new() };
         let result = (|| -> AoResult<()> {
             for l in &plan.layers {
-                let key = LayerKey { geom: l.geom, fused: l.fused, preprocess: l.preprocess, normals: plan.config.normals };
+                let key = LayerKey { geom: l.geom, fused: l.fused, preprocess: l.preprocess, normals: plan.config.normals, fp32: plan.config.fp32 };
                 if old.is_some_and(|o| o.layers.iter().any(|o| o.index == l.index && o.key == key)) {
                     fresh.layers.push(None);
                     continue;
@@ -1112,7 +1150,7 @@ impl Context {
                 let made = (|| -> AoResult<()> {
                     if l.preprocess {
                         let format =
-                            if plan.config.normals { vk::Format::R16G16B16A16_SFLOAT } else { vk::Format::R16_SFLOAT };
+                            slice_format(plan.config.normals, plan.config.fp32);
                         slot.0 = Some(Image::with_layers(
                             gpu,
                             format,
@@ -1206,7 +1244,7 @@ impl Context {
                 lr.sets.ao = kern.own_set_with(gpu, sampler, &res)?;
                 lr.sets.classify = k.classify_direct.own_set_with(gpu, sampler, &res)?;
             } else if let Some(pre) = &lr.pre {
-                let kp = if normals { &k.pre_normals } else { &k.pre };
+                let kp = pre_kernel(k, normals, s.plan.config.fp32);
                 lr.sets.pre = kp.own_set(gpu, sampler, &[pre.view])?;
                 let ks = if random { &k.slices_random } else { &k.slices };
                 let res = [Res::View(pre.view), Res::View(target), tiles];
@@ -1560,7 +1598,7 @@ impl Context {
                 continue;
             }
             let push = PrePush::new(&lp.geom, &cam, &s.layers[lp.index], s.decode);
-            let kern = if plan.config.normals { &k.pre_normals } else { &k.pre };
+            let kern = pre_kernel(k, plan.config.normals, plan.config.fp32);
             let g = &lp.geom;
             let spec = pre_spec(lp);
             kern.dispatch(gpu, cmd, &spec, input, lr.sets.pre, None, push_bytes(&push),

@@ -417,6 +417,8 @@ impl Context {
                     let texel = match format {
                         vk::Format::R8_UNORM => 1,
                         vk::Format::R16_SFLOAT => 2,
+                        vk::Format::R32_SFLOAT => 4,
+                        vk::Format::R32G32B32A32_SFLOAT => 16,
                         _ => 8,
                     };
                     let size = extent.width as u64 * extent.height as u64 * layers as u64 * texel;
@@ -466,6 +468,13 @@ impl Context {
                         .chunks_exact(2)
                         .flat_map(|c| [crate::hdao::f16_bits_to_f32(u16::from_le_bytes([c[0], c[1]])), 0.0, 0.0, 0.0])
                         .collect(),
+                    vk::Format::R32_SFLOAT => bytes
+                        .chunks_exact(4)
+                        .flat_map(|c| [f32::from_le_bytes([c[0], c[1], c[2], c[3]]), 0.0, 0.0, 0.0])
+                        .collect(),
+                    vk::Format::R32G32B32A32_SFLOAT => {
+                        bytes.chunks_exact(4).map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]])).collect()
+                    }
                     _ => bytes.chunks_exact(2).map(|c| crate::hdao::f16_bits_to_f32(u16::from_le_bytes([c[0], c[1]]))).collect(),
                 };
                 stages.images.push((kind, layer, values));

@@ -49,6 +49,8 @@ pub struct LayerPlan {
     pub reversed: bool,
     /// Orthographic projection (m_Projection; a specialization of its passes).
     pub ortho: bool,
+    /// fp32 working precision (m_WorkingPrecision).
+    pub fp32: bool,
 }
 
 impl LayerPlan {
@@ -94,6 +96,7 @@ impl Plan {
                     own_blur: if separate { c.blur } else { None },
                     reversed: config.reversed,
                     ortho: config.ortho,
+                    fp32: config.fp32,
                 }
             })
             .collect();
@@ -172,7 +175,7 @@ mod tests {
     }
 
     fn config(layers: [Option<LayerConfig>; 3]) -> Config {
-        Config { width: 1920, height: 1080, normals: false, layers, upsample: UpsampleMode::Point, reversed: false, ortho: false }
+        Config { width: 1920, height: 1080, normals: false, layers, upsample: UpsampleMode::Point, reversed: false, ortho: false, fp32: false }
     }
 
     #[test]

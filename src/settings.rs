@@ -42,6 +42,7 @@ pub fn default_desc() -> AO_DESC {
         m_FovMode: AO_FOV_MODE::AO_FOV_MODE_AMD as u32,
         m_DepthConvention: AO_DEPTH_CONVENTION::AO_DEPTH_CONVENTION_STANDARD as u32,
         m_Projection: AO_PROJECTION::AO_PROJECTION_PERSPECTIVE as u32,
+        m_WorkingPrecision: AO_WORKING_PRECISION::AO_WORKING_PRECISION_AMD_FP16 as u32,
         m_UpsampleMode: AO_UPSAMPLE_MODE::AO_UPSAMPLE_MODE_POINT as u32,
         m_OutputChannelsFlag: 0xF,
         m_EnableVerboseLogging: false,
@@ -118,6 +119,8 @@ pub struct Config {
     pub reversed: bool,
     /// Orthographic projection (m_Projection): also a specialization of those passes.
     pub ortho: bool,
+    /// m_WorkingPrecision FP32: a specialization of the AO passes, fp32 slices.
+    pub fp32: bool,
 }
 
 impl Config {
@@ -234,6 +237,11 @@ impl Settings {
         }
 
         let cam = &desc.m_Camera;
+        let fp32 = match desc.m_WorkingPrecision {
+            0 => false,
+            1 => true,
+            v => return Err(AoError::invalid_argument(format!("m_WorkingPrecision {v} is not an AO_WORKING_PRECISION"))),
+        };
         let ortho = match desc.m_Projection {
             0 => false,
             1 => true,
@@ -323,7 +331,7 @@ impl Settings {
             thresholds[i] = t;
         }
         Ok(Settings {
-            config: Config { width: w, height: h, normals, layers, upsample, reversed, ortho },
+            config: Config { width: w, height: h, normals, layers, upsample, reversed, ortho, fp32 },
             camera: Camera { fov, aspect, near, far },
             fov_mode,
             decode,
@@ -367,6 +375,7 @@ mod tests {
             ("-inf far", Box::new(|d| d.m_Camera.m_FarPlane = f32::NEG_INFINITY), AO_RETURN_CODE_INVALID_ARGUMENT),
             ("depth convention 2", Box::new(|d| d.m_DepthConvention = 2), AO_RETURN_CODE_INVALID_ARGUMENT),
             ("projection 2", Box::new(|d| d.m_Projection = 2), AO_RETURN_CODE_INVALID_ARGUMENT),
+            ("precision 2", Box::new(|d| d.m_WorkingPrecision = 2), AO_RETURN_CODE_INVALID_ARGUMENT),
             ("ortho inf far", Box::new(|d| { d.m_Projection = 1; d.m_Camera.m_FarPlane = f32::INFINITY }), AO_RETURN_CODE_INVALID_ARGUMENT),
             ("neg aspect", Box::new(|d| d.m_Camera.m_Aspect = -1.0), AO_RETURN_CODE_INVALID_ARGUMENT),
             ("sample 4", Box::new(|d| d.m_SampleCount[0] = 4), AO_RETURN_CODE_INVALID_ARGUMENT),

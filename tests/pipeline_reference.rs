@@ -323,3 +323,48 @@ fn every_layer_off_writes_no_occlusion() {
     assert_eq!(ctx.plan().map(|p| p.dispatch_count()), Some(0));
     let _ = AoRange::ONE;
 }
+
+/// m_WorkingPrecision FP32 against the reference's GpuFp32 model: every factor at scale 1 (fused
+/// and direct) and 0.5 (fp32 slices), fixed and random taps, depth only and with normals, on the
+/// four scenes at 333x197; per layer and the output.
+#[test]
+fn fp32_working_precision_matches_the_reference() {
+    let _g = GPU.lock().unwrap_or_else(|e| e.into_inner());
+    let mut r = HostRunner::new(true).expect("init");
+    let mut report = Vec::new();
+    let mut failures = Vec::new();
+    let scenes = scenes_at(333, 197, &SceneKind::all());
+    for case in factor_cases(1.0).into_iter().chain(factor_cases(0.5)).filter(|c| c.taps != DescTaps::Srv) {
+        for scene in &scenes {
+            configure(&mut r, scene, &case);
+            r.desc.m_WorkingPrecision = AO_WORKING_PRECISION::AO_WORKING_PRECISION_FP32 as u32;
+            let out = match r.run_desc(scene) {
+                Ok((out, _)) => out,
+                Err(e) => panic!("{}: {e}", case.name),
+            };
+            let want = pipeline::pipeline(&PipelineInput {
+                width: scene.width,
+                height: scene.height,
+                depth: &scene.depth,
+                normals: case.normals.then_some(scene.normals.as_slice()),
+                camera: CameraConstants::new(&scene.camera, FovMode::Amd),
+                decode: NormalDecode::Signed,
+                layers: case.layers.clone(),
+                upsample: case.upsample,
+                precision: Precision::GpuFp32,
+            });
+            let st = compare_to_range(&out, &want.output);
+            let label = format!("fp32 {:<34} {:>9}", case.name, scene.kind.name());
+            report.push(format!("{label} output {st}"));
+            if !(st.max_abs <= MAX_TOL && st.mean_abs <= MEAN_TOL) {
+                failures.push(format!("{label}: {st}"));
+            }
+        }
+    }
+    r.desc.m_WorkingPrecision = AO_WORKING_PRECISION::AO_WORKING_PRECISION_AMD_FP16 as u32;
+    for l in &report {
+        println!("{l}");
+    }
+    assert_eq!(AO_GetValidationMessageCount(), 0, "validation messages");
+    assert!(failures.is_empty(), "{} failures:\n{}", failures.len(), failures.join("\n"));
+}

@@ -285,3 +285,108 @@ fn orthographic_projection_closed_forms() {
     r.desc.m_Projection = AO_PROJECTION::AO_PROJECTION_PERSPECTIVE as u32;
     assert_eq!(AO_GetValidationMessageCount(), 0);
 }
+
+/// Renders `depth` through one fused layer with `precision` and the given camera scale and
+/// parameters (every length times `s`).
+#[allow(clippy::too_many_arguments)]
+fn render_scaled(r: &mut HostRunner, w: u32, h: u32, depth: &[f32], cam: &amd_ao::hdao::Camera, s: f32, fp32: bool) -> Vec<f32> {
+    let d = &mut r.desc;
+    d.m_WorkingPrecision = if fp32 { AO_WORKING_PRECISION::AO_WORKING_PRECISION_FP32 } else { AO_WORKING_PRECISION::AO_WORKING_PRECISION_AMD_FP16 } as u32;
+    d.m_Camera.m_NearPlane = cam.near * s;
+    d.m_Camera.m_FarPlane = cam.far * s;
+    let def = amd_ao::settings::default_desc();
+    d.m_RejectRadius[0] = def.m_RejectRadius[0] * s;
+    d.m_AcceptRadius[0] = def.m_AcceptRadius[0] * s;
+    d.m_RecipFadeOutDist[0] = def.m_RecipFadeOutDist[0] / s;
+    d.m_ViewDistanceFade[0] = def.m_ViewDistanceFade[0] * s;
+    d.m_ViewDistanceDiscard[0] = def.m_ViewDistanceDiscard[0] * s;
+    let (rc, out) = render(r, w, h, depth, None);
+    assert_eq!(rc, Rc::AO_RETURN_CODE_SUCCESS, "scale {s}");
+    out
+}
+
+/// AMD's fp16 positions lose the accept radius far from the camera; FP32 does not. Two concave
+/// creases seen by an orthographic camera, so that pushing them back by D changes only their
+/// view z, through a half-resolution layer, whose pre-processed slices hold z in fp16 in AMD's
+/// precision (its step is about z 2^-11: 2 view units at z = 4000, against creases whose z
+/// changes 0.06 a pixel). AMD's output departs from FP32's more and more with D, while FP32
+/// gives the same AO at D = 1000 and D = 4000 (where length(P) ≈ z, so exact AO is the same).
+#[test]
+fn fp16_error_grows_with_distance_and_fp32_removes_it() {
+    let _g = GPU.lock().unwrap_or_else(|e| e.into_inner());
+    let mut r = HostRunner::new(true).expect("init");
+    let scene = scenes::render(SceneKind::Room, 64, 64);
+    r.run(&scene, &RunConfig::new(16, None)).expect("configure");
+    let (w, h) = (192u32, 96u32);
+    let (near, height) = (0.1f64, 4.0f64);
+    let aspect = w as f64 / h as f64;
+    let xv = |px: u32| ((px as f64 + 0.5) * 2.0 / w as f64 - 1.0) * height * 0.5 * aspect;
+    let d = &mut r.desc;
+    d.m_Projection = AO_PROJECTION::AO_PROJECTION_ORTHOGRAPHIC as u32;
+    d.m_MultiResLayerScale[0] = 0.5;
+    d.m_ViewDistanceFade[0] = 1e7;
+    d.m_ViewDistanceDiscard[0] = 2e7;
+    let mut outs = Vec::new();
+    for push in [0.0f64, 100.0, 1000.0, 4000.0] {
+        let far = push + 100.0;
+        r.desc.m_Camera = AO_CAMERA { m_Fov: height as f32, m_Aspect: aspect as f32, m_NearPlane: near as f32, m_FarPlane: far as f32 };
+        // Two concave creases across the image (view z = push + 6 - 1.5 |x - x_i|).
+        let depth: Vec<f32> = (0..w * h)
+            .map(|i| {
+                let x = xv(i % w);
+                let fold = (x + 1.5).abs().min((x - 1.5).abs());
+                ((push + 6.0 - 1.5 * fold - near) / (far - near)) as f32
+            })
+            .collect();
+        let mut run = |fp32: bool| {
+            r.desc.m_WorkingPrecision = if fp32 { AO_WORKING_PRECISION::AO_WORKING_PRECISION_FP32 } else { AO_WORKING_PRECISION::AO_WORKING_PRECISION_AMD_FP16 } as u32;
+            let (rc, out) = render(&mut r, w, h, &depth, None);
+            assert_eq!(rc, Rc::AO_RETURN_CODE_SUCCESS);
+            check_output(&format!("pushed back {push}"), &out);
+            out
+        };
+        let (amd, fp32) = (run(false), run(true));
+        let diff = amd.iter().zip(&fp32).map(|(a, b)| (a - b).abs()).fold(0.0f32, f32::max);
+        let occluded = fp32.iter().filter(|&&v| v < 0.9).count();
+        eprintln!("pushed back {push:>5}: {occluded} occluded pixels (FP32), max |AMD fp16 - FP32| {:.1}/255", diff * 255.0);
+        assert!(occluded > 100, "the creases must be occluded at +{push}");
+        outs.push((push, diff, fp32));
+    }
+    assert!(outs[0].1 <= 4.0 / 255.0, "up close AMD's precision and FP32 agree: {:.1}/255", outs[0].1 * 255.0);
+    assert!(outs[3].1 >= 20.0 / 255.0 && outs[3].1 > 4.0 * outs[0].1, "far away AMD's fp16 z departs: {:.1}/255", outs[3].1 * 255.0);
+    let same = outs[2].2.iter().zip(&outs[3].2).map(|(a, b)| (a - b).abs()).fold(0.0f32, f32::max);
+    assert!(same <= 2.0 / 255.0 + 1e-6, "FP32 at +1000 and +4000: {:.1}/255", same * 255.0);
+    let def = amd_ao::settings::default_desc();
+    let d = &mut r.desc;
+    d.m_WorkingPrecision = def.m_WorkingPrecision;
+    d.m_Projection = def.m_Projection;
+    d.m_MultiResLayerScale[0] = 1.0;
+    d.m_ViewDistanceFade[0] = def.m_ViewDistanceFade[0];
+    d.m_ViewDistanceDiscard[0] = def.m_ViewDistanceDiscard[0];
+    d.m_Camera = def.m_Camera;
+    assert_eq!(AO_GetValidationMessageCount(), 0);
+}
+
+/// In FP32, scaling the scene, near, far and every length parameter by 1e-3 … 1e3 changes the
+/// AO by at most 2/255 (the hardware depth is the same for every scale: only the camera and the
+/// parameters change).
+#[test]
+fn fp32_is_scale_invariant() {
+    let _g = GPU.lock().unwrap_or_else(|e| e.into_inner());
+    let mut r = HostRunner::new(true).expect("init");
+    let (w, h) = (240u32, 135u32);
+    let scene = scenes::render(SceneKind::Stairs, w, h);
+    r.run(&scene, &RunConfig::new(16, None)).expect("configure");
+    let base = render_scaled(&mut r, w, h, &scene.depth, &scene.camera, 1.0, true);
+    assert!(base.iter().filter(|&&v| v < 0.9).count() > 100, "the scene must have occlusion");
+    for s in [1e-3f32, 1e-2, 0.1, 10.0, 100.0, 1e3] {
+        let out = render_scaled(&mut r, w, h, &scene.depth, &scene.camera, s, true);
+        let worst = out.iter().zip(&base).map(|(a, b)| (a - b).abs()).fold(0.0f32, f32::max);
+        let amd = render_scaled(&mut r, w, h, &scene.depth, &scene.camera, s, false);
+        let amd_worst = amd.iter().zip(&base).map(|(a, b)| (a - b).abs()).fold(0.0f32, f32::max);
+        eprintln!("scale {s:e}: FP32 max |delta| {:.2}/255 (AMD fp16: {:.2}/255)", worst * 255.0, amd_worst * 255.0);
+        assert!(worst <= 2.0 / 255.0 + 1e-6, "scale {s}: FP32 changed the AO by {:.2}/255", worst * 255.0);
+    }
+    r.desc.m_WorkingPrecision = AO_WORKING_PRECISION::AO_WORKING_PRECISION_AMD_FP16 as u32;
+    assert_eq!(AO_GetValidationMessageCount(), 0);
+}

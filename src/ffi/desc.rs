@@ -155,6 +155,19 @@ pub enum AO_PRESET {
     AO_PRESET_ULTRA = 4,
 }
 
+/// The working precision of the AO passes' positions (m_WorkingPrecision).
+#[repr(u32)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum AO_WORKING_PRECISION {
+    /// AMD's: the shared tile holds xy as an fp16 pair and z as fp32; pre-processed slices are
+    /// R16F / RGBA16F. Far from the camera the fp16 step of xy outgrows the accept radius.
+    AO_WORKING_PRECISION_AMD_FP16 = 0,
+    /// fp32: the tile holds z in fp32 and xy is rebuilt per tap from the tap's pixel (with
+    /// normals, plus the displacement's fp16 deviation from that rebuild, bounded by the normal
+    /// scale); pre-processed slices are R32F / RGBA32F.
+    AO_WORKING_PRECISION_FP32 = 1,
+}
+
 /// The camera's projection.
 #[repr(u32)]
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -218,6 +231,7 @@ pub type AO_NORMAL_DECODE_RAW = u32;
 pub type AO_FOV_MODE_RAW = u32;
 pub type AO_DEPTH_CONVENTION_RAW = u32;
 pub type AO_PROJECTION_RAW = u32;
+pub type AO_WORKING_PRECISION_RAW = u32;
 pub type AO_UPSAMPLE_MODE_RAW = u32;
 pub type AO_BILATERAL_BLUR_RADIUS_RAW = i32;
 
@@ -338,6 +352,8 @@ pub struct AO_DESC {
     pub m_DepthConvention: AO_DEPTH_CONVENTION_RAW,
     /// Perspective or orthographic (then m_Camera.m_Fov is the view height, not an angle).
     pub m_Projection: AO_PROJECTION_RAW,
+    /// AMD's fp16 positions (default) or fp32 (AO_WORKING_PRECISION).
+    pub m_WorkingPrecision: AO_WORKING_PRECISION_RAW,
     /// AO_UPSAMPLE_MODE for scaled layers (default AMD's point upsample).
     pub m_UpsampleMode: AO_UPSAMPLE_MODE_RAW,
     /// Channels written: R=1 G=2 B=4 A=8; 0 means all four (AMD: a NULL blend state, D3D's

@@ -42,6 +42,7 @@ const FIELDS: &[(&str, bool, Get, Set)] = &[
     ("m_FovMode", false, |d, _| d.m_FovMode.to_string(), |d, _, s| Ok(d.m_FovMode = u(s)?)),
     ("m_DepthConvention", false, |d, _| d.m_DepthConvention.to_string(), |d, _, s| Ok(d.m_DepthConvention = u(s)?)),
     ("m_Projection", false, |d, _| d.m_Projection.to_string(), |d, _, s| Ok(d.m_Projection = u(s)?)),
+    ("m_WorkingPrecision", false, |d, _| d.m_WorkingPrecision.to_string(), |d, _, s| Ok(d.m_WorkingPrecision = u(s)?)),
     ("m_UpsampleMode", false, |d, _| d.m_UpsampleMode.to_string(), |d, _, s| Ok(d.m_UpsampleMode = u(s)?)),
     ("m_OutputChannelsFlag", false, |d, _| d.m_OutputChannelsFlag.to_string(), |d, _, s| Ok(d.m_OutputChannelsFlag = u(s)?)),
     ("m_EnableVerboseLogging", false, |d, _| d.m_EnableVerboseLogging.to_string(), |d, _, s| Ok(d.m_EnableVerboseLogging = b(s)?)),

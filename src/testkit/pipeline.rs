@@ -169,7 +169,9 @@ fn slices_of(input: &RefInput, g: &LayerGeom, fp16_z: bool) -> Vec<[f32; 4]> {
             let d = sanitize_depth(input.depth[i]);
             let normal = input.normals.map(|n| n[i]);
             *texel = match input.precision {
-                Precision::Gpu => {
+                Precision::Gpu | Precision::GpuFp32 => {
+                    let zr = |z: f32| if input.precision == Precision::GpuFp32 { z } else { zr(z) };
+                    let round_to_f16 = |v: f32| if input.precision == Precision::GpuFp32 { v } else { round_to_f16(v) };
                     let z = cam.q_times_near / (cam.q - d);
                     match normal {
                         None => [zr(z), 0.0, 0.0, 0.0],
@@ -264,18 +266,31 @@ pub fn hdao_preprocessed(input: &RefInput, g: &LayerGeom, pre: &[[f32; 4]]) -> V
             let cx = gx as i64 - pad as i64;
             let tx = cx.clamp(0, sw as i64 - 1) as u32;
             let t = pre[g.pre_index(s, [tx, ty])];
-            let pos = if with_normals {
+            let pos = if with_normals && input.precision == Precision::GpuFp32 {
+                // xy rebuilt at the unclamped slice texel's pixel plus the fp16 deviation.
+                let (qx, qy) = (cx * f + sx, cy * f + sy);
+                let ndc_x = (qx as f32 + 0.5f32) * rx - 1.0f32;
+                let ndc_y = (qy as f32 + 0.5f32) * ry - 1.0f32;
+                let z = t[3];
+                let bx = (ndc_x * z) * cam.tan_half_fov_h;
+                let by = (ndc_y * z) * (-cam.tan_half_fov_v);
+                [(bx + round_to_f16(t[1] - bx)) as f64, (by + round_to_f16(t[2] - by)) as f64, z as f64]
+            } else if with_normals {
                 [t[1] as f64, t[2] as f64, t[3] as f64]
             } else {
                 let (qx, qy) = (cx * f + sx, cy * f + sy);
                 let z = t[0];
                 match input.precision {
-                    Precision::Gpu => {
+                    Precision::Gpu | Precision::GpuFp32 => {
                         let ndc_x = (qx as f32 + 0.5f32) * rx - 1.0f32;
                         let ndc_y = (qy as f32 + 0.5f32) * ry - 1.0f32;
                         let x = (ndc_x * z) * cam.tan_half_fov_h;
                         let y = (ndc_y * z) * (-cam.tan_half_fov_v);
-                        [round_to_f16(x) as f64, round_to_f16(y) as f64, z as f64]
+                        if input.precision == Precision::GpuFp32 {
+                            [x as f64, y as f64, z as f64]
+                        } else {
+                            [round_to_f16(x) as f64, round_to_f16(y) as f64, z as f64]
+                        }
                     }
                     Precision::F64 => {
                         let ndc_x = (qx as f64 + 0.5) * (2.0 / g.scaled_width as f64) - 1.0;

@@ -18,6 +18,10 @@ pub enum Precision {
     Gpu,
     /// No rounding anywhere: positions computed in f64 from the f32 inputs.
     F64,
+    /// m_WorkingPrecision FP32 on the GPU: f32 arithmetic in the shader's order, z f32, xy
+    /// rebuilt from the tap's pixel in f32 (with normals plus the fp16-rounded deviation of
+    /// the displaced xy from that rebuild); fp32 slices.
+    GpuFp32,
 }
 
 /// Which valley offsets the kernel takes (`hdao-reference.md` §2.5).
@@ -391,7 +395,32 @@ impl<'a> TexelPos<'a> {
         match self.input.precision {
             Precision::Gpu => self.gpu(qx, qy, d, normal),
             Precision::F64 => self.f64(qx, qy, d, normal),
+            Precision::GpuFp32 => self.gpu_fp32(px, py, qx, qy, d, normal),
         }
+    }
+
+    /// FP32 working precision: the displaced position in f32 from the texel (qx, qy), then
+    /// xy rebuilt at the tap pixel (px, py) plus the fp16 deviation (depth only: no deviation).
+    fn gpu_fp32(&self, px: i64, py: i64, qx: i64, qy: i64, d: f32, normal: Option<[f32; 4]>) -> [f64; 3] {
+        let cam = &self.input.camera;
+        let view = |x: i64, y: i64, z: f32| {
+            let ndc_x = (x as f32 + 0.5f32) * self.rcp2x - 1.0f32;
+            let ndc_y = (y as f32 + 0.5f32) * self.rcp2y - 1.0f32;
+            ((ndc_x * z) * cam.tan_half_fov_h, (ndc_y * z) * (-cam.tan_half_fov_v))
+        };
+        let z0 = cam.q_times_near / (cam.q - d);
+        let Some(n) = normal else {
+            let (x, y) = view(px, py, z0);
+            return [x as f64, y as f64, z0 as f64];
+        };
+        let (mut x, mut y) = view(qx, qy, z0);
+        let nd = decode_f32(self.input.decode, n);
+        x += nd[0] * self.normal_scale;
+        y += nd[1] * self.normal_scale;
+        let z = z0 + nd[2] * self.normal_scale;
+        let (rx, ry) = view(px, py, z);
+        let (dx, dy) = (round_to_f16(x - rx), round_to_f16(y - ry));
+        [(rx + dx) as f64, (ry + dy) as f64, z as f64]
     }
 
     /// The shader's `precise` f32 arithmetic, in its order, then the shared-memory storage.
