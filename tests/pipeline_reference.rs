@@ -41,6 +41,10 @@ fn configure(r: &mut HostRunner, scene: &Scene, case: &Case) {
 }
 
 fn reference(scene: &Scene, case: &Case) -> PipelineOutput {
+    reference_in(scene, case, Precision::Gpu)
+}
+
+fn reference_in(scene: &Scene, case: &Case, precision: Precision) -> PipelineOutput {
     pipeline::pipeline(&PipelineInput {
         width: scene.width,
         height: scene.height,
@@ -50,7 +54,7 @@ fn reference(scene: &Scene, case: &Case) -> PipelineOutput {
         decode: NormalDecode::Signed,
         layers: case.layers.clone(),
         upsample: case.upsample,
-        precision: Precision::Gpu,
+        precision,
     })
 }
 
@@ -342,17 +346,7 @@ fn fp32_working_precision_matches_the_reference() {
                 Ok((out, _)) => out,
                 Err(e) => panic!("{}: {e}", case.name),
             };
-            let want = pipeline::pipeline(&PipelineInput {
-                width: scene.width,
-                height: scene.height,
-                depth: &scene.depth,
-                normals: case.normals.then_some(scene.normals.as_slice()),
-                camera: CameraConstants::new(&scene.camera, FovMode::Amd),
-                decode: NormalDecode::Signed,
-                layers: case.layers.clone(),
-                upsample: case.upsample,
-                precision: Precision::GpuFp32,
-            });
+            let want = reference_in(scene, &case, Precision::GpuFp32);
             let st = compare_to_range(&out, &want.output);
             let label = format!("fp32 {:<34} {:>9}", case.name, scene.kind.name());
             report.push(format!("{label} output {st}"));

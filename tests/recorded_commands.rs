@@ -115,12 +115,12 @@ unsafe extern "system" fn gdpa(device: vk::Device, name: *const c_char) -> vk::P
         real.map(|_| unsafe { std::mem::transmute::<usize, unsafe extern "system" fn()>(ours) })
     };
     match CStr::from_ptr(name).to_bytes() {
-        b"vkCmdDispatch" => wrap(&REAL_DISPATCH, dispatch as usize),
-        b"vkCmdDispatchIndirect" => wrap(&REAL_DISPATCH_INDIRECT, dispatch_indirect as usize),
-        b"vkCmdPipelineBarrier" => wrap(&REAL_BARRIER, barrier as usize),
-        b"vkCmdDraw" => wrap(&REAL_DRAW, draw as usize),
-        b"vkCreateComputePipelines" => wrap(&REAL_COMPUTE_PIPELINES, compute_pipelines as usize),
-        b"vkCreateGraphicsPipelines" => wrap(&REAL_GRAPHICS_PIPELINES, graphics_pipelines as usize),
+        b"vkCmdDispatch" => wrap(&REAL_DISPATCH, dispatch as *const () as usize),
+        b"vkCmdDispatchIndirect" => wrap(&REAL_DISPATCH_INDIRECT, dispatch_indirect as *const () as usize),
+        b"vkCmdPipelineBarrier" => wrap(&REAL_BARRIER, barrier as *const () as usize),
+        b"vkCmdDraw" => wrap(&REAL_DRAW, draw as *const () as usize),
+        b"vkCreateComputePipelines" => wrap(&REAL_COMPUTE_PIPELINES, compute_pipelines as *const () as usize),
+        b"vkCreateGraphicsPipelines" => wrap(&REAL_GRAPHICS_PIPELINES, graphics_pipelines as *const () as usize),
         _ => real,
     }
 }
@@ -130,7 +130,7 @@ unsafe extern "system" fn gipa(instance: vk::Instance, name: *const c_char) -> v
     if CStr::from_ptr(name).to_bytes() == b"vkGetDeviceProcAddr" {
         REAL_GDPA.store(real.map(|f| f as usize).unwrap_or(0), Ordering::SeqCst);
         // SAFETY: gdpa has vkGetDeviceProcAddr's signature.
-        return real.map(|_| std::mem::transmute::<usize, unsafe extern "system" fn()>(gdpa as usize));
+        return real.map(|_| std::mem::transmute::<usize, unsafe extern "system" fn()>(gdpa as *const () as usize));
     }
     real
 }
@@ -191,7 +191,7 @@ fn each_desc_records_exactly_the_passes_it_needs() {
     d.m_QueueFamilyIndex = 0;
     d.m_pPipelineCache = cache;
     // SAFETY: gipa has vkGetInstanceProcAddr's signature.
-    d.m_pfnGetInstanceProcAddr = Some(unsafe { std::mem::transmute::<usize, vk::PFN_vkGetInstanceProcAddr>(gipa as usize) });
+    d.m_pfnGetInstanceProcAddr = Some(unsafe { std::mem::transmute::<usize, vk::PFN_vkGetInstanceProcAddr>(gipa as *const () as usize) });
     assert_eq!(AO_Initialize(d), AO_RETURN_CODE::AO_RETURN_CODE_SUCCESS);
     let scene = scenes::render(SceneKind::Room, 96, 64);
     let one = |f: u32, scale: f32, taps: TapKind, normals: bool| vec![Some(default_layer(scale, f, 8, taps, normals)), None, None];
