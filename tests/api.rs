@@ -41,8 +41,6 @@ fn change_low_resolution_and_timings() {
     assert_eq!(ctx(&r).ao_pipeline(0), Some(pipeline0));
     assert_ne!(ctx(&r).layer_images(1), Some(images1), "layer 1 re-created at its new scale");
     // The frame renders with the new layers, without a Resize in between.
-    let mut cfg = RunConfig::new(8, None);
-    cfg.params = amd_ao::testkit::default_params(8);
     let mut out = vec![0.0f32; 96 * 64];
     assert_eq!(AO_RenderHostMemory(&r.desc, scene.depth.as_ptr(), std::ptr::null(), out.as_mut_ptr()), Rc::AO_RETURN_CODE_SUCCESS);
     assert_eq!(ctx(&r).layer_images(0), Some(images0), "no Resize happened");
