@@ -18,7 +18,7 @@
 use amd_ao::ffi::desc::AO_TIMINGS;
 use amd_ao::testkit::gt::{ErrorReport, GtKind};
 use amd_ao::testkit::runner::HostRunner;
-use amd_ao::testkit::tradeoff::{self, Canvas, Config, PassTimes, PlotPoint, SceneData, Setup, SETUP_COLOURS, WORKING_PRECISION};
+use amd_ao::testkit::tradeoff::{self, Canvas, Config, PassTimes, PlotPoint, SceneData, Setup, SETUP_COLOURS};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -133,13 +133,14 @@ fn main() {
     let f = |v: f64| if v.is_finite() { format!("{v:.5}") } else { format!("{v}") };
     for (ci, cfg) in configs.iter().enumerate() {
         let head = format!(
-            "\"{device}\",{w}x{h},{{}},{},{},{},{},{},{},{WORKING_PRECISION}",
+            "\"{device}\",{w}x{h},{{}},{},{},{},{},{},{},{}",
             cfg.label(),
             cfg.valleys,
             cfg.setup.name(),
             cfg.blur.map(|r| r.to_string()).unwrap_or_else(|| "none".into()),
             if cfg.random { "random_cb" } else { "fixed" },
-            if cfg.normals { "on" } else { "off" }
+            if cfg.normals { "on" } else { "off" },
+            cfg.precision()
         );
         let row = |scene: &str, t: [f64; 7], g: [f64; 6], r: [f64; 3], p: &str| {
             let mut s = head.replace("{}", scene);
@@ -180,7 +181,7 @@ fn main() {
     order.sort_by(|&a, &b| mean_time[a].total_cmp(&mean_time[b]));
     let mut md = String::new();
     let _ = writeln!(md, "# Run time against error, {w}x{h}\n");
-    let _ = writeln!(md, "Device: **{device}**. {} scenes ({}), {reps} reps per configuration, configurations of one set-up interleaved round by round (one context each). Working precision: {WORKING_PRECISION} (the only one the library has today).\n", scenes.len(), kinds.iter().map(|k| k.name()).collect::<Vec<_>>().join(", "));
+    let _ = writeln!(md, "Device: **{device}**. {} scenes ({}), {reps} reps per configuration, configurations of one set-up interleaved round by round (one context each). Working precision: amd-fp16 (AMD's, the default) or fp32 (`m_WorkingPrecision`).\n", scenes.len(), kinds.iter().map(|k| k.name()).collect::<Vec<_>>().join(", "));
     let _ = writeln!(md, "Means over the scenes. Time: median total GPU time (timestamps) per frame; AO: the AO passes' median from profiled frames. Error against the ray-traced visibility (256 spp) over non-sky pixels: PSNR (peak 1, mean of the per-scene PSNRs), RMSE, mean signed error (negative = too dark), edge RMSE, max, SSIM. `vs f64`: PSNR of the GPU against the CPU reference at full precision{}. **P*n***: the n-th point of the Pareto front of (time, PSNR).\n", if ref_all { "" } else { " (single full-resolution fixed-tap rows only at this size)" });
     let _ = writeln!(md, "| front | configuration | precision | total ms | AO ms | PSNR dB | RMSE | bias | edge RMSE | max | SSIM | vs f64 dB |");
     let _ = writeln!(md, "|---|---|---|---|---|---|---|---|---|---|---|---|");
@@ -191,7 +192,8 @@ fn main() {
         let name = if front_no(ci).is_some() { format!("**{}**", configs[ci].label()) } else { configs[ci].label() };
         let _ = writeln!(
             md,
-            "| {mark} | {name} | {WORKING_PRECISION} | {:.2} | {:.2} | {:.2} | {:.4} | {:+.4} | {:.4} | {:.3} | {:.4} | {} |",
+            "| {mark} | {name} | {} | {:.2} | {:.2} | {:.2} | {:.4} | {:+.4} | {:.4} | {:.3} | {:.4} | {} |",
+            configs[ci].precision(),
             mean_time[ci],
             m(&|c| c.times.ao),
             mean_psnr[ci],
@@ -223,7 +225,7 @@ fn main() {
                 front: fr.iter().position(|&f| f == ci).map(|p| p + 1),
             })
             .collect();
-        let sub = format!("{device}, {w}x{h}, {reps} reps, precision {WORKING_PRECISION}; numbers = Pareto rank");
+        let sub = format!("{device}, {w}x{h}, {reps} reps, both working precisions; numbers = Pareto rank");
         let c = tradeoff::scatter_plot(title, &sub, "GPU TIME PER FRAME (MS, LOG)", "PSNR VS GROUND TRUTH (DB)", &pts, &legend);
         save(&c, &out.join(name));
     };

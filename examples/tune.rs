@@ -64,7 +64,7 @@ struct Evaluator {
 
 impl Evaluator {
     fn config(&self, p: LayerParams) -> Config {
-        Config { valleys: p.valleys, setup: Setup::Single(1), blur: None, random: false, normals: self.normals, params: Some(p) }
+        Config { valleys: p.valleys, setup: Setup::Single(1), blur: None, random: false, normals: self.normals, params: Some(p), fp32: false }
     }
     fn run(&mut self, sd: &SceneData, p: LayerParams) -> Vec<f32> {
         let cfg = self.config(p);

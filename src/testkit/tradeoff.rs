@@ -12,9 +12,8 @@ use crate::testkit::reference::{Precision, TapKind};
 use crate::testkit::runner::{HostRunner, RandomSource};
 use crate::testkit::scenes::Scene;
 
-/// The working precision of the AO pass. Today the library has only AMD's: the shared tile
-/// stores view-space xy as fp16 and z as f32. A column for the dimension the library will grow.
-pub const WORKING_PRECISION: &str = "amd-fp16";
+/// The working precisions (m_WorkingPrecision): AMD's fp16 xy (and fp16 slices), or fp32.
+pub const WORKING_PRECISIONS: [&str; 2] = ["amd-fp16", "fp32"];
 
 /// The layer set-up of a configuration.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -62,12 +61,18 @@ pub struct Config {
     pub normals: bool,
     /// Layer-0 parameters other than the defaults (the tuner's).
     pub params: Option<LayerParams>,
+    /// m_WorkingPrecision FP32 instead of AMD's fp16.
+    pub fp32: bool,
 }
 
 impl Config {
     /// AMD's defaults: one full-resolution layer, 8 valleys, fixed taps, depth only, no blur.
     pub fn amd_default() -> Config {
-        Config { valleys: 8, setup: Setup::Single(1), blur: None, random: false, normals: false, params: None }
+        Config { valleys: 8, setup: Setup::Single(1), blur: None, random: false, normals: false, params: None, fp32: false }
+    }
+    /// The working precision's name (the CSV's and tables' precision column).
+    pub fn precision(&self) -> &'static str {
+        WORKING_PRECISIONS[self.fp32 as usize]
     }
     pub fn taps(&self) -> TapKind {
         if self.random {
@@ -90,6 +95,9 @@ impl Config {
         }
         if self.params.is_some() {
             s.push_str(" tuned");
+        }
+        if self.fp32 {
+            s.push_str(" fp32");
         }
         s
     }
@@ -114,18 +122,24 @@ impl Config {
 /// predictable): the core is every valley count × set-up × normal option with fixed taps and no
 /// blur (48); the blur and the random taps, which matter for the noise of de-interleaved and
 /// random layers, are added at 8, 16 and 32 valleys with normals on, for every set-up:
-/// blur 4, random taps, random taps + blur 4 (54). 102 in all.
+/// blur 4, random taps, random taps + blur 4 (54); and the FP32 working precision at 8 and 16
+/// valleys for every set-up and normal option (24). 126 in all.
 pub fn matrix() -> Vec<Config> {
     let mut out = Vec::new();
     for setup in Setup::ALL {
         for valleys in [8, 16, 24, 32] {
             for normals in [false, true] {
-                out.push(Config { valleys, setup, blur: None, random: false, normals, params: None });
+                out.push(Config { valleys, setup, blur: None, random: false, normals, params: None, fp32: false });
             }
         }
         for valleys in [8, 16, 32] {
             for (blur, random) in [(Some(4), false), (None, true), (Some(4), true)] {
-                out.push(Config { valleys, setup, blur, random, normals: true, params: None });
+                out.push(Config { valleys, setup, blur, random, normals: true, params: None, fp32: false });
+            }
+        }
+        for valleys in [8, 16] {
+            for normals in [false, true] {
+                out.push(Config { valleys, setup, blur: None, random: false, normals, params: None, fp32: true });
             }
         }
     }
@@ -198,6 +212,7 @@ impl SceneData {
 pub fn configure(runner: &mut HostRunner, sd: &SceneData, cfg: &Config) {
     runner.configure_pipeline(&sd.scene, &cfg.layers(), RandomSource::Cb, cfg.normals, Upsample::Point);
     runner.desc.m_FovMode = AO_FOV_MODE::AO_FOV_MODE_EXACT as u32;
+    runner.desc.m_WorkingPrecision = cfg.fp32 as u32;
 }
 
 pub fn median(v: &[f64]) -> f64 {
@@ -669,8 +684,9 @@ mod tests {
 
     #[test]
     fn configurations_map_to_layers() {
-        assert_eq!(matrix().len(), 102);
-        let c = Config { valleys: 16, setup: Setup::AmdV1, blur: Some(4), random: true, normals: true, params: None };
+        assert_eq!(matrix().len(), 126);
+        assert_eq!(matrix().iter().filter(|c| c.fp32).count(), 24);
+        let c = Config { valleys: 16, setup: Setup::AmdV1, blur: Some(4), random: true, normals: true, params: None, fp32: false };
         let l = c.layers();
         assert_eq!(l.iter().flatten().count(), 3);
         assert!(l.iter().flatten().all(|d| d.blur_radius == Some(4) && d.taps == TapKind::Random && d.normals && d.valleys == 16));
