@@ -43,42 +43,17 @@
 
 /* ---- Results ------------------------------------------------------------------------------ */
 
-static unsigned g_passed, g_failed, g_messages;
+/* A Vulkan call of the badinput itself failed: nothing after it can be trusted. */
+#if defined(__GNUC__)
+__attribute__((noreturn))
+#endif
+static void fatal(const char *what, VkResult r) { vku_fatal("badinput", what, r); }
 
-static void report(int ok, const char *name, const char *fmt, ...)
-{
-    if (ok) {
-        printf("ok   %s\n", name);
-        g_passed++;
-    } else {
-        va_list ap;
-        printf("FAIL %s: ", name);
-        va_start(ap, fmt);
-        vprintf(fmt, ap);
-        va_end(ap);
-        printf("\n");
-        g_failed++;
-    }
-    fflush(stdout);
-}
+static unsigned g_messages;
 
-static void summary(void) { printf("%u passed, %u failed\n", g_passed, g_failed); }
 
-static void fatal(const char *what, VkResult r)
-{
-    printf("FAIL badinput setup: %s returned %d\n", what, (int)r);
-    g_failed++;
-    summary();
-    exit(1);
-}
 
-#define VK_OK(call)                                                                                 \
-    do {                                                                                            \
-        VkResult vk_ok_r_ = (call);                                                                 \
-        if (vk_ok_r_ != VK_SUCCESS) fatal(#call, vk_ok_r_);                                         \
-    } while (0)
 
-static const char *code_name(AO_RETURN_CODE c) { return AO_GetReturnCodeString((uint32_t)c); }
 
 /* ---- Vulkan objects ----------------------------------------------------------------------- */
 
@@ -123,7 +98,7 @@ static void create_instance(void)
     int layer = vku_has_layer(layers[0]);
 
     /* Zero validation messages is a pass condition: without the layer the run cannot pass. */
-    report(layer, "VK_LAYER_KHRONOS_validation is installed", "the layer is missing");
+    vku_report(layer, "VK_LAYER_KHRONOS_validation is installed", "the layer is missing");
 
     memset(&dbg, 0, sizeof dbg);
     dbg.sType = VK_STRUCTURE_TYPE_DEBUG_UTILS_MESSENGER_CREATE_INFO_EXT;
@@ -817,7 +792,7 @@ static void print_markdown(void)
     size_t i;
     printf("| case | entry point | code |\n|---|---|---|\n");
     for (i = 0; i < CASE_COUNT; i++)
-        printf("| %s | %s | %s |\n", CASES[i].name, ENTRY_NAMES[CASES[i].entry], code_name(CASES[i].expected));
+        printf("| %s | %s | %s |\n", CASES[i].name, ENTRY_NAMES[CASES[i].entry], vku_code_name(CASES[i].expected));
 }
 
 /* ---- Running a row ------------------------------------------------------------------------- */
@@ -880,7 +855,7 @@ static void run_case(size_t index, AO_DESC *live, const uint8_t *baseline, uint8
         AO_Release(p);
 
     if (code != c->expected)
-        n += (size_t)snprintf(problems + n, sizeof problems - n, " got %s (%u);", code_name(code), (unsigned)code);
+        n += (size_t)snprintf(problems + n, sizeof problems - n, " got %s (%u);", vku_code_name(code), (unsigned)code);
     if (cmd_result != VK_SUCCESS && n < sizeof problems)
         n += (size_t)snprintf(problems + n, sizeof problems - n, " ending/submitting the command buffer gave %d;",
                               (int)cmd_result);
@@ -891,7 +866,7 @@ static void run_case(size_t index, AO_DESC *live, const uint8_t *baseline, uint8
     before = all_messages();
     after = good_frame(live, rgba);
     if (after != AO_RETURN_CODE_SUCCESS && n < sizeof problems)
-        n += (size_t)snprintf(problems + n, sizeof problems - n, " the good frame after it gave %s;", code_name(after));
+        n += (size_t)snprintf(problems + n, sizeof problems - n, " the good frame after it gave %s;", vku_code_name(after));
     else if (memcmp(rgba, baseline, TEXELS * 4) != 0 && n < sizeof problems) {
         size_t i, diff = 0;
         for (i = 0; i < TEXELS * 4; i++) diff += rgba[i] != baseline[i];
@@ -902,8 +877,8 @@ static void run_case(size_t index, AO_DESC *live, const uint8_t *baseline, uint8
         n += (size_t)snprintf(problems + n, sizeof problems - n, " %u validation message(s) in the good frame;",
                               all_messages() - before);
 
-    snprintf(name, sizeof name, "%s: %s is %s", ENTRY_NAMES[c->entry], c->name, code_name(c->expected));
-    report(n == 0, name, "%s", problems);
+    snprintf(name, sizeof name, "%s: %s is %s", ENTRY_NAMES[c->entry], c->name, vku_code_name(c->expected));
+    vku_report(n == 0, name, "%s", problems);
 }
 
 /* ---- Main ---------------------------------------------------------------------------------- */
@@ -949,34 +924,34 @@ int main(int argc, char **argv)
         fatal("AO_Initialize / AO_Resize of the live desc", VK_ERROR_UNKNOWN);
     engine_desc(&base.fresh);
     engine_desc(&base.released);
-    report(AO_Initialize(&base.released) == AO_RETURN_CODE_SUCCESS && AO_Release(&base.released) == AO_RETURN_CODE_SUCCESS &&
+    vku_report(AO_Initialize(&base.released) == AO_RETURN_CODE_SUCCESS && AO_Release(&base.released) == AO_RETURN_CODE_SUCCESS &&
                base.released.m_pOpaque == NULL,
            "set-up: a desc initialised and released", "Initialize / Release failed");
     engine_desc(&base.unsized);
     base.unsized.m_pQueue = VK_NULL_HANDLE;
-    report(AO_Initialize(&base.unsized) == AO_RETURN_CODE_SUCCESS, "set-up: a desc initialised without m_pQueue",
+    vku_report(AO_Initialize(&base.unsized) == AO_RETURN_CODE_SUCCESS, "set-up: a desc initialised without m_pQueue",
            "AO_Initialize failed");
 
     /* The baseline: deterministic, equal to the host path, occluded at the step. */
-    report(good_frame(&live, baseline) == AO_RETURN_CODE_SUCCESS && good_frame(&live, again) == AO_RETURN_CODE_SUCCESS &&
+    vku_report(good_frame(&live, baseline) == AO_RETURN_CODE_SUCCESS && good_frame(&live, again) == AO_RETURN_CODE_SUCCESS &&
                memcmp(baseline, again, sizeof baseline) == 0,
            "baseline: two good frames give the same bytes", "they differ or failed");
-    report(AO_RenderHostMemory(&live, t.depth_host, t.normal_host, host) == AO_RETURN_CODE_SUCCESS, "baseline: host path",
+    vku_report(AO_RenderHostMemory(&live, t.depth_host, t.normal_host, host) == AO_RETURN_CODE_SUCCESS, "baseline: host path",
            "AO_RenderHostMemory failed");
     for (i = 0; i < TEXELS; i++) {
         if (!(fabs(baseline[i * 4] / 255.0 - host[i]) <= 1.5 / 255.0)) bad++;
         if (baseline[i * 4] < 250) occluded++;
     }
-    report(bad == 0, "baseline: engine frame == host path within 1.5/255", "%zu of %zu pixels differ", bad, TEXELS);
-    report(occluded > 0 && baseline[0] == 255, "baseline: sky is 255 and the step is occluded",
+    vku_report(bad == 0, "baseline: engine frame == host path within 1.5/255", "%zu of %zu pixels differ", bad, TEXELS);
+    vku_report(occluded > 0 && baseline[0] == 255, "baseline: sky is 255 and the step is occluded",
            "%zu pixels below 250, sky %u", occluded, (unsigned)baseline[0]);
     printf("# %zu rows; baseline: %zu of %zu pixels below 250/255\n", CASE_COUNT, occluded, TEXELS);
 
     for (i = 0; i < CASE_COUNT; i++) run_case(i, &live, baseline, rgba, scratch);
 
-    report(AO_Release(&base.unsized) == AO_RETURN_CODE_SUCCESS && AO_Release(&live) == AO_RETURN_CODE_SUCCESS,
+    vku_report(AO_Release(&base.unsized) == AO_RETURN_CODE_SUCCESS && AO_Release(&live) == AO_RETURN_CODE_SUCCESS,
            "release the contexts", "AO_Release failed");
-    report(all_messages() == 0, "no validation message in the whole run", "%u message(s)", all_messages());
+    vku_report(all_messages() == 0, "no validation message in the whole run", "%u message(s)", all_messages());
     targets_destroy();
     vkDestroyFence(g.device, g.fence, NULL);
     vkDestroyCommandPool(g.device, g.pool, NULL);
@@ -987,6 +962,6 @@ int main(int argc, char **argv)
         if (destroy) destroy(g.instance, g.messenger, NULL);
     }
     vkDestroyInstance(g.instance, NULL);
-    summary();
-    return g_failed ? 1 : 0;
+    vku_summary();
+    return vku_failed ? 1 : 0;
 }

@@ -51,51 +51,18 @@
 
 /* ---- Results ----------------------------------------------------------------------------- */
 
-static unsigned g_passed;
-static unsigned g_failed;
+/* A Vulkan call of the engine itself failed: nothing after it can be trusted. */
+#if defined(__GNUC__)
+__attribute__((noreturn))
+#endif
+static void fatal(const char *what, VkResult r) { vku_fatal("engine", what, r); }
+
 static unsigned g_validation_messages;
 
-static void report(int ok, const char *name, const char *fmt, ...)
-{
-    if (ok) {
-        printf("ok   %s\n", name);
-        g_passed++;
-    } else {
-        va_list ap;
-        printf("FAIL %s: ", name);
-        va_start(ap, fmt);
-        vprintf(fmt, ap);
-        va_end(ap);
-        printf("\n");
-        g_failed++;
-    }
-    fflush(stdout);
-}
 
-static const char *code_name(AO_RETURN_CODE c) { return AO_GetReturnCodeString((uint32_t)c); }
 
-static int expect_code(const char *name, AO_RETURN_CODE got, AO_RETURN_CODE want)
-{
-    report(got == want, name, "got %s (%u), expected %s", code_name(got), (unsigned)got, code_name(want));
-    return got == want;
-}
 
-static void print_summary(void) { printf("%u passed, %u failed\n", g_passed, g_failed); }
 
-/* A Vulkan call of the engine itself failed: nothing after it can be trusted. */
-static void fatal(const char *what, VkResult r)
-{
-    printf("FAIL engine setup: %s returned %d\n", what, (int)r);
-    g_failed++;
-    print_summary();
-    exit(1);
-}
-
-#define VK_OK(call)                                                                             \
-    do {                                                                                        \
-        VkResult vk_ok_r_ = (call);                                                             \
-        if (vk_ok_r_ != VK_SUCCESS) fatal(#call, vk_ok_r_);                                     \
-    } while (0)
 
 static void *xcalloc(size_t n, size_t size)
 {
@@ -322,7 +289,7 @@ static void png_self_test(void)
     static const char wiki[] = "Wikipedia";
     uint32_t c = crc32_update(0, (const uint8_t *)digits, 9), a = adler32((const uint8_t *)wiki, 9);
     uint32_t iend = crc32_update(0, (const uint8_t *)"IEND", 4);
-    report(c == 0xCBF43926u && a == 0x11E60398u && iend == 0xAE426082u,
+    vku_report(c == 0xCBF43926u && a == 0x11E60398u && iend == 0xAE426082u,
            "PNG encoder: CRC-32 and Adler-32 give the published check values",
            "crc32(\"123456789\") %08x (want cbf43926), adler32(\"Wikipedia\") %08x (want 11e60398), crc32(\"IEND\") %08x",
            (unsigned)c, (unsigned)a, (unsigned)iend);
@@ -383,9 +350,9 @@ static void create_instance(void)
     int sync;
 
     g.validation = vku_has_layer(layers[0]);
-    report(g.validation, "VK_LAYER_KHRONOS_validation is installed", "the layer is missing");
+    vku_report(g.validation, "VK_LAYER_KHRONOS_validation is installed", "the layer is missing");
     sync = g.validation && vku_has_layer_extension(layers[0], VK_EXT_VALIDATION_FEATURES_EXTENSION_NAME);
-    report(sync, "synchronization validation is available", "the layer lacks VK_EXT_validation_features");
+    vku_report(sync, "synchronization validation is available", "the layer lacks VK_EXT_validation_features");
 
     memset(&app, 0, sizeof app);
     app.sType = VK_STRUCTURE_TYPE_APPLICATION_INFO;
@@ -592,8 +559,8 @@ static VkShaderModule load_shader(const char *file)
     f = fopen(path, "rb");
     if (!f) {
         printf("FAIL engine setup: cannot open %s\n", path);
-        g_failed++;
-        print_summary();
+        vku_failed++;
+        vku_summary();
         exit(1);
     }
     if (fseek(f, 0, SEEK_END) != 0 || (size = ftell(f)) <= 0 || size % 4 != 0 || fseek(f, 0, SEEK_SET) != 0)
@@ -1212,7 +1179,7 @@ static AO_RETURN_CODE waited_call(WaitStats *s, AO_RETURN_CODE (*call)(AO_DESC *
         char name[160];
         s->failed++;
         snprintf(name, sizeof name, "%s at frame %u", s->name, frame);
-        expect_code(name, code, AO_RETURN_CODE_SUCCESS);
+        vku_expect_code(name, code, AO_RETURN_CODE_SUCCESS);
     }
     return code;
 }
@@ -1225,9 +1192,9 @@ static void report_wait_stats(const WaitStats *s)
 {
     char name[200];
     snprintf(name, sizeof name, "%s: %u calls with frames in flight, all SUCCESS", s->name, s->calls);
-    report(s->calls > 0 && s->failed == 0, name, "%u of %u failed", s->failed, s->calls);
+    vku_report(s->calls > 0 && s->failed == 0, name, "%u of %u failed", s->failed, s->calls);
     snprintf(name, sizeof name, "%s waits for the device: every frame's fence has signalled when it returns", s->name);
-    report(s->not_idle_after == 0, name, "%u of %u calls returned with frames still running", s->not_idle_after, s->calls);
+    vku_report(s->not_idle_after == 0, name, "%u of %u calls returned with frames still running", s->not_idle_after, s->calls);
     printf("# %s: %u calls, %u made with frames still running (%u frames in all), %.3f s inside the calls\n", s->name,
            s->calls, s->with_pending, s->pending_total, s->seconds);
 }
@@ -1467,7 +1434,7 @@ static void compare_with_host(const char *name, const uint8_t *ao, const float *
             worst = i;
         }
     }
-    report(bad == 0, name, "%zu of %zu pixels differ by more than 1.5/255; worst at (%zu,%zu): engine %u/255, host %.6f", bad,
+    vku_report(bad == 0, name, "%zu of %zu pixels differ by more than 1.5/255; worst at (%zu,%zu): engine %u/255, host %.6f", bad,
            n, worst % w, worst / w, (unsigned)ao[worst], (double)host[worst]);
     printf("# %s: max |delta| %.3f/255, %zu pixels beyond 0.5/255\n", name, max_delta * 255.0, differ);
 }
@@ -1593,19 +1560,19 @@ static void closed_form_checks(const Readback *rb, const float *depth, const uin
         }
 
     snprintf(name, sizeof name, "frame %u closed form: every sky pixel (depth 1) is 255", rb->frame);
-    report(sky > 100 && sky_bad == 0, name, "%zu sky pixels, %zu not 255; first at (%zu,%zu) = %u", sky, sky_bad,
+    vku_report(sky > 100 && sky_bad == 0, name, "%zu sky pixels, %zu not 255; first at (%zu,%zu) = %u", sky, sky_bad,
            first_sky_bad % w, first_sky_bad / w, (unsigned)ao[first_sky_bad]);
     snprintf(name, sizeof name, "frame %u closed form: open floor (%d px of floor around) is >= 254", rb->frame, OPEN_MARGIN);
-    report(open > 500 && open_bad == 0, name, "%zu open floor pixels, %zu below 254 (min %u)", open, open_bad, min_open);
+    vku_report(open > 500 && open_bad == 0, name, "%zu open floor pixels, %zu below 254 (min %u)", open, open_bad, min_open);
     snprintf(name, sizeof name, "frame %u crease: floor pixels within %.2f of a box are occluded (< 200)", rb->frame, CREASE_DIST);
-    report(creases > 20 && crease_occluded * 4 >= creases, name,
+    vku_report(creases > 20 && crease_occluded * 4 >= creases, name,
            "%zu of %zu crease pixels below 200 (at least a quarter expected; min %u)", crease_occluded, creases, min_crease);
     printf("# frame %u: %zu sky, %zu open floor (min %u), %zu of %zu crease pixels < 200 (min %u)\n", rb->frame, sky, open,
            min_open, crease_occluded, creases, min_crease);
     if (normals) {
         snprintf(name, sizeof name, "frame %u normal target: open floor holds the view-space floor normal * 0.5 + 0.5",
                  rb->frame);
-        report(normal_n > 500 && normal_bad == 0, name, "%zu of %zu pixels off by more than 2^-10 (worst %.5f)", normal_bad,
+        vku_report(normal_n > 500 && normal_bad == 0, name, "%zu of %zu pixels off by more than 2^-10 (worst %.5f)", normal_bad,
                normal_n, worst_normal);
     }
     free(kind);
@@ -1661,7 +1628,7 @@ static void process_readback(Readback *rb, AO_DESC *desc, const Config *now, int
              rb->normals ? "depth + normals" : "depth only");
     if (now->w != w || now->h != h || now->normals != rb->normals || now->layers != rb->layers) {
         snprintf(name, sizeof name, "%s: the desc still describes the frame", what);
-        report(0, name, "the schedule changed the desc before the frame's fence was seen");
+        vku_report(0, name, "the schedule changed the desc before the frame's fence was seen");
         goto done;
     }
     for (i = 0; i < texels * 4; i++) normals[i] = half_to_float(half[i]);
@@ -1669,7 +1636,7 @@ static void process_readback(Readback *rb, AO_DESC *desc, const Config *now, int
     for (i = 0; i < texels; i++) host[i] = -1.0f;
     snprintf(name, sizeof name, "%s: AO_RenderHostMemory on the read-back depth%s", what, rb->normals ? " and normals" : "");
     code = AO_RenderHostMemory(desc, depth, rb->normals ? normals : NULL, host);
-    if (expect_code(name, code, AO_RETURN_CODE_SUCCESS)) {
+    if (vku_expect_code(name, code, AO_RETURN_CODE_SUCCESS)) {
         snprintf(name, sizeof name, "%s: engine AO == host-memory AO", what);
         compare_with_host(name, ao, host, w, h);
     }
@@ -1693,7 +1660,7 @@ static void process_readback(Readback *rb, AO_DESC *desc, const Config *now, int
             if (depth[i] >= 1.0f && (rgba[i * 4] || rgba[i * 4 + 1] || rgba[i * 4 + 2])) bad++;
         }
         snprintf(name, sizeof name, "%s: composite = albedo * AO (sky black, no channel above 0.9 * AO)", what);
-        report(bad == 0, name, "%zu values out of bounds", bad);
+        vku_report(bad == 0, name, "%zu values out of bounds", bad);
         {
             /* The floor where the AO is 255: exactly the floor's albedo in UNORM8. */
             size_t floor_hits = 0, floor_bad = 0;
@@ -1712,15 +1679,15 @@ static void process_readback(Readback *rb, AO_DESC *desc, const Config *now, int
                 }
             }
             snprintf(name, sizeof name, "%s: composite of unoccluded floor (AO 255) is the floor albedo (+-1)", what);
-            report(floor_hits > 500 && floor_bad == 0, name, "%zu of %zu pixels differ", floor_bad, floor_hits);
+            vku_report(floor_hits > 500 && floor_bad == 0, name, "%zu of %zu pixels differ", floor_bad, floor_hits);
         }
         snprintf(path, sizeof path, "%s/engine_colour.png", g_exe_dir);
         err = png_write(path, rgb, w, h, 3) ? png_verify(path, rgb, w, h, 3) : "cannot write the file";
-        report(err == NULL, "PNG engine_colour.png (RGB) written and decoded back to the composite", "%s: %s", path,
+        vku_report(err == NULL, "PNG engine_colour.png (RGB) written and decoded back to the composite", "%s: %s", path,
                err ? err : "");
         snprintf(path, sizeof path, "%s/engine_ao.png", g_exe_dir);
         err = png_write(path, ao, w, h, 1) ? png_verify(path, ao, w, h, 1) : "cannot write the file";
-        report(err == NULL, "PNG engine_ao.png (grey) written and decoded back to the AO", "%s: %s", path, err ? err : "");
+        vku_report(err == NULL, "PNG engine_ao.png (grey) written and decoded back to the AO", "%s: %s", path, err ? err : "");
         printf("# PNG files in %s\n", g_exe_dir);
         free(rgb);
     }
@@ -1819,13 +1786,13 @@ int main(void)
 
     /* The library on the engine's device. */
     memset(&desc, 0, sizeof desc);
-    expect_code("AO_GetDefaultDesc", AO_GetDefaultDesc(&desc), AO_RETURN_CODE_SUCCESS);
+    vku_expect_code("AO_GetDefaultDesc", AO_GetDefaultDesc(&desc), AO_RETURN_CODE_SUCCESS);
     fill_engine_handles(&desc);
     cur = config_at(0);
     desc_configure(&desc, &cur);
-    if (!expect_code("AO_Initialize on the engine's device", AO_Initialize(&desc), AO_RETURN_CODE_SUCCESS)) goto teardown;
+    if (!vku_expect_code("AO_Initialize on the engine's device", AO_Initialize(&desc), AO_RETURN_CODE_SUCCESS)) goto teardown;
     targets_create(&targets, cur.w, cur.h);
-    if (!expect_code("first AO_Resize", AO_Resize(&desc), AO_RETURN_CODE_SUCCESS)) goto teardown;
+    if (!vku_expect_code("first AO_Resize", AO_Resize(&desc), AO_RETURN_CODE_SUCCESS)) goto teardown;
 
     t_loop = now_s();
     for (f = 0; f < FRAME_COUNT; f++) {
@@ -1861,9 +1828,9 @@ int main(void)
                frames in flight, then a new context on the same device. */
             waited_call(&st_release, call_release, &desc, f);
             snprintf(name, sizeof name, "AO_Release at frame %u clears m_pOpaque and keeps the engine's handles", f);
-            report(desc.m_pOpaque == NULL && desc.m_pDevice == g.device, name, "m_pOpaque %p", desc.m_pOpaque);
+            vku_report(desc.m_pOpaque == NULL && desc.m_pDevice == g.device, name, "m_pOpaque %p", desc.m_pOpaque);
             snprintf(name, sizeof name, "AO_Initialize again at frame %u", f);
-            if (!expect_code(name, AO_Initialize(&desc), AO_RETURN_CODE_SUCCESS)) goto teardown;
+            if (!vku_expect_code(name, AO_Initialize(&desc), AO_RETURN_CODE_SUCCESS)) goto teardown;
             waited_call(&st_resize, call_resize, &desc, f);
         }
 
@@ -1887,7 +1854,7 @@ int main(void)
             render_failed++;
             if (render_failed <= 3) {
                 snprintf(name, sizeof name, "AO_Render at frame %u", f);
-                expect_code(name, code, AO_RETURN_CODE_SUCCESS);
+                vku_expect_code(name, code, AO_RETURN_CODE_SUCCESS);
             }
             if (readback) readback_free(&fr->readback);
         }
@@ -1916,15 +1883,15 @@ int main(void)
     flush_graveyard();
 
     snprintf(name, sizeof name, "AO_Render SUCCESS on all %u frames", FRAME_COUNT);
-    report(render_failed == 0, name, "%u failed, the first at frame %u", render_failed, first_render_failure);
+    vku_report(render_failed == 0, name, "%u failed, the first at frame %u", render_failed, first_render_failure);
     report_wait_stats(&st_resize);
     report_wait_stats(&st_change);
     report_wait_stats(&st_release);
     snprintf(name, sizeof name, "all %u read-back frames were compared", (unsigned)(sizeof CHECK_FRAMES / sizeof CHECK_FRAMES[0]));
-    report(checks_done == sizeof CHECK_FRAMES / sizeof CHECK_FRAMES[0], name, "%u compared", checks_done);
+    vku_report(checks_done == sizeof CHECK_FRAMES / sizeof CHECK_FRAMES[0], name, "%u compared", checks_done);
     snprintf(name, sizeof name, "retired targets destroyed once their frames were done (%u of %u)", g_retired_destroyed,
              resizes);
-    report(g_retired_destroyed == resizes, name, "%u destroyed", g_retired_destroyed);
+    vku_report(g_retired_destroyed == resizes, name, "%u destroyed", g_retired_destroyed);
     printf("# %u frames, %u size changes, %u normal toggles, %u layer set-up changes, 1 Release + Initialize; "
            "%.2f frames in flight on average after a submit\n",
            FRAME_COUNT, resizes, normal_toggles, layer_toggles, (double)pending_at_submit / FRAME_COUNT);
@@ -1932,7 +1899,7 @@ int main(void)
            (t_end - t_loop) * 1000.0 / FRAME_COUNT);
 
 teardown:
-    expect_code("final AO_Release", AO_Release(&desc), AO_RETURN_CODE_SUCCESS);
+    vku_expect_code("final AO_Release", AO_Release(&desc), AO_RETURN_CODE_SUCCESS);
     VK_OK(vkDeviceWaitIdle(g.device));
     for (i = 0; i < FRAMES_IN_FLIGHT; i++) {
         if (frames[i].readback.active) readback_free(&frames[i].readback);
@@ -1952,9 +1919,9 @@ teardown:
         if (destroy) destroy(g.instance, g.messenger, NULL);
     }
     vkDestroyInstance(g.instance, NULL);
-    report(g_validation_messages == 0, "zero validation messages (synchronization validation on)",
+    vku_report(g_validation_messages == 0, "zero validation messages (synchronization validation on)",
            "%u message(s) (printed above)", g_validation_messages);
     printf("# engine: %.2f s in all\n", now_s() - t_start);
-    print_summary();
-    return g_failed == 0 ? 0 : 1;
+    vku_summary();
+    return vku_failed == 0 ? 0 : 1;
 }

@@ -45,51 +45,18 @@
 
 /* ---- Results ----------------------------------------------------------------------------- */
 
-static unsigned g_passed;
-static unsigned g_failed;
+/* A Vulkan call of the harness itself failed: nothing after it can be trusted. */
+#if defined(__GNUC__)
+__attribute__((noreturn))
+#endif
+static void fatal(const char *what, VkResult r) { vku_fatal("harness", what, r); }
+
 static unsigned g_validation_messages;
 
-static void report(int ok, const char *name, const char *fmt, ...)
-{
-    if (ok) {
-        printf("ok   %s\n", name);
-        g_passed++;
-    } else {
-        va_list ap;
-        printf("FAIL %s: ", name);
-        va_start(ap, fmt);
-        vprintf(fmt, ap);
-        va_end(ap);
-        printf("\n");
-        g_failed++;
-    }
-    fflush(stdout);
-}
 
-static const char *code_name(AO_RETURN_CODE c) { return AO_GetReturnCodeString((uint32_t)c); }
 
-static int expect_code(const char *name, AO_RETURN_CODE got, AO_RETURN_CODE want)
-{
-    report(got == want, name, "got %s (%u), expected %s", code_name(got), (unsigned)got, code_name(want));
-    return got == want;
-}
 
-static void print_summary(void) { printf("%u passed, %u failed\n", g_passed, g_failed); }
 
-/* A Vulkan call of the harness itself failed: nothing after it can be trusted. */
-static void fatal(const char *what, VkResult r)
-{
-    printf("FAIL harness setup: %s returned %d\n", what, (int)r);
-    g_failed++;
-    print_summary();
-    exit(1);
-}
-
-#define VK_OK(call)                                                                             \
-    do {                                                                                        \
-        VkResult vk_ok_r_ = (call);                                                             \
-        if (vk_ok_r_ != VK_SUCCESS) fatal(#call, vk_ok_r_);                                     \
-    } while (0)
 
 /* ---- The harness's Vulkan objects ---------------------------------------------------------- */
 
@@ -151,7 +118,7 @@ static void create_instance(void)
         printf("# AO_HARNESS_NO_VALIDATION=1: running without the validation layer\n");
     } else {
         g.validation = vku_has_layer(layers[0]);
-        report(g.validation, "VK_LAYER_KHRONOS_validation is installed", "the layer is missing; running without it");
+        vku_report(g.validation, "VK_LAYER_KHRONOS_validation is installed", "the layer is missing; running without it");
         /* Synchronization validation checks the library's barriers against the harness's. */
         sync = g.validation && vku_has_layer_extension(layers[0], VK_EXT_VALIDATION_FEATURES_EXTENSION_NAME);
         printf("# synchronization validation %s\n", sync ? "on" : "unavailable");
@@ -241,7 +208,7 @@ static void create_device(void)
     s2.sType = VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2;
     s2.pNext = &s13;
     vkGetPhysicalDeviceFeatures2(g.physical, &s2);
-    report(s13.dynamicRendering && s2.features.shaderStorageImageExtendedFormats,
+    vku_report(s13.dynamicRendering && s2.features.shaderStorageImageExtendedFormats,
            "device supports dynamicRendering and shaderStorageImageExtendedFormats", "dynamicRendering %u, "
            "shaderStorageImageExtendedFormats %u", (unsigned)s13.dynamicRendering,
            (unsigned)s2.features.shaderStorageImageExtendedFormats);
@@ -711,9 +678,9 @@ static void expect_render_fails(const char *name, const AO_DESC *desc, AO_RETURN
     code = AO_Render(desc);
     submit_and_wait();
     if (code != want)
-        report(0, name, "got %s (%u), expected %s", code_name(code), (unsigned)code, code_name(want));
+        vku_report(0, name, "got %s (%u), expected %s", vku_code_name(code), (unsigned)code, vku_code_name(want));
     else
-        report(g_validation_messages == messages, name, "%u validation message(s) from the empty command buffer",
+        vku_report(g_validation_messages == messages, name, "%u validation message(s) from the empty command buffer",
                g_validation_messages - messages);
 }
 
@@ -751,21 +718,21 @@ static void capture_test(const char *size, AO_DESC *d, const Targets *t, const S
     setenv("AMD_AO_CAPTURE_DIR", root, 1);
     d->m_EnableCapture = true;
     snprintf(name, sizeof name, "%s AO_Render with m_EnableCapture", size);
-    if (expect_code(name, engine_frame(d, t, o, rgba), AO_RETURN_CODE_SUCCESS)) {
+    if (vku_expect_code(name, engine_frame(d, t, o, rgba), AO_RETURN_CODE_SUCCESS)) {
         d->m_EnableCapture = false;
         snprintf(name, sizeof name, "%s the next AO_Render writes the capture", size);
-        expect_code(name, engine_frame(d, t, o, second), AO_RETURN_CODE_SUCCESS);
+        vku_expect_code(name, engine_frame(d, t, o, second), AO_RETURN_CODE_SUCCESS);
         snprintf(name, sizeof name, "%s capture files (ao.f32, depth.f32) of the right size", size);
         if (read_floats(dir, "ao.f32", ao, n) && read_floats(dir, "depth.f32", depth, n)) {
-            report(1, name, "");
+            vku_report(1, name, "%s", "");
             for (i = 0; i < n; i++) {
                 if (!(fabs(ao[i] * 255.0 - rgba[i * 4]) <= 0.5 + 1e-3)) bad_ao++;
                 if (memcmp(&depth[i], &s->depth[i], sizeof depth[i]) != 0) bad_depth++;
             }
             snprintf(name, sizeof name, "%s captured AO is the frame's output, captured depth the engine's", size);
-            report(bad_ao == 0 && bad_depth == 0, name, "%zu AO and %zu depth texels differ", bad_ao, bad_depth);
+            vku_report(bad_ao == 0 && bad_depth == 0, name, "%zu AO and %zu depth texels differ", bad_ao, bad_depth);
         } else {
-            report(0, name, "missing or short in %s", dir);
+            vku_report(0, name, "missing or short in %s", dir);
         }
     }
     d->m_EnableCapture = false;
@@ -791,7 +758,7 @@ static void compare_with_host(const char *name, const uint8_t *rgba, const float
             worst = i;
         }
     }
-    report(bad == 0, name, "%zu of %zu pixels differ by more than 1.5/255; worst at (%zu,%zu): engine %u/255, host %.6f",
+    vku_report(bad == 0, name, "%zu of %zu pixels differ by more than 1.5/255; worst at (%zu,%zu): engine %u/255, host %.6f",
            bad, n, worst % w, worst / w, (unsigned)rgba[worst * 4], (double)host[worst]);
 }
 
@@ -804,7 +771,7 @@ static void compare_rgba(const char *name, const uint8_t *a, const uint8_t *b, u
             if (!bad) first = i;
             bad++;
         }
-    report(bad == 0, name, "%zu of %zu channel values differ; first at (%zu,%zu) channel %zu: %u vs %u", bad, n,
+    vku_report(bad == 0, name, "%zu of %zu channel values differ; first at (%zu,%zu) channel %zu: %u vs %u", bad, n,
            (first / 4) % w, (first / 4) / w, first % 4, (unsigned)a[first], (unsigned)b[first]);
 }
 
@@ -870,13 +837,13 @@ static void closed_form_checks(const char *size, const Scene *s, const uint8_t *
     free(sat);
 
     snprintf(name, sizeof name, "%s closed form: every sky pixel is 255 in RGBA", size);
-    report(sky > 0 && sky_bad == 0, name, "%zu sky pixels, %zu not (255,255,255,255); first at (%zu,%zu) = (%u,%u,%u,%u)",
+    vku_report(sky > 0 && sky_bad == 0, name, "%zu sky pixels, %zu not (255,255,255,255); first at (%zu,%zu) = (%u,%u,%u,%u)",
            sky, sky_bad, first_bad % w, first_bad / w, (unsigned)rgba[first_bad * 4], (unsigned)rgba[first_bad * 4 + 1],
            (unsigned)rgba[first_bad * 4 + 2], (unsigned)rgba[first_bad * 4 + 3]);
     snprintf(name, sizeof name, "%s closed form: flat wall %d px from any edge is >= 254", size, CLEAR_MARGIN);
-    report(wall > 1000 && wall_bad == 0, name, "%zu such wall pixels, %zu below 254 (min %u)", wall, wall_bad, min_wall);
+    vku_report(wall > 1000 && wall_bad == 0, name, "%zu such wall pixels, %zu below 254 (min %u)", wall, wall_bad, min_wall);
     snprintf(name, sizeof name, "%s crease: wall pixels next to the box are occluded (< 250)", size);
-    report(crease_occluded > 0, name, "none of %zu wall pixels within 10 px of the box is below 250 (min %u)", crease,
+    vku_report(crease_occluded > 0, name, "none of %zu wall pixels within 10 px of the box is below 250 (min %u)", crease,
            min_crease);
     printf("# %s: %zu sky, %zu clear wall (min %u), %zu of %zu crease pixels < 250 (min %u)\n", size, sky, wall, min_wall,
            crease_occluded, crease, min_crease);
@@ -889,7 +856,7 @@ static void channels_equal(const char *size, const uint8_t *rgba, uint32_t w, ui
     for (i = 0; i < n; i++)
         if (rgba[i * 4] != rgba[i * 4 + 1] || rgba[i * 4] != rgba[i * 4 + 2] || rgba[i * 4] != rgba[i * 4 + 3]) bad++;
     snprintf(name, sizeof name, "%s mask 8|4|2|1 writes the AO to R, G, B and A", size);
-    report(bad == 0, name, "%zu pixels with unequal channels", bad);
+    vku_report(bad == 0, name, "%zu pixels with unequal channels", bad);
 }
 
 static void mask_checks(const char *size, const uint8_t *masked, const uint8_t *full, uint32_t w, uint32_t h)
@@ -908,10 +875,10 @@ static void mask_checks(const char *size, const uint8_t *masked, const uint8_t *
         }
     }
     snprintf(name, sizeof name, "%s mask R|A keeps the cleared G and B (102, 153)", size);
-    report(kept_bad == 0, name, "%zu pixels changed; first at (%zu,%zu): G %u B %u", kept_bad, first_k % w, first_k / w,
+    vku_report(kept_bad == 0, name, "%zu pixels changed; first at (%zu,%zu): G %u B %u", kept_bad, first_k % w, first_k / w,
            (unsigned)masked[first_k * 4 + 1], (unsigned)masked[first_k * 4 + 2]);
     snprintf(name, sizeof name, "%s mask R|A writes the AO to R and A", size);
-    report(ao_bad == 0, name, "%zu pixels differ; first at (%zu,%zu): R %u A %u, AO %u", ao_bad, first_a % w, first_a / w,
+    vku_report(ao_bad == 0, name, "%zu pixels differ; first at (%zu,%zu): R %u A %u, AO %u", ao_bad, first_a % w, first_a / w,
            (unsigned)masked[first_a * 4], (unsigned)masked[first_a * 4 + 3], (unsigned)full[first_a * 4]);
 }
 
@@ -923,35 +890,35 @@ static void api_without_device(void)
     const char *s;
 
     s = AO_GetReturnCodeString(6);
-    report(s && strcmp(s, "AO_RETURN_CODE_VULKAN_CALL_FAILED") == 0, "AO_GetReturnCodeString(6)", "got \"%s\"", s ? s : "(null)");
+    vku_report(s && strcmp(s, "AO_RETURN_CODE_VULKAN_CALL_FAILED") == 0, "AO_GetReturnCodeString(6)", "got \"%s\"", s ? s : "(null)");
     s = AO_GetReturnCodeString(999);
-    report(s && strcmp(s, "AO_RETURN_CODE_UNKNOWN") == 0, "AO_GetReturnCodeString(999)", "got \"%s\"", s ? s : "(null)");
+    vku_report(s && strcmp(s, "AO_RETURN_CODE_UNKNOWN") == 0, "AO_GetReturnCodeString(999)", "got \"%s\"", s ? s : "(null)");
     s = AO_GetReturnCodeString(AO_RETURN_CODE_RESIZE_REQUIRED);
-    report(s && strcmp(s, "AO_RETURN_CODE_RESIZE_REQUIRED") == 0, "AO_GetReturnCodeString(15)", "got \"%s\"", s ? s : "(null)");
+    vku_report(s && strcmp(s, "AO_RETURN_CODE_RESIZE_REQUIRED") == 0, "AO_GetReturnCodeString(15)", "got \"%s\"", s ? s : "(null)");
 
-    expect_code("AO_GetVersion(NULL, ...) is INVALID_POINTER", AO_GetVersion(NULL, &minor, &patch), AO_RETURN_CODE_INVALID_POINTER);
-    if (expect_code("AO_GetVersion", AO_GetVersion(&major, &minor, &patch), AO_RETURN_CODE_SUCCESS))
-        report(major == AO_VERSION_MAJOR && minor == AO_VERSION_MINOR && patch == AO_VERSION_PATCH,
+    vku_expect_code("AO_GetVersion(NULL, ...) is INVALID_POINTER", AO_GetVersion(NULL, &minor, &patch), AO_RETURN_CODE_INVALID_POINTER);
+    if (vku_expect_code("AO_GetVersion", AO_GetVersion(&major, &minor, &patch), AO_RETURN_CODE_SUCCESS))
+        vku_report(major == AO_VERSION_MAJOR && minor == AO_VERSION_MINOR && patch == AO_VERSION_PATCH,
                "AO_GetVersion matches AO_VERSION_*", "library %u.%u.%u, header %u.%u.%u", major, minor, patch,
                (unsigned)AO_VERSION_MAJOR, (unsigned)AO_VERSION_MINOR, (unsigned)AO_VERSION_PATCH);
 
-    expect_code("AO_GetDefaultDesc(NULL) is INVALID_POINTER", AO_GetDefaultDesc(NULL), AO_RETURN_CODE_INVALID_POINTER);
-    expect_code("AO_Initialize(NULL) is INVALID_POINTER", AO_Initialize(NULL), AO_RETURN_CODE_INVALID_POINTER);
-    expect_code("AO_Resize(NULL) is INVALID_POINTER", AO_Resize(NULL), AO_RETURN_CODE_INVALID_POINTER);
-    expect_code("AO_Render(NULL) is INVALID_POINTER", AO_Render(NULL), AO_RETURN_CODE_INVALID_POINTER);
-    expect_code("AO_Release(NULL) is INVALID_POINTER", AO_Release(NULL), AO_RETURN_CODE_INVALID_POINTER);
+    vku_expect_code("AO_GetDefaultDesc(NULL) is INVALID_POINTER", AO_GetDefaultDesc(NULL), AO_RETURN_CODE_INVALID_POINTER);
+    vku_expect_code("AO_Initialize(NULL) is INVALID_POINTER", AO_Initialize(NULL), AO_RETURN_CODE_INVALID_POINTER);
+    vku_expect_code("AO_Resize(NULL) is INVALID_POINTER", AO_Resize(NULL), AO_RETURN_CODE_INVALID_POINTER);
+    vku_expect_code("AO_Render(NULL) is INVALID_POINTER", AO_Render(NULL), AO_RETURN_CODE_INVALID_POINTER);
+    vku_expect_code("AO_Release(NULL) is INVALID_POINTER", AO_Release(NULL), AO_RETURN_CODE_INVALID_POINTER);
 
     memset(&d, 0, sizeof d);
-    expect_code("AO_GetDefaultDesc", AO_GetDefaultDesc(&d), AO_RETURN_CODE_SUCCESS);
-    report(d.m_pOpaque == NULL && d.m_SampleCount[0] == AO_SAMPLE_COUNT_LOW && d.m_LayerProcess[0] == AO_LAYER_PROCESS_DEINTERLEAVE_NONE &&
+    vku_expect_code("AO_GetDefaultDesc", AO_GetDefaultDesc(&d), AO_RETURN_CODE_SUCCESS);
+    vku_report(d.m_pOpaque == NULL && d.m_SampleCount[0] == AO_SAMPLE_COUNT_LOW && d.m_LayerProcess[0] == AO_LAYER_PROCESS_DEINTERLEAVE_NONE &&
                d.m_LayerProcess[1] == AO_LAYER_PROCESS_NONE && d.m_LayerProcess[2] == AO_LAYER_PROCESS_NONE &&
                d.m_OutputChannelsFlag == 0xF && d.m_PowIntensity[0] == 1.0f,
            "AO_GetDefaultDesc defaults (opaque NULL, layer 0 only, mask 0xF)", "unexpected defaults");
-    expect_code("AO_Render on a default desc never initialised is NOT_INITIALIZED", AO_Render(&d), AO_RETURN_CODE_NOT_INITIALIZED);
+    vku_expect_code("AO_Render on a default desc never initialised is NOT_INITIALIZED", AO_Render(&d), AO_RETURN_CODE_NOT_INITIALIZED);
     d.m_SrvSize.x = 64;
     d.m_SrvSize.y = 32;
-    expect_code("AO_Resize before AO_Initialize is NOT_INITIALIZED", AO_Resize(&d), AO_RETURN_CODE_NOT_INITIALIZED);
-    expect_code("AO_Release on a desc never initialised is SUCCESS", AO_Release(&d), AO_RETURN_CODE_SUCCESS);
+    vku_expect_code("AO_Resize before AO_Initialize is NOT_INITIALIZED", AO_Resize(&d), AO_RETURN_CODE_NOT_INITIALIZED);
+    vku_expect_code("AO_Release on a desc never initialised is SUCCESS", AO_Release(&d), AO_RETURN_CODE_SUCCESS);
 }
 
 static void fill_engine_handles(AO_DESC *d)
@@ -1050,22 +1017,22 @@ static void bad_render_inputs(AO_DESC *d, const Targets *t)
     expect_render_fails("Render with the host path's output (R32_SFLOAT, mask R) without Resize is RESIZE_REQUIRED", &b,
                         AO_RETURN_CODE_RESIZE_REQUIRED);
 
-    expect_code("AO_ChangeLowResolution with layers 1-2 off is SUCCESS", AO_ChangeLowResolution(d), AO_RETURN_CODE_SUCCESS);
+    vku_expect_code("AO_ChangeLowResolution with layers 1-2 off is SUCCESS", AO_ChangeLowResolution(d), AO_RETURN_CODE_SUCCESS);
     /* Turning layer 2 on through AO_ChangeLowResolution rebuilds the context for it: the old
        desc (layer 2 off) then needs a change back before it renders again. */
     b = *d;
     b.m_LayerProcess[2] = AO_LAYER_PROCESS_DEINTERLEAVE_2;
-    expect_code("AO_ChangeLowResolution with layer 2 on (DEINTERLEAVE_2)", AO_ChangeLowResolution(&b), AO_RETURN_CODE_SUCCESS);
+    vku_expect_code("AO_ChangeLowResolution with layer 2 on (DEINTERLEAVE_2)", AO_ChangeLowResolution(&b), AO_RETURN_CODE_SUCCESS);
     expect_render_fails("Render with layer 2 off after AO_ChangeLowResolution turned it on is RESIZE_REQUIRED", d,
                         AO_RETURN_CODE_RESIZE_REQUIRED);
-    expect_code("AO_ChangeLowResolution back to layer 2 off", AO_ChangeLowResolution(d), AO_RETURN_CODE_SUCCESS);
+    vku_expect_code("AO_ChangeLowResolution back to layer 2 off", AO_ChangeLowResolution(d), AO_RETURN_CODE_SUCCESS);
 }
 
 static void host_memory_bad_inputs(const AO_DESC *d, const Scene *s, float *out)
 {
-    expect_code("AO_RenderHostMemory with depth NULL is INVALID_POINTER", AO_RenderHostMemory(d, NULL, NULL, out),
+    vku_expect_code("AO_RenderHostMemory with depth NULL is INVALID_POINTER", AO_RenderHostMemory(d, NULL, NULL, out),
                 AO_RETURN_CODE_INVALID_POINTER);
-    expect_code("AO_RenderHostMemory with ao_out NULL is INVALID_POINTER", AO_RenderHostMemory(d, s->depth, NULL, NULL),
+    vku_expect_code("AO_RenderHostMemory with ao_out NULL is INVALID_POINTER", AO_RenderHostMemory(d, s->depth, NULL, NULL),
                 AO_RETURN_CODE_INVALID_POINTER);
 }
 
@@ -1130,15 +1097,15 @@ static int resize_and_render(const char *what, AO_DESC *d, const Scene *s, const
     memset(&opt, 0, sizeof opt);
     opt.normals = normals;
     snprintf(name, sizeof name, "%s: AO_Resize", what);
-    if (!expect_code(name, AO_Resize(d), AO_RETURN_CODE_SUCCESS)) return 0;
+    if (!vku_expect_code(name, AO_Resize(d), AO_RETURN_CODE_SUCCESS)) return 0;
     memset(rgba, 0, (size_t)s->w * s->h * 4);
     snprintf(name, sizeof name, "%s: engine AO_Render", what);
-    if (!expect_code(name, engine_frame(d, t, &opt, rgba), AO_RETURN_CODE_SUCCESS)) return 0;
+    if (!vku_expect_code(name, engine_frame(d, t, &opt, rgba), AO_RETURN_CODE_SUCCESS)) return 0;
     if (host) {
         size_t i, n = (size_t)s->w * s->h;
         for (i = 0; i < n; i++) host[i] = -1.0f;
         snprintf(name, sizeof name, "%s: AO_RenderHostMemory", what);
-        if (!expect_code(name, AO_RenderHostMemory(d, s->depth, normals ? s->normals : NULL, host), AO_RETURN_CODE_SUCCESS))
+        if (!vku_expect_code(name, AO_RenderHostMemory(d, s->depth, normals ? s->normals : NULL, host), AO_RETURN_CODE_SUCCESS))
             return 0;
         snprintf(name, sizeof name, "%s: engine path == host-memory path", what);
         compare_with_host(name, rgba, host, s->w, s->h);
@@ -1167,10 +1134,10 @@ static void compare_layers(const char *what, const uint8_t *multi, const uint8_t
         if (o - m > max_gain) max_gain = o - m;
     }
     snprintf(name, sizeof name, "%s: every pixel <= the single layer's + 1/255", what);
-    report(above == 0, name, "%zu of %zu pixels brighter; first at (%zu,%zu): %u vs single %u", above, n, first % w,
+    vku_report(above == 0, name, "%zu of %zu pixels brighter; first at (%zu,%zu): %u vs single %u", above, n, first % w,
            first / w, (unsigned)multi[first * 4], (unsigned)single[first * 4]);
     snprintf(name, sizeof name, "%s: the extra layers darken some pixel by > 2/255", what);
-    report(darker > 0, name, "no pixel darker than the single layer by more than 2/255 (max %d/255)", max_gain);
+    vku_report(darker > 0, name, "no pixel darker than the single layer by more than 2/255 (max %d/255)", max_gain);
     printf("# %s: %zu of %zu pixels darker than the single layer by > 2/255 (max %d/255)\n", what, darker, n, max_gain);
 }
 
@@ -1195,21 +1162,21 @@ static void timings_of_multi_layer_frame(const char *what, const AO_DESC *d)
     code = AO_GetTimings(d, &t);
     snprintf(name, sizeof name, "%s: AO_GetTimings", what);
     if (code == AO_RETURN_CODE_UNSUPPORTED_DEVICE) {
-        report(1, name, "n/a");
+        vku_report(1, name, "n/a");
         printf("# %s: the queue has no timestamps\n", what);
         return;
     }
-    if (!expect_code(name, code, AO_RETURN_CODE_SUCCESS)) return;
+    if (!vku_expect_code(name, code, AO_RETURN_CODE_SUCCESS)) return;
     printf("# %s timings (ms): preprocess %.4f ao %.4f upsample %.4f blur %.4f combine %.4f output %.4f total %.4f\n", what,
            (double)t.m_PreprocessMs, (double)t.m_AoPassMs, (double)t.m_UpsampleMs, (double)t.m_BlurMs,
            (double)t.m_CombineMs, (double)t.m_OutputPassMs, (double)t.m_TotalMs);
     snprintf(name, sizeof name, "%s: pre-process, AO, upsample, blur, combine and output passes all timed > 0", what);
-    report(t.m_PreprocessMs > 0.0f && t.m_AoPassMs > 0.0f && t.m_UpsampleMs > 0.0f && t.m_BlurMs > 0.0f &&
+    vku_report(t.m_PreprocessMs > 0.0f && t.m_AoPassMs > 0.0f && t.m_UpsampleMs > 0.0f && t.m_BlurMs > 0.0f &&
                t.m_CombineMs > 0.0f && t.m_OutputPassMs > 0.0f,
            name, "a pass the frame ran reads 0");
     sum = (double)t.m_PreprocessMs + t.m_AoPassMs + t.m_UpsampleMs + t.m_BlurMs + t.m_CombineMs + t.m_OutputPassMs;
     snprintf(name, sizeof name, "%s: the passes' times stay within m_TotalMs", what);
-    report(sum <= (double)t.m_TotalMs + 1e-3 + 1e-4 * (double)t.m_TotalMs, name, "sum %.6f, total %.6f", sum,
+    vku_report(sum <= (double)t.m_TotalMs + 1e-3 + 1e-4 * (double)t.m_TotalMs, name, "sum %.6f, total %.6f", sum,
            (double)t.m_TotalMs);
 }
 
@@ -1278,7 +1245,7 @@ static void random_tap_tests(const char *size, AO_DESC *d, const Scene *s, const
     if (ok_fixed && ok_cb) {
         size_t k = count_differing(cb, fixed, s->w, s->h);
         snprintf(name, sizeof name, "%s layer 0 random taps differ from FIXED somewhere", size);
-        report(k > 0, name, "RANDOM_CB and FIXED give the same image");
+        vku_report(k > 0, name, "RANDOM_CB and FIXED give the same image");
         printf("# %s: random taps differ from FIXED at %zu of %zu pixels\n", size, k, texels);
     }
 
@@ -1323,18 +1290,18 @@ static void change_low_resolution_tests(const char *size, AO_DESC *d, const Scen
     d->m_MultiResLayerScale[1] = 0.5f;
     snprintf(what, sizeof what, "%s AO_ChangeLowResolution to layer 1 DEINTERLEAVE_4 at scale 0.5", size);
     snprintf(name, sizeof name, "%s", what);
-    if (!expect_code(name, AO_ChangeLowResolution(d), AO_RETURN_CODE_SUCCESS)) goto done;
+    if (!vku_expect_code(name, AO_ChangeLowResolution(d), AO_RETURN_CODE_SUCCESS)) goto done;
     snprintf(name, sizeof name, "%s: engine AO_Render without AO_Resize", what);
-    if (!expect_code(name, engine_frame(d, t, &opt, after), AO_RETURN_CODE_SUCCESS)) goto done;
+    if (!vku_expect_code(name, engine_frame(d, t, &opt, after), AO_RETURN_CODE_SUCCESS)) goto done;
     snprintf(name, sizeof name, "%s: AO_RenderHostMemory", what);
-    if (expect_code(name, AO_RenderHostMemory(d, s->depth, NULL, host), AO_RETURN_CODE_SUCCESS)) {
+    if (vku_expect_code(name, AO_RenderHostMemory(d, s->depth, NULL, host), AO_RETURN_CODE_SUCCESS)) {
         snprintf(name, sizeof name, "%s: engine path == host-memory path", what);
         compare_with_host(name, after, host, s->w, s->h);
     }
     {
         size_t k = count_differing(after, before, s->w, s->h);
         snprintf(name, sizeof name, "%s: the new layer 1 changes the image", what);
-        report(k > 0, name, "the image is the same as before the change");
+        vku_report(k > 0, name, "the image is the same as before the change");
         printf("# %s: %zu of %zu pixels changed\n", what, k, texels);
     }
 
@@ -1342,19 +1309,19 @@ static void change_low_resolution_tests(const char *size, AO_DESC *d, const Scen
     b = *d;
     b.m_SampleCount[0] = AO_SAMPLE_COUNT_MEDIUM;
     snprintf(name, sizeof name, "%s AO_ChangeLowResolution with a changed m_SampleCount[0] is INVALID_ARGUMENT", size);
-    expect_code(name, AO_ChangeLowResolution(&b), AO_RETURN_CODE_INVALID_ARGUMENT);
+    vku_expect_code(name, AO_ChangeLowResolution(&b), AO_RETURN_CODE_INVALID_ARGUMENT);
     b = *d;
     b.m_SrvSize.x = s->w + 1;
     snprintf(name, sizeof name, "%s AO_ChangeLowResolution with a changed m_SrvSize is INVALID_ARGUMENT", size);
-    expect_code(name, AO_ChangeLowResolution(&b), AO_RETURN_CODE_INVALID_ARGUMENT);
+    vku_expect_code(name, AO_ChangeLowResolution(&b), AO_RETURN_CODE_INVALID_ARGUMENT);
     b = *d;
     b.m_NormalOption = AO_NORMAL_OPTION_READ_FROM_NORMAL_SRV;
     b.m_pSrvNormal = t->normal.view;
     snprintf(name, sizeof name, "%s AO_ChangeLowResolution with the normal option turned on is INVALID_ARGUMENT", size);
-    expect_code(name, AO_ChangeLowResolution(&b), AO_RETURN_CODE_INVALID_ARGUMENT);
+    vku_expect_code(name, AO_ChangeLowResolution(&b), AO_RETURN_CODE_INVALID_ARGUMENT);
     memset(again, 0, texels * 4);
     snprintf(name, sizeof name, "%s AO_Render after the refused AO_ChangeLowResolution (context kept)", size);
-    if (expect_code(name, engine_frame(d, t, &opt, again), AO_RETURN_CODE_SUCCESS)) {
+    if (vku_expect_code(name, engine_frame(d, t, &opt, again), AO_RETURN_CODE_SUCCESS)) {
         snprintf(name, sizeof name, "%s frame after the refused AO_ChangeLowResolution == frame before it", size);
         compare_rgba(name, again, after, s->w, s->h);
     }
@@ -1363,19 +1330,19 @@ static void change_low_resolution_tests(const char *size, AO_DESC *d, const Scen
     d->m_UpsampleMode = AO_UPSAMPLE_MODE_BILATERAL;
     snprintf(what, sizeof what, "%s AO_ChangeLowResolution to the bilateral upsample", size);
     snprintf(name, sizeof name, "%s", what);
-    if (expect_code(name, AO_ChangeLowResolution(d), AO_RETURN_CODE_SUCCESS)) {
+    if (vku_expect_code(name, AO_ChangeLowResolution(d), AO_RETURN_CODE_SUCCESS)) {
         memset(again, 0, texels * 4);
         snprintf(name, sizeof name, "%s: engine AO_Render without AO_Resize", what);
-        if (expect_code(name, engine_frame(d, t, &opt, again), AO_RETURN_CODE_SUCCESS)) {
+        if (vku_expect_code(name, engine_frame(d, t, &opt, again), AO_RETURN_CODE_SUCCESS)) {
             snprintf(name, sizeof name, "%s: AO_RenderHostMemory", what);
-            if (expect_code(name, AO_RenderHostMemory(d, s->depth, NULL, host), AO_RETURN_CODE_SUCCESS)) {
+            if (vku_expect_code(name, AO_RenderHostMemory(d, s->depth, NULL, host), AO_RETURN_CODE_SUCCESS)) {
                 snprintf(name, sizeof name, "%s: engine path == host-memory path", what);
                 compare_with_host(name, again, host, s->w, s->h);
             }
             {
                 size_t k = count_differing(again, after, s->w, s->h);
                 snprintf(name, sizeof name, "%s: differs from the point upsample somewhere", what);
-                report(k > 0, name, "the bilateral upsample gives the point upsample's image");
+                vku_report(k > 0, name, "the bilateral upsample gives the point upsample's image");
                 printf("# %s: %zu of %zu pixels differ from the point upsample\n", what, k, texels);
             }
         }
@@ -1416,10 +1383,10 @@ static void change_low_resolution_before_resize(const Scene *s)
     fill_engine_handles(&fresh);
     set_size(&fresh, s);
     layers_v1(&fresh, AO_BILATERAL_BLUR_RADIUS_NONE);
-    if (expect_code("fresh engine AO_Initialize (for AO_ChangeLowResolution)", AO_Initialize(&fresh), AO_RETURN_CODE_SUCCESS)) {
-        expect_code("AO_ChangeLowResolution before any AO_Resize is RESIZE_REQUIRED", AO_ChangeLowResolution(&fresh),
+    if (vku_expect_code("fresh engine AO_Initialize (for AO_ChangeLowResolution)", AO_Initialize(&fresh), AO_RETURN_CODE_SUCCESS)) {
+        vku_expect_code("AO_ChangeLowResolution before any AO_Resize is RESIZE_REQUIRED", AO_ChangeLowResolution(&fresh),
                     AO_RETURN_CODE_RESIZE_REQUIRED);
-        expect_code("AO_Release of the fresh context", AO_Release(&fresh), AO_RETURN_CODE_SUCCESS);
+        vku_expect_code("AO_Release of the fresh context", AO_Release(&fresh), AO_RETURN_CODE_SUCCESS);
     }
 }
 
@@ -1428,7 +1395,7 @@ static void expect_layer_desc_refused(const char *what, const AO_DESC *b)
 {
     char name[400];
     snprintf(name, sizeof name, "AO_Resize with %s is INVALID_ARGUMENT", what);
-    expect_code(name, AO_Resize(b), AO_RETURN_CODE_INVALID_ARGUMENT);
+    vku_expect_code(name, AO_Resize(b), AO_RETURN_CODE_INVALID_ARGUMENT);
     snprintf(name, sizeof name, "Render with %s is INVALID_ARGUMENT", what);
     expect_render_fails(name, b, AO_RETURN_CODE_INVALID_ARGUMENT);
 }
@@ -1461,14 +1428,14 @@ static void layer_bad_inputs(const char *size, AO_DESC *d, const Scene *s, const
     b.m_LayerProcess[1] = AO_LAYER_PROCESS_DEINTERLEAVE_NONE;
     b.m_MultiResLayerScale[1] = 0.0f;
     expect_layer_desc_refused("layer 1 on and m_MultiResLayerScale[1] = 0", &b);
-    expect_code("AO_ChangeLowResolution with layer 1 on and m_MultiResLayerScale[1] = 0 is INVALID_ARGUMENT",
+    vku_expect_code("AO_ChangeLowResolution with layer 1 on and m_MultiResLayerScale[1] = 0 is INVALID_ARGUMENT",
                 AO_ChangeLowResolution(&b), AO_RETURN_CODE_INVALID_ARGUMENT);
     b.m_MultiResLayerScale[1] = 1.5f;
     expect_layer_desc_refused("layer 1 on and m_MultiResLayerScale[1] = 1.5", &b);
     b = *d;
     b.m_LayerProcess[2] = (AO_LAYER_PROCESS)7;
     expect_layer_desc_refused("m_LayerProcess[2] = 7", &b);
-    expect_code("AO_ChangeLowResolution with m_LayerProcess[2] = 7 is INVALID_ARGUMENT", AO_ChangeLowResolution(&b),
+    vku_expect_code("AO_ChangeLowResolution with m_LayerProcess[2] = 7 is INVALID_ARGUMENT", AO_ChangeLowResolution(&b),
                 AO_RETURN_CODE_INVALID_ARGUMENT);
     b = *d;
     b.m_LayerProcess[1] = AO_LAYER_PROCESS_DEINTERLEAVE_2;
@@ -1483,7 +1450,7 @@ static void layer_bad_inputs(const char *size, AO_DESC *d, const Scene *s, const
     memset(&opt, 0, sizeof opt);
     memset(rgba, 0, texels * 4);
     snprintf(name, sizeof name, "%s AO_Render after the refused layer values (context kept)", size);
-    if (expect_code(name, engine_frame(d, t, &opt, rgba), AO_RETURN_CODE_SUCCESS)) {
+    if (vku_expect_code(name, engine_frame(d, t, &opt, rgba), AO_RETURN_CODE_SUCCESS)) {
         snprintf(name, sizeof name, "%s frame after the refused layer values == frame before them", size);
         compare_rgba(name, rgba, full, s->w, s->h);
     }
@@ -1491,31 +1458,31 @@ static void layer_bad_inputs(const char *size, AO_DESC *d, const Scene *s, const
     /* Every layer off: AMD renders nothing. */
     for (i = 0; i < AO_LAYER_COUNT; i++) d->m_LayerProcess[i] = AO_LAYER_PROCESS_NONE;
     snprintf(name, sizeof name, "%s every layer off: AO_Resize", size);
-    if (expect_code(name, AO_Resize(d), AO_RETURN_CODE_SUCCESS)) {
+    if (vku_expect_code(name, AO_Resize(d), AO_RETURN_CODE_SUCCESS)) {
         memset(&opt, 0, sizeof opt);
         opt.clear = 1;
         memset(rgba, 0, texels * 4);
         snprintf(name, sizeof name, "%s every layer off: AO_Render", size);
-        if (expect_code(name, engine_frame(d, t, &opt, rgba), AO_RETURN_CODE_SUCCESS)) {
+        if (vku_expect_code(name, engine_frame(d, t, &opt, rgba), AO_RETURN_CODE_SUCCESS)) {
             for (i = 0; i < texels; i++)
                 if (memcmp(rgba + i * 4, CLEAR_RGBA, 4) == 0) kept++;
             snprintf(name, sizeof name, "%s every layer off: AO_Render records nothing (the cleared image is kept)", size);
-            report(kept == texels, name, "%zu of %zu pixels changed", texels - kept, texels);
+            vku_report(kept == texels, name, "%zu of %zu pixels changed", texels - kept, texels);
         }
         for (i = 0; i < texels; i++) host[i] = 0.25f;
         snprintf(name, sizeof name, "%s every layer off: AO_RenderHostMemory", size);
-        if (expect_code(name, AO_RenderHostMemory(d, s->depth, NULL, host), AO_RETURN_CODE_SUCCESS)) {
+        if (vku_expect_code(name, AO_RenderHostMemory(d, s->depth, NULL, host), AO_RETURN_CODE_SUCCESS)) {
             for (i = 0; i < texels; i++)
                 if (host[i] == 1.0f) ones++;
             snprintf(name, sizeof name, "%s every layer off: AO_RenderHostMemory writes 1.0 everywhere", size);
-            report(ones == texels, name, "%zu of %zu values are not 1.0", texels - ones, texels);
+            vku_report(ones == texels, name, "%zu of %zu values are not 1.0", texels - ones, texels);
         }
     }
 
 done:
     layers_single(d, AO_BILATERAL_BLUR_RADIUS_NONE);
     snprintf(name, sizeof name, "%s AO_Resize back to layer 0 alone", size);
-    expect_code(name, AO_Resize(d), AO_RETURN_CODE_SUCCESS);
+    vku_expect_code(name, AO_Resize(d), AO_RETURN_CODE_SUCCESS);
     free(rgba);
     free(full);
     free(host);
@@ -1553,34 +1520,34 @@ int main(void)
     bad.m_pDevice = g.device;
     bad.m_pPhysicalDevice = g.physical;
     bad.m_pQueue = g.queue;
-    expect_code("AO_Initialize with an engine device and no m_pInstance is INVALID_DEVICE", AO_Initialize(&bad),
+    vku_expect_code("AO_Initialize with an engine device and no m_pInstance is INVALID_DEVICE", AO_Initialize(&bad),
                 AO_RETURN_CODE_INVALID_DEVICE);
-    report(bad.m_pOpaque == NULL && bad.m_pDevice == g.device, "failed AO_Initialize leaves the desc unchanged",
+    vku_report(bad.m_pOpaque == NULL && bad.m_pDevice == g.device, "failed AO_Initialize leaves the desc unchanged",
            "m_pOpaque %p", bad.m_pOpaque);
     AO_Release(&bad);
 
     /* The engine path. */
     memset(&engine, 0, sizeof engine);
-    expect_code("engine AO_GetDefaultDesc", AO_GetDefaultDesc(&engine), AO_RETURN_CODE_SUCCESS);
+    vku_expect_code("engine AO_GetDefaultDesc", AO_GetDefaultDesc(&engine), AO_RETURN_CODE_SUCCESS);
     fill_engine_handles(&engine);
     engine.m_RtvOutputFormat = OUTPUT_FORMAT;
-    engine_ok = expect_code("engine AO_Initialize", AO_Initialize(&engine), AO_RETURN_CODE_SUCCESS);
+    engine_ok = vku_expect_code("engine AO_Initialize", AO_Initialize(&engine), AO_RETURN_CODE_SUCCESS);
     if (!engine_ok) {
         destroy_gpu();
-        print_summary();
+        vku_summary();
         return 1;
     }
     {
         void *opaque = engine.m_pOpaque;
         char device_name[256];
-        expect_code("AO_Initialize twice is ALREADY_INITIALIZED", AO_Initialize(&engine), AO_RETURN_CODE_ALREADY_INITIALIZED);
-        expect_code("AO_GetDefaultDesc on an initialised desc is ALREADY_INITIALIZED", AO_GetDefaultDesc(&engine),
+        vku_expect_code("AO_Initialize twice is ALREADY_INITIALIZED", AO_Initialize(&engine), AO_RETURN_CODE_ALREADY_INITIALIZED);
+        vku_expect_code("AO_GetDefaultDesc on an initialised desc is ALREADY_INITIALIZED", AO_GetDefaultDesc(&engine),
                     AO_RETURN_CODE_ALREADY_INITIALIZED);
-        report(engine.m_pOpaque == opaque && engine.m_pDevice == g.device && engine.m_RtvOutputFormat == OUTPUT_FORMAT,
+        vku_report(engine.m_pOpaque == opaque && engine.m_pDevice == g.device && engine.m_RtvOutputFormat == OUTPUT_FORMAT,
                "the refused calls left the desc unchanged", "the desc changed");
-        if (expect_code("AO_GetDeviceName", AO_GetDeviceName(&engine, device_name, sizeof device_name), AO_RETURN_CODE_SUCCESS))
+        if (vku_expect_code("AO_GetDeviceName", AO_GetDeviceName(&engine, device_name, sizeof device_name), AO_RETURN_CODE_SUCCESS))
             printf("# AO_GetDeviceName: %s\n", device_name);
-        expect_code("AO_GetDeviceName with size 0 is INVALID_ARGUMENT", AO_GetDeviceName(&engine, device_name, 0),
+        vku_expect_code("AO_GetDeviceName with size 0 is INVALID_ARGUMENT", AO_GetDeviceName(&engine, device_name, 0),
                     AO_RETURN_CODE_INVALID_ARGUMENT);
     }
 
@@ -1590,9 +1557,9 @@ int main(void)
     embedded.m_pDevice = VK_NULL_HANDLE;
     embedded.m_RtvOutputFormat = VK_FORMAT_UNDEFINED;
     embedded.m_EnableVerboseLogging = vku_env_flag("AO_HARNESS_VERBOSE");
-    embedded_ok = expect_code("embedded AO_Initialize", AO_Initialize(&embedded), AO_RETURN_CODE_SUCCESS);
+    embedded_ok = vku_expect_code("embedded AO_Initialize", AO_Initialize(&embedded), AO_RETURN_CODE_SUCCESS);
     if (embedded_ok)
-        report(embedded.m_pDevice != VK_NULL_HANDLE && embedded.m_pInstance != VK_NULL_HANDLE && embedded.m_pQueue != VK_NULL_HANDLE,
+        vku_report(embedded.m_pDevice != VK_NULL_HANDLE && embedded.m_pInstance != VK_NULL_HANDLE && embedded.m_pQueue != VK_NULL_HANDLE,
                "embedded AO_Initialize writes its device, instance and queue", "device %p instance %p queue %p",
                (void *)embedded.m_pDevice, (void *)embedded.m_pInstance, (void *)embedded.m_pQueue);
 
@@ -1619,7 +1586,7 @@ int main(void)
             engine.m_pRtvOutputAO = targets.out.view;
             expect_render_fails("Render before any AO_Resize is RESIZE_REQUIRED", &engine, AO_RETURN_CODE_RESIZE_REQUIRED);
             engine.m_SrvSize.x = 0;
-            expect_code("AO_Resize with m_SrvSize.x 0 is INVALID_ARGUMENT", AO_Resize(&engine), AO_RETURN_CODE_INVALID_ARGUMENT);
+            vku_expect_code("AO_Resize with m_SrvSize.x 0 is INVALID_ARGUMENT", AO_Resize(&engine), AO_RETURN_CODE_INVALID_ARGUMENT);
             engine.m_SrvSize.x = w;
         } else {
             /* The size changed (the previous size's images are gone): Render must refuse. */
@@ -1631,16 +1598,16 @@ int main(void)
                                 AO_RETURN_CODE_RESIZE_REQUIRED);
         }
         snprintf(name, sizeof name, "%s engine AO_Resize", size);
-        if (!expect_code(name, AO_Resize(&engine), AO_RETURN_CODE_SUCCESS)) goto next_size;
+        if (!vku_expect_code(name, AO_Resize(&engine), AO_RETURN_CODE_SUCCESS)) goto next_size;
 
         /* (a) the engine path against the host-memory path on the same context. */
         memset(&opt, 0, sizeof opt);
         snprintf(name, sizeof name, "%s engine AO_Render", size);
-        if (!expect_code(name, engine_frame(&engine, &targets, &opt, full), AO_RETURN_CODE_SUCCESS)) goto next_size;
+        if (!vku_expect_code(name, engine_frame(&engine, &targets, &opt, full), AO_RETURN_CODE_SUCCESS)) goto next_size;
         channels_equal(size, full, w, h);
         if (si == 0) capture_test(size, &engine, &targets, &scene, &opt);
         snprintf(name, sizeof name, "%s engine AO_RenderHostMemory", size);
-        if (expect_code(name, AO_RenderHostMemory(&engine, scene.depth, NULL, host), AO_RETURN_CODE_SUCCESS)) {
+        if (vku_expect_code(name, AO_RenderHostMemory(&engine, scene.depth, NULL, host), AO_RETURN_CODE_SUCCESS)) {
             snprintf(name, sizeof name, "%s engine path == host-memory path (same context)", size);
             compare_with_host(name, full, host, w, h);
         }
@@ -1649,10 +1616,10 @@ int main(void)
         if (embedded_ok) {
             set_size(&embedded, &scene);
             snprintf(name, sizeof name, "%s embedded AO_Resize", size);
-            if (expect_code(name, AO_Resize(&embedded), AO_RETURN_CODE_SUCCESS)) {
+            if (vku_expect_code(name, AO_Resize(&embedded), AO_RETURN_CODE_SUCCESS)) {
                 memset(host, 0, texels * sizeof *host);
                 snprintf(name, sizeof name, "%s embedded AO_RenderHostMemory", size);
-                if (expect_code(name, AO_RenderHostMemory(&embedded, scene.depth, NULL, host), AO_RETURN_CODE_SUCCESS)) {
+                if (vku_expect_code(name, AO_RenderHostMemory(&embedded, scene.depth, NULL, host), AO_RETURN_CODE_SUCCESS)) {
                     snprintf(name, sizeof name, "%s engine path == embedded host-memory path", size);
                     compare_with_host(name, full, host, w, h);
                 }
@@ -1666,31 +1633,31 @@ int main(void)
             /* A failed Resize keeps what the context had. */
             engine.m_SrvSize.y = 0;
             snprintf(name, sizeof name, "%s AO_Resize with m_SrvSize.y 0 after a good Resize is INVALID_ARGUMENT", size);
-            expect_code(name, AO_Resize(&engine), AO_RETURN_CODE_INVALID_ARGUMENT);
+            vku_expect_code(name, AO_Resize(&engine), AO_RETURN_CODE_INVALID_ARGUMENT);
             engine.m_SrvSize.y = h;
             snprintf(name, sizeof name, "%s Render after a failed Resize (context kept)", size);
-            if (expect_code(name, engine_frame(&engine, &targets, &opt, other), AO_RETURN_CODE_SUCCESS)) {
+            if (vku_expect_code(name, engine_frame(&engine, &targets, &opt, other), AO_RETURN_CODE_SUCCESS)) {
                 snprintf(name, sizeof name, "%s second frame == first frame", size);
                 compare_rgba(name, other, full, w, h);
             }
             /* Resize refusals keep the context too. */
             engine.m_RtvOutputFormat = VK_FORMAT_R8G8_UNORM;
             snprintf(name, sizeof name, "%s AO_Resize with m_RtvOutputFormat R8G8_UNORM is UNSUPPORTED_FORMAT", size);
-            expect_code(name, AO_Resize(&engine), AO_RETURN_CODE_UNSUPPORTED_FORMAT);
+            vku_expect_code(name, AO_Resize(&engine), AO_RETURN_CODE_UNSUPPORTED_FORMAT);
             engine.m_RtvOutputFormat = OUTPUT_FORMAT;
             engine.m_SrvSize.x = 20000;
             snprintf(name, sizeof name, "%s AO_Resize beyond maxImageDimension2D is INVALID_ARGUMENT", size);
-            expect_code(name, AO_Resize(&engine), AO_RETURN_CODE_INVALID_ARGUMENT);
+            vku_expect_code(name, AO_Resize(&engine), AO_RETURN_CODE_INVALID_ARGUMENT);
             engine.m_SrvSize.x = w;
             engine.m_Camera.m_Fov = PI_F;
             snprintf(name, sizeof name, "%s AO_Resize with m_Fov = pi is INVALID_ARGUMENT", size);
-            expect_code(name, AO_Resize(&engine), AO_RETURN_CODE_INVALID_ARGUMENT);
+            vku_expect_code(name, AO_Resize(&engine), AO_RETURN_CODE_INVALID_ARGUMENT);
             engine.m_Camera = scene.camera;
             /* Mask 0 means all four channels: the same output as 8|4|2|1, no Resize needed. */
             engine.m_OutputChannelsFlag = 0;
             memset(other, 0, texels * 4);
             snprintf(name, sizeof name, "%s AO_Render with m_OutputChannelsFlag 0 after failed Resizes, no Resize", size);
-            if (expect_code(name, engine_frame(&engine, &targets, &opt, other), AO_RETURN_CODE_SUCCESS)) {
+            if (vku_expect_code(name, engine_frame(&engine, &targets, &opt, other), AO_RETURN_CODE_SUCCESS)) {
                 snprintf(name, sizeof name, "%s mask 0 == mask 8|4|2|1", size);
                 compare_rgba(name, other, full, w, h);
             }
@@ -1700,14 +1667,14 @@ int main(void)
             opt.depth_layout = VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL;
             memset(other, 0, texels * 4);
             snprintf(name, sizeof name, "%s AO_Render with depth in SHADER_READ_ONLY_OPTIMAL", size);
-            if (expect_code(name, engine_frame(&engine, &targets, &opt, other), AO_RETURN_CODE_SUCCESS)) {
+            if (vku_expect_code(name, engine_frame(&engine, &targets, &opt, other), AO_RETURN_CODE_SUCCESS)) {
                 snprintf(name, sizeof name, "%s depth in SHADER_READ_ONLY_OPTIMAL == DEPTH_STENCIL_READ_ONLY_OPTIMAL", size);
                 compare_rgba(name, other, full, w, h);
             }
             opt.depth_layout = VK_IMAGE_LAYOUT_GENERAL;
             memset(other, 0, texels * 4);
             snprintf(name, sizeof name, "%s AO_Render with depth in GENERAL", size);
-            if (expect_code(name, engine_frame(&engine, &targets, &opt, other), AO_RETURN_CODE_SUCCESS)) {
+            if (vku_expect_code(name, engine_frame(&engine, &targets, &opt, other), AO_RETURN_CODE_SUCCESS)) {
                 snprintf(name, sizeof name, "%s depth in GENERAL == DEPTH_STENCIL_READ_ONLY_OPTIMAL", size);
                 compare_rgba(name, other, full, w, h);
             }
@@ -1716,7 +1683,7 @@ int main(void)
             opt.out_layout = VK_IMAGE_LAYOUT_GENERAL;
             memset(other, 0, texels * 4);
             snprintf(name, sizeof name, "%s AO_Render with the output in GENERAL", size);
-            if (expect_code(name, engine_frame(&engine, &targets, &opt, other), AO_RETURN_CODE_SUCCESS)) {
+            if (vku_expect_code(name, engine_frame(&engine, &targets, &opt, other), AO_RETURN_CODE_SUCCESS)) {
                 snprintf(name, sizeof name, "%s output in GENERAL == COLOR_ATTACHMENT_OPTIMAL", size);
                 compare_rgba(name, other, full, w, h);
             }
@@ -1725,7 +1692,7 @@ int main(void)
             opt.twice = 1;
             memset(other, 0, texels * 4);
             snprintf(name, sizeof name, "%s two AO_Render calls in one command buffer", size);
-            if (expect_code(name, engine_frame(&engine, &targets, &opt, other), AO_RETURN_CODE_SUCCESS)) {
+            if (vku_expect_code(name, engine_frame(&engine, &targets, &opt, other), AO_RETURN_CODE_SUCCESS)) {
                 snprintf(name, sizeof name, "%s two calls in one command buffer == one", size);
                 compare_rgba(name, other, full, w, h);
             }
@@ -1738,10 +1705,10 @@ int main(void)
             image_destroy(&targets.depth);
             depth_create(&targets.depth, w, h);
             snprintf(name, sizeof name, "%s AO_Resize after re-creating the depth view (same size)", size);
-            expect_code(name, AO_Resize(&engine), AO_RETURN_CODE_SUCCESS);
+            vku_expect_code(name, AO_Resize(&engine), AO_RETURN_CODE_SUCCESS);
             memset(other, 0, texels * 4);
             snprintf(name, sizeof name, "%s AO_Render with the re-created depth view", size);
-            if (expect_code(name, engine_frame(&engine, &targets, &opt, other), AO_RETURN_CODE_SUCCESS)) {
+            if (vku_expect_code(name, engine_frame(&engine, &targets, &opt, other), AO_RETURN_CODE_SUCCESS)) {
                 snprintf(name, sizeof name, "%s re-created depth view == first frame", size);
                 compare_rgba(name, other, full, w, h);
             }
@@ -1754,16 +1721,16 @@ int main(void)
         snprintf(name, sizeof name, "%s Render after changing the mask without Resize is RESIZE_REQUIRED", size);
         expect_render_fails(name, &engine, AO_RETURN_CODE_RESIZE_REQUIRED);
         snprintf(name, sizeof name, "%s AO_Resize for mask R|A", size);
-        if (expect_code(name, AO_Resize(&engine), AO_RETURN_CODE_SUCCESS)) {
+        if (vku_expect_code(name, AO_Resize(&engine), AO_RETURN_CODE_SUCCESS)) {
             memset(&opt, 0, sizeof opt);
             opt.clear = 1;
             snprintf(name, sizeof name, "%s AO_Render with mask R|A", size);
-            if (expect_code(name, engine_frame(&engine, &targets, &opt, other), AO_RETURN_CODE_SUCCESS))
+            if (vku_expect_code(name, engine_frame(&engine, &targets, &opt, other), AO_RETURN_CODE_SUCCESS))
                 mask_checks(size, other, full, w, h);
         }
         engine.m_OutputChannelsFlag = 8 | 4 | 2 | 1;
         snprintf(name, sizeof name, "%s AO_Resize back to mask 8|4|2|1", size);
-        expect_code(name, AO_Resize(&engine), AO_RETURN_CODE_SUCCESS);
+        vku_expect_code(name, AO_Resize(&engine), AO_RETURN_CODE_SUCCESS);
 
         /* (f) the library transitions the image (m_pRtvOutputImage). */
         memset(&opt, 0, sizeof opt);
@@ -1771,7 +1738,7 @@ int main(void)
         opt.before = VK_IMAGE_LAYOUT_UNDEFINED;
         memset(other, 0, texels * 4);
         snprintf(name, sizeof name, "%s AO_Render with m_pRtvOutputImage, UNDEFINED -> TRANSFER_SRC", size);
-        if (expect_code(name, engine_frame(&engine, &targets, &opt, other), AO_RETURN_CODE_SUCCESS)) {
+        if (vku_expect_code(name, engine_frame(&engine, &targets, &opt, other), AO_RETURN_CODE_SUCCESS)) {
             snprintf(name, sizeof name, "%s m_pRtvOutputImage (from UNDEFINED) == engine barriers", size);
             compare_rgba(name, other, full, w, h);
         }
@@ -1779,7 +1746,7 @@ int main(void)
         opt.before = VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL;
         memset(other, 0, texels * 4);
         snprintf(name, sizeof name, "%s AO_Render with m_pRtvOutputImage, cleared TRANSFER_DST -> TRANSFER_SRC", size);
-        if (expect_code(name, engine_frame(&engine, &targets, &opt, other), AO_RETURN_CODE_SUCCESS)) {
+        if (vku_expect_code(name, engine_frame(&engine, &targets, &opt, other), AO_RETURN_CODE_SUCCESS)) {
             snprintf(name, sizeof name, "%s m_pRtvOutputImage (from TRANSFER_DST) == engine barriers", size);
             compare_rgba(name, other, full, w, h);
         }
@@ -1792,19 +1759,19 @@ int main(void)
         snprintf(name, sizeof name, "%s Render after turning normals on without Resize is RESIZE_REQUIRED", size);
         expect_render_fails(name, &engine, AO_RETURN_CODE_RESIZE_REQUIRED);
         snprintf(name, sizeof name, "%s AO_Resize with normals", size);
-        if (expect_code(name, AO_Resize(&engine), AO_RETURN_CODE_SUCCESS)) {
+        if (vku_expect_code(name, AO_Resize(&engine), AO_RETURN_CODE_SUCCESS)) {
             memset(&opt, 0, sizeof opt);
             opt.normals = 1;
             snprintf(name, sizeof name, "%s AO_Render with normals", size);
-            if (expect_code(name, engine_frame(&engine, &targets, &opt, other), AO_RETURN_CODE_SUCCESS)) {
+            if (vku_expect_code(name, engine_frame(&engine, &targets, &opt, other), AO_RETURN_CODE_SUCCESS)) {
                 snprintf(name, sizeof name, "%s AO_RenderHostMemory with normals", size);
-                if (expect_code(name, AO_RenderHostMemory(&engine, scene.depth, scene.normals, host), AO_RETURN_CODE_SUCCESS)) {
+                if (vku_expect_code(name, AO_RenderHostMemory(&engine, scene.depth, scene.normals, host), AO_RETURN_CODE_SUCCESS)) {
                     snprintf(name, sizeof name, "%s engine path == host-memory path, with normals", size);
                     compare_with_host(name, other, host, w, h);
                 }
                 if (si == 0) {
                     snprintf(name, sizeof name, "%s AO_RenderHostMemory with normals NULL is INVALID_POINTER", size);
-                    expect_code(name, AO_RenderHostMemory(&engine, scene.depth, NULL, host), AO_RETURN_CODE_INVALID_POINTER);
+                    vku_expect_code(name, AO_RenderHostMemory(&engine, scene.depth, NULL, host), AO_RETURN_CODE_INVALID_POINTER);
                     engine.m_SrvNormalLayout = VK_IMAGE_LAYOUT_DEPTH_STENCIL_READ_ONLY_OPTIMAL;
                     snprintf(name, sizeof name, "%s Render with m_SrvNormalLayout DEPTH_STENCIL_READ_ONLY is INVALID_ARGUMENT", size);
                     expect_render_fails(name, &engine, AO_RETURN_CODE_INVALID_ARGUMENT);
@@ -1815,7 +1782,7 @@ int main(void)
         engine.m_NormalOption = AO_NORMAL_OPTION_NONE;
         engine.m_pSrvNormal = VK_NULL_HANDLE;
         snprintf(name, sizeof name, "%s AO_Resize back to depth only", size);
-        expect_code(name, AO_Resize(&engine), AO_RETURN_CODE_SUCCESS);
+        vku_expect_code(name, AO_Resize(&engine), AO_RETURN_CODE_SUCCESS);
 
         /* (h) the whole pipeline: layers 1-2, blur, random taps, AO_ChangeLowResolution. */
         pillar_scene_tests(size, &engine, &scene);
@@ -1825,7 +1792,7 @@ int main(void)
             layer_bad_inputs(size, &engine, &scene, &targets);
         }
         snprintf(name, sizeof name, "%s AO_Resize back to layer 0 alone, depth only", size);
-        expect_code(name, AO_Resize(&engine), AO_RETURN_CODE_SUCCESS);
+        vku_expect_code(name, AO_Resize(&engine), AO_RETURN_CODE_SUCCESS);
 
     next_size:
         /* The library may still reference these images in recorded work: wait before freeing. */
@@ -1844,12 +1811,12 @@ int main(void)
         memset(&timings, 0, sizeof timings);
         code = AO_GetTimings(&engine, &timings);
         if (code == AO_RETURN_CODE_UNSUPPORTED_DEVICE) {
-            report(1, "AO_GetTimings (the queue has no timestamps: UNSUPPORTED_DEVICE)", "n/a");
-        } else if (expect_code("AO_GetTimings after a waited frame", code, AO_RETURN_CODE_SUCCESS)) {
+            vku_report(1, "AO_GetTimings (the queue has no timestamps: UNSUPPORTED_DEVICE)", "n/a");
+        } else if (vku_expect_code("AO_GetTimings after a waited frame", code, AO_RETURN_CODE_SUCCESS)) {
             const AO_TIMINGS *t = &timings;
             double sum = (double)t->m_PreprocessMs + t->m_AoPassMs + t->m_UpsampleMs + t->m_BlurMs + t->m_CombineMs +
                          t->m_OutputPassMs;
-            report(t->m_PreprocessMs >= 0.0f && t->m_AoPassMs >= 0.0f && t->m_UpsampleMs >= 0.0f && t->m_BlurMs >= 0.0f &&
+            vku_report(t->m_PreprocessMs >= 0.0f && t->m_AoPassMs >= 0.0f && t->m_UpsampleMs >= 0.0f && t->m_BlurMs >= 0.0f &&
                        t->m_CombineMs >= 0.0f && t->m_OutputPassMs >= 0.0f && t->m_TotalMs >= t->m_AoPassMs &&
                        sum <= (double)t->m_TotalMs + 1e-3 + 1e-4 * (double)t->m_TotalMs,
                    "AO_GetTimings values are consistent (>= 0, the passes within the total)",
@@ -1862,14 +1829,14 @@ int main(void)
     {
         AO_TIMINGS timings;
         char device_name[8];
-        expect_code("AO_GetTimings with timings NULL is INVALID_POINTER", AO_GetTimings(&engine, NULL), AO_RETURN_CODE_INVALID_POINTER);
-        expect_code("AO_GetTimings on a desc never initialised is NOT_INITIALIZED", AO_GetTimings(&bad, &timings),
+        vku_expect_code("AO_GetTimings with timings NULL is INVALID_POINTER", AO_GetTimings(&engine, NULL), AO_RETURN_CODE_INVALID_POINTER);
+        vku_expect_code("AO_GetTimings on a desc never initialised is NOT_INITIALIZED", AO_GetTimings(&bad, &timings),
                     AO_RETURN_CODE_NOT_INITIALIZED);
-        expect_code("AO_GetDeviceName with name NULL is INVALID_POINTER", AO_GetDeviceName(&engine, NULL, 8),
+        vku_expect_code("AO_GetDeviceName with name NULL is INVALID_POINTER", AO_GetDeviceName(&engine, NULL, 8),
                     AO_RETURN_CODE_INVALID_POINTER);
-        if (expect_code("AO_GetDeviceName into 8 bytes", AO_GetDeviceName(&engine, device_name, sizeof device_name),
+        if (vku_expect_code("AO_GetDeviceName into 8 bytes", AO_GetDeviceName(&engine, device_name, sizeof device_name),
                         AO_RETURN_CODE_SUCCESS))
-            report(memchr(device_name, 0, sizeof device_name) != NULL, "AO_GetDeviceName truncates and terminates",
+            vku_report(memchr(device_name, 0, sizeof device_name) != NULL, "AO_GetDeviceName truncates and terminates",
                    "no NUL in 8 bytes");
     }
 
@@ -1886,39 +1853,39 @@ int main(void)
         noq.m_pQueue = VK_NULL_HANDLE;
         noq.m_SrvSize.x = 8;
         noq.m_SrvSize.y = 8;
-        if (expect_code("engine AO_Initialize with m_pQueue NULL", AO_Initialize(&noq), AO_RETURN_CODE_SUCCESS)) {
-            expect_code("AO_RenderHostMemory with m_pQueue NULL is INVALID_POINTER",
+        if (vku_expect_code("engine AO_Initialize with m_pQueue NULL", AO_Initialize(&noq), AO_RETURN_CODE_SUCCESS)) {
+            vku_expect_code("AO_RenderHostMemory with m_pQueue NULL is INVALID_POINTER",
                         AO_RenderHostMemory(&noq, one_depth, NULL, one_ao), AO_RETURN_CODE_INVALID_POINTER);
-            expect_code("AO_Release of the queue-less context", AO_Release(&noq), AO_RETURN_CODE_SUCCESS);
+            vku_expect_code("AO_Release of the queue-less context", AO_Release(&noq), AO_RETURN_CODE_SUCCESS);
         }
     }
 
     /* Release: twice is harmless; the desc holds no context after. */
-    expect_code("engine AO_Release", AO_Release(&engine), AO_RETURN_CODE_SUCCESS);
-    report(engine.m_pOpaque == NULL && engine.m_pDevice == g.device, "engine AO_Release clears m_pOpaque and keeps the engine's handles",
+    vku_expect_code("engine AO_Release", AO_Release(&engine), AO_RETURN_CODE_SUCCESS);
+    vku_report(engine.m_pOpaque == NULL && engine.m_pDevice == g.device, "engine AO_Release clears m_pOpaque and keeps the engine's handles",
            "m_pOpaque %p, m_pDevice %p", engine.m_pOpaque, (void *)engine.m_pDevice);
-    expect_code("engine AO_Release twice is SUCCESS", AO_Release(&engine), AO_RETURN_CODE_SUCCESS);
-    report(engine.m_pOpaque == NULL, "m_pOpaque is NULL after Release twice", "m_pOpaque %p", engine.m_pOpaque);
+    vku_expect_code("engine AO_Release twice is SUCCESS", AO_Release(&engine), AO_RETURN_CODE_SUCCESS);
+    vku_report(engine.m_pOpaque == NULL, "m_pOpaque is NULL after Release twice", "m_pOpaque %p", engine.m_pOpaque);
     engine.m_pDeviceContext = g.cmd;
-    expect_code("Render after Release is NOT_INITIALIZED", AO_Render(&engine), AO_RETURN_CODE_NOT_INITIALIZED);
+    vku_expect_code("Render after Release is NOT_INITIALIZED", AO_Render(&engine), AO_RETURN_CODE_NOT_INITIALIZED);
 
     if (embedded_ok) {
-        expect_code("embedded AO_Release", AO_Release(&embedded), AO_RETURN_CODE_SUCCESS);
-        report(embedded.m_pOpaque == NULL && embedded.m_pDevice == VK_NULL_HANDLE && embedded.m_pInstance == VK_NULL_HANDLE &&
+        vku_expect_code("embedded AO_Release", AO_Release(&embedded), AO_RETURN_CODE_SUCCESS);
+        vku_report(embedded.m_pOpaque == NULL && embedded.m_pDevice == VK_NULL_HANDLE && embedded.m_pInstance == VK_NULL_HANDLE &&
                    embedded.m_pQueue == VK_NULL_HANDLE,
                "embedded AO_Release clears the handles it wrote", "m_pOpaque %p, m_pDevice %p", embedded.m_pOpaque,
                (void *)embedded.m_pDevice);
-        expect_code("embedded AO_Release twice is SUCCESS", AO_Release(&embedded), AO_RETURN_CODE_SUCCESS);
+        vku_expect_code("embedded AO_Release twice is SUCCESS", AO_Release(&embedded), AO_RETURN_CODE_SUCCESS);
     }
     if (vku_env_flag("AMD_AO_VALIDATION"))
-        report(AO_GetValidationMessageCount() == 0, "zero validation messages on the embedded device",
+        vku_report(AO_GetValidationMessageCount() == 0, "zero validation messages on the embedded device",
                "%u message(s) (printed above by the library)", AO_GetValidationMessageCount());
 
     /* The harness's own objects; the validation layer reports leaks of the library's objects
        on this device at vkDestroyDevice, so the final check comes after it. */
     destroy_gpu();
-    report(g_validation_messages == 0, "zero validation messages", "%u message(s) (printed above)", g_validation_messages);
+    vku_report(g_validation_messages == 0, "zero validation messages", "%u message(s) (printed above)", g_validation_messages);
 
-    print_summary();
-    return g_failed == 0 ? 0 : 1;
+    vku_summary();
+    return vku_failed == 0 ? 0 : 1;
 }

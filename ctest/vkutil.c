@@ -1,8 +1,47 @@
 /* See vkutil.h. */
 #include "vkutil.h"
 
+#include <stdarg.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+
+unsigned vku_passed, vku_failed;
+
+void vku_report(int ok, const char *name, const char *fmt, ...)
+{
+    if (ok) {
+        printf("ok   %s\n", name);
+        vku_passed++;
+    } else {
+        va_list ap;
+        printf("FAIL %s: ", name);
+        va_start(ap, fmt);
+        vprintf(fmt, ap);
+        va_end(ap);
+        printf("\n");
+        vku_failed++;
+    }
+    fflush(stdout);
+}
+
+const char *vku_code_name(AO_RETURN_CODE c) { return AO_GetReturnCodeString((uint32_t)c); }
+
+int vku_expect_code(const char *name, AO_RETURN_CODE got, AO_RETURN_CODE want)
+{
+    vku_report(got == want, name, "got %s (%u), expected %s", vku_code_name(got), (unsigned)got, vku_code_name(want));
+    return got == want;
+}
+
+void vku_summary(void) { printf("%u passed, %u failed\n", vku_passed, vku_failed); }
+
+void vku_fatal(const char *program, const char *what, VkResult r)
+{
+    printf("FAIL %s setup: %s returned %d\n", program, what, (int)r);
+    vku_failed++;
+    vku_summary();
+    exit(1);
+}
 
 uint32_t vku_memory_type(const VkPhysicalDeviceMemoryProperties *mem, uint32_t bits, VkMemoryPropertyFlags want)
 {

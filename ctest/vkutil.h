@@ -7,8 +7,34 @@
 #ifndef AMD_AO_CTEST_VKUTIL_H
 #define AMD_AO_CTEST_VKUTIL_H
 
+#include "AMD_AO.h"
+
 #include <stdint.h>
 #include <vulkan/vulkan.h>
+
+/* ---- Results (single-threaded programs): one line per check, `ok   <name>` or
+ * `FAIL <name>: <detail>`, and the closing `N passed, N failed`. ---- */
+extern unsigned vku_passed, vku_failed;
+#if defined(__GNUC__)
+__attribute__((format(printf, 3, 4)))
+#endif
+void vku_report(int ok, const char *name, const char *fmt, ...);
+const char *vku_code_name(AO_RETURN_CODE c);
+/* Reports whether `got` is `want`; returns it. */
+int vku_expect_code(const char *name, AO_RETURN_CODE got, AO_RETURN_CODE want);
+void vku_summary(void);
+/* A Vulkan call of `program` itself failed: nothing after it can be trusted; exits with 1. */
+#if defined(__GNUC__)
+__attribute__((noreturn))
+#endif
+void vku_fatal(const char *program, const char *what, VkResult r);
+
+/* Checks a Vulkan call of the program; `fatal(what, result)` is the program's. */
+#define VK_OK(call)                                                                             \
+    do {                                                                                        \
+        VkResult vk_ok_r_ = (call);                                                             \
+        if (vk_ok_r_ != VK_SUCCESS) fatal(#call, vk_ok_r_);                                     \
+    } while (0)
 
 typedef struct {
     VkImage image;

@@ -122,7 +122,7 @@ pub fn decode(bytes: &[u8], kind: GtKind, width: u32, height: u32, spp: u32) -> 
     if r.0.len() != n * 10 * 4 || fnv1a(r.0) != sum {
         return None;
     }
-    let mut f = r.0.chunks_exact(4).map(|c| f32::from_le_bytes(c.try_into().unwrap()));
+    let mut f = r.0.chunks_exact(4).map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]]));
     let mut take = |k: usize| (&mut f).take(k).collect::<Vec<f32>>();
     let depth = take(n);
     let normals = take(4 * n).chunks_exact(4).map(|c| [c[0], c[1], c[2], c[3]]).collect();
