@@ -49,7 +49,6 @@ __attribute__((noreturn))
 #endif
 static void fatal(const char *what, VkResult r) { vku_fatal("badinput", what, r); }
 
-static unsigned g_messages;
 
 
 
@@ -71,18 +70,6 @@ static struct {
     VkFence fence;
 } g;
 
-static VKAPI_ATTR VkBool32 VKAPI_CALL on_message(VkDebugUtilsMessageSeverityFlagBitsEXT severity,
-                                                 VkDebugUtilsMessageTypeFlagsEXT types,
-                                                 const VkDebugUtilsMessengerCallbackDataEXT *data, void *user)
-{
-    (void)user;
-    (void)types;
-    g_messages++;
-    printf("VALIDATION %s: %s\n", (severity & VK_DEBUG_UTILS_MESSAGE_SEVERITY_ERROR_BIT_EXT) ? "error" : "warning",
-           data && data->pMessage ? data->pMessage : "(no message)");
-    fflush(stdout);
-    return VK_FALSE;
-}
 
 
 static void create_instance(void)
@@ -100,11 +87,7 @@ static void create_instance(void)
     /* Zero validation messages is a pass condition: without the layer the run cannot pass. */
     vku_report(layer, "VK_LAYER_KHRONOS_validation is installed", "the layer is missing");
 
-    memset(&dbg, 0, sizeof dbg);
-    dbg.sType = VK_STRUCTURE_TYPE_DEBUG_UTILS_MESSENGER_CREATE_INFO_EXT;
-    dbg.messageSeverity = VK_DEBUG_UTILS_MESSAGE_SEVERITY_WARNING_BIT_EXT | VK_DEBUG_UTILS_MESSAGE_SEVERITY_ERROR_BIT_EXT;
-    dbg.messageType = VK_DEBUG_UTILS_MESSAGE_TYPE_VALIDATION_BIT_EXT | VK_DEBUG_UTILS_MESSAGE_TYPE_GENERAL_BIT_EXT;
-    dbg.pfnUserCallback = on_message;
+    dbg = vku_messenger_info();
 
     memset(&features, 0, sizeof features);
     features.sType = VK_STRUCTURE_TYPE_VALIDATION_FEATURES_EXT;
@@ -797,7 +780,7 @@ static void print_markdown(void)
 
 /* ---- Running a row ------------------------------------------------------------------------- */
 
-static unsigned all_messages(void) { return g_messages + AO_GetValidationMessageCount(); }
+static unsigned all_messages(void) { return vku_validation_messages + AO_GetValidationMessageCount(); }
 
 static AO_RETURN_CODE call(const Case *c, AO_DESC *p, Args *a, VkResult *cmd_result)
 {

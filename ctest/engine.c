@@ -57,12 +57,6 @@ __attribute__((noreturn))
 #endif
 static void fatal(const char *what, VkResult r) { vku_fatal("engine", what, r); }
 
-static unsigned g_validation_messages;
-
-
-
-
-
 
 static void *xcalloc(size_t n, size_t size)
 {
@@ -311,31 +305,6 @@ typedef struct {
 
 static Gpu g;
 
-static VKAPI_ATTR VkBool32 VKAPI_CALL on_message(VkDebugUtilsMessageSeverityFlagBitsEXT severity,
-                                                 VkDebugUtilsMessageTypeFlagsEXT types,
-                                                 const VkDebugUtilsMessengerCallbackDataEXT *data, void *user)
-{
-    (void)user;
-    g_validation_messages++;
-    printf("VALIDATION %s (types 0x%x): %s\n",
-           (severity & VK_DEBUG_UTILS_MESSAGE_SEVERITY_ERROR_BIT_EXT) ? "error" : "warning", (unsigned)types,
-           data && data->pMessage ? data->pMessage : "(no message)");
-    fflush(stdout);
-    return VK_FALSE;
-}
-
-static VkDebugUtilsMessengerCreateInfoEXT messenger_info(void)
-{
-    VkDebugUtilsMessengerCreateInfoEXT info;
-    memset(&info, 0, sizeof info);
-    info.sType = VK_STRUCTURE_TYPE_DEBUG_UTILS_MESSENGER_CREATE_INFO_EXT;
-    info.messageSeverity = VK_DEBUG_UTILS_MESSAGE_SEVERITY_WARNING_BIT_EXT | VK_DEBUG_UTILS_MESSAGE_SEVERITY_ERROR_BIT_EXT;
-    info.messageType = VK_DEBUG_UTILS_MESSAGE_TYPE_VALIDATION_BIT_EXT | VK_DEBUG_UTILS_MESSAGE_TYPE_GENERAL_BIT_EXT;
-    info.pfnUserCallback = on_message;
-    return info;
-}
-
-
 
 static void create_instance(void)
 {
@@ -344,7 +313,7 @@ static void create_instance(void)
     static const VkValidationFeatureEnableEXT enables[] = {VK_VALIDATION_FEATURE_ENABLE_SYNCHRONIZATION_VALIDATION_EXT};
     VkApplicationInfo app;
     VkInstanceCreateInfo info;
-    VkDebugUtilsMessengerCreateInfoEXT dbg = messenger_info();
+    VkDebugUtilsMessengerCreateInfoEXT dbg = vku_messenger_info();
     VkValidationFeaturesEXT features;
     PFN_vkCreateDebugUtilsMessengerEXT create;
     int sync;
@@ -485,9 +454,6 @@ static void buffer_create(Buffer *b, VkDeviceSize size, VkBufferUsageFlags usage
 }
 
 static void buffer_destroy(Buffer *b) { vku_buffer_destroy(g.device, b); }
-
-
-
 
 
 static VkImageMemoryBarrier2 image_barrier(VkImage image, VkImageAspectFlags aspect, VkImageLayout from, VkImageLayout to,
@@ -1919,8 +1885,8 @@ teardown:
         if (destroy) destroy(g.instance, g.messenger, NULL);
     }
     vkDestroyInstance(g.instance, NULL);
-    vku_report(g_validation_messages == 0, "zero validation messages (synchronization validation on)",
-           "%u message(s) (printed above)", g_validation_messages);
+    vku_report(vku_validation_messages == 0, "zero validation messages (synchronization validation on)",
+           "%u message(s) (printed above)", vku_validation_messages);
     printf("# engine: %.2f s in all\n", now_s() - t_start);
     vku_summary();
     return vku_failed == 0 ? 0 : 1;

@@ -51,12 +51,6 @@ __attribute__((noreturn))
 #endif
 static void fatal(const char *what, VkResult r) { vku_fatal("harness", what, r); }
 
-static unsigned g_validation_messages;
-
-
-
-
-
 
 /* ---- The harness's Vulkan objects ---------------------------------------------------------- */
 
@@ -76,32 +70,6 @@ typedef struct {
 
 static Gpu g;
 
-static VKAPI_ATTR VkBool32 VKAPI_CALL on_message(VkDebugUtilsMessageSeverityFlagBitsEXT severity,
-                                                 VkDebugUtilsMessageTypeFlagsEXT types,
-                                                 const VkDebugUtilsMessengerCallbackDataEXT *data, void *user)
-{
-    (void)user;
-    g_validation_messages++;
-    printf("VALIDATION %s (types 0x%x): %s\n",
-           (severity & VK_DEBUG_UTILS_MESSAGE_SEVERITY_ERROR_BIT_EXT) ? "error" : "warning", (unsigned)types,
-           data && data->pMessage ? data->pMessage : "(no message)");
-    fflush(stdout);
-    return VK_FALSE;
-}
-
-static VkDebugUtilsMessengerCreateInfoEXT messenger_info(void)
-{
-    VkDebugUtilsMessengerCreateInfoEXT info;
-    memset(&info, 0, sizeof info);
-    info.sType = VK_STRUCTURE_TYPE_DEBUG_UTILS_MESSENGER_CREATE_INFO_EXT;
-    info.messageSeverity = VK_DEBUG_UTILS_MESSAGE_SEVERITY_WARNING_BIT_EXT | VK_DEBUG_UTILS_MESSAGE_SEVERITY_ERROR_BIT_EXT;
-    info.messageType = VK_DEBUG_UTILS_MESSAGE_TYPE_VALIDATION_BIT_EXT | VK_DEBUG_UTILS_MESSAGE_TYPE_GENERAL_BIT_EXT;
-    info.pfnUserCallback = on_message;
-    return info;
-}
-
-
-
 
 static void create_instance(void)
 {
@@ -110,7 +78,7 @@ static void create_instance(void)
     static const VkValidationFeatureEnableEXT enables[] = {VK_VALIDATION_FEATURE_ENABLE_SYNCHRONIZATION_VALIDATION_EXT};
     VkApplicationInfo app;
     VkInstanceCreateInfo info;
-    VkDebugUtilsMessengerCreateInfoEXT dbg = messenger_info();
+    VkDebugUtilsMessengerCreateInfoEXT dbg = vku_messenger_info();
     VkValidationFeaturesEXT features;
     int sync = 0;
 
@@ -290,9 +258,6 @@ static void buffer_create(Buffer *b, VkDeviceSize size, VkBufferUsageFlags usage
 }
 
 static void buffer_destroy(Buffer *b) { vku_buffer_destroy(g.device, b); }
-
-
-
 
 
 static void begin_cmd(void)
@@ -673,15 +638,15 @@ static AO_RETURN_CODE engine_frame(AO_DESC *desc, const Targets *t, const FrameO
 static void expect_render_fails(const char *name, const AO_DESC *desc, AO_RETURN_CODE want)
 {
     AO_RETURN_CODE code;
-    unsigned messages = g_validation_messages;
+    unsigned messages = vku_validation_messages;
     begin_cmd();
     code = AO_Render(desc);
     submit_and_wait();
     if (code != want)
         vku_report(0, name, "got %s (%u), expected %s", vku_code_name(code), (unsigned)code, vku_code_name(want));
     else
-        vku_report(g_validation_messages == messages, name, "%u validation message(s) from the empty command buffer",
-               g_validation_messages - messages);
+        vku_report(vku_validation_messages == messages, name, "%u validation message(s) from the empty command buffer",
+               vku_validation_messages - messages);
 }
 
 /* ---- Capture --------------------------------------------------------------------------------- */
@@ -1884,7 +1849,7 @@ int main(void)
     /* The harness's own objects; the validation layer reports leaks of the library's objects
        on this device at vkDestroyDevice, so the final check comes after it. */
     destroy_gpu();
-    vku_report(g_validation_messages == 0, "zero validation messages", "%u message(s) (printed above)", g_validation_messages);
+    vku_report(vku_validation_messages == 0, "zero validation messages", "%u message(s) (printed above)", vku_validation_messages);
 
     vku_summary();
     return vku_failed == 0 ? 0 : 1;

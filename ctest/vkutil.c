@@ -6,7 +6,31 @@
 #include <stdlib.h>
 #include <string.h>
 
-unsigned vku_passed, vku_failed;
+unsigned vku_passed, vku_failed, vku_validation_messages;
+
+static VKAPI_ATTR VkBool32 VKAPI_CALL on_message(VkDebugUtilsMessageSeverityFlagBitsEXT severity,
+                                                 VkDebugUtilsMessageTypeFlagsEXT types,
+                                                 const VkDebugUtilsMessengerCallbackDataEXT *data, void *user)
+{
+    (void)user;
+    vku_validation_messages++;
+    printf("VALIDATION %s (types 0x%x): %s\n",
+           (severity & VK_DEBUG_UTILS_MESSAGE_SEVERITY_ERROR_BIT_EXT) ? "error" : "warning", (unsigned)types,
+           data && data->pMessage ? data->pMessage : "(no message)");
+    fflush(stdout);
+    return VK_FALSE;
+}
+
+VkDebugUtilsMessengerCreateInfoEXT vku_messenger_info(void)
+{
+    VkDebugUtilsMessengerCreateInfoEXT info;
+    memset(&info, 0, sizeof info);
+    info.sType = VK_STRUCTURE_TYPE_DEBUG_UTILS_MESSENGER_CREATE_INFO_EXT;
+    info.messageSeverity = VK_DEBUG_UTILS_MESSAGE_SEVERITY_WARNING_BIT_EXT | VK_DEBUG_UTILS_MESSAGE_SEVERITY_ERROR_BIT_EXT;
+    info.messageType = VK_DEBUG_UTILS_MESSAGE_TYPE_VALIDATION_BIT_EXT | VK_DEBUG_UTILS_MESSAGE_TYPE_GENERAL_BIT_EXT;
+    info.pfnUserCallback = on_message;
+    return info;
+}
 
 void vku_report(int ok, const char *name, const char *fmt, ...)
 {

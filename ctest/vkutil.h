@@ -29,6 +29,12 @@ __attribute__((noreturn))
 #endif
 void vku_fatal(const char *program, const char *what, VkResult r);
 
+/* Validation messages the messenger of vku_messenger_info() has seen (printed as
+ * `VALIDATION ...` lines); the programs treat any as a failure. */
+extern unsigned vku_validation_messages;
+/* A debug-utils messenger for warnings and errors of the validation and general types. */
+VkDebugUtilsMessengerCreateInfoEXT vku_messenger_info(void);
+
 /* Checks a Vulkan call of the program; `fatal(what, result)` is the program's. */
 #define VK_OK(call)                                                                             \
     do {                                                                                        \
