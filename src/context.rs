@@ -325,14 +325,14 @@ struct Kernels {
 }
 
 /// The debug-utils label of each of the 7 stages between the timestamp points.
-pub const STAGE_LABELS: [&str; 7] = [
-    "amd_ao pre-process",
-    "amd_ao AO",
-    "amd_ao upsample",
-    "amd_ao blur (per layer)",
-    "amd_ao combine",
-    "amd_ao blur (combined)",
-    "amd_ao output",
+pub const STAGE_LABELS: [&std::ffi::CStr; 7] = [
+    c"amd_ao pre-process",
+    c"amd_ao AO",
+    c"amd_ao upsample",
+    c"amd_ao blur (per layer)",
+    c"amd_ao combine",
+    c"amd_ao blur (combined)",
+    c"amd_ao output",
 ];
 
 /// The compute kernels; `prepare_pipelines` indexes its keep-lists in `all_mut` order.
@@ -1450,16 +1450,15 @@ impl Context {
         // in the profiled split, which ends and restarts the command buffer between stages).
         let labels = if split.is_none() { gpu.labels.as_ref() } else { None };
         let recorded_labels = std::cell::RefCell::new(Vec::<&'static str>::new());
-        let label = |name: Option<&'static str>| {
+        let label = |name: Option<&'static std::ffi::CStr>| {
             if let Some(l) = labels {
                 // SAFETY: cmd is recording; the extension's commands were loaded for this instance.
                 unsafe {
                     match name {
                         Some(n) => {
-                            let c = std::ffi::CString::new(n).unwrap_or_default();
-                            let info = vk::DebugUtilsLabelEXT::default().label_name(&c).color([0.35, 0.7, 0.35, 1.0]);
+                            let info = vk::DebugUtilsLabelEXT::default().label_name(n).color([0.35, 0.7, 0.35, 1.0]);
                             l.cmd_begin_debug_utils_label(cmd, &info);
-                            recorded_labels.borrow_mut().push(n);
+                            recorded_labels.borrow_mut().push(n.to_str().unwrap_or("amd_ao"));
                         }
                         None => l.cmd_end_debug_utils_label(cmd),
                     }
@@ -1472,7 +1471,7 @@ impl Context {
                 label(None);
             }
             if i == 0 {
-                label(Some("amd_ao"));
+                label(Some(c"amd_ao"));
             }
             if queries != vk::QueryPool::null() {
                 // SAFETY: cmd is recording outside a render pass; the query was reset below.
