@@ -38,6 +38,7 @@ const HDAO_Z: &[u8] = include_bytes!("../spirv/bench_hdao_z_comp.spv");
 const HDAO_FILL2D: &[u8] = include_bytes!("../spirv/bench_hdao_fill2d_comp.spv");
 const HDAO_Z_SKY: &[u8] = include_bytes!("../spirv/bench_hdao_z_sky_comp.spv");
 const HDAO_IMAGE: &[u8] = include_bytes!("../spirv/bench_hdao_image_comp.spv");
+const HDAO_PACKED: &[u8] = include_bytes!("../spirv/bench_hdao_packed_comp.spv");
 
 fn fail(what: &str) -> ! {
     eprintln!("bench_floor: {what}");
@@ -70,6 +71,7 @@ enum Role {
     Bandwidth,
     Compute,
     Library,
+    LibraryFp32,
     Naive,
     NaiveF16,
     Variant,
@@ -439,6 +441,7 @@ fn run_size(w: u32, h: u32, args: &Args) {
     let device = harness.gpu.device_name();
     let v = valleys as u32;
     let lib_spec: SpecKey = vec![(0, v), (1, 0), (2, 0)];
+    let lib_fp32: SpecKey = vec![(0, v), (1, 0), (2, 0), (12, 1)];
     let one: SpecKey = vec![(0, v)];
     let var = |l: u32, a: u32| -> SpecKey { vec![(0, v), (3, l), (4, a)] };
     use Input::{Sampled as S, StorageImage as I};
@@ -447,6 +450,7 @@ fn run_size(w: u32, h: u32, args: &Args) {
         ("bandwidth floor (1 depth read + 1 R8 write per pixel)".into(), Role::Bandwidth, Some((BANDWIDTH, S, one.clone(), 32))),
         ("compute floor (valley loop, synthetic positions)".into(), Role::Compute, Some((COMPUTE, S, one.clone(), 32))),
         ("**amd_ao fused AO pass** (hdao_comp.spv)".into(), Role::Library, Some((amd_ao::shaders::HDAO_COMP, S, lib_spec, 32))),
+        ("amd_ao fused AO pass, m_WorkingPrecision FP32 (hdao_comp.spv)".into(), Role::LibraryFp32, Some((amd_ao::shaders::HDAO_COMP, S, lib_fp32, 32))),
         ("naive (taps from the depth image, fp32 xy)".into(), Role::Naive, Some((NAIVE, S, one.clone(), 32))),
         ("naive, xy rounded to fp16 as in the tile".into(), Role::NaiveF16, Some((NAIVE_F16, S, one.clone(), 32))),
         ("variant: group 32, apron 16 (tile by loop: control)".into(), Role::Variant, Some((HDAO, S, var(32, 16), 32))),
@@ -461,6 +465,7 @@ fn run_size(w: u32, h: u32, args: &Args) {
     if (32 + 2 * apron).pow(2) * 12 <= 32768 {
         rows.push((format!("variant: group 32, apron {apron}, fp32 xyz tile"), Role::Variant, Some((HDAO_VEC3, S, var(32, apron), 32))));
     }
+    rows.push(("variant: group 32, apron 16, one uvec2 array (packed xy, z bits)".into(), Role::Variant, Some((HDAO_PACKED, S, var(32, 16), 32))));
     rows.push(("variant: group 32, apron 16, 2D fill".into(), Role::Variant, Some((HDAO_FILL2D, S, var(32, 16), 32))));
     rows.push((format!("variant: group 32, apron {apron}, 2D fill"), Role::Variant, Some((HDAO_FILL2D, S, var(32, apron), 32))));
     rows.push(("variant: group 32, apron 16, z-only tile (xy per tap)".into(), Role::Variant, Some((HDAO_Z, S, var(32, 16), 32))));
@@ -532,7 +537,7 @@ fn run_size(w: u32, h: u32, args: &Args) {
         let m = median(&v.samples);
         let diff = match v.role {
             Role::Library => "equal to the library's AO image".to_string(),
-            Role::Naive | Role::NaiveF16 | Role::Variant => {
+            Role::LibraryFp32 | Role::Naive | Role::NaiveF16 | Role::Variant => {
                 let (d, c) = max_diff(&v.output, &lib_out);
                 let (e, f) = max_diff(&v.output, &out_of(Role::Naive));
                 format!("{d}, {c}; {e}, {f}")
@@ -546,7 +551,9 @@ fn run_size(w: u32, h: u32, args: &Args) {
     let lp = median(&lib_profiled);
     println!("| amd_ao AO pass through AO_RenderHostMemory (profiled, cross-check) | {lp:.2} | {:.2} | {:.2}x | |", lp / floor, lp / lib);
     println!();
-    println!("amd_ao fused pass / max(floors) = {:.2} (bandwidth floor {bw:.2} ms, compute floor {cp:.2} ms); speed-up over the naive kernel = {:.2}x (issue 5 target >= 1.5x).", lib / floor, naive / lib);
+    let (naive16, lib32) = (med(Role::NaiveF16), med(Role::LibraryFp32));
+    println!("amd_ao fused pass / max(floors) = {:.2} (bandwidth floor {bw:.2} ms, compute floor {cp:.2} ms).", lib / floor);
+    println!("Speed-up over the naive kernel of the same output (issue 5 target >= 1.5x): AMD's precision {:.2}x (naive with fp16 xy / fused), FP32 working precision {:.2}x (naive fp32 / fused FP32); the fused pass in AMD's precision against the naive fp32 kernel (not the same output): {:.2}x.", naive16 / lib, naive / lib32, naive / lib);
     let (nd, nc) = max_diff(&naive_out, &lib_out);
     let (hd, hc) = max_diff(&naive16_out, &lib_out);
     println!("Naive vs amd_ao output: max difference {nd}/255 over {nc} of {} texels (fp32 xy in the naive kernel, fp16 in the tile); with xy rounded to fp16: {hd}/255 over {hc} texels.", naive_out.len());

@@ -76,6 +76,7 @@ fn main() {
     let with_ref = |c: &Config| ref_all || (c.setup == Setup::Single(1) && !c.random && c.blur.is_none());
 
     // cells[config][scene]; configurations run in groups of one set-up (about 17 contexts).
+    let mut references: Vec<(usize, Config, Vec<f32>)> = Vec::new();
     let mut cells: Vec<Vec<Option<Cell>>> = (0..configs.len()).map(|_| (0..scenes.len()).map(|_| None).collect()).collect();
     for setup in Setup::ALL {
         let idx: Vec<usize> = (0..configs.len()).filter(|&i| configs[i].setup == setup).collect();
@@ -89,6 +90,7 @@ fn main() {
                     r.run_desc(&sd.scene).unwrap_or_else(|e| fail(&e));
                 }
             }
+            references.clear();
             let mut stamps: Vec<Vec<AO_TIMINGS>> = vec![Vec::new(); idx.len()];
             let mut passes: Vec<Vec<AO_TIMINGS>> = vec![Vec::new(); idx.len()];
             let mut outputs: Vec<Vec<f32>> = vec![Vec::new(); idx.len()];
@@ -107,7 +109,19 @@ fn main() {
                 let mut times = PassTimes::median_of(&passes[k]);
                 times.total = PassTimes::median_of(&stamps[k]).total;
                 let gt = sd.vs_truth(&outputs[k]);
-                let refr = with_ref(cfg).then(|| sd.vs(&outputs[k], &sd.reference_f64(cfg)));
+                // The f64 reference does not depend on the working precision: one per
+                // configuration of the other dimensions and scene (the fp16 and fp32 rows share it).
+                let refr = with_ref(cfg).then(|| {
+                    let key = Config { fp32: false, ..*cfg };
+                    let at = match references.iter().position(|(s, c, _)| *s == si && *c == key) {
+                        Some(i) => i,
+                        None => {
+                            references.push((si, key, sd.reference_f64(cfg)));
+                            references.len() - 1
+                        }
+                    };
+                    sd.vs(&outputs[k], &references[at].2)
+                });
                 cells[ci][si] = Some(Cell { times, gt, refr });
             }
             eprintln!("  {:<10} {:<12} {} configurations, {:.0} s", setup.name(), sd.name(), idx.len(), start.elapsed().as_secs_f64());

@@ -11,6 +11,8 @@
 //   (fp32 xy, as the naive kernel: not bit-equal to hdao.comp).
 //   -DFILL2D: the tile filled by a 2D strided loop (no division) instead of a 1D one.
 //   -DIMAGE_LOAD: depth read as an r32f storage image (imageLoad) instead of texelFetch.
+//   -DPACKED: one uvec2 array (packed fp16 xy, z's bits) instead of two arrays: one shared load
+//   of two components a tap instead of two loads (llvmpipe loops over the lanes once a load).
 #extension GL_GOOGLE_include_directive : require
 #extension GL_EXT_control_flow_attributes : require
 #include "common.glsl"
@@ -32,6 +34,9 @@ INPUT_SET
 #endif
 layout(set = 1, binding = 0, r8) uniform writeonly image2D u_ao;
 
+#if defined(PACKED)
+shared uvec2 s_p[TILE * TILE]; // (packHalf2x16(x, y), floatBitsToUint(z))
+#else
 #if defined(Z_ONLY)
 #elif defined(VEC3)
 shared float s_x[TILE * TILE];
@@ -40,6 +45,7 @@ shared float s_y[TILE * TILE];
 shared uint s_xy[TILE * TILE]; // packHalf2x16(x, y)
 #endif
 shared float s_z[TILE * TILE];
+#endif
 
 void load_texel(ivec2 p, int cell) {
     ivec2 c = clamp(p, ivec2(0), ivec2(pc.size) - 1);
@@ -47,6 +53,9 @@ void load_texel(ivec2 p, int cell) {
 #ifndef Z_ONLY
     vec2 xy = view_xy(p, z, pc.rcp2_size, pc.tan_h, pc.tan_v);
 #endif
+#if defined(PACKED)
+    s_p[cell] = uvec2(packHalf2x16(xy), floatBitsToUint(z));
+#else
 #if defined(Z_ONLY)
 #elif defined(VEC3)
     s_x[cell] = xy.x;
@@ -55,13 +64,17 @@ void load_texel(ivec2 p, int cell) {
     s_xy[cell] = packHalf2x16(xy);
 #endif
     s_z[cell] = z;
+#endif
 }
 
 ivec2 g_origin; // the tile's cell 0 in pixels
 
 vec3 cached(ivec2 cell) {
     int i = cell.y * TILE + cell.x;
-#if defined(Z_ONLY)
+#if defined(PACKED)
+    uvec2 v = s_p[i];
+    return vec3(unpackHalf2x16(v.x), uintBitsToFloat(v.y));
+#elif defined(Z_ONLY)
     float z = s_z[i];
     return vec3(view_xy(g_origin + cell, z, pc.rcp2_size, pc.tan_h, pc.tan_v), z);
 #elif defined(VEC3)

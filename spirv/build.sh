@@ -40,6 +40,7 @@ build bench_hdao_comp.spv bench_hdao.comp
 build bench_hdao_vec3_comp.spv bench_hdao.comp -DVEC3
 build bench_hdao_sky_comp.spv bench_hdao.comp -DSKY_TILE
 build bench_hdao_image_comp.spv bench_hdao.comp -DIMAGE_LOAD
+build bench_hdao_packed_comp.spv bench_hdao.comp -DPACKED
 build bench_hdao_z_comp.spv bench_hdao.comp -DZ_ONLY
 build bench_hdao_fill2d_comp.spv bench_hdao.comp -DFILL2D
 build bench_hdao_z_sky_comp.spv bench_hdao.comp -DZ_ONLY -DSKY_TILE -DFILL2D

@@ -28,7 +28,10 @@ void main() {
     uint i = p.y * pc.size.x + p.x;
     data[i] = texelFetch(u_depth, ivec2(p), 0).r;
     float ao = texelFetch(u_ao, ivec2(p), 0).r;
-    data[n + i] = pow(ao, pc.pow_intensity);
+    if (pc.pow_intensity != 1.0) { // as output.frag
+        ao = pow(ao, pc.pow_intensity);
+    }
+    data[n + i] = ao;
     if (pc.normals != 0u) {
         vec4 v = texelFetch(u_normal, ivec2(p), 0);
         data[2u * n + 4u * i + 0u] = v.x;

@@ -138,7 +138,8 @@ float finish_ao(float occ, int valleys, float intensity, float z, float fade, fl
     layout(set = 2, binding = 1) uniform isamplerBuffer u_pattern_texels;
 
 // The tile list of an AO pass (set 1, binding b): the vkCmdDispatchIndirect arguments, then one
-// entry per tile that holds a pixel needing AO: x | y << 10 | slice << 20 (in 32x32 tiles).
+// entry per tile that holds a pixel needing AO: x | y << 10 | slice << 20 (in 32x32 tiles), then
+// (from index N = the classification's group count) one flag per tile, zeroed every frame.
 #define TILE_BUFFER(b) \
     layout(set = 1, binding = b, std430) buffer Tiles { uint u_groups[4]; uint u_tiles[]; };
 
@@ -146,22 +147,22 @@ float finish_ao(float occ, int valleys, float intensity, float z, float fade, fl
 #define LISTED_TILE(index) \
     uvec3(u_tiles[index] & 1023u, (u_tiles[index] >> 10) & 1023u, u_tiles[index] >> 20)
 
-// The classification (-DCLASSIFY): classify_tile(need, tile, slice), called by every thread of
-// the group, appends the tile to the list when any thread needs AO; tile_needed() says whether
-// it did.
+// The classification (-DCLASSIFY, one group a tile): classify_tile(need, tile, slice), called by
+// threads of the group, appends the tile to the list once when any of them needs AO. No barrier
+// and no shared memory: the first thread to set the tile's flag appends it (on llvmpipe a group
+// with a barrier runs as coroutines, about 6 us a group: 13 ms at 1080p for a pass that reads
+// the depth in 0.5 ms). Tiles left out keep the 1 the AO image was cleared to.
 #define CLASSIFY_FUNCTIONS \
-    shared uint s_need; \
     void classify_tile(bool need, uvec2 tile, uint slice) { \
-        if (gl_LocalInvocationIndex == 0u) { s_need = 0u; } \
-        barrier(); \
-        if (need) { atomicOr(s_need, 1u); } \
-        barrier(); \
-        if (gl_LocalInvocationIndex == 0u && s_need != 0u) { \
-            uint i = atomicAdd(u_groups[0], 1u); \
-            u_tiles[i] = tile.x | (tile.y << 10) | (slice << 20); \
+        if (need) { \
+            uint n = gl_NumWorkGroups.x * gl_NumWorkGroups.y; \
+            uint flag = n + gl_WorkGroupID.y * gl_NumWorkGroups.x + gl_WorkGroupID.x; \
+            if (atomicOr(u_tiles[flag], 1u) == 0u) { \
+                uint i = atomicAdd(u_groups[0], 1u); \
+                u_tiles[i] = tile.x | (tile.y << 10) | (slice << 20); \
+            } \
         } \
-    } \
-    bool tile_needed() { return s_need != 0u; }
+    }
 
 #ifdef CLASSIFY
 #define TILE_SET(b) TILE_BUFFER(b) CLASSIFY_FUNCTIONS

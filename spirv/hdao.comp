@@ -9,7 +9,11 @@
 #extension GL_EXT_control_flow_attributes : require
 #include "common.glsl"
 
+#ifdef CLASSIFY
+layout(local_size_x = 8, local_size_y = 8, local_size_z = 1) in; // a thread tests 16 pixels
+#else
 layout(local_size_x = 32, local_size_y = 32, local_size_z = 1) in;
+#endif
 
 layout(constant_id = 0) const int VALLEYS = 8;          // 8, 16, 24 or 32 pairs
 layout(constant_id = 1) const bool USE_NORMALS = false;
@@ -42,8 +46,11 @@ layout(push_constant) uniform Push {
 } pc;
 
 #ifndef CLASSIFY
-shared uint s_xy[64][64]; // [y][x], packHalf2x16(x, y)
-shared float s_z[64][64];
+// [y][x]: (packHalf2x16(x, y), floatBitsToUint(z)). One array, so that a tap is one shared load
+// of two components: as two arrays it was two loads, and llvmpipe runs a loop over the lanes for
+// every shared load (0.73x the pass time at 1080p with one array; the output is the same bits).
+// In the fp32 working precision .x is the normals' fp16 deviation (0 without normals).
+shared uvec2 s_t[64][64];
 #endif
 
 // The position the tile caches for tap position p (xy before the fp16 packing).
@@ -70,45 +77,60 @@ vec3 position(ivec2 p) {
 #ifndef CLASSIFY
 void load_texel(ivec2 p, ivec2 cell) {
     vec3 v = position(p);
+    uint xy = 0u;
     if (FP32_POSITIONS) {
         if (USE_NORMALS) {
             precise vec2 dev = v.xy - view_xy(p, v.z, pc.rcp2_size, pc.tan_h, pc.tan_v);
-            s_xy[cell.y][cell.x] = packHalf2x16(dev);
+            xy = packHalf2x16(dev);
         }
     } else {
-        s_xy[cell.y][cell.x] = packHalf2x16(v.xy);
+        xy = packHalf2x16(v.xy);
     }
-    s_z[cell.y][cell.x] = v.z;
+    s_t[cell.y][cell.x] = uvec2(xy, floatBitsToUint(v.z));
 }
 
 // The position cached for tap pixel p.
 vec3 cached(ivec2 cell, ivec2 p) {
-    float z = s_z[cell.y][cell.x];
+    uvec2 s = s_t[cell.y][cell.x];
+    float z = uintBitsToFloat(s.y);
     if (FP32_POSITIONS) {
         vec2 xy = view_xy(p, z, pc.rcp2_size, pc.tan_h, pc.tan_v);
         if (USE_NORMALS) {
-            precise vec2 d = xy + unpackHalf2x16(s_xy[cell.y][cell.x]);
+            precise vec2 d = xy + unpackHalf2x16(s.x);
             xy = d;
         }
         return vec3(xy, z);
     }
-    return vec3(unpackHalf2x16(s_xy[cell.y][cell.x]), z);
+    return vec3(unpackHalf2x16(s.x), z);
 }
 #endif
 
 #ifdef CLASSIFY
-// The tile classification (-DCLASSIFY): a tile whose every pixel is sky or beyond the discard
-// distance (the AO pass's own early-out, on the same position) is written as 1 here; the others
-// are appended to the tile list the AO pass is dispatched over (vkCmdDispatchIndirect).
+// The tile classification (-DCLASSIFY): a tile with a pixel that is neither sky nor beyond the
+// discard distance (the AO pass's own early-out, on the same position) is appended to the tile
+// list the AO pass is dispatched over (vkCmdDispatchIndirect); the others keep the 1 the AO
+// image was cleared to. 8x8 threads a tile, each testing the pixels (x + 8i, y + 8j).
 void main() {
-    ivec2 t = ivec2(gl_LocalInvocationID.xy);
-    ivec2 g = ivec2(gl_WorkGroupID.xy) * 32 + t;
-    bool inside = all(lessThan(g, ivec2(pc.size)));
-    bool need = inside && !(is_sky(texelFetch(u_depth, g, 0).r) || position(g).z > pc.view_distance_discard);
-    classify_tile(need, gl_WorkGroupID.xy, 0u);
-    if (!tile_needed() && inside) {
-        imageStore(u_ao, g, vec4(1.0));
+    ivec2 base = ivec2(gl_WorkGroupID.xy) * 32 + ivec2(gl_LocalInvocationID.xy);
+    uint need = 0u;
+    [[unroll]] for (int j = 0; j < 4; ++j) {
+        [[unroll]] for (int i = 0; i < 4; ++i) {
+            ivec2 g = base + ivec2(8 * i, 8 * j);
+            if (all(lessThan(g, ivec2(pc.size)))) {
+                float d = texelFetch(u_depth, g, 0).r;
+                // Depth only, the position's z is view_z of this texel (one fetch, no xy).
+                float z;
+                if (USE_NORMALS) { // an if: selects on specialization constants (see common.glsl)
+                    z = position(g).z;
+                } else {
+                    z = view_z(sanitize_depth(d), pc.q, pc.q_times_near);
+                }
+                bool skip = is_sky(d) || z > pc.view_distance_discard;
+                need |= skip ? 0u : 1u;
+            }
+        }
     }
+    classify_tile(need != 0u, gl_WorkGroupID.xy, 0u);
 }
 #else
 void main() {

@@ -9,7 +9,11 @@
 #extension GL_EXT_control_flow_attributes : require
 #include "common.glsl"
 
+#ifdef CLASSIFY
+layout(local_size_x = 8, local_size_y = 8, local_size_z = 1) in; // a thread tests 16 texels
+#else
 layout(local_size_x = 32, local_size_y = 32, local_size_z = 1) in;
+#endif
 
 layout(constant_id = 0) const int VALLEYS = 8;
 layout(constant_id = 1) const bool USE_NORMALS = false;
@@ -52,8 +56,11 @@ layout(push_constant) uniform Push {
 } pc;
 
 #ifndef CLASSIFY
-shared uint s_xy[64][64];
-shared float s_z[64][64];
+// [y][x]: (packHalf2x16(x, y), floatBitsToUint(z)). One array, so that a tap is one shared load
+// of two components: as two arrays it was two loads, and llvmpipe runs a loop over the lanes for
+// every shared load (0.73x the pass time at 1080p with one array; the output is the same bits).
+// In the fp32 working precision .x is the normals' fp16 deviation (0 without normals).
+shared uvec2 s_t[64][64];
 #endif
 
 uvec2 source_texel(uvec2 p) {
@@ -109,52 +116,59 @@ vec3 position(ivec2 c, uvec2 layer, int slice) {
 
 #ifdef CLASSIFY
 // The tile classification (-DCLASSIFY): one group per tile of one slice (x = tile.x * F*F +
-// slice, y = tile.y, so that the slices of a tile run as neighbouring groups). A tile whose every
-// pixel is sky or beyond the discard distance (the AO pass's own early-out, on the same
-// position) is written as 1 here; the others are appended to the list the AO pass runs over.
+// slice, y = tile.y, so that the slices of a tile run as neighbouring groups). A tile with a
+// pixel that is neither sky nor beyond the discard distance (the AO pass's own early-out, on the
+// same position) is appended to the list the AO pass runs over; the others keep the 1 the AO
+// image was cleared to. 8x8 threads a tile, each testing the slice texels (x + 8i, y + 8j).
 void main() {
     uint ff = FACTOR * FACTOR;
     int slice = int(gl_WorkGroupID.x % ff);
     uvec2 layer = uvec2(uint(slice) % FACTOR, uint(slice) / FACTOR);
     uvec2 tile = uvec2(gl_WorkGroupID.x / ff, gl_WorkGroupID.y);
-    ivec2 st = ivec2(tile * 32u) + ivec2(gl_LocalInvocationID.xy);
-    uvec2 p = uvec2(st) * FACTOR + layer;
-    bool inside = all(lessThan(uvec2(st), pc.slice_size)) && all(lessThan(p, pc.scaled_size));
-    bool need = inside && !(is_sky(texelFetch(u_depth, ivec2(source_texel(p)), 0).r)
-                            || position(st, layer, slice).z > pc.view_distance_discard);
-    classify_tile(need, tile, uint(slice));
-    if (!tile_needed() && inside) {
-        imageStore(u_ao, ivec2(p), vec4(1.0));
+    uint need = 0u;
+    [[unroll]] for (int j = 0; j < 4; ++j) {
+        [[unroll]] for (int i = 0; i < 4; ++i) {
+            ivec2 st = ivec2(tile * 32u) + ivec2(gl_LocalInvocationID.xy) + ivec2(8 * i, 8 * j);
+            uvec2 p = uvec2(st) * FACTOR + layer;
+            if (all(lessThan(uvec2(st), pc.slice_size)) && all(lessThan(p, pc.scaled_size))) {
+                bool skip = is_sky(texelFetch(u_depth, ivec2(source_texel(p)), 0).r)
+                            || position(st, layer, slice).z > pc.view_distance_discard;
+                need |= skip ? 0u : 1u;
+            }
+        }
     }
+    classify_tile(need != 0u, tile, uint(slice));
 }
 #else
 void load_texel(ivec2 c, uvec2 layer, int slice, ivec2 cell) {
     vec3 v = position(c, layer, slice);
+    uint xy = 0u;
     if (FP32_POSITIONS) {
         if (USE_NORMALS) {
             ivec2 q = c * int(FACTOR) + ivec2(layer);
             precise vec2 dev = v.xy - view_xy(q, v.z, pc.rcp2_scaled, pc.tan_h, pc.tan_v);
-            s_xy[cell.y][cell.x] = packHalf2x16(dev);
+            xy = packHalf2x16(dev);
         }
     } else {
-        s_xy[cell.y][cell.x] = packHalf2x16(v.xy);
+        xy = packHalf2x16(v.xy);
     }
-    s_z[cell.y][cell.x] = v.z;
+    s_t[cell.y][cell.x] = uvec2(xy, floatBitsToUint(v.z));
 }
 
 // The position cached for slice texel t of slice `layer` (its scaled pixel t * F + layer).
 vec3 cached(ivec2 cell, ivec2 t, uvec2 layer) {
-    float z = s_z[cell.y][cell.x];
+    uvec2 s = s_t[cell.y][cell.x];
+    float z = uintBitsToFloat(s.y);
     if (FP32_POSITIONS) {
         ivec2 q = t * int(FACTOR) + ivec2(layer);
         vec2 xy = view_xy(q, z, pc.rcp2_scaled, pc.tan_h, pc.tan_v);
         if (USE_NORMALS) {
-            precise vec2 d = xy + unpackHalf2x16(s_xy[cell.y][cell.x]);
+            precise vec2 d = xy + unpackHalf2x16(s.x);
             xy = d;
         }
         return vec3(xy, z);
     }
-    return vec3(unpackHalf2x16(s_xy[cell.y][cell.x]), z);
+    return vec3(unpackHalf2x16(s.x), z);
 }
 
 void main() {

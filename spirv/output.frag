@@ -11,6 +11,10 @@ layout(location = 0) out vec4 o_color;
 
 void main() {
     float ao = texelFetch(u_ao, ivec2(gl_FragCoord.xy), 0).r;
-    ao = pow(ao, pc.pow_intensity);
+    // pow(ao, 1) is ao (the default exponent): skipping it saves most of the pass on CPU
+    // rasterisers; a uniform branch on the GPU.
+    if (pc.pow_intensity != 1.0) {
+        ao = pow(ao, pc.pow_intensity);
+    }
     o_color = vec4(ao);
 }

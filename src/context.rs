@@ -583,10 +583,16 @@ const TILE_ARGS_EMPTY: [u8; 16] = {
     b
 };
 
-/// The indirect arguments (4 u32) and one u32 per tile.
-fn tile_buffer_size(l: &LayerPlan) -> u64 {
+/// The tiles of a layer's classification (its group count).
+fn tile_count(l: &LayerPlan) -> u64 {
     let (x, y, s) = tile_grid(l);
-    16 + 4 * (x as u64 * y as u64 * s as u64)
+    x as u64 * y as u64 * s as u64
+}
+
+/// The indirect arguments (4 u32), one list entry per tile, then one flag per tile (zeroed every
+/// frame: the classification appends a tile when it sets the tile's flag first).
+fn tile_buffer_size(l: &LayerPlan) -> u64 {
+    16 + 8 * tile_count(l)
 }
 
 fn r8_image(gpu: &Gpu, w: u32, h: u32) -> AoResult<Image> {
@@ -594,8 +600,12 @@ fn r8_image(gpu: &Gpu, w: u32, h: u32) -> AoResult<Image> {
         gpu,
         vk::Format::R8_UNORM,
         vk::Extent2D { width: w, height: h },
-        // TRANSFER_SRC: `read_stages` copies them out for the per-pass tests.
-        vk::ImageUsageFlags::STORAGE | vk::ImageUsageFlags::SAMPLED | vk::ImageUsageFlags::TRANSFER_SRC,
+        // TRANSFER_SRC: `read_stages` copies them out for the per-pass tests; TRANSFER_DST: the AO
+        // pass's target is cleared to 1 every frame (the tiles the classification leaves out).
+        vk::ImageUsageFlags::STORAGE
+            | vk::ImageUsageFlags::SAMPLED
+            | vk::ImageUsageFlags::TRANSFER_SRC
+            | vk::ImageUsageFlags::TRANSFER_DST,
         vk::ImageAspectFlags::COLOR,
     )
 }
@@ -1551,22 +1561,23 @@ impl Context {
                             vk::ImageLayout::UNDEFINED,
                             vk::ImageLayout::GENERAL,
                             vk::AccessFlags::empty(),
-                            vk::AccessFlags::SHADER_WRITE | vk::AccessFlags::SHADER_READ,
+                            vk::AccessFlags::SHADER_WRITE | vk::AccessFlags::SHADER_READ | vk::AccessFlags::TRANSFER_WRITE,
                         );
                         b.subresource_range = all_layers();
                         b
                     })
                     .collect();
-                d.cmd_pipeline_barrier(cmd, vk::PipelineStageFlags::TOP_OF_PIPE, cstage, vk::DependencyFlags::empty(), &[], &[], &barriers);
+                d.cmd_pipeline_barrier(cmd, vk::PipelineStageFlags::TOP_OF_PIPE, cstage | vk::PipelineStageFlags::TRANSFER,
+                    vk::DependencyFlags::empty(), &[], &[], &barriers);
                 sz.initialised = true;
             } else {
                 let m = [vk::MemoryBarrier::default()
                     .src_access_mask(vk::AccessFlags::SHADER_READ | vk::AccessFlags::SHADER_WRITE)
-                    .dst_access_mask(vk::AccessFlags::SHADER_WRITE | vk::AccessFlags::SHADER_READ)];
+                    .dst_access_mask(vk::AccessFlags::SHADER_WRITE | vk::AccessFlags::SHADER_READ | vk::AccessFlags::TRANSFER_WRITE)];
                 d.cmd_pipeline_barrier(
                     cmd,
                     vk::PipelineStageFlags::COMPUTE_SHADER | vk::PipelineStageFlags::FRAGMENT_SHADER,
-                    cstage,
+                    cstage | vk::PipelineStageFlags::TRANSFER,
                     vk::DependencyFlags::empty(),
                     &m,
                     &[],
@@ -1584,8 +1595,22 @@ impl Context {
         unsafe {
             d.cmd_pipeline_barrier(cmd, cstage | vk::PipelineStageFlags::DRAW_INDIRECT, vk::PipelineStageFlags::TRANSFER,
                 vk::DependencyFlags::empty(), &m, &[], &[]);
-            for lr in &sz.layers {
+            // The AO pass's target starts at 1 (no occlusion): the tiles the classification
+            // leaves out are never written.
+            let one = vk::ClearColorValue { float32: [1.0; 4] };
+            let range = [vk::ImageSubresourceRange {
+                aspect_mask: vk::ImageAspectFlags::COLOR,
+                base_mip_level: 0,
+                level_count: 1,
+                base_array_layer: 0,
+                layer_count: 1,
+            }];
+            for (lp, lr) in plan.layers.iter().zip(&sz.layers) {
                 d.cmd_update_buffer(cmd, lr.tiles.buffer, 0, &TILE_ARGS_EMPTY);
+                let n = tile_count(lp);
+                d.cmd_fill_buffer(cmd, lr.tiles.buffer, 16 + 4 * n, 4 * n, 0);
+                let target = lr.scaled.as_ref().unwrap_or(&lr.full);
+                d.cmd_clear_color_image(cmd, target.image, vk::ImageLayout::GENERAL, &one, &range);
             }
             for b in &sz.blur_lists {
                 d.cmd_update_buffer(cmd, b.buffer, 0, &TILE_ARGS_EMPTY);
@@ -1612,8 +1637,8 @@ impl Context {
             d.cmd_pipeline_barrier(cmd, vk::PipelineStageFlags::TRANSFER | cstage, cstage, vk::DependencyFlags::empty(), &m, &[], &[]);
         }
         stamp(1, vk::PipelineStageFlags::BOTTOM_OF_PIPE);
-        // Tile classification: tiles with no pixel to compute are written as 1 and left out of
-        // the list the AO pass is dispatched over.
+        // Tile classification: tiles with no pixel to compute are left out of the list the AO
+        // pass is dispatched over (they keep the clear's 1).
         for (lp, lr) in plan.layers.iter().zip(&sz.layers) {
             let p = &s.layers[lp.index];
             let spec = classify_spec(lp, plan.config.normals);
