@@ -30,6 +30,7 @@ build blur_flags_comp.spv blur_flags.comp
 build blur_list_comp.spv blur_list.comp
 build capture_comp.spv capture.comp
 build output_vert.spv output.vert
+build output_tiles_vert.spv output_tiles.vert
 build output_frag.spv output.frag
 # Benchmark-only kernels (examples/bench_floor.rs): floors, the naive kernel, hdao.comp variants.
 build bench_bandwidth_comp.spv bench_bandwidth.comp

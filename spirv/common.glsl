@@ -139,7 +139,8 @@ float finish_ao(float occ, int valleys, float intensity, float z, float fade, fl
 
 // The tile list of an AO pass (set 1, binding b): the vkCmdDispatchIndirect arguments, then one
 // entry per tile that holds a pixel needing AO: x | y << 10 | slice << 20 (in 32x32 tiles), then
-// (from index N = the classification's group count) one flag per tile, zeroed every frame.
+// (from index N = the classification's group count) one flag per tile, zeroed every frame, then
+// (from index 2N) the tiled output pass's vkCmdDrawIndirect arguments (its instance count).
 #define TILE_BUFFER(b) \
     layout(set = 1, binding = b, std430) buffer Tiles { uint u_groups[4]; uint u_tiles[]; };
 
@@ -160,6 +161,7 @@ float finish_ao(float occ, int valleys, float intensity, float z, float fade, fl
             if (atomicOr(u_tiles[flag], 1u) == 0u) { \
                 uint i = atomicAdd(u_groups[0], 1u); \
                 u_tiles[i] = tile.x | (tile.y << 10) | (slice << 20); \
+                atomicAdd(u_tiles[2u * n + 1u], 1u); /* the tiled output's instance count */ \
             } \
         } \
     }

@@ -131,8 +131,19 @@ void main() {
             ivec2 st = ivec2(tile * 32u) + ivec2(gl_LocalInvocationID.xy) + ivec2(8 * i, 8 * j);
             uvec2 p = uvec2(st) * FACTOR + layer;
             if (all(lessThan(uvec2(st), pc.slice_size)) && all(lessThan(p, pc.scaled_size))) {
-                bool skip = is_sky(texelFetch(u_depth, ivec2(source_texel(p)), 0).r)
-                            || position(st, layer, slice).z > pc.view_distance_discard;
+                float d = texelFetch(u_depth, ivec2(source_texel(p)), 0).r;
+                float z;
+#ifdef DIRECT
+                if (!USE_NORMALS) {
+                    // The slice texel is inside: position() would fetch this same texel.
+                    z = view_z(sanitize_depth(d), pc.q, pc.q_times_near);
+                } else {
+                    z = position(st, layer, slice).z;
+                }
+#else
+                z = position(st, layer, slice).z;
+#endif
+                bool skip = is_sky(d) || z > pc.view_distance_discard;
                 need |= skip ? 0u : 1u;
             }
         }

@@ -9,7 +9,7 @@ use crate::hdao::CameraConstants;
 use crate::passes::hdao::HdaoPush;
 use crate::passes::kernel::{push_bytes, Binding, Kernel, Res, SpecKey};
 use crate::passes::layers::{BlockPush, BlurPush, CombinePush, PrePush, SlicePush, UpsamplePush};
-use crate::passes::output::{BlendKey, OutputKey, OutputPass, OUTPUT_FORMATS};
+use crate::passes::output::{BlendKey, OutputKey, OutputPass, TileDraw, OUTPUT_FORMATS};
 use crate::plan::{LayerGeom, LayerPlan, Plan};
 use crate::settings::{Config, Settings, TapKind, UpsampleMode};
 use crate::vk::device::Gpu;
@@ -589,10 +589,26 @@ fn tile_count(l: &LayerPlan) -> u64 {
     x as u64 * y as u64 * s as u64
 }
 
-/// The indirect arguments (4 u32), one list entry per tile, then one flag per tile (zeroed every
-/// frame: the classification appends a tile when it sets the tile's flag first).
+/// The indirect arguments (4 u32), one list entry per tile, one flag per tile (zeroed every
+/// frame: the classification appends a tile when it sets the tile's flag first), then the
+/// tiled output pass's vkCmdDrawIndirect arguments (6 vertices, one instance a listed tile).
 fn tile_buffer_size(l: &LayerPlan) -> u64 {
+    tile_draw_offset(l) + 16
+}
+
+fn tile_draw_offset(l: &LayerPlan) -> u64 {
     16 + 8 * tile_count(l)
+}
+
+/// The draw arguments before the classification counts the instances.
+const TILE_DRAW_EMPTY: [u8; 16] = [6, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0];
+
+/// The output pass can draw only the listed tiles (over a clear to 1) when it reads the AO of
+/// one fused layer as that layer's AO pass wrote it: no combine, no blur, no upsample.
+fn tiled_output(plan: &Plan) -> bool {
+    matches!(plan.layers.as_slice(), [l] if l.fused && !l.upsample && l.own_blur.is_none())
+        && !plan.combine
+        && plan.combined_blur.is_none()
 }
 
 fn r8_image(gpu: &Gpu, w: u32, h: u32) -> AoResult<Image> {
@@ -1121,8 +1137,16 @@ impl Context {
             add(14, &mut k.blur_flags, vec![], report)?;
             add(15, &mut k.blur_list, vec![], report)?;
         }
+        let tiled = tiled_output(plan);
         if let Some(key) = engine_output {
-            if self.output.prepare(&self.gpu, key)? {
+            if self.output.prepare(&self.gpu, key, tiled)? {
+                report.pipelines_created += 1;
+            }
+        }
+        // The host path's output, once it has been used: its tiled pipeline too, here rather
+        // than at its next frame.
+        if let Some(key) = self.host.as_ref().map(|h| h.output_key()).filter(|k| self.output.has(k)) {
+            if self.output.prepare(&self.gpu, key, tiled)? {
                 report.pipelines_created += 1;
             }
         }
@@ -1139,7 +1163,8 @@ impl Context {
         if let Some(h) = &self.host {
             outputs.push(h.output_key());
         }
-        self.output.retain(&self.gpu, &outputs);
+        let tiled = self.sized.as_ref().is_some_and(|s| tiled_output(&s.plan));
+        self.output.retain(&self.gpu, &outputs, tiled);
     }
 
     /// Creates the images the plan needs that the current state cannot lend: per layer (None
@@ -1175,8 +1200,10 @@ impl Context {
                     }
                     slot.2 = Some(r8_image(gpu, w, h)?);
                     // TRANSFER_SRC: `read_stages` copies the tile count out for the tests.
+                    // VERTEX_BUFFER: the tiled output pass reads the list per instance.
                     let usage = vk::BufferUsageFlags::STORAGE_BUFFER
                         | vk::BufferUsageFlags::INDIRECT_BUFFER
+                        | vk::BufferUsageFlags::VERTEX_BUFFER
                         | vk::BufferUsageFlags::TRANSFER_DST
                         | vk::BufferUsageFlags::TRANSFER_SRC;
                     slot.3 = Some(Buffer::new(gpu, tile_buffer_size(l), usage)?);
@@ -1288,7 +1315,8 @@ impl Context {
 
     /// Makes sure the output pipeline for `key` exists (the host path's own target).
     pub fn prepare_output(&mut self, key: OutputKey) -> AoResult<()> {
-        self.output.prepare(&self.gpu, key).map(|_| ())
+        let tiled = self.sized.as_ref().is_some_and(|s| tiled_output(&s.plan));
+        self.output.prepare(&self.gpu, key, tiled).map(|_| ())
     }
 
     pub fn engine_output(&self) -> Option<OutputKey> {
@@ -1589,11 +1617,16 @@ impl Context {
         // finish first; the classification below appends to them.
         let plan = &sz.plan;
         let m = [vk::MemoryBarrier::default()
-            .src_access_mask(vk::AccessFlags::INDIRECT_COMMAND_READ | vk::AccessFlags::SHADER_READ | vk::AccessFlags::SHADER_WRITE)
+            .src_access_mask(
+                vk::AccessFlags::INDIRECT_COMMAND_READ
+                    | vk::AccessFlags::SHADER_READ
+                    | vk::AccessFlags::SHADER_WRITE
+                    | vk::AccessFlags::VERTEX_ATTRIBUTE_READ,
+            )
             .dst_access_mask(vk::AccessFlags::TRANSFER_WRITE)];
         // SAFETY: cmd is recording outside a render pass; the tile buffers are ours.
         unsafe {
-            d.cmd_pipeline_barrier(cmd, cstage | vk::PipelineStageFlags::DRAW_INDIRECT, vk::PipelineStageFlags::TRANSFER,
+            d.cmd_pipeline_barrier(cmd, cstage | vk::PipelineStageFlags::DRAW_INDIRECT | vk::PipelineStageFlags::VERTEX_INPUT, vk::PipelineStageFlags::TRANSFER,
                 vk::DependencyFlags::empty(), &m, &[], &[]);
             // The AO pass's target starts at 1 (no occlusion): the tiles the classification
             // leaves out are never written.
@@ -1609,11 +1642,16 @@ impl Context {
                 d.cmd_update_buffer(cmd, lr.tiles.buffer, 0, &TILE_ARGS_EMPTY);
                 let n = tile_count(lp);
                 d.cmd_fill_buffer(cmd, lr.tiles.buffer, 16 + 4 * n, 4 * n, 0);
+                d.cmd_update_buffer(cmd, lr.tiles.buffer, tile_draw_offset(lp), &TILE_DRAW_EMPTY);
                 let target = lr.scaled.as_ref().unwrap_or(&lr.full);
                 d.cmd_clear_color_image(cmd, target.image, vk::ImageLayout::GENERAL, &one, &range);
             }
+            // Each blur's block flags start at 1 ("all one"); blur_flags clears them.
+            let (bx, by) = blur_blocks(w, h);
+            let blocks = bx as u64 * by as u64;
             for b in &sz.blur_lists {
                 d.cmd_update_buffer(cmd, b.buffer, 0, &TILE_ARGS_EMPTY);
+                d.cmd_fill_buffer(cmd, b.buffer, 16 + 4 * blocks, 4 * blocks, 1);
             }
         }
         // Pre-process of every layer that needs one.
@@ -1699,7 +1737,7 @@ impl Context {
             let blocks = BlockPush { size: [w, h], blocks: [bx, by] };
             k.blur_flags.dispatch(gpu, cmd, &vec![], input, sets.flags, None, push_bytes(&blocks), [bx, by]);
             compute_barrier();
-            k.blur_list.dispatch(gpu, cmd, &vec![], input, sets.list, None, push_bytes(&blocks), [bx, by]);
+            k.blur_list.dispatch(gpu, cmd, &vec![], input, sets.list, None, push_bytes(&blocks), [groups(bx, 8), groups(by, 8)]);
             indirect_barrier();
             let push = BlurPush { size: [w, h], q: cam.q, q_times_near: cam.q_times_near, threshold };
             k.blur.dispatch_indirect(gpu, cmd, &blur_spec(radius, true, (plan.config.reversed, plan.config.ortho)), input, sets.h, None, push_bytes(&push), list);
@@ -1734,9 +1772,11 @@ impl Context {
         unsafe {
             let m = [vk::MemoryBarrier::default()
                 .src_access_mask(vk::AccessFlags::SHADER_WRITE)
-                .dst_access_mask(vk::AccessFlags::SHADER_READ)];
+                .dst_access_mask(vk::AccessFlags::SHADER_READ | vk::AccessFlags::VERTEX_ATTRIBUTE_READ)];
             let mut barriers = Vec::new();
-            let mut dst_stage = vk::PipelineStageFlags::FRAGMENT_SHADER;
+            // The tiled output reads the tile list as a vertex buffer (its indirect read is
+            // covered by the barrier after the classification).
+            let mut dst_stage = vk::PipelineStageFlags::FRAGMENT_SHADER | vk::PipelineStageFlags::VERTEX_INPUT;
             let mut src_stage = cstage;
             if t.image != vk::Image::null() {
                 // The engine's earlier use of its image: wait for all of it (see the README).
@@ -1753,7 +1793,11 @@ impl Context {
             d.cmd_pipeline_barrier(cmd, src_stage, dst_stage, vk::DependencyFlags::empty(), &m, &[], &barriers);
             let layout = if t.image != vk::Image::null() { vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL } else { t.before };
             let pow = plan.output_pow_layer.map(|i| s.layers[i].pow_intensity).unwrap_or(1.0);
-            self.output.record(gpu, cmd, &t.key, t.view, layout, vk::Extent2D { width: w, height: h }, pow);
+            let tiles = tiled_output(plan)
+                .then(|| plan.layers.first().zip(sz.layers.first()))
+                .flatten()
+                .map(|(lp, lr)| TileDraw { buffer: lr.tiles.buffer, list_offset: 16, args_offset: tile_draw_offset(lp) });
+            self.output.record(gpu, cmd, &t.key, t.view, layout, vk::Extent2D { width: w, height: h }, pow, tiles);
             if t.image != vk::Image::null() {
                 let after = color_barrier(
                     t.image,

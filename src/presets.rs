@@ -17,6 +17,12 @@ const TUNED: [(u32, f32, f32, f32, f32, f32); 4] = [
     (32, 1.7959392, 1e-5, 3.779763, 0.574562, 1.7562522),
 ];
 
+/// The tuned (reject radius, accept radius, recip fade-out distance, linear intensity, pow) of
+/// the preset with `valleys` (LOW 8, MEDIUM 16, HIGH 24, ULTRA 32), for the benchmarks.
+pub fn tuned_values(valleys: u32) -> Option<[f32; 5]> {
+    TUNED.iter().find(|t| t.0 == valleys).map(|t| [t.1, t.2, t.3, t.4, t.5])
+}
+
 /// Applies preset `raw` to layer 0 of `d`.
 pub fn apply(d: &mut AO_DESC, raw: u32) -> AoResult<()> {
     let def = crate::settings::default_desc();

@@ -20,4 +20,5 @@ pub const BLUR_FLAGS_COMP: &[u8] = include_bytes!("../spirv/blur_flags_comp.spv"
 pub const BLUR_LIST_COMP: &[u8] = include_bytes!("../spirv/blur_list_comp.spv");
 pub const BLUR_COMP: &[u8] = include_bytes!("../spirv/blur_comp.spv");
 pub const OUTPUT_VERT: &[u8] = include_bytes!("../spirv/output_vert.spv");
+pub const OUTPUT_TILES_VERT: &[u8] = include_bytes!("../spirv/output_tiles_vert.spv");
 pub const OUTPUT_FRAG: &[u8] = include_bytes!("../spirv/output_frag.spv");

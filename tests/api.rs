@@ -85,18 +85,18 @@ fn resize_builds_only_what_the_desc_needs() {
     let scene = scenes::render(SceneKind::Room, 96, 64);
     r.run(&scene, &RunConfig::new(16, None)).expect("render");
     let ctx = |r: &mut HostRunner| unsafe { &mut *(r.desc.m_pOpaque as *mut amd_ao::context::Context) };
-    // One fused layer: its classification and AO pipelines and the host path's output
-    // pipeline, nothing else.
-    assert_eq!(ctx(&mut r).pipeline_count(), 3);
+    // One fused layer: its classification and AO pipelines and the host path's two output
+    // pipelines (full-screen, and the tiled one a single fused layer uses), nothing else.
+    assert_eq!(ctx(&mut r).pipeline_count(), 4);
     assert_eq!(ctx(&mut r).layer_images(1), None);
     let images = ctx(&mut r).layer_images(0);
     assert_eq!(AO_Resize(&r.desc), Rc::AO_RETURN_CODE_SUCCESS);
     assert_eq!(ctx(&mut r).layer_images(0), images, "an unchanged Resize keeps the images");
-    assert_eq!(ctx(&mut r).pipeline_count(), 3, "and builds no pipeline");
+    assert_eq!(ctx(&mut r).pipeline_count(), 4, "and builds no pipeline");
     assert_eq!(ctx(&mut r).plan().map(|p| p.dispatch_count()), Some(2));
     // Layer 1 de-interleaved 2x2 at scale 1 with blur 4 (radii differ: per layer): the AO over
     // the slices (reading the engine's depth: no pre-process pass) and two blur directions
-    // more; layer 0 keeps its images.
+    // more, the tiled output pipeline gone (two layers are combined); layer 0 keeps its images.
     r.desc.m_LayerProcess[1] = AO_LAYER_PROCESS::AO_LAYER_PROCESS_DEINTERLEAVE_2 as i32;
     r.desc.m_MultiResLayerScale[1] = 1.0;
     r.desc.m_BilateralBlurRadius[1] = AO_BILATERAL_BLUR_RADIUS::AO_BILATERAL_BLUR_RADIUS_4 as i32;
@@ -109,10 +109,10 @@ fn resize_builds_only_what_the_desc_needs() {
     assert_eq!(AO_Resize(&r.desc), Rc::AO_RETURN_CODE_SUCCESS);
     assert_eq!(ctx(&mut r).pipeline_count(), 3 + 4 + 4 + 1, "pre-process, classification, slices, upsample, blur flags, list, H+V, combine");
     assert_eq!(ctx(&mut r).plan().map(|p| p.dispatch_count()), Some(2 + 4 + 4 + 1));
-    // Off again: back to what one layer needs.
+    // Off again: back to what one layer needs, the tiled output included.
     r.desc.m_LayerProcess[1] = AO_LAYER_PROCESS::AO_LAYER_PROCESS_NONE as i32;
     assert_eq!(AO_Resize(&r.desc), Rc::AO_RETURN_CODE_SUCCESS);
-    assert_eq!(ctx(&mut r).pipeline_count(), 3);
+    assert_eq!(ctx(&mut r).pipeline_count(), 4);
     assert_eq!(ctx(&mut r).layer_images(1), None);
     assert_eq!(ctx(&mut r).layer_images(0), images);
     assert_eq!(AO_GetValidationMessageCount(), 0);

@@ -1,6 +1,7 @@
 //! What AO_Render records, counted at the Vulkan API: the test hands the library its own
 //! `m_pfnGetInstanceProcAddr`, which passes every function through but wraps
-//! vkCmdDispatch, vkCmdDispatchIndirect, vkCmdPipelineBarrier and vkCmdDraw in counters. For a
+//! vkCmdDispatch, vkCmdDispatchIndirect, vkCmdPipelineBarrier, vkCmdDraw and vkCmdDrawIndirect
+//! (the tiled output pass of one fused layer) in counters. For a
 //! set of descs the counts of one frame are checked against the numbers the passes need;
 //! anything the desc leaves off (normals, random taps, blur, layers 1-2, upsample) must add
 //! nothing. The frame goes through the host-memory path on the engine's device (its upload and
@@ -26,6 +27,7 @@ static REAL_DISPATCH: AtomicUsize = AtomicUsize::new(0);
 static REAL_DISPATCH_INDIRECT: AtomicUsize = AtomicUsize::new(0);
 static REAL_BARRIER: AtomicUsize = AtomicUsize::new(0);
 static REAL_DRAW: AtomicUsize = AtomicUsize::new(0);
+static REAL_DRAW_INDIRECT: AtomicUsize = AtomicUsize::new(0);
 static REAL_COMPUTE_PIPELINES: AtomicUsize = AtomicUsize::new(0);
 static REAL_GRAPHICS_PIPELINES: AtomicUsize = AtomicUsize::new(0);
 
@@ -33,6 +35,7 @@ static DISPATCHES: AtomicU32 = AtomicU32::new(0);
 static INDIRECT: AtomicU32 = AtomicU32::new(0);
 static BARRIERS: AtomicU32 = AtomicU32::new(0);
 static DRAWS: AtomicU32 = AtomicU32::new(0);
+static DRAWS_INDIRECT: AtomicU32 = AtomicU32::new(0);
 static PIPELINES: AtomicU32 = AtomicU32::new(0);
 /// Pipelines created with a cache other than the desc's m_pPipelineCache.
 static UNCACHED: AtomicU32 = AtomicU32::new(0);
@@ -77,6 +80,11 @@ unsafe extern "system" fn draw(cmd: vk::CommandBuffer, vertices: u32, instances:
     real!(REAL_DRAW, vk::PFN_vkCmdDraw)(cmd, vertices, instances, first_vertex, first_instance)
 }
 
+unsafe extern "system" fn draw_indirect(cmd: vk::CommandBuffer, buffer: vk::Buffer, offset: vk::DeviceSize, count: u32, stride: u32) {
+    DRAWS_INDIRECT.fetch_add(1, Ordering::SeqCst);
+    real!(REAL_DRAW_INDIRECT, vk::PFN_vkCmdDrawIndirect)(cmd, buffer, offset, count, stride)
+}
+
 unsafe extern "system" fn compute_pipelines(
     device: vk::Device,
     cache: vk::PipelineCache,
@@ -119,6 +127,7 @@ unsafe extern "system" fn gdpa(device: vk::Device, name: *const c_char) -> vk::P
         b"vkCmdDispatchIndirect" => wrap(&REAL_DISPATCH_INDIRECT, dispatch_indirect as *const () as usize),
         b"vkCmdPipelineBarrier" => wrap(&REAL_BARRIER, barrier as *const () as usize),
         b"vkCmdDraw" => wrap(&REAL_DRAW, draw as *const () as usize),
+        b"vkCmdDrawIndirect" => wrap(&REAL_DRAW_INDIRECT, draw_indirect as *const () as usize),
         b"vkCreateComputePipelines" => wrap(&REAL_COMPUTE_PIPELINES, compute_pipelines as *const () as usize),
         b"vkCreateGraphicsPipelines" => wrap(&REAL_GRAPHICS_PIPELINES, graphics_pipelines as *const () as usize),
         _ => real,
@@ -141,6 +150,8 @@ struct Counts {
     indirect: u32,
     barriers: u32,
     draws: u32,
+    /// The tiled output pass: a clear to 1, then one instance a listed tile.
+    draws_indirect: u32,
 }
 
 fn take() -> Counts {
@@ -149,6 +160,7 @@ fn take() -> Counts {
         indirect: INDIRECT.swap(0, Ordering::SeqCst),
         barriers: BARRIERS.swap(0, Ordering::SeqCst),
         draws: DRAWS.swap(0, Ordering::SeqCst),
+        draws_indirect: DRAWS_INDIRECT.swap(0, Ordering::SeqCst),
     }
 }
 
@@ -204,29 +216,30 @@ fn each_desc_records_exactly_the_passes_it_needs() {
     const FRAME: u32 = 6;
     #[allow(clippy::type_complexity)]
     let cases: Vec<(&str, Vec<Option<LayerDesc>>, bool, Upsample, Counts)> = vec![
-        // One fused layer: classification + AO (indirect), the output draw.
+        // One fused layer: classification + AO (indirect), the output over the listed tiles
+        // (a clear to 1 and one indirect draw).
         ("one fused layer", one(1, 1.0, TapKind::Fixed, false), false, Upsample::Point,
-            Counts { dispatches: 1, indirect: 1, barriers: HOST + FRAME, draws: 1 }),
+            Counts { dispatches: 1, indirect: 1, barriers: HOST + FRAME, draws: 0, draws_indirect: 1 }),
         ("with normals", one(1, 1.0, TapKind::Fixed, true), true, Upsample::Point,
-            Counts { dispatches: 1, indirect: 1, barriers: HOST + FRAME, draws: 1 }),
+            Counts { dispatches: 1, indirect: 1, barriers: HOST + FRAME, draws: 0, draws_indirect: 1 }),
         ("random taps", one(1, 1.0, TapKind::Random, false), false, Upsample::Point,
-            Counts { dispatches: 1, indirect: 1, barriers: HOST + FRAME, draws: 1 }),
+            Counts { dispatches: 1, indirect: 1, barriers: HOST + FRAME, draws: 0, draws_indirect: 1 }),
         // De-interleaved at scale 1: no pre-process pass either.
         ("de-interleaved 4x4", one(4, 1.0, TapKind::Fixed, false), false, Upsample::Point,
-            Counts { dispatches: 1, indirect: 1, barriers: HOST + FRAME, draws: 1 }),
+            Counts { dispatches: 1, indirect: 1, barriers: HOST + FRAME, draws: 1, draws_indirect: 0 }),
         // Scaled: pre-process, classification, AO, upsample (+ its barrier).
         ("scale 0.5", one(2, 0.5, TapKind::Fixed, false), false, Upsample::Point,
-            Counts { dispatches: 3, indirect: 1, barriers: HOST + FRAME + 1, draws: 1 }),
+            Counts { dispatches: 3, indirect: 1, barriers: HOST + FRAME + 1, draws: 1, draws_indirect: 0 }),
         // A blur of radius 4 on one layer: combine (+1 barrier), the blur's block flags and
         // list (+2 barriers), its two directions over the listed blocks (indirect, +2).
         ("one layer, blur 4", layers_with(one(1, 1.0, TapKind::Fixed, false), |l| l.blur_radius = Some(4)), false, Upsample::Point,
-            Counts { dispatches: 1 + 1 + 2, indirect: 1 + 2, barriers: HOST + FRAME + 5, draws: 1 }),
+            Counts { dispatches: 1 + 1 + 2, indirect: 1 + 2, barriers: HOST + FRAME + 5, draws: 1, draws_indirect: 0 }),
         // AMD v1.0: 3 classifications, 3 AO, 2 pre-processes, 2 upsamples (+1 barrier), the
         // combine (+1).
         ("AMD v1.0", pipeline::amd_v1_layers(8, TapKind::Fixed, false), false, Upsample::Point,
-            Counts { dispatches: 3 + 2 + 2 + 1, indirect: 3, barriers: HOST + FRAME + 2, draws: 1 }),
+            Counts { dispatches: 3 + 2 + 2 + 1, indirect: 3, barriers: HOST + FRAME + 2, draws: 1, draws_indirect: 0 }),
         ("AMD v1.0, bilateral upsample, blur after the combine", layers_with(pipeline::amd_v1_layers(8, TapKind::Fixed, false), |l| l.blur_radius = Some(2)), false, Upsample::Bilateral,
-            Counts { dispatches: 3 + 2 + 2 + 1 + 2, indirect: 3 + 2, barriers: HOST + FRAME + 6, draws: 1 }),
+            Counts { dispatches: 3 + 2 + 2 + 1 + 2, indirect: 3 + 2, barriers: HOST + FRAME + 6, draws: 1, draws_indirect: 0 }),
         // AMD v2.0 with a blur on layer 1 only: 2 classifications, 2 AO, the blur (flags and
         // list +2 dispatches, H+V indirect, +4 barriers), combine (+1).
         ("AMD v2.0, blur on layer 1", {
@@ -235,7 +248,7 @@ fn each_desc_records_exactly_the_passes_it_needs() {
                 l.blur_radius = Some(8);
             }
             v
-        }, false, Upsample::Point, Counts { dispatches: 2 + 2 + 1, indirect: 2 + 2, barriers: HOST + FRAME + 5, draws: 1 }),
+        }, false, Upsample::Point, Counts { dispatches: 2 + 2 + 1, indirect: 2 + 2, barriers: HOST + FRAME + 5, draws: 1, draws_indirect: 0 }),
     ];
     let mut report = Vec::new();
     for (name, layers, normals, upsample, want) in &cases {
@@ -254,7 +267,7 @@ fn each_desc_records_exactly_the_passes_it_needs() {
     let d = &mut r.desc;
     d.m_LayerProcess = [AO_LAYER_PROCESS::AO_LAYER_PROCESS_NONE as i32; 3];
     r.run_desc(&scene).expect("no layer");
-    assert_eq!(take(), Counts { dispatches: 0, indirect: 0, barriers: 0, draws: 0 }, "every layer off");
+    assert_eq!(take(), Counts { dispatches: 0, indirect: 0, barriers: 0, draws: 0, draws_indirect: 0 }, "every layer off");
     for l in &report {
         eprintln!("{l}");
     }

@@ -1,6 +1,9 @@
 //! The output pass (`spirv/output.vert` + `output.frag`): the layer's AO, to the power
 //! m_PowIntensity, drawn into the engine's image with dynamic rendering under the channel mask
-//! or the engine's blend state.
+//! or the engine's blend state. Tiled (`output_tiles.vert`, for one fused full-resolution layer
+//! when every channel is written without blending): the render pass clears the image to 1 and
+//! one instance a listed tile draws the rest (`vkCmdDrawIndirect`; the classification counts
+//! the instances), so the output of sky and far tiles costs a clear.
 
 use crate::error::AoResult;
 use crate::vk::device::Gpu;
@@ -31,6 +34,9 @@ impl BlendKey {
     pub fn blends(&self) -> bool {
         self.0[0] != 0
     }
+    pub fn write_mask(&self) -> u32 {
+        self.0[7] as u32
+    }
     pub fn state(&self) -> vk::PipelineColorBlendAttachmentState {
         let b = &self.0;
         vk::PipelineColorBlendAttachmentState {
@@ -59,6 +65,36 @@ impl OutputKey {
     }
 }
 
+impl OutputKey {
+    /// Whether a clear to 1 plus the listed tiles gives the same image as the full-screen draw:
+    /// no blending, and every channel of the format written.
+    pub fn tileable(&self) -> bool {
+        let channels = match self.format {
+            vk::Format::R8_UNORM | vk::Format::R16_SFLOAT | vk::Format::R32_SFLOAT => 0x1,
+            _ => 0xF,
+        };
+        !self.blend.blends() && self.blend.write_mask() & channels == channels
+    }
+}
+
+/// The push constants of both vertex shaders and the fragment shader.
+#[repr(C)]
+#[derive(Clone, Copy)]
+struct OutputPush {
+    pow_intensity: f32,
+    width: u32,
+    height: u32,
+}
+
+/// The listed tiles of a fused layer: its tile buffer, the offset of the list (read as a
+/// per-instance vertex attribute) and of the draw arguments the classification counts.
+#[derive(Clone, Copy, Debug)]
+pub struct TileDraw {
+    pub buffer: vk::Buffer,
+    pub list_offset: u64,
+    pub args_offset: u64,
+}
+
 /// The formats the output pass supports (others: UNSUPPORTED_FORMAT at Resize).
 pub const OUTPUT_FORMATS: [vk::Format; 6] = [
     vk::Format::R8_UNORM,
@@ -73,10 +109,12 @@ pub struct OutputPass {
     set_layout: vk::DescriptorSetLayout,
     layout: vk::PipelineLayout,
     vert: vk::ShaderModule,
+    tiles_vert: vk::ShaderModule,
     frag: vk::ShaderModule,
     pool: vk::DescriptorPool,
     set: vk::DescriptorSet,
-    pipelines: Vec<(OutputKey, vk::Pipeline)>,
+    /// Per key: the full-screen pipeline and, for a tileable key, the tiled one (else null).
+    pipelines: Vec<(OutputKey, vk::Pipeline, vk::Pipeline)>,
 }
 
 impl OutputPass {
@@ -86,6 +124,7 @@ impl OutputPass {
             set_layout: vk::DescriptorSetLayout::null(),
             layout: vk::PipelineLayout::null(),
             vert: vk::ShaderModule::null(),
+            tiles_vert: vk::ShaderModule::null(),
             frag: vk::ShaderModule::null(),
             pool: vk::DescriptorPool::null(),
             set: vk::DescriptorSet::null(),
@@ -94,7 +133,7 @@ impl OutputPass {
     }
 
     pub fn pipeline_count(&self) -> usize {
-        self.pipelines.len()
+        self.pipelines.iter().map(|(_, _, t)| 1 + (*t != vk::Pipeline::null()) as usize).sum()
     }
 
     pub fn new(gpu: &Gpu) -> AoResult<OutputPass> {
@@ -108,14 +147,16 @@ impl OutputPass {
 
     fn create(&mut self, gpu: &Gpu) -> AoResult<()> {
         let fs = vk::ShaderStageFlags::FRAGMENT;
+        let vs = vk::ShaderStageFlags::VERTEX;
         let bindings = [vk::DescriptorSetLayoutBinding::default()
             .binding(0)
             .descriptor_type(vk::DescriptorType::COMBINED_IMAGE_SAMPLER)
             .descriptor_count(1)
             .stage_flags(fs)];
         self.set_layout = pipeline::set_layout(gpu, &bindings)?;
-        self.layout = pipeline::pipeline_layout(gpu, self.set_layout, fs, 4)?;
+        self.layout = pipeline::pipeline_layout(gpu, self.set_layout, vs | fs, std::mem::size_of::<OutputPush>() as u32)?;
         self.vert = pipeline::shader_module(gpu, crate::shaders::OUTPUT_VERT)?;
+        self.tiles_vert = pipeline::shader_module(gpu, crate::shaders::OUTPUT_TILES_VERT)?;
         self.frag = pipeline::shader_module(gpu, crate::shaders::OUTPUT_FRAG)?;
         let sizes = [vk::DescriptorPoolSize { ty: vk::DescriptorType::COMBINED_IMAGE_SAMPLER, descriptor_count: 1 }];
         let info = vk::DescriptorPoolCreateInfo::default().max_sets(1).pool_sizes(&sizes);
@@ -142,29 +183,56 @@ impl OutputPass {
     }
 
     pub fn has(&self, key: &OutputKey) -> bool {
-        self.pipelines.iter().any(|(k, _)| k == key)
+        self.pipelines.iter().any(|(k, _, _)| k == key)
     }
 
-    /// Builds the pipeline for `key` unless it exists. Returns whether one was created.
-    pub fn prepare(&mut self, gpu: &Gpu, key: OutputKey) -> AoResult<bool> {
-        if self.has(&key) {
-            return Ok(false);
+    /// Builds the pipeline for `key` and, with `tiled` and a tileable key, the tiled one, unless
+    /// they exist. Returns whether any was created.
+    pub fn prepare(&mut self, gpu: &Gpu, key: OutputKey, tiled: bool) -> AoResult<bool> {
+        let tiled = tiled && key.tileable();
+        let build_tiled = |gpu: &Gpu| {
+            pipeline::instanced_tile_pipeline(gpu, self.layout, self.tiles_vert, self.frag, key.format, key.blend.state())
+        };
+        if let Some(i) = self.pipelines.iter().position(|(k, _, _)| *k == key) {
+            if !tiled || self.pipelines[i].2 != vk::Pipeline::null() {
+                return Ok(false);
+            }
+            let t = build_tiled(gpu)?;
+            self.pipelines[i].2 = t;
+            return Ok(true);
         }
         let p = pipeline::fullscreen_pipeline(gpu, self.layout, self.vert, self.frag, key.format, key.blend.state())?;
-        self.pipelines.push((key, p));
+        let t = if tiled {
+            match build_tiled(gpu) {
+                Ok(t) => t,
+                Err(e) => {
+                    // SAFETY: just created, never used.
+                    unsafe { gpu.device.destroy_pipeline(p, None) };
+                    return Err(e);
+                }
+            }
+        } else {
+            vk::Pipeline::null()
+        };
+        self.pipelines.push((key, p, t));
         Ok(true)
     }
 
-    /// Records the draw. The caller checked that the pipeline for `key` exists.
+    /// Records the draw. The caller checked that the pipelines for `key` exist. With `tiles`
+    /// (one fused layer) and a tileable key, the image is cleared to 1 and only the listed
+    /// tiles are drawn.
     #[allow(clippy::too_many_arguments)]
     pub fn record(&self, gpu: &Gpu, cmd: vk::CommandBuffer, key: &OutputKey, target: vk::ImageView,
-                  layout: vk::ImageLayout, extent: vk::Extent2D, pow_intensity: f32) {
-        let Some(&(_, pipeline)) = self.pipelines.iter().find(|(k, _)| k == key) else { return };
+                  layout: vk::ImageLayout, extent: vk::Extent2D, pow_intensity: f32, tiles: Option<TileDraw>) {
+        let Some(&(_, full, tiled)) = self.pipelines.iter().find(|(k, _, _)| k == key) else { return };
+        let tiles = tiles.filter(|_| tiled != vk::Pipeline::null());
         let d = &gpu.device;
+        let one = vk::ClearValue { color: vk::ClearColorValue { float32: [1.0; 4] } };
         let attachments = [vk::RenderingAttachmentInfo::default()
             .image_view(target)
             .image_layout(layout)
-            .load_op(vk::AttachmentLoadOp::LOAD)
+            .load_op(if tiles.is_some() { vk::AttachmentLoadOp::CLEAR } else { vk::AttachmentLoadOp::LOAD })
+            .clear_value(one)
             .store_op(vk::AttachmentStoreOp::STORE)];
         let area = vk::Rect2D { offset: vk::Offset2D { x: 0, y: 0 }, extent };
         let rendering = vk::RenderingInfo::default().render_area(area).layer_count(1).color_attachments(&attachments);
@@ -176,23 +244,40 @@ impl OutputPass {
             min_depth: 0.0,
             max_depth: 1.0,
         };
+        let push = OutputPush { pow_intensity, width: extent.width, height: extent.height };
+        // SAFETY: OutputPush is repr(C) plain data.
+        let push_bytes = unsafe {
+            std::slice::from_raw_parts(&push as *const OutputPush as *const u8, std::mem::size_of::<OutputPush>())
+        };
         // SAFETY: cmd is recording outside a render pass (caller's contract).
         unsafe {
             d.cmd_begin_rendering(cmd, &rendering);
-            d.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, pipeline);
+            d.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::GRAPHICS, if tiles.is_some() { tiled } else { full });
             d.cmd_bind_descriptor_sets(cmd, vk::PipelineBindPoint::GRAPHICS, self.layout, 0, &[self.set], &[]);
-            d.cmd_push_constants(cmd, self.layout, vk::ShaderStageFlags::FRAGMENT, 0, &pow_intensity.to_ne_bytes());
+            d.cmd_push_constants(cmd, self.layout, vk::ShaderStageFlags::VERTEX | vk::ShaderStageFlags::FRAGMENT, 0, push_bytes);
             d.cmd_set_viewport(cmd, 0, &[viewport]);
             d.cmd_set_scissor(cmd, 0, &[area]);
-            d.cmd_draw(cmd, 3, 1, 0, 0);
+            match tiles {
+                Some(t) => {
+                    d.cmd_bind_vertex_buffers(cmd, 0, &[t.buffer], &[t.list_offset]);
+                    d.cmd_draw_indirect(cmd, t.buffer, t.args_offset, 1, 16);
+                }
+                None => d.cmd_draw(cmd, 3, 1, 0, 0),
+            }
             d.cmd_end_rendering(cmd);
         }
     }
 
-    /// Destroys the pipelines that `keep` does not name (Resize, device idle).
-    pub fn retain(&mut self, gpu: &Gpu, keep: &[OutputKey]) {
-        self.pipelines.retain(|(k, p)| {
+    /// Destroys the pipelines that `keep` does not name, and the tiled ones unless `tiled`
+    /// (Resize, device idle).
+    pub fn retain(&mut self, gpu: &Gpu, keep: &[OutputKey], tiled: bool) {
+        self.pipelines.retain_mut(|(k, p, t)| {
             let kept = keep.contains(k);
+            if !kept || !tiled {
+                // SAFETY: device idle; a null handle is ignored.
+                unsafe { gpu.device.destroy_pipeline(*t, None) };
+                *t = vk::Pipeline::null();
+            }
             if !kept {
                 // SAFETY: device idle.
                 unsafe { gpu.device.destroy_pipeline(*p, None) };
@@ -202,17 +287,19 @@ impl OutputPass {
     }
 
     pub fn destroy(&mut self, gpu: &Gpu) {
-        self.retain(gpu, &[]);
+        self.retain(gpu, &[], false);
         // SAFETY: device idle; null handles are ignored.
         unsafe {
             gpu.device.destroy_descriptor_pool(self.pool, None);
             gpu.device.destroy_shader_module(self.vert, None);
+            gpu.device.destroy_shader_module(self.tiles_vert, None);
             gpu.device.destroy_shader_module(self.frag, None);
             gpu.device.destroy_pipeline_layout(self.layout, None);
             gpu.device.destroy_descriptor_set_layout(self.set_layout, None);
         }
         self.pool = vk::DescriptorPool::null();
         self.vert = vk::ShaderModule::null();
+        self.tiles_vert = vk::ShaderModule::null();
         self.frag = vk::ShaderModule::null();
         self.layout = vk::PipelineLayout::null();
         self.set_layout = vk::DescriptorSetLayout::null();

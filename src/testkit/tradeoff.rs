@@ -123,7 +123,7 @@ impl Config {
 /// blur (48); the blur and the random taps, which matter for the noise of de-interleaved and
 /// random layers, are added at 8, 16 and 32 valleys with normals on, for every set-up:
 /// blur 4, random taps, random taps + blur 4 (54); and the FP32 working precision at 8 and 16
-/// valleys for every set-up and normal option (24). 126 in all.
+/// valleys for every set-up and normal option (24); and the four tuned presets (4). 130 in all.
 pub fn matrix() -> Vec<Config> {
     let mut out = Vec::new();
     for setup in Setup::ALL {
@@ -143,7 +143,26 @@ pub fn matrix() -> Vec<Config> {
             }
         }
     }
+    // AO_ApplyPreset's LOW / MEDIUM / HIGH / ULTRA: the tuned parameters on one
+    // full-resolution layer, depth only, as the tuner ran them ("tuned" in the label).
+    for valleys in [8, 16, 24, 32] {
+        out.push(Config { params: preset_params(valleys), ..Config { valleys, ..Config::amd_default() } });
+    }
     out
+}
+
+/// The layer parameters of the preset with `valleys` (crate::presets), on AMD's other defaults.
+pub fn preset_params(valleys: usize) -> Option<LayerParams> {
+    let [reject_radius, accept_radius, recip_fade_out_dist, linear_intensity, pow_intensity] =
+        crate::presets::tuned_values(valleys as u32)?;
+    Some(LayerParams {
+        reject_radius,
+        accept_radius,
+        recip_fade_out_dist,
+        linear_intensity,
+        pow_intensity,
+        ..crate::testkit::default_params(valleys)
+    })
 }
 
 /// A ground-truth scene with what every comparison needs, computed once.
@@ -684,8 +703,15 @@ mod tests {
 
     #[test]
     fn configurations_map_to_layers() {
-        assert_eq!(matrix().len(), 126);
+        assert_eq!(matrix().len(), 130);
         assert_eq!(matrix().iter().filter(|c| c.fp32).count(), 24);
+        // The presets: single full-resolution layer, depth only, the tuned values of presets.rs.
+        let presets: Vec<Config> = matrix().into_iter().filter(|c| c.params.is_some()).collect();
+        assert_eq!(presets.iter().map(|c| c.valleys).collect::<Vec<_>>(), [8, 16, 24, 32]);
+        let medium = presets[1].params.expect("tuned");
+        assert_eq!(Some([medium.reject_radius, medium.accept_radius, medium.recip_fade_out_dist, medium.linear_intensity, medium.pow_intensity]),
+                   crate::presets::tuned_values(16));
+        assert_eq!(presets[1].label(), "16v single tuned");
         let c = Config { valleys: 16, setup: Setup::AmdV1, blur: Some(4), random: true, normals: true, params: None, fp32: false };
         let l = c.layers();
         assert_eq!(l.iter().flatten().count(), 3);

@@ -81,11 +81,44 @@ pub fn fullscreen_pipeline(
     format: vk::Format,
     blend: vk::PipelineColorBlendAttachmentState,
 ) -> AoResult<vk::Pipeline> {
+    graphics_pipeline(gpu, layout, vert, frag, format, blend, false)
+}
+
+/// The same with one per-instance vertex attribute (location 0, one uint a 4-byte step from
+/// vertex buffer binding 0): the tiled output pass, one instance a listed tile.
+pub fn instanced_tile_pipeline(
+    gpu: &Gpu,
+    layout: vk::PipelineLayout,
+    vert: vk::ShaderModule,
+    frag: vk::ShaderModule,
+    format: vk::Format,
+    blend: vk::PipelineColorBlendAttachmentState,
+) -> AoResult<vk::Pipeline> {
+    graphics_pipeline(gpu, layout, vert, frag, format, blend, true)
+}
+
+fn graphics_pipeline(
+    gpu: &Gpu,
+    layout: vk::PipelineLayout,
+    vert: vk::ShaderModule,
+    frag: vk::ShaderModule,
+    format: vk::Format,
+    blend: vk::PipelineColorBlendAttachmentState,
+    per_instance_uint: bool,
+) -> AoResult<vk::Pipeline> {
     let stages = [
         vk::PipelineShaderStageCreateInfo::default().stage(vk::ShaderStageFlags::VERTEX).module(vert).name(c"main"),
         vk::PipelineShaderStageCreateInfo::default().stage(vk::ShaderStageFlags::FRAGMENT).module(frag).name(c"main"),
     ];
-    let vertex_input = vk::PipelineVertexInputStateCreateInfo::default();
+    let bindings = [vk::VertexInputBindingDescription { binding: 0, stride: 4, input_rate: vk::VertexInputRate::INSTANCE }];
+    let attributes = [vk::VertexInputAttributeDescription { location: 0, binding: 0, format: vk::Format::R32_UINT, offset: 0 }];
+    let vertex_input = if per_instance_uint {
+        vk::PipelineVertexInputStateCreateInfo::default()
+            .vertex_binding_descriptions(&bindings)
+            .vertex_attribute_descriptions(&attributes)
+    } else {
+        vk::PipelineVertexInputStateCreateInfo::default()
+    };
     let input_assembly =
         vk::PipelineInputAssemblyStateCreateInfo::default().topology(vk::PrimitiveTopology::TRIANGLE_LIST);
     let viewport = vk::PipelineViewportStateCreateInfo::default().viewport_count(1).scissor_count(1);
