@@ -224,7 +224,8 @@ fn main() {
     let per_pass_only = args.iter().any(|a| a == "--per-pass");
     let only_skip = args.iter().any(|a| a == "--skip");
     if only_skip {
-        skip_tables(&sizes, rounds.max(5));
+        // 9 rounds: the small ratios (90 % sky) are within this shared machine's noise at 5.
+        skip_tables(&sizes, rounds.max(9));
         return;
     }
     if !only_pipeline {

@@ -19,7 +19,9 @@ use amd_ao::error::AoResult;
 use amd_ao::hdao::{CameraConstants, FovMode, NormalDecode};
 use amd_ao::passes::hdao::HdaoPush;
 use amd_ao::passes::kernel::{Binding, Kernel, Res, SpecKey};
-use amd_ao::testkit::runner::{HostRunner, RunConfig};
+use amd_ao::testkit::pipeline::{self as pl, default_layer, Upsample};
+use amd_ao::testkit::reference::TapKind;
+use amd_ao::testkit::runner::{HostRunner, RandomSource, RunConfig};
 use amd_ao::testkit::scenes::{self, Scene, SceneKind};
 use amd_ao::vk::device::{Gpu, VALIDATION_MESSAGES};
 use amd_ao::vk::pipeline;
@@ -565,4 +567,61 @@ fn run_size(w: u32, h: u32, args: &Args) {
     }
     drop(runner);
     harness.destroy(variants);
+    per_pass(&scene, valleys, args.rounds, bw, cp);
+}
+
+/// Every pass of the library against the floors of the same run: profiled frames (each pass
+/// submitted on its own, CPU clock) of three set-ups, interleaved round by round.
+fn per_pass(scene: &Scene, valleys: usize, rounds: usize, bw: f64, cp: f64) {
+    let mut v1 = pl::amd_v1_layers(valleys, TapKind::Fixed, false);
+    for l in v1.iter_mut().flatten() {
+        l.blur_radius = Some(4);
+    }
+    let setups: Vec<(&str, Vec<Option<pl::LayerDesc>>, f64)> = vec![
+        ("one layer (fused)", vec![Some(default_layer(1.0, 1, valleys, TapKind::Fixed, false)), None, None], 1.0),
+        ("de-interleaved 4x4", vec![Some(default_layer(1.0, 4, valleys, TapKind::Fixed, false)), None, None], 1.0),
+        // The AO of v1.0's layers covers 1 + 1/16 + 1/64 of the full-resolution pixels.
+        ("AMD v1.0 + blur 4", v1, 1.0 + 1.0 / 16.0 + 1.0 / 64.0),
+    ];
+    let mut runs: Vec<(HostRunner, Vec<amd_ao::ffi::desc::AO_TIMINGS>)> = setups
+        .iter()
+        .map(|(_, layers, _)| {
+            let mut r = HostRunner::new(false).unwrap_or_else(|e| fail(&e));
+            r.configure_pipeline(scene, layers, RandomSource::Cb, false, Upsample::Point);
+            (r, Vec::new())
+        })
+        .collect();
+    for round in 0..rounds + 2 {
+        for (r, t) in runs.iter_mut() {
+            let p = r.run_desc_profiled(scene).unwrap_or_else(|e| fail(&e));
+            if round >= 2 {
+                t.push(p);
+            }
+        }
+    }
+    let med = |t: &[amd_ao::ffi::desc::AO_TIMINGS], f: &dyn Fn(&amd_ao::ffi::desc::AO_TIMINGS) -> f32| {
+        median(&t.iter().map(|x| f(x) as f64).collect::<Vec<_>>())
+    };
+    println!();
+    println!("## Every pass against the floors, {}x{}, {valleys} valleys, fixed taps, depth only", scene.width, scene.height);
+    println!();
+    println!("Profiled frames of the library (each pass submitted on its own, CPU clock), median of {rounds} interleaved rounds, in the same run as the floors above (bandwidth floor {bw:.2} ms: one depth read and one R8 write per full-resolution pixel; compute floor {cp:.2} ms: the valley loop of every full-resolution pixel). AO: classification + AO passes, against the compute floor times the pixels the AO covers; every other pass against the bandwidth floor.");
+    println!();
+    println!("| set-up | pass | median ms | / floor |");
+    println!("|---|---|---|---|");
+    for ((name, _, cover), (_, t)) in setups.iter().zip(&runs) {
+        let rows: [(&str, f64, f64); 6] = [
+            ("pre-process", med(t, &|x| x.m_PreprocessMs), bw),
+            ("AO (classification + AO)", med(t, &|x| x.m_AoPassMs), cp * cover),
+            ("upsample", med(t, &|x| x.m_UpsampleMs), bw),
+            ("blur (flags, list, both directions)", med(t, &|x| x.m_BlurMs), bw),
+            ("combine", med(t, &|x| x.m_CombineMs), bw),
+            ("output", med(t, &|x| x.m_OutputPassMs), bw),
+        ];
+        for (pass, ms, floor) in rows {
+            if ms > 0.0 {
+                println!("| {name} | {pass} | {ms:.2} | {:.2} |", ms / floor);
+            }
+        }
+    }
 }

@@ -11,9 +11,9 @@
 //!
 //! `cargo run --release --features testkit --example tradeoff -- [--quick] [--reps N]
 //! [--size WxH] [--out DIR] [--scenes a,b,..] [--ref-all]`
-//! (`--quick`: 480x270, 3 reps; default 1920x1080, 5 reps. Above 640x360 the f64 reference,
-//! about a second a configuration on two cores even at 480x270, runs only for the
-//! single-layer full-resolution fixed-tap rows unless `--ref-all`.)
+//! (`--quick`: 480x270, 3 reps; default 1920x1080, 5 reps. Above 640x360 the f64 reference
+//! (about 16 s a configuration and scene at 1080p on two cores) runs only for the single-layer
+//! full-resolution fixed-tap 16-valley rows unless `--ref-all`.)
 
 use amd_ao::ffi::desc::AO_TIMINGS;
 use amd_ao::testkit::gt::{ErrorReport, GtKind};
@@ -73,7 +73,7 @@ fn main() {
     eprintln!("tradeoff: {device}, {w}x{h}, {reps} reps, ground truth of {} scenes", kinds.len());
     let scenes: Vec<SceneData> = kinds.iter().map(|&k| SceneData::load(k, w, h)).collect();
     let configs = tradeoff::matrix();
-    let with_ref = |c: &Config| ref_all || (c.setup == Setup::Single(1) && !c.random && c.blur.is_none());
+    let with_ref = |c: &Config| ref_all || (c.setup == Setup::Single(1) && !c.random && c.blur.is_none() && c.valleys == 16);
 
     // cells[config][scene]; configurations run in groups of one set-up (about 17 contexts).
     let mut references: Vec<(usize, Config, Vec<f32>)> = Vec::new();
@@ -196,7 +196,7 @@ fn main() {
     let mut md = String::new();
     let _ = writeln!(md, "# Run time against error, {w}x{h}\n");
     let _ = writeln!(md, "Device: **{device}**. {} scenes ({}), {reps} reps per configuration, configurations of one set-up interleaved round by round (one context each). Working precision: amd-fp16 (AMD's, the default) or fp32 (`m_WorkingPrecision`).\n", scenes.len(), kinds.iter().map(|k| k.name()).collect::<Vec<_>>().join(", "));
-    let _ = writeln!(md, "Means over the scenes. Time: median total GPU time (timestamps) per frame; AO: the AO passes' median from profiled frames. Error against the ray-traced visibility (256 spp) over non-sky pixels: PSNR (peak 1, mean of the per-scene PSNRs), RMSE, mean signed error (negative = too dark), edge RMSE, max, SSIM. `vs f64`: PSNR of the GPU against the CPU reference at full precision{}. **P*n***: the n-th point of the Pareto front of (time, PSNR).\n", if ref_all { "" } else { " (single full-resolution fixed-tap rows only at this size)" });
+    let _ = writeln!(md, "Means over the scenes. Time: median total GPU time (timestamps) per frame; AO: the AO passes' median from profiled frames. Error against the ray-traced visibility (256 spp) over non-sky pixels: PSNR (peak 1, mean of the per-scene PSNRs), RMSE, mean signed error (negative = too dark), edge RMSE, max, SSIM. `vs f64`: PSNR of the GPU against the CPU reference at full precision{}. **P*n***: the n-th point of the Pareto front of (time, PSNR).\n", if ref_all { "" } else { " (single full-resolution fixed-tap 16-valley rows only at this size)" });
     let _ = writeln!(md, "| front | configuration | precision | total ms | AO ms | PSNR dB | RMSE | bias | edge RMSE | max | SSIM | vs f64 dB |");
     let _ = writeln!(md, "|---|---|---|---|---|---|---|---|---|---|---|---|");
     for &ci in &order {
