@@ -191,7 +191,15 @@ impl OutputPass {
     pub fn prepare(&mut self, gpu: &Gpu, key: OutputKey, tiled: bool) -> AoResult<bool> {
         let tiled = tiled && key.tileable();
         let build_tiled = |gpu: &Gpu| {
-            pipeline::instanced_tile_pipeline(gpu, self.layout, self.tiles_vert, self.frag, key.format, key.blend.state())
+            pipeline::graphics_pipeline(
+                gpu,
+                self.layout,
+                self.tiles_vert,
+                self.frag,
+                key.format,
+                key.blend.state(),
+                pipeline::VertexInput::PerInstanceTile,
+            )
         };
         if let Some(i) = self.pipelines.iter().position(|(k, _, _)| *k == key) {
             if !tiled || self.pipelines[i].2 != vk::Pipeline::null() {
@@ -201,7 +209,15 @@ impl OutputPass {
             self.pipelines[i].2 = t;
             return Ok(true);
         }
-        let p = pipeline::fullscreen_pipeline(gpu, self.layout, self.vert, self.frag, key.format, key.blend.state())?;
+        let p = pipeline::graphics_pipeline(
+            gpu,
+            self.layout,
+            self.vert,
+            self.frag,
+            key.format,
+            key.blend.state(),
+            pipeline::VertexInput::None,
+        )?;
         let t = if tiled {
             match build_tiled(gpu) {
                 Ok(t) => t,

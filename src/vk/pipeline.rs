@@ -72,39 +72,25 @@ pub fn compute_pipeline(
     .and_then(|p| p.first().copied().ok_or_else(|| AoError::vulkan("vkCreateComputePipelines", vk::Result::ERROR_UNKNOWN)))
 }
 
-/// A full-screen-triangle graphics pipeline for dynamic rendering into one colour attachment.
-pub fn fullscreen_pipeline(
-    gpu: &Gpu,
-    layout: vk::PipelineLayout,
-    vert: vk::ShaderModule,
-    frag: vk::ShaderModule,
-    format: vk::Format,
-    blend: vk::PipelineColorBlendAttachmentState,
-) -> AoResult<vk::Pipeline> {
-    graphics_pipeline(gpu, layout, vert, frag, format, blend, false)
+/// What a graphics pipeline reads as vertex input.
+#[derive(Clone, Copy, PartialEq, Eq)]
+pub enum VertexInput {
+    /// Nothing: the full-screen triangle from `gl_VertexIndex`.
+    None,
+    /// One per-instance uint (location 0, a 4-byte step from vertex buffer binding 0): the tiled
+    /// output pass, one instance a listed tile.
+    PerInstanceTile,
 }
 
-/// The same with one per-instance vertex attribute (location 0, one uint a 4-byte step from
-/// vertex buffer binding 0): the tiled output pass, one instance a listed tile.
-pub fn instanced_tile_pipeline(
+/// A graphics pipeline for dynamic rendering into one colour attachment.
+pub fn graphics_pipeline(
     gpu: &Gpu,
     layout: vk::PipelineLayout,
     vert: vk::ShaderModule,
     frag: vk::ShaderModule,
     format: vk::Format,
     blend: vk::PipelineColorBlendAttachmentState,
-) -> AoResult<vk::Pipeline> {
-    graphics_pipeline(gpu, layout, vert, frag, format, blend, true)
-}
-
-fn graphics_pipeline(
-    gpu: &Gpu,
-    layout: vk::PipelineLayout,
-    vert: vk::ShaderModule,
-    frag: vk::ShaderModule,
-    format: vk::Format,
-    blend: vk::PipelineColorBlendAttachmentState,
-    per_instance_uint: bool,
+    input: VertexInput,
 ) -> AoResult<vk::Pipeline> {
     let stages = [
         vk::PipelineShaderStageCreateInfo::default().stage(vk::ShaderStageFlags::VERTEX).module(vert).name(c"main"),
@@ -112,7 +98,7 @@ fn graphics_pipeline(
     ];
     let bindings = [vk::VertexInputBindingDescription { binding: 0, stride: 4, input_rate: vk::VertexInputRate::INSTANCE }];
     let attributes = [vk::VertexInputAttributeDescription { location: 0, binding: 0, format: vk::Format::R32_UINT, offset: 0 }];
-    let vertex_input = if per_instance_uint {
+    let vertex_input = if input == VertexInput::PerInstanceTile {
         vk::PipelineVertexInputStateCreateInfo::default()
             .vertex_binding_descriptions(&bindings)
             .vertex_attribute_descriptions(&attributes)
