@@ -41,6 +41,7 @@ const HDAO_FILL2D: &[u8] = include_bytes!("../spirv/bench_hdao_fill2d_comp.spv")
 const HDAO_Z_SKY: &[u8] = include_bytes!("../spirv/bench_hdao_z_sky_comp.spv");
 const HDAO_IMAGE: &[u8] = include_bytes!("../spirv/bench_hdao_image_comp.spv");
 const HDAO_PACKED: &[u8] = include_bytes!("../spirv/bench_hdao_packed_comp.spv");
+const HDAO_PACKED_NO_BARRIER: &[u8] = include_bytes!("../spirv/bench_hdao_packed_nobarrier_comp.spv");
 
 fn fail(what: &str) -> ! {
     eprintln!("bench_floor: {what}");
@@ -468,6 +469,13 @@ fn run_size(w: u32, h: u32, args: &Args) {
         rows.push((format!("variant: group 32, apron {apron}, fp32 xyz tile"), Role::Variant, Some((HDAO_VEC3, S, var(32, apron), 32))));
     }
     rows.push(("variant: group 32, apron 16, one uvec2 array (packed xy, z bits)".into(), Role::Variant, Some((HDAO_PACKED, S, var(32, 16), 32))));
+    // Timing only: without the barrier the taps read cells not filled yet (its output differs);
+    // it shows what the barrier costs on the device (on llvmpipe: the coroutines it forces).
+    rows.push((
+        "variant: group 32, apron 16, one uvec2 array, no barrier (timing only, wrong output)".into(),
+        Role::Variant,
+        Some((HDAO_PACKED_NO_BARRIER, S, var(32, 16), 32)),
+    ));
     rows.push(("variant: group 32, apron 16, 2D fill".into(), Role::Variant, Some((HDAO_FILL2D, S, var(32, 16), 32))));
     rows.push((format!("variant: group 32, apron {apron}, 2D fill"), Role::Variant, Some((HDAO_FILL2D, S, var(32, apron), 32))));
     rows.push(("variant: group 32, apron 16, z-only tile (xy per tap)".into(), Role::Variant, Some((HDAO_Z, S, var(32, 16), 32))));

@@ -101,7 +101,9 @@ void main() {
         load_texel(origin + cell, i);
     }
 #endif
+#ifndef NO_BARRIER
     barrier();
+#endif
 
     if (any(greaterThanEqual(uvec2(g), pc.size))) {
         return;

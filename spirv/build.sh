@@ -42,6 +42,8 @@ build bench_hdao_vec3_comp.spv bench_hdao.comp -DVEC3
 build bench_hdao_sky_comp.spv bench_hdao.comp -DSKY_TILE
 build bench_hdao_image_comp.spv bench_hdao.comp -DIMAGE_LOAD
 build bench_hdao_packed_comp.spv bench_hdao.comp -DPACKED
+# Timing only (its output is wrong: taps read cells other invocations have not filled yet).
+build bench_hdao_packed_nobarrier_comp.spv bench_hdao.comp -DPACKED -DNO_BARRIER
 build bench_hdao_z_comp.spv bench_hdao.comp -DZ_ONLY
 build bench_hdao_fill2d_comp.spv bench_hdao.comp -DFILL2D
 build bench_hdao_z_sky_comp.spv bench_hdao.comp -DZ_ONLY -DSKY_TILE -DFILL2D
