@@ -470,7 +470,7 @@ fn run_size(w: u32, h: u32, args: &Args) {
     }
     rows.push(("variant: group 32, apron 16, one uvec2 array (packed xy, z bits)".into(), Role::Variant, Some((HDAO_PACKED, S, var(32, 16), 32))));
     // Timing only: without the barrier the taps read cells not filled yet (its output differs);
-    // it shows what the barrier costs on the device (on llvmpipe: the coroutines it forces).
+    // against the row above it tells the barrier's cost from the shared loads'.
     rows.push((
         "variant: group 32, apron 16, one uvec2 array, no barrier (timing only, wrong output)".into(),
         Role::Variant,

@@ -190,36 +190,27 @@ impl OutputPass {
     /// they exist. Returns whether any was created.
     pub fn prepare(&mut self, gpu: &Gpu, key: OutputKey, tiled: bool) -> AoResult<bool> {
         let tiled = tiled && key.tileable();
-        let build_tiled = |gpu: &Gpu| {
-            pipeline::graphics_pipeline(
-                gpu,
-                self.layout,
-                self.tiles_vert,
-                self.frag,
-                key.format,
-                key.blend.state(),
-                pipeline::VertexInput::PerInstanceTile,
-            )
+        // The full-screen triangle reads no vertex input; the tiled draw reads its tile from a
+        // per-instance attribute. Both share the layout and the fragment shader.
+        let build = |gpu: &Gpu, tiled: bool| {
+            let (vert, input) = if tiled {
+                (self.tiles_vert, pipeline::VertexInput::PerInstanceTile)
+            } else {
+                (self.vert, pipeline::VertexInput::None)
+            };
+            pipeline::graphics_pipeline(gpu, self.layout, vert, self.frag, key.format, key.blend.state(), input)
         };
         if let Some(i) = self.pipelines.iter().position(|(k, _, _)| *k == key) {
             if !tiled || self.pipelines[i].2 != vk::Pipeline::null() {
                 return Ok(false);
             }
-            let t = build_tiled(gpu)?;
+            let t = build(gpu, true)?;
             self.pipelines[i].2 = t;
             return Ok(true);
         }
-        let p = pipeline::graphics_pipeline(
-            gpu,
-            self.layout,
-            self.vert,
-            self.frag,
-            key.format,
-            key.blend.state(),
-            pipeline::VertexInput::None,
-        )?;
+        let p = build(gpu, false)?;
         let t = if tiled {
-            match build_tiled(gpu) {
+            match build(gpu, true) {
                 Ok(t) => t,
                 Err(e) => {
                     // SAFETY: just created, never used.
