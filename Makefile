@@ -58,12 +58,12 @@ ctest: build
 	VK_ICD_FILENAMES=$${VK_ICD_FILENAMES:-$(LVP_ICD)} $(MAKE) -C ctest valgrind LIBDIR=$(CURDIR)/target/release INCDIR=$(CURDIR)/include
 
 # The timing tables (with the skip ratios), then the floors and the naive kernel on the same
-# device, so that every issue-5 ratio comes from one `make bench`.
+# device, so that every skip and floor ratio comes from one `make bench`.
 bench: deps
 	$(CARGO) run --release $(FEATURES) --example bench
 	$(CARGO) run --release $(FEATURES) --example bench_floor
 
-# Run time against error against the ray-traced ground truth (issue 4): CSV, markdown, plots in
+# Run time against error against the ray-traced ground truth: CSV, markdown, plots in
 # docs/tradeoff/full (1920x1080, tens of minutes); TRADEOFF_ARGS=--quick: docs/tradeoff/quick.
 .PHONY: tradeoff
 tradeoff: deps

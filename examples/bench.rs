@@ -250,7 +250,7 @@ fn with_rows(w: u32, h: u32, rows: u32, depth: f32) -> scenes::Scene {
     s
 }
 
-/// Issue 5: what sky and far pixels cost with the tile classification (the same desc on the
+/// What sky and far pixels cost with the tile classification (the same desc on the
 /// same scene with part of it turned to sky or pushed past the discard distance), the CPU cost
 /// of recording a frame, Initialize time and GPU memory per configuration.
 fn skip_tables(sizes: &[(u32, u32)], rounds: usize) {

@@ -1,4 +1,4 @@
-//! Run time against error (issue 4): every configuration of the pruned matrix
+//! Run time against error: every configuration of the pruned matrix
 //! ([`tradeoff::matrix`]: valleys × layer set-up × normals, plus blur and random taps) on every
 //! ray-traced ground-truth scene. GPU time per pass (median of the reps, configurations
 //! interleaved round by round, one context each) and the error against the CPU reference at

@@ -1,4 +1,4 @@
-//! The parameter tuner (issue 4), XeGTAO's method: a narrowing grid search against ray-traced
+//! The parameter tuner, XeGTAO's method: a narrowing grid search against ray-traced
 //! ground truth. For each valley count, one full-resolution layer with fixed taps (AMD's default
 //! set-up) is run on the GPU with layer 0's reject radius, accept radius, recip fade-out
 //! distance, linear intensity and pow intensity varied one at a time over a grid around the
