@@ -1,7 +1,18 @@
-//! The README's defaults table says what AO_GetDefaultDesc gives (the one source of defaults).
+//! The README is the front door and the contract: its defaults table says what
+//! AO_GetDefaultDesc gives (the one source of defaults), its C integration compiles, it stays
+//! short, and it and docs/ link only to files that exist and speak of the product, not of
+//! tickets.
+
+use std::path::{Path, PathBuf};
 
 use amd_ao::ffi::api::AO_GetDefaultDesc;
 use amd_ao::ffi::desc::*;
+
+const ROOT: &str = env!("CARGO_MANIFEST_DIR");
+
+fn read(path: &Path) -> String {
+    std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+}
 
 fn list<T: PartialEq + Copy>(v: &[T; 3], name: impl Fn(T) -> String) -> String {
     if v[0] == v[1] && v[1] == v[2] {
@@ -59,7 +70,7 @@ fn expected(d: &AO_DESC, field: &str) -> Option<String> {
 
 #[test]
 fn readme_defaults_table_matches_ao_get_default_desc() {
-    let readme = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/README.md")).expect("README.md");
+    let readme = read(&Path::new(ROOT).join("README.md"));
     let start = readme.find("<!-- defaults -->").expect("defaults table start marker");
     let end = readme.find("<!-- /defaults -->").expect("defaults table end marker");
     let mut d: AO_DESC = unsafe { std::mem::zeroed() };
@@ -83,4 +94,210 @@ fn get_default_desc_refuses_a_desc_holding_a_context_and_null() {
     assert_eq!(AO_GetDefaultDesc(&mut d), AO_RETURN_CODE::AO_RETURN_CODE_ALREADY_INITIALIZED);
     assert_eq!(d.m_RejectRadius[0], 0.0, "nothing written on failure");
     assert_eq!(AO_GetDefaultDesc(std::ptr::null_mut()), AO_RETURN_CODE::AO_RETURN_CODE_INVALID_POINTER);
+}
+
+/// README.md and every Markdown file under docs/.
+fn markdown_files() -> Vec<PathBuf> {
+    fn walk(dir: &Path, out: &mut Vec<PathBuf>) {
+        let entries = std::fs::read_dir(dir).unwrap_or_else(|e| panic!("{}: {e}", dir.display()));
+        for entry in entries {
+            let path = entry.expect("a docs/ entry").path();
+            if path.is_dir() {
+                walk(&path, out);
+            } else if path.extension().is_some_and(|x| x == "md") {
+                out.push(path);
+            }
+        }
+    }
+    let mut files = vec![Path::new(ROOT).join("README.md")];
+    walk(&Path::new(ROOT).join("docs"), &mut files);
+    files.sort();
+    files
+}
+
+/// The lines outside fenced code blocks.
+fn outside_fences(text: &str) -> Vec<&str> {
+    let mut fenced = false;
+    let mut lines = Vec::new();
+    for line in text.lines() {
+        if line.trim_start().starts_with("```") {
+            fenced = !fenced;
+        } else if !fenced {
+            lines.push(line);
+        }
+    }
+    lines
+}
+
+/// The lines outside fenced code blocks, with inline code spans blanked (a link or a word in
+/// code is an example, not prose).
+fn prose_lines(text: &str) -> Vec<String> {
+    outside_fences(text)
+        .into_iter()
+        .map(|line| line.split('`').enumerate().map(|(i, part)| if i % 2 == 0 { part } else { "``" }).collect())
+        .collect()
+}
+
+/// GitHub's anchor for a heading: lower case, letters, digits, '-' and '_' kept, spaces to
+/// '-', everything else dropped; a repeated heading gets -1, -2, ...
+fn anchors(text: &str) -> Vec<String> {
+    let mut bases: Vec<String> = Vec::new();
+    let mut seen: Vec<String> = Vec::new();
+    // Headings keep their code spans' text: GitHub builds the anchor from it.
+    for line in outside_fences(text) {
+        let hashes = line.len() - line.trim_start_matches('#').len();
+        let Some(title) = line[hashes..].strip_prefix(' ').filter(|_| (1..=6).contains(&hashes)) else {
+            continue;
+        };
+        let base: String = title
+            .trim()
+            .to_lowercase()
+            .chars()
+            .filter_map(|c| match c {
+                ' ' => Some('-'),
+                c if c.is_alphanumeric() || c == '-' || c == '_' => Some(c),
+                _ => None,
+            })
+            .collect();
+        let repeats = bases.iter().filter(|b| **b == base).count();
+        seen.push(if repeats == 0 { base.clone() } else { format!("{base}-{repeats}") });
+        bases.push(base);
+    }
+    seen
+}
+
+/// Every `](target)` of a Markdown text, outside code.
+fn link_targets(text: &str) -> Vec<String> {
+    let mut targets = Vec::new();
+    for line in prose_lines(text) {
+        let mut rest = line.as_str();
+        while let Some(at) = rest.find("](") {
+            rest = &rest[at + 2..];
+            let end = rest.find(')').unwrap_or(rest.len());
+            targets.push(rest[..end].to_string());
+            rest = &rest[end..];
+        }
+    }
+    targets
+}
+
+#[test]
+fn readme_is_at_most_400_lines() {
+    let lines = read(&Path::new(ROOT).join("README.md")).lines().count();
+    assert!(lines <= 400, "README.md has {lines} lines: move reference material to docs/");
+}
+
+/// "issue 5", "Issue #4", "issues 3", "issue-11": the README and docs speak of the product.
+fn ticket_mentions(text: &str) -> Vec<String> {
+    let lower = text.to_lowercase();
+    let bytes = lower.as_bytes();
+    let mut found = Vec::new();
+    let mut from = 0;
+    while let Some(at) = lower[from..].find("issue") {
+        let start = from + at;
+        from = start + 5;
+        if start > 0 && bytes[start - 1].is_ascii_alphanumeric() {
+            continue;
+        }
+        let mut i = start + 5;
+        if bytes.get(i) == Some(&b's') {
+            i += 1;
+        }
+        while matches!(bytes.get(i), Some(b' ' | b'-' | b'#')) {
+            i += 1;
+        }
+        if bytes.get(i).is_some_and(u8::is_ascii_digit) {
+            let line = lower[..start].matches('\n').count() + 1;
+            found.push(format!("line {line}: {}", text.lines().nth(line - 1).unwrap_or("").trim()));
+        }
+    }
+    found
+}
+
+#[test]
+fn readme_and_docs_name_no_ticket_numbers() {
+    assert_eq!(ticket_mentions("see issue 5 and Issue #4"), ["line 1: see issue 5 and Issue #4"; 2]);
+    assert!(ticket_mentions("the shared loads it issues. 3 taps; tissue 5").is_empty());
+    let mut bad = Vec::new();
+    for file in markdown_files() {
+        for m in ticket_mentions(&read(&file)) {
+            bad.push(format!("{}: {m}", file.display()));
+        }
+    }
+    assert!(bad.is_empty(), "say what the thing is, not its ticket:\n{}", bad.join("\n"));
+}
+
+#[test]
+fn relative_links_in_readme_and_docs_resolve() {
+    let mut checked = 0;
+    let mut bad = Vec::new();
+    for file in markdown_files() {
+        let text = read(&file);
+        for target in link_targets(&text) {
+            if target.contains("://") || target.starts_with("mailto:") {
+                continue;
+            }
+            let (path, anchor) = target.split_once('#').unwrap_or((&target, ""));
+            let dest = if path.is_empty() { file.clone() } else { file.parent().expect("a folder").join(path) };
+            checked += 1;
+            if !dest.exists() {
+                bad.push(format!("{}: {target}: no such file", file.display()));
+            } else if !anchor.is_empty()
+                && dest.extension().is_some_and(|x| x == "md")
+                && !anchors(&read(&dest)).iter().any(|a| a == anchor)
+            {
+                bad.push(format!("{}: {target}: no such heading", file.display()));
+            }
+        }
+    }
+    assert!(bad.is_empty(), "broken links:\n{}", bad.join("\n"));
+    assert!(checked >= 20, "only {checked} relative links found: is the link parser broken?");
+}
+
+#[test]
+fn anchors_follow_github() {
+    let text = "# API conventions\n### What `AO_Render` records\n```\n# not a heading\n```\n\
+                ## Run 2\n## Run 2\n## Run 2\n#hashtag\n";
+    assert_eq!(anchors(text), ["api-conventions", "what-ao_render-records", "run-2", "run-2-1", "run-2-2"]);
+    assert_eq!(link_targets("[a](b.md) `[c](d.md)` ![e](f/g.png#x)"), ["b.md", "f/g.png#x"]);
+}
+
+/// The bad-input table is checked against `badinput --markdown` where it lives, in
+/// docs/bad-inputs.md; a second copy in the README would go stale unchecked.
+#[test]
+fn bad_input_table_lives_in_docs() {
+    let readme = read(&Path::new(ROOT).join("README.md"));
+    assert!(!readme.contains("<!-- bad-inputs -->"), "the README holds a copy of the bad-input table");
+    let docs = read(&Path::new(ROOT).join("docs/bad-inputs.md"));
+    let start = docs.matches("\n<!-- bad-inputs -->\n").count();
+    let end = docs.matches("\n<!-- /bad-inputs -->\n").count();
+    assert_eq!((start, end), (1, 1), "one pair of markers in docs/bad-inputs.md");
+    let (from, to) = (docs.find("<!-- bad-inputs -->"), docs.find("<!-- /bad-inputs -->"));
+    let table = &docs[from.unwrap_or(0)..to.unwrap_or(0).max(from.unwrap_or(0))];
+    assert!(table.lines().filter(|l| l.starts_with("| ")).count() > 100, "the table between the markers is empty");
+}
+
+/// The README's integration example is real C: it compiles as C99 against the header with
+/// the flags the header itself is held to.
+#[test]
+fn readme_c_example_compiles() {
+    let readme = read(&Path::new(ROOT).join("README.md"));
+    let blocks: Vec<&str> =
+        readme.split("\n```c\n").skip(1).map(|b| b.split("\n```").next().unwrap_or("")).collect();
+    assert_eq!(blocks.len(), 1, "one C integration example in the README");
+    for call in ["AO_GetDefaultDesc(", "AO_Initialize(", "AO_Resize(", "AO_Render(", "AO_Release("] {
+        assert!(blocks[0].contains(call), "the C example never calls {call}");
+    }
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR"));
+    let source = dir.join(format!("readme-example-{}.c", std::process::id()));
+    std::fs::write(&source, blocks[0]).expect("write the example");
+    let cc = std::env::var("CC").unwrap_or_else(|_| "cc".into());
+    let out = std::process::Command::new(&cc)
+        .args(["-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic", "-fsyntax-only", "-I"])
+        .arg(Path::new(ROOT).join("include"))
+        .arg(&source)
+        .output()
+        .unwrap_or_else(|e| panic!("running {cc} (a C compiler is needed, as for ctest/): {e}"));
+    let _ = std::fs::remove_file(&source);
+    assert!(out.status.success(), "the README's C example does not compile:\n{}", String::from_utf8_lossy(&out.stderr));
 }
