@@ -37,13 +37,20 @@ test-rust:
 	VK_ICD_FILENAMES=$${VK_ICD_FILENAMES:-$(LVP_ICD)} AMD_AO_VALIDATION=1 \
 	  $(CARGO) test --release $(FEATURES) -- --test-threads=1
 
-# Rebuilds the SPIR-V into a scratch folder and fails on a diff with the committed modules;
-# spirv/build.sh runs spirv-val on each.
+# Rebuilds the SPIR-V of both shader folders (spirv/: the library's, benches/shaders/: the
+# benchmarks') into a scratch copy and fails on a module that differs from the committed one,
+# is missing, or is built but not committed; each build.sh runs spirv-val on every module.
+SPIRV_DIRS = spirv benches/shaders
 check-spirv:
-	@tmp=$$(mktemp -d); cp spirv/*.glsl spirv/*.comp spirv/*.vert spirv/*.frag spirv/build.sh $$tmp/; \
-	bash $$tmp/build.sh && for f in spirv/*.spv; do \
-	  cmp -s $$f $$tmp/$$(basename $$f) || { echo "$$f is stale: run make spirv and commit"; rm -rf $$tmp; exit 1; }; \
-	done; rm -rf $$tmp; echo "check-spirv: committed SPIR-V is fresh and valid"
+	@set -e; tmp=$$(mktemp -d); trap 'rm -rf "$$tmp"' EXIT; \
+	for d in $(SPIRV_DIRS); do mkdir -p $$tmp/$$d; cp $$d/build.sh $$(ls $$d/*.glsl $$d/*.comp $$d/*.vert $$d/*.frag 2>/dev/null) $$tmp/$$d/; done; \
+	for d in $(SPIRV_DIRS); do bash $$tmp/$$d/build.sh; done; \
+	stale=""; for d in $(SPIRV_DIRS); do \
+	  for f in $$d/*.spv; do cmp -s $$f $$tmp/$$f || stale="$$stale $$f"; done; \
+	  for f in $$tmp/$$d/*.spv; do test -f $$d/$$(basename $$f) || stale="$$stale $$d/$$(basename $$f)(not committed)"; done; \
+	done; \
+	if [ -n "$$stale" ]; then echo "stale SPIR-V:$$stale: run make spirv and commit"; exit 1; fi; \
+	echo "check-spirv: committed SPIR-V in $(SPIRV_DIRS) is fresh and valid"
 
 # Only AO_* symbols are exported; the soname is versioned.
 check-symbols: build
@@ -139,7 +146,7 @@ ctest-asan: build
 header:
 	AMD_AO_WRITE_HEADER=1 $(CARGO) build --release
 spirv:
-	bash spirv/build.sh
+	for d in $(SPIRV_DIRS); do bash $$d/build.sh || exit 1; done
 
 clean:
 	$(CARGO) clean

@@ -29,19 +29,19 @@ use amd_ao::vk::resources::{color_barrier, HostBuffer, Image};
 use ash::vk;
 use std::time::Instant;
 
-const BANDWIDTH: &[u8] = include_bytes!("../spirv/bench_bandwidth_comp.spv");
-const COMPUTE: &[u8] = include_bytes!("../spirv/bench_compute_comp.spv");
-const NAIVE: &[u8] = include_bytes!("../spirv/bench_naive_comp.spv");
-const NAIVE_F16: &[u8] = include_bytes!("../spirv/bench_naive_f16_comp.spv");
-const HDAO: &[u8] = include_bytes!("../spirv/bench_hdao_comp.spv");
-const HDAO_VEC3: &[u8] = include_bytes!("../spirv/bench_hdao_vec3_comp.spv");
-const HDAO_SKY: &[u8] = include_bytes!("../spirv/bench_hdao_sky_comp.spv");
-const HDAO_Z: &[u8] = include_bytes!("../spirv/bench_hdao_z_comp.spv");
-const HDAO_FILL2D: &[u8] = include_bytes!("../spirv/bench_hdao_fill2d_comp.spv");
-const HDAO_Z_SKY: &[u8] = include_bytes!("../spirv/bench_hdao_z_sky_comp.spv");
-const HDAO_IMAGE: &[u8] = include_bytes!("../spirv/bench_hdao_image_comp.spv");
-const HDAO_PACKED: &[u8] = include_bytes!("../spirv/bench_hdao_packed_comp.spv");
-const HDAO_PACKED_NO_BARRIER: &[u8] = include_bytes!("../spirv/bench_hdao_packed_nobarrier_comp.spv");
+const BANDWIDTH: &[u8] = include_bytes!("../benches/shaders/bench_bandwidth_comp.spv");
+const COMPUTE: &[u8] = include_bytes!("../benches/shaders/bench_compute_comp.spv");
+const NAIVE: &[u8] = include_bytes!("../benches/shaders/bench_naive_comp.spv");
+const NAIVE_F16: &[u8] = include_bytes!("../benches/shaders/bench_naive_f16_comp.spv");
+const HDAO: &[u8] = include_bytes!("../benches/shaders/bench_hdao_comp.spv");
+const HDAO_VEC3: &[u8] = include_bytes!("../benches/shaders/bench_hdao_vec3_comp.spv");
+const HDAO_SKY: &[u8] = include_bytes!("../benches/shaders/bench_hdao_sky_comp.spv");
+const HDAO_Z: &[u8] = include_bytes!("../benches/shaders/bench_hdao_z_comp.spv");
+const HDAO_FILL2D: &[u8] = include_bytes!("../benches/shaders/bench_hdao_fill2d_comp.spv");
+const HDAO_Z_SKY: &[u8] = include_bytes!("../benches/shaders/bench_hdao_z_sky_comp.spv");
+const HDAO_IMAGE: &[u8] = include_bytes!("../benches/shaders/bench_hdao_image_comp.spv");
+const HDAO_PACKED: &[u8] = include_bytes!("../benches/shaders/bench_hdao_packed_comp.spv");
+const HDAO_PACKED_NO_BARRIER: &[u8] = include_bytes!("../benches/shaders/bench_hdao_packed_nobarrier_comp.spv");
 
 fn fail(what: &str) -> ! {
     eprintln!("bench_floor: {what}");
