@@ -16,9 +16,9 @@ build hdao_slices_comp.spv hdao_slices.comp
 build hdao_slices_random_comp.spv hdao_slices.comp -DRANDOM_TAPS
 build hdao_slices_direct_comp.spv hdao_slices.comp -DDIRECT
 build hdao_slices_direct_random_comp.spv hdao_slices.comp -DDIRECT -DRANDOM_TAPS
-build hdao_classify_comp.spv hdao.comp -DCLASSIFY
-build hdao_slices_classify_comp.spv hdao_slices.comp -DCLASSIFY
-build hdao_slices_direct_classify_comp.spv hdao_slices.comp -DDIRECT -DCLASSIFY
+build hdao_classify_comp.spv hdao_classify.comp
+build hdao_slices_classify_comp.spv hdao_slices_classify.comp
+build hdao_slices_direct_classify_comp.spv hdao_slices_classify.comp -DDIRECT
 build preprocess_comp.spv preprocess.comp
 build preprocess_normals_comp.spv preprocess.comp -DNORMALS
 build preprocess_fp32_comp.spv preprocess.comp -DFP32

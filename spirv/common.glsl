@@ -125,51 +125,81 @@ float finish_ao(float occ, int valleys, float intensity, float z, float fade, fl
     return mix(ao, 1.0, t);
 }
 
+// Point decimation: the full-resolution texel under the centre of pixel p of the scaled image.
+uvec2 point_source(uvec2 p, uvec2 full_size, uvec2 scaled_size) {
+    return min(((2u * p + 1u) * full_size) / (2u * scaled_size), full_size - 1u);
+}
+
+// What turns a depth texel into a view-space position: the AO passes' push constants.
+struct Camera {
+    vec2 rcp2_size;     // 2 / the size of the pixel grid positions are built on
+    float q;            // far / (far - near) (src/hdao.rs CameraConstants)
+    float q_times_near;
+    float tan_h;
+    float tan_v;
+    float normal_scale;
+    uint normal_decode;
+};
+
+// The position of slice texel c of the slice at `layer` of a factor x factor de-interleave,
+// read straight from the engine's depth (and normals) at pixel c * factor + layer and
+// linearised in fp32; a full-resolution layer is factor 1, layer 0 (then the clamp to full_size
+// changes nothing). The texel is clamped at the slice's edge (and at the image's, for the
+// padding slices of an odd size).
+vec3 depth_position(sampler2D depth, sampler2D normal, ivec2 c, int factor, ivec2 layer,
+                    ivec2 slice_size, ivec2 full_size, Camera cam, bool normals) {
+    ivec2 cc = clamp(c, ivec2(0), slice_size - 1);
+    ivec2 q = cc * factor + layer;
+    ivec2 src = min(q, full_size - 1);
+    float d = sanitize_depth(texelFetch(depth, src, 0).r);
+    float z = view_z(d, cam.q, cam.q_times_near);
+    vec2 xy;
+    if (normals) {
+        // AMD stores the displaced position of the texel itself (clamped at the border).
+        xy = view_xy(q, z, cam.rcp2_size, cam.tan_h, cam.tan_v);
+        vec3 n = decode_normal(texelFetch(normal, src, 0).xyz, cam.normal_decode);
+        precise vec2 dxy = xy + n.xy * cam.normal_scale;
+        precise float dz = z + n.z * cam.normal_scale;
+        xy = dxy;
+        z = dz;
+    } else {
+        // AMD rebuilds xy from the (unclamped) tap position, z from the clamped texel.
+        ivec2 qu = c * factor + layer;
+        xy = view_xy(qu, z, cam.rcp2_size, cam.tan_h, cam.tan_v);
+    }
+    return vec3(xy, z);
+}
+
+// The position of slice texel c of the pre-processed slice `slice` (at `layer`): z, or with
+// normals (z, displaced x, y, z), as preprocess.comp stored them; without normals xy comes from
+// the unclamped slice coordinate, re-projected to its scaled pixel.
+vec3 slice_position(sampler2DArray pre, ivec2 c, int slice, int factor, ivec2 layer,
+                    ivec2 slice_size, Camera cam, bool normals) {
+    ivec2 cc = clamp(c, ivec2(0), slice_size - 1);
+    vec4 v = texelFetch(pre, ivec3(cc, slice), 0);
+    vec2 xy;
+    float z;
+    if (normals) {
+        xy = v.yz;
+        z = v.w;
+    } else {
+        z = v.x;
+        ivec2 q = c * factor + layer;
+        xy = view_xy(q, z, cam.rcp2_size, cam.tan_h, cam.tan_v);
+    }
+    return vec3(xy, z);
+}
+
+// Whether the AO pass computes a pixel: neither sky (its raw depth) nor beyond the discard
+// distance (its position's z); the others are 1. The classification asks it of the same
+// position, so that a tile it leaves out is one whose every pixel the AO pass would set to 1.
+bool needs_ao(float raw_depth, float z, float view_distance_discard) {
+    return !(is_sky(raw_depth) || z > view_distance_discard);
+}
+
 // The input set every pass that reads the engine's images shares (set 0).
 #define INPUT_SET \
     layout(set = 0, binding = 0) uniform sampler2D u_depth; \
     layout(set = 0, binding = 1) uniform sampler2D u_normal;
-
-// The random patterns (set 2): 64 rotations x 32 taps, as ivec2 (AMD's RANDOM_CB, here a
-// storage buffer since 32 KiB of int4 exceeds the guaranteed uniform range) and as R8G8_SINT
-// texels (AMD's RANDOM_SRV).
-#define PATTERN_SET \
-    layout(set = 2, binding = 0, std430) readonly buffer Patterns { ivec2 u_pattern[]; }; \
-    layout(set = 2, binding = 1) uniform isamplerBuffer u_pattern_texels;
-
-// The tile list of an AO pass (set 1, binding b): the vkCmdDispatchIndirect arguments, then one
-// entry per tile that holds a pixel needing AO: x | y << 10 | slice << 20 (in 32x32 tiles), then
-// (from index N = the classification's group count) one flag per tile, zeroed every frame, then
-// (from index 2N) the tiled output pass's vkCmdDrawIndirect arguments (its instance count).
-#define TILE_BUFFER(b) \
-    layout(set = 1, binding = b, std430) buffer Tiles { uint u_groups[4]; uint u_tiles[]; };
-
-// The tile the AO pass's group `index` works on: (x, y, slice).
-#define LISTED_TILE(index) \
-    uvec3(u_tiles[index] & 1023u, (u_tiles[index] >> 10) & 1023u, u_tiles[index] >> 20)
-
-// The classification (-DCLASSIFY, one group a tile): classify_tile(need, tile, slice), called by
-// threads of the group, appends the tile to the list once when any of them needs AO. No barrier
-// and no shared memory: the first thread to set the tile's flag appends it (on llvmpipe a group
-// with a barrier runs as coroutines, about 6 us a group: 13 ms at 1080p for a pass that reads
-// the depth in 0.5 ms). Tiles left out keep the 1 the AO image was cleared to.
-#define CLASSIFY_FUNCTIONS \
-    void classify_tile(bool need, uvec2 tile, uint slice) { \
-        if (need) { \
-            uint n = gl_NumWorkGroups.x * gl_NumWorkGroups.y; \
-            uint flag = n + gl_WorkGroupID.y * gl_NumWorkGroups.x + gl_WorkGroupID.x; \
-            if (atomicOr(u_tiles[flag], 1u) == 0u) { \
-                uint i = atomicAdd(u_groups[0], 1u); \
-                u_tiles[i] = tile.x | (tile.y << 10) | (slice << 20); \
-                atomicAdd(u_tiles[2u * n + 1u], 1u); /* the tiled output's instance count */ \
-            } \
-        } \
-    }
-
-#ifdef CLASSIFY
-#define TILE_SET(b) TILE_BUFFER(b) CLASSIFY_FUNCTIONS
-#else
-#define TILE_SET(b) TILE_BUFFER(b)
-#endif
 
 #endif
