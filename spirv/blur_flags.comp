@@ -1,9 +1,8 @@
 #version 450
 // Blur skipping, step 1: one group per 16x16 block of the blur's input clears the block's flag
 // ("every texel is exactly 1", R8 255; set to 1 by vkCmdFillBuffer each frame) when a texel is
-// below 1. Step 2 (blur_list.comp) lists the blocks the blur must run on. Layout of the block
-// buffer: the vkCmdDispatchIndirect arguments (4 uint), the list (one uint per block:
-// x | y << 16), then the flags (one uint per block, row-major). 4x4 threads a block, each
+// below 1. Step 2 (blur_list.comp) lists the blocks the blur must run on (blocks.glsl: the
+// block buffer). 4x4 threads a block, each
 // testing 4x4 texels, and no barrier (on llvmpipe a group with a barrier runs as coroutines,
 // about 6 us a group: 8160 groups at 1080p); at most 16 atomics a block.
 #extension GL_GOOGLE_include_directive : require
@@ -14,13 +13,7 @@ layout(local_size_x = 4, local_size_y = 4, local_size_z = 1) in;
 
 INPUT_SET
 layout(set = 1, binding = 0) uniform sampler2D u_in;
-layout(set = 1, binding = 1, std430) buffer Blocks { uint u_groups[4]; uint u_data[]; };
-
-// Same layout as BlockPush in src/passes/layers.rs.
-layout(push_constant) uniform Push {
-    uvec2 size;
-    uvec2 blocks;
-} pc;
+#include "blocks.glsl"
 
 void main() {
     ivec2 base = ivec2(gl_WorkGroupID.xy) * 16 + ivec2(gl_LocalInvocationID.xy);

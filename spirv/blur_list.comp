@@ -12,13 +12,7 @@ layout(local_size_x = 8, local_size_y = 8, local_size_z = 1) in;
 
 INPUT_SET
 layout(set = 1, binding = 0, r8) uniform writeonly image2D u_scratch;
-layout(set = 1, binding = 1, std430) buffer Blocks { uint u_groups[4]; uint u_data[]; };
-
-// Same layout as BlockPush in src/passes/layers.rs.
-layout(push_constant) uniform Push {
-    uvec2 size;
-    uvec2 blocks;
-} pc;
+#include "blocks.glsl"
 
 void main() {
     uvec2 b = gl_GlobalInvocationID.xy;

@@ -125,9 +125,10 @@ float finish_ao(float occ, int valleys, float intensity, float z, float fade, fl
     return mix(ao, 1.0, t);
 }
 
-// Point decimation: the full-resolution texel under the centre of pixel p of the scaled image.
-uvec2 point_source(uvec2 p, uvec2 full_size, uvec2 scaled_size) {
-    return min(((2u * p + 1u) * full_size) / (2u * scaled_size), full_size - 1u);
+// Point sampling between two sizes of one image: the texel of the image of source_size under
+// the centre of pixel p of the image of `size` (the pre-process's decimation, the upsample).
+uvec2 point_source(uvec2 p, uvec2 source_size, uvec2 size) {
+    return min(((2u * p + 1u) * source_size) / (2u * size), source_size - 1u);
 }
 
 // What turns a depth texel into a view-space position: the AO passes' push constants.

@@ -17,24 +17,7 @@ layout(set = 1, binding = 0, r8) uniform writeonly image2D u_ao;
 #define TILE_LIST_BINDING 1
 #include "tile_list.glsl"
 
-// Same layout as HdaoPush in src/passes/hdao.rs (a test checks size and offsets).
-layout(push_constant) uniform Push {
-    uvec2 size;
-    vec2 rcp2_size;         // 2 / size
-    float q;                // far / (far - near)
-    float q_times_near;
-    float tan_h;
-    float tan_v;
-    float reject_radius;
-    float accept_radius;
-    float recip_fade_out_dist;
-    float linear_intensity;
-    float normal_scale;
-    float view_distance_fade;
-    float view_distance_discard;
-    float recip_fade_interval; // 1 / (discard - fade)
-    uint normal_decode;
-} pc;
+#include "hdao_push.glsl"
 
 Camera camera() {
     return Camera(pc.rcp2_size, pc.q, pc.q_times_near, pc.tan_h, pc.tan_v, pc.normal_scale,

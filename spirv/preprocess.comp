@@ -58,7 +58,7 @@ uvec2 source_texel(uvec2 p) {
     // At scale 1 the formula reduces to p (clamped for the padding past the image).
     // (An if, not ?: : a vector select on a specialization constant miscompiles on llvmpipe.)
     if (SCALED) {
-        return min(((2u * p + 1u) * pc.full_size) / (2u * pc.scaled_size), pc.full_size - 1u);
+        return point_source(p, pc.full_size, pc.scaled_size);
     }
     return min(p, pc.full_size - 1u);
 }

@@ -22,10 +22,6 @@ layout(push_constant) uniform Push {
     float threshold;  // m_DepthUpsampleThreshold, view units
 } pc;
 
-uvec2 source_texel(uvec2 p) {
-    return min(((2u * p + 1u) * pc.full_size) / (2u * pc.scaled_size), pc.full_size - 1u);
-}
-
 float linear_depth(uvec2 full_texel) {
     return view_z(sanitize_depth(texelFetch(u_depth, ivec2(full_texel), 0).r), pc.q, pc.q_times_near);
 }
@@ -37,7 +33,7 @@ void main() {
     }
     float ao;
     if (!BILATERAL) {
-        uvec2 u = min(((2u * P + 1u) * pc.scaled_size) / (2u * pc.full_size), pc.scaled_size - 1u);
+        uvec2 u = point_source(P, pc.scaled_size, pc.full_size);
         ao = texelFetch(u_scaled, ivec2(u), 0).r;
     } else {
         vec2 pos = (vec2(P) + 0.5) * vec2(pc.scaled_size) / vec2(pc.full_size) - 0.5;
@@ -52,7 +48,7 @@ void main() {
             ivec2 o = ivec2(k & 1, k >> 1);
             ivec2 texel = clamp(ivec2(i0) + o, ivec2(0), ivec2(pc.scaled_size) - 1);
             float a = texelFetch(u_scaled, texel, 0).r;
-            float dz = abs(linear_depth(source_texel(uvec2(texel))) - zP);
+            float dz = abs(linear_depth(point_source(uvec2(texel), pc.full_size, pc.scaled_size)) - zP);
             float wb = (o.x == 1 ? f.x : 1.0 - f.x) * (o.y == 1 ? f.y : 1.0 - f.y);
             float w = dz < pc.threshold ? wb : 0.0;
             sum += w * a;

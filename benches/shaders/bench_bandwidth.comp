@@ -4,7 +4,7 @@
 // thread only reads its own depth texel and writes one R8 texel: no taps, no shared memory.
 #extension GL_GOOGLE_include_directive : require
 #include "common.glsl"
-#include "bench_push.glsl"
+#include "hdao_push.glsl"
 
 layout(local_size_x = 32, local_size_y = 32, local_size_z = 1) in;
 

@@ -7,7 +7,7 @@
 #extension GL_GOOGLE_include_directive : require
 #extension GL_EXT_control_flow_attributes : require
 #include "common.glsl"
-#include "bench_push.glsl"
+#include "hdao_push.glsl"
 
 layout(local_size_x = 32, local_size_y = 32, local_size_z = 1) in;
 
