@@ -1,4 +1,4 @@
-//! The floor benchmark (issue 5): the library's fused full-resolution HDAO pass against the
+//! The floor benchmark: the library's fused full-resolution HDAO pass against the
 //! floors of the same device in the same run: a bandwidth floor (read each pixel's depth, write
 //! one R8 texel), a compute floor (the same valley loop on positions synthesised from the
 //! invocation id: no memory traffic), a naive kernel (every tap fetched from the depth image, no
@@ -23,6 +23,7 @@ use amd_ao::testkit::pipeline::{self as pl, default_layer, Upsample};
 use amd_ao::testkit::reference::TapKind;
 use amd_ao::testkit::runner::{HostRunner, RandomSource, RunConfig};
 use amd_ao::testkit::scenes::{self, Scene, SceneKind};
+use amd_ao::testkit::tradeoff::median;
 use amd_ao::vk::device::{Gpu, VALIDATION_MESSAGES};
 use amd_ao::vk::pipeline;
 use amd_ao::vk::resources::{color_barrier, HostBuffer, Image};
@@ -54,17 +55,6 @@ fn ok<T>(r: AoResult<T>) -> T {
 
 fn vk_ok<T>(r: Result<T, vk::Result>, what: &str) -> T {
     r.unwrap_or_else(|e| fail(&format!("{what}: {e:?}")))
-}
-
-fn median(v: &[f64]) -> f64 {
-    let mut v = v.to_vec();
-    v.sort_by(|a, b| a.total_cmp(b));
-    let n = v.len();
-    match n {
-        0 => f64::NAN,
-        _ if n % 2 == 1 => v[n / 2],
-        _ => 0.5 * (v[n / 2 - 1] + v[n / 2]),
-    }
 }
 
 /// What a row is: the rows the ratios are taken against are tagged.
@@ -127,14 +117,9 @@ impl Harness {
         let extent = vk::Extent2D { width: scene.width, height: scene.height };
         let texels = extent.width as u64 * extent.height as u64;
         let cs = vk::ShaderStageFlags::COMPUTE;
-        let sampler_info = vk::SamplerCreateInfo::default()
-            .mag_filter(vk::Filter::NEAREST)
-            .min_filter(vk::Filter::NEAREST)
-            .mipmap_mode(vk::SamplerMipmapMode::NEAREST)
-            .address_mode_u(vk::SamplerAddressMode::CLAMP_TO_EDGE)
-            .address_mode_v(vk::SamplerAddressMode::CLAMP_TO_EDGE)
-            .address_mode_w(vk::SamplerAddressMode::CLAMP_TO_EDGE)
-            .max_lod(0.0);
+        // The kernels only texelFetch; nearest filtering and max_lod 0 are the defaults.
+        let clamp = vk::SamplerAddressMode::CLAMP_TO_EDGE;
+        let sampler_info = vk::SamplerCreateInfo::default().address_mode_u(clamp).address_mode_v(clamp).address_mode_w(clamp);
         // SAFETY: valid create infos; everything is destroyed in `destroy`.
         let sampler = vk_ok(unsafe { d.create_sampler(&sampler_info, None) }, "vkCreateSampler");
         let binding = |b: u32, ty: vk::DescriptorType| {
@@ -243,19 +228,8 @@ impl Harness {
     }
 
     fn region(&self) -> vk::BufferImageCopy {
-        vk::BufferImageCopy {
-            buffer_offset: 0,
-            buffer_row_length: 0,
-            buffer_image_height: 0,
-            image_subresource: vk::ImageSubresourceLayers {
-                aspect_mask: vk::ImageAspectFlags::COLOR,
-                mip_level: 0,
-                base_array_layer: 0,
-                layer_count: 1,
-            },
-            image_offset: vk::Offset3D::default(),
-            image_extent: vk::Extent3D { width: self.extent.width, height: self.extent.height, depth: 1 },
-        }
+        let layers = vk::ImageSubresourceLayers::default().aspect_mask(vk::ImageAspectFlags::COLOR).layer_count(1);
+        vk::BufferImageCopy::default().image_subresource(layers).image_extent(self.extent.into())
     }
 
     fn command_buffer(&self) -> vk::CommandBuffer {
@@ -563,7 +537,7 @@ fn run_size(w: u32, h: u32, args: &Args) {
     println!();
     let (naive16, lib32) = (med(Role::NaiveF16), med(Role::LibraryFp32));
     println!("amd_ao fused pass / max(floors) = {:.2} (bandwidth floor {bw:.2} ms, compute floor {cp:.2} ms).", lib / floor);
-    println!("Speed-up over the naive kernel of the same output (issue 5 target >= 1.5x): AMD's precision {:.2}x (naive with fp16 xy / fused), FP32 working precision {:.2}x (naive fp32 / fused FP32); the fused pass in AMD's precision against the naive fp32 kernel (not the same output): {:.2}x.", naive16 / lib, naive / lib32, naive / lib);
+    println!("Speed-up over the naive kernel of the same output (target >= 1.5x): AMD's precision {:.2}x (naive with fp16 xy / fused), FP32 working precision {:.2}x (naive fp32 / fused FP32); the fused pass in AMD's precision against the naive fp32 kernel (not the same output): {:.2}x.", naive16 / lib, naive / lib32, naive / lib);
     let (nd, nc) = max_diff(&naive_out, &lib_out);
     let (hd, hc) = max_diff(&naive16_out, &lib_out);
     println!("Naive vs amd_ao output: max difference {nd}/255 over {nc} of {} texels (fp32 xy in the naive kernel, fp16 in the tile); with xy rounded to fp16: {hd}/255 over {hc} texels.", naive_out.len());
