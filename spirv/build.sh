@@ -1,8 +1,10 @@
 #!/usr/bin/env bash
 # Rebuilds spirv/*.spv from the GLSL sources with glslangValidator (Vulkan 1.2 SPIR-V: no
 # LocalSizeId, which would need maintenance4) and checks every module with spirv-val. CI runs
-# it and fails when the committed .spv differ. Variants that change bindings (random taps,
-# normals in the pre-process) are separate modules; everything else is a specialization constant.
+# it and fails when the committed .spv differ. One program per entry file; variants that change
+# bindings (random taps, the slices' direct source, the pre-process's output formats) are
+# separate modules built with -D; everything else is a specialization constant. These are the
+# modules the library embeds (src/shaders.rs); the benchmark's are in benches/shaders.
 set -euo pipefail
 cd "$(dirname "$0")"
 build() { # build OUT SRC [DEFINES...]

@@ -1,5 +1,6 @@
 //! Generated and duplicated artefacts agree with their sources: the committed header with what
-//! the pinned cbindgen generates now, and the GLSL tap tables with src/hdao.rs.
+//! the pinned cbindgen generates now, the GLSL tap tables with src/hdao.rs, and src/shaders.rs
+//! with spirv/ (the library embeds every module there and nothing from elsewhere).
 //! (The SPIR-V freshness and spirv-val checks run in `make check-spirv`, since they need
 //! glslangValidator.)
 
@@ -36,4 +37,27 @@ fn glsl_tap_tables_match_rust() {
     let src = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/spirv/common.glsl")).expect("common.glsl");
     assert_eq!(glsl_table(&src, "TAPS_LOW"), TAPS_LOW.to_vec());
     assert_eq!(glsl_table(&src, "TAPS"), TAPS.to_vec());
+}
+
+#[test]
+fn library_embeds_exactly_the_modules_in_spirv() {
+    let root = env!("CARGO_MANIFEST_DIR");
+    let src = std::fs::read_to_string(format!("{root}/src/shaders.rs")).expect("src/shaders.rs");
+    let mut embedded: Vec<String> = src
+        .split("include_bytes!(\"")
+        .skip(1)
+        .map(|rest| rest.split('"').next().unwrap_or("").to_string())
+        .collect();
+    for path in &embedded {
+        assert!(path.starts_with("../spirv/") && !path[9..].contains('/'), "src/shaders.rs embeds {path}, outside spirv/");
+    }
+    let mut committed: Vec<String> = std::fs::read_dir(format!("{root}/spirv"))
+        .expect("spirv/")
+        .map(|e| e.expect("a directory entry").file_name().to_string_lossy().into_owned())
+        .filter(|name| name.ends_with(".spv"))
+        .map(|name| format!("../spirv/{name}"))
+        .collect();
+    embedded.sort();
+    committed.sort();
+    assert_eq!(embedded, committed, "spirv/ holds the library's modules only, each embedded once by src/shaders.rs");
 }
