@@ -1,8 +1,10 @@
 #!/usr/bin/env bash
 # Rebuilds spirv/*.spv from the GLSL sources with glslangValidator (Vulkan 1.2 SPIR-V: no
 # LocalSizeId, which would need maintenance4) and checks every module with spirv-val. CI runs
-# it and fails when the committed .spv differ. Variants that change bindings (random taps,
-# normals in the pre-process) are separate modules; everything else is a specialization constant.
+# it and fails when the committed .spv differ. One program per entry file; variants that change
+# bindings (random taps, the slices' direct source, the pre-process's output formats) are
+# separate modules built with -D; everything else is a specialization constant. These are the
+# modules the library embeds (src/shaders.rs); the benchmark's are in benches/shaders.
 set -euo pipefail
 cd "$(dirname "$0")"
 build() { # build OUT SRC [DEFINES...]
@@ -16,9 +18,9 @@ build hdao_slices_comp.spv hdao_slices.comp
 build hdao_slices_random_comp.spv hdao_slices.comp -DRANDOM_TAPS
 build hdao_slices_direct_comp.spv hdao_slices.comp -DDIRECT
 build hdao_slices_direct_random_comp.spv hdao_slices.comp -DDIRECT -DRANDOM_TAPS
-build hdao_classify_comp.spv hdao.comp -DCLASSIFY
-build hdao_slices_classify_comp.spv hdao_slices.comp -DCLASSIFY
-build hdao_slices_direct_classify_comp.spv hdao_slices.comp -DDIRECT -DCLASSIFY
+build hdao_classify_comp.spv hdao_classify.comp
+build hdao_slices_classify_comp.spv hdao_slices_classify.comp
+build hdao_slices_direct_classify_comp.spv hdao_slices_classify.comp -DDIRECT
 build preprocess_comp.spv preprocess.comp
 build preprocess_normals_comp.spv preprocess.comp -DNORMALS
 build preprocess_fp32_comp.spv preprocess.comp -DFP32
@@ -32,18 +34,3 @@ build capture_comp.spv capture.comp
 build output_vert.spv output.vert
 build output_tiles_vert.spv output_tiles.vert
 build output_frag.spv output.frag
-# Benchmark-only kernels (examples/bench_floor.rs): floors, the naive kernel, hdao.comp variants.
-build bench_bandwidth_comp.spv bench_bandwidth.comp
-build bench_compute_comp.spv bench_compute.comp
-build bench_naive_comp.spv bench_naive.comp
-build bench_naive_f16_comp.spv bench_naive.comp -DF16_XY
-build bench_hdao_comp.spv bench_hdao.comp
-build bench_hdao_vec3_comp.spv bench_hdao.comp -DVEC3
-build bench_hdao_sky_comp.spv bench_hdao.comp -DSKY_TILE
-build bench_hdao_image_comp.spv bench_hdao.comp -DIMAGE_LOAD
-build bench_hdao_packed_comp.spv bench_hdao.comp -DPACKED
-# Timing only (its output is wrong: taps read cells other invocations have not filled yet).
-build bench_hdao_packed_nobarrier_comp.spv bench_hdao.comp -DPACKED -DNO_BARRIER
-build bench_hdao_z_comp.spv bench_hdao.comp -DZ_ONLY
-build bench_hdao_fill2d_comp.spv bench_hdao.comp -DFILL2D
-build bench_hdao_z_sky_comp.spv bench_hdao.comp -DZ_ONLY -DSKY_TILE -DFILL2D
