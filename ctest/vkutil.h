@@ -1,8 +1,10 @@
 /*
- * Vulkan helpers the C test programs share (harness.c, engine.c, badinput.c, threads.c): a
- * device-local image with one view, a host-visible mapped buffer, the memory-type search, and
- * the loader queries for layers. Each returns a VkResult (or 0/1) and leaves error handling to
- * the program.
+ * Vulkan helpers the C test programs share (harness.c, engine.c, badinput.c, threads.c): the
+ * results and their closing line, the instance and device an engine would own, a device-local
+ * image with one view, a host-visible mapped buffer, and the few commands every program
+ * records (barriers, copies, submit and wait). The object helpers return a VkResult and leave
+ * error handling to the program; vku_gpu_create, which nothing can follow if it fails, ends
+ * the run itself.
  */
 #ifndef AMD_AO_CTEST_VKUTIL_H
 #define AMD_AO_CTEST_VKUTIL_H
@@ -12,13 +14,23 @@
 #include <stdint.h>
 #include <vulkan/vulkan.h>
 
-/* ---- Results (single-threaded programs): one line per check, `ok   <name>` or
- * `FAIL <name>: <detail>`, and the closing `N passed, N failed`. ---- */
+/* ---- Results: one line per check, `ok   <name>` or `FAIL <name>: <detail>`, and the closing
+ * `N passed, N failed`. A program with several threads gives its lock to vku_set_lock first;
+ * the others need none. ---- */
 extern unsigned vku_passed, vku_failed;
+void vku_set_lock(void (*lock)(void), void (*unlock)(void));
+/* A check of the library's behaviour: counted in the closing line. */
 #if defined(__GNUC__)
 __attribute__((format(printf, 3, 4)))
 #endif
 void vku_report(int ok, const char *name, const char *fmt, ...);
+/* A check of the program itself or of the machine (the validation layer is there, the test's
+ * PNG encoder reads back what it wrote): not a check of the library, so a pass is a `#` line
+ * and is not counted; a failure is a `FAIL setup` line and is counted, so the run fails. */
+#if defined(__GNUC__)
+__attribute__((format(printf, 3, 4)))
+#endif
+void vku_setup_check(int ok, const char *name, const char *fmt, ...);
 const char *vku_code_name(AO_RETURN_CODE c);
 /* Reports whether `got` is `want`; returns it. */
 int vku_expect_code(const char *name, AO_RETURN_CODE got, AO_RETURN_CODE want);
@@ -35,13 +47,6 @@ extern unsigned vku_validation_messages;
 /* A debug-utils messenger for warnings and errors of the validation and general types. */
 VkDebugUtilsMessengerCreateInfoEXT vku_messenger_info(void);
 
-/* Checks a Vulkan call of the program; `fatal(what, result)` is the program's. */
-#define VK_OK(call)                                                                             \
-    do {                                                                                        \
-        VkResult vk_ok_r_ = (call);                                                             \
-        if (vk_ok_r_ != VK_SUCCESS) fatal(#call, vk_ok_r_);                                     \
-    } while (0)
-
 typedef struct {
     VkImage image;
     VkDeviceMemory memory;
@@ -53,6 +58,88 @@ typedef struct {
     VkDeviceMemory memory;
     void *mapped;
 } Buffer;
+
+/* ---- The engine's instance and device ---- */
+
+/* What differs between the programs' devices. */
+typedef struct {
+    const char *program; /* names the application and the fatal errors ("harness") */
+    /* The Khronos validation layer with synchronization validation, so the library's barriers
+     * are checked against the program's; a layer (or its synchronization validation) that is
+     * missing fails the run. 0: no layer (the driver's raw handles). */
+    int validation;
+    /* synchronization2 besides what the library needs (dynamicRendering,
+     * shaderStorageImageExtendedFormats): for a program's own vkCmdPipelineBarrier2. */
+    int synchronization2;
+} VkuOptions;
+
+typedef struct {
+    const char *program; /* from the options */
+    VkInstance instance;
+    VkDebugUtilsMessengerEXT messenger;
+    int validation; /* the layer is on */
+    VkPhysicalDevice physical;
+    VkPhysicalDeviceProperties properties;
+    VkPhysicalDeviceMemoryProperties memory;
+    VkDevice device;
+    uint32_t family; /* a graphics + compute family */
+    VkQueue queue;
+    /* A resettable pool of that family, its first command buffer and a fence: what a program
+     * that submits one command buffer at a time needs. */
+    VkCommandPool pool;
+    VkCommandBuffer cmd;
+    VkFence fence;
+} VkuGpu;
+
+/* A Vulkan 1.3 instance (with the messenger of vku_messenger_info) and the first Vulkan 1.3
+ * device with a graphics + compute queue family, one queue of it. Any failure is fatal. */
+void vku_gpu_create(VkuGpu *g, const VkuOptions *o);
+/* Waits for the device, then destroys in reverse order; the handles are zeroed. */
+void vku_gpu_destroy(VkuGpu *g);
+
+/* vku_image_create and vku_buffer_create on the program's device; a failure is fatal. */
+void vku_gpu_image(const VkuGpu *g, Image *img, VkFormat format, uint32_t w, uint32_t h, VkImageUsageFlags usage,
+                   VkImageAspectFlags aspect);
+void vku_gpu_buffer(const VkuGpu *g, Buffer *b, VkDeviceSize size, VkBufferUsageFlags usage);
+
+VkResult vku_command_pool(VkDevice device, uint32_t family, VkCommandPool *pool);
+VkResult vku_command_buffer(VkDevice device, VkCommandPool pool, VkCommandBuffer *cmd);
+VkResult vku_fence(VkDevice device, VkFence *fence);
+
+/* ---- Commands ---- */
+
+/* Begins `cmd` for one submit. */
+VkResult vku_begin(VkCommandBuffer cmd);
+/* One submit of `cmd` signalling `fence`. */
+VkResult vku_submit(VkQueue queue, VkCommandBuffer cmd, VkFence fence);
+/* Waits for `fence` (at most `timeout_ns`) and resets it. */
+VkResult vku_wait_reset(VkDevice device, VkFence fence, uint64_t timeout_ns);
+/* Ends `cmd`, submits it and waits for it; the first failing VkResult. */
+VkResult vku_submit_and_wait(VkDevice device, VkQueue queue, VkCommandBuffer cmd, VkFence fence, uint64_t timeout_ns);
+/* How long the programs wait for one submit. */
+#define VKU_FENCE_TIMEOUT_NS (20ull * 1000 * 1000 * 1000)
+
+/* A layout transition (or an execution and memory dependency when from == to) of mip 0,
+ * layer 0 of `image`. */
+void vku_image_barrier(VkCommandBuffer cmd, VkImage image, VkImageAspectFlags aspect, VkImageLayout from,
+                       VkImageLayout to, VkAccessFlags src_access, VkAccessFlags dst_access,
+                       VkPipelineStageFlags src_stage, VkPipelineStageFlags dst_stage);
+/* `w` x `h` texels from `offset` in `src` into `dst` (in TRANSFER_DST_OPTIMAL). */
+void vku_copy_to_image(VkCommandBuffer cmd, VkBuffer src, VkDeviceSize offset, VkImage dst, VkImageAspectFlags aspect,
+                       uint32_t w, uint32_t h);
+/* `src` (in TRANSFER_SRC_OPTIMAL) into `dst`. */
+void vku_copy_from_image(VkCommandBuffer cmd, VkImage src, VkImageAspectFlags aspect, uint32_t w, uint32_t h, VkBuffer dst);
+/* Makes the transfer writes to `buffer` visible to the host once the submit's fence has
+ * signalled. */
+void vku_host_read_barrier(VkCommandBuffer cmd, VkBuffer buffer);
+
+/* Checks a Vulkan call of the program; `fatal(what, result)` is the program's. */
+#define VK_OK(call)                                                                             \
+    do {                                                                                        \
+        VkResult vk_ok_r_ = (call);                                                             \
+        if (vk_ok_r_ != VK_SUCCESS) fatal(#call, vk_ok_r_);                                     \
+    } while (0)
+
 
 /* The first memory type in `bits` with every flag of `want`; UINT32_MAX if none. */
 uint32_t vku_memory_type(const VkPhysicalDeviceMemoryProperties *mem, uint32_t bits, VkMemoryPropertyFlags want);
