@@ -16,9 +16,11 @@
  * those layers see as a valley; RANDOM_CB against RANDOM_SRV and FIXED taps; the bad layer
  * values; and every layer off.
  *
- * Output: one line per test (`ok   <name>` or `FAIL <name>: <detail>`), then one closing line
- * `N passed, N failed`. The exit status is non-zero on any failure, and any validation message
- * is a failure.
+ * Output: one line per check of the library (`ok   <name>` or `FAIL <name>: <detail>`), then one
+ * closing line `N passed, N failed` that counts those. What checks the machine rather than the
+ * library (the validation layer is there) prints `# setup ok: <name>` and is not counted, or
+ * `FAIL setup <name>: ...`, counted as a failure. The exit status is non-zero on any failure,
+ * and any validation message is a failure.
  *
  * The harness's instance runs the validation layer with synchronization validation, so the
  * library's barriers are checked against the harness's own.
@@ -54,270 +56,25 @@ static void fatal(const char *what, VkResult r) { vku_fatal("harness", what, r);
 
 /* ---- The harness's Vulkan objects ---------------------------------------------------------- */
 
-typedef struct {
-    VkInstance instance;
-    VkDebugUtilsMessengerEXT messenger;
-    int validation;
-    VkPhysicalDevice physical;
-    VkPhysicalDeviceMemoryProperties memory;
-    VkDevice device;
-    uint32_t family;
-    VkQueue queue;
-    VkCommandPool pool;
-    VkCommandBuffer cmd;
-    VkFence fence;
-} Gpu;
+static VkuGpu g;
 
-static Gpu g;
-
-
-static void create_instance(void)
-{
-    static const char *layers[] = {"VK_LAYER_KHRONOS_validation"};
-    static const char *extensions[] = {VK_EXT_DEBUG_UTILS_EXTENSION_NAME, VK_EXT_VALIDATION_FEATURES_EXTENSION_NAME};
-    static const VkValidationFeatureEnableEXT enables[] = {VK_VALIDATION_FEATURE_ENABLE_SYNCHRONIZATION_VALIDATION_EXT};
-    VkApplicationInfo app;
-    VkInstanceCreateInfo info;
-    VkDebugUtilsMessengerCreateInfoEXT dbg = vku_messenger_info();
-    VkValidationFeaturesEXT features;
-    int sync = 0;
-
-    if (vku_env_flag("AO_HARNESS_NO_VALIDATION")) {
-        printf("# AO_HARNESS_NO_VALIDATION=1: running without the validation layer\n");
-    } else {
-        g.validation = vku_has_layer(layers[0]);
-        vku_report(g.validation, "VK_LAYER_KHRONOS_validation is installed", "the layer is missing; running without it");
-        /* Synchronization validation checks the library's barriers against the harness's. */
-        sync = g.validation && vku_has_layer_extension(layers[0], VK_EXT_VALIDATION_FEATURES_EXTENSION_NAME);
-        printf("# synchronization validation %s\n", sync ? "on" : "unavailable");
-    }
-
-    memset(&app, 0, sizeof app);
-    app.sType = VK_STRUCTURE_TYPE_APPLICATION_INFO;
-    app.pApplicationName = "amd_ao ctest harness";
-    app.pEngineName = "amd_ao ctest";
-    app.apiVersion = VK_API_VERSION_1_3;
-
-    memset(&info, 0, sizeof info);
-    info.sType = VK_STRUCTURE_TYPE_INSTANCE_CREATE_INFO;
-    info.pApplicationInfo = &app;
-    info.enabledExtensionCount = sync ? 2 : 1;
-    info.ppEnabledExtensionNames = extensions;
-    if (g.validation) {
-        info.enabledLayerCount = 1;
-        info.ppEnabledLayerNames = layers;
-    }
-    /* The messenger info also covers vkCreateInstance / vkDestroyInstance themselves. */
-    info.pNext = &dbg;
-    if (sync) {
-        memset(&features, 0, sizeof features);
-        features.sType = VK_STRUCTURE_TYPE_VALIDATION_FEATURES_EXT;
-        features.enabledValidationFeatureCount = 1;
-        features.pEnabledValidationFeatures = enables;
-        features.pNext = &dbg;
-        info.pNext = &features;
-    }
-    VK_OK(vkCreateInstance(&info, NULL, &g.instance));
-
-    {
-        PFN_vkCreateDebugUtilsMessengerEXT create = (PFN_vkCreateDebugUtilsMessengerEXT)vkGetInstanceProcAddr(
-            g.instance, "vkCreateDebugUtilsMessengerEXT");
-        if (!create) fatal("vkGetInstanceProcAddr(vkCreateDebugUtilsMessengerEXT)", VK_ERROR_EXTENSION_NOT_PRESENT);
-        VK_OK(create(g.instance, &dbg, NULL, &g.messenger));
-    }
-}
-
-static void create_device(void)
-{
-    uint32_t n = 0, i;
-    VkPhysicalDevice *list;
-    VkPhysicalDeviceVulkan13Features f13, s13;
-    VkPhysicalDeviceFeatures2 f2, s2;
-    VkDeviceQueueCreateInfo queue;
-    VkDeviceCreateInfo info;
-    float priority = 1.0f;
-    char name[VK_MAX_PHYSICAL_DEVICE_NAME_SIZE] = "";
-
-    VK_OK(vkEnumeratePhysicalDevices(g.instance, &n, NULL));
-    if (n == 0) fatal("vkEnumeratePhysicalDevices (no device)", VK_ERROR_INITIALIZATION_FAILED);
-    list = calloc(n, sizeof *list);
-    if (!list) fatal("calloc", VK_ERROR_OUT_OF_HOST_MEMORY);
-    VK_OK(vkEnumeratePhysicalDevices(g.instance, &n, list));
-    for (i = 0; i < n && g.physical == VK_NULL_HANDLE; i++) {
-        VkPhysicalDeviceProperties props;
-        uint32_t nf = 0, f;
-        VkQueueFamilyProperties *families;
-        vkGetPhysicalDeviceProperties(list[i], &props);
-        if (props.apiVersion < VK_API_VERSION_1_3) continue;
-        vkGetPhysicalDeviceQueueFamilyProperties(list[i], &nf, NULL);
-        families = calloc(nf ? nf : 1, sizeof *families);
-        if (!families) break;
-        vkGetPhysicalDeviceQueueFamilyProperties(list[i], &nf, families);
-        for (f = 0; f < nf; f++) {
-            VkQueueFlags want = VK_QUEUE_GRAPHICS_BIT | VK_QUEUE_COMPUTE_BIT;
-            if ((families[f].queueFlags & want) == want) {
-                g.physical = list[i];
-                g.family = f;
-                memcpy(name, props.deviceName, sizeof name);
-                break;
-            }
-        }
-        free(families);
-    }
-    free(list);
-    if (g.physical == VK_NULL_HANDLE) fatal("no Vulkan 1.3 device with a graphics+compute queue", VK_ERROR_INITIALIZATION_FAILED);
-    printf("# device: %s, queue family %u\n", name, g.family);
-    vkGetPhysicalDeviceMemoryProperties(g.physical, &g.memory);
-
-    /* The two features the library needs (header: m_pDevice and UNSUPPORTED_DEVICE). */
-    memset(&s13, 0, sizeof s13);
-    s13.sType = VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_3_FEATURES;
-    memset(&s2, 0, sizeof s2);
-    s2.sType = VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2;
-    s2.pNext = &s13;
-    vkGetPhysicalDeviceFeatures2(g.physical, &s2);
-    vku_report(s13.dynamicRendering && s2.features.shaderStorageImageExtendedFormats,
-           "device supports dynamicRendering and shaderStorageImageExtendedFormats", "dynamicRendering %u, "
-           "shaderStorageImageExtendedFormats %u", (unsigned)s13.dynamicRendering,
-           (unsigned)s2.features.shaderStorageImageExtendedFormats);
-
-    memset(&f13, 0, sizeof f13);
-    f13.sType = VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_3_FEATURES;
-    f13.dynamicRendering = VK_TRUE;
-    memset(&f2, 0, sizeof f2);
-    f2.sType = VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2;
-    f2.pNext = &f13;
-    f2.features.shaderStorageImageExtendedFormats = VK_TRUE;
-
-    memset(&queue, 0, sizeof queue);
-    queue.sType = VK_STRUCTURE_TYPE_DEVICE_QUEUE_CREATE_INFO;
-    queue.queueFamilyIndex = g.family;
-    queue.queueCount = 1;
-    queue.pQueuePriorities = &priority;
-
-    memset(&info, 0, sizeof info);
-    info.sType = VK_STRUCTURE_TYPE_DEVICE_CREATE_INFO;
-    info.pNext = &f2;
-    info.queueCreateInfoCount = 1;
-    info.pQueueCreateInfos = &queue;
-    VK_OK(vkCreateDevice(g.physical, &info, NULL, &g.device));
-    vkGetDeviceQueue(g.device, g.family, 0, &g.queue);
-
-    {
-        VkCommandPoolCreateInfo pool;
-        VkCommandBufferAllocateInfo alloc;
-        VkFenceCreateInfo fence;
-        memset(&pool, 0, sizeof pool);
-        pool.sType = VK_STRUCTURE_TYPE_COMMAND_POOL_CREATE_INFO;
-        pool.flags = VK_COMMAND_POOL_CREATE_RESET_COMMAND_BUFFER_BIT;
-        pool.queueFamilyIndex = g.family;
-        VK_OK(vkCreateCommandPool(g.device, &pool, NULL, &g.pool));
-        memset(&alloc, 0, sizeof alloc);
-        alloc.sType = VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO;
-        alloc.commandPool = g.pool;
-        alloc.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
-        alloc.commandBufferCount = 1;
-        VK_OK(vkAllocateCommandBuffers(g.device, &alloc, &g.cmd));
-        memset(&fence, 0, sizeof fence);
-        fence.sType = VK_STRUCTURE_TYPE_FENCE_CREATE_INFO;
-        VK_OK(vkCreateFence(g.device, &fence, NULL, &g.fence));
-    }
-}
-
-static void destroy_gpu(void)
-{
-    if (g.device) {
-        vkDeviceWaitIdle(g.device);
-        vkDestroyFence(g.device, g.fence, NULL);
-        vkDestroyCommandPool(g.device, g.pool, NULL);
-        vkDestroyDevice(g.device, NULL);
-        g.device = VK_NULL_HANDLE;
-    }
-    if (g.instance) {
-        PFN_vkDestroyDebugUtilsMessengerEXT destroy = (PFN_vkDestroyDebugUtilsMessengerEXT)vkGetInstanceProcAddr(
-            g.instance, "vkDestroyDebugUtilsMessengerEXT");
-        if (destroy && g.messenger) destroy(g.instance, g.messenger, NULL);
-        vkDestroyInstance(g.instance, NULL);
-        g.instance = VK_NULL_HANDLE;
-    }
-}
-
-
-/* The shared helpers (vkutil.c) on this program's device; a failure is fatal. */
-static void image_create(Image *img, VkFormat format, uint32_t w, uint32_t h, VkImageUsageFlags usage,
-                         VkImageAspectFlags aspect)
-{
-    VK_OK(vku_image_create(g.device, &g.memory, img, format, w, h, usage, aspect));
-}
-
-static void image_destroy(Image *img) { vku_image_destroy(g.device, img); }
-
-static void buffer_create(Buffer *b, VkDeviceSize size, VkBufferUsageFlags usage)
-{
-    VK_OK(vku_buffer_create(g.device, &g.memory, b, size, usage));
-}
-
-static void buffer_destroy(Buffer *b) { vku_buffer_destroy(g.device, b); }
-
-
-static void begin_cmd(void)
-{
-    VkCommandBufferBeginInfo begin;
-    memset(&begin, 0, sizeof begin);
-    begin.sType = VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO;
-    begin.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
-    VK_OK(vkBeginCommandBuffer(g.cmd, &begin));
-}
-
-/* Ends, submits and waits for the command buffer (bounded: 20 s). */
-/* How long a submit may take: 20 s, or without limit when the watchdog is off
+/* How long a submit may take: VKU_FENCE_TIMEOUT_NS, or without limit when the watchdog is off
  * (AO_HARNESS_TIMEOUT=0, as under Valgrind, where lavapipe runs many times slower). */
-static uint64_t g_fence_timeout_ns = 20ull * 1000 * 1000 * 1000;
+static uint64_t g_fence_timeout_ns = VKU_FENCE_TIMEOUT_NS;
 
-static void submit_and_wait(void)
+static void create_gpu(void)
 {
-    VkSubmitInfo submit;
-    VK_OK(vkEndCommandBuffer(g.cmd));
-    memset(&submit, 0, sizeof submit);
-    submit.sType = VK_STRUCTURE_TYPE_SUBMIT_INFO;
-    submit.commandBufferCount = 1;
-    submit.pCommandBuffers = &g.cmd;
-    VK_OK(vkQueueSubmit(g.queue, 1, &submit, g.fence));
-    VK_OK(vkWaitForFences(g.device, 1, &g.fence, VK_TRUE, g_fence_timeout_ns));
-    VK_OK(vkResetFences(g.device, 1, &g.fence));
+    VkuOptions o;
+    memset(&o, 0, sizeof o);
+    o.program = "harness";
+    o.validation = !vku_env_flag("AO_HARNESS_NO_VALIDATION");
+    if (!o.validation) printf("# AO_HARNESS_NO_VALIDATION=1: running without the validation layer\n");
+    vku_gpu_create(&g, &o);
 }
 
-static void image_barrier(VkImage image, VkImageAspectFlags aspect, VkImageLayout from, VkImageLayout to,
-                          VkAccessFlags src_access, VkAccessFlags dst_access, VkPipelineStageFlags src_stage,
-                          VkPipelineStageFlags dst_stage)
-{
-    VkImageMemoryBarrier b;
-    memset(&b, 0, sizeof b);
-    b.sType = VK_STRUCTURE_TYPE_IMAGE_MEMORY_BARRIER;
-    b.srcAccessMask = src_access;
-    b.dstAccessMask = dst_access;
-    b.oldLayout = from;
-    b.newLayout = to;
-    b.srcQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
-    b.dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
-    b.image = image;
-    b.subresourceRange.aspectMask = aspect;
-    b.subresourceRange.levelCount = 1;
-    b.subresourceRange.layerCount = 1;
-    vkCmdPipelineBarrier(g.cmd, src_stage, dst_stage, 0, 0, NULL, 0, NULL, 1, &b);
-}
+static void begin_cmd(void) { VK_OK(vku_begin(g.cmd)); }
 
-static void copy_buffer_to_image(VkBuffer src, VkImage dst, VkImageAspectFlags aspect, uint32_t w, uint32_t h)
-{
-    VkBufferImageCopy region;
-    memset(&region, 0, sizeof region);
-    region.imageSubresource.aspectMask = aspect;
-    region.imageSubresource.layerCount = 1;
-    region.imageExtent.width = w;
-    region.imageExtent.height = h;
-    region.imageExtent.depth = 1;
-    vkCmdCopyBufferToImage(g.cmd, src, dst, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1, &region);
-}
+static void submit_and_wait(void) { VK_OK(vku_submit_and_wait(g.device, g.queue, g.cmd, g.fence, g_fence_timeout_ns)); }
 
 /* ---- The scene ------------------------------------------------------------------------------ */
 
@@ -471,9 +228,9 @@ typedef struct {
 /* The engine's depth buffer: an attachment it renders into, sampled by the library. */
 static void depth_create(Image *img, uint32_t w, uint32_t h)
 {
-    image_create(img, VK_FORMAT_D32_SFLOAT, w, h,
-                 VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT | VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT,
-                 VK_IMAGE_ASPECT_DEPTH_BIT);
+    vku_gpu_image(&g, img, VK_FORMAT_D32_SFLOAT, w, h,
+                  VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT | VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT,
+                  VK_IMAGE_ASPECT_DEPTH_BIT);
 }
 
 static void targets_create(Targets *t, const Scene *s)
@@ -483,26 +240,26 @@ static void targets_create(Targets *t, const Scene *s)
     t->w = s->w;
     t->h = s->h;
     depth_create(&t->depth, t->w, t->h);
-    image_create(&t->normal, NORMAL_FORMAT, t->w, t->h, VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT,
-                 VK_IMAGE_ASPECT_COLOR_BIT);
-    image_create(&t->out, OUTPUT_FORMAT, t->w, t->h,
-                 VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT,
-                 VK_IMAGE_ASPECT_COLOR_BIT);
-    buffer_create(&t->depth_upload, texels * 4, VK_BUFFER_USAGE_TRANSFER_SRC_BIT);
-    buffer_create(&t->normal_upload, texels * 16, VK_BUFFER_USAGE_TRANSFER_SRC_BIT);
-    buffer_create(&t->readback, texels * 4, VK_BUFFER_USAGE_TRANSFER_DST_BIT);
+    vku_gpu_image(&g, &t->normal, NORMAL_FORMAT, t->w, t->h, VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT,
+                  VK_IMAGE_ASPECT_COLOR_BIT);
+    vku_gpu_image(&g, &t->out, OUTPUT_FORMAT, t->w, t->h,
+                  VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT,
+                  VK_IMAGE_ASPECT_COLOR_BIT);
+    vku_gpu_buffer(&g, &t->depth_upload, texels * 4, VK_BUFFER_USAGE_TRANSFER_SRC_BIT);
+    vku_gpu_buffer(&g, &t->normal_upload, texels * 16, VK_BUFFER_USAGE_TRANSFER_SRC_BIT);
+    vku_gpu_buffer(&g, &t->readback, texels * 4, VK_BUFFER_USAGE_TRANSFER_DST_BIT);
     memcpy(t->depth_upload.mapped, s->depth, texels * 4);
     memcpy(t->normal_upload.mapped, s->normals, texels * 16);
 }
 
 static void targets_destroy(Targets *t)
 {
-    image_destroy(&t->depth);
-    image_destroy(&t->normal);
-    image_destroy(&t->out);
-    buffer_destroy(&t->depth_upload);
-    buffer_destroy(&t->normal_upload);
-    buffer_destroy(&t->readback);
+    vku_image_destroy(g.device, &t->depth);
+    vku_image_destroy(g.device, &t->normal);
+    vku_image_destroy(g.device, &t->out);
+    vku_buffer_destroy(g.device, &t->depth_upload);
+    vku_buffer_destroy(g.device, &t->normal_upload);
+    vku_buffer_destroy(g.device, &t->readback);
 }
 
 /* ---- One engine frame ------------------------------------------------------------------------ */
@@ -536,21 +293,21 @@ static AO_RETURN_CODE engine_frame(AO_DESC *desc, const Targets *t, const FrameO
     begin_cmd();
 
     /* Depth: last frame's compute reads are done (fence); discard and upload. */
-    image_barrier(t->depth.image, VK_IMAGE_ASPECT_DEPTH_BIT, VK_IMAGE_LAYOUT_UNDEFINED,
-                  VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 0, VK_ACCESS_TRANSFER_WRITE_BIT,
-                  VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT);
-    copy_buffer_to_image(t->depth_upload.buffer, t->depth.image, VK_IMAGE_ASPECT_DEPTH_BIT, t->w, t->h);
-    image_barrier(t->depth.image, VK_IMAGE_ASPECT_DEPTH_BIT, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, depth_layout,
-                  VK_ACCESS_TRANSFER_WRITE_BIT, VK_ACCESS_SHADER_READ_BIT,
-                  VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT);
+    vku_image_barrier(g.cmd, t->depth.image, VK_IMAGE_ASPECT_DEPTH_BIT, VK_IMAGE_LAYOUT_UNDEFINED,
+                      VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 0, VK_ACCESS_TRANSFER_WRITE_BIT,
+                      VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT);
+    vku_copy_to_image(g.cmd, t->depth_upload.buffer, 0, t->depth.image, VK_IMAGE_ASPECT_DEPTH_BIT, t->w, t->h);
+    vku_image_barrier(g.cmd, t->depth.image, VK_IMAGE_ASPECT_DEPTH_BIT, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, depth_layout,
+                      VK_ACCESS_TRANSFER_WRITE_BIT, VK_ACCESS_SHADER_READ_BIT,
+                      VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT);
 
     if (o->normals) {
-        image_barrier(t->normal.image, color, VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 0,
-                      VK_ACCESS_TRANSFER_WRITE_BIT, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT);
-        copy_buffer_to_image(t->normal_upload.buffer, t->normal.image, color, t->w, t->h);
-        image_barrier(t->normal.image, color, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL,
-                      VK_ACCESS_TRANSFER_WRITE_BIT, VK_ACCESS_SHADER_READ_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT,
-                      VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT);
+        vku_image_barrier(g.cmd, t->normal.image, color, VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 0,
+                          VK_ACCESS_TRANSFER_WRITE_BIT, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT);
+        vku_copy_to_image(g.cmd, t->normal_upload.buffer, 0, t->normal.image, color, t->w, t->h);
+        vku_image_barrier(g.cmd, t->normal.image, color, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL,
+                          VK_ACCESS_TRANSFER_WRITE_BIT, VK_ACCESS_SHADER_READ_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT,
+                          VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT);
     }
 
     /* Output: last frame's copy out is done (fence). */
@@ -565,15 +322,15 @@ static AO_RETURN_CODE engine_frame(AO_DESC *desc, const Targets *t, const FrameO
         value.float32[1] = CLEAR_RGBA[1] / 255.0f;
         value.float32[2] = CLEAR_RGBA[2] / 255.0f;
         value.float32[3] = CLEAR_RGBA[3] / 255.0f;
-        image_barrier(t->out.image, color, VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 0,
-                      VK_ACCESS_TRANSFER_WRITE_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT);
+        vku_image_barrier(g.cmd, t->out.image, color, VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 0,
+                          VK_ACCESS_TRANSFER_WRITE_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT);
         vkCmdClearColorImage(g.cmd, t->out.image, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, &value, 1, &range);
         if (!o->library_transitions)
-            image_barrier(t->out.image, color, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, out_layout, VK_ACCESS_TRANSFER_WRITE_BIT,
-                          attachment_rw, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT);
+            vku_image_barrier(g.cmd, t->out.image, color, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, out_layout, VK_ACCESS_TRANSFER_WRITE_BIT,
+                              attachment_rw, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT);
     } else if (!o->library_transitions) {
-        image_barrier(t->out.image, color, VK_IMAGE_LAYOUT_UNDEFINED, out_layout, 0, attachment_rw,
-                      VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT);
+        vku_image_barrier(g.cmd, t->out.image, color, VK_IMAGE_LAYOUT_UNDEFINED, out_layout, 0, attachment_rw,
+                          VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT);
     }
 
     desc->m_pDeviceContext = g.cmd;
@@ -594,36 +351,19 @@ static AO_RETURN_CODE engine_frame(AO_DESC *desc, const Targets *t, const FrameO
     code = AO_Render(desc);
     if (code == AO_RETURN_CODE_SUCCESS && o->twice && !o->library_transitions) {
         /* A second view of the same frame: the engine orders the two output passes. */
-        image_barrier(t->out.image, color, out_layout, out_layout, VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT, attachment_rw,
-                      VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT, VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT);
+        vku_image_barrier(g.cmd, t->out.image, color, out_layout, out_layout, VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT, attachment_rw,
+                          VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT, VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT);
         code = AO_Render(desc);
     }
 
     if (code == AO_RETURN_CODE_SUCCESS) {
-        VkBufferImageCopy region;
-        VkBufferMemoryBarrier to_host;
         if (!o->library_transitions)
-            image_barrier(t->out.image, color, out_layout, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL,
-                          VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT, VK_ACCESS_TRANSFER_READ_BIT,
-                          VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT);
+            vku_image_barrier(g.cmd, t->out.image, color, out_layout, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL,
+                              VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT, VK_ACCESS_TRANSFER_READ_BIT,
+                              VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT);
         /* With library_transitions the library's closing barrier made it TRANSFER_SRC_OPTIMAL. */
-        memset(&region, 0, sizeof region);
-        region.imageSubresource.aspectMask = color;
-        region.imageSubresource.layerCount = 1;
-        region.imageExtent.width = t->w;
-        region.imageExtent.height = t->h;
-        region.imageExtent.depth = 1;
-        vkCmdCopyImageToBuffer(g.cmd, t->out.image, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, t->readback.buffer, 1, &region);
-        memset(&to_host, 0, sizeof to_host);
-        to_host.sType = VK_STRUCTURE_TYPE_BUFFER_MEMORY_BARRIER;
-        to_host.srcAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT;
-        to_host.dstAccessMask = VK_ACCESS_HOST_READ_BIT;
-        to_host.srcQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
-        to_host.dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
-        to_host.buffer = t->readback.buffer;
-        to_host.size = VK_WHOLE_SIZE;
-        vkCmdPipelineBarrier(g.cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_HOST_BIT, 0, 0, NULL, 1, &to_host, 0,
-                             NULL);
+        vku_copy_from_image(g.cmd, t->out.image, color, t->w, t->h, t->readback.buffer);
+        vku_host_read_barrier(g.cmd, t->readback.buffer);
     }
     submit_and_wait();
     if (code == AO_RETURN_CODE_SUCCESS) memcpy(rgba, t->readback.mapped, (size_t)t->w * t->h * 4);
@@ -675,6 +415,7 @@ static void capture_test(const char *size, AO_DESC *d, const Targets *t, const S
 {
     char root[128], dir[192], name[256];
     size_t i, n = (size_t)s->w * s->h, bad_ao = 0, bad_depth = 0;
+    int have;
     uint8_t *rgba = calloc(n, 4), *second = calloc(n, 4);
     float *ao = calloc(n, sizeof *ao), *depth = calloc(n, sizeof *depth);
     if (!rgba || !second || !ao || !depth) fatal("capture allocation", VK_ERROR_OUT_OF_HOST_MEMORY);
@@ -688,16 +429,15 @@ static void capture_test(const char *size, AO_DESC *d, const Targets *t, const S
         snprintf(name, sizeof name, "%s the next AO_Render writes the capture", size);
         vku_expect_code(name, engine_frame(d, t, o, second), AO_RETURN_CODE_SUCCESS);
         snprintf(name, sizeof name, "%s capture files (ao.f32, depth.f32) of the right size", size);
-        if (read_floats(dir, "ao.f32", ao, n) && read_floats(dir, "depth.f32", depth, n)) {
-            vku_report(1, name, "%s", "");
+        have = read_floats(dir, "ao.f32", ao, n) && read_floats(dir, "depth.f32", depth, n);
+        vku_report(have, name, "missing or short in %s", dir);
+        if (have) {
             for (i = 0; i < n; i++) {
                 if (!(fabs(ao[i] * 255.0 - rgba[i * 4]) <= 0.5 + 1e-3)) bad_ao++;
                 if (memcmp(&depth[i], &s->depth[i], sizeof depth[i]) != 0) bad_depth++;
             }
             snprintf(name, sizeof name, "%s captured AO is the frame's output, captured depth the engine's", size);
             vku_report(bad_ao == 0 && bad_depth == 0, name, "%zu AO and %zu depth texels differ", bad_ao, bad_depth);
-        } else {
-            vku_report(0, name, "missing or short in %s", dir);
         }
     }
     d->m_EnableCapture = false;
@@ -744,6 +484,20 @@ static void compare_rgba(const char *name, const uint8_t *a, const uint8_t *b, u
 
 /* Chebyshev distance (px) that must separate a "plain wall" pixel from any other surface and the border. */
 #define CLEAR_MARGIN 16
+
+/* One more engine frame, which must succeed and give `want` byte for byte: the names are the
+   two checks' after the size. */
+static void frame_matches(const char *size, const char *render, const char *same, AO_DESC *d, const Targets *t,
+                          const FrameOptions *o, uint8_t *scratch, const uint8_t *want)
+{
+    char name[300];
+    memset(scratch, 0, (size_t)t->w * t->h * 4);
+    snprintf(name, sizeof name, "%s %s", size, render);
+    if (vku_expect_code(name, engine_frame(d, t, o, scratch), AO_RETURN_CODE_SUCCESS)) {
+        snprintf(name, sizeof name, "%s %s", size, same);
+        compare_rgba(name, scratch, want, t->w, t->h);
+    }
+}
 
 static void closed_form_checks(const char *size, const Scene *s, const uint8_t *rgba)
 {
@@ -1127,8 +881,8 @@ static void timings_of_multi_layer_frame(const char *what, const AO_DESC *d)
     code = AO_GetTimings(d, &t);
     snprintf(name, sizeof name, "%s: AO_GetTimings", what);
     if (code == AO_RETURN_CODE_UNSUPPORTED_DEVICE) {
-        vku_report(1, name, "n/a");
-        printf("# %s: the queue has no timestamps\n", what);
+        /* Nothing of the timings to check: not counted. */
+        printf("# %s: skipped, the queue has no timestamps\n", name);
         return;
     }
     if (!vku_expect_code(name, code, AO_RETURN_CODE_SUCCESS)) return;
@@ -1476,8 +1230,7 @@ int main(void)
 
     api_without_device();
 
-    create_instance();
-    create_device();
+    create_gpu();
 
     /* An engine device without its instance. */
     memset(&bad, 0, sizeof bad);
@@ -1498,7 +1251,7 @@ int main(void)
     engine.m_RtvOutputFormat = OUTPUT_FORMAT;
     engine_ok = vku_expect_code("engine AO_Initialize", AO_Initialize(&engine), AO_RETURN_CODE_SUCCESS);
     if (!engine_ok) {
-        destroy_gpu();
+        vku_gpu_destroy(&g);
         vku_summary();
         return 1;
     }
@@ -1600,11 +1353,9 @@ int main(void)
             snprintf(name, sizeof name, "%s AO_Resize with m_SrvSize.y 0 after a good Resize is INVALID_ARGUMENT", size);
             vku_expect_code(name, AO_Resize(&engine), AO_RETURN_CODE_INVALID_ARGUMENT);
             engine.m_SrvSize.y = h;
-            snprintf(name, sizeof name, "%s Render after a failed Resize (context kept)", size);
-            if (vku_expect_code(name, engine_frame(&engine, &targets, &opt, other), AO_RETURN_CODE_SUCCESS)) {
-                snprintf(name, sizeof name, "%s second frame == first frame", size);
-                compare_rgba(name, other, full, w, h);
-            }
+            frame_matches(size, "Render after a failed Resize (context kept)",
+                          "second frame == first frame",
+                          &engine, &targets, &opt, other, full);
             /* Resize refusals keep the context too. */
             engine.m_RtvOutputFormat = VK_FORMAT_R8G8_UNORM;
             snprintf(name, sizeof name, "%s AO_Resize with m_RtvOutputFormat R8G8_UNORM is UNSUPPORTED_FORMAT", size);
@@ -1620,63 +1371,45 @@ int main(void)
             engine.m_Camera = scene.camera;
             /* Mask 0 means all four channels: the same output as 8|4|2|1, no Resize needed. */
             engine.m_OutputChannelsFlag = 0;
-            memset(other, 0, texels * 4);
-            snprintf(name, sizeof name, "%s AO_Render with m_OutputChannelsFlag 0 after failed Resizes, no Resize", size);
-            if (vku_expect_code(name, engine_frame(&engine, &targets, &opt, other), AO_RETURN_CODE_SUCCESS)) {
-                snprintf(name, sizeof name, "%s mask 0 == mask 8|4|2|1", size);
-                compare_rgba(name, other, full, w, h);
-            }
+            frame_matches(size, "AO_Render with m_OutputChannelsFlag 0 after failed Resizes, no Resize",
+                          "mask 0 == mask 8|4|2|1",
+                          &engine, &targets, &opt, other, full);
             engine.m_OutputChannelsFlag = 8 | 4 | 2 | 1;
             /* The other depth layouts the header lists (DEPTH_READ_ONLY_OPTIMAL would need the
                separateDepthStencilLayouts feature). */
             opt.depth_layout = VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL;
-            memset(other, 0, texels * 4);
-            snprintf(name, sizeof name, "%s AO_Render with depth in SHADER_READ_ONLY_OPTIMAL", size);
-            if (vku_expect_code(name, engine_frame(&engine, &targets, &opt, other), AO_RETURN_CODE_SUCCESS)) {
-                snprintf(name, sizeof name, "%s depth in SHADER_READ_ONLY_OPTIMAL == DEPTH_STENCIL_READ_ONLY_OPTIMAL", size);
-                compare_rgba(name, other, full, w, h);
-            }
+            frame_matches(size, "AO_Render with depth in SHADER_READ_ONLY_OPTIMAL",
+                          "depth in SHADER_READ_ONLY_OPTIMAL == DEPTH_STENCIL_READ_ONLY_OPTIMAL",
+                          &engine, &targets, &opt, other, full);
             opt.depth_layout = VK_IMAGE_LAYOUT_GENERAL;
-            memset(other, 0, texels * 4);
-            snprintf(name, sizeof name, "%s AO_Render with depth in GENERAL", size);
-            if (vku_expect_code(name, engine_frame(&engine, &targets, &opt, other), AO_RETURN_CODE_SUCCESS)) {
-                snprintf(name, sizeof name, "%s depth in GENERAL == DEPTH_STENCIL_READ_ONLY_OPTIMAL", size);
-                compare_rgba(name, other, full, w, h);
-            }
+            frame_matches(size, "AO_Render with depth in GENERAL",
+                          "depth in GENERAL == DEPTH_STENCIL_READ_ONLY_OPTIMAL",
+                          &engine, &targets, &opt, other, full);
             opt.depth_layout = 0;
             /* The output in GENERAL, the other attachment layout an engine may keep it in. */
             opt.out_layout = VK_IMAGE_LAYOUT_GENERAL;
-            memset(other, 0, texels * 4);
-            snprintf(name, sizeof name, "%s AO_Render with the output in GENERAL", size);
-            if (vku_expect_code(name, engine_frame(&engine, &targets, &opt, other), AO_RETURN_CODE_SUCCESS)) {
-                snprintf(name, sizeof name, "%s output in GENERAL == COLOR_ATTACHMENT_OPTIMAL", size);
-                compare_rgba(name, other, full, w, h);
-            }
+            frame_matches(size, "AO_Render with the output in GENERAL",
+                          "output in GENERAL == COLOR_ATTACHMENT_OPTIMAL",
+                          &engine, &targets, &opt, other, full);
             opt.out_layout = 0;
             /* Two AO_Render calls in one command buffer (two views of a frame). */
             opt.twice = 1;
-            memset(other, 0, texels * 4);
-            snprintf(name, sizeof name, "%s two AO_Render calls in one command buffer", size);
-            if (vku_expect_code(name, engine_frame(&engine, &targets, &opt, other), AO_RETURN_CODE_SUCCESS)) {
-                snprintf(name, sizeof name, "%s two calls in one command buffer == one", size);
-                compare_rgba(name, other, full, w, h);
-            }
+            frame_matches(size, "two AO_Render calls in one command buffer",
+                          "two calls in one command buffer == one",
+                          &engine, &targets, &opt, other, full);
             opt.twice = 0;
             /* The engine re-creates its depth buffer at the same size and, as the README asks
                after re-creating views, calls AO_Resize (the library caches descriptor sets per
                view handle, and a new view may get the old handle back: without the validation
                layer's handle wrapping it does on lavapipe, see AO_HARNESS_NO_VALIDATION). */
             vkDeviceWaitIdle(g.device);
-            image_destroy(&targets.depth);
+            vku_image_destroy(g.device, &targets.depth);
             depth_create(&targets.depth, w, h);
             snprintf(name, sizeof name, "%s AO_Resize after re-creating the depth view (same size)", size);
             vku_expect_code(name, AO_Resize(&engine), AO_RETURN_CODE_SUCCESS);
-            memset(other, 0, texels * 4);
-            snprintf(name, sizeof name, "%s AO_Render with the re-created depth view", size);
-            if (vku_expect_code(name, engine_frame(&engine, &targets, &opt, other), AO_RETURN_CODE_SUCCESS)) {
-                snprintf(name, sizeof name, "%s re-created depth view == first frame", size);
-                compare_rgba(name, other, full, w, h);
-            }
+            frame_matches(size, "AO_Render with the re-created depth view",
+                          "re-created depth view == first frame",
+                          &engine, &targets, &opt, other, full);
             bad_render_inputs(&engine, &targets);
             host_memory_bad_inputs(&engine, &scene, host);
         }
@@ -1701,20 +1434,14 @@ int main(void)
         memset(&opt, 0, sizeof opt);
         opt.library_transitions = 1;
         opt.before = VK_IMAGE_LAYOUT_UNDEFINED;
-        memset(other, 0, texels * 4);
-        snprintf(name, sizeof name, "%s AO_Render with m_pRtvOutputImage, UNDEFINED -> TRANSFER_SRC", size);
-        if (vku_expect_code(name, engine_frame(&engine, &targets, &opt, other), AO_RETURN_CODE_SUCCESS)) {
-            snprintf(name, sizeof name, "%s m_pRtvOutputImage (from UNDEFINED) == engine barriers", size);
-            compare_rgba(name, other, full, w, h);
-        }
+        frame_matches(size, "AO_Render with m_pRtvOutputImage, UNDEFINED -> TRANSFER_SRC",
+                      "m_pRtvOutputImage (from UNDEFINED) == engine barriers",
+                      &engine, &targets, &opt, other, full);
         opt.clear = 1;
         opt.before = VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL;
-        memset(other, 0, texels * 4);
-        snprintf(name, sizeof name, "%s AO_Render with m_pRtvOutputImage, cleared TRANSFER_DST -> TRANSFER_SRC", size);
-        if (vku_expect_code(name, engine_frame(&engine, &targets, &opt, other), AO_RETURN_CODE_SUCCESS)) {
-            snprintf(name, sizeof name, "%s m_pRtvOutputImage (from TRANSFER_DST) == engine barriers", size);
-            compare_rgba(name, other, full, w, h);
-        }
+        frame_matches(size, "AO_Render with m_pRtvOutputImage, cleared TRANSFER_DST -> TRANSFER_SRC",
+                      "m_pRtvOutputImage (from TRANSFER_DST) == engine barriers",
+                      &engine, &targets, &opt, other, full);
 
         /* (g) the normal option through the engine path. */
         engine.m_NormalOption = AO_NORMAL_OPTION_READ_FROM_NORMAL_SRV;
@@ -1776,7 +1503,7 @@ int main(void)
         memset(&timings, 0, sizeof timings);
         code = AO_GetTimings(&engine, &timings);
         if (code == AO_RETURN_CODE_UNSUPPORTED_DEVICE) {
-            vku_report(1, "AO_GetTimings (the queue has no timestamps: UNSUPPORTED_DEVICE)", "n/a");
+            printf("# AO_GetTimings after a waited frame: skipped, the queue has no timestamps (UNSUPPORTED_DEVICE)\n");
         } else if (vku_expect_code("AO_GetTimings after a waited frame", code, AO_RETURN_CODE_SUCCESS)) {
             const AO_TIMINGS *t = &timings;
             double sum = (double)t->m_PreprocessMs + t->m_AoPassMs + t->m_UpsampleMs + t->m_BlurMs + t->m_CombineMs +
@@ -1848,7 +1575,7 @@ int main(void)
 
     /* The harness's own objects; the validation layer reports leaks of the library's objects
        on this device at vkDestroyDevice, so the final check comes after it. */
-    destroy_gpu();
+    vku_gpu_destroy(&g);
     vku_report(vku_validation_messages == 0, "zero validation messages", "%u message(s) (printed above)", vku_validation_messages);
 
     vku_summary();
