@@ -642,11 +642,7 @@ static void api_without_device(void)
 
 static void fill_engine_handles(AO_DESC *d)
 {
-    d->m_pInstance = g.instance;
-    d->m_pPhysicalDevice = g.physical;
-    d->m_pDevice = g.device;
-    d->m_pQueue = g.queue;
-    d->m_QueueFamilyIndex = g.family;
+    vku_desc_set_device(d, &g);
     d->m_EnableVerboseLogging = vku_env_flag("AO_HARNESS_VERBOSE");
 }
 
@@ -937,6 +933,29 @@ static void multi_layer_tests(const char *size, AO_DESC *d, const Scene *s, cons
     free(host);
 }
 
+/* RANDOM_CB, then RANDOM_SRV on the first `layers` layers (each against the host path where
+   its `host` is given): the two read the same pattern, so the images are equal. Whether the
+   RANDOM_CB frame (in `cb`) rendered. */
+static int random_cb_equals_srv(const char *size, const char *label, const char *where, unsigned layers, AO_DESC *d,
+                                const Scene *s, const Targets *t, uint8_t *cb, uint8_t *srv, float *host_cb,
+                                float *host_srv)
+{
+    char what[200], name[400];
+    unsigned i;
+    int ok_cb, ok_srv;
+    for (i = 0; i < layers; i++) d->m_TapType[i] = AO_TAP_TYPE_RANDOM_CB;
+    snprintf(what, sizeof what, "%s %s RANDOM_CB taps%s", size, label, where);
+    ok_cb = resize_and_render(what, d, s, t, 0, cb, host_cb);
+    for (i = 0; i < layers; i++) d->m_TapType[i] = AO_TAP_TYPE_RANDOM_SRV;
+    snprintf(what, sizeof what, "%s %s RANDOM_SRV taps%s", size, label, where);
+    ok_srv = resize_and_render(what, d, s, t, 0, srv, host_srv);
+    if (ok_cb && ok_srv) {
+        snprintf(name, sizeof name, "%s %s RANDOM_CB == RANDOM_SRV", size, label);
+        compare_rgba(name, cb, srv, s->w, s->h);
+    }
+    return ok_cb;
+}
+
 /* Test 2: RANDOM_CB and RANDOM_SRV read the same pattern; both differ from FIXED. */
 static void random_tap_tests(const char *size, AO_DESC *d, const Scene *s, const Targets *t)
 {
@@ -944,23 +963,14 @@ static void random_tap_tests(const char *size, AO_DESC *d, const Scene *s, const
     uint8_t *fixed = calloc(texels, 4), *cb = calloc(texels, 4), *srv = calloc(texels, 4);
     float *host = calloc(texels, sizeof *host);
     char what[200], name[400];
-    int ok_fixed, ok_cb, ok_srv;
+    int ok_fixed, ok_cb;
     if (!fixed || !cb || !srv || !host) fatal("random-tap allocation", VK_ERROR_OUT_OF_HOST_MEMORY);
     set_normals(d, t, 0);
 
     layers_single(d, AO_BILATERAL_BLUR_RADIUS_NONE);
     snprintf(what, sizeof what, "%s layer 0 FIXED taps", size);
     ok_fixed = resize_and_render(what, d, s, t, 0, fixed, NULL);
-    d->m_TapType[0] = AO_TAP_TYPE_RANDOM_CB;
-    snprintf(what, sizeof what, "%s layer 0 RANDOM_CB taps", size);
-    ok_cb = resize_and_render(what, d, s, t, 0, cb, host);
-    d->m_TapType[0] = AO_TAP_TYPE_RANDOM_SRV;
-    snprintf(what, sizeof what, "%s layer 0 RANDOM_SRV taps", size);
-    ok_srv = resize_and_render(what, d, s, t, 0, srv, host);
-    if (ok_cb && ok_srv) {
-        snprintf(name, sizeof name, "%s layer 0 RANDOM_CB == RANDOM_SRV", size);
-        compare_rgba(name, cb, srv, s->w, s->h);
-    }
+    ok_cb = random_cb_equals_srv(size, "layer 0", "", 1, d, s, t, cb, srv, host, host);
     if (ok_fixed && ok_cb) {
         size_t k = count_differing(cb, fixed, s->w, s->h);
         snprintf(name, sizeof name, "%s layer 0 random taps differ from FIXED somewhere", size);
@@ -970,16 +980,7 @@ static void random_tap_tests(const char *size, AO_DESC *d, const Scene *s, const
 
     /* The de-interleaved layer's random kernel (v2.0 with random taps on both layers). */
     layers_v2(d, AO_BILATERAL_BLUR_RADIUS_NONE, AO_BILATERAL_BLUR_RADIUS_NONE);
-    d->m_TapType[0] = d->m_TapType[1] = AO_TAP_TYPE_RANDOM_CB;
-    snprintf(what, sizeof what, "%s v2.0 RANDOM_CB taps on both layers", size);
-    ok_cb = resize_and_render(what, d, s, t, 0, cb, host);
-    d->m_TapType[0] = d->m_TapType[1] = AO_TAP_TYPE_RANDOM_SRV;
-    snprintf(what, sizeof what, "%s v2.0 RANDOM_SRV taps on both layers", size);
-    ok_srv = resize_and_render(what, d, s, t, 0, srv, NULL);
-    if (ok_cb && ok_srv) {
-        snprintf(name, sizeof name, "%s v2.0 RANDOM_CB == RANDOM_SRV", size);
-        compare_rgba(name, cb, srv, s->w, s->h);
-    }
+    random_cb_equals_srv(size, "v2.0", " on both layers", 2, d, s, t, cb, srv, host, NULL);
     layers_single(d, AO_BILATERAL_BLUR_RADIUS_NONE);
     free(fixed);
     free(cb);

@@ -44,9 +44,10 @@ VkDebugUtilsMessengerCreateInfoEXT vku_messenger_info(void)
     return info;
 }
 
-/* One result line; the caller holds the lock. */
+/* One result line, under the lock. */
 static void result_line(int ok, int counted, const char *name, const char *fmt, va_list ap)
 {
+    g_lock();
     if (ok) {
         if (counted) {
             printf("ok   %s\n", name);
@@ -61,15 +62,14 @@ static void result_line(int ok, int counted, const char *name, const char *fmt, 
         vku_failed++;
     }
     fflush(stdout);
+    g_unlock();
 }
 
 void vku_report(int ok, const char *name, const char *fmt, ...)
 {
     va_list ap;
     va_start(ap, fmt);
-    g_lock();
     result_line(ok, 1, name, fmt, ap);
-    g_unlock();
     va_end(ap);
 }
 
@@ -77,9 +77,7 @@ void vku_setup_check(int ok, const char *name, const char *fmt, ...)
 {
     va_list ap;
     va_start(ap, fmt);
-    g_lock();
     result_line(ok, 0, name, fmt, ap);
-    g_unlock();
     va_end(ap);
 }
 
@@ -433,6 +431,15 @@ void vku_gpu_buffer(const VkuGpu *g, Buffer *b, VkDeviceSize size, VkBufferUsage
 {
     VkResult r = vku_buffer_create(g->device, &g->memory, b, size, usage);
     if (r != VK_SUCCESS) vku_fatal(g->program, "vku_buffer_create", r);
+}
+
+void vku_desc_set_device(AO_DESC *d, const VkuGpu *g)
+{
+    d->m_pInstance = g->instance;
+    d->m_pPhysicalDevice = g->physical;
+    d->m_pDevice = g->device;
+    d->m_pQueue = g->queue;
+    d->m_QueueFamilyIndex = g->family;
 }
 
 VkResult vku_command_pool(VkDevice device, uint32_t family, VkCommandPool *pool)

@@ -102,6 +102,9 @@ void vku_gpu_image(const VkuGpu *g, Image *img, VkFormat format, uint32_t w, uin
                    VkImageAspectFlags aspect);
 void vku_gpu_buffer(const VkuGpu *g, Buffer *b, VkDeviceSize size, VkBufferUsageFlags usage);
 
+/* Points a desc at the program's device: the engine path (m_pDevice set). */
+void vku_desc_set_device(AO_DESC *d, const VkuGpu *g);
+
 VkResult vku_command_pool(VkDevice device, uint32_t family, VkCommandPool *pool);
 VkResult vku_command_buffer(VkDevice device, VkCommandPool pool, VkCommandBuffer *cmd);
 VkResult vku_fence(VkDevice device, VkFence *fence);
