@@ -27,8 +27,12 @@
  * last frame's colour and AO are written as PNG files (this file's own stored-deflate encoder,
  * checked by decoding them again) into the program's folder (ctest/build/).
  *
- * Output: one line per check (`ok   <name>` or `FAIL <name>: <detail>`), then one closing line
- * `N passed, N failed`; the exit status is non-zero on any failure.
+ * Output: one line per check of the library (`ok   <name>` or `FAIL <name>: <detail>`), then one
+ * closing line `N passed, N failed` that counts those; the exit status is non-zero on any
+ * failure. The checks of the engine itself (the validation layer and its synchronization
+ * validation are there, the PNG encoder, every read-back frame was compared, every retired
+ * target destroyed) print `# setup ok: <name>` and are not counted; one that fails prints
+ * `FAIL setup <name>: ...` and counts as a failure.
  *
  * Environment: AO_ENGINE_TIMEOUT (seconds before the watchdog ends the run; 0 = none; default
  * 120), AO_ENGINE_SHADERS (the folder of the .spv files; default: ../shaders next to the
@@ -277,184 +281,23 @@ static const char *png_verify(const char *path, const uint8_t *pixels, uint32_t 
     return err;
 }
 
-static void png_self_test(void)
+/* The encoder is the test's own: its check is set-up, not a check of the library. */
+static void png_check(void)
 {
     static const char digits[] = "123456789";
     static const char wiki[] = "Wikipedia";
     uint32_t c = crc32_update(0, (const uint8_t *)digits, 9), a = adler32((const uint8_t *)wiki, 9);
     uint32_t iend = crc32_update(0, (const uint8_t *)"IEND", 4);
-    vku_report(c == 0xCBF43926u && a == 0x11E60398u && iend == 0xAE426082u,
-           "PNG encoder: CRC-32 and Adler-32 give the published check values",
-           "crc32(\"123456789\") %08x (want cbf43926), adler32(\"Wikipedia\") %08x (want 11e60398), crc32(\"IEND\") %08x",
-           (unsigned)c, (unsigned)a, (unsigned)iend);
+    vku_setup_check(c == 0xCBF43926u && a == 0x11E60398u && iend == 0xAE426082u,
+                    "PNG encoder: CRC-32 and Adler-32 give the published check values",
+                    "crc32(\"123456789\") %08x (want cbf43926), adler32(\"Wikipedia\") %08x (want 11e60398), "
+                    "crc32(\"IEND\") %08x",
+                    (unsigned)c, (unsigned)a, (unsigned)iend);
 }
 
 /* ---- The engine's Vulkan objects ----------------------------------------------------------- */
 
-typedef struct {
-    VkInstance instance;
-    VkDebugUtilsMessengerEXT messenger;
-    int validation;
-    VkPhysicalDevice physical;
-    VkPhysicalDeviceMemoryProperties memory;
-    VkDevice device;
-    uint32_t family;
-    VkQueue queue;
-    VkCommandPool pool;
-} Gpu;
-
-static Gpu g;
-
-
-static void create_instance(void)
-{
-    static const char *layers[] = {"VK_LAYER_KHRONOS_validation"};
-    static const char *extensions[] = {VK_EXT_DEBUG_UTILS_EXTENSION_NAME, VK_EXT_VALIDATION_FEATURES_EXTENSION_NAME};
-    static const VkValidationFeatureEnableEXT enables[] = {VK_VALIDATION_FEATURE_ENABLE_SYNCHRONIZATION_VALIDATION_EXT};
-    VkApplicationInfo app;
-    VkInstanceCreateInfo info;
-    VkDebugUtilsMessengerCreateInfoEXT dbg = vku_messenger_info();
-    VkValidationFeaturesEXT features;
-    PFN_vkCreateDebugUtilsMessengerEXT create;
-    int sync;
-
-    g.validation = vku_has_layer(layers[0]);
-    vku_report(g.validation, "VK_LAYER_KHRONOS_validation is installed", "the layer is missing");
-    sync = g.validation && vku_has_layer_extension(layers[0], VK_EXT_VALIDATION_FEATURES_EXTENSION_NAME);
-    vku_report(sync, "synchronization validation is available", "the layer lacks VK_EXT_validation_features");
-
-    memset(&app, 0, sizeof app);
-    app.sType = VK_STRUCTURE_TYPE_APPLICATION_INFO;
-    app.pApplicationName = "amd_ao ctest engine";
-    app.pEngineName = "amd_ao ctest engine";
-    app.apiVersion = VK_API_VERSION_1_3;
-
-    memset(&info, 0, sizeof info);
-    info.sType = VK_STRUCTURE_TYPE_INSTANCE_CREATE_INFO;
-    info.pApplicationInfo = &app;
-    info.enabledExtensionCount = sync ? 2 : 1;
-    info.ppEnabledExtensionNames = extensions;
-    if (g.validation) {
-        info.enabledLayerCount = 1;
-        info.ppEnabledLayerNames = layers;
-    }
-    /* The messenger info in the chain also covers vkCreateInstance and vkDestroyInstance. */
-    info.pNext = &dbg;
-    if (sync) {
-        memset(&features, 0, sizeof features);
-        features.sType = VK_STRUCTURE_TYPE_VALIDATION_FEATURES_EXT;
-        features.enabledValidationFeatureCount = 1;
-        features.pEnabledValidationFeatures = enables;
-        features.pNext = &dbg;
-        info.pNext = &features;
-    }
-    VK_OK(vkCreateInstance(&info, NULL, &g.instance));
-    create = (PFN_vkCreateDebugUtilsMessengerEXT)vkGetInstanceProcAddr(g.instance, "vkCreateDebugUtilsMessengerEXT");
-    if (!create) fatal("vkGetInstanceProcAddr(vkCreateDebugUtilsMessengerEXT)", VK_ERROR_EXTENSION_NOT_PRESENT);
-    VK_OK(create(g.instance, &dbg, NULL, &g.messenger));
-}
-
-static void create_device(void)
-{
-    uint32_t n = 0, i;
-    VkPhysicalDevice *list;
-    VkPhysicalDeviceVulkan13Features f13, s13;
-    VkPhysicalDeviceFeatures2 f2, s2;
-    VkDeviceQueueCreateInfo queue;
-    VkDeviceCreateInfo info;
-    VkCommandPoolCreateInfo pool;
-    float priority = 1.0f;
-    char name[VK_MAX_PHYSICAL_DEVICE_NAME_SIZE] = "";
-
-    VK_OK(vkEnumeratePhysicalDevices(g.instance, &n, NULL));
-    if (n == 0) fatal("vkEnumeratePhysicalDevices (no device)", VK_ERROR_INITIALIZATION_FAILED);
-    list = xcalloc(n, sizeof *list);
-    VK_OK(vkEnumeratePhysicalDevices(g.instance, &n, list));
-    for (i = 0; i < n && g.physical == VK_NULL_HANDLE; i++) {
-        VkPhysicalDeviceProperties props;
-        uint32_t nf = 0, f;
-        VkQueueFamilyProperties *families;
-        vkGetPhysicalDeviceProperties(list[i], &props);
-        if (props.apiVersion < VK_API_VERSION_1_3) continue;
-        vkGetPhysicalDeviceQueueFamilyProperties(list[i], &nf, NULL);
-        families = xcalloc(nf, sizeof *families);
-        vkGetPhysicalDeviceQueueFamilyProperties(list[i], &nf, families);
-        for (f = 0; f < nf; f++) {
-            VkQueueFlags want = VK_QUEUE_GRAPHICS_BIT | VK_QUEUE_COMPUTE_BIT;
-            if ((families[f].queueFlags & want) == want) {
-                g.physical = list[i];
-                g.family = f;
-                memcpy(name, props.deviceName, sizeof name);
-                break;
-            }
-        }
-        free(families);
-    }
-    free(list);
-    if (g.physical == VK_NULL_HANDLE)
-        fatal("no Vulkan 1.3 device with a graphics+compute queue", VK_ERROR_INITIALIZATION_FAILED);
-    printf("# device: %s, queue family %u\n", name, g.family);
-    vkGetPhysicalDeviceMemoryProperties(g.physical, &g.memory);
-
-    memset(&s13, 0, sizeof s13);
-    s13.sType = VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_3_FEATURES;
-    memset(&s2, 0, sizeof s2);
-    s2.sType = VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2;
-    s2.pNext = &s13;
-    vkGetPhysicalDeviceFeatures2(g.physical, &s2);
-    if (!s13.dynamicRendering || !s13.synchronization2 || !s2.features.shaderStorageImageExtendedFormats)
-        fatal("the device lacks dynamicRendering, synchronization2 or shaderStorageImageExtendedFormats",
-              VK_ERROR_FEATURE_NOT_PRESENT);
-
-    /* dynamicRendering and shaderStorageImageExtendedFormats for the library, dynamicRendering
-       and synchronization2 for the engine's own passes and barriers. */
-    memset(&f13, 0, sizeof f13);
-    f13.sType = VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_3_FEATURES;
-    f13.dynamicRendering = VK_TRUE;
-    f13.synchronization2 = VK_TRUE;
-    memset(&f2, 0, sizeof f2);
-    f2.sType = VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2;
-    f2.pNext = &f13;
-    f2.features.shaderStorageImageExtendedFormats = VK_TRUE;
-
-    memset(&queue, 0, sizeof queue);
-    queue.sType = VK_STRUCTURE_TYPE_DEVICE_QUEUE_CREATE_INFO;
-    queue.queueFamilyIndex = g.family;
-    queue.queueCount = 1;
-    queue.pQueuePriorities = &priority;
-
-    memset(&info, 0, sizeof info);
-    info.sType = VK_STRUCTURE_TYPE_DEVICE_CREATE_INFO;
-    info.pNext = &f2;
-    info.queueCreateInfoCount = 1;
-    info.pQueueCreateInfos = &queue;
-    VK_OK(vkCreateDevice(g.physical, &info, NULL, &g.device));
-    vkGetDeviceQueue(g.device, g.family, 0, &g.queue);
-
-    memset(&pool, 0, sizeof pool);
-    pool.sType = VK_STRUCTURE_TYPE_COMMAND_POOL_CREATE_INFO;
-    pool.flags = VK_COMMAND_POOL_CREATE_RESET_COMMAND_BUFFER_BIT;
-    pool.queueFamilyIndex = g.family;
-    VK_OK(vkCreateCommandPool(g.device, &pool, NULL, &g.pool));
-}
-
-
-/* The shared helpers (vkutil.c) on this program's device; a failure is fatal. */
-static void image_create(Image *img, VkFormat format, uint32_t w, uint32_t h, VkImageUsageFlags usage,
-                         VkImageAspectFlags aspect)
-{
-    VK_OK(vku_image_create(g.device, &g.memory, img, format, w, h, usage, aspect));
-}
-
-static void image_destroy(Image *img) { vku_image_destroy(g.device, img); }
-
-static void buffer_create(Buffer *b, VkDeviceSize size, VkBufferUsageFlags usage)
-{
-    VK_OK(vku_buffer_create(g.device, &g.memory, b, size, usage));
-}
-
-static void buffer_destroy(Buffer *b) { vku_buffer_destroy(g.device, b); }
-
+static VkuGpu g;
 
 static VkImageMemoryBarrier2 image_barrier(VkImage image, VkImageAspectFlags aspect, VkImageLayout from, VkImageLayout to,
                                            VkPipelineStageFlags2 src_stage, VkAccessFlags2 src_access,
@@ -948,24 +791,24 @@ static void targets_create(Targets *t, uint32_t w, uint32_t h)
     memset(t, 0, sizeof *t);
     t->w = w;
     t->h = h;
-    image_create(&t->depth, DEPTH_FORMAT, w, h,
-                 VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT | VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT,
-                 VK_IMAGE_ASPECT_DEPTH_BIT);
-    image_create(&t->albedo, ALBEDO_FORMAT, w, h, attach_sampled, VK_IMAGE_ASPECT_COLOR_BIT);
-    image_create(&t->normal, NORMAL_FORMAT, w, h, attach_sampled | VK_IMAGE_USAGE_TRANSFER_SRC_BIT,
-                 VK_IMAGE_ASPECT_COLOR_BIT);
-    image_create(&t->ao, AO_FORMAT, w, h, attach_sampled | VK_IMAGE_USAGE_TRANSFER_SRC_BIT, VK_IMAGE_ASPECT_COLOR_BIT);
-    image_create(&t->colour, COLOUR_FORMAT, w, h, VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT,
-                 VK_IMAGE_ASPECT_COLOR_BIT);
+    vku_gpu_image(&g, &t->depth, DEPTH_FORMAT, w, h,
+                  VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT | VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT,
+                  VK_IMAGE_ASPECT_DEPTH_BIT);
+    vku_gpu_image(&g, &t->albedo, ALBEDO_FORMAT, w, h, attach_sampled, VK_IMAGE_ASPECT_COLOR_BIT);
+    vku_gpu_image(&g, &t->normal, NORMAL_FORMAT, w, h, attach_sampled | VK_IMAGE_USAGE_TRANSFER_SRC_BIT,
+                  VK_IMAGE_ASPECT_COLOR_BIT);
+    vku_gpu_image(&g, &t->ao, AO_FORMAT, w, h, attach_sampled | VK_IMAGE_USAGE_TRANSFER_SRC_BIT, VK_IMAGE_ASPECT_COLOR_BIT);
+    vku_gpu_image(&g, &t->colour, COLOUR_FORMAT, w, h, VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT,
+                  VK_IMAGE_ASPECT_COLOR_BIT);
 }
 
 static void targets_destroy(Targets *t)
 {
-    image_destroy(&t->depth);
-    image_destroy(&t->albedo);
-    image_destroy(&t->normal);
-    image_destroy(&t->ao);
-    image_destroy(&t->colour);
+    vku_image_destroy(g.device, &t->depth);
+    vku_image_destroy(g.device, &t->albedo);
+    vku_image_destroy(g.device, &t->normal);
+    vku_image_destroy(g.device, &t->ao);
+    vku_image_destroy(g.device, &t->colour);
 }
 
 /* What the test reads back from a frame, processed when the frame's fence has signalled. */
@@ -1209,19 +1052,6 @@ static VkRenderingAttachmentInfo attachment(VkImageView view, VkImageLayout layo
     return info;
 }
 
-static void copy_to_buffer(VkCommandBuffer cmd, VkImage image, VkImageAspectFlags aspect, const Buffer *b, uint32_t w,
-                           uint32_t h)
-{
-    VkBufferImageCopy region;
-    memset(&region, 0, sizeof region);
-    region.imageSubresource.aspectMask = aspect;
-    region.imageSubresource.layerCount = 1;
-    region.imageExtent.width = w;
-    region.imageExtent.height = h;
-    region.imageExtent.depth = 1;
-    vkCmdCopyImageToBuffer(cmd, image, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, b->buffer, 1, &region);
-}
-
 /* Previous frames' last accesses to the reused targets: the library's compute and fragment
    reads (depth, normals), the composite's fragment reads (albedo), copies of a read-back frame. */
 #define PREV_READS \
@@ -1351,10 +1181,10 @@ static AO_RETURN_CODE record_frame(Frame *fr, const Targets *t, const Mesh *mesh
                              VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, AO_READERS, 0, VK_PIPELINE_STAGE_2_COPY_BIT,
                              VK_ACCESS_2_TRANSFER_READ_BIT);
         barriers(cmd, b, 4, NULL);
-        copy_to_buffer(cmd, t->colour.image, colour, &rb->colour, t->w, t->h);
-        copy_to_buffer(cmd, t->ao.image, colour, &rb->ao, t->w, t->h);
-        copy_to_buffer(cmd, t->depth.image, depth, &rb->depth, t->w, t->h);
-        copy_to_buffer(cmd, t->normal.image, colour, &rb->normal, t->w, t->h);
+        vku_copy_from_image(cmd, t->colour.image, colour, t->w, t->h, rb->colour.buffer);
+        vku_copy_from_image(cmd, t->ao.image, colour, t->w, t->h, rb->ao.buffer);
+        vku_copy_from_image(cmd, t->depth.image, depth, t->w, t->h, rb->depth.buffer);
+        vku_copy_from_image(cmd, t->normal.image, colour, t->w, t->h, rb->normal.buffer);
         memset(&to_host, 0, sizeof to_host);
         to_host.sType = VK_STRUCTURE_TYPE_MEMORY_BARRIER_2;
         to_host.srcStageMask = VK_PIPELINE_STAGE_2_COPY_BIT;
@@ -1557,18 +1387,18 @@ static void readback_alloc(Readback *rb, unsigned frame, const Config *c, const 
     rb->normals = c->normals;
     rb->layers = c->layers;
     rb->camera = *cam;
-    buffer_create(&rb->depth, texels * 4, VK_BUFFER_USAGE_TRANSFER_DST_BIT);
-    buffer_create(&rb->normal, texels * 8, VK_BUFFER_USAGE_TRANSFER_DST_BIT);
-    buffer_create(&rb->ao, texels, VK_BUFFER_USAGE_TRANSFER_DST_BIT);
-    buffer_create(&rb->colour, texels * 4, VK_BUFFER_USAGE_TRANSFER_DST_BIT);
+    vku_gpu_buffer(&g, &rb->depth, texels * 4, VK_BUFFER_USAGE_TRANSFER_DST_BIT);
+    vku_gpu_buffer(&g, &rb->normal, texels * 8, VK_BUFFER_USAGE_TRANSFER_DST_BIT);
+    vku_gpu_buffer(&g, &rb->ao, texels, VK_BUFFER_USAGE_TRANSFER_DST_BIT);
+    vku_gpu_buffer(&g, &rb->colour, texels * 4, VK_BUFFER_USAGE_TRANSFER_DST_BIT);
 }
 
 static void readback_free(Readback *rb)
 {
-    buffer_destroy(&rb->depth);
-    buffer_destroy(&rb->normal);
-    buffer_destroy(&rb->ao);
-    buffer_destroy(&rb->colour);
+    vku_buffer_destroy(g.device, &rb->depth);
+    vku_buffer_destroy(g.device, &rb->normal);
+    vku_buffer_destroy(g.device, &rb->ao);
+    vku_buffer_destroy(g.device, &rb->colour);
     rb->active = 0;
 }
 
@@ -1649,11 +1479,12 @@ static void process_readback(Readback *rb, AO_DESC *desc, const Config *now, int
         }
         snprintf(path, sizeof path, "%s/engine_colour.png", g_exe_dir);
         err = png_write(path, rgb, w, h, 3) ? png_verify(path, rgb, w, h, 3) : "cannot write the file";
-        vku_report(err == NULL, "PNG engine_colour.png (RGB) written and decoded back to the composite", "%s: %s", path,
-               err ? err : "");
+        vku_setup_check(err == NULL, "PNG engine_colour.png (RGB) written and decoded back to the composite", "%s: %s",
+                        path, err ? err : "");
         snprintf(path, sizeof path, "%s/engine_ao.png", g_exe_dir);
         err = png_write(path, ao, w, h, 1) ? png_verify(path, ao, w, h, 1) : "cannot write the file";
-        vku_report(err == NULL, "PNG engine_ao.png (grey) written and decoded back to the AO", "%s: %s", path, err ? err : "");
+        vku_setup_check(err == NULL, "PNG engine_ao.png (grey) written and decoded back to the AO", "%s: %s", path,
+                        err ? err : "");
         printf("# PNG files in %s\n", g_exe_dir);
         free(rgb);
     }
@@ -1675,11 +1506,7 @@ static int is_check_frame(unsigned f)
 
 static void fill_engine_handles(AO_DESC *d)
 {
-    d->m_pInstance = g.instance;
-    d->m_pPhysicalDevice = g.physical;
-    d->m_pDevice = g.device;
-    d->m_pQueue = g.queue;
-    d->m_QueueFamilyIndex = g.family;
+    vku_desc_set_device(d, &g);
     d->m_EnableVerboseLogging = vku_env_flag("AO_ENGINE_VERBOSE");
 }
 
@@ -1718,30 +1545,28 @@ int main(void)
     if (timeout) alarm(timeout);
     t_start = now_s();
     crc_init();
-    png_self_test();
+    png_check();
     find_dirs();
-    create_instance();
-    create_device();
+    {
+        VkuOptions o;
+        memset(&o, 0, sizeof o);
+        o.program = "engine";
+        o.validation = 1;
+        /* The engine's own passes and barriers use synchronization2. */
+        o.synchronization2 = 1;
+        vku_gpu_create(&g, &o);
+    }
     pipelines_create();
 
     build_mesh(&mesh);
-    buffer_create(&vertices, (VkDeviceSize)mesh.n * sizeof(Vertex), VK_BUFFER_USAGE_VERTEX_BUFFER_BIT);
+    vku_gpu_buffer(&g, &vertices, (VkDeviceSize)mesh.n * sizeof(Vertex), VK_BUFFER_USAGE_VERTEX_BUFFER_BIT);
     memcpy(vertices.mapped, mesh.v, (size_t)mesh.n * sizeof(Vertex));
     printf("# scene: %u vertices (a floor, 3 boxes, a ramp)\n", mesh.n);
 
     for (i = 0; i < FRAMES_IN_FLIGHT; i++) {
-        VkCommandBufferAllocateInfo alloc;
-        VkFenceCreateInfo fence;
         VkDescriptorSetAllocateInfo set;
-        memset(&alloc, 0, sizeof alloc);
-        alloc.sType = VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO;
-        alloc.commandPool = g.pool;
-        alloc.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
-        alloc.commandBufferCount = 1;
-        VK_OK(vkAllocateCommandBuffers(g.device, &alloc, &frames[i].cmd));
-        memset(&fence, 0, sizeof fence);
-        fence.sType = VK_STRUCTURE_TYPE_FENCE_CREATE_INFO;
-        VK_OK(vkCreateFence(g.device, &fence, NULL, &frames[i].fence));
+        VK_OK(vku_command_buffer(g.device, g.pool, &frames[i].cmd));
+        VK_OK(vku_fence(g.device, &frames[i].fence));
         memset(&set, 0, sizeof set);
         set.sType = VK_STRUCTURE_TYPE_DESCRIPTOR_SET_ALLOCATE_INFO;
         set.descriptorPool = p.pool;
@@ -1765,7 +1590,6 @@ int main(void)
         Frame *fr = &frames[f % FRAMES_IN_FLIGHT];
         Config want = config_at(f);
         Camera cam;
-        VkSubmitInfo submit;
         AO_RETURN_CODE code;
         int readback = is_check_frame(f);
 
@@ -1802,7 +1626,7 @@ int main(void)
 
         /* This frame's objects: wait for their previous use (the only wait of the loop). */
         if (fr->busy || f >= FRAMES_IN_FLIGHT) {
-            VK_OK(vkWaitForFences(g.device, 1, &fr->fence, VK_TRUE, 20ull * 1000 * 1000 * 1000));
+            VK_OK(vkWaitForFences(g.device, 1, &fr->fence, VK_TRUE, VKU_FENCE_TIMEOUT_NS));
             fr->busy = 0;
         }
         if (f >= FRAMES_IN_FLIGHT) VK_OK(vkResetFences(g.device, 1, &fr->fence));
@@ -1824,11 +1648,7 @@ int main(void)
             }
             if (readback) readback_free(&fr->readback);
         }
-        memset(&submit, 0, sizeof submit);
-        submit.sType = VK_STRUCTURE_TYPE_SUBMIT_INFO;
-        submit.commandBufferCount = 1;
-        submit.pCommandBuffers = &fr->cmd;
-        VK_OK(vkQueueSubmit(g.queue, 1, &submit, fr->fence));
+        VK_OK(vku_submit(g.queue, fr->cmd, fr->fence));
         fr->busy = 1;
         fr->serial = f;
         pending_at_submit += frames_pending();
@@ -1839,7 +1659,7 @@ int main(void)
     for (i = 0; i < FRAMES_IN_FLIGHT; i++) {
         Frame *fr = &frames[(FRAME_COUNT + i) % FRAMES_IN_FLIGHT];
         if (!fr->busy) continue;
-        VK_OK(vkWaitForFences(g.device, 1, &fr->fence, VK_TRUE, 20ull * 1000 * 1000 * 1000));
+        VK_OK(vkWaitForFences(g.device, 1, &fr->fence, VK_TRUE, VKU_FENCE_TIMEOUT_NS));
         fr->busy = 0;
         if (fr->readback.active) {
             process_readback(&fr->readback, &desc, &cur, fr->readback.frame == FRAME_COUNT - 1);
@@ -1854,10 +1674,10 @@ int main(void)
     report_wait_stats(&st_change);
     report_wait_stats(&st_release);
     snprintf(name, sizeof name, "all %u read-back frames were compared", (unsigned)(sizeof CHECK_FRAMES / sizeof CHECK_FRAMES[0]));
-    vku_report(checks_done == sizeof CHECK_FRAMES / sizeof CHECK_FRAMES[0], name, "%u compared", checks_done);
+    vku_setup_check(checks_done == sizeof CHECK_FRAMES / sizeof CHECK_FRAMES[0], name, "%u compared", checks_done);
     snprintf(name, sizeof name, "retired targets destroyed once their frames were done (%u of %u)", g_retired_destroyed,
              resizes);
-    vku_report(g_retired_destroyed == resizes, name, "%u destroyed", g_retired_destroyed);
+    vku_setup_check(g_retired_destroyed == resizes, name, "%u destroyed", g_retired_destroyed);
     printf("# %u frames, %u size changes, %u normal toggles, %u layer set-up changes, 1 Release + Initialize; "
            "%.2f frames in flight on average after a submit\n",
            FRAME_COUNT, resizes, normal_toggles, layer_toggles, (double)pending_at_submit / FRAME_COUNT);
@@ -1874,17 +1694,10 @@ teardown:
     for (i = 0; i < GRAVEYARD; i++)
         if (graveyard[i].used) targets_destroy(&graveyard[i].t);
     if (targets.depth.image) targets_destroy(&targets);
-    buffer_destroy(&vertices);
+    vku_buffer_destroy(g.device, &vertices);
     free(mesh.v);
     pipelines_destroy();
-    vkDestroyCommandPool(g.device, g.pool, NULL);
-    vkDestroyDevice(g.device, NULL);
-    {
-        PFN_vkDestroyDebugUtilsMessengerEXT destroy =
-            (PFN_vkDestroyDebugUtilsMessengerEXT)vkGetInstanceProcAddr(g.instance, "vkDestroyDebugUtilsMessengerEXT");
-        if (destroy) destroy(g.instance, g.messenger, NULL);
-    }
-    vkDestroyInstance(g.instance, NULL);
+    vku_gpu_destroy(&g);
     vku_report(vku_validation_messages == 0, "zero validation messages (synchronization validation on)",
            "%u message(s) (printed above)", vku_validation_messages);
     printf("# engine: %.2f s in all\n", now_s() - t_start);
