@@ -22,7 +22,9 @@
  * command buffer that is not recording (Vulkan has no query of a command buffer's state;
  * recording into one is undefined behaviour).
  *
- *   ./badinput              run the table (one line per row, then "N passed, N failed")
+ *   ./badinput              run the table (one line per row, then "N passed, N failed"; the
+ *                           check that the validation layer is there is a `# setup ok:` line,
+ *                           not counted)
  *   ./badinput --markdown   print the table as markdown (case | entry point | code); no device
  *
  * Environment: AO_BADINPUT_TIMEOUT (seconds before the watchdog aborts; 0 = none; default 60).
@@ -49,225 +51,16 @@ __attribute__((noreturn))
 #endif
 static void fatal(const char *what, VkResult r) { vku_fatal("badinput", what, r); }
 
-
-
-
-
-
 /* ---- Vulkan objects ----------------------------------------------------------------------- */
 
-static struct {
-    VkInstance instance;
-    VkDebugUtilsMessengerEXT messenger;
-    VkPhysicalDevice physical;
-    VkPhysicalDeviceMemoryProperties memory;
-    uint32_t max_dim;
-    VkDevice device;
-    uint32_t family;
-    VkQueue queue;
-    VkCommandPool pool;
-    VkCommandBuffer cmd;
-    VkFence fence;
-} g;
+static VkuGpu g;
 
+static void begin_cmd(void) { VK_OK(vku_begin(g.cmd)); }
 
-
-static void create_instance(void)
-{
-    static const char *layers[] = {"VK_LAYER_KHRONOS_validation"};
-    static const char *exts[] = {VK_EXT_DEBUG_UTILS_EXTENSION_NAME};
-    static const VkValidationFeatureEnableEXT enables[] = {VK_VALIDATION_FEATURE_ENABLE_SYNCHRONIZATION_VALIDATION_EXT};
-    VkApplicationInfo app;
-    VkInstanceCreateInfo info;
-    VkDebugUtilsMessengerCreateInfoEXT dbg;
-    VkValidationFeaturesEXT features;
-    PFN_vkCreateDebugUtilsMessengerEXT create;
-    int layer = vku_has_layer(layers[0]);
-
-    /* Zero validation messages is a pass condition: without the layer the run cannot pass. */
-    vku_report(layer, "VK_LAYER_KHRONOS_validation is installed", "the layer is missing");
-
-    dbg = vku_messenger_info();
-
-    memset(&features, 0, sizeof features);
-    features.sType = VK_STRUCTURE_TYPE_VALIDATION_FEATURES_EXT;
-    features.enabledValidationFeatureCount = 1;
-    features.pEnabledValidationFeatures = enables;
-    features.pNext = &dbg;
-
-    memset(&app, 0, sizeof app);
-    app.sType = VK_STRUCTURE_TYPE_APPLICATION_INFO;
-    app.pApplicationName = "amd_ao badinput";
-    app.apiVersion = VK_API_VERSION_1_3;
-
-    memset(&info, 0, sizeof info);
-    info.sType = VK_STRUCTURE_TYPE_INSTANCE_CREATE_INFO;
-    info.pApplicationInfo = &app;
-    info.enabledExtensionCount = 1;
-    info.ppEnabledExtensionNames = exts;
-    info.pNext = layer ? (const void *)&features : (const void *)&dbg;
-    if (layer) {
-        info.enabledLayerCount = 1;
-        info.ppEnabledLayerNames = layers;
-    }
-    VK_OK(vkCreateInstance(&info, NULL, &g.instance));
-    create = (PFN_vkCreateDebugUtilsMessengerEXT)vkGetInstanceProcAddr(g.instance, "vkCreateDebugUtilsMessengerEXT");
-    if (!create) fatal("vkGetInstanceProcAddr(vkCreateDebugUtilsMessengerEXT)", VK_ERROR_EXTENSION_NOT_PRESENT);
-    VK_OK(create(g.instance, &dbg, NULL, &g.messenger));
-}
-
-static void create_device(void)
-{
-    uint32_t n = 0, i, f;
-    VkPhysicalDevice list[16];
-    VkPhysicalDeviceVulkan13Features f13;
-    VkPhysicalDeviceFeatures2 f2;
-    VkDeviceQueueCreateInfo queue;
-    VkDeviceCreateInfo info;
-    VkCommandPoolCreateInfo pool;
-    VkCommandBufferAllocateInfo alloc;
-    VkFenceCreateInfo fence;
-    float priority = 1.0f;
-
-    VK_OK(vkEnumeratePhysicalDevices(g.instance, &n, NULL));
-    if (n > 16) n = 16;
-    if (n == 0) fatal("vkEnumeratePhysicalDevices (no device)", VK_ERROR_INITIALIZATION_FAILED);
-    {
-        VkResult r = vkEnumeratePhysicalDevices(g.instance, &n, list);
-        if (r != VK_SUCCESS && r != VK_INCOMPLETE) fatal("vkEnumeratePhysicalDevices", r);
-    }
-    for (i = 0; i < n && !g.physical; i++) {
-        VkPhysicalDeviceProperties props;
-        VkQueueFamilyProperties fams[16];
-        uint32_t nf = 16;
-        vkGetPhysicalDeviceProperties(list[i], &props);
-        if (props.apiVersion < VK_API_VERSION_1_3) continue;
-        vkGetPhysicalDeviceQueueFamilyProperties(list[i], &nf, fams);
-        for (f = 0; f < nf; f++)
-            if ((fams[f].queueFlags & (VK_QUEUE_GRAPHICS_BIT | VK_QUEUE_COMPUTE_BIT)) ==
-                (VK_QUEUE_GRAPHICS_BIT | VK_QUEUE_COMPUTE_BIT)) {
-                g.physical = list[i];
-                g.family = f;
-                g.max_dim = props.limits.maxImageDimension2D;
-                printf("# device: %s, maxImageDimension2D %u\n", props.deviceName, g.max_dim);
-                break;
-            }
-    }
-    if (!g.physical) fatal("no Vulkan 1.3 device with a graphics+compute queue", VK_ERROR_INITIALIZATION_FAILED);
-    vkGetPhysicalDeviceMemoryProperties(g.physical, &g.memory);
-
-    memset(&f13, 0, sizeof f13);
-    f13.sType = VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_3_FEATURES;
-    f13.dynamicRendering = VK_TRUE;
-    memset(&f2, 0, sizeof f2);
-    f2.sType = VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2;
-    f2.pNext = &f13;
-    f2.features.shaderStorageImageExtendedFormats = VK_TRUE;
-    memset(&queue, 0, sizeof queue);
-    queue.sType = VK_STRUCTURE_TYPE_DEVICE_QUEUE_CREATE_INFO;
-    queue.queueFamilyIndex = g.family;
-    queue.queueCount = 1;
-    queue.pQueuePriorities = &priority;
-    memset(&info, 0, sizeof info);
-    info.sType = VK_STRUCTURE_TYPE_DEVICE_CREATE_INFO;
-    info.pNext = &f2;
-    info.queueCreateInfoCount = 1;
-    info.pQueueCreateInfos = &queue;
-    VK_OK(vkCreateDevice(g.physical, &info, NULL, &g.device));
-    vkGetDeviceQueue(g.device, g.family, 0, &g.queue);
-
-    memset(&pool, 0, sizeof pool);
-    pool.sType = VK_STRUCTURE_TYPE_COMMAND_POOL_CREATE_INFO;
-    pool.flags = VK_COMMAND_POOL_CREATE_RESET_COMMAND_BUFFER_BIT;
-    pool.queueFamilyIndex = g.family;
-    VK_OK(vkCreateCommandPool(g.device, &pool, NULL, &g.pool));
-    memset(&alloc, 0, sizeof alloc);
-    alloc.sType = VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO;
-    alloc.commandPool = g.pool;
-    alloc.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
-    alloc.commandBufferCount = 1;
-    VK_OK(vkAllocateCommandBuffers(g.device, &alloc, &g.cmd));
-    memset(&fence, 0, sizeof fence);
-    fence.sType = VK_STRUCTURE_TYPE_FENCE_CREATE_INFO;
-    VK_OK(vkCreateFence(g.device, &fence, NULL, &g.fence));
-}
-
-
-/* The shared helpers (vkutil.c) on this program's device; a failure is fatal. */
-static void image_create(Image *img, VkFormat format, uint32_t w, uint32_t h, VkImageUsageFlags usage,
-                         VkImageAspectFlags aspect)
-{
-    VK_OK(vku_image_create(g.device, &g.memory, img, format, w, h, usage, aspect));
-}
-
-static void image_destroy(Image *img) { vku_image_destroy(g.device, img); }
-
-static void buffer_create(Buffer *b, VkDeviceSize size, VkBufferUsageFlags usage)
-{
-    VK_OK(vku_buffer_create(g.device, &g.memory, b, size, usage));
-}
-
-static void buffer_destroy(Buffer *b) { vku_buffer_destroy(g.device, b); }
-
-
-
-
-
-static void begin_cmd(void)
-{
-    VkCommandBufferBeginInfo begin;
-    memset(&begin, 0, sizeof begin);
-    begin.sType = VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO;
-    begin.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
-    VK_OK(vkBeginCommandBuffer(g.cmd, &begin));
-}
-
-/* Ends, submits and waits (bounded: 20 s); returns the first failing VkResult. */
+/* Ends, submits and waits; the first failing VkResult. */
 static VkResult submit_and_wait(void)
 {
-    VkSubmitInfo submit;
-    VkResult r = vkEndCommandBuffer(g.cmd);
-    if (r != VK_SUCCESS) return r;
-    memset(&submit, 0, sizeof submit);
-    submit.sType = VK_STRUCTURE_TYPE_SUBMIT_INFO;
-    submit.commandBufferCount = 1;
-    submit.pCommandBuffers = &g.cmd;
-    r = vkQueueSubmit(g.queue, 1, &submit, g.fence);
-    if (r != VK_SUCCESS) return r;
-    r = vkWaitForFences(g.device, 1, &g.fence, VK_TRUE, 20ull * 1000 * 1000 * 1000);
-    if (r != VK_SUCCESS) return r;
-    return vkResetFences(g.device, 1, &g.fence);
-}
-
-static void barrier(VkImage image, VkImageAspectFlags aspect, VkImageLayout from, VkImageLayout to, VkAccessFlags src_access,
-                    VkAccessFlags dst_access, VkPipelineStageFlags src_stage, VkPipelineStageFlags dst_stage)
-{
-    VkImageMemoryBarrier b;
-    memset(&b, 0, sizeof b);
-    b.sType = VK_STRUCTURE_TYPE_IMAGE_MEMORY_BARRIER;
-    b.srcAccessMask = src_access;
-    b.dstAccessMask = dst_access;
-    b.oldLayout = from;
-    b.newLayout = to;
-    b.srcQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
-    b.dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
-    b.image = image;
-    b.subresourceRange.aspectMask = aspect;
-    b.subresourceRange.levelCount = 1;
-    b.subresourceRange.layerCount = 1;
-    vkCmdPipelineBarrier(g.cmd, src_stage, dst_stage, 0, 0, NULL, 0, NULL, 1, &b);
-}
-
-static void copy_to_image(VkBuffer src, VkImage dst, VkImageAspectFlags aspect, uint32_t w, uint32_t h)
-{
-    VkBufferImageCopy region;
-    memset(&region, 0, sizeof region);
-    region.imageSubresource.aspectMask = aspect;
-    region.imageSubresource.layerCount = 1;
-    region.imageExtent.width = w;
-    region.imageExtent.height = h;
-    region.imageExtent.depth = 1;
-    vkCmdCopyBufferToImage(g.cmd, src, dst, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1, &region);
+    return vku_submit_and_wait(g.device, g.queue, g.cmd, g.fence, VKU_FENCE_TIMEOUT_NS);
 }
 
 /* ---- The frame ---------------------------------------------------------------------------- */
@@ -313,50 +106,40 @@ static void scene_fill(void)
 static void targets_create(void)
 {
     Buffer up;
-    image_create(&t.depth, VK_FORMAT_D32_SFLOAT, W, H,
-                 VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT | VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT,
-                 VK_IMAGE_ASPECT_DEPTH_BIT);
-    image_create(&t.normal, VK_FORMAT_R32G32B32A32_SFLOAT, W, H, VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT,
-                 VK_IMAGE_ASPECT_COLOR_BIT);
-    image_create(&t.out, VK_FORMAT_R8G8B8A8_UNORM, W, H, VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT,
-                 VK_IMAGE_ASPECT_COLOR_BIT);
-    buffer_create(&t.readback, TEXELS * 4, VK_BUFFER_USAGE_TRANSFER_DST_BIT);
-    buffer_create(&up, TEXELS * 20, VK_BUFFER_USAGE_TRANSFER_SRC_BIT);
+    vku_gpu_image(&g, &t.depth, VK_FORMAT_D32_SFLOAT, W, H,
+                  VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT | VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT,
+                  VK_IMAGE_ASPECT_DEPTH_BIT);
+    vku_gpu_image(&g, &t.normal, VK_FORMAT_R32G32B32A32_SFLOAT, W, H, VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT,
+                  VK_IMAGE_ASPECT_COLOR_BIT);
+    vku_gpu_image(&g, &t.out, VK_FORMAT_R8G8B8A8_UNORM, W, H, VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT,
+                  VK_IMAGE_ASPECT_COLOR_BIT);
+    vku_gpu_buffer(&g, &t.readback, TEXELS * 4, VK_BUFFER_USAGE_TRANSFER_DST_BIT);
+    vku_gpu_buffer(&g, &up, TEXELS * 20, VK_BUFFER_USAGE_TRANSFER_SRC_BIT);
     memcpy(up.mapped, t.depth_host, TEXELS * 4);
     memcpy((char *)up.mapped + TEXELS * 4, t.normal_host, TEXELS * 16);
     begin_cmd();
-    barrier(t.depth.image, VK_IMAGE_ASPECT_DEPTH_BIT, VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 0,
-            VK_ACCESS_TRANSFER_WRITE_BIT, VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT);
-    barrier(t.normal.image, VK_IMAGE_ASPECT_COLOR_BIT, VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 0,
-            VK_ACCESS_TRANSFER_WRITE_BIT, VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT);
-    copy_to_image(up.buffer, t.depth.image, VK_IMAGE_ASPECT_DEPTH_BIT, W, H);
-    {
-        VkBufferImageCopy region;
-        memset(&region, 0, sizeof region);
-        region.bufferOffset = TEXELS * 4;
-        region.imageSubresource.aspectMask = VK_IMAGE_ASPECT_COLOR_BIT;
-        region.imageSubresource.layerCount = 1;
-        region.imageExtent.width = W;
-        region.imageExtent.height = H;
-        region.imageExtent.depth = 1;
-        vkCmdCopyBufferToImage(g.cmd, up.buffer, t.normal.image, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1, &region);
-    }
-    barrier(t.depth.image, VK_IMAGE_ASPECT_DEPTH_BIT, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL,
-            VK_IMAGE_LAYOUT_DEPTH_STENCIL_READ_ONLY_OPTIMAL, VK_ACCESS_TRANSFER_WRITE_BIT, VK_ACCESS_SHADER_READ_BIT,
-            VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT);
-    barrier(t.normal.image, VK_IMAGE_ASPECT_COLOR_BIT, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL,
-            VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL, VK_ACCESS_TRANSFER_WRITE_BIT, VK_ACCESS_SHADER_READ_BIT,
-            VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT);
+    vku_image_barrier(g.cmd, t.depth.image, VK_IMAGE_ASPECT_DEPTH_BIT, VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 0,
+                       VK_ACCESS_TRANSFER_WRITE_BIT, VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT);
+    vku_image_barrier(g.cmd, t.normal.image, VK_IMAGE_ASPECT_COLOR_BIT, VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 0,
+                       VK_ACCESS_TRANSFER_WRITE_BIT, VK_PIPELINE_STAGE_TOP_OF_PIPE_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT);
+    vku_copy_to_image(g.cmd, up.buffer, 0, t.depth.image, VK_IMAGE_ASPECT_DEPTH_BIT, W, H);
+    vku_copy_to_image(g.cmd, up.buffer, TEXELS * 4, t.normal.image, VK_IMAGE_ASPECT_COLOR_BIT, W, H);
+    vku_image_barrier(g.cmd, t.depth.image, VK_IMAGE_ASPECT_DEPTH_BIT, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL,
+                       VK_IMAGE_LAYOUT_DEPTH_STENCIL_READ_ONLY_OPTIMAL, VK_ACCESS_TRANSFER_WRITE_BIT, VK_ACCESS_SHADER_READ_BIT,
+                       VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT);
+    vku_image_barrier(g.cmd, t.normal.image, VK_IMAGE_ASPECT_COLOR_BIT, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL,
+                       VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL, VK_ACCESS_TRANSFER_WRITE_BIT, VK_ACCESS_SHADER_READ_BIT,
+                       VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT);
     VK_OK(submit_and_wait());
-    buffer_destroy(&up);
+    vku_buffer_destroy(g.device, &up);
 }
 
 static void targets_destroy(void)
 {
-    image_destroy(&t.depth);
-    image_destroy(&t.normal);
-    image_destroy(&t.out);
-    buffer_destroy(&t.readback);
+    vku_image_destroy(g.device, &t.depth);
+    vku_image_destroy(g.device, &t.normal);
+    vku_image_destroy(g.device, &t.out);
+    vku_buffer_destroy(g.device, &t.readback);
 }
 
 /* Points a desc at the frame's views, in the layouts they are in (what a good frame passes). */
@@ -386,32 +169,15 @@ static AO_RETURN_CODE good_frame(const AO_DESC *d, uint8_t *rgba)
     AO_RETURN_CODE code;
     VkResult r;
     begin_cmd();
-    barrier(t.out.image, VK_IMAGE_ASPECT_COLOR_BIT, VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL, 0,
-            ATTACHMENT_RW, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT);
+    vku_image_barrier(g.cmd, t.out.image, VK_IMAGE_ASPECT_COLOR_BIT, VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL, 0,
+                       ATTACHMENT_RW, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT);
     code = AO_Render(d);
     if (code == AO_RETURN_CODE_SUCCESS) {
-        VkBufferImageCopy region;
-        VkBufferMemoryBarrier to_host;
-        barrier(t.out.image, VK_IMAGE_ASPECT_COLOR_BIT, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL,
-                VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT, VK_ACCESS_TRANSFER_READ_BIT,
-                VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT);
-        memset(&region, 0, sizeof region);
-        region.imageSubresource.aspectMask = VK_IMAGE_ASPECT_COLOR_BIT;
-        region.imageSubresource.layerCount = 1;
-        region.imageExtent.width = W;
-        region.imageExtent.height = H;
-        region.imageExtent.depth = 1;
-        vkCmdCopyImageToBuffer(g.cmd, t.out.image, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, t.readback.buffer, 1, &region);
-        memset(&to_host, 0, sizeof to_host);
-        to_host.sType = VK_STRUCTURE_TYPE_BUFFER_MEMORY_BARRIER;
-        to_host.srcAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT;
-        to_host.dstAccessMask = VK_ACCESS_HOST_READ_BIT;
-        to_host.srcQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
-        to_host.dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
-        to_host.buffer = t.readback.buffer;
-        to_host.size = VK_WHOLE_SIZE;
-        vkCmdPipelineBarrier(g.cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_HOST_BIT, 0, 0, NULL, 1, &to_host, 0,
-                             NULL);
+        vku_image_barrier(g.cmd, t.out.image, VK_IMAGE_ASPECT_COLOR_BIT, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL,
+                           VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT, VK_ACCESS_TRANSFER_READ_BIT,
+                           VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT);
+        vku_copy_from_image(g.cmd, t.out.image, VK_IMAGE_ASPECT_COLOR_BIT, W, H, t.readback.buffer);
+        vku_host_read_barrier(g.cmd, t.readback.buffer);
     }
     r = submit_and_wait();
     if (r != VK_SUCCESS) fatal("submit of a good frame", r);
@@ -523,8 +289,8 @@ MUT(img_before_raw, d->m_pRtvOutputImage = t.out.image; d->m_RtvOutputLayoutBefo
 /* Sizes. */
 MUT(width_0, d->m_SrvSize.x = 0)
 MUT(height_0, d->m_SrvSize.y = 0)
-MUT(width_over, d->m_SrvSize.x = g.max_dim + 1)
-MUT(height_over, d->m_SrvSize.y = g.max_dim + 1)
+MUT(width_over, d->m_SrvSize.x = g.properties.limits.maxImageDimension2D + 1)
+MUT(height_over, d->m_SrvSize.y = g.properties.limits.maxImageDimension2D + 1)
 MUT(size_max_u32, d->m_SrvSize.x = 0xffffffffu; d->m_SrvSize.y = 0xffffffffu)
 MUT(size_other, d->m_SrvSize.x = W + 1)
 /* Enums: one past the last, and a raw 0x7fffffff (and below NONE for the signed ones). */
@@ -798,12 +564,12 @@ static AO_RETURN_CODE call(const Case *c, AO_DESC *p, Args *a, VkResult *cmd_res
     case EP_RENDER:
         /* The engine's own commands around the failing call: the buffer must stay usable. */
         begin_cmd();
-        barrier(t.out.image, VK_IMAGE_ASPECT_COLOR_BIT, VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL, 0,
-                ATTACHMENT_RW, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT);
+        vku_image_barrier(g.cmd, t.out.image, VK_IMAGE_ASPECT_COLOR_BIT, VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL, 0,
+                           ATTACHMENT_RW, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT);
         code = AO_Render(p);
-        barrier(t.out.image, VK_IMAGE_ASPECT_COLOR_BIT, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL,
-                VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT, VK_ACCESS_TRANSFER_READ_BIT,
-                VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT);
+        vku_image_barrier(g.cmd, t.out.image, VK_IMAGE_ASPECT_COLOR_BIT, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL,
+                           VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT, VK_ACCESS_TRANSFER_READ_BIT,
+                           VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT);
         *cmd_result = submit_and_wait();
         break;
     }
@@ -870,11 +636,7 @@ static void engine_desc(AO_DESC *d)
 {
     memset(d, 0, sizeof *d);
     if (AO_GetDefaultDesc(d) != AO_RETURN_CODE_SUCCESS) fatal("AO_GetDefaultDesc", VK_ERROR_UNKNOWN);
-    d->m_pInstance = g.instance;
-    d->m_pPhysicalDevice = g.physical;
-    d->m_pDevice = g.device;
-    d->m_pQueue = g.queue;
-    d->m_QueueFamilyIndex = g.family;
+    vku_desc_set_device(d, &g);
     set_frame(d);
 }
 
@@ -885,6 +647,7 @@ int main(int argc, char **argv)
     static uint8_t baseline[TEXELS * 4], again[TEXELS * 4], rgba[TEXELS * 4];
     static float host[TEXELS], scratch[TEXELS];
     AO_DESC live;
+    AO_RETURN_CODE code;
     size_t i, bad = 0, occluded = 0;
 
     if (argc == 2 && strcmp(argv[1], "--markdown") == 0) {
@@ -897,8 +660,13 @@ int main(int argc, char **argv)
     }
     if (timeout) alarm(timeout);
 
-    create_instance();
-    create_device();
+    {
+        VkuOptions o;
+        memset(&o, 0, sizeof o);
+        o.program = "badinput";
+        o.validation = 1;
+        vku_gpu_create(&g, &o);
+    }
     scene_fill();
     targets_create();
 
@@ -919,13 +687,14 @@ int main(int argc, char **argv)
     vku_report(good_frame(&live, baseline) == AO_RETURN_CODE_SUCCESS && good_frame(&live, again) == AO_RETURN_CODE_SUCCESS &&
                memcmp(baseline, again, sizeof baseline) == 0,
            "baseline: two good frames give the same bytes", "they differ or failed");
-    vku_report(AO_RenderHostMemory(&live, t.depth_host, t.normal_host, host) == AO_RETURN_CODE_SUCCESS, "baseline: host path",
-           "AO_RenderHostMemory failed");
+    /* The host path's code is part of the comparison: a failed call leaves nothing to compare. */
+    code = AO_RenderHostMemory(&live, t.depth_host, t.normal_host, host);
     for (i = 0; i < TEXELS; i++) {
         if (!(fabs(baseline[i * 4] / 255.0 - host[i]) <= 1.5 / 255.0)) bad++;
         if (baseline[i * 4] < 250) occluded++;
     }
-    vku_report(bad == 0, "baseline: engine frame == host path within 1.5/255", "%zu of %zu pixels differ", bad, TEXELS);
+    vku_report(code == AO_RETURN_CODE_SUCCESS && bad == 0, "baseline: engine frame == host path within 1.5/255",
+               "AO_RenderHostMemory gave %s; %zu of %zu pixels differ", vku_code_name(code), bad, TEXELS);
     vku_report(occluded > 0 && baseline[0] == 255, "baseline: sky is 255 and the step is occluded",
            "%zu pixels below 250, sky %u", occluded, (unsigned)baseline[0]);
     printf("# %zu rows; baseline: %zu of %zu pixels below 250/255\n", CASE_COUNT, occluded, TEXELS);
@@ -936,15 +705,7 @@ int main(int argc, char **argv)
            "release the contexts", "AO_Release failed");
     vku_report(all_messages() == 0, "no validation message in the whole run", "%u message(s)", all_messages());
     targets_destroy();
-    vkDestroyFence(g.device, g.fence, NULL);
-    vkDestroyCommandPool(g.device, g.pool, NULL);
-    vkDestroyDevice(g.device, NULL);
-    {
-        PFN_vkDestroyDebugUtilsMessengerEXT destroy =
-            (PFN_vkDestroyDebugUtilsMessengerEXT)vkGetInstanceProcAddr(g.instance, "vkDestroyDebugUtilsMessengerEXT");
-        if (destroy) destroy(g.instance, g.messenger, NULL);
-    }
-    vkDestroyInstance(g.instance, NULL);
+    vku_gpu_destroy(&g);
     vku_summary();
     return vku_failed ? 1 : 0;
 }
