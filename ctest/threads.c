@@ -21,7 +21,8 @@
  * (AMD_AO_VALIDATION=1 is set here unless given).
  *
  * Output: one line per check (`ok   <name>` or `FAIL <name>: <detail>`), then
- * `N passed, N failed`; non-zero exit status on any failure.
+ * `N passed, N failed`; non-zero exit status on any failure. That the validation layer is
+ * there is a set-up check (`# setup ok:`), not counted.
  * Environment: AO_THREADS_TIMEOUT (watchdog seconds, 0 = none, default 60), AO_THREADS_FRAMES
  * (frames per thread, default 3).
  */
@@ -45,59 +46,16 @@
 
 /* ---- Results (any thread) ------------------------------------------------------------------ */
 
+/* Every result line and the validation messenger take this lock (vku_set_lock). */
 static pthread_mutex_t g_report_lock = PTHREAD_MUTEX_INITIALIZER;
-static unsigned g_passed, g_failed, g_validation_messages;
-
-static void report(int ok, const char *name, const char *fmt, ...)
-{
-    va_list ap;
-    pthread_mutex_lock(&g_report_lock);
-    if (ok) {
-        printf("ok   %s\n", name);
-        g_passed++;
-    } else {
-        printf("FAIL %s: ", name);
-        va_start(ap, fmt);
-        vprintf(fmt, ap);
-        va_end(ap);
-        printf("\n");
-        g_failed++;
-    }
-    fflush(stdout);
-    pthread_mutex_unlock(&g_report_lock);
-}
-
-static int expect_code(const char *name, AO_RETURN_CODE got, AO_RETURN_CODE want)
-{
-    report(got == want, name, "got %s (%u), expected %s", AO_GetReturnCodeString((uint32_t)got), (unsigned)got,
-           AO_GetReturnCodeString((uint32_t)want));
-    return got == want;
-}
-
-static void print_summary(void)
-{
-    pthread_mutex_lock(&g_report_lock);
-    printf("%u passed, %u failed\n", g_passed, g_failed);
-    fflush(stdout);
-    pthread_mutex_unlock(&g_report_lock);
-}
+static void report_lock(void) { pthread_mutex_lock(&g_report_lock); }
+static void report_unlock(void) { pthread_mutex_unlock(&g_report_lock); }
 
 /* A Vulkan call of the test itself failed: nothing after it can be trusted. */
-static void fatal(const char *what, VkResult r)
-{
-    pthread_mutex_lock(&g_report_lock);
-    printf("FAIL threads setup: %s returned %d\n", what, (int)r);
-    g_failed++;
-    printf("%u passed, %u failed\n", g_passed, g_failed);
-    fflush(stdout);
-    exit(1);
-}
-
-#define VK_OK(call)                                                                             \
-    do {                                                                                        \
-        VkResult vk_ok_r_ = (call);                                                             \
-        if (vk_ok_r_ != VK_SUCCESS) fatal(#call, vk_ok_r_);                                     \
-    } while (0)
+#if defined(__GNUC__)
+__attribute__((noreturn))
+#endif
+static void fatal(const char *what, VkResult r) { vku_fatal("threads", what, r); }
 
 /* ---- The scenes ---------------------------------------------------------------------------- */
 
@@ -183,8 +141,8 @@ static void closed_form(const char *what, unsigned k, const float *ao)
         }
     }
     snprintf(name, sizeof name, "%s %ux%u: sky is exactly 1, the slot is occluded (< 250/255)", what, s->w, s->h);
-    report(sky_bad == 0 && slot > 0 && slot_min < 250.0f / 255.0f, name, "%zu sky pixels not 1; slot of %zu px, min %.4f", sky_bad,
-           slot, (double)slot_min);
+    vku_report(sky_bad == 0 && slot > 0 && slot_min < 250.0f / 255.0f, name, "%zu sky pixels not 1; slot of %zu px, min %.4f", sky_bad,
+               slot, (double)slot_min);
 }
 
 /* ---- (a) embedded devices ------------------------------------------------------------------ */
@@ -214,7 +172,7 @@ static int embedded_reference(void)
     int ok = 1;
     char name[160];
     embedded_desc(&d);
-    if (!expect_code("(a) reference: AO_Initialize (embedded)", AO_Initialize(&d), AO_RETURN_CODE_SUCCESS)) return 0;
+    if (!vku_expect_code("(a) reference: AO_Initialize (embedded)", AO_Initialize(&d), AO_RETURN_CODE_SUCCESS)) return 0;
     for (k = 0; k < SCENES && ok; k++) {
         set_scene(&d, k);
         g_host_ref[k] = calloc((size_t)g_scenes[k].w * g_scenes[k].h, sizeof(float));
@@ -222,10 +180,10 @@ static int embedded_reference(void)
         snprintf(name, sizeof name, "(a) reference %ux%u: AO_Resize + AO_RenderHostMemory", g_scenes[k].w, g_scenes[k].h);
         ok = AO_Resize(&d) == AO_RETURN_CODE_SUCCESS &&
              AO_RenderHostMemory(&d, g_scenes[k].depth, NULL, g_host_ref[k]) == AO_RETURN_CODE_SUCCESS;
-        report(ok, name, "a call failed");
+        vku_report(ok, name, "a call failed");
         if (ok) closed_form("(a) reference", k, g_host_ref[k]);
     }
-    expect_code("(a) reference: AO_Release", AO_Release(&d), AO_RETURN_CODE_SUCCESS);
+    vku_expect_code("(a) reference: AO_Release", AO_Release(&d), AO_RETURN_CODE_SUCCESS);
     return ok;
 }
 
@@ -246,7 +204,7 @@ static void *embedded_thread(void *arg)
     if (!ao) fatal("calloc", VK_ERROR_OUT_OF_HOST_MEMORY);
     embedded_desc(&d);
     snprintf(name, sizeof name, "(a) thread %u: AO_Initialize (embedded)", job->index);
-    if (expect_code(name, AO_Initialize(&d), AO_RETURN_CODE_SUCCESS)) {
+    if (vku_expect_code(name, AO_Initialize(&d), AO_RETURN_CODE_SUCCESS)) {
         for (f = 0; f < g_frames + 1; f++) {
             unsigned k = (job->index + f) % SCENES;
             size_t i, n = (size_t)g_scenes[k].w * g_scenes[k].h, bad = 0;
@@ -257,7 +215,7 @@ static void *embedded_thread(void *arg)
             if (code != AO_RETURN_CODE_SUCCESS) {
                 snprintf(name, sizeof name, "(a) thread %u frame %u %ux%u: AO_Resize + AO_RenderHostMemory", job->index, f,
                          g_scenes[k].w, g_scenes[k].h);
-                expect_code(name, code, AO_RETURN_CODE_SUCCESS);
+                vku_expect_code(name, code, AO_RETURN_CODE_SUCCESS);
                 break;
             }
             for (i = 0; i < n; i++) {
@@ -268,13 +226,13 @@ static void *embedded_thread(void *arg)
             if (bad) {
                 snprintf(name, sizeof name, "(a) thread %u frame %u %ux%u == single-threaded", job->index, f, g_scenes[k].w,
                          g_scenes[k].h);
-                report(0, name, "%zu of %zu pixels differ by more than 1/255", bad, n);
+                vku_report(0, name, "%zu of %zu pixels differ by more than 1/255", bad, n);
             } else {
                 job->frames_ok++;
             }
         }
         snprintf(name, sizeof name, "(a) thread %u: AO_Release", job->index);
-        expect_code(name, AO_Release(&d), AO_RETURN_CODE_SUCCESS);
+        vku_expect_code(name, AO_Release(&d), AO_RETURN_CODE_SUCCESS);
     }
     free(ao);
     return NULL;
@@ -298,188 +256,23 @@ static void embedded_threads(void)
         if (jobs[t].max_delta > max_delta) max_delta = jobs[t].max_delta;
     }
     snprintf(name, sizeof name, "(a) %u threads x %u frames, each == single-threaded within 1/255", THREADS, g_frames + 1);
-    report(frames_ok == THREADS * (g_frames + 1), name, "%u of %u frames matched", frames_ok, THREADS * (g_frames + 1));
+    vku_report(frames_ok == THREADS * (g_frames + 1), name, "%u of %u frames matched", frames_ok, THREADS * (g_frames + 1));
     printf("# (a) largest difference from the single-threaded results: %.3g\n", max_delta);
 }
 
 /* ---- (b) one engine device ----------------------------------------------------------------- */
 
-typedef struct {
-    VkInstance instance;
-    VkDebugUtilsMessengerEXT messenger;
-    VkPhysicalDevice physical;
-    VkPhysicalDeviceMemoryProperties memory;
-    VkDevice device;
-    uint32_t family;
-    VkQueue queue;
-    pthread_mutex_t queue_lock; /* the queue, and the library calls that use it */
-} Gpu;
-
-static Gpu g;
-
-static VKAPI_ATTR VkBool32 VKAPI_CALL on_message(VkDebugUtilsMessageSeverityFlagBitsEXT severity,
-                                                 VkDebugUtilsMessageTypeFlagsEXT types,
-                                                 const VkDebugUtilsMessengerCallbackDataEXT *data, void *user)
-{
-    (void)user;
-    pthread_mutex_lock(&g_report_lock);
-    g_validation_messages++;
-    printf("VALIDATION %s (types 0x%x): %s\n",
-           (severity & VK_DEBUG_UTILS_MESSAGE_SEVERITY_ERROR_BIT_EXT) ? "error" : "warning", (unsigned)types,
-           data && data->pMessage ? data->pMessage : "(no message)");
-    fflush(stdout);
-    pthread_mutex_unlock(&g_report_lock);
-    return VK_FALSE;
-}
+static VkuGpu g;
+/* The queue, and the library calls that use it (AO_Resize, AO_Release: vkDeviceWaitIdle). */
+static pthread_mutex_t g_queue_lock = PTHREAD_MUTEX_INITIALIZER;
 
 static void create_gpu(void)
 {
-    static const char *layers[] = {"VK_LAYER_KHRONOS_validation"};
-    static const char *extensions[] = {VK_EXT_DEBUG_UTILS_EXTENSION_NAME, VK_EXT_VALIDATION_FEATURES_EXTENSION_NAME};
-    static const VkValidationFeatureEnableEXT enables[] = {VK_VALIDATION_FEATURE_ENABLE_SYNCHRONIZATION_VALIDATION_EXT};
-    VkApplicationInfo app;
-    VkInstanceCreateInfo info;
-    VkDebugUtilsMessengerCreateInfoEXT dbg;
-    VkValidationFeaturesEXT features;
-    PFN_vkCreateDebugUtilsMessengerEXT create_messenger;
-    uint32_t n = 0, i;
-    VkPhysicalDevice *list;
-    float priority = 1.0f;
-
-    memset(&dbg, 0, sizeof dbg);
-    dbg.sType = VK_STRUCTURE_TYPE_DEBUG_UTILS_MESSENGER_CREATE_INFO_EXT;
-    dbg.messageSeverity = VK_DEBUG_UTILS_MESSAGE_SEVERITY_WARNING_BIT_EXT | VK_DEBUG_UTILS_MESSAGE_SEVERITY_ERROR_BIT_EXT;
-    dbg.messageType = VK_DEBUG_UTILS_MESSAGE_TYPE_VALIDATION_BIT_EXT | VK_DEBUG_UTILS_MESSAGE_TYPE_GENERAL_BIT_EXT;
-    dbg.pfnUserCallback = on_message;
-    memset(&features, 0, sizeof features);
-    features.sType = VK_STRUCTURE_TYPE_VALIDATION_FEATURES_EXT;
-    features.enabledValidationFeatureCount = 1;
-    features.pEnabledValidationFeatures = enables;
-    features.pNext = &dbg;
-    memset(&app, 0, sizeof app);
-    app.sType = VK_STRUCTURE_TYPE_APPLICATION_INFO;
-    app.pApplicationName = "amd_ao ctest threads";
-    app.apiVersion = VK_API_VERSION_1_3;
-    memset(&info, 0, sizeof info);
-    info.sType = VK_STRUCTURE_TYPE_INSTANCE_CREATE_INFO;
-    info.pNext = &features;
-    info.pApplicationInfo = &app;
-    info.enabledLayerCount = 1;
-    info.ppEnabledLayerNames = layers;
-    info.enabledExtensionCount = 2;
-    info.ppEnabledExtensionNames = extensions;
-    /* The validation layer is a pass condition here: without it the test fails. */
-    VK_OK(vkCreateInstance(&info, NULL, &g.instance));
-    create_messenger =
-        (PFN_vkCreateDebugUtilsMessengerEXT)vkGetInstanceProcAddr(g.instance, "vkCreateDebugUtilsMessengerEXT");
-    if (!create_messenger) fatal("vkGetInstanceProcAddr(vkCreateDebugUtilsMessengerEXT)", VK_ERROR_EXTENSION_NOT_PRESENT);
-    VK_OK(create_messenger(g.instance, &dbg, NULL, &g.messenger));
-
-    VK_OK(vkEnumeratePhysicalDevices(g.instance, &n, NULL));
-    if (n == 0) fatal("vkEnumeratePhysicalDevices (no device)", VK_ERROR_INITIALIZATION_FAILED);
-    list = calloc(n, sizeof *list);
-    if (!list) fatal("calloc", VK_ERROR_OUT_OF_HOST_MEMORY);
-    VK_OK(vkEnumeratePhysicalDevices(g.instance, &n, list));
-    for (i = 0; i < n && g.physical == VK_NULL_HANDLE; i++) {
-        VkPhysicalDeviceProperties props;
-        VkQueueFamilyProperties families[16];
-        uint32_t nf = 16, f;
-        vkGetPhysicalDeviceProperties(list[i], &props);
-        if (props.apiVersion < VK_API_VERSION_1_3) continue;
-        vkGetPhysicalDeviceQueueFamilyProperties(list[i], &nf, families);
-        for (f = 0; f < nf; f++)
-            if ((families[f].queueFlags & (VK_QUEUE_GRAPHICS_BIT | VK_QUEUE_COMPUTE_BIT)) ==
-                (VK_QUEUE_GRAPHICS_BIT | VK_QUEUE_COMPUTE_BIT)) {
-                g.physical = list[i];
-                g.family = f;
-                printf("# (b) device: %s, queue family %u\n", props.deviceName, f);
-                break;
-            }
-    }
-    free(list);
-    if (g.physical == VK_NULL_HANDLE) fatal("no Vulkan 1.3 device with a graphics+compute queue", VK_ERROR_INITIALIZATION_FAILED);
-    vkGetPhysicalDeviceMemoryProperties(g.physical, &g.memory);
-
-    {
-        VkPhysicalDeviceVulkan13Features f13;
-        VkPhysicalDeviceFeatures2 f2;
-        VkDeviceQueueCreateInfo queue;
-        VkDeviceCreateInfo dev;
-        memset(&f13, 0, sizeof f13);
-        f13.sType = VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_3_FEATURES;
-        f13.dynamicRendering = VK_TRUE;
-        memset(&f2, 0, sizeof f2);
-        f2.sType = VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_FEATURES_2;
-        f2.pNext = &f13;
-        f2.features.shaderStorageImageExtendedFormats = VK_TRUE;
-        memset(&queue, 0, sizeof queue);
-        queue.sType = VK_STRUCTURE_TYPE_DEVICE_QUEUE_CREATE_INFO;
-        queue.queueFamilyIndex = g.family;
-        queue.queueCount = 1;
-        queue.pQueuePriorities = &priority;
-        memset(&dev, 0, sizeof dev);
-        dev.sType = VK_STRUCTURE_TYPE_DEVICE_CREATE_INFO;
-        dev.pNext = &f2;
-        dev.queueCreateInfoCount = 1;
-        dev.pQueueCreateInfos = &queue;
-        VK_OK(vkCreateDevice(g.physical, &dev, NULL, &g.device));
-    }
-    vkGetDeviceQueue(g.device, g.family, 0, &g.queue);
-    if (pthread_mutex_init(&g.queue_lock, NULL) != 0) fatal("pthread_mutex_init", VK_ERROR_UNKNOWN);
-}
-
-static void destroy_gpu(void)
-{
-    PFN_vkDestroyDebugUtilsMessengerEXT destroy_messenger;
-    VK_OK(vkDeviceWaitIdle(g.device));
-    vkDestroyDevice(g.device, NULL);
-    destroy_messenger =
-        (PFN_vkDestroyDebugUtilsMessengerEXT)vkGetInstanceProcAddr(g.instance, "vkDestroyDebugUtilsMessengerEXT");
-    if (destroy_messenger) destroy_messenger(g.instance, g.messenger, NULL);
-    vkDestroyInstance(g.instance, NULL);
-    pthread_mutex_destroy(&g.queue_lock);
-}
-
-
-
-/* The shared helpers (vkutil.c) on this program's device; a failure is fatal. */
-static void image_create(Image *img, VkFormat format, uint32_t w, uint32_t h, VkImageUsageFlags usage,
-                         VkImageAspectFlags aspect)
-{
-    VK_OK(vku_image_create(g.device, &g.memory, img, format, w, h, usage, aspect));
-}
-
-static void image_destroy(Image *img) { vku_image_destroy(g.device, img); }
-
-static void buffer_create(Buffer *b, VkDeviceSize size, VkBufferUsageFlags usage)
-{
-    VK_OK(vku_buffer_create(g.device, &g.memory, b, size, usage));
-}
-
-static void buffer_destroy(Buffer *b) { vku_buffer_destroy(g.device, b); }
-
-
-
-
-
-static void image_barrier(VkCommandBuffer cmd, VkImage image, VkImageAspectFlags aspect, VkImageLayout from,
-                          VkImageLayout to, VkAccessFlags src_access, VkAccessFlags dst_access,
-                          VkPipelineStageFlags src_stage, VkPipelineStageFlags dst_stage)
-{
-    VkImageMemoryBarrier b;
-    memset(&b, 0, sizeof b);
-    b.sType = VK_STRUCTURE_TYPE_IMAGE_MEMORY_BARRIER;
-    b.srcAccessMask = src_access;
-    b.dstAccessMask = dst_access;
-    b.oldLayout = from;
-    b.newLayout = to;
-    b.srcQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
-    b.dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
-    b.image = image;
-    b.subresourceRange.aspectMask = aspect;
-    b.subresourceRange.levelCount = 1;
-    b.subresourceRange.layerCount = 1;
-    vkCmdPipelineBarrier(cmd, src_stage, dst_stage, 0, 0, NULL, 0, NULL, 1, &b);
+    VkuOptions o;
+    memset(&o, 0, sizeof o);
+    o.program = "threads";
+    o.validation = 1;
+    vku_gpu_create(&g, &o);
 }
 
 /* What one engine thread owns. */
@@ -501,32 +294,20 @@ static void record_frame(EngineJob *j)
 {
     const Scene *s = &g_scenes[j->index];
     const VkImageAspectFlags depth_aspect = VK_IMAGE_ASPECT_DEPTH_BIT, color = VK_IMAGE_ASPECT_COLOR_BIT;
-    VkCommandBufferBeginInfo begin;
-    VkBufferImageCopy region;
-    VkBufferMemoryBarrier to_host;
 
-    memset(&begin, 0, sizeof begin);
-    begin.sType = VK_STRUCTURE_TYPE_COMMAND_BUFFER_BEGIN_INFO;
-    begin.flags = VK_COMMAND_BUFFER_USAGE_ONE_TIME_SUBMIT_BIT;
-    VK_OK(vkBeginCommandBuffer(j->cmd, &begin));
-    memset(&region, 0, sizeof region);
-    region.imageSubresource.layerCount = 1;
-    region.imageExtent.width = s->w;
-    region.imageExtent.height = s->h;
-    region.imageExtent.depth = 1;
+    VK_OK(vku_begin(j->cmd));
 
     /* Depth: the previous frame's compute reads are done (its fence); upload. */
-    image_barrier(j->cmd, j->depth.image, depth_aspect, VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 0,
-                  VK_ACCESS_TRANSFER_WRITE_BIT, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT);
-    region.imageSubresource.aspectMask = depth_aspect;
-    vkCmdCopyBufferToImage(j->cmd, j->upload.buffer, j->depth.image, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1, &region);
-    image_barrier(j->cmd, j->depth.image, depth_aspect, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL,
-                  VK_IMAGE_LAYOUT_DEPTH_STENCIL_READ_ONLY_OPTIMAL, VK_ACCESS_TRANSFER_WRITE_BIT, VK_ACCESS_SHADER_READ_BIT,
-                  VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT);
+    vku_image_barrier(j->cmd, j->depth.image, depth_aspect, VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 0,
+                      VK_ACCESS_TRANSFER_WRITE_BIT, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT);
+    vku_copy_to_image(j->cmd, j->upload.buffer, 0, j->depth.image, depth_aspect, s->w, s->h);
+    vku_image_barrier(j->cmd, j->depth.image, depth_aspect, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL,
+                      VK_IMAGE_LAYOUT_DEPTH_STENCIL_READ_ONLY_OPTIMAL, VK_ACCESS_TRANSFER_WRITE_BIT, VK_ACCESS_SHADER_READ_BIT,
+                      VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_COMPUTE_SHADER_BIT);
     /* Output: the previous frame's copy out is done (its fence). */
-    image_barrier(j->cmd, j->out.image, color, VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL, 0,
-                  VK_ACCESS_COLOR_ATTACHMENT_READ_BIT | VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT,
-                  VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT);
+    vku_image_barrier(j->cmd, j->out.image, color, VK_IMAGE_LAYOUT_UNDEFINED, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL, 0,
+                      VK_ACCESS_COLOR_ATTACHMENT_READ_BIT | VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT, VK_PIPELINE_STAGE_TRANSFER_BIT,
+                      VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT);
 
     j->desc.m_pDeviceContext = j->cmd;
     j->desc.m_pSrvDepth = j->depth.view;
@@ -537,32 +318,23 @@ static void record_frame(EngineJob *j)
     if (AO_Render(&j->desc) != AO_RETURN_CODE_SUCCESS) {
         char name[160];
         snprintf(name, sizeof name, "(b) thread %u: AO_Render", j->index);
-        report(0, name, "not SUCCESS");
+        vku_report(0, name, "not SUCCESS");
     }
 
-    image_barrier(j->cmd, j->out.image, color, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL,
-                  VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT, VK_ACCESS_TRANSFER_READ_BIT, VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT,
-                  VK_PIPELINE_STAGE_TRANSFER_BIT);
-    region.imageSubresource.aspectMask = color;
-    vkCmdCopyImageToBuffer(j->cmd, j->out.image, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, j->readback.buffer, 1, &region);
-    memset(&to_host, 0, sizeof to_host);
-    to_host.sType = VK_STRUCTURE_TYPE_BUFFER_MEMORY_BARRIER;
-    to_host.srcAccessMask = VK_ACCESS_TRANSFER_WRITE_BIT;
-    to_host.dstAccessMask = VK_ACCESS_HOST_READ_BIT;
-    to_host.srcQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
-    to_host.dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
-    to_host.buffer = j->readback.buffer;
-    to_host.size = VK_WHOLE_SIZE;
-    vkCmdPipelineBarrier(j->cmd, VK_PIPELINE_STAGE_TRANSFER_BIT, VK_PIPELINE_STAGE_HOST_BIT, 0, 0, NULL, 1, &to_host, 0, NULL);
+    vku_image_barrier(j->cmd, j->out.image, color, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL, VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL,
+                      VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT, VK_ACCESS_TRANSFER_READ_BIT, VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT,
+                      VK_PIPELINE_STAGE_TRANSFER_BIT);
+    vku_copy_from_image(j->cmd, j->out.image, color, s->w, s->h, j->readback.buffer);
+    vku_host_read_barrier(j->cmd, j->readback.buffer);
     VK_OK(vkEndCommandBuffer(j->cmd));
 }
 
 static AO_RETURN_CODE locked(AO_RETURN_CODE (*call)(const AO_DESC *), const AO_DESC *d)
 {
     AO_RETURN_CODE code;
-    pthread_mutex_lock(&g.queue_lock);
+    pthread_mutex_lock(&g_queue_lock);
     code = call(d);
-    pthread_mutex_unlock(&g.queue_lock);
+    pthread_mutex_unlock(&g_queue_lock);
     return code;
 }
 
@@ -575,41 +347,21 @@ static void *engine_thread(void *arg)
     char name[160];
     const char *phase = j->expect ? "threaded" : "single-threaded";
 
-    {
-        VkCommandPoolCreateInfo pool;
-        VkCommandBufferAllocateInfo alloc;
-        VkFenceCreateInfo fence;
-        memset(&pool, 0, sizeof pool);
-        pool.sType = VK_STRUCTURE_TYPE_COMMAND_POOL_CREATE_INFO;
-        pool.flags = VK_COMMAND_POOL_CREATE_RESET_COMMAND_BUFFER_BIT;
-        pool.queueFamilyIndex = g.family;
-        VK_OK(vkCreateCommandPool(g.device, &pool, NULL, &j->pool));
-        memset(&alloc, 0, sizeof alloc);
-        alloc.sType = VK_STRUCTURE_TYPE_COMMAND_BUFFER_ALLOCATE_INFO;
-        alloc.commandPool = j->pool;
-        alloc.level = VK_COMMAND_BUFFER_LEVEL_PRIMARY;
-        alloc.commandBufferCount = 1;
-        VK_OK(vkAllocateCommandBuffers(g.device, &alloc, &j->cmd));
-        memset(&fence, 0, sizeof fence);
-        fence.sType = VK_STRUCTURE_TYPE_FENCE_CREATE_INFO;
-        VK_OK(vkCreateFence(g.device, &fence, NULL, &j->fence));
-    }
-    image_create(&j->depth, VK_FORMAT_D32_SFLOAT, s->w, s->h,
-                 VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT | VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT,
-                 VK_IMAGE_ASPECT_DEPTH_BIT);
-    image_create(&j->out, VK_FORMAT_R8G8B8A8_UNORM, s->w, s->h,
-                 VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT, VK_IMAGE_ASPECT_COLOR_BIT);
-    buffer_create(&j->upload, texels * 4, VK_BUFFER_USAGE_TRANSFER_SRC_BIT);
-    buffer_create(&j->readback, texels * 4, VK_BUFFER_USAGE_TRANSFER_DST_BIT);
+    VK_OK(vku_command_pool(g.device, g.family, &j->pool));
+    VK_OK(vku_command_buffer(g.device, j->pool, &j->cmd));
+    VK_OK(vku_fence(g.device, &j->fence));
+    vku_gpu_image(&g, &j->depth, VK_FORMAT_D32_SFLOAT, s->w, s->h,
+                  VK_IMAGE_USAGE_SAMPLED_BIT | VK_IMAGE_USAGE_TRANSFER_DST_BIT | VK_IMAGE_USAGE_DEPTH_STENCIL_ATTACHMENT_BIT,
+                  VK_IMAGE_ASPECT_DEPTH_BIT);
+    vku_gpu_image(&g, &j->out, VK_FORMAT_R8G8B8A8_UNORM, s->w, s->h,
+                  VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT | VK_IMAGE_USAGE_TRANSFER_SRC_BIT, VK_IMAGE_ASPECT_COLOR_BIT);
+    vku_gpu_buffer(&g, &j->upload, texels * 4, VK_BUFFER_USAGE_TRANSFER_SRC_BIT);
+    vku_gpu_buffer(&g, &j->readback, texels * 4, VK_BUFFER_USAGE_TRANSFER_DST_BIT);
     memcpy(j->upload.mapped, s->depth, texels * 4);
 
     memset(&j->desc, 0, sizeof j->desc);
     AO_GetDefaultDesc(&j->desc);
-    j->desc.m_pInstance = g.instance;
-    j->desc.m_pPhysicalDevice = g.physical;
-    j->desc.m_pDevice = g.device;
-    j->desc.m_pQueue = g.queue;
-    j->desc.m_QueueFamilyIndex = g.family;
+    vku_desc_set_device(&j->desc, &g);
     j->desc.m_RtvOutputFormat = VK_FORMAT_R8G8B8A8_UNORM;
     j->desc.m_SrvSize.x = s->w;
     j->desc.m_SrvSize.y = s->h;
@@ -617,23 +369,17 @@ static void *engine_thread(void *arg)
 
     /* AO_Initialize creates objects only; AO_Resize waits for the device (its queue). */
     snprintf(name, sizeof name, "(b) %s %ux%u: AO_Initialize", phase, s->w, s->h);
-    if (expect_code(name, AO_Initialize(&j->desc), AO_RETURN_CODE_SUCCESS)) {
+    if (vku_expect_code(name, AO_Initialize(&j->desc), AO_RETURN_CODE_SUCCESS)) {
         snprintf(name, sizeof name, "(b) %s %ux%u: AO_Resize", phase, s->w, s->h);
-        if (expect_code(name, locked(AO_Resize, &j->desc), AO_RETURN_CODE_SUCCESS)) {
+        if (vku_expect_code(name, locked(AO_Resize, &j->desc), AO_RETURN_CODE_SUCCESS)) {
             for (f = 0; f < j->frames; f++) {
-                VkSubmitInfo submit;
                 VkResult r;
                 record_frame(j);
-                memset(&submit, 0, sizeof submit);
-                submit.sType = VK_STRUCTURE_TYPE_SUBMIT_INFO;
-                submit.commandBufferCount = 1;
-                submit.pCommandBuffers = &j->cmd;
-                pthread_mutex_lock(&g.queue_lock);
-                r = vkQueueSubmit(g.queue, 1, &submit, j->fence);
-                pthread_mutex_unlock(&g.queue_lock);
+                pthread_mutex_lock(&g_queue_lock);
+                r = vku_submit(g.queue, j->cmd, j->fence);
+                pthread_mutex_unlock(&g_queue_lock);
                 VK_OK(r);
-                VK_OK(vkWaitForFences(g.device, 1, &j->fence, VK_TRUE, 20ull * 1000 * 1000 * 1000));
-                VK_OK(vkResetFences(g.device, 1, &j->fence));
+                VK_OK(vku_wait_reset(g.device, j->fence, VKU_FENCE_TIMEOUT_NS));
                 if (!j->expect) {
                     memcpy(j->result, j->readback.mapped, texels * 4);
                     j->frames_ok++;
@@ -642,20 +388,20 @@ static void *engine_thread(void *arg)
                 } else {
                     snprintf(name, sizeof name, "(b) thread %u frame %u %ux%u == single-threaded, byte for byte", j->index, f,
                              s->w, s->h);
-                    report(0, name, "the RGBA8 results differ");
+                    vku_report(0, name, "the RGBA8 results differ");
                 }
             }
         }
         /* AO_Release waits for the device. */
         snprintf(name, sizeof name, "(b) %s %ux%u: AO_Release", phase, s->w, s->h);
-        pthread_mutex_lock(&g.queue_lock);
-        expect_code(name, AO_Release(&j->desc), AO_RETURN_CODE_SUCCESS);
-        pthread_mutex_unlock(&g.queue_lock);
+        pthread_mutex_lock(&g_queue_lock);
+        vku_expect_code(name, AO_Release(&j->desc), AO_RETURN_CODE_SUCCESS);
+        pthread_mutex_unlock(&g_queue_lock);
     }
-    buffer_destroy(&j->readback);
-    buffer_destroy(&j->upload);
-    image_destroy(&j->out);
-    image_destroy(&j->depth);
+    vku_buffer_destroy(g.device, &j->readback);
+    vku_buffer_destroy(g.device, &j->upload);
+    vku_image_destroy(g.device, &j->out);
+    vku_image_destroy(g.device, &j->depth);
     vkDestroyFence(g.device, j->fence, NULL);
     vkDestroyCommandPool(g.device, j->pool, NULL);
     return NULL;
@@ -689,8 +435,8 @@ static void engine_tests(void)
         }
         snprintf(name, sizeof name, "(b) single-threaded %ux%u engine frame == (a)'s host-memory result within 1.5/255", s->w,
                  s->h);
-        report(jobs[t].frames_ok == 1 && bad == 0 && channels == 0, name, "%u frames, %zu pixels differ, %zu unequal channels",
-               jobs[t].frames_ok, bad, channels);
+        vku_report(jobs[t].frames_ok == 1 && bad == 0 && channels == 0, name, "%u frames, %zu pixels differ, %zu unequal channels",
+                   jobs[t].frames_ok, bad, channels);
     }
 
     for (t = 0; t < THREADS; t++) {
@@ -706,10 +452,10 @@ static void engine_tests(void)
         free(single[t]);
     }
     snprintf(name, sizeof name, "(b) %u threads x %u frames on one device and queue, each == single-threaded", THREADS, g_frames);
-    report(frames_ok == THREADS * g_frames, name, "%u of %u frames matched", frames_ok, THREADS * g_frames);
+    vku_report(frames_ok == THREADS * g_frames, name, "%u of %u frames matched", frames_ok, THREADS * g_frames);
 
     /* The layer reports objects the library leaked on this device at vkDestroyDevice. */
-    destroy_gpu();
+    vku_gpu_destroy(&g);
 }
 
 int main(void)
@@ -719,6 +465,7 @@ int main(void)
     unsigned timeout = timeout_env ? (unsigned)strtoul(timeout_env, NULL, 10) : 60u;
     unsigned k;
 
+    vku_set_lock(report_lock, report_unlock);
     /* The watchdog: a deadlock must end the run; SIGALRM's default action does. */
     if (timeout) alarm(timeout);
     if (frames_env && strtoul(frames_env, NULL, 10) > 0) g_frames = (unsigned)strtoul(frames_env, NULL, 10);
@@ -732,15 +479,15 @@ int main(void)
         engine_tests();
     }
     if (strcmp(getenv("AMD_AO_VALIDATION"), "1") == 0)
-        report(AO_GetValidationMessageCount() == 0, "zero validation messages on the embedded devices",
-               "%u message(s) (printed above by the library)", AO_GetValidationMessageCount());
-    report(g_validation_messages == 0, "zero validation messages on the test's device", "%u message(s) (printed above)",
-           g_validation_messages);
+        vku_report(AO_GetValidationMessageCount() == 0, "zero validation messages on the embedded devices",
+                   "%u message(s) (printed above by the library)", AO_GetValidationMessageCount());
+    vku_report(vku_validation_messages == 0, "zero validation messages on the test's device", "%u message(s) (printed above)",
+               vku_validation_messages);
 
     for (k = 0; k < SCENES; k++) {
         scene_free(&g_scenes[k]);
         free(g_host_ref[k]);
     }
-    print_summary();
-    return g_failed == 0 ? 0 : 1;
+    vku_summary();
+    return vku_failed == 0 ? 0 : 1;
 }
