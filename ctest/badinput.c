@@ -636,7 +636,7 @@ static void engine_desc(AO_DESC *d)
 {
     memset(d, 0, sizeof *d);
     if (AO_GetDefaultDesc(d) != AO_RETURN_CODE_SUCCESS) fatal("AO_GetDefaultDesc", VK_ERROR_UNKNOWN);
-    vku_desc_set_device(d, &g);
+    vku_desc_set_device(d, &g, NULL);
     set_frame(d);
 }
 
@@ -661,10 +661,7 @@ int main(int argc, char **argv)
     if (timeout) alarm(timeout);
 
     {
-        VkuOptions o;
-        memset(&o, 0, sizeof o);
-        o.program = "badinput";
-        o.validation = 1;
+        VkuOptions o = vku_options("badinput");
         vku_gpu_create(&g, &o);
     }
     scene_fill();

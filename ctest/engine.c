@@ -1504,12 +1504,6 @@ static int is_check_frame(unsigned f)
     return 0;
 }
 
-static void fill_engine_handles(AO_DESC *d)
-{
-    vku_desc_set_device(d, &g);
-    d->m_EnableVerboseLogging = vku_env_flag("AO_ENGINE_VERBOSE");
-}
-
 /* The desc fields a Resize depends on, from the schedule's configuration. */
 static void desc_configure(AO_DESC *d, const Config *c)
 {
@@ -1548,10 +1542,7 @@ int main(void)
     png_check();
     find_dirs();
     {
-        VkuOptions o;
-        memset(&o, 0, sizeof o);
-        o.program = "engine";
-        o.validation = 1;
+        VkuOptions o = vku_options("engine");
         /* The engine's own passes and barriers use synchronization2. */
         o.synchronization2 = 1;
         vku_gpu_create(&g, &o);
@@ -1578,7 +1569,7 @@ int main(void)
     /* The library on the engine's device. */
     memset(&desc, 0, sizeof desc);
     vku_expect_code("AO_GetDefaultDesc", AO_GetDefaultDesc(&desc), AO_RETURN_CODE_SUCCESS);
-    fill_engine_handles(&desc);
+    vku_desc_set_device(&desc, &g, "AO_ENGINE_VERBOSE");
     cur = config_at(0);
     desc_configure(&desc, &cur);
     if (!vku_expect_code("AO_Initialize on the engine's device", AO_Initialize(&desc), AO_RETURN_CODE_SUCCESS)) goto teardown;

@@ -64,9 +64,7 @@ static uint64_t g_fence_timeout_ns = VKU_FENCE_TIMEOUT_NS;
 
 static void create_gpu(void)
 {
-    VkuOptions o;
-    memset(&o, 0, sizeof o);
-    o.program = "harness";
+    VkuOptions o = vku_options("harness");
     o.validation = !vku_env_flag("AO_HARNESS_NO_VALIDATION");
     if (!o.validation) printf("# AO_HARNESS_NO_VALIDATION=1: running without the validation layer\n");
     vku_gpu_create(&g, &o);
@@ -485,6 +483,35 @@ static void compare_rgba(const char *name, const uint8_t *a, const uint8_t *b, u
 /* Chebyshev distance (px) that must separate a "plain wall" pixel from any other surface and the border. */
 #define CLEAR_MARGIN 16
 
+/* A frame set up another way that must give the first frame's bytes: the names of its two
+   checks (after the size) and its options. */
+typedef struct {
+    const char *render, *same;
+    FrameOptions o;
+} Variant;
+
+/* The other depth layouts the header lists (DEPTH_READ_ONLY_OPTIMAL would need the
+   separateDepthStencilLayouts feature), the output in GENERAL (the other attachment layout an
+   engine may keep it in), two AO_Render calls in one command buffer (two views of a frame). */
+static const Variant LAYOUT_VARIANTS[] = {
+    {"AO_Render with depth in SHADER_READ_ONLY_OPTIMAL", "depth in SHADER_READ_ONLY_OPTIMAL == DEPTH_STENCIL_READ_ONLY_OPTIMAL",
+     {.depth_layout = VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL}},
+    {"AO_Render with depth in GENERAL", "depth in GENERAL == DEPTH_STENCIL_READ_ONLY_OPTIMAL",
+     {.depth_layout = VK_IMAGE_LAYOUT_GENERAL}},
+    {"AO_Render with the output in GENERAL", "output in GENERAL == COLOR_ATTACHMENT_OPTIMAL", {.out_layout = VK_IMAGE_LAYOUT_GENERAL}},
+    {"two AO_Render calls in one command buffer", "two calls in one command buffer == one", {.twice = 1}},
+};
+
+/* The library transitions the output image (m_pRtvOutputImage), from UNDEFINED and from a
+   clear's TRANSFER_DST_OPTIMAL, to TRANSFER_SRC_OPTIMAL. */
+static const Variant IMAGE_VARIANTS[] = {
+    {"AO_Render with m_pRtvOutputImage, UNDEFINED -> TRANSFER_SRC", "m_pRtvOutputImage (from UNDEFINED) == engine barriers",
+     {.library_transitions = 1, .before = VK_IMAGE_LAYOUT_UNDEFINED}},
+    {"AO_Render with m_pRtvOutputImage, cleared TRANSFER_DST -> TRANSFER_SRC",
+     "m_pRtvOutputImage (from TRANSFER_DST) == engine barriers",
+     {.clear = 1, .library_transitions = 1, .before = VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL}},
+};
+
 /* One more engine frame, which must succeed and give `want` byte for byte: the names are the
    two checks' after the size. */
 static void frame_matches(const char *size, const char *render, const char *same, AO_DESC *d, const Targets *t,
@@ -497,6 +524,13 @@ static void frame_matches(const char *size, const char *render, const char *same
         snprintf(name, sizeof name, "%s %s", size, same);
         compare_rgba(name, scratch, want, t->w, t->h);
     }
+}
+
+static void frames_match(const char *size, const Variant *v, size_t n, AO_DESC *d, const Targets *t, uint8_t *scratch,
+                         const uint8_t *want)
+{
+    size_t i;
+    for (i = 0; i < n; i++) frame_matches(size, v[i].render, v[i].same, d, t, &v[i].o, scratch, want);
 }
 
 static void closed_form_checks(const char *size, const Scene *s, const uint8_t *rgba)
@@ -640,17 +674,35 @@ static void api_without_device(void)
     vku_expect_code("AO_Release on a desc never initialised is SUCCESS", AO_Release(&d), AO_RETURN_CODE_SUCCESS);
 }
 
-static void fill_engine_handles(AO_DESC *d)
-{
-    vku_desc_set_device(d, &g);
-    d->m_EnableVerboseLogging = vku_env_flag("AO_HARNESS_VERBOSE");
-}
-
 static void set_size(AO_DESC *d, const Scene *s)
 {
     d->m_SrvSize.x = s->w;
     d->m_SrvSize.y = s->h;
     d->m_Camera = s->camera;
+}
+
+/* The frame fields engine_frame sets for its default options: a copy that fails is refused
+   for the one field it changed. */
+static void set_frame_fields(AO_DESC *d, const Targets *t)
+{
+    d->m_pDeviceContext = g.cmd;
+    d->m_pSrvDepth = t->depth.view;
+    d->m_SrvDepthLayout = VK_IMAGE_LAYOUT_DEPTH_STENCIL_READ_ONLY_OPTIMAL;
+    d->m_pRtvOutputAO = t->out.view;
+    d->m_pRtvOutputImage = VK_NULL_HANDLE;
+    d->m_RtvOutputLayoutBefore = VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL;
+    d->m_RtvOutputLayoutAfter = VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL;
+}
+
+/* A change (`change`) that needs a Resize: AO_Render refuses until AO_Resize (`resize`); whether
+   the Resize succeeded. */
+static int change_needs_resize(const char *size, const char *change, const char *resize, AO_DESC *d)
+{
+    char name[300];
+    snprintf(name, sizeof name, "%s Render after %s without Resize is RESIZE_REQUIRED", size, change);
+    expect_render_fails(name, d, AO_RETURN_CODE_RESIZE_REQUIRED);
+    snprintf(name, sizeof name, "%s AO_Resize %s", size, resize);
+    return vku_expect_code(name, AO_Resize(d), AO_RETURN_CODE_SUCCESS);
 }
 
 /* Bad inputs to AO_Render on an initialised, resized engine desc; each restores the desc. */
@@ -660,13 +712,7 @@ static void bad_render_inputs(AO_DESC *d, const Targets *t)
     /* A valid frame's desc (what engine_frame sets), edited one field at a time in a copy.
        The header forbids copying a desc that holds a context because both copies would own
        it; these copies are only read by AO_Render and never initialised or released. */
-    d->m_pDeviceContext = g.cmd;
-    d->m_pSrvDepth = t->depth.view;
-    d->m_SrvDepthLayout = VK_IMAGE_LAYOUT_DEPTH_STENCIL_READ_ONLY_OPTIMAL;
-    d->m_pRtvOutputAO = t->out.view;
-    d->m_pRtvOutputImage = VK_NULL_HANDLE;
-    d->m_RtvOutputLayoutBefore = VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL;
-    d->m_RtvOutputLayoutAfter = VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL;
+    set_frame_fields(d, t);
 
     b = *d;
     b.m_pDeviceContext = VK_NULL_HANDLE;
@@ -988,6 +1034,34 @@ static void random_tap_tests(const char *size, AO_DESC *d, const Scene *s, const
     free(host);
 }
 
+/*
+ * AO_ChangeLowResolution (the check named `what`), then an engine frame without AO_Resize into
+ * `out`: it equals the host path, and the change shows, `out` differs from `previous`
+ * somewhere (the check `what: differs`; `same` is its failure, `note` the count's line).
+ * Whether the call and the frame succeeded.
+ */
+static int change_and_render(const char *what, const char *differs, const char *same, const char *note, AO_DESC *d,
+                             const Scene *s, const Targets *t, const FrameOptions *o, uint8_t *out, const uint8_t *previous,
+                             float *host)
+{
+    size_t k, texels = (size_t)s->w * s->h;
+    char name[400];
+    if (!vku_expect_code(what, AO_ChangeLowResolution(d), AO_RETURN_CODE_SUCCESS)) return 0;
+    memset(out, 0, texels * 4);
+    snprintf(name, sizeof name, "%s: engine AO_Render without AO_Resize", what);
+    if (!vku_expect_code(name, engine_frame(d, t, o, out), AO_RETURN_CODE_SUCCESS)) return 0;
+    snprintf(name, sizeof name, "%s: AO_RenderHostMemory", what);
+    if (vku_expect_code(name, AO_RenderHostMemory(d, s->depth, NULL, host), AO_RETURN_CODE_SUCCESS)) {
+        snprintf(name, sizeof name, "%s: engine path == host-memory path", what);
+        compare_with_host(name, out, host, s->w, s->h);
+    }
+    k = count_differing(out, previous, s->w, s->h);
+    snprintf(name, sizeof name, "%s: %s", what, differs);
+    vku_report(k > 0, name, "%s", same);
+    printf("# %s: %zu of %zu pixels %s\n", what, k, texels, note);
+    return 1;
+}
+
 /* Test 3: AO_ChangeLowResolution through the engine path. */
 static void change_low_resolution_tests(const char *size, AO_DESC *d, const Scene *s, const Targets *t)
 {
@@ -1009,21 +1083,9 @@ static void change_low_resolution_tests(const char *size, AO_DESC *d, const Scen
     d->m_LayerProcess[1] = AO_LAYER_PROCESS_DEINTERLEAVE_4;
     d->m_MultiResLayerScale[1] = 0.5f;
     snprintf(what, sizeof what, "%s AO_ChangeLowResolution to layer 1 DEINTERLEAVE_4 at scale 0.5", size);
-    snprintf(name, sizeof name, "%s", what);
-    if (!vku_expect_code(name, AO_ChangeLowResolution(d), AO_RETURN_CODE_SUCCESS)) goto done;
-    snprintf(name, sizeof name, "%s: engine AO_Render without AO_Resize", what);
-    if (!vku_expect_code(name, engine_frame(d, t, &opt, after), AO_RETURN_CODE_SUCCESS)) goto done;
-    snprintf(name, sizeof name, "%s: AO_RenderHostMemory", what);
-    if (vku_expect_code(name, AO_RenderHostMemory(d, s->depth, NULL, host), AO_RETURN_CODE_SUCCESS)) {
-        snprintf(name, sizeof name, "%s: engine path == host-memory path", what);
-        compare_with_host(name, after, host, s->w, s->h);
-    }
-    {
-        size_t k = count_differing(after, before, s->w, s->h);
-        snprintf(name, sizeof name, "%s: the new layer 1 changes the image", what);
-        vku_report(k > 0, name, "the image is the same as before the change");
-        printf("# %s: %zu of %zu pixels changed\n", what, k, texels);
-    }
+    if (!change_and_render(what, "the new layer 1 changes the image", "the image is the same as before the change", "changed",
+                           d, s, t, &opt, after, before, host))
+        goto done;
 
     /* Layer 0 may not change here: refused, and the context keeps what it had. */
     b = *d;
@@ -1049,24 +1111,8 @@ static void change_low_resolution_tests(const char *size, AO_DESC *d, const Scen
     /* The upsample mode is AO_ChangeLowResolution's too. */
     d->m_UpsampleMode = AO_UPSAMPLE_MODE_BILATERAL;
     snprintf(what, sizeof what, "%s AO_ChangeLowResolution to the bilateral upsample", size);
-    snprintf(name, sizeof name, "%s", what);
-    if (vku_expect_code(name, AO_ChangeLowResolution(d), AO_RETURN_CODE_SUCCESS)) {
-        memset(again, 0, texels * 4);
-        snprintf(name, sizeof name, "%s: engine AO_Render without AO_Resize", what);
-        if (vku_expect_code(name, engine_frame(d, t, &opt, again), AO_RETURN_CODE_SUCCESS)) {
-            snprintf(name, sizeof name, "%s: AO_RenderHostMemory", what);
-            if (vku_expect_code(name, AO_RenderHostMemory(d, s->depth, NULL, host), AO_RETURN_CODE_SUCCESS)) {
-                snprintf(name, sizeof name, "%s: engine path == host-memory path", what);
-                compare_with_host(name, again, host, s->w, s->h);
-            }
-            {
-                size_t k = count_differing(again, after, s->w, s->h);
-                snprintf(name, sizeof name, "%s: differs from the point upsample somewhere", what);
-                vku_report(k > 0, name, "the bilateral upsample gives the point upsample's image");
-                printf("# %s: %zu of %zu pixels differ from the point upsample\n", what, k, texels);
-            }
-        }
-    }
+    change_and_render(what, "differs from the point upsample somewhere", "the bilateral upsample gives the point upsample's image",
+                      "differ from the point upsample", d, s, t, &opt, again, after, host);
 
 done:
     layers_single(d, AO_BILATERAL_BLUR_RADIUS_NONE);
@@ -1100,7 +1146,7 @@ static void change_low_resolution_before_resize(const Scene *s)
     AO_DESC fresh;
     memset(&fresh, 0, sizeof fresh);
     AO_GetDefaultDesc(&fresh);
-    fill_engine_handles(&fresh);
+    vku_desc_set_device(&fresh, &g, "AO_HARNESS_VERBOSE");
     set_size(&fresh, s);
     layers_v1(&fresh, AO_BILATERAL_BLUR_RADIUS_NONE);
     if (vku_expect_code("fresh engine AO_Initialize (for AO_ChangeLowResolution)", AO_Initialize(&fresh), AO_RETURN_CODE_SUCCESS)) {
@@ -1136,13 +1182,7 @@ static void layer_bad_inputs(const char *size, AO_DESC *d, const Scene *s, const
     if (!resize_and_render(name, d, s, t, 0, full, NULL)) goto done;
 
     /* engine_frame's frame fields, so that the copies below fail on the layer value alone. */
-    d->m_pDeviceContext = g.cmd;
-    d->m_pSrvDepth = t->depth.view;
-    d->m_SrvDepthLayout = VK_IMAGE_LAYOUT_DEPTH_STENCIL_READ_ONLY_OPTIMAL;
-    d->m_pRtvOutputAO = t->out.view;
-    d->m_pRtvOutputImage = VK_NULL_HANDLE;
-    d->m_RtvOutputLayoutBefore = VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL;
-    d->m_RtvOutputLayoutAfter = VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL;
+    set_frame_fields(d, t);
 
     b = *d;
     b.m_LayerProcess[1] = AO_LAYER_PROCESS_DEINTERLEAVE_NONE;
@@ -1248,7 +1288,7 @@ int main(void)
     /* The engine path. */
     memset(&engine, 0, sizeof engine);
     vku_expect_code("engine AO_GetDefaultDesc", AO_GetDefaultDesc(&engine), AO_RETURN_CODE_SUCCESS);
-    fill_engine_handles(&engine);
+    vku_desc_set_device(&engine, &g, "AO_HARNESS_VERBOSE");
     engine.m_RtvOutputFormat = OUTPUT_FORMAT;
     engine_ok = vku_expect_code("engine AO_Initialize", AO_Initialize(&engine), AO_RETURN_CODE_SUCCESS);
     if (!engine_ok) {
@@ -1376,29 +1416,8 @@ int main(void)
                           "mask 0 == mask 8|4|2|1",
                           &engine, &targets, &opt, other, full);
             engine.m_OutputChannelsFlag = 8 | 4 | 2 | 1;
-            /* The other depth layouts the header lists (DEPTH_READ_ONLY_OPTIMAL would need the
-               separateDepthStencilLayouts feature). */
-            opt.depth_layout = VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL;
-            frame_matches(size, "AO_Render with depth in SHADER_READ_ONLY_OPTIMAL",
-                          "depth in SHADER_READ_ONLY_OPTIMAL == DEPTH_STENCIL_READ_ONLY_OPTIMAL",
-                          &engine, &targets, &opt, other, full);
-            opt.depth_layout = VK_IMAGE_LAYOUT_GENERAL;
-            frame_matches(size, "AO_Render with depth in GENERAL",
-                          "depth in GENERAL == DEPTH_STENCIL_READ_ONLY_OPTIMAL",
-                          &engine, &targets, &opt, other, full);
-            opt.depth_layout = 0;
-            /* The output in GENERAL, the other attachment layout an engine may keep it in. */
-            opt.out_layout = VK_IMAGE_LAYOUT_GENERAL;
-            frame_matches(size, "AO_Render with the output in GENERAL",
-                          "output in GENERAL == COLOR_ATTACHMENT_OPTIMAL",
-                          &engine, &targets, &opt, other, full);
-            opt.out_layout = 0;
-            /* Two AO_Render calls in one command buffer (two views of a frame). */
-            opt.twice = 1;
-            frame_matches(size, "two AO_Render calls in one command buffer",
-                          "two calls in one command buffer == one",
-                          &engine, &targets, &opt, other, full);
-            opt.twice = 0;
+            frames_match(size, LAYOUT_VARIANTS, sizeof LAYOUT_VARIANTS / sizeof LAYOUT_VARIANTS[0], &engine, &targets, other,
+                         full);
             /* The engine re-creates its depth buffer at the same size and, as the README asks
                after re-creating views, calls AO_Resize (the library caches descriptor sets per
                view handle, and a new view may get the old handle back: without the validation
@@ -1417,10 +1436,7 @@ int main(void)
 
         /* (e) the channel mask over a cleared image. */
         engine.m_OutputChannelsFlag = AO_OUTPUT_CHANNEL_R | AO_OUTPUT_CHANNEL_A;
-        snprintf(name, sizeof name, "%s Render after changing the mask without Resize is RESIZE_REQUIRED", size);
-        expect_render_fails(name, &engine, AO_RETURN_CODE_RESIZE_REQUIRED);
-        snprintf(name, sizeof name, "%s AO_Resize for mask R|A", size);
-        if (vku_expect_code(name, AO_Resize(&engine), AO_RETURN_CODE_SUCCESS)) {
+        if (change_needs_resize(size, "changing the mask", "for mask R|A", &engine)) {
             memset(&opt, 0, sizeof opt);
             opt.clear = 1;
             snprintf(name, sizeof name, "%s AO_Render with mask R|A", size);
@@ -1432,27 +1448,14 @@ int main(void)
         vku_expect_code(name, AO_Resize(&engine), AO_RETURN_CODE_SUCCESS);
 
         /* (f) the library transitions the image (m_pRtvOutputImage). */
-        memset(&opt, 0, sizeof opt);
-        opt.library_transitions = 1;
-        opt.before = VK_IMAGE_LAYOUT_UNDEFINED;
-        frame_matches(size, "AO_Render with m_pRtvOutputImage, UNDEFINED -> TRANSFER_SRC",
-                      "m_pRtvOutputImage (from UNDEFINED) == engine barriers",
-                      &engine, &targets, &opt, other, full);
-        opt.clear = 1;
-        opt.before = VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL;
-        frame_matches(size, "AO_Render with m_pRtvOutputImage, cleared TRANSFER_DST -> TRANSFER_SRC",
-                      "m_pRtvOutputImage (from TRANSFER_DST) == engine barriers",
-                      &engine, &targets, &opt, other, full);
+        frames_match(size, IMAGE_VARIANTS, sizeof IMAGE_VARIANTS / sizeof IMAGE_VARIANTS[0], &engine, &targets, other, full);
 
         /* (g) the normal option through the engine path. */
         engine.m_NormalOption = AO_NORMAL_OPTION_READ_FROM_NORMAL_SRV;
         engine.m_NormalDecode = AO_NORMAL_DECODE_SIGNED;
         engine.m_pSrvNormal = targets.normal.view;
         engine.m_SrvNormalLayout = VK_IMAGE_LAYOUT_SHADER_READ_ONLY_OPTIMAL;
-        snprintf(name, sizeof name, "%s Render after turning normals on without Resize is RESIZE_REQUIRED", size);
-        expect_render_fails(name, &engine, AO_RETURN_CODE_RESIZE_REQUIRED);
-        snprintf(name, sizeof name, "%s AO_Resize with normals", size);
-        if (vku_expect_code(name, AO_Resize(&engine), AO_RETURN_CODE_SUCCESS)) {
+        if (change_needs_resize(size, "turning normals on", "with normals", &engine)) {
             memset(&opt, 0, sizeof opt);
             opt.normals = 1;
             snprintf(name, sizeof name, "%s AO_Render with normals", size);
@@ -1542,7 +1545,7 @@ int main(void)
         for (k = 0; k < 64; k++) one_depth[k] = 0.5f;
         memset(&noq, 0, sizeof noq);
         AO_GetDefaultDesc(&noq);
-        fill_engine_handles(&noq);
+        vku_desc_set_device(&noq, &g, "AO_HARNESS_VERBOSE");
         noq.m_pQueue = VK_NULL_HANDLE;
         noq.m_SrvSize.x = 8;
         noq.m_SrvSize.y = 8;

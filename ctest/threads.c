@@ -268,10 +268,7 @@ static pthread_mutex_t g_queue_lock = PTHREAD_MUTEX_INITIALIZER;
 
 static void create_gpu(void)
 {
-    VkuOptions o;
-    memset(&o, 0, sizeof o);
-    o.program = "threads";
-    o.validation = 1;
+    VkuOptions o = vku_options("threads");
     vku_gpu_create(&g, &o);
 }
 
@@ -361,7 +358,7 @@ static void *engine_thread(void *arg)
 
     memset(&j->desc, 0, sizeof j->desc);
     AO_GetDefaultDesc(&j->desc);
-    vku_desc_set_device(&j->desc, &g);
+    vku_desc_set_device(&j->desc, &g, NULL);
     j->desc.m_RtvOutputFormat = VK_FORMAT_R8G8B8A8_UNORM;
     j->desc.m_SrvSize.x = s->w;
     j->desc.m_SrvSize.y = s->h;

@@ -394,6 +394,15 @@ static void gpu_create_device(VkuGpu *g, const VkuOptions *o)
     if ((r = vku_fence(g->device, &g->fence)) != VK_SUCCESS) vku_fatal(o->program, "vkCreateFence", r);
 }
 
+VkuOptions vku_options(const char *program)
+{
+    VkuOptions o;
+    memset(&o, 0, sizeof o);
+    o.program = program;
+    o.validation = 1;
+    return o;
+}
+
 void vku_gpu_create(VkuGpu *g, const VkuOptions *o)
 {
     memset(g, 0, sizeof *g);
@@ -433,8 +442,9 @@ void vku_gpu_buffer(const VkuGpu *g, Buffer *b, VkDeviceSize size, VkBufferUsage
     if (r != VK_SUCCESS) vku_fatal(g->program, "vku_buffer_create", r);
 }
 
-void vku_desc_set_device(AO_DESC *d, const VkuGpu *g)
+void vku_desc_set_device(AO_DESC *d, const VkuGpu *g, const char *verbose_env)
 {
+    if (verbose_env) d->m_EnableVerboseLogging = vku_env_flag(verbose_env);
     d->m_pInstance = g->instance;
     d->m_pPhysicalDevice = g->physical;
     d->m_pDevice = g->device;

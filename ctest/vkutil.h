@@ -91,6 +91,8 @@ typedef struct {
     VkFence fence;
 } VkuGpu;
 
+/* What every program but one asks for: the validation layer, no synchronization2. */
+VkuOptions vku_options(const char *program);
 /* A Vulkan 1.3 instance (with the messenger of vku_messenger_info) and the first Vulkan 1.3
  * device with a graphics + compute queue family, one queue of it. Any failure is fatal. */
 void vku_gpu_create(VkuGpu *g, const VkuOptions *o);
@@ -102,8 +104,9 @@ void vku_gpu_image(const VkuGpu *g, Image *img, VkFormat format, uint32_t w, uin
                    VkImageAspectFlags aspect);
 void vku_gpu_buffer(const VkuGpu *g, Buffer *b, VkDeviceSize size, VkBufferUsageFlags usage);
 
-/* Points a desc at the program's device: the engine path (m_pDevice set). */
-void vku_desc_set_device(AO_DESC *d, const VkuGpu *g);
+/* Points a desc at the program's device: the engine path (m_pDevice set). The library's
+ * verbose logging is on where environment variable `verbose_env` (if not NULL) is "1". */
+void vku_desc_set_device(AO_DESC *d, const VkuGpu *g, const char *verbose_env);
 
 VkResult vku_command_pool(VkDevice device, uint32_t family, VkCommandPool *pool);
 VkResult vku_command_buffer(VkDevice device, VkCommandPool pool, VkCommandBuffer *cmd);
