@@ -99,19 +99,25 @@ badinput: $(BUILD)/badinput
 $(BUILD)/badinput: badinput.c vkutil.c vkutil.h $(HEADER) $(LIB) $(SOLINK) $(STAMP) | $(BUILD)
 	$(CC) $(C_STD) $(OPT) $(CPPFLAGS) -o $@ $< vkutil.c $(AO_LIBS) $(VK_LIBS) -lm
 
-# The README carries the table (`badinput --markdown`) between <!-- bad-inputs --> and
-# <!-- /bad-inputs -->; a diff fails. Skipped (with a message) while README.md has no markers.
-README_MD := ../README.md
+# docs/bad-inputs.md carries the table (`badinput --markdown`) between a line
+# <!-- bad-inputs --> and a line <!-- /bad-inputs -->. A diff fails, and so does a missing
+# file or a missing marker: the table is the documented contract, so it cannot be skipped.
+BAD_INPUTS_MD := ../docs/bad-inputs.md
 check-badinput-table: $(BUILD)/badinput
-	@if ! grep -q '^<!-- bad-inputs -->' $(README_MD); then \
-	  echo "check-badinput-table: $(README_MD) has no <!-- bad-inputs --> markers; skipped"; \
-	else \
-	  ./$(BUILD)/badinput --markdown | grep -v '^$$' > $(BUILD)/badinput-table.md && \
-	  sed -n '/^<!-- bad-inputs -->/,/^<!-- \/bad-inputs -->/p' $(README_MD) | sed '1d;$$d' | grep -v '^$$' \
-	    > $(BUILD)/badinput-readme.md; \
-	  diff -u $(BUILD)/badinput-readme.md $(BUILD)/badinput-table.md \
-	    && echo "check-badinput-table: README.md's table matches badinput --markdown"; \
-	fi
+	@if [ ! -f $(BAD_INPUTS_MD) ]; then \
+	  echo "check-badinput-table: ERROR: $(BAD_INPUTS_MD) is missing" >&2; exit 1; \
+	fi; \
+	if ! grep -q '^<!-- bad-inputs -->$$' $(BAD_INPUTS_MD) || ! grep -q '^<!-- /bad-inputs -->$$' $(BAD_INPUTS_MD); then \
+	  echo "check-badinput-table: ERROR: $(BAD_INPUTS_MD) lacks the <!-- bad-inputs --> / <!-- /bad-inputs --> markers" >&2; \
+	  exit 1; \
+	fi; \
+	./$(BUILD)/badinput --markdown > $(BUILD)/badinput-table.raw || exit 1; \
+	grep -v '^$$' $(BUILD)/badinput-table.raw > $(BUILD)/badinput-table.md; \
+	sed -n '/^<!-- bad-inputs -->$$/,/^<!-- \/bad-inputs -->$$/p' $(BAD_INPUTS_MD) | sed '1d;$$d' | grep -v '^$$' \
+	  > $(BUILD)/badinput-doc.md; \
+	diff -u $(BUILD)/badinput-doc.md $(BUILD)/badinput-table.md || { \
+	  echo "check-badinput-table: ERROR: the table in $(BAD_INPUTS_MD) differs from badinput --markdown (above)" >&2; exit 1; }; \
+	echo "check-badinput-table: docs/bad-inputs.md's table matches badinput --markdown"
 
 # The engine loop (ctest/engine.c): its own device, 3 frames in flight, 300 frames of resizes
 # and toggles, loading ctest/shaders/*.spv at run time. About 7 s on lavapipe with validation.
