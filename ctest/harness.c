@@ -1299,13 +1299,17 @@ int main(void)
     {
         void *opaque = engine.m_pOpaque;
         char device_name[256];
+        AO_RETURN_CODE named;
         vku_expect_code("AO_Initialize twice is ALREADY_INITIALIZED", AO_Initialize(&engine), AO_RETURN_CODE_ALREADY_INITIALIZED);
         vku_expect_code("AO_GetDefaultDesc on an initialised desc is ALREADY_INITIALIZED", AO_GetDefaultDesc(&engine),
                     AO_RETURN_CODE_ALREADY_INITIALIZED);
         vku_report(engine.m_pOpaque == opaque && engine.m_pDevice == g.device && engine.m_RtvOutputFormat == OUTPUT_FORMAT,
                "the refused calls left the desc unchanged", "the desc changed");
-        if (vku_expect_code("AO_GetDeviceName", AO_GetDeviceName(&engine, device_name, sizeof device_name), AO_RETURN_CODE_SUCCESS))
-            printf("# AO_GetDeviceName: %s\n", device_name);
+        memset(device_name, 0x7f, sizeof device_name);
+        named = AO_GetDeviceName(&engine, device_name, sizeof device_name);
+        vku_report(named == AO_RETURN_CODE_SUCCESS && strcmp(device_name, g.properties.deviceName) == 0,
+                   "AO_GetDeviceName is the engine device's name", "got %s, \"%.64s\"; the device is \"%s\"",
+                   vku_code_name(named), named == AO_RETURN_CODE_SUCCESS ? device_name : "", g.properties.deviceName);
         vku_expect_code("AO_GetDeviceName with size 0 is INVALID_ARGUMENT", AO_GetDeviceName(&engine, device_name, 0),
                     AO_RETURN_CODE_INVALID_ARGUMENT);
     }
@@ -1530,10 +1534,13 @@ int main(void)
                     AO_RETURN_CODE_NOT_INITIALIZED);
         vku_expect_code("AO_GetDeviceName with name NULL is INVALID_POINTER", AO_GetDeviceName(&engine, NULL, 8),
                     AO_RETURN_CODE_INVALID_POINTER);
+        /* Filled first, so that a name the call did not write cannot pass. */
+        memset(device_name, 0x7f, sizeof device_name);
         if (vku_expect_code("AO_GetDeviceName into 8 bytes", AO_GetDeviceName(&engine, device_name, sizeof device_name),
-                        AO_RETURN_CODE_SUCCESS))
-            vku_report(memchr(device_name, 0, sizeof device_name) != NULL, "AO_GetDeviceName truncates and terminates",
-                   "no NUL in 8 bytes");
+                            AO_RETURN_CODE_SUCCESS))
+            vku_report(memchr(device_name, 0, sizeof device_name) != NULL &&
+                           strncmp(device_name, g.properties.deviceName, sizeof device_name - 1) == 0,
+                       "AO_GetDeviceName truncates and terminates", "not the device name's first 7 bytes and a NUL");
     }
 
     /* An engine context without a queue: the host-memory path has none to run on. */
