@@ -1689,8 +1689,7 @@ teardown:
     free(mesh.v);
     pipelines_destroy();
     vku_gpu_destroy(&g);
-    vku_report(vku_validation_messages == 0, "zero validation messages (synchronization validation on)",
-           "%u message(s) (printed above)", vku_validation_messages);
+    vku_expect_no_validation_messages(&g, "zero validation messages (synchronization validation on)");
     printf("# engine: %.2f s in all\n", now_s() - t_start);
     vku_summary();
     return vku_failed == 0 ? 0 : 1;

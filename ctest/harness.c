@@ -1587,7 +1587,7 @@ int main(void)
     /* The harness's own objects; the validation layer reports leaks of the library's objects
        on this device at vkDestroyDevice, so the final check comes after it. */
     vku_gpu_destroy(&g);
-    vku_report(vku_validation_messages == 0, "zero validation messages", "%u message(s) (printed above)", vku_validation_messages);
+    vku_expect_no_validation_messages(&g, "zero validation messages");
 
     vku_summary();
     return vku_failed == 0 ? 0 : 1;

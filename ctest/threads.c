@@ -478,8 +478,7 @@ int main(void)
     if (strcmp(getenv("AMD_AO_VALIDATION"), "1") == 0)
         vku_report(AO_GetValidationMessageCount() == 0, "zero validation messages on the embedded devices",
                    "%u message(s) (printed above by the library)", AO_GetValidationMessageCount());
-    vku_report(vku_validation_messages == 0, "zero validation messages on the test's device", "%u message(s) (printed above)",
-               vku_validation_messages);
+    vku_expect_no_validation_messages(&g, "zero validation messages on the test's device");
 
     for (k = 0; k < SCENES; k++) {
         scene_free(&g_scenes[k]);

@@ -426,7 +426,21 @@ void vku_gpu_destroy(VkuGpu *g)
         if (destroy && g->messenger) destroy(g->instance, g->messenger, NULL);
         vkDestroyInstance(g->instance, NULL);
     }
-    memset(g, 0, sizeof *g);
+    {
+        const char *program = g->program;
+        int validation = g->validation;
+        memset(g, 0, sizeof *g);
+        g->program = program;
+        g->validation = validation;
+    }
+}
+
+void vku_expect_no_validation_messages(const VkuGpu *g, const char *name)
+{
+    if (g->validation)
+        vku_report(vku_validation_messages == 0, name, "%u message(s) (printed above)", vku_validation_messages);
+    else
+        printf("# %s: skipped, no validation layer\n", name);
 }
 
 void vku_gpu_image(const VkuGpu *g, Image *img, VkFormat format, uint32_t w, uint32_t h, VkImageUsageFlags usage,

@@ -96,8 +96,13 @@ VkuOptions vku_options(const char *program);
 /* A Vulkan 1.3 instance (with the messenger of vku_messenger_info) and the first Vulkan 1.3
  * device with a graphics + compute queue family, one queue of it. Any failure is fatal. */
 void vku_gpu_create(VkuGpu *g, const VkuOptions *o);
-/* Waits for the device, then destroys in reverse order; the handles are zeroed. */
+/* Waits for the device, then destroys in reverse order; the handles are zeroed (`program` and
+ * `validation` stay, for the closing checks). */
 void vku_gpu_destroy(VkuGpu *g);
+/* The closing check of the program's messenger: no validation message. Without the layer it
+ * has nothing to see, so it is skipped (a `#` line), not passed. Call it after
+ * vku_gpu_destroy: the layer reports objects left on the device at vkDestroyDevice. */
+void vku_expect_no_validation_messages(const VkuGpu *g, const char *name);
 
 /* vku_image_create and vku_buffer_create on the program's device; a failure is fatal. */
 void vku_gpu_image(const VkuGpu *g, Image *img, VkFormat format, uint32_t w, uint32_t h, VkImageUsageFlags usage,
