@@ -302,16 +302,75 @@ mod tests {
     use super::*;
 
     #[test]
-    fn prefixes_and_sizes() {
-        assert_eq!(taps(8), &TAPS_LOW[..]);
-        assert_eq!(taps(16).len(), 16);
-        assert_eq!(taps(24).len(), 24);
-        assert_eq!(taps(32).len(), 32);
-        // Every offset stays inside the 16-texel apron.
-        for t in TAPS.iter().chain(TAPS_LOW.iter()) {
-            assert!(t[0].abs() <= APRON as i32 && t[1].abs() <= APRON as i32, "{t:?}");
+    fn each_quality_is_a_prefix_of_the_next_and_low_is_drawn_from_medium() {
+        for (index, valleys) in [(0u32, 8usize), (1, 16), (2, 24), (3, 32)] {
+            assert_eq!(valley_count(index), valleys);
+            assert_eq!(taps(valleys).len(), valleys, "{valleys} valleys");
         }
-        assert_eq!(TILE_DIM, 64);
+        assert_eq!(taps(16), &taps(24)[..16]);
+        assert_eq!(taps(24), &taps(32)[..24]);
+        // LOW is its own list, not MEDIUM's first 8, but every LOW offset is one of MEDIUM's
+        // (hdao-reference.md §2.5), in MEDIUM's order.
+        assert_eq!(taps(8), &TAPS_LOW[..]);
+        assert_ne!(taps(8), &TAPS[..8]);
+        let medium = taps(16);
+        let positions: Vec<usize> =
+            TAPS_LOW.iter().map(|t| medium.iter().position(|m| m == t).unwrap_or_else(|| panic!("{t:?} not in MEDIUM"))).collect();
+        assert!(positions.windows(2).all(|w| w[0] < w[1]), "{positions:?}");
+        // Where AOFX departs from the classic HDAO 16-tap list: (9,0) and (9,6), not (10,0) and
+        // (10,6); (10,0) only comes with HIGH.
+        assert_eq!((medium[9], medium[14]), ([9, 0], [9, 6]));
+        assert!(!medium.contains(&[10, 0]) && !medium.contains(&[10, 6]));
+        assert_eq!(taps(24)[16], [10, 0]);
+    }
+
+    #[test]
+    fn every_valley_is_a_distinct_mirrored_pair() {
+        // A valley reads c + o and c − o: a zero offset would compare the centre with itself,
+        // and o twice (or o and −o) would count one valley twice.
+        for list in [&TAPS[..], &TAPS_LOW[..]] {
+            let mut seen = std::collections::HashSet::new();
+            for t in list {
+                assert_ne!(*t, [0, 0]);
+                assert!(seen.insert(*t), "{t:?} twice");
+                assert!(!seen.contains(&[-t[0], -t[1]]), "{t:?} and its mirror");
+            }
+        }
+    }
+
+    #[test]
+    fn both_taps_of_every_valley_stay_in_the_shared_tile() {
+        // The thread's centre is cache cell t + APRON for t in [0, GROUP_DIM); both c + o and
+        // c − o must index the TILE_DIM-wide cache for every thread of the group.
+        for t in TAPS.iter().chain(TAPS_LOW.iter()) {
+            for axis in 0..2 {
+                for thread in 0..GROUP_DIM as i32 {
+                    let c = thread + APRON as i32;
+                    for p in [c + t[axis], c - t[axis]] {
+                        assert!((0..TILE_DIM as i32).contains(&p), "{t:?} from thread {thread}: cell {p}");
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn the_four_loads_per_thread_fill_the_tile_once() {
+        // Each thread loads at its position offset by (±APRON, ±APRON) into cells t, t+(0,G),
+        // t+(G,0), t+(G,G) (§2.3): together they must cover every cell of the tile exactly once,
+        // which holds only when the tile is the group plus an apron of half a group each side.
+        let (g, tile) = (GROUP_DIM as usize, TILE_DIM as usize);
+        let mut hits = vec![0u32; tile * tile];
+        for ty in 0..g {
+            for tx in 0..g {
+                for (dx, dy) in [(0, 0), (0, g), (g, 0), (g, g)] {
+                    hits[(ty + dy) * tile + tx + dx] += 1;
+                }
+            }
+        }
+        assert!(hits.iter().all(|&h| h == 1), "tile {tile} for group {g}");
+        // 8 bytes per cached texel (fp16 xy + fp32 z): AMD's 32 KiB per group.
+        assert_eq!(tile * tile * 8, 32 * 1024);
     }
 
     #[test]

@@ -7,6 +7,7 @@ use crate::ffi::desc::AO_LOG_CALLBACK;
 use std::ffi::{c_char, c_void, CString};
 use std::sync::Mutex;
 
+#[derive(Clone, Copy)]
 struct Sink {
     callback: unsafe extern "C" fn(*const c_char, *mut c_void),
     user: usize,
@@ -21,10 +22,15 @@ pub fn set_callback(callback: AO_LOG_CALLBACK, user: *mut c_void) {
 }
 
 /// Emits one line: `amd_ao: <line>` to the callback, or to stderr when none is set.
+///
+/// The sink is copied out and the lock released before the callback runs, so the callback may
+/// call `AO_SetLogCallback` itself (or log through another library call) without deadlocking.
+/// A line already on its way on another thread may thus still reach the callback that was set
+/// when it started.
 pub fn emit(line: &str) {
     let text = format!("amd_ao: {line}");
-    let sink = SINK.lock().unwrap_or_else(|e| e.into_inner());
-    match sink.as_ref() {
+    let sink = *SINK.lock().unwrap_or_else(|e| e.into_inner());
+    match sink {
         Some(s) => {
             // An interior NUL cannot come from our messages, but a driver string could hold one.
             let c = CString::new(text.replace('\0', " ")).unwrap_or_default();
@@ -32,5 +38,48 @@ pub fn emit(line: &str) {
             unsafe { (s.callback)(c.as_ptr(), s.user as *mut c_void) };
         }
         None => eprintln!("{text}"),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::sync::mpsc;
+    use std::time::Duration;
+
+    static LINES: Mutex<Vec<String>> = Mutex::new(Vec::new());
+
+    unsafe extern "C" fn collect(line: *const c_char, _user: *mut c_void) {
+        // SAFETY: `emit` passes a NUL-terminated line alive for the call.
+        let line = unsafe { std::ffi::CStr::from_ptr(line) }.to_string_lossy().into_owned();
+        LINES.lock().unwrap_or_else(|e| e.into_inner()).push(line);
+    }
+
+    /// Swaps itself for `collect`, as an engine that re-routes its log from inside it would.
+    unsafe extern "C" fn replace_self(line: *const c_char, user: *mut c_void) {
+        set_callback(Some(collect), user);
+        // SAFETY: forwarding the same line, still alive.
+        unsafe { collect(line, user) };
+    }
+
+    #[test]
+    fn a_callback_may_set_the_callback() {
+        let (done, finished) = mpsc::channel();
+        // On its own thread so that a deadlock fails the test instead of hanging it.
+        std::thread::spawn(move || {
+            set_callback(Some(replace_self), std::ptr::null_mut());
+            emit("first");
+            emit("second");
+            set_callback(None, std::ptr::null_mut());
+            let _ = done.send(());
+        });
+        assert!(
+            finished.recv_timeout(Duration::from_secs(10)).is_ok(),
+            "emit deadlocked: the callback's AO_SetLogCallback waited for the lock emit held"
+        );
+        // Other unit tests may log meanwhile (the sink is process-wide): keep this test's lines.
+        let lines: Vec<String> =
+            LINES.lock().unwrap_or_else(|e| e.into_inner()).iter().filter(|l| l.ends_with("first") || l.ends_with("second")).cloned().collect();
+        assert_eq!(lines, ["amd_ao: first", "amd_ao: second"]);
     }
 }

@@ -126,14 +126,17 @@ mod tests {
     }
 
     #[test]
-    fn noise_is_in_range_and_deterministic() {
+    fn noise_is_in_range_with_known_values() {
         for x in [0, 1, -1, 12345, i32::MIN, i32::MAX, 0xdead_beafu32 as i32] {
             let n = noise(x);
             assert!((-1.0..=1.0).contains(&n), "noise({x}) = {n}");
-            assert_eq!(n.to_bits(), noise(x).to_bits());
         }
         // noise(0) = 1 − 1376312589 / 2^30.
         assert_eq!(noise(0), (1.0f64 - 1376312589.0 / 1073741824.0) as f32);
+        // The head of the seed chain (f = noise(0xdeadbeaf)), from an independent evaluation
+        // of hdao-reference.md §2.5's formula with 32-bit wrap-around.
+        assert_eq!(noise(0xdead_beafu32 as i32).to_bits(), 1057658039);
+        assert_eq!(noise(1057658039).to_bits(), 1057797564);
     }
 
     #[test]
@@ -149,12 +152,18 @@ mod tests {
     }
 
     #[test]
-    fn rotations_differ_and_are_deterministic() {
+    fn table_starts_with_known_values() {
+        // Slots 0..8 of rotations 0, 1 and 63, from an independent evaluation of §2.5 (seed
+        // chain, MSVC rand, f32 jitter, truncation toward zero, address_map): a change in the
+        // generator's arithmetic or order of draws moves at least one of them.
         let p = random_patterns();
-        assert!(p.iter().any(|r| *r != p[0]), "all 64 rotations are equal");
-        assert_eq!(p, random_patterns());
+        let head = |r: usize| p[r][..8].to_vec();
+        assert_eq!(head(0), [[0, -7], [5, -7], [0, -2], [5, -2], [1, 0], [4, 0], [1, 4], [5, 4]]);
+        assert_eq!(head(1), [[0, -6], [4, -6], [1, -3], [4, -2], [1, 1], [4, 0], [0, 5], [4, 4]]);
+        assert_eq!(head(63), [[1, -7], [5, -7], [1, -2], [4, -2], [1, 0], [4, 0], [0, 4], [5, 5]]);
+        // Rotations are drawn from different seeds, so most differ.
         let distinct: std::collections::HashSet<_> = p.iter().collect();
-        assert!(distinct.len() > 1);
+        assert!(distinct.len() > ROTATIONS / 2, "{} distinct rotations", distinct.len());
     }
 
     #[test]
