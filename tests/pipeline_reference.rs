@@ -1,7 +1,7 @@
 //! The whole pipeline, GPU against the CPU reference (`testkit::pipeline`), per pass and end to
 //! end: every de-interleave factor × tap type × normal option, AMD's two multi-layer set-ups,
 //! the blur rule and the bilateral upsample. Validation layer on; any message fails.
-//! Tolerances (issue 3): max |Δ| ≤ 2/255, mean ≤ 0.5/255 against the reference intervals; the
+//! Tolerances: max |Δ| ≤ 2/255, mean ≤ 0.5/255 against the reference intervals; the
 //! pre-processed positions within one fp16 step.
 
 use amd_ao::context::{Context, StageKind};
@@ -79,34 +79,54 @@ fn check(r: &mut HostRunner, scene: &Scene, case: &Case, report: &mut Vec<String
     }
     for (i, l) in want.layers.iter().enumerate() {
         let Some(l) = l else { continue };
-        if let (Some(pre), Some(gpu)) = (&l.preprocessed, stages.get(StageKind::Preprocessed, i)) {
-            // fp16 values from the same f32 arithmetic: at most one fp16 step apart.
-            let mut worst = 0.0f64;
-            for (k, (w, g)) in pre.iter().zip(gpu.chunks_exact(4)).enumerate() {
-                for c in 0..4 {
-                    let step = (w[c].abs() as f64 * 2f64.powi(-10)).max(1e-7);
-                    let e = (w[c] as f64 - g[c] as f64).abs() / step;
-                    if !(e <= 1.0) {
-                        failures.push(format!("{label} layer {i} pre-process texel {k}.{c}: gpu {} ref {}", g[c], w[c]));
-                        break;
-                    }
-                    worst = worst.max(e);
+        // A stage the reference computes must exist on the GPU: a missing one is a failure,
+        // never a silent skip.
+        let missing = |what: &str| format!("{label} layer {i}: the GPU kept no {what} image");
+        if let Some(pre) = &l.preprocessed {
+            match stages.get(StageKind::Preprocessed, i) {
+                None => failures.push(missing("pre-processed")),
+                Some(gpu) if gpu.len() != pre.len() * 4 => {
+                    failures.push(format!("{label} layer {i} pre-process: {} texels on the GPU, {} in the reference", gpu.len() / 4, pre.len()))
                 }
-                if failures.len() > 4 {
-                    break;
+                Some(gpu) => {
+                    // fp16 values from the same f32 arithmetic: at most one fp16 step apart.
+                    let mut worst = 0.0f64;
+                    for (k, (w, g)) in pre.iter().zip(gpu.chunks_exact(4)).enumerate() {
+                        for c in 0..4 {
+                            let step = (w[c].abs() as f64 * 2f64.powi(-10)).max(1e-7);
+                            let e = (w[c] as f64 - g[c] as f64).abs() / step;
+                            if !(e <= 1.0) {
+                                failures.push(format!("{label} layer {i} pre-process texel {k}.{c}: gpu {} ref {}", g[c], w[c]));
+                                break;
+                            }
+                            worst = worst.max(e);
+                        }
+                        if failures.len() > 4 {
+                            break;
+                        }
+                    }
+                    report.push(format!("{label} layer {i} pre-process: worst {worst:.2} fp16 steps over {} texels", pre.len()));
                 }
             }
-            report.push(format!("{label} layer {i} pre-process: worst {worst:.2} fp16 steps over {} texels", pre.len()));
         }
-        if let Some(gpu) = stages.get(StageKind::Scaled, i) {
-            judge(&label, &format!("L{i} ao scaled"), compare_to_range(gpu, &l.ao_scaled), report, &mut failures);
+        // A layer whose scaled size is its full size has one AO image (the reference's
+        // `ao_scaled` and `ao_full` are then the same); a smaller one must keep both.
+        let scaled_differs = (l.geom.scaled_width, l.geom.scaled_height) != (l.geom.width, l.geom.height);
+        match stages.get(StageKind::Scaled, i) {
+            Some(gpu) => judge(&label, &format!("L{i} ao scaled"), compare_to_range(gpu, &l.ao_scaled), report, &mut failures),
+            None if scaled_differs => failures.push(missing("scaled AO")),
+            None => {}
         }
-        if let Some(gpu) = stages.get(StageKind::Full, i) {
-            judge(&label, &format!("L{i} ao full"), compare_to_range(gpu, &l.ao_full), report, &mut failures);
+        match stages.get(StageKind::Full, i) {
+            Some(gpu) => judge(&label, &format!("L{i} ao full"), compare_to_range(gpu, &l.ao_full), report, &mut failures),
+            None => failures.push(missing("full-size AO")),
         }
     }
-    if let (Some(c), Some(gpu)) = (want.blurred.as_ref().or(want.combined.as_ref()), stages.get(StageKind::Combined, 0)) {
-        judge(&label, "combined", compare_to_range(gpu, c), report, &mut failures);
+    if let Some(c) = want.blurred.as_ref().or(want.combined.as_ref()) {
+        match stages.get(StageKind::Combined, 0) {
+            Some(gpu) => judge(&label, "combined", compare_to_range(gpu, c), report, &mut failures),
+            None => failures.push(format!("{label}: the reference combines, the GPU kept no combined image")),
+        }
     }
     judge(&label, "output", compare_to_range(&out, &want.output), report, &mut failures);
     failures
