@@ -7,10 +7,10 @@
 use amd_ao::context::{Context, StageKind};
 use amd_ao::ffi::api::*;
 use amd_ao::ffi::desc::*;
-use amd_ao::hdao::{CameraConstants, FovMode, NormalDecode};
+use amd_ao::hdao::{FovMode, NormalDecode};
 use amd_ao::testkit::metrics::{compare_to_range, Stats};
 use amd_ao::testkit::pipeline::{self, default_layer, LayerDesc, PipelineInput, PipelineOutput, Upsample};
-use amd_ao::testkit::reference::{AoRange, Precision, TapKind};
+use amd_ao::testkit::reference::{self, AoRange, Precision, RefCamera, TapKind};
 use amd_ao::testkit::runner::{HostRunner, RandomSource};
 use amd_ao::testkit::scenes::{self, Scene, SceneKind};
 use std::sync::Mutex;
@@ -50,7 +50,7 @@ fn reference_in(scene: &Scene, case: &Case, precision: Precision) -> PipelineOut
         height: scene.height,
         depth: &scene.depth,
         normals: case.normals.then_some(scene.normals.as_slice()),
-        camera: CameraConstants::new(&scene.camera, FovMode::Amd),
+        camera: RefCamera::new(&scene.camera, FovMode::Amd),
         decode: NormalDecode::Signed,
         layers: case.layers.clone(),
         upsample: case.upsample,
@@ -285,7 +285,7 @@ fn reinterleaving_reproduces_the_linearised_depth() {
     let _g = GPU.lock().unwrap_or_else(|e| e.into_inner());
     let mut r = HostRunner::new(true).expect("init");
     let scene = scenes::render(SceneKind::Stairs, 333, 197);
-    let cam = CameraConstants::new(&scene.camera, FovMode::Amd);
+    let cam = RefCamera::new(&scene.camera, FovMode::Amd);
     for factor in [1, 2, 4, 8] {
         for scale in [1.0f32, 0.5, 0.25] {
             if factor == 1 && scale == 1.0 {
@@ -320,7 +320,7 @@ fn reinterleaving_reproduces_the_linearised_depth() {
                 for x in 0..g.scaled_width {
                     let [sx, sy] = g.src([x, y]);
                     let d = scene.depth[(sy * 333 + sx) as usize];
-                    let d = amd_ao::hdao::sanitize_depth(d);
+                    let d = reference::sanitize_depth(d);
                     let want = amd_ao::hdao::round_to_f16(cam.q_times_near / (cam.q - d));
                     if z[(y * g.scaled_width + x) as usize] != want {
                         mismatches += 1;

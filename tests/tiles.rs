@@ -6,10 +6,10 @@
 //! the CPU reference (max ≤ 2/255, mean ≤ 0.5/255 outside the tie intervals).
 
 use amd_ao::context::Context;
-use amd_ao::hdao::{CameraConstants, FovMode, NormalDecode};
+use amd_ao::hdao::{FovMode, NormalDecode};
 use amd_ao::testkit::metrics::compare_to_range;
 use amd_ao::testkit::pipeline::{self, default_layer, LayerGeom, PipelineInput, Upsample};
-use amd_ao::testkit::reference::{Precision, TapKind};
+use amd_ao::testkit::reference::{self, Precision, RefCamera, TapKind};
 use amd_ao::testkit::runner::{HostRunner, RandomSource};
 use amd_ao::testkit::scenes::{self, Scene, SceneKind};
 use std::sync::Mutex;
@@ -32,12 +32,12 @@ fn with_sky(w: u32, h: u32, sky_rows: u32) -> Scene {
 /// Tiles with a pixel that needs AO, as the AO pass's early-out decides it (depth only, so z
 /// is the f32 linearised depth of the source texel, as on the GPU).
 fn expected_tiles(s: &Scene, g: &LayerGeom, discard: f32) -> (u32, u32) {
-    let cam = CameraConstants::new(&s.camera, FovMode::Amd);
+    let cam = RefCamera::new(&s.camera, FovMode::Amd);
     let needs = |p: [u32; 2]| {
         let [sx, sy] = g.src(p);
         let d = s.depth[(sy * s.width + sx) as usize];
-        let z = cam.q_times_near / (cam.q - amd_ao::hdao::sanitize_depth(d));
-        !(amd_ao::hdao::is_sky(d) || z > discard)
+        let z = cam.q_times_near / (cam.q - reference::sanitize_depth(d));
+        !(reference::is_sky(d) || z > discard)
     };
     let f = g.factor;
     let fused = g.scale == 1.0 && f == 1;
@@ -121,7 +121,7 @@ fn only_tiles_with_work_are_dispatched() {
                 height: h,
                 depth: &scene.depth,
                 normals: None,
-                camera: CameraConstants::new(&scene.camera, FovMode::Amd),
+                camera: RefCamera::new(&scene.camera, FovMode::Amd),
                 decode: NormalDecode::Signed,
                 layers,
                 upsample: Upsample::Point,

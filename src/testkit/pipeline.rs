@@ -8,14 +8,11 @@
 //! Where a strict `<` depth test of the upsample or the blur could go either way in the GPU's f32
 //! arithmetic (within 1e-5 · z), the interval covers both outcomes.
 
-use crate::hdao::{
-    is_sky, round_to_f16, sanitize_depth, CameraConstants, LayerParams, NormalDecode,
-};
-use crate::patterns::rotation;
+use crate::hdao::{round_to_f16, LayerParams, NormalDecode};
 use crate::testkit::reference::{
-    cell, cell_offsets, decode_f32, hdao_layer, output_pass, par_from_fn, par_rows,
-    store_r8_in_place, store_r8_one, tap_reach, tap_sets, AoRange, Kernel, PowR8, Precision,
-    RefInput, TapKind,
+    cell, cell_offsets, decode_f32, hdao_layer, is_sky, output_pass, par_from_fn, par_rows,
+    rotation, sanitize_depth, store_r8_in_place, store_r8_one, tap_reach,
+    tap_sets, AoRange, Kernel, PowR8, Precision, RefCamera, RefInput, TapKind,
 };
 
 /// Relative tolerance of the upsample's and the blur's depth tests (and of the upsample's
@@ -178,8 +175,7 @@ fn slices_of(input: &RefInput, g: &LayerGeom, fp16_z: bool) -> Vec<[f32; 4]> {
                         Some(n) => {
                             let ndc_x = (p[0] as f32 + 0.5f32) * rx - 1.0f32;
                             let ndc_y = (p[1] as f32 + 0.5f32) * ry - 1.0f32;
-                            let mut x = (ndc_x * z) * cam.tan_half_fov_h;
-                            let mut y = (ndc_y * z) * (-cam.tan_half_fov_v);
+                            let (mut x, mut y) = cam.view_xy(ndc_x, ndc_y, z);
                             let nd = decode_f32(input.decode, n);
                             x += nd[0] * ns;
                             y += nd[1] * ns;
@@ -197,8 +193,8 @@ fn slices_of(input: &RefInput, g: &LayerGeom, fp16_z: bool) -> Vec<[f32; 4]> {
                             let ndc_y = (p[1] as f64 + 0.5) * (2.0 / g.scaled_height as f64) - 1.0;
                             let nd = input.decode.apply([n[0] as f64, n[1] as f64, n[2] as f64]);
                             let s = ns as f64;
-                            let x = ndc_x * z * cam.tan_half_fov_h as f64 + nd[0] * s;
-                            let y = ndc_y * z * -(cam.tan_half_fov_v as f64) + nd[1] * s;
+                            let (vx, vy) = cam.view_xy_f64(ndc_x, ndc_y, z);
+                            let (x, y) = (vx + nd[0] * s, vy + nd[1] * s);
                             let zd = z + nd[2] * s;
                             [z as f32, x as f32, y as f32, zd as f32]
                         }
@@ -272,8 +268,7 @@ pub fn hdao_preprocessed(input: &RefInput, g: &LayerGeom, pre: &[[f32; 4]]) -> V
                 let ndc_x = (qx as f32 + 0.5f32) * rx - 1.0f32;
                 let ndc_y = (qy as f32 + 0.5f32) * ry - 1.0f32;
                 let z = t[3];
-                let bx = (ndc_x * z) * cam.tan_half_fov_h;
-                let by = (ndc_y * z) * (-cam.tan_half_fov_v);
+                let (bx, by) = cam.view_xy(ndc_x, ndc_y, z);
                 [(bx + round_to_f16(t[1] - bx)) as f64, (by + round_to_f16(t[2] - by)) as f64, z as f64]
             } else if with_normals {
                 [t[1] as f64, t[2] as f64, t[3] as f64]
@@ -284,8 +279,7 @@ pub fn hdao_preprocessed(input: &RefInput, g: &LayerGeom, pre: &[[f32; 4]]) -> V
                     Precision::Gpu | Precision::GpuFp32 => {
                         let ndc_x = (qx as f32 + 0.5f32) * rx - 1.0f32;
                         let ndc_y = (qy as f32 + 0.5f32) * ry - 1.0f32;
-                        let x = (ndc_x * z) * cam.tan_half_fov_h;
-                        let y = (ndc_y * z) * (-cam.tan_half_fov_v);
+                        let (x, y) = cam.view_xy(ndc_x, ndc_y, z);
                         if input.precision == Precision::GpuFp32 {
                             [x as f64, y as f64, z as f64]
                         } else {
@@ -296,11 +290,8 @@ pub fn hdao_preprocessed(input: &RefInput, g: &LayerGeom, pre: &[[f32; 4]]) -> V
                         let ndc_x = (qx as f64 + 0.5) * (2.0 / g.scaled_width as f64) - 1.0;
                         let ndc_y = (qy as f64 + 0.5) * (2.0 / g.scaled_height as f64) - 1.0;
                         let z = z as f64;
-                        [
-                            ndc_x * z * cam.tan_half_fov_h as f64,
-                            ndc_y * z * -(cam.tan_half_fov_v as f64),
-                            z,
-                        ]
+                        let (x, y) = cam.view_xy_f64(ndc_x, ndc_y, z);
+                        [x, y, z]
                     }
                 }
             };
@@ -385,7 +376,7 @@ pub fn upsample_bilateral(
     ao: &[AoRange],
     g: &LayerGeom,
     depth: &[f32],
-    camera: &CameraConstants,
+    camera: &RefCamera,
     threshold: f32,
 ) -> Vec<AoRange> {
     assert_eq!(ao.len(), g.scaled_len(), "scaled AO size");
@@ -537,7 +528,7 @@ pub struct BlurInput<'a> {
     pub width: u32,
     pub height: u32,
     pub depth: &'a [f32],
-    pub camera: CameraConstants,
+    pub camera: RefCamera,
     pub radius: u32,
     pub threshold: f32,
 }
@@ -627,7 +618,7 @@ impl LineFilter {
         }
     }
 
-    fn run(&self, ao: &[AoRange], depth: &[f32], camera: &CameraConstants, out: &mut [AoRange]) {
+    fn run(&self, ao: &[AoRange], depth: &[f32], camera: &RefCamera, out: &mut [AoRange]) {
         let n = ao.len() as i64;
         let k = self.k;
         // Pair quantities for every pair start j in [−K, n + K): AO mean, view z of the mean depth.
@@ -765,7 +756,7 @@ pub struct PipelineInput<'a> {
     pub depth: &'a [f32],
     /// The normal image; needed when any layer has `normals`.
     pub normals: Option<&'a [[f32; 4]]>,
-    pub camera: CameraConstants,
+    pub camera: RefCamera,
     pub decode: NormalDecode,
     /// Three entries, None = off.
     pub layers: Vec<Option<LayerDesc>>,
@@ -1002,6 +993,7 @@ pub fn amd_v2_layers(valleys: usize, taps: TapKind, normals: bool) -> Vec<Option
 mod tests {
     use super::*;
     use crate::hdao::{taps, FovMode};
+    use crate::testkit::reference::recip_fade_interval;
     use crate::patterns::random_patterns;
     use crate::testkit::default_params;
     use crate::testkit::scenes::{render, Scene, SceneKind};
@@ -1018,7 +1010,7 @@ mod tests {
             height: s.height,
             depth: &s.depth,
             normals: if normals { Some(&s.normals) } else { None },
-            camera: CameraConstants::new(&s.camera, FovMode::Amd),
+            camera: RefCamera::new(&s.camera, FovMode::Amd),
             decode: NormalDecode::Signed,
             params: default_params(valleys),
             precision,
@@ -1036,7 +1028,7 @@ mod tests {
             height: s.height,
             depth: &s.depth,
             normals: Some(&s.normals),
-            camera: CameraConstants::new(&s.camera, FovMode::Amd),
+            camera: RefCamera::new(&s.camera, FovMode::Amd),
             decode: NormalDecode::Signed,
             layers,
             upsample,
@@ -1220,7 +1212,7 @@ mod tests {
             }
         }
         let ao = 1.0 - (occ / offsets.len() as f64 * prm.linear_intensity as f64).clamp(0.0, 1.0);
-        let tf = ((pc[2] - prm.view_distance_fade as f64) * prm.recip_fade_interval() as f64)
+        let tf = ((pc[2] - prm.view_distance_fade as f64) * recip_fade_interval(&prm) as f64)
             .clamp(0.0, 1.0);
         (ao + (1.0 - ao) * tf) as f32
     }
@@ -1415,7 +1407,7 @@ mod tests {
     fn bilateral_upsample_keeps_to_its_side() {
         let (w, h) = (64, 40);
         let s = two_halves(w, h, true);
-        let cam = CameraConstants::new(&s.camera, FovMode::Amd);
+        let cam = RefCamera::new(&s.camera, FovMode::Amd);
         let g = LayerGeom::new(w, h, 0.25, 1);
         let lo = code(0.2);
         let hi = code(0.8);
@@ -1456,7 +1448,7 @@ mod tests {
     fn bilateral_upsample_tie_takes_both_outcomes() {
         let (w, h) = (8, 2);
         let mut s = two_halves(w, h, true);
-        let cam = CameraConstants::new(&s.camera, FovMode::Amd);
+        let cam = RefCamera::new(&s.camera, FovMode::Amd);
         let g = LayerGeom::new(w, h, 0.5, 1);
         // Make the right half's z exactly threshold away from the left's: a tie.
         let zl = cam.view_z(s.depth[0]);
@@ -1509,7 +1501,7 @@ mod tests {
             width: s.width,
             height: s.height,
             depth: &s.depth,
-            camera: CameraConstants::new(&s.camera, FovMode::Amd),
+            camera: RefCamera::new(&s.camera, FovMode::Amd),
             radius,
             threshold,
         }
@@ -1632,7 +1624,7 @@ mod tests {
     fn blur_tie_takes_both_outcomes() {
         let (w, h) = (16, 1);
         let mut s = two_halves(w, h, true);
-        let cam = CameraConstants::new(&s.camera, FovMode::Amd);
+        let cam = RefCamera::new(&s.camera, FovMode::Amd);
         let thr = 0.5f32;
         // The right half at z = zl + thr (up to the f32 depth): the pairs that lie wholly on the
         // right sit on the threshold of the left's last pixel.
@@ -1732,7 +1724,7 @@ mod tests {
     fn blur_decision() {
         let (w, h) = (128, 96);
         let s = render(SceneKind::Room, w, h);
-        let cam = CameraConstants::new(&s.camera, FovMode::Amd);
+        let cam = RefCamera::new(&s.camera, FovMode::Amd);
         let lay = |scale: f32, f: u32, radius: Option<u32>, thr: f32, pow: f32| {
             let mut d = default_layer(scale, f, 16, TapKind::Fixed, false);
             d.blur_radius = radius;
@@ -1893,7 +1885,7 @@ mod tests {
             &st.ao_scaled,
             &g,
             &s.depth,
-            &CameraConstants::new(&s.camera, FovMode::Amd),
+            &RefCamera::new(&s.camera, FovMode::Amd),
             0.05,
         );
         assert!(p

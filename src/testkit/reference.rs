@@ -5,10 +5,91 @@
 //! valley loop. Where the GPU's f32 evaluation of the strict `d > accept` test could go either way,
 //! the result is an interval ([`AoRange`]) rather than one value.
 
-use crate::hdao::{
-    is_sky, round_to_f16, sanitize_depth, taps, CameraConstants, LayerParams, NormalDecode,
-};
-use crate::patterns::{random_patterns, rotation, ROTATIONS};
+use crate::hdao::{round_to_f16, taps, Camera, FovMode, LayerParams, NormalDecode};
+use crate::patterns::{random_patterns, ROTATIONS};
+
+/// The camera constants the AO pass reads (`hdao-reference.md` §1.7), derived here from the
+/// desc's camera with the reference's own arithmetic and never with the library's
+/// `CameraConstants`: were both sides to share one derivation, a wrong Q, tangent or sign in it
+/// would reach the GPU and the reference alike and no comparison could see it. The values are
+/// f32, as the GPU receives them.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RefCamera {
+    /// Q = far / (far − near); 1 for an infinite far plane (the limit).
+    pub q: f32,
+    /// Q · near.
+    pub q_times_near: f32,
+    /// AMD: tan(fov · 0.5 · aspect); exact: aspect · tan(fov / 2).
+    pub tan_half_fov_h: f32,
+    /// tan(fov / 2), `fov` being the vertical field of view.
+    pub tan_half_fov_v: f32,
+}
+
+impl RefCamera {
+    /// From the desc's `m_Camera` (vertical FOV in radians, width / height, near, far) and
+    /// `m_FovMode`, in f64 and rounded to f32 once.
+    pub fn new(camera: &Camera, mode: FovMode) -> RefCamera {
+        let (fov, aspect) = (camera.fov as f64, camera.aspect as f64);
+        let (near, far) = (camera.near as f64, camera.far as f64);
+        let q = if far == f64::INFINITY { 1.0 } else { far / (far - near) };
+        let half_v = fov / 2.0;
+        let tan_h = match mode {
+            FovMode::Amd => (half_v * aspect).tan(),
+            FovMode::Exact => half_v.tan() * aspect,
+        };
+        RefCamera { q: q as f32, q_times_near: (q * near) as f32, tan_half_fov_h: tan_h as f32, tan_half_fov_v: half_v.tan() as f32 }
+    }
+
+    /// View z of hardware depth `d` (D3D: 0 at the near plane, 1 at the far one): solving
+    /// d = Q (1 − near / z) gives z = Q·near / (Q − d). In f64 of the f32 constants.
+    pub fn view_z(&self, d: f32) -> f64 {
+        self.q_times_near as f64 / (self.q as f64 - sanitize_depth(d) as f64)
+    }
+
+    /// View x and y at NDC (`ndc_x`, `ndc_y`) and view z, in f32 in the shader's order: NDC y
+    /// grows downward with the texture's v, view y grows upward, hence the negated tangent.
+    #[inline]
+    pub fn view_xy(&self, ndc_x: f32, ndc_y: f32, z: f32) -> (f32, f32) {
+        ((ndc_x * z) * self.tan_half_fov_h, (ndc_y * z) * (-self.tan_half_fov_v))
+    }
+
+    /// [`view_xy`](Self::view_xy) in f64.
+    #[inline]
+    pub fn view_xy_f64(&self, ndc_x: f64, ndc_y: f64, z: f64) -> (f64, f64) {
+        (ndc_x * z * self.tan_half_fov_h as f64, ndc_y * z * -(self.tan_half_fov_v as f64))
+    }
+}
+
+/// The depth the kernel works with: the far plane for NaN and anything at or past it, the near
+/// plane for anything before it (a negative depth is no position).
+pub fn sanitize_depth(d: f32) -> f32 {
+    if d.is_nan() || d >= 1.0 {
+        1.0
+    } else if d < 0.0 {
+        0.0
+    } else {
+        d
+    }
+}
+
+/// Sky: depth at or past the far plane, or NaN. The kernel writes 1 there without taps.
+pub fn is_sky(d: f32) -> bool {
+    d.is_nan() || d >= 1.0
+}
+
+/// The pattern rotation of a pixel (`hdao-reference.md` §2.5): `(x · y) mod 64` of the layer
+/// pixel when not de-interleaved (a 32-bit multiply that wraps), else the slice index, taken
+/// mod 64 as well.
+pub fn rotation(pixel: [u32; 2], factor: u32, slice: u32) -> usize {
+    let r = if factor > 1 { slice } else { pixel[0].wrapping_mul(pixel[1]) };
+    (r % ROTATIONS as u32) as usize
+}
+
+/// 1 / (ViewDistanceDiscard − ViewDistanceFade) (AMD's 1 / FadeIntervalLength), the f32 the
+/// shader multiplies by.
+pub fn recip_fade_interval(p: &LayerParams) -> f32 {
+    (1.0 / (p.view_distance_discard as f64 - p.view_distance_fade as f64)) as f32
+}
 
 /// How the cached positions are computed.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -30,7 +111,7 @@ pub enum TapKind {
     /// AMD's fixed tables ([`crate::hdao::taps`]), the same for every pixel.
     Fixed,
     /// AMD's random patterns ([`crate::patterns::random_patterns`]); the rotation comes from
-    /// [`crate::patterns::rotation`]. RANDOM_CB and RANDOM_SRV read the same offsets.
+    /// [`rotation`]. RANDOM_CB and RANDOM_SRV read the same offsets.
     Random,
 }
 
@@ -43,7 +124,7 @@ pub struct RefInput<'a> {
     pub depth: &'a [f32],
     /// The normal image (`width * height` texels, xyz read, w ignored), or None for depth only.
     pub normals: Option<&'a [[f32; 4]]>,
-    pub camera: CameraConstants,
+    pub camera: RefCamera,
     pub decode: NormalDecode,
     pub params: LayerParams,
     pub precision: Precision,
@@ -406,7 +487,7 @@ impl<'a> TexelPos<'a> {
         let view = |x: i64, y: i64, z: f32| {
             let ndc_x = (x as f32 + 0.5f32) * self.rcp2x - 1.0f32;
             let ndc_y = (y as f32 + 0.5f32) * self.rcp2y - 1.0f32;
-            ((ndc_x * z) * cam.tan_half_fov_h, (ndc_y * z) * (-cam.tan_half_fov_v))
+            cam.view_xy(ndc_x, ndc_y, z)
         };
         let z0 = cam.q_times_near / (cam.q - d);
         let Some(n) = normal else {
@@ -429,8 +510,7 @@ impl<'a> TexelPos<'a> {
         let ndc_x = (qx as f32 + 0.5f32) * self.rcp2x - 1.0f32;
         let ndc_y = (qy as f32 + 0.5f32) * self.rcp2y - 1.0f32;
         let mut z = cam.q_times_near / (cam.q - d);
-        let mut x = (ndc_x * z) * cam.tan_half_fov_h;
-        let mut y = (ndc_y * z) * (-cam.tan_half_fov_v);
+        let (mut x, mut y) = cam.view_xy(ndc_x, ndc_y, z);
         if let Some(n) = normal {
             let nd = decode_f32(self.input.decode, n);
             x += nd[0] * self.normal_scale;
@@ -445,8 +525,7 @@ impl<'a> TexelPos<'a> {
         let ndc_x = (qx as f64 + 0.5) * (2.0 / self.w as f64) - 1.0;
         let ndc_y = (qy as f64 + 0.5) * (2.0 / self.h as f64) - 1.0;
         let mut z = cam.q_times_near as f64 / (cam.q as f64 - d as f64);
-        let mut x = ndc_x * z * cam.tan_half_fov_h as f64;
-        let mut y = ndc_y * z * -(cam.tan_half_fov_v as f64);
+        let (mut x, mut y) = cam.view_xy_f64(ndc_x, ndc_y, z);
         if let Some(n) = normal {
             let nd = self
                 .input
@@ -504,7 +583,7 @@ impl Kernel {
             intensity: p.linear_intensity as f64,
             fade: p.view_distance_fade as f64,
             discard: p.view_distance_discard as f64,
-            recip_fade_interval: p.recip_fade_interval() as f64,
+            recip_fade_interval: recip_fade_interval(p) as f64,
         }
     }
 
@@ -644,7 +723,7 @@ mod tests {
             height: scene.height,
             depth: &scene.depth,
             normals: if normals { Some(&scene.normals) } else { None },
-            camera: CameraConstants::new(&scene.camera, mode),
+            camera: RefCamera::new(&scene.camera, mode),
             decode: NormalDecode::Signed,
             params,
             precision,
@@ -846,7 +925,7 @@ mod tests {
                     }
                 }
                 let ao = 1.0 - (occ / offsets.len() as f32 * p.linear_intensity).clamp(0.0, 1.0);
-                let t = ((c[2] - p.view_distance_fade) * p.recip_fade_interval()).clamp(0.0, 1.0);
+                let t = ((c[2] - p.view_distance_fade) * recip_fade_interval(&p)).clamp(0.0, 1.0);
                 out.push(ao + (1.0 - ao) * t);
             }
         }
@@ -864,7 +943,7 @@ mod tests {
                     height: H,
                     depth: &s.depth,
                     normals: if normals { Some(&s.normals) } else { None },
-                    camera: CameraConstants::new(&s.camera, FovMode::Amd),
+                    camera: RefCamera::new(&s.camera, FovMode::Amd),
                     decode: NormalDecode::Signed,
                     params: default_params(32),
                     precision: Precision::Gpu,
@@ -963,6 +1042,49 @@ mod tests {
     }
 
     #[test]
+    fn the_camera_comes_from_the_desc_values() {
+        // AMD's sample camera (hdao-reference.md §1.5): FOV π/4, near 0.1, far 1000.
+        let cam = Camera { fov: std::f32::consts::FRAC_PI_4, aspect: 16.0 / 9.0, near: 0.1, far: 1000.0 };
+        let amd = RefCamera::new(&cam, FovMode::Amd);
+        let exact = RefCamera::new(&cam, FovMode::Exact);
+        let close = |a: f32, b: f64| ((a as f64 - b) / b).abs() < 1e-6;
+        assert!(close(amd.q, 1000.0 / 999.9) && close(amd.q_times_near, 100.0 / 999.9), "{amd:?}");
+        assert!(close(amd.tan_half_fov_v, 0.414_213_562_373), "tan(π/8): {amd:?}");
+        // AMD's horizontal tangent is tan(fov·aspect/2), wider than the exact aspect·tan(fov/2).
+        assert!(close(amd.tan_half_fov_h, (std::f64::consts::PI / 8.0 * 16.0 / 9.0).tan()), "{amd:?}");
+        assert!(close(exact.tan_half_fov_h, 0.414_213_562_373 * 16.0 / 9.0), "{exact:?}");
+        assert_eq!(amd.tan_half_fov_v, exact.tan_half_fov_v);
+        // Depth 0 is the near plane, Q (1 − near/z) comes back as z, 1 and NaN are the far plane.
+        assert!((amd.view_z(0.0) - 0.1).abs() < 1e-6);
+        for z in [0.5f64, 3.0, 40.0] {
+            let d = (1000.0 / 999.9) * (1.0 - 0.1 / z);
+            assert!((amd.view_z(d as f32) - z).abs() / z < 1e-3, "z {z}");
+        }
+        assert!((amd.view_z(1.0) - 1000.0).abs() < 0.5 && amd.view_z(f32::NAN) == amd.view_z(1.0));
+        assert!(is_sky(1.0) && is_sky(f32::NAN) && is_sky(2.0) && !is_sky(0.999_999));
+        assert_eq!((sanitize_depth(-0.5), sanitize_depth(f32::INFINITY)), (0.0, 1.0));
+        // An infinite far plane: Q → 1, Q·near → near.
+        let inf = RefCamera::new(&Camera { far: f32::INFINITY, ..cam }, FovMode::Amd);
+        assert_eq!((inf.q, inf.q_times_near), (1.0, 0.1));
+        // Row 0 is the top of the image: view y up, x right, both zero on the optical axis.
+        let (x, y) = amd.view_xy(-0.9, -0.9, 2.0);
+        assert!(x < 0.0 && y > 0.0, "top left at ({x}, {y})");
+        let (x, y) = amd.view_xy_f64(0.5, 0.5, 2.0);
+        assert!(x > 0.0 && y < 0.0, "bottom right at ({x}, {y})");
+        assert_eq!(amd.view_xy(0.0, 0.0, 7.0), (0.0, -0.0));
+    }
+
+    #[test]
+    fn rotations_follow_the_pixel_or_the_slice() {
+        assert_eq!(rotation([3, 5], 1, 9), 15);
+        assert_eq!(rotation([9, 9], 1, 0), 81 - 64);
+        assert_eq!(rotation([u32::MAX, 2], 1, 0), (u32::MAX.wrapping_mul(2) % 64) as usize);
+        assert_eq!((rotation([100, 7], 2, 3), rotation([1, 1], 8, 63), rotation([1, 1], 8, 64)), (3, 63, 0));
+        let p = LayerParams { view_distance_fade: 10.0, view_distance_discard: 14.0, ..default_params(8) };
+        assert_eq!(recip_fade_interval(&p), 0.25);
+    }
+
+    #[test]
     fn gpu_positions_match_the_shader_arithmetic() {
         // One texel by hand: xy fp16, z f32.
         let s = render(SceneKind::Room, 64, 36);
@@ -971,7 +1093,7 @@ mod tests {
             height: 36,
             depth: &s.depth,
             normals: None,
-            camera: CameraConstants::new(&s.camera, FovMode::Amd),
+            camera: RefCamera::new(&s.camera, FovMode::Amd),
             decode: NormalDecode::Signed,
             params: default_params(16),
             precision: Precision::Gpu,

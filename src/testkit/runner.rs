@@ -3,8 +3,8 @@
 
 use crate::ffi::api::*;
 use crate::ffi::desc::*;
-use crate::hdao::{CameraConstants, FovMode, LayerParams, NormalDecode};
-use crate::testkit::reference::{self, AoRange, Precision, RefInput, TapKind};
+use crate::hdao::{FovMode, LayerParams, NormalDecode};
+use crate::testkit::reference::{self, AoRange, Precision, RefCamera, RefInput, TapKind};
 use crate::testkit::scenes::Scene;
 
 /// An embedded-device context (validation on when `validation`), released on drop.
@@ -127,7 +127,7 @@ pub fn reference_output(scene: &Scene, cfg: &RunConfig, precision: Precision) ->
         height: scene.height,
         depth: &scene.depth,
         normals: normals.as_deref(),
-        camera: CameraConstants::new(&scene.camera, cfg.fov_mode),
+        camera: RefCamera::new(&scene.camera, cfg.fov_mode),
         decode: cfg.normals.unwrap_or(NormalDecode::Amd),
         params: cfg.params,
         precision,

@@ -5,10 +5,10 @@
 //! no plotting or font dependency is needed; the examples encode the buffers with `image`.
 
 use crate::ffi::desc::{AO_FOV_MODE, AO_TIMINGS};
-use crate::hdao::{CameraConstants, FovMode, LayerParams, NormalDecode};
+use crate::hdao::{FovMode, LayerParams, NormalDecode};
 use crate::testkit::gt::{self, metrics, ErrorReport, GroundTruth, GtKind, EDGE_THRESHOLD};
 use crate::testkit::pipeline::{self, default_layer, LayerDesc, PipelineInput, Upsample};
-use crate::testkit::reference::{Precision, TapKind};
+use crate::testkit::reference::{Precision, RefCamera, TapKind};
 use crate::testkit::runner::{HostRunner, RandomSource};
 use crate::testkit::scenes::Scene;
 
@@ -216,7 +216,7 @@ impl SceneData {
             height: s.height,
             depth: &s.depth,
             normals: cfg.normals.then_some(&s.normals[..]),
-            camera: CameraConstants::new(&s.camera, FovMode::Exact),
+            camera: RefCamera::new(&s.camera, FovMode::Exact),
             decode: NormalDecode::Signed,
             layers: cfg.layers(),
             upsample: Upsample::Point,
