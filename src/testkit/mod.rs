@@ -1,11 +1,13 @@
 //! Test support, behind the `testkit` feature and never part of the shipped library's hot path:
 //! synthetic scenes ([`scenes`]), the CPU reference of the HDAO kernel ([`reference`](mod@reference)), the
 //! reference of the whole multi-layer pipeline ([`pipeline`](mod@pipeline)) and the error metrics
-//! used to compare GPU output with them ([`metrics`]).
+//! used to compare GPU output with them ([`metrics`]), and the engine path played as an engine
+//! would ([`engine`]).
 //!
 //! Only this module is allowed to be slow; it still runs the reference on all cores because the
 //! GPU tests evaluate it on full-HD images many times.
 
+pub mod engine;
 pub mod fuzz;
 pub mod gt;
 pub mod metrics;
