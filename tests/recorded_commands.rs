@@ -10,6 +10,7 @@
 
 use amd_ao::ffi::api::*;
 use amd_ao::ffi::desc::*;
+use amd_ao::testkit::engine::Engine;
 use amd_ao::testkit::pipeline::{self, default_layer, LayerDesc, Upsample};
 use amd_ao::testkit::reference::TapKind;
 use amd_ao::testkit::runner::{HostRunner, RandomSource};
@@ -172,35 +173,17 @@ fn layers_with(mut v: Vec<Option<LayerDesc>>, f: impl Fn(&mut LayerDesc)) -> Vec
 #[test]
 fn each_desc_records_exactly_the_passes_it_needs() {
     let _g = GPU.lock().unwrap_or_else(|e| e.into_inner());
-    std::env::set_var("VK_ICD_FILENAMES", std::env::var("VK_ICD_FILENAMES").unwrap_or_else(|_| "/usr/share/vulkan/icd.d/lvp_icd.x86_64.json".into()));
-    // SAFETY: plain instance and device creation; destroyed at the end.
-    let (entry, instance, physical, device, queue) = unsafe {
-        let entry = ash::Entry::load().expect("libvulkan");
-        REAL_GIPA.store(entry.static_fn().get_instance_proc_addr as usize, Ordering::SeqCst);
-        let app = vk::ApplicationInfo::default().api_version(vk::API_VERSION_1_3);
-        let instance = entry.create_instance(&vk::InstanceCreateInfo::default().application_info(&app), None).expect("instance");
-        let physical = instance.enumerate_physical_devices().expect("devices")[0];
-        let prio = [1.0f32];
-        let queues = [vk::DeviceQueueCreateInfo::default().queue_family_index(0).queue_priorities(&prio)];
-        let mut f13 = vk::PhysicalDeviceVulkan13Features::default().dynamic_rendering(true);
-        let features = vk::PhysicalDeviceFeatures::default().shader_storage_image_extended_formats(true);
-        let info = vk::DeviceCreateInfo::default().queue_create_infos(&queues).enabled_features(&features).push_next(&mut f13);
-        let device = instance.create_device(physical, &info, None).expect("device");
-        let queue = device.get_device_queue(0, 0);
-        (entry, instance, physical, device, queue)
-    };
+    // The engine's own device, handed to the library with the counting proc-addr hook.
+    let eng = Engine::create(96, 64);
+    REAL_GIPA.store(eng.entry().static_fn().get_instance_proc_addr as usize, Ordering::SeqCst);
     // The engine's pipeline cache: every pipeline the library creates must go through it.
     // SAFETY: a live device.
-    let cache = unsafe { device.create_pipeline_cache(&vk::PipelineCacheCreateInfo::default(), None) }.expect("cache");
+    let cache = unsafe { eng.device.create_pipeline_cache(&vk::PipelineCacheCreateInfo::default(), None) }.expect("cache");
     CACHE.store(ash::vk::Handle::as_raw(cache), Ordering::SeqCst);
     let mut r = HostRunner::new(false).expect("runner");
     let _ = AO_Release(&mut r.desc); // the runner's embedded context: replaced by the engine's
     let d = &mut r.desc;
-    d.m_pInstance = instance.handle();
-    d.m_pPhysicalDevice = physical;
-    d.m_pDevice = device.handle();
-    d.m_pQueue = queue;
-    d.m_QueueFamilyIndex = 0;
+    eng.give_to(d);
     d.m_pPipelineCache = cache;
     // SAFETY: gipa has vkGetInstanceProcAddr's signature.
     d.m_pfnGetInstanceProcAddr = Some(unsafe { std::mem::transmute::<usize, vk::PFN_vkGetInstanceProcAddr>(gipa as *const () as usize) });
@@ -274,11 +257,8 @@ fn each_desc_records_exactly_the_passes_it_needs() {
     assert!(PIPELINES.load(Ordering::SeqCst) > 10, "pipelines were created");
     assert_eq!(UNCACHED.load(Ordering::SeqCst), 0, "pipelines created without the engine's m_pPipelineCache");
     assert_eq!(AO_Release(&mut r.desc), AO_RETURN_CODE::AO_RETURN_CODE_SUCCESS);
-    // SAFETY: the context is released; nothing else uses them.
-    unsafe {
-        device.destroy_pipeline_cache(cache, None);
-        device.destroy_device(None);
-        instance.destroy_instance(None);
-    }
-    drop(entry);
+    // SAFETY: the context is released; nothing else uses the cache. The engine's device goes
+    // with `eng`.
+    unsafe { eng.device.destroy_pipeline_cache(cache, None) };
+    drop(eng);
 }
