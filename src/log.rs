@@ -5,6 +5,7 @@
 
 use crate::ffi::desc::AO_LOG_CALLBACK;
 use std::ffi::{c_char, c_void, CString};
+use std::io::Write;
 use std::sync::Mutex;
 
 #[derive(Clone, Copy)]
@@ -37,7 +38,11 @@ pub fn emit(line: &str) {
             // SAFETY: the engine's function, with a valid C string alive for the call.
             unsafe { (s.callback)(c.as_ptr(), s.user as *mut c_void) };
         }
-        None => eprintln!("{text}"),
+        // Straight to fd 2, not `eprintln!`: that panics when stderr is closed (a panic in the
+        // validation callback would abort the host), and test harnesses capture it.
+        None => {
+            let _ = writeln!(std::io::stderr().lock(), "{text}");
+        }
     }
 }
 

@@ -85,6 +85,27 @@ unsafe extern "C" fn collect(line: *const c_char, user: *mut c_void) {
     LINES.lock().unwrap_or_else(|e| e.into_inner()).push(s);
 }
 
+/// Runs `f` with fd 2 pointed at a file and returns what reached it (the library writes its
+/// lines to fd 2 itself, so the test harness's capture of `eprintln!` does not hide them).
+fn with_stderr_to_file<T>(f: impl FnOnce() -> T) -> (T, String) {
+    use std::os::fd::AsRawFd;
+    let path = std::path::PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(format!("stderr-{}.txt", std::process::id()));
+    let file = std::fs::File::create(&path).expect("stderr file");
+    // SAFETY: dup / dup2 / close on fd 2 and a file this function owns; fd 2 is restored
+    // before returning (tests that write to stderr meanwhile only land in the file).
+    let saved = unsafe { libc::dup(2) };
+    assert!(saved >= 0, "dup(2)");
+    assert!(unsafe { libc::dup2(file.as_raw_fd(), 2) } == 2, "dup2 onto fd 2");
+    let out = f();
+    let restored = unsafe { libc::dup2(saved, 2) } == 2;
+    unsafe { libc::close(saved) };
+    assert!(restored, "fd 2 restored");
+    drop(file);
+    let text = std::fs::read_to_string(&path).expect("read the stderr file");
+    let _ = std::fs::remove_file(&path);
+    (out, text)
+}
+
 fn take_lines() -> Vec<String> {
     std::mem::take(&mut *LINES.lock().unwrap_or_else(|e| e.into_inner()))
 }
@@ -120,8 +141,12 @@ fn log_callback_gets_one_line_per_decision() {
     assert!(take_lines().is_empty());
     assert_eq!(AO_SetLogCallback(None, std::ptr::null_mut()), Rc::AO_RETURN_CODE_SUCCESS);
     r.desc.m_EnableVerboseLogging = true;
-    assert_eq!(AO_Resize(&r.desc), Rc::AO_RETURN_CODE_INVALID_ARGUMENT);
-    assert!(take_lines().is_empty(), "NULL restores stderr");
+    let (rc, stderr) = with_stderr_to_file(|| AO_Resize(&r.desc));
+    assert_eq!(rc, Rc::AO_RETURN_CODE_INVALID_ARGUMENT);
+    assert!(take_lines().is_empty(), "the callback is gone");
+    let on_stderr: Vec<&str> = stderr.lines().filter(|l| l.starts_with("amd_ao: AO_Resize: ")).collect();
+    assert_eq!(on_stderr.len(), 1, "NULL restores stderr: fd 2 got {stderr:?}");
+    assert!(on_stderr[0].contains("AO_RETURN_CODE_INVALID_ARGUMENT") && on_stderr[0].contains("m_NearPlane"), "{stderr:?}");
     assert_eq!(AO_GetValidationMessageCount(), 0);
 }
 
