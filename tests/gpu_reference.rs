@@ -1,6 +1,6 @@
 //! GPU against the CPU reference, through the C entry points on the embedded device
 //! (lavapipe in CI) with VK_LAYER_KHRONOS_validation on; every test fails on any validation
-//! message. Tolerances (issue 2): max |Δ| ≤ 2/255 and mean |Δ| ≤ 0.5/255 against the
+//! message. Tolerances: max |Δ| ≤ 2/255 and mean |Δ| ≤ 0.5/255 against the
 //! reference interval (`testkit::reference::AoRange`: ties of the f32 accept test are intervals).
 
 use amd_ao::ffi::api::AO_GetValidationMessageCount;

@@ -1,4 +1,4 @@
-//! The numerical stress matrix (issue 4, the part that needs no new desc field): extreme
+//! The numerical stress matrix (the part that needs no new desc field): extreme
 //! cameras, every special depth value, broken normals and degenerate sizes. Invariant: every
 //! call either succeeds with every output pixel finite and in [0, 1], or is refused with
 //! INVALID_ARGUMENT (a value the README's table refuses); never a crash, a panic, a NaN or a

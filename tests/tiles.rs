@@ -1,4 +1,4 @@
-//! Tile classification (issue 5): the AO pass runs (vkCmdDispatchIndirect) only over the 32×32
+//! Tile classification: the AO pass runs (vkCmdDispatchIndirect) only over the 32×32
 //! tiles that hold a pixel needing AO: not sky, not beyond m_ViewDistanceDiscard. The listed
 //! count read back from the GPU must equal the count computed here from the depth, for the
 //! fused kernel, the de-interleaved slices read from the engine's depth, and pre-processed

@@ -203,7 +203,8 @@ pub fn mutate(d: &mut AO_DESC, rng: &mut Rng) {
     }
 }
 
-/// A depth value for the host path: the edges the issue lists, or a plausible one.
+/// A depth value for the host path: an edge (the planes, just below far, NaN and infinities,
+/// out of range, denormal, grazing far) or a plausible one.
 fn edge_depth(rng: &mut Rng) -> f32 {
     match rng.below(10) {
         0 => 0.0,

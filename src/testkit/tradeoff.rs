@@ -1,4 +1,4 @@
-//! Run time against error (issue 4): what `examples/tradeoff.rs` (the benchmark) and
+//! Run time against error: what `examples/tradeoff.rs` (the benchmark) and
 //! `examples/tune.rs` (the parameter search) share. Configurations of the pipeline, the
 //! ground-truth scenes with their masks, medians, the Pareto front, and a small PNG plotter
 //! (scatter plots, image strips, a built-in 5×7 bitmap font) drawn into plain RGB buffers, so
