@@ -346,14 +346,24 @@ fn gpu_hdao_correlates_with_the_ground_truth() {
         dark.len(),
         lit.len()
     );
-    // …and it beats "no AO at all" (an all-white image) on every error measure.
-    let white = truth.evaluate(&vec![1.0; ao.len()], Target::Visibility);
+    // …and it knows where the occlusion is better than the two images that know nothing of it:
+    // "no AO at all" (all white) and the truth's own mean everywhere. Against white it wins on
+    // every error measure and by a PSNR margin. Against the constant mean it does not win on
+    // RMSE / PSNR (AMD's defaults leave it too light, bias +0.08: 15.71 dB and 16.20 dB with
+    // normals against the mean's 16.31 dB, nor on edge RMSE), so what is required there is what
+    // holds: more structure (SSIM) by a margin, and a correlation the constant cannot have
+    // (its r is 0).
+    let (white, flat) = truth.baselines(Target::Visibility);
     println!("all white vs visibility:      {white}");
+    println!("constant mean vs visibility:  {flat}");
     for r in [&rep, &rep_n] {
         assert!(
             r.rmse < white.rmse && r.edge_rmse < white.edge_rmse && r.ssim > white.ssim,
             "{r} vs white {white}"
         );
+        assert!(r.psnr > white.psnr + WHITE_MARGIN_DB, "{r} vs white {white}");
+        assert!(r.ssim > flat.ssim + SSIM_MARGIN_OVER_MEAN, "{r} vs the constant mean {flat}");
+        assert!(r.correlation > flat.correlation + CORRELATION_FLOOR, "{r} vs the constant mean {flat}");
     }
     assert!(
         hd < hl - DARK_GAP,
@@ -366,10 +376,14 @@ fn gpu_hdao_correlates_with_the_ground_truth() {
     );
 }
 
-/// Floors under what was measured on lavapipe (room 320×180, 256 spp; readme-gt.md; an
-/// all-white image scores 15.13 dB and r = 0): PSNR
-/// 15.7 dB (16.2 with normals), correlation 0.50 (0.56), HDAO's mean where the truth is < 0.7 lies 0.034 under its
-/// mean where the truth is > 0.99.
+/// Floors under what was measured on lavapipe (room 320×180, 256 spp): PSNR 15.71 dB (16.20
+/// with normals), correlation 0.50 (0.56), SSIM 0.771 (0.784); HDAO's mean where the truth is
+/// < 0.7 lies 0.034 under its mean where the truth is > 0.99. The all-white image scores
+/// 15.13 dB, SSIM 0.739, r = 0; the constant mean 16.31 dB, SSIM 0.739, r = 0.
 const PSNR_FLOOR: f64 = 15.3;
 const CORRELATION_FLOOR: f64 = 0.35;
 const DARK_GAP: f64 = 0.02;
+/// PSNR over the all-white image (measured: 0.58 dB, 1.07 dB with normals).
+const WHITE_MARGIN_DB: f64 = 0.4;
+/// SSIM over the constant-mean image (measured: 0.032, 0.045 with normals).
+const SSIM_MARGIN_OVER_MEAN: f64 = 0.02;

@@ -1,6 +1,7 @@
 //! AO_ApplyPreset: each preset sets exactly layer 0's sample count and parameters and the FOV
-//! mode, refuses unknown values, and the tuned presets beat AMD's defaults against ray-traced
-//! ground truth on the scene the tuner held out (stairs), depth only.
+//! mode, refuses unknown values, and the tuned presets beat AMD's defaults, the all-white image
+//! and the constant-mean image against ray-traced ground truth on the scene the tuner held out
+//! (stairs), depth only.
 
 use amd_ao::ffi::api::*;
 use amd_ao::ffi::desc::*;
@@ -56,13 +57,29 @@ fn tuned_presets_beat_amd_defaults_on_the_held_out_scene() {
         assert_eq!(AO_RenderHostMemory(&r.desc, scene.depth.as_ptr(), std::ptr::null(), out.as_mut_ptr()), Rc::AO_RETURN_CODE_SUCCESS);
         truth.evaluate(&out, Target::Visibility).psnr
     };
+    let (white, flat) = truth.baselines(Target::Visibility);
     let default = psnr(AO_PRESET::AO_PRESET_AMD_DEFAULT);
-    let mut report = vec![format!("AMD default: {default:.2} dB")];
+    // AMD's defaults beat no AO at all but not the constant mean (15.79 dB against 15.84 dB):
+    // only the white margin is theirs to meet.
+    assert!(default > white.psnr + DEFAULT_WHITE_MARGIN_DB, "AMD default {default:.2} dB, all white {:.2} dB", white.psnr);
+    let mut report = vec![
+        format!("all white: {:.2} dB, constant mean: {:.2} dB", white.psnr, flat.psnr),
+        format!("AMD default: {default:.2} dB"),
+    ];
     for preset in [AO_PRESET::AO_PRESET_LOW, AO_PRESET::AO_PRESET_MEDIUM, AO_PRESET::AO_PRESET_HIGH, AO_PRESET::AO_PRESET_ULTRA] {
         let p = psnr(preset);
         report.push(format!("{preset:?}: {p:.2} dB"));
         assert!(p > default + 0.3, "{preset:?}: {p:.2} dB against AMD's {default:.2} dB on stairs\n{report:?}");
+        assert!(p > white.psnr + PRESET_WHITE_MARGIN_DB, "{preset:?}: {p:.2} dB, all white {:.2} dB\n{report:?}", white.psnr);
+        assert!(p > flat.psnr + PRESET_MEAN_MARGIN_DB, "{preset:?}: {p:.2} dB, constant mean {:.2} dB\n{report:?}", flat.psnr);
     }
     eprintln!("{}", report.join("\n"));
     assert_eq!(AO_GetValidationMessageCount(), 0);
 }
+
+/// Margins over the images that know nothing of where the occlusion is, on stairs 480×270 at
+/// 256 spp (lavapipe): all white scores 14.44 dB, the truth's mean everywhere 15.84 dB, AMD's
+/// defaults 15.79 dB, the tuned presets 16.61 (LOW) to 16.95 dB (MEDIUM).
+const PRESET_WHITE_MARGIN_DB: f64 = 1.5;
+const PRESET_MEAN_MARGIN_DB: f64 = 0.5;
+const DEFAULT_WHITE_MARGIN_DB: f64 = 1.0;

@@ -1,4 +1,4 @@
-//! Ray-traced ground truth for AO (issue 4): analytic scenes ([`scenes`], on [`geom`]),
+//! Ray-traced ground truth for AO: analytic scenes ([`scenes`], on [`geom`]),
 //! primary rays and a Monte-Carlo AO estimator ([`trace`]), a disk cache ([`cache`]) and the
 //! error metrics of an AO image against the truth ([`metrics`]).
 //!
@@ -111,6 +111,14 @@ impl GroundTruth {
         let mut c = RunConfig::new(valleys, Some(NormalDecode::Signed));
         c.fov_mode = FovMode::Exact;
         c
+    }
+    /// The two images an AO image must beat to show it knows where the occlusion is: no AO
+    /// at all (all white), and the truth's own non-sky mean everywhere (the constant image
+    /// with the least RMSE). Their reports against `target`, in that order.
+    pub fn baselines(&self, target: Target) -> (ErrorReport, ErrorReport) {
+        let white = vec![1.0f32; self.depth.len()];
+        let mean = vec![self.mean(target) as f32; self.depth.len()];
+        (self.evaluate(&white, target), self.evaluate(&mean, target))
     }
     /// Every metric of `ao` (same size) against the `target` image, edges at [`EDGE_THRESHOLD`].
     pub fn evaluate(&self, ao: &[f32], target: Target) -> ErrorReport {
