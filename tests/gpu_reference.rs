@@ -2,6 +2,18 @@
 //! (lavapipe in CI) with VK_LAYER_KHRONOS_validation on; every test fails on any validation
 //! message. Tolerances: max |Δ| ≤ 2/255 and mean |Δ| ≤ 0.5/255 against the
 //! reference interval (`testkit::reference::AoRange`: ties of the f32 accept test are intervals).
+//!
+//! The reference derives its camera from the desc values itself (`reference::RefCamera`), so
+//! these tests see a wrong camera constant in the library. Tried by hand on lavapipe, each
+//! change made in `hdao::CameraConstants` and then undone:
+//! - view y pointing down (`tan_half_fov_v` negated): the depth-only cases still match
+//!   exactly (the scene is mirrored, and distances and angles with it), but every case with
+//!   normals fails, the normal's y no longer agreeing with the position's: up to 223/255 in
+//!   `every_scene_size_sample_count_and_normal_option_matches_the_reference` (room 1080p) and
+//!   153/255 in `decode_fov_and_parameter_variants_match_the_reference`. With the reference
+//!   reading `CameraConstants` as it once did, the same change passes both.
+//! - Q = far / (far + near) instead of far / (far − near): both tests fail, depth only
+//!   included (up to 33/255, stairs 1080p).
 
 use amd_ao::ffi::api::AO_GetValidationMessageCount;
 use amd_ao::hdao::{FovMode, NormalDecode};
