@@ -10,7 +10,7 @@
 
 use crate::hdao::{round_to_f16, LayerParams, NormalDecode};
 use crate::testkit::reference::{
-    cell, cell_offsets, decode_f32, hdao_layer, is_sky, output_pass, par_from_fn, par_rows,
+    cell, cell_offsets, decode_f32, decode_f64, hdao_layer, is_sky, output_pass, par_from_fn, par_rows,
     rotation, sanitize_depth, store_r8_in_place, store_r8_one, tap_reach,
     tap_sets, AoRange, Kernel, PowR8, Precision, RefCamera, RefInput, TapKind,
 };
@@ -191,7 +191,7 @@ fn slices_of(input: &RefInput, g: &LayerGeom, fp16_z: bool) -> Vec<[f32; 4]> {
                         Some(n) => {
                             let ndc_x = (p[0] as f64 + 0.5) * (2.0 / g.scaled_width as f64) - 1.0;
                             let ndc_y = (p[1] as f64 + 0.5) * (2.0 / g.scaled_height as f64) - 1.0;
-                            let nd = input.decode.apply([n[0] as f64, n[1] as f64, n[2] as f64]);
+                            let nd = decode_f64(input.decode, n);
                             let s = ns as f64;
                             let (vx, vy) = cam.view_xy_f64(ndc_x, ndc_y, z);
                             let (x, y) = (vx + nd[0] * s, vy + nd[1] * s);

@@ -527,10 +527,7 @@ impl<'a> TexelPos<'a> {
         let mut z = cam.q_times_near as f64 / (cam.q as f64 - d as f64);
         let (mut x, mut y) = cam.view_xy_f64(ndc_x, ndc_y, z);
         if let Some(n) = normal {
-            let nd = self
-                .input
-                .decode
-                .apply([n[0] as f64, n[1] as f64, n[2] as f64]);
+            let nd = decode_f64(self.input.decode, n);
             let s = self.normal_scale as f64;
             x += nd[0] * s;
             y += nd[1] * s;
@@ -540,7 +537,18 @@ impl<'a> TexelPos<'a> {
     }
 }
 
-/// [`NormalDecode::apply`] in f32, as the shader computes it.
+/// A normal texel as a displacement direction, in f64: AMD's `n − 0.5` (no `× 2`,
+/// `hdao-reference.md` §2.2), `n · 2 − 1` for UNORM-stored normals, or as stored (signed).
+pub(crate) fn decode_f64(decode: NormalDecode, n: [f32; 4]) -> [f64; 3] {
+    let n = [n[0] as f64, n[1] as f64, n[2] as f64];
+    match decode {
+        NormalDecode::Amd => n.map(|c| c - 0.5),
+        NormalDecode::Unorm => n.map(|c| c * 2.0 - 1.0),
+        NormalDecode::Signed => n,
+    }
+}
+
+/// [`decode_f64`] in f32, as the shader computes it.
 pub(crate) fn decode_f32(decode: NormalDecode, n: [f32; 4]) -> [f32; 3] {
     match decode {
         NormalDecode::Amd => [n[0] - 0.5f32, n[1] - 0.5f32, n[2] - 0.5f32],
