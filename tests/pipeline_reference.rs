@@ -1,16 +1,16 @@
 //! The whole pipeline, GPU against the CPU reference (`testkit::pipeline`), per pass and end to
 //! end: every de-interleave factor × tap type × normal option, AMD's two multi-layer set-ups,
 //! the blur rule and the bilateral upsample. Validation layer on; any message fails.
-//! Tolerances (issue 3): max |Δ| ≤ 2/255, mean ≤ 0.5/255 against the reference intervals; the
+//! Tolerances: max |Δ| ≤ 2/255, mean ≤ 0.5/255 against the reference intervals; the
 //! pre-processed positions within one fp16 step.
 
 use amd_ao::context::{Context, StageKind};
 use amd_ao::ffi::api::*;
 use amd_ao::ffi::desc::*;
-use amd_ao::hdao::{CameraConstants, FovMode, NormalDecode};
+use amd_ao::hdao::{FovMode, NormalDecode};
 use amd_ao::testkit::metrics::{compare_to_range, Stats};
 use amd_ao::testkit::pipeline::{self, default_layer, LayerDesc, PipelineInput, PipelineOutput, Upsample};
-use amd_ao::testkit::reference::{AoRange, Precision, TapKind};
+use amd_ao::testkit::reference::{self, AoRange, Precision, RefCamera, TapKind};
 use amd_ao::testkit::runner::{HostRunner, RandomSource};
 use amd_ao::testkit::scenes::{self, Scene, SceneKind};
 use std::sync::Mutex;
@@ -50,7 +50,7 @@ fn reference_in(scene: &Scene, case: &Case, precision: Precision) -> PipelineOut
         height: scene.height,
         depth: &scene.depth,
         normals: case.normals.then_some(scene.normals.as_slice()),
-        camera: CameraConstants::new(&scene.camera, FovMode::Amd),
+        camera: RefCamera::new(&scene.camera, FovMode::Amd),
         decode: NormalDecode::Signed,
         layers: case.layers.clone(),
         upsample: case.upsample,
@@ -79,34 +79,54 @@ fn check(r: &mut HostRunner, scene: &Scene, case: &Case, report: &mut Vec<String
     }
     for (i, l) in want.layers.iter().enumerate() {
         let Some(l) = l else { continue };
-        if let (Some(pre), Some(gpu)) = (&l.preprocessed, stages.get(StageKind::Preprocessed, i)) {
-            // fp16 values from the same f32 arithmetic: at most one fp16 step apart.
-            let mut worst = 0.0f64;
-            for (k, (w, g)) in pre.iter().zip(gpu.chunks_exact(4)).enumerate() {
-                for c in 0..4 {
-                    let step = (w[c].abs() as f64 * 2f64.powi(-10)).max(1e-7);
-                    let e = (w[c] as f64 - g[c] as f64).abs() / step;
-                    if !(e <= 1.0) {
-                        failures.push(format!("{label} layer {i} pre-process texel {k}.{c}: gpu {} ref {}", g[c], w[c]));
-                        break;
-                    }
-                    worst = worst.max(e);
+        // A stage the reference computes must exist on the GPU: a missing one is a failure,
+        // never a silent skip.
+        let missing = |what: &str| format!("{label} layer {i}: the GPU kept no {what} image");
+        if let Some(pre) = &l.preprocessed {
+            match stages.get(StageKind::Preprocessed, i) {
+                None => failures.push(missing("pre-processed")),
+                Some(gpu) if gpu.len() != pre.len() * 4 => {
+                    failures.push(format!("{label} layer {i} pre-process: {} texels on the GPU, {} in the reference", gpu.len() / 4, pre.len()))
                 }
-                if failures.len() > 4 {
-                    break;
+                Some(gpu) => {
+                    // fp16 values from the same f32 arithmetic: at most one fp16 step apart.
+                    let mut worst = 0.0f64;
+                    for (k, (w, g)) in pre.iter().zip(gpu.chunks_exact(4)).enumerate() {
+                        for c in 0..4 {
+                            let step = (w[c].abs() as f64 * 2f64.powi(-10)).max(1e-7);
+                            let e = (w[c] as f64 - g[c] as f64).abs() / step;
+                            if !(e <= 1.0) {
+                                failures.push(format!("{label} layer {i} pre-process texel {k}.{c}: gpu {} ref {}", g[c], w[c]));
+                                break;
+                            }
+                            worst = worst.max(e);
+                        }
+                        if failures.len() > 4 {
+                            break;
+                        }
+                    }
+                    report.push(format!("{label} layer {i} pre-process: worst {worst:.2} fp16 steps over {} texels", pre.len()));
                 }
             }
-            report.push(format!("{label} layer {i} pre-process: worst {worst:.2} fp16 steps over {} texels", pre.len()));
         }
-        if let Some(gpu) = stages.get(StageKind::Scaled, i) {
-            judge(&label, &format!("L{i} ao scaled"), compare_to_range(gpu, &l.ao_scaled), report, &mut failures);
+        // A layer whose scaled size is its full size has one AO image (the reference's
+        // `ao_scaled` and `ao_full` are then the same); a smaller one must keep both.
+        let scaled_differs = (l.geom.scaled_width, l.geom.scaled_height) != (l.geom.width, l.geom.height);
+        match stages.get(StageKind::Scaled, i) {
+            Some(gpu) => judge(&label, &format!("L{i} ao scaled"), compare_to_range(gpu, &l.ao_scaled), report, &mut failures),
+            None if scaled_differs => failures.push(missing("scaled AO")),
+            None => {}
         }
-        if let Some(gpu) = stages.get(StageKind::Full, i) {
-            judge(&label, &format!("L{i} ao full"), compare_to_range(gpu, &l.ao_full), report, &mut failures);
+        match stages.get(StageKind::Full, i) {
+            Some(gpu) => judge(&label, &format!("L{i} ao full"), compare_to_range(gpu, &l.ao_full), report, &mut failures),
+            None => failures.push(missing("full-size AO")),
         }
     }
-    if let (Some(c), Some(gpu)) = (want.blurred.as_ref().or(want.combined.as_ref()), stages.get(StageKind::Combined, 0)) {
-        judge(&label, "combined", compare_to_range(gpu, c), report, &mut failures);
+    if let Some(c) = want.blurred.as_ref().or(want.combined.as_ref()) {
+        match stages.get(StageKind::Combined, 0) {
+            Some(gpu) => judge(&label, "combined", compare_to_range(gpu, c), report, &mut failures),
+            None => failures.push(format!("{label}: the reference combines, the GPU kept no combined image")),
+        }
     }
     judge(&label, "output", compare_to_range(&out, &want.output), report, &mut failures);
     failures
@@ -265,7 +285,7 @@ fn reinterleaving_reproduces_the_linearised_depth() {
     let _g = GPU.lock().unwrap_or_else(|e| e.into_inner());
     let mut r = HostRunner::new(true).expect("init");
     let scene = scenes::render(SceneKind::Stairs, 333, 197);
-    let cam = CameraConstants::new(&scene.camera, FovMode::Amd);
+    let cam = RefCamera::new(&scene.camera, FovMode::Amd);
     for factor in [1, 2, 4, 8] {
         for scale in [1.0f32, 0.5, 0.25] {
             if factor == 1 && scale == 1.0 {
@@ -300,7 +320,7 @@ fn reinterleaving_reproduces_the_linearised_depth() {
                 for x in 0..g.scaled_width {
                     let [sx, sy] = g.src([x, y]);
                     let d = scene.depth[(sy * 333 + sx) as usize];
-                    let d = amd_ao::hdao::sanitize_depth(d);
+                    let d = reference::sanitize_depth(d);
                     let want = amd_ao::hdao::round_to_f16(cam.q_times_near / (cam.q - d));
                     if z[(y * g.scaled_width + x) as usize] != want {
                         mismatches += 1;
