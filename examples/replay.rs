@@ -1,8 +1,8 @@
-//! Re-runs captures written with m_EnableCapture (src/capture.rs): each folder's desc.txt,
+//! Re-runs captures written with m_EnableCapture (src/capture.rs, through src/testkit/replay.rs): each folder's desc.txt,
 //! depth.f32 (and normals.f32) go through AO_RenderHostMemory on a fresh embedded device, and
 //! the AO is compared with the captured ao.f32. Exit status 1 when any pixel differs by more
 //! than 1.5/255 (the engine path against the host path, as the C harness allows).
-//! `cargo run --release --example replay -- <capture folder>...`
+//! `cargo run --release --features testkit --example replay -- <capture folder>...`
 
 fn main() {
     let dirs: Vec<String> = std::env::args().skip(1).collect();
@@ -12,7 +12,7 @@ fn main() {
     }
     let mut bad = false;
     for dir in &dirs {
-        match amd_ao::capture::replay(std::path::Path::new(dir)) {
+        match amd_ao::testkit::replay::replay(std::path::Path::new(dir)) {
             Ok(r) => {
                 let ok = r.max_abs <= 1.5 / 255.0;
                 bad |= !ok;

@@ -10,7 +10,7 @@
 //! and, with normals, `normals.f32` (raw little-endian f32: width×height, normals ×4, rows top
 //! down), and `depth.png` (linear view depth, near black, farthest non-sky white, sky red),
 //! `ao.png` (grey) and `normals.png` (RGB = the stored texel's xyz mapped from [-1, 1]).
-//! `examples/replay.rs` re-runs a capture and compares.
+//! `examples/replay.rs` (through `testkit::replay`) re-runs a capture and compares.
 
 use crate::error::{AoError, AoResult};
 use crate::ffi::desc::AO_RETURN_CODE;
@@ -27,12 +27,13 @@ pub const ENV_CAPTURE_DIR: &str = "AMD_AO_CAPTURE_DIR";
 /// Captures a context may have in flight at once; more are refused with a log line.
 const MAX_PENDING: u32 = 4;
 
-#[repr(C)]
-#[derive(Clone, Copy, Default)]
-pub struct CapturePush {
-    pub size: [u32; 2],
-    pub pow_intensity: f32,
-    pub normals: u32,
+crate::push_constants! {
+    #[derive(Clone, Copy, Default)]
+    pub struct CapturePush {
+        pub size: [u32; 2],
+        pub pow_intensity: f32,
+        pub normals: u32,
+    }
 }
 
 /// One recorded capture whose data the GPU may still be writing.
@@ -484,49 +485,4 @@ mod tests {
         assert_eq!(&png[12..16], b"IHDR");
         assert_eq!(&png[png.len() - 8..png.len() - 4], b"IEND");
     }
-}
-
-/// What [`replay`] found.
-#[derive(Clone, Copy, Debug)]
-pub struct Replay {
-    pub width: u32,
-    pub height: u32,
-    pub max_abs: f32,
-    /// Pixels that differ by more than 1/255.
-    pub over_one_step: usize,
-}
-
-/// Re-runs a capture through the host-memory path on a fresh embedded context with the
-/// captured desc's value fields, and compares the AO with the captured output.
-pub fn replay(dir: &Path) -> Result<Replay, String> {
-    use crate::ffi::api::*;
-    use crate::ffi::desc::*;
-    let c = load(dir)?;
-    let mut d = crate::settings::default_desc();
-    crate::ffi::serialize::apply_text(&mut d, &c.desc_text)?;
-    d.m_EnableCapture = false;
-    d.m_RtvOutputFormat = vk::Format::UNDEFINED; // host memory only
-    d.m_QueueFamilyIndex = 0;
-    let code = |r: AO_RETURN_CODE, what: &str| {
-        if r == AO_RETURN_CODE::AO_RETURN_CODE_SUCCESS { Ok(()) } else { Err(format!("{what}: {r:?}")) }
-    };
-    code(AO_Initialize(&mut d), "AO_Initialize")?;
-    let mut out = vec![0.0f32; c.ao.len()];
-    let nptr = c.normals.as_ref().map(|n| n.as_ptr()).unwrap_or(std::ptr::null());
-    let r = code(AO_Resize(&d), "AO_Resize")
-        .and_then(|_| code(AO_RenderHostMemory(&d, c.depth.as_ptr(), nptr, out.as_mut_ptr()), "AO_RenderHostMemory"));
-    let _ = AO_Release(&mut d);
-    r?;
-    let mut max_abs = 0.0f32;
-    let mut over = 0;
-    for (a, b) in out.iter().zip(&c.ao) {
-        let e = (a - b).abs();
-        if !(e <= 1.0 / 255.0) {
-            over += 1;
-        }
-        if !(e <= max_abs) {
-            max_abs = if e.is_nan() { f32::INFINITY } else { e };
-        }
-    }
-    Ok(Replay { width: c.width, height: c.height, max_abs, over_one_step: over })
 }

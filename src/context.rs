@@ -6,9 +6,9 @@
 use crate::error::{AoError, AoResult, VkResultExt};
 use crate::ffi::desc::{AO_RETURN_CODE, AO_TIMINGS};
 use crate::hdao::CameraConstants;
-use crate::passes::hdao::HdaoPush;
+use crate::passes::hdao::{HdaoPush, SlicePush};
 use crate::passes::kernel::{push_bytes, Binding, Kernel, Res, SpecKey};
-use crate::passes::layers::{BlockPush, BlurPush, CombinePush, PrePush, SlicePush, UpsamplePush};
+use crate::passes::layers::{BlockPush, BlurPush, CombinePush, PrePush, UpsamplePush};
 use crate::passes::output::{BlendKey, OutputKey, OutputPass, TileDraw, OUTPUT_FORMATS};
 use crate::plan::{LayerGeom, LayerPlan, Plan};
 use crate::settings::{Config, Settings, TapKind, UpsampleMode};
@@ -113,7 +113,7 @@ struct BlurSets {
     list: vk::DescriptorSet,
     h: vk::DescriptorSet,
     v: vk::DescriptorSet,
-    /// Index into `Sized::blur_lists`.
+    /// Index into `Built::blur_lists`.
     buffer: usize,
 }
 
@@ -210,7 +210,7 @@ impl Patterns {
 }
 
 /// What Resize built for a Plan.
-struct Sized {
+struct Built {
     plan: Plan,
     layers: Vec<LayerRes>,
     combined: Option<Image>,
@@ -235,7 +235,7 @@ impl LayerRes {
     }
 }
 
-impl Sized {
+impl Built {
     /// Destroys its images (the device is idle).
     fn destroy(self, gpu: &Gpu) {
         for l in self.layers {
@@ -378,12 +378,13 @@ pub struct Context {
     /// Per timestamp slot: which of the 7 intervals (pre, AO, upsample, layer blur, combine,
     /// combined blur, output) that frame ran; the others read 0 in AO_GetTimings.
     slot_stages: [[bool; 7]; TIMESTAMP_FRAMES as usize],
-    sized: Option<Sized>,
+    sized: Option<Built>,
     pub(crate) host: Option<crate::host::HostPath>,
     /// Set by the host path's profiling run: split the frame at each timestamp (see record).
     pub(crate) profile_fence: Option<vk::Fence>,
     pub(crate) profile_marks: Vec<(u32, std::time::Instant)>,
-    pub verbose: bool,
+    /// Verbose logging: the last Settings given (AO_Initialize: the desc's flag).
+    verbose: bool,
     /// The debug-utils labels the last recorded frame opened, in order (tests read them).
     pub last_labels: Vec<&'static str>,
     /// m_EnableCapture: the capture pass and the captures in flight (made at the first one).
@@ -774,6 +775,10 @@ impl Context {
         Ok(())
     }
 
+    pub(crate) fn set_verbose(&mut self, verbose: bool) {
+        self.verbose = verbose;
+    }
+
     pub fn log(&self, msg: &str) {
         if self.verbose {
             crate::log::emit(msg);
@@ -882,7 +887,9 @@ impl Context {
 
     /// AO_ChangeLowResolution: layers 1 and 2 (and the upsample mode) from `config`, the rest
     /// as the last Resize built it; only what changed is re-created.
-    pub fn change_low_resolution(&mut self, config: Config) -> AoResult<ResizeReport> {
+    pub fn change_low_resolution(&mut self, s: &Settings) -> AoResult<ResizeReport> {
+        self.verbose = s.verbose;
+        let config = s.config;
         let Some(current) = self.config() else {
             return Err(AoError::resize_required("AO_ChangeLowResolution before AO_Resize"));
         };
@@ -894,7 +901,7 @@ impl Context {
             ));
         }
         let engine = self.engine_output();
-        self.resize(config, engine)
+        self.resize_config(config, engine)
     }
 
     /// Every pipeline the context holds (compute kernels and output pass).
@@ -954,7 +961,12 @@ impl Context {
     /// Builds what `config` and the engine output need; keeps what is unchanged (a layer whose
     /// size, factor and normal option are the same keeps its images; pipelines are cached by
     /// specialization). Waits for the device to be idle. On failure the context keeps what it had.
-    pub fn resize(&mut self, config: Config, engine_output: Option<OutputKey>) -> AoResult<ResizeReport> {
+    pub fn resize(&mut self, s: &Settings, engine_output: Option<OutputKey>) -> AoResult<ResizeReport> {
+        self.verbose = s.verbose;
+        self.resize_config(s.config, engine_output)
+    }
+
+    pub(crate) fn resize_config(&mut self, config: Config, engine_output: Option<OutputKey>) -> AoResult<ResizeReport> {
         let plan = Plan::new(&config);
         self.check_plan_support(&plan)?;
         self.gpu.wait_idle()?;
@@ -1038,7 +1050,7 @@ impl Context {
         old_combined.iter_mut().for_each(|i| i.destroy(&self.gpu));
         old_scratch.iter_mut().for_each(|i| i.destroy(&self.gpu));
 
-        self.sized = Some(Sized {
+        self.sized = Some(Built {
             plan,
             layers,
             combined,
@@ -1411,6 +1423,7 @@ impl Context {
 
     /// Records one engine frame into `f.cmd` (AO_Render). On error nothing has been recorded.
     pub fn render(&mut self, s: &Settings, f: &Frame) -> AoResult<()> {
+        self.verbose = s.verbose;
         self.poll_captures(false);
         self.record_frame(s, f, true)
     }
@@ -1664,7 +1677,7 @@ impl Context {
             let g = &lp.geom;
             let spec = pre_spec(lp);
             kern.dispatch(gpu, cmd, &spec, input, lr.sets.pre, None, push_bytes(&push),
-                [groups(g.slice.0 * g.factor, 32), groups(g.slice.1 * g.factor, 32)]);
+                [groups(g.slice.0 * g.factor, 32), groups(g.slice.1 * g.factor, 32)])?;
         }
         // The cleared lists and the pre-processed slices, before the classification reads them.
         let m = [vk::MemoryBarrier::default()
@@ -1683,10 +1696,10 @@ impl Context {
             let (tx, ty, slices) = tile_grid(lp);
             if lp.fused {
                 let push = HdaoPush::new(w, h, &cam, p, s.decode);
-                k.classify.dispatch(gpu, cmd, &spec, input, lr.sets.classify, None, push.bytes(), [tx, ty]);
+                k.classify.dispatch(gpu, cmd, &spec, input, lr.sets.classify, None, push.bytes(), [tx, ty])?;
             } else {
                 let push = SlicePush::new(&lp.geom, &cam, p, s.decode);
-                classify_kernel(k, lp).dispatch(gpu, cmd, &spec, input, lr.sets.classify, None, push_bytes(&push), [tx * slices, ty]);
+                classify_kernel(k, lp).dispatch(gpu, cmd, &spec, input, lr.sets.classify, None, push_bytes(&push), [tx * slices, ty])?;
             }
         }
         indirect_barrier();
@@ -1699,10 +1712,10 @@ impl Context {
             if lp.fused {
                 let push = HdaoPush::new(w, h, &cam, p, s.decode);
                 let kern = if random { &k.fused_random } else { &k.fused };
-                kern.dispatch_indirect(gpu, cmd, &spec, input, lr.sets.ao, pat, push.bytes(), lr.tiles.buffer);
+                kern.dispatch_indirect(gpu, cmd, &spec, input, lr.sets.ao, pat, push.bytes(), lr.tiles.buffer)?;
             } else {
                 let push = SlicePush::new(&lp.geom, &cam, p, s.decode);
-                ao_kernel(k, lp).dispatch_indirect(gpu, cmd, &spec, input, lr.sets.ao, pat, push_bytes(&push), lr.tiles.buffer);
+                ao_kernel(k, lp).dispatch_indirect(gpu, cmd, &spec, input, lr.sets.ao, pat, push_bytes(&push), lr.tiles.buffer)?;
             }
         }
         compute_barrier();
@@ -1721,7 +1734,7 @@ impl Context {
                 threshold: s.thresholds[lp.index],
             };
             let spec = upsample_spec(plan);
-            k.upsample.dispatch(gpu, cmd, &spec, input, lr.sets.upsample, None, push_bytes(&push), [groups(w, 16), groups(h, 16)]);
+            k.upsample.dispatch(gpu, cmd, &spec, input, lr.sets.upsample, None, push_bytes(&push), [groups(w, 16), groups(h, 16)])?;
             any = true;
         }
         if any {
@@ -1731,23 +1744,24 @@ impl Context {
         // A blur: flag the 16x16 blocks of the input that are all 1, list the blocks whose
         // neighbourhood is not (the others get 1 in the scratch image), then the two
         // directions over the listed blocks only.
-        let blur = |radius: u32, threshold: f32, sets: BlurSets| {
-            let Some(list) = sz.blur_lists.get(sets.buffer).map(|b| b.buffer) else { return };
+        let blur = |radius: u32, threshold: f32, sets: BlurSets| -> AoResult<()> {
+            let Some(list) = sz.blur_lists.get(sets.buffer).map(|b| b.buffer) else { return Ok(()) };
             let (bx, by) = blur_blocks(w, h);
             let blocks = BlockPush { size: [w, h], blocks: [bx, by] };
-            k.blur_flags.dispatch(gpu, cmd, &vec![], input, sets.flags, None, push_bytes(&blocks), [bx, by]);
+            k.blur_flags.dispatch(gpu, cmd, &vec![], input, sets.flags, None, push_bytes(&blocks), [bx, by])?;
             compute_barrier();
-            k.blur_list.dispatch(gpu, cmd, &vec![], input, sets.list, None, push_bytes(&blocks), [groups(bx, 8), groups(by, 8)]);
+            k.blur_list.dispatch(gpu, cmd, &vec![], input, sets.list, None, push_bytes(&blocks), [groups(bx, 8), groups(by, 8)])?;
             indirect_barrier();
             let push = BlurPush { size: [w, h], q: cam.q, q_times_near: cam.q_times_near, threshold };
-            k.blur.dispatch_indirect(gpu, cmd, &blur_spec(radius, true, (plan.config.reversed, plan.config.ortho)), input, sets.h, None, push_bytes(&push), list);
+            k.blur.dispatch_indirect(gpu, cmd, &blur_spec(radius, true, (plan.config.reversed, plan.config.ortho)), input, sets.h, None, push_bytes(&push), list)?;
             compute_barrier();
-            k.blur.dispatch_indirect(gpu, cmd, &blur_spec(radius, false, (plan.config.reversed, plan.config.ortho)), input, sets.v, None, push_bytes(&push), list);
+            k.blur.dispatch_indirect(gpu, cmd, &blur_spec(radius, false, (plan.config.reversed, plan.config.ortho)), input, sets.v, None, push_bytes(&push), list)?;
             compute_barrier();
+            Ok(())
         };
         for (lp, lr) in plan.layers.iter().zip(&sz.layers) {
             if let Some(r) = lp.own_blur {
-                blur(r, s.thresholds[lp.index], lr.sets.blur);
+                blur(r, s.thresholds[lp.index], lr.sets.blur)?;
             }
         }
         stamp(4, vk::PipelineStageFlags::BOTTOM_OF_PIPE);
@@ -1758,12 +1772,12 @@ impl Context {
             }
             let push = CombinePush { size: [w, h], pad: [0, 0], pow_intensity: pow };
             k.combine.dispatch(gpu, cmd, &vec![(0, active_mask(plan))], input, sz.combine_set, None, push_bytes(&push),
-                [groups(w, 16), groups(h, 16)]);
+                [groups(w, 16), groups(h, 16)])?;
             compute_barrier();
         }
         stamp(5, vk::PipelineStageFlags::BOTTOM_OF_PIPE);
         if let Some((r, threshold_layer)) = plan.combined_blur {
-            blur(r, s.thresholds[threshold_layer], sz.combined_blur_sets);
+            blur(r, s.thresholds[threshold_layer], sz.combined_blur_sets)?;
         }
         stamp(6, vk::PipelineStageFlags::BOTTOM_OF_PIPE);
 

@@ -49,7 +49,7 @@ impl AoError {
 
 impl fmt::Display for AoError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "{}: {}", crate::ffi::api::code_name(self.code), self.reason)
+        write!(f, "{}: {}", self.code.name(), self.reason)
     }
 }
 
@@ -63,5 +63,37 @@ pub trait VkResultExt<T> {
 impl<T> VkResultExt<T> for Result<T, vk::Result> {
     fn vk(self, what: &str) -> AoResult<T> {
         self.map_err(|r| AoError::vulkan(what, r))
+    }
+}
+
+impl Code {
+    /// The code's readable name ("AO_RETURN_CODE_SUCCESS", ...), as AO_GetReturnCodeString gives it.
+    pub fn name(self) -> &'static str {
+        code_cstr(self as u32).to_str().unwrap_or("AO_RETURN_CODE_UNKNOWN")
+    }
+}
+
+/// The name of a code's number; "AO_RETURN_CODE_UNKNOWN" for a value that is not a code (the C
+/// side passes any u32).
+pub fn code_cstr(code: u32) -> &'static std::ffi::CStr {
+    match code {
+        0 => c"AO_RETURN_CODE_SUCCESS",
+        1 => c"AO_RETURN_CODE_FAIL",
+        2 => c"AO_RETURN_CODE_INVALID_DEVICE",
+        3 => c"AO_RETURN_CODE_INVALID_DEVICE_CONTEXT",
+        4 => c"AO_RETURN_CODE_INVALID_ARGUMENT",
+        5 => c"AO_RETURN_CODE_INVALID_POINTER",
+        6 => c"AO_RETURN_CODE_VULKAN_CALL_FAILED",
+        7 => c"AO_RETURN_CODE_NOT_INITIALIZED",
+        8 => c"AO_RETURN_CODE_ALREADY_INITIALIZED",
+        9 => c"AO_RETURN_CODE_UNSUPPORTED_DEVICE",
+        10 => c"AO_RETURN_CODE_UNSUPPORTED_FORMAT",
+        11 => c"AO_RETURN_CODE_OUT_OF_HOST_MEMORY",
+        12 => c"AO_RETURN_CODE_OUT_OF_DEVICE_MEMORY",
+        13 => c"AO_RETURN_CODE_DEVICE_LOST",
+        14 => c"AO_RETURN_CODE_NOT_IMPLEMENTED",
+        15 => c"AO_RETURN_CODE_RESIZE_REQUIRED",
+        16 => c"AO_RETURN_CODE_NOT_READY",
+        _ => c"AO_RETURN_CODE_UNKNOWN",
     }
 }

@@ -163,6 +163,7 @@ impl Context {
         normals: Option<&[f32]>,
         out: &mut [f32],
     ) -> AoResult<AO_TIMINGS> {
+        self.set_verbose(s.verbose);
         if self.gpu.queue == vk::Queue::null() {
             return Err(AoError::invalid_pointer("the host-memory path needs m_pQueue (and m_QueueFamilyIndex)"));
         }
@@ -178,7 +179,7 @@ impl Context {
         }
         if self.config() != Some(s.config) {
             let engine = self.engine_output();
-            self.resize(s.config, engine)?;
+            self.resize(s, engine)?;
         }
         if self.plan().is_some_and(|p| p.is_empty()) {
             out[..texels].fill(1.0); // every layer off: no occlusion (AO_Render records nothing)

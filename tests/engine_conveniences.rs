@@ -165,7 +165,7 @@ fn host_path_capture_writes_inputs_output_and_desc() {
     for f in ["depth.png", "normals.png"] {
         assert_eq!(image::open(dir.join(f)).expect(f).to_rgb8().dimensions(), (120, 72), "{f}");
     }
-    let rep = amd_ao::capture::replay(dir).expect("replay");
+    let rep = amd_ao::testkit::replay::replay(dir).expect("replay");
     assert_eq!(rep.max_abs, 0.0, "{rep:?}");
     std::env::remove_var(amd_ao::capture::ENV_CAPTURE_DIR);
     assert_eq!(AO_GetValidationMessageCount(), 0);

@@ -930,7 +930,7 @@ fn capture_of_an_engine_frame_replays_exactly() {
         for f in ["desc.txt", "depth.png", "ao.png"] {
             assert!(dir.join(f).is_file(), "{f}");
         }
-        let r = amd_ao::capture::replay(&dir).unwrap_or_else(|e| panic!("{e}"));
+        let r = amd_ao::testkit::replay::replay(&dir).unwrap_or_else(|e| panic!("{e}"));
         assert_eq!(r.max_abs, 0.0, "replay through the host path: {r:?}");
     }
     std::env::remove_var(amd_ao::capture::ENV_CAPTURE_DIR);

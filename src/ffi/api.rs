@@ -14,32 +14,10 @@ use crate::vk::device::Gpu;
 use ash::vk;
 use std::os::raw::c_char;
 
-/// The readable name of a code, as AO_GetReturnCodeString gives it.
+/// The readable name of a code, as AO_GetReturnCodeString gives it (kept here for callers;
+/// the names live with the codes, `AO_RETURN_CODE::name`).
 pub fn code_name(code: AO_RETURN_CODE) -> &'static str {
-    code_str(code as u32).to_str().unwrap_or("AO_RETURN_CODE_UNKNOWN")
-}
-
-fn code_str(code: u32) -> &'static std::ffi::CStr {
-    match code {
-        0 => c"AO_RETURN_CODE_SUCCESS",
-        1 => c"AO_RETURN_CODE_FAIL",
-        2 => c"AO_RETURN_CODE_INVALID_DEVICE",
-        3 => c"AO_RETURN_CODE_INVALID_DEVICE_CONTEXT",
-        4 => c"AO_RETURN_CODE_INVALID_ARGUMENT",
-        5 => c"AO_RETURN_CODE_INVALID_POINTER",
-        6 => c"AO_RETURN_CODE_VULKAN_CALL_FAILED",
-        7 => c"AO_RETURN_CODE_NOT_INITIALIZED",
-        8 => c"AO_RETURN_CODE_ALREADY_INITIALIZED",
-        9 => c"AO_RETURN_CODE_UNSUPPORTED_DEVICE",
-        10 => c"AO_RETURN_CODE_UNSUPPORTED_FORMAT",
-        11 => c"AO_RETURN_CODE_OUT_OF_HOST_MEMORY",
-        12 => c"AO_RETURN_CODE_OUT_OF_DEVICE_MEMORY",
-        13 => c"AO_RETURN_CODE_DEVICE_LOST",
-        14 => c"AO_RETURN_CODE_NOT_IMPLEMENTED",
-        15 => c"AO_RETURN_CODE_RESIZE_REQUIRED",
-        16 => c"AO_RETURN_CODE_NOT_READY",
-        _ => c"AO_RETURN_CODE_UNKNOWN",
-    }
+    code.name()
 }
 
 /// Fills `desc` with the defaults (the only place they live; table in the README) and sets
@@ -88,7 +66,7 @@ pub extern "C" fn AO_GetVersion(major: *mut u32, minor: *mut u32, patch: *mut u3
 /// "AO_RETURN_CODE_UNKNOWN" for values that are not codes.
 #[no_mangle]
 pub extern "C" fn AO_GetReturnCodeString(code: u32) -> *const c_char {
-    code_str(code).as_ptr()
+    crate::error::code_cstr(code).as_ptr()
 }
 
 /// Creates the library's context and stores it in `desc->m_pOpaque`.
@@ -171,14 +149,13 @@ pub extern "C" fn AO_Resize(desc: *const AO_DESC) -> AO_RETURN_CODE {
     guard("AO_Resize", verbose(desc), || {
         let d = desc_ref(desc)?;
         let ctx = context(d)?;
-        ctx.verbose = d.m_EnableVerboseLogging;
         let s = Settings::from_desc(d)?;
         let key = if d.m_RtvOutputFormat == vk::Format::UNDEFINED {
             None
         } else {
             Some(ctx.output_key(d.m_RtvOutputFormat, blend_of(d), s.channel_mask)?)
         };
-        ctx.resize(s.config, key).map(|_| ())
+        ctx.resize(&s, key).map(|_| ())
     })
 }
 
@@ -195,7 +172,6 @@ pub extern "C" fn AO_Render(desc: *const AO_DESC) -> AO_RETURN_CODE {
     guard("AO_Render", verbose(desc), || {
         let d = desc_ref(desc)?;
         let ctx = context(d)?;
-        ctx.verbose = d.m_EnableVerboseLogging;
         if d.m_pDeviceContext == vk::CommandBuffer::null() {
             return Err(AoError::new(
                 AO_RETURN_CODE::AO_RETURN_CODE_INVALID_DEVICE_CONTEXT,
@@ -245,9 +221,8 @@ pub extern "C" fn AO_ChangeLowResolution(desc: *const AO_DESC) -> AO_RETURN_CODE
     guard("AO_ChangeLowResolution", verbose(desc), || {
         let d = desc_ref(desc)?;
         let ctx = context(d)?;
-        ctx.verbose = d.m_EnableVerboseLogging;
         let s = Settings::from_desc(d)?;
-        ctx.change_low_resolution(s.config).map(|_| ())
+        ctx.change_low_resolution(&s).map(|_| ())
     })
 }
 
@@ -298,7 +273,6 @@ pub extern "C" fn AO_RenderHostMemory(
     guard("AO_RenderHostMemory", verbose(desc), || {
         let d = desc_ref(desc)?;
         let ctx = context(d)?;
-        ctx.verbose = d.m_EnableVerboseLogging;
         let s = Settings::from_desc(d)?;
         if depth.is_null() || ao_out.is_null() {
             return Err(AoError::invalid_pointer("depth or ao_out is NULL"));

@@ -1,87 +1,201 @@
-//! The fused HDAO pass's push constants (`spirv/hdao.comp`: hardware depth, and normals, in;
-//! the layer's AO as R8 out).
+//! The AO pass's push constants: the fused kernel's (`spirv/hdao.comp`: hardware depth, and
+//! normals, in; the layer's AO as R8 out) and the slice kernels' (`spirv/hdao_slices.comp`).
+//! Both embed the same parameter groups of the layer, built once from its `LayerParams`.
 
 use crate::hdao::{CameraConstants, LayerParams, NormalDecode};
+use crate::plan::LayerGeom;
 
-/// The push constants, laid out as `Push` in hdao.comp (std430 push-constant rules; a test
-/// checks size and offsets against the SPIR-V).
-#[repr(C)]
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct HdaoPush {
-    pub size: [u32; 2],
-    pub rcp2_size: [f32; 2],
-    pub q: f32,
-    pub q_times_near: f32,
-    pub tan_h: f32,
-    pub tan_v: f32,
-    pub reject_radius: f32,
-    pub accept_radius: f32,
-    pub recip_fade_out_dist: f32,
-    pub linear_intensity: f32,
-    pub normal_scale: f32,
-    pub view_distance_fade: f32,
-    pub view_distance_discard: f32,
-    pub recip_fade_interval: f32,
-    pub normal_decode: u32,
+fn rcp2(n: u32) -> f32 {
+    (2.0f64 / n as f64) as f32
+}
+
+crate::push_constants! {
+    /// The layer's occlusion parameters, in the order both AO kernels' push blocks hold them.
+    #[derive(Clone, Copy, Debug, Default, PartialEq)]
+    pub struct AoParams {
+        pub reject_radius: f32,
+        pub accept_radius: f32,
+        pub recip_fade_out_dist: f32,
+        pub linear_intensity: f32,
+    }
+}
+
+crate::push_constants! {
+    /// The layer's view-distance fade, as both AO kernels' push blocks hold it.
+    #[derive(Clone, Copy, Debug, Default, PartialEq)]
+    pub struct DistanceFade {
+        pub view_distance_fade: f32,
+        pub view_distance_discard: f32,
+        pub recip_fade_interval: f32,
+    }
+}
+
+impl AoParams {
+    pub fn of(p: &LayerParams) -> Self {
+        AoParams {
+            reject_radius: p.reject_radius,
+            accept_radius: p.accept_radius,
+            recip_fade_out_dist: p.recip_fade_out_dist,
+            linear_intensity: p.linear_intensity,
+        }
+    }
+}
+
+impl DistanceFade {
+    pub fn of(p: &LayerParams) -> Self {
+        DistanceFade {
+            view_distance_fade: p.view_distance_fade,
+            view_distance_discard: p.view_distance_discard,
+            recip_fade_interval: p.recip_fade_interval(),
+        }
+    }
+}
+
+crate::push_constants! {
+    /// The push constants, laid out as `Push` in hdao.comp (std430 push-constant rules; a test
+    /// checks size and offsets against the SPIR-V).
+    #[derive(Clone, Copy, Debug, Default, PartialEq)]
+    pub struct HdaoPush {
+        pub size: [u32; 2],
+        pub rcp2_size: [f32; 2],
+        pub q: f32,
+        pub q_times_near: f32,
+        pub tan_h: f32,
+        pub tan_v: f32,
+        pub params: AoParams,
+        pub normal_scale: f32,
+        pub fade: DistanceFade,
+        pub normal_decode: u32,
+    }
 }
 
 impl HdaoPush {
     pub fn new(width: u32, height: u32, cam: &CameraConstants, p: &LayerParams, decode: NormalDecode) -> Self {
         HdaoPush {
             size: [width, height],
-            rcp2_size: [(2.0f64 / width as f64) as f32, (2.0f64 / height as f64) as f32],
+            rcp2_size: [rcp2(width), rcp2(height)],
             q: cam.q,
             q_times_near: cam.q_times_near,
             tan_h: cam.tan_half_fov_h,
             tan_v: cam.tan_half_fov_v,
-            reject_radius: p.reject_radius,
-            accept_radius: p.accept_radius,
-            recip_fade_out_dist: p.recip_fade_out_dist,
-            linear_intensity: p.linear_intensity,
+            params: AoParams::of(p),
             normal_scale: p.normal_scale,
-            view_distance_fade: p.view_distance_fade,
-            view_distance_discard: p.view_distance_discard,
-            recip_fade_interval: p.recip_fade_interval(),
+            fade: DistanceFade::of(p),
             normal_decode: decode.index(),
         }
     }
 
     pub fn bytes(&self) -> &[u8] {
-        // SAFETY: repr(C), plain old data of u32/f32 with no padding.
-        unsafe { std::slice::from_raw_parts(self as *const Self as *const u8, std::mem::size_of::<Self>()) }
+        crate::passes::kernel::push_bytes(self)
+    }
+}
+
+crate::push_constants! {
+    /// The slice kernels' push constants (`Push` in hdao_slices.comp).
+    #[derive(Clone, Copy, Debug, Default, PartialEq)]
+    pub struct SlicePush {
+        pub full_size: [u32; 2],
+        pub scaled_size: [u32; 2],
+        pub slice_size: [u32; 2],
+        pub rcp2_scaled: [f32; 2],
+        pub tan_h: f32,
+        pub tan_v: f32,
+        pub params: AoParams,
+        pub fade: DistanceFade,
+        pub q: f32,
+        pub q_times_near: f32,
+        pub normal_scale: f32,
+        pub normal_decode: u32,
+    }
+}
+
+impl SlicePush {
+    pub fn new(g: &LayerGeom, cam: &CameraConstants, p: &LayerParams, decode: NormalDecode) -> Self {
+        SlicePush {
+            full_size: [g.full.0, g.full.1],
+            scaled_size: [g.scaled.0, g.scaled.1],
+            slice_size: [g.slice.0, g.slice.1],
+            rcp2_scaled: [rcp2(g.scaled.0), rcp2(g.scaled.1)],
+            tan_h: cam.tan_half_fov_h,
+            tan_v: cam.tan_half_fov_v,
+            params: AoParams::of(p),
+            fade: DistanceFade::of(p),
+            q: cam.q,
+            q_times_near: cam.q_times_near,
+            normal_scale: p.normal_scale,
+            normal_decode: decode.index(),
+        }
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::passes::kernel::tests::push_offsets;
+    use std::mem::{offset_of, size_of};
 
-    /// The push block's member offsets as glslang laid them out in hdao_comp.spv, against the
-    /// Rust struct.
+    /// The push blocks' member offsets as glslang laid them out, against the Rust structs
+    /// (the embedded groups' fields at their place in the flat GLSL block).
     #[test]
     fn push_layout_matches_spirv() {
-        let spirv = crate::passes::layers::tests::push_offsets(crate::shaders::HDAO_COMP);
-        let p = HdaoPush::default();
-        let base = &p as *const _ as usize;
-        let rust = [
-            &p.size as *const _ as usize,
-            &p.rcp2_size as *const _ as usize,
-            &p.q as *const _ as usize,
-            &p.q_times_near as *const _ as usize,
-            &p.tan_h as *const _ as usize,
-            &p.tan_v as *const _ as usize,
-            &p.reject_radius as *const _ as usize,
-            &p.accept_radius as *const _ as usize,
-            &p.recip_fade_out_dist as *const _ as usize,
-            &p.linear_intensity as *const _ as usize,
-            &p.normal_scale as *const _ as usize,
-            &p.view_distance_fade as *const _ as usize,
-            &p.view_distance_discard as *const _ as usize,
-            &p.recip_fade_interval as *const _ as usize,
-            &p.normal_decode as *const _ as usize,
-        ]
-        .map(|a| (a - base) as u32);
-        assert_eq!(spirv, rust.to_vec());
-        assert_eq!(std::mem::size_of::<HdaoPush>(), 68);
+        let params = |base: usize| {
+            [
+                offset_of!(AoParams, reject_radius),
+                offset_of!(AoParams, accept_radius),
+                offset_of!(AoParams, recip_fade_out_dist),
+                offset_of!(AoParams, linear_intensity),
+            ]
+            .map(|o| base + o)
+        };
+        let fade = |base: usize| {
+            [
+                offset_of!(DistanceFade, view_distance_fade),
+                offset_of!(DistanceFade, view_distance_discard),
+                offset_of!(DistanceFade, recip_fade_interval),
+            ]
+            .map(|o| base + o)
+        };
+        let mut fused = vec![
+            offset_of!(HdaoPush, size),
+            offset_of!(HdaoPush, rcp2_size),
+            offset_of!(HdaoPush, q),
+            offset_of!(HdaoPush, q_times_near),
+            offset_of!(HdaoPush, tan_h),
+            offset_of!(HdaoPush, tan_v),
+        ];
+        fused.extend(params(offset_of!(HdaoPush, params)));
+        fused.push(offset_of!(HdaoPush, normal_scale));
+        fused.extend(fade(offset_of!(HdaoPush, fade)));
+        fused.push(offset_of!(HdaoPush, normal_decode));
+        let fused: Vec<u32> = fused.into_iter().map(|o| o as u32).collect();
+        assert_eq!(push_offsets(crate::shaders::HDAO_COMP), fused, "fused");
+        assert_eq!(push_offsets(crate::shaders::HDAO_RANDOM_COMP), fused, "fused random");
+        assert_eq!(size_of::<HdaoPush>(), 68);
+
+        let mut slices = vec![
+            offset_of!(SlicePush, full_size),
+            offset_of!(SlicePush, scaled_size),
+            offset_of!(SlicePush, slice_size),
+            offset_of!(SlicePush, rcp2_scaled),
+            offset_of!(SlicePush, tan_h),
+            offset_of!(SlicePush, tan_v),
+        ];
+        slices.extend(params(offset_of!(SlicePush, params)));
+        slices.extend(fade(offset_of!(SlicePush, fade)));
+        slices.extend([
+            offset_of!(SlicePush, q),
+            offset_of!(SlicePush, q_times_near),
+            offset_of!(SlicePush, normal_scale),
+            offset_of!(SlicePush, normal_decode),
+        ]);
+        let slices: Vec<u32> = slices.into_iter().map(|o| o as u32).collect();
+        for (name, spv) in [
+            ("slices", crate::shaders::HDAO_SLICES_COMP),
+            ("slices random", crate::shaders::HDAO_SLICES_RANDOM_COMP),
+            ("slices direct", crate::shaders::HDAO_SLICES_DIRECT_COMP),
+        ] {
+            assert_eq!(push_offsets(spv), slices, "{name}");
+        }
+        assert_eq!(size_of::<SlicePush>(), 84);
     }
 }

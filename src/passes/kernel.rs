@@ -247,8 +247,8 @@ impl Kernel {
         patterns: Option<vk::DescriptorSet>,
         push: &[u8],
         groups: [u32; 2],
-    ) {
-        let Some(&(_, pipeline)) = self.pipelines.iter().find(|(k, _)| k == spec) else { return };
+    ) -> AoResult<()> {
+        let pipeline = self.pipeline_for(spec)?;
         let mut sets = vec![input, own];
         sets.extend(patterns);
         let d = &gpu.device;
@@ -259,6 +259,7 @@ impl Kernel {
             d.cmd_push_constants(cmd, self.layout, vk::ShaderStageFlags::COMPUTE, 0, push);
             d.cmd_dispatch(cmd, groups[0].max(1), groups[1].max(1), 1);
         }
+        Ok(())
     }
 
     /// As `dispatch`, with the group count read from `args` (vkCmdDispatchIndirect).
@@ -273,8 +274,8 @@ impl Kernel {
         patterns: Option<vk::DescriptorSet>,
         push: &[u8],
         args: vk::Buffer,
-    ) {
-        let Some(&(_, pipeline)) = self.pipelines.iter().find(|(k, _)| k == spec) else { return };
+    ) -> AoResult<()> {
+        let pipeline = self.pipeline_for(spec)?;
         let mut sets = vec![input, own];
         sets.extend(patterns);
         let d = &gpu.device;
@@ -285,6 +286,24 @@ impl Kernel {
             d.cmd_bind_descriptor_sets(cmd, vk::PipelineBindPoint::COMPUTE, self.layout, 0, &sets, &[]);
             d.cmd_push_constants(cmd, self.layout, vk::ShaderStageFlags::COMPUTE, 0, push);
             d.cmd_dispatch_indirect(cmd, args, 0);
+        }
+        Ok(())
+    }
+
+    /// The pipeline Resize built for `spec`. Missing, the frame would silently keep the clear's
+    /// 1: an internal error instead, logged (the boundary logs it with verbose logging; this
+    /// line is emitted always, since it means a plan and its pipelines disagree).
+    fn pipeline_for(&self, spec: &SpecKey) -> AoResult<vk::Pipeline> {
+        match self.pipeline(spec) {
+            Some(p) => Ok(p),
+            None => {
+                let e = AoError::new(
+                    crate::ffi::desc::AO_RETURN_CODE::AO_RETURN_CODE_FAIL,
+                    format!("{}: no pipeline for specialization {spec:?} (the plan and its pipelines disagree)", self.name),
+                );
+                crate::log::emit(&format!("AO_Render: {e}"));
+                Err(e)
+            }
         }
     }
 
@@ -304,8 +323,84 @@ impl Kernel {
     }
 }
 
-/// Bytes of a `#[repr(C)]` push-constant struct made of u32 / f32 fields.
-pub fn push_bytes<T: Copy>(v: &T) -> &[u8] {
-    // SAFETY: callers pass repr(C) structs of 4-byte scalars without padding.
+/// A push-constant block: `#[repr(C)]`, made of 4-byte scalars, arrays of them and other
+/// blocks, with no padding, so that all its bytes are initialised.
+///
+/// # Safety
+/// Implement it only through [`push_constants!`](crate::push_constants), which lays the struct
+/// out `#[repr(C)]` and fails to compile when its size is not the sum of its fields' sizes
+/// (padding) or a field is not itself a [`PushField`].
+pub unsafe trait PushConstants: PushField {}
+
+/// A type that may be a field of a push-constant block: all its bytes are initialised.
+///
+/// # Safety
+/// Only for types without padding whose every bit pattern is initialised data.
+pub unsafe trait PushField: Copy + 'static {}
+
+// SAFETY: 4-byte scalars and arrays of them have no padding.
+unsafe impl PushField for u32 {}
+unsafe impl PushField for f32 {}
+unsafe impl<const N: usize> PushField for [u32; N] {}
+unsafe impl<const N: usize> PushField for [f32; N] {}
+
+/// Declares a push-constant struct (`#[repr(C)]`) and proves at compile time that it has no
+/// padding: its size must equal the sum of its fields' sizes, and every field must be a
+/// [`PushField`].
+#[macro_export]
+macro_rules! push_constants {
+    ($(#[$m:meta])* pub struct $name:ident { $($(#[$fm:meta])* pub $field:ident : $ty:ty),* $(,)? }) => {
+        $(#[$m])*
+        #[repr(C)]
+        pub struct $name { $($(#[$fm])* pub $field: $ty),* }
+        const _: () = {
+            assert!(
+                ::std::mem::size_of::<$name>() == 0 $(+ ::std::mem::size_of::<$ty>())*,
+                concat!(stringify!($name), " has padding")
+            );
+            const fn field<T: $crate::passes::kernel::PushField>() {}
+            $(field::<$ty>();)*
+        };
+        // SAFETY: repr(C), every field a PushField, and no padding (both checked above).
+        unsafe impl $crate::passes::kernel::PushField for $name {}
+        // SAFETY: as above.
+        unsafe impl $crate::passes::kernel::PushConstants for $name {}
+    };
+}
+
+/// The bytes of a push-constant block.
+pub fn push_bytes<T: PushConstants>(v: &T) -> &[u8] {
+    // SAFETY: `T: PushConstants` is repr(C) without padding (checked at compile time by
+    // `push_constants!`), so all `size_of::<T>()` bytes behind the reference are initialised.
     unsafe { std::slice::from_raw_parts(v as *const T as *const u8, std::mem::size_of::<T>()) }
+}
+
+#[cfg(test)]
+pub(crate) mod tests {
+    /// Member offsets of the block named "Push" in a SPIR-V module.
+    pub(crate) fn push_offsets(spv: &[u8]) -> Vec<u32> {
+        let words: Vec<u32> =
+            spv.chunks_exact(4).map(|c| u32::from_le_bytes([c[0], c[1], c[2], c[3]])).collect();
+        let mut i = 5;
+        let mut push_id = None;
+        let mut offsets = std::collections::BTreeMap::new();
+        while i < words.len() {
+            let op = words[i] & 0xffff;
+            let len = (words[i] >> 16) as usize;
+            if op == 5 {
+                let bytes: Vec<u8> = words[i + 2..i + len].iter().flat_map(|w| w.to_le_bytes()).collect();
+                let name: String = bytes.iter().take_while(|&&b| b != 0).map(|&b| b as char).collect();
+                if name == "Push" {
+                    push_id = Some(words[i + 1]);
+                }
+            }
+            if op == 72 && words[i + 3] == 35 {
+                offsets.entry(words[i + 1]).or_insert_with(Vec::new).push((words[i + 2], words[i + 4]));
+            }
+            i += len.max(1);
+        }
+        let mut got = offsets.remove(&push_id.expect("a Push block")).expect("its offsets");
+        got.sort();
+        got.into_iter().map(|(_, o)| o).collect()
+    }
 }

@@ -77,13 +77,14 @@ impl OutputKey {
     }
 }
 
-/// The push constants of both vertex shaders and the fragment shader.
-#[repr(C)]
-#[derive(Clone, Copy)]
-struct OutputPush {
-    pow_intensity: f32,
-    width: u32,
-    height: u32,
+crate::push_constants! {
+    /// The push constants of both vertex shaders and the fragment shader.
+    #[derive(Clone, Copy)]
+    pub struct OutputPush {
+        pub pow_intensity: f32,
+        pub width: u32,
+        pub height: u32,
+    }
 }
 
 /// The listed tiles of a fused layer: its tile buffer, the offset of the list (read as a
@@ -252,10 +253,7 @@ impl OutputPass {
             max_depth: 1.0,
         };
         let push = OutputPush { pow_intensity, width: extent.width, height: extent.height };
-        // SAFETY: OutputPush is repr(C) plain data.
-        let push_bytes = unsafe {
-            std::slice::from_raw_parts(&push as *const OutputPush as *const u8, std::mem::size_of::<OutputPush>())
-        };
+        let push_bytes = crate::passes::kernel::push_bytes(&push);
         // SAFETY: cmd is recording outside a render pass (caller's contract).
         unsafe {
             d.cmd_begin_rendering(cmd, &rendering);

@@ -11,6 +11,7 @@ pub mod gt;
 pub mod metrics;
 pub mod pipeline;
 pub mod reference;
+pub mod replay;
 pub mod runner;
 pub mod scenes;
 pub mod tradeoff;
