@@ -199,3 +199,81 @@ mod tests {
         assert_eq!(size_of::<SlicePush>(), 84);
     }
 }
+
+// ---- The AO pass --------------------------------------------------------------------------
+
+use super::kernel::{push_bytes, Binding, KernelDesc};
+use super::{Build, Pass, Rec, Stage};
+use crate::error::AoResult;
+use crate::plan::{KernelId, PipelineKey};
+use crate::vk::barrier::{Barrier, COMPUTE_READ_WRITE, COMPUTE_WRITE};
+use ash::vk;
+
+const HDAO: u32 = std::mem::size_of::<HdaoPush>() as u32;
+const SLICE: u32 = std::mem::size_of::<SlicePush>() as u32;
+use Binding::{Buffer as B, Sampled as S, Storage as W};
+
+pub static KERNELS: &[KernelDesc] = &[
+    KernelDesc { id: KernelId::Fused, name: "hdao", spv: crate::shaders::HDAO_COMP, bindings: &[W, B], random: false, push: HDAO },
+    KernelDesc { id: KernelId::FusedRandom, name: "hdao random", spv: crate::shaders::HDAO_RANDOM_COMP, bindings: &[W, B], random: true, push: HDAO },
+    KernelDesc { id: KernelId::Slices, name: "hdao slices", spv: crate::shaders::HDAO_SLICES_COMP, bindings: &[S, W, B], random: false, push: SLICE },
+    KernelDesc { id: KernelId::SlicesRandom, name: "hdao slices random", spv: crate::shaders::HDAO_SLICES_RANDOM_COMP, bindings: &[S, W, B], random: true, push: SLICE },
+    KernelDesc { id: KernelId::SlicesDirect, name: "hdao slices direct", spv: crate::shaders::HDAO_SLICES_DIRECT_COMP, bindings: &[W, B], random: false, push: SLICE },
+    KernelDesc { id: KernelId::SlicesDirectRandom, name: "hdao slices direct random", spv: crate::shaders::HDAO_SLICES_DIRECT_RANDOM_COMP, bindings: &[W, B], random: true, push: SLICE },
+];
+
+struct Layer {
+    index: usize,
+    fused: bool,
+    random: bool,
+    geom: LayerGeom,
+    key: PipelineKey,
+    tiles: vk::Buffer,
+    set: vk::DescriptorSet,
+}
+
+/// The AO pass of every layer, over the tiles its classification listed.
+pub struct Hdao {
+    layers: Vec<Layer>,
+}
+
+impl Hdao {
+    pub fn build(b: &Build) -> AoResult<Hdao> {
+        let mut layers = Vec::new();
+        for (lp, lr) in b.plan.layers.iter().zip(&b.res.layers) {
+            let set = b.set(&lp.ao, &super::classify::layer_resources(lp.fused, lr))?;
+            layers.push(Layer {
+                index: lp.index,
+                fused: lp.fused,
+                random: lp.config.taps.is_random(),
+                geom: lp.geom,
+                key: lp.ao.clone(),
+                tiles: lr.tiles,
+                set,
+            });
+        }
+        Ok(Hdao { layers })
+    }
+}
+
+impl Pass for Hdao {
+    fn stage(&self) -> Stage {
+        Stage::Ao
+    }
+
+    fn record(&self, r: &Rec) -> AoResult<()> {
+        let (w, h) = (r.s.config.width, r.s.config.height);
+        for l in &self.layers {
+            let p = &r.s.layers[l.index];
+            if l.fused {
+                let push = HdaoPush::new(w, h, &r.cam, p, r.s.decode);
+                r.dispatch_indirect(&l.key, l.set, l.random, push.bytes(), l.tiles)?;
+            } else {
+                let push = SlicePush::new(&l.geom, &r.cam, p, r.s.decode);
+                r.dispatch_indirect(&l.key, l.set, l.random, push_bytes(&push), l.tiles)?;
+            }
+        }
+        r.barrier(&Barrier::memory(COMPUTE_WRITE, COMPUTE_READ_WRITE));
+        Ok(())
+    }
+}

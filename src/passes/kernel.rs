@@ -24,15 +24,102 @@ pub enum Res {
     Buffer(vk::Buffer),
 }
 
-/// Specialization constants, as (id, value) pairs: the pipeline cache key.
-pub type SpecKey = Vec<(u32, u32)>;
+pub use crate::plan::SpecKey;
+use crate::plan::KernelId;
+use std::cell::Cell;
+
+/// What a pass declares of one of its kernels; the context builds each once at Initialize.
+pub struct KernelDesc {
+    pub id: KernelId,
+    pub name: &'static str,
+    pub spv: &'static [u8],
+    /// Its own set's bindings (set 1).
+    pub bindings: &'static [Binding],
+    /// Reads the random patterns (set 2).
+    pub random: bool,
+    /// Bytes of its push-constant block.
+    pub push: u32,
+}
+
+/// Every compute kernel, indexed by [`KernelId`].
+pub struct Kernels {
+    list: Vec<Kernel>,
+}
+
+impl Kernels {
+    /// Builds the kernels the passes declare (each id once, in [`KernelId::ALL`] order); on
+    /// failure the ones made so far are destroyed.
+    pub fn new(
+        gpu: &Gpu,
+        descs: &[&KernelDesc],
+        input_layout: vk::DescriptorSetLayout,
+        pattern_layout: vk::DescriptorSetLayout,
+    ) -> AoResult<Kernels> {
+        let mut list: Vec<Kernel> = Vec::with_capacity(KernelId::COUNT);
+        for id in KernelId::ALL {
+            let made = match descs.iter().find(|d| d.id == id) {
+                Some(d) => Kernel::new(gpu, d.name, d.spv, input_layout, d.bindings, d.random.then_some(pattern_layout), d.push),
+                None => Err(AoError::new(crate::ffi::desc::AO_RETURN_CODE::AO_RETURN_CODE_FAIL, format!("no pass declares kernel {id:?}"))),
+            };
+            match made {
+                Ok(k) => list.push(k),
+                Err(e) => {
+                    for mut k in list {
+                        k.destroy(gpu);
+                    }
+                    return Err(e);
+                }
+            }
+        }
+        Ok(Kernels { list })
+    }
+
+    pub fn get(&self, id: KernelId) -> &Kernel {
+        &self.list[id.index()]
+    }
+
+    pub fn get_mut(&mut self, id: KernelId) -> &mut Kernel {
+        &mut self.list[id.index()]
+    }
+
+    /// The pipeline of `key`, if built.
+    pub fn pipeline(&self, key: &crate::plan::PipelineKey) -> Option<vk::Pipeline> {
+        self.get(key.kernel).pipeline(&key.spec)
+    }
+
+    /// Builds the pipeline of `key` unless it exists; returns whether one was created.
+    pub fn prepare(&mut self, gpu: &Gpu, key: &crate::plan::PipelineKey) -> AoResult<bool> {
+        self.get_mut(key.kernel).prepare(gpu, &key.spec)
+    }
+
+    /// Destroys every pipeline not in `keep` (device idle).
+    pub fn retain(&mut self, gpu: &Gpu, keep: &[crate::plan::PipelineKey]) {
+        for (id, k) in KernelId::ALL.iter().zip(self.list.iter_mut()) {
+            let specs: Vec<SpecKey> = keep.iter().filter(|p| p.kernel == *id).map(|p| p.spec.clone()).collect();
+            k.retain(gpu, &specs);
+        }
+    }
+
+    pub fn pipeline_count(&self) -> usize {
+        self.list.iter().map(|k| k.pipeline_count()).sum()
+    }
+
+    pub fn destroy(&mut self, gpu: &Gpu) {
+        for k in &mut self.list {
+            k.destroy(gpu);
+        }
+        self.list.clear();
+    }
+}
 
 pub struct Kernel {
     pub name: &'static str,
     own_layout: vk::DescriptorSetLayout,
     layout: vk::PipelineLayout,
     module: vk::ShaderModule,
-    pool: vk::DescriptorPool,
+    /// For `own_set` / `own_set_with` only, made at their first use (the library's passes
+    /// allocate their sets from the pool of the state a Resize builds).
+    pool: Cell<vk::DescriptorPool>,
     bindings: Vec<Binding>,
     pipelines: Vec<(SpecKey, vk::Pipeline)>,
     push_size: u32,
@@ -57,7 +144,7 @@ impl Kernel {
             own_layout: vk::DescriptorSetLayout::null(),
             layout: vk::PipelineLayout::null(),
             module: vk::ShaderModule::null(),
-            pool: vk::DescriptorPool::null(),
+            pool: Cell::new(vk::DescriptorPool::null()),
             bindings: bindings.to_vec(),
             pipelines: Vec::new(),
             push_size,
@@ -101,32 +188,6 @@ impl Kernel {
         // SAFETY: valid create infos.
         self.layout = crate::vk::fault::guard("vkCreatePipelineLayout", || unsafe { gpu.device.create_pipeline_layout(&info, None) })?;
         self.module = pipeline::shader_module(gpu, spv)?;
-        let count = |f: fn(&Binding) -> bool| self.bindings.iter().filter(|b| f(b)).count() as u32;
-        let sampled = count(|b| matches!(b, Binding::Sampled));
-        let storage = count(|b| matches!(b, Binding::Storage));
-        let buffers = count(|b| matches!(b, Binding::Buffer));
-        let mut sizes = Vec::new();
-        if buffers > 0 {
-            sizes.push(vk::DescriptorPoolSize {
-                ty: vk::DescriptorType::STORAGE_BUFFER,
-                descriptor_count: buffers * SETS_PER_KERNEL,
-            });
-        }
-        if sampled > 0 {
-            sizes.push(vk::DescriptorPoolSize {
-                ty: vk::DescriptorType::COMBINED_IMAGE_SAMPLER,
-                descriptor_count: sampled * SETS_PER_KERNEL,
-            });
-        }
-        if storage > 0 {
-            sizes.push(vk::DescriptorPoolSize {
-                ty: vk::DescriptorType::STORAGE_IMAGE,
-                descriptor_count: storage * SETS_PER_KERNEL,
-            });
-        }
-        let pool_info = vk::DescriptorPoolCreateInfo::default().max_sets(SETS_PER_KERNEL).pool_sizes(&sizes);
-        // SAFETY: valid create info.
-        self.pool = crate::vk::fault::guard("vkCreateDescriptorPool", || unsafe { gpu.device.create_descriptor_pool(&pool_info, None) })?;
         Ok(())
     }
 
@@ -168,11 +229,28 @@ impl Kernel {
         self.pipelines.len()
     }
 
-    /// Frees every set-1 descriptor set (Resize, device idle).
+    /// Frees every set `own_set` / `own_set_with` made (device idle).
     pub fn reset_sets(&self, gpu: &Gpu) -> AoResult<()> {
+        if self.pool.get() == vk::DescriptorPool::null() {
+            return Ok(());
+        }
         // SAFETY: no set of the pool is in use (device idle).
-        unsafe { gpu.device.reset_descriptor_pool(self.pool, vk::DescriptorPoolResetFlags::empty()) }
+        unsafe { gpu.device.reset_descriptor_pool(self.pool.get(), vk::DescriptorPoolResetFlags::empty()) }
             .vk("vkResetDescriptorPool")
+    }
+
+    /// The kernel's own pool, made at first use: SETS_PER_KERNEL sets of its bindings.
+    fn own_pool(&self, gpu: &Gpu) -> AoResult<vk::DescriptorPool> {
+        if self.pool.get() == vk::DescriptorPool::null() {
+            let count = |f: fn(&Binding) -> bool| self.bindings.iter().filter(|b| f(b)).count() as u32;
+            let per_set = [
+                (vk::DescriptorType::STORAGE_BUFFER, count(|b| matches!(b, Binding::Buffer))),
+                (vk::DescriptorType::COMBINED_IMAGE_SAMPLER, count(|b| matches!(b, Binding::Sampled))),
+                (vk::DescriptorType::STORAGE_IMAGE, count(|b| matches!(b, Binding::Storage))),
+            ];
+            self.pool.set(pipeline::descriptor_pool(gpu, SETS_PER_KERNEL, &per_set)?);
+        }
+        Ok(self.pool.get())
     }
 
     /// A set-1 descriptor set with one image per binding (sampled ones with `sampler`, in
@@ -182,8 +260,14 @@ impl Kernel {
         self.own_set_with(gpu, sampler, &res)
     }
 
-    /// A set-1 descriptor set with one image or buffer per binding.
+    /// A set-1 descriptor set with one image or buffer per binding, from the kernel's own pool.
     pub fn own_set_with(&self, gpu: &Gpu, sampler: vk::Sampler, res: &[Res]) -> AoResult<vk::DescriptorSet> {
+        let pool = self.own_pool(gpu)?;
+        self.set_in(gpu, pool, sampler, res)
+    }
+
+    /// A set-1 descriptor set with one image or buffer per binding, allocated from `pool`.
+    pub fn set_in(&self, gpu: &Gpu, pool: vk::DescriptorPool, sampler: vk::Sampler, res: &[Res]) -> AoResult<vk::DescriptorSet> {
         let fits = res.len() == self.bindings.len()
             && res.iter().zip(&self.bindings).all(|(r, b)| matches!((r, b), (Res::Buffer(_), Binding::Buffer) | (Res::View(_), Binding::Sampled | Binding::Storage)));
         if !fits {
@@ -193,8 +277,8 @@ impl Kernel {
             ));
         }
         let layouts = [self.own_layout];
-        let alloc = vk::DescriptorSetAllocateInfo::default().descriptor_pool(self.pool).set_layouts(&layouts);
-        // SAFETY: the pool holds SETS_PER_KERNEL sets; the plan never needs more per Resize.
+        let alloc = vk::DescriptorSetAllocateInfo::default().descriptor_pool(pool).set_layouts(&layouts);
+        // SAFETY: a valid allocate info; a pool that is full answers an error, mapped here.
         let set = crate::vk::fault::guard("vkAllocateDescriptorSets", || unsafe { gpu.device.allocate_descriptor_sets(&alloc) })?[0];
         let images: Vec<[vk::DescriptorImageInfo; 1]> = res
             .iter()
@@ -311,12 +395,12 @@ impl Kernel {
         self.retain(gpu, &[]);
         // SAFETY: device idle; null handles are ignored.
         unsafe {
-            gpu.device.destroy_descriptor_pool(self.pool, None);
+            gpu.device.destroy_descriptor_pool(self.pool.get(), None);
             gpu.device.destroy_shader_module(self.module, None);
             gpu.device.destroy_pipeline_layout(self.layout, None);
             gpu.device.destroy_descriptor_set_layout(self.own_layout, None);
         }
-        self.pool = vk::DescriptorPool::null();
+        self.pool.set(vk::DescriptorPool::null());
         self.module = vk::ShaderModule::null();
         self.layout = vk::PipelineLayout::null();
         self.own_layout = vk::DescriptorSetLayout::null();

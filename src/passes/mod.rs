@@ -1,6 +1,196 @@
-//! The passes: the compute kernels' shared machinery (`kernel`), their push constants
-//! (`hdao`, `layers`) and the graphics output pass (`output`).
+//! The passes of a frame, one module each: the frame's start and its clears (`frame`), the
+//! pre-process, the tile classification, the AO pass (`hdao`), the upsample, the blur, the
+//! combine and the graphics output pass. Each declares its kernels (built once at
+//! Initialize), builds its descriptor sets from the plan at Resize, and records itself. The
+//! context keeps the list a Resize built and records it in order: a pass that is not in the
+//! plan is not in the list.
+
+pub mod blur;
+pub mod classify;
+pub mod combine;
+pub mod frame;
 pub mod hdao;
 pub mod kernel;
 pub mod layers;
 pub mod output;
+pub mod preprocess;
+pub mod upsample;
+
+use crate::error::AoResult;
+use crate::hdao::CameraConstants;
+use crate::plan::{PipelineKey, Plan};
+use crate::settings::Settings;
+use crate::vk::device::Gpu;
+use ash::vk;
+use kernel::{KernelDesc, Kernels, Res};
+use output::{OutputKey, OutputPass};
+
+/// The engine's image that receives the AO.
+#[derive(Clone, Copy, Debug)]
+pub struct Target {
+    pub view: vk::ImageView,
+    /// NULL: the image is already in `before` (== `after`), an attachment layout.
+    pub image: vk::Image,
+    pub before: vk::ImageLayout,
+    pub after: vk::ImageLayout,
+    pub key: OutputKey,
+}
+
+/// What one AO_Render reads and writes, besides the Settings.
+#[derive(Clone, Copy, Debug)]
+pub struct Frame {
+    pub cmd: vk::CommandBuffer,
+    pub depth: vk::ImageView,
+    pub depth_layout: vk::ImageLayout,
+    pub normal: vk::ImageView,
+    pub normal_layout: vk::ImageLayout,
+    pub target: Target,
+}
+
+/// An image the passes use: its handle and view.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct ImageHandle {
+    pub image: vk::Image,
+    pub view: vk::ImageView,
+}
+
+/// One active layer's images and tile buffer (plan order).
+#[derive(Clone, Copy, Debug)]
+pub struct LayerHandles {
+    /// Pre-processed slices (a scaled layer).
+    pub pre: Option<ImageHandle>,
+    /// The AO at the scaled size (scale < 1).
+    pub scaled: Option<ImageHandle>,
+    /// The AO at full size.
+    pub full: ImageHandle,
+    /// The classification's indirect arguments, tile list and flags, and the tiled draw's
+    /// arguments.
+    pub tiles: vk::Buffer,
+}
+
+impl LayerHandles {
+    /// The image the AO pass writes: the scaled one, or the full one at scale 1.
+    pub fn ao_target(&self) -> ImageHandle {
+        self.scaled.unwrap_or(self.full)
+    }
+}
+
+/// The images and buffers of a plan, as the passes see them (the context owns them).
+#[derive(Clone, Debug, Default)]
+pub struct Handles {
+    pub layers: Vec<LayerHandles>,
+    pub combined: Option<ImageHandle>,
+    /// The blurs' horizontal pass target.
+    pub scratch: Option<ImageHandle>,
+    /// One block buffer per blur of the plan, in `Plan::blurs` order.
+    pub blur_lists: Vec<vk::Buffer>,
+}
+
+impl Handles {
+    /// The image the output pass reads.
+    pub fn final_view(&self) -> Option<vk::ImageView> {
+        self.combined.map(|c| c.view).or(self.layers.first().map(|l| l.full.view))
+    }
+}
+
+/// What a pass builds its sets with at Resize.
+pub struct Build<'a> {
+    pub gpu: &'a Gpu,
+    pub kernels: &'a Kernels,
+    /// The new state's pool (freed with it).
+    pub pool: vk::DescriptorPool,
+    pub sampler: vk::Sampler,
+    pub plan: &'a Plan,
+    pub res: &'a Handles,
+}
+
+impl Build<'_> {
+    /// A set of `key`'s kernel with `res` bound in order.
+    pub fn set(&self, key: &PipelineKey, res: &[Res]) -> AoResult<vk::DescriptorSet> {
+        self.kernels.get(key.kernel).set_in(self.gpu, self.pool, self.sampler, res)
+    }
+}
+
+/// What a pass records a frame with.
+pub struct Rec<'a> {
+    pub gpu: &'a Gpu,
+    pub cmd: vk::CommandBuffer,
+    /// Set 0: the engine's depth and normals.
+    pub input: vk::DescriptorSet,
+    /// Set 2 of the random-tap kernels.
+    pub patterns: Option<vk::DescriptorSet>,
+    pub s: &'a Settings,
+    pub cam: CameraConstants,
+    pub kernels: &'a Kernels,
+    pub frame: &'a Frame,
+    pub output: &'a OutputPass,
+    /// The library's images have left UNDEFINED (a frame was recorded since they were made).
+    pub initialised: bool,
+}
+
+impl Rec<'_> {
+    pub fn dispatch(&self, key: &PipelineKey, set: vk::DescriptorSet, patterns: bool, push: &[u8], groups: [u32; 2]) -> AoResult<()> {
+        let pat = if patterns { self.patterns } else { None };
+        self.kernels.get(key.kernel).dispatch(self.gpu, self.cmd, &key.spec, self.input, set, pat, push, groups)
+    }
+
+    pub fn dispatch_indirect(&self, key: &PipelineKey, set: vk::DescriptorSet, patterns: bool, push: &[u8], args: vk::Buffer) -> AoResult<()> {
+        let pat = if patterns { self.patterns } else { None };
+        self.kernels.get(key.kernel).dispatch_indirect(self.gpu, self.cmd, &key.spec, self.input, set, pat, push, args)
+    }
+
+    pub fn barrier(&self, b: &crate::vk::barrier::Barrier) {
+        crate::vk::barrier::record(self.gpu, self.cmd, b);
+    }
+}
+
+/// The timed intervals of a frame; a pass records inside one.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+pub enum Stage {
+    Preprocess = 0,
+    Ao = 1,
+    Upsample = 2,
+    LayerBlur = 3,
+    Combine = 4,
+    CombinedBlur = 5,
+    Output = 6,
+}
+
+/// One pass of the frame, as a Resize built it.
+pub trait Pass {
+    fn stage(&self) -> Stage;
+    fn record(&self, r: &Rec) -> AoResult<()>;
+}
+
+/// Every kernel the passes declare.
+pub fn kernel_descs() -> Vec<&'static KernelDesc> {
+    [preprocess::KERNELS, classify::KERNELS, hdao::KERNELS, upsample::KERNELS, blur::KERNELS, combine::KERNELS]
+        .into_iter()
+        .flatten()
+        .collect()
+}
+
+/// The frame's passes for a plan, in recording order (only those the plan runs).
+pub fn build(b: &Build) -> AoResult<Vec<Box<dyn Pass>>> {
+    let mut v: Vec<Box<dyn Pass>> = vec![Box::new(frame::Start::new(b))];
+    if let Some(p) = preprocess::Preprocess::build(b)? {
+        v.push(Box::new(p));
+    }
+    v.push(Box::new(frame::Ready));
+    v.push(Box::new(classify::Classify::build(b)?));
+    v.push(Box::new(hdao::Hdao::build(b)?));
+    if let Some(p) = upsample::Upsample::build(b)? {
+        v.push(Box::new(p));
+    }
+    if let Some(p) = blur::Blurs::build(b, Stage::LayerBlur)? {
+        v.push(Box::new(p));
+    }
+    if let Some(p) = combine::Combine::build(b)? {
+        v.push(Box::new(p));
+    }
+    if let Some(p) = blur::Blurs::build(b, Stage::CombinedBlur)? {
+        v.push(Box::new(p));
+    }
+    v.push(Box::new(output::Draw::new(b)));
+    Ok(v)
+}

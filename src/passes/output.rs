@@ -6,6 +6,7 @@
 //! the instances), so the output of sky and far tiles costs a clear.
 
 use crate::error::AoResult;
+use crate::vk::barrier::{Access, Barrier, Transition};
 use crate::vk::device::Gpu;
 use crate::vk::pipeline;
 use ash::vk;
@@ -309,5 +310,69 @@ impl OutputPass {
         self.layout = vk::PipelineLayout::null();
         self.set_layout = vk::DescriptorSetLayout::null();
         self.set = vk::DescriptorSet::null();
+    }
+}
+
+/// The output pass of a frame: the compute results before the fragment (and tiled vertex)
+/// reads, the engine image's transitions around the draw, and the draw.
+pub struct Draw {
+    tiles: Option<TileDraw>,
+    pow_layer: Option<usize>,
+}
+
+impl Draw {
+    pub fn new(b: &super::Build) -> Draw {
+        let tiles = b
+            .plan
+            .tiled_output
+            .then(|| b.plan.layers.first().zip(b.res.layers.first()))
+            .flatten()
+            .map(|(lp, lr)| TileDraw { buffer: lr.tiles, list_offset: 16, args_offset: lp.tile_draw_offset() });
+        Draw { tiles, pow_layer: b.plan.output_pow_layer }
+    }
+}
+
+/// The engine image's whole colour subresource (mip 0, layer 0) from `old` to `new`.
+pub fn target_transition(image: vk::Image, old: vk::ImageLayout, new: vk::ImageLayout) -> Transition {
+    Transition { image, old, new, range: crate::vk::resources::subresource(vk::ImageAspectFlags::COLOR) }
+}
+
+impl super::Pass for Draw {
+    fn stage(&self) -> super::Stage {
+        super::Stage::Output
+    }
+
+    fn record(&self, r: &super::Rec) -> AoResult<()> {
+        type S = vk::PipelineStageFlags;
+        type A = vk::AccessFlags;
+        let t = &r.frame.target;
+        let engine_image = t.image != vk::Image::null();
+        // The tiled output reads the tile list as a vertex buffer (its indirect read is covered
+        // by the barrier after the classification).
+        let mut before = vec![Barrier::memory(
+            Access::new(S::COMPUTE_SHADER, A::SHADER_WRITE),
+            Access::new(S::FRAGMENT_SHADER | S::VERTEX_INPUT, A::SHADER_READ | A::VERTEX_ATTRIBUTE_READ),
+        )];
+        if engine_image {
+            // The engine's earlier use of its image: wait for all of it (see the README).
+            before.push(Barrier::image(
+                Access::new(S::ALL_COMMANDS, A::MEMORY_WRITE),
+                Access::new(S::COLOR_ATTACHMENT_OUTPUT, A::COLOR_ATTACHMENT_READ | A::COLOR_ATTACHMENT_WRITE),
+                target_transition(t.image, t.before, vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL),
+            ));
+        }
+        crate::vk::barrier::record_all(r.gpu, r.cmd, &before);
+        let layout = if engine_image { vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL } else { t.before };
+        let pow = self.pow_layer.map(|i| r.s.layers[i].pow_intensity).unwrap_or(1.0);
+        let extent = vk::Extent2D { width: r.s.config.width, height: r.s.config.height };
+        r.output.record(r.gpu, r.cmd, &t.key, t.view, layout, extent, pow, self.tiles);
+        if engine_image {
+            r.barrier(&Barrier::image(
+                Access::new(S::COLOR_ATTACHMENT_OUTPUT, A::COLOR_ATTACHMENT_WRITE),
+                Access::new(S::ALL_COMMANDS, A::MEMORY_READ | A::MEMORY_WRITE),
+                target_transition(t.image, vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL, t.after),
+            ));
+        }
+        Ok(())
     }
 }

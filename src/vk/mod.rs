@@ -1,4 +1,5 @@
 //! The Vulkan layer: one module per concept. Only `vk/` and `passes/` call ash.
+pub mod barrier;
 pub mod device;
 pub mod fault;
 pub mod pipeline;

@@ -137,3 +137,16 @@ pub fn graphics_pipeline(
     })
     .and_then(|p| p.first().copied().ok_or_else(|| AoError::vulkan("vkCreateGraphicsPipelines", vk::Result::ERROR_UNKNOWN)))
 }
+
+/// A descriptor pool of `max_sets` sets holding `per_set` descriptors of each type per set
+/// (types with 0 are left out).
+pub fn descriptor_pool(gpu: &Gpu, max_sets: u32, per_set: &[(vk::DescriptorType, u32)]) -> AoResult<vk::DescriptorPool> {
+    let sizes: Vec<vk::DescriptorPoolSize> = per_set
+        .iter()
+        .filter(|(_, n)| *n > 0)
+        .map(|&(ty, n)| vk::DescriptorPoolSize { ty, descriptor_count: n * max_sets })
+        .collect();
+    let info = vk::DescriptorPoolCreateInfo::default().max_sets(max_sets).pool_sizes(&sizes);
+    // SAFETY: a valid create info; the caller destroys the pool.
+    crate::vk::fault::guard("vkCreateDescriptorPool", || unsafe { gpu.device.create_descriptor_pool(&info, None) })
+}

@@ -4,6 +4,56 @@ use super::device::Gpu;
 use crate::error::{AoResult, VkResultExt};
 use ash::vk;
 
+/// Memory for an object just created (`req` its requirements), bound with `bind`. On failure
+/// the memory is freed and `destroy` destroys the object, so the caller has nothing to undo.
+fn allocate_bound(
+    gpu: &Gpu,
+    req: vk::MemoryRequirements,
+    props: vk::MemoryPropertyFlags,
+    bind: impl FnOnce(vk::DeviceMemory) -> AoResult<()>,
+    destroy: impl FnOnce(),
+) -> AoResult<vk::DeviceMemory> {
+    let memory = match gpu.allocate(req, props) {
+        Ok(m) => m,
+        Err(e) => {
+            destroy();
+            return Err(e);
+        }
+    };
+    if let Err(e) = bind(memory) {
+        destroy();
+        gpu.free(memory, req.size);
+        return Err(e);
+    }
+    Ok(memory)
+}
+
+/// A buffer of `size` bytes with memory of `props` bound to it.
+fn bound_buffer(
+    gpu: &Gpu,
+    size: u64,
+    usage: vk::BufferUsageFlags,
+    props: vk::MemoryPropertyFlags,
+) -> AoResult<(vk::Buffer, vk::DeviceMemory, vk::MemoryRequirements)> {
+    let d = &gpu.device;
+    let info = vk::BufferCreateInfo::default().size(size.max(4)).usage(usage).sharing_mode(vk::SharingMode::EXCLUSIVE);
+    // SAFETY: a valid create info; the buffer is destroyed on the error path below or by the
+    // caller's `destroy`.
+    let buffer = crate::vk::fault::guard("vkCreateBuffer", || unsafe { d.create_buffer(&info, None) })?;
+    // SAFETY: a live buffer.
+    let req = unsafe { d.get_buffer_memory_requirements(buffer) };
+    let memory = allocate_bound(
+        gpu,
+        req,
+        props,
+        // SAFETY: fresh memory of the buffer's requirements, bound once.
+        |m| unsafe { d.bind_buffer_memory(buffer, m, 0) }.vk("vkBindBufferMemory"),
+        // SAFETY: the buffer is unused.
+        || unsafe { d.destroy_buffer(buffer, None) },
+    )?;
+    Ok((buffer, memory, req))
+}
+
 /// A 2D image, its memory and one view.
 pub struct Image {
     pub image: vk::Image,
@@ -48,39 +98,38 @@ impl Image {
             .usage(usage)
             .sharing_mode(vk::SharingMode::EXCLUSIVE)
             .initial_layout(vk::ImageLayout::UNDEFINED);
-        // SAFETY: valid create infos; every object is destroyed in `destroy` or on the error path.
-        unsafe {
-            let image = crate::vk::fault::guard("vkCreateImage", || d.create_image(&info, None))?;
-            let req = d.get_image_memory_requirements(image);
-            let memory = match gpu.allocate(req, vk::MemoryPropertyFlags::DEVICE_LOCAL) {
-                Ok(m) => m,
-                Err(e) => {
-                    d.destroy_image(image, None);
-                    return Err(e);
-                }
-            };
-            if let Err(e) = d.bind_image_memory(image, memory, 0).vk("vkBindImageMemory") {
-                d.destroy_image(image, None);
+        // SAFETY: a valid create info; the image is destroyed on the error paths below or in
+        // `destroy`.
+        let image = crate::vk::fault::guard("vkCreateImage", || unsafe { d.create_image(&info, None) })?;
+        // SAFETY: a live image.
+        let req = unsafe { d.get_image_memory_requirements(image) };
+        let memory = allocate_bound(
+            gpu,
+            req,
+            vk::MemoryPropertyFlags::DEVICE_LOCAL,
+            // SAFETY: fresh memory of the image's requirements, bound once.
+            |m| unsafe { d.bind_image_memory(image, m, 0) }.vk("vkBindImageMemory"),
+            // SAFETY: the image is unused.
+            || unsafe { d.destroy_image(image, None) },
+        )?;
+        let mut range = subresource(aspect);
+        range.layer_count = layers.max(1);
+        let view_info = vk::ImageViewCreateInfo::default()
+            .image(image)
+            .view_type(if layers == 0 { vk::ImageViewType::TYPE_2D } else { vk::ImageViewType::TYPE_2D_ARRAY })
+            .format(format)
+            .subresource_range(range);
+        // SAFETY: a valid create info over the live, bound image.
+        let view = match crate::vk::fault::guard("vkCreateImageView", || unsafe { d.create_image_view(&view_info, None) }) {
+            Ok(v) => v,
+            Err(e) => {
+                // SAFETY: the image and its memory are unused.
+                unsafe { d.destroy_image(image, None) };
                 gpu.free(memory, req.size);
                 return Err(e);
             }
-            let mut range = subresource(aspect);
-            range.layer_count = layers.max(1);
-            let view_info = vk::ImageViewCreateInfo::default()
-                .image(image)
-                .view_type(if layers == 0 { vk::ImageViewType::TYPE_2D } else { vk::ImageViewType::TYPE_2D_ARRAY })
-                .format(format)
-                .subresource_range(range);
-            let view = match crate::vk::fault::guard("vkCreateImageView", || d.create_image_view(&view_info, None)) {
-                Ok(v) => v,
-                Err(e) => {
-                    d.destroy_image(image, None);
-                    gpu.free(memory, req.size);
-                    return Err(e);
-                }
-            };
-            Ok(Image { image, memory, bytes: req.size, view, format, extent, layers: layers.max(1) })
-        }
+        };
+        Ok(Image { image, memory, bytes: req.size, view, format, extent, layers: layers.max(1) })
     }
 
     pub fn destroy(&mut self, gpu: &Gpu) {
@@ -141,26 +190,8 @@ pub struct Buffer {
 
 impl Buffer {
     pub fn new(gpu: &Gpu, size: u64, usage: vk::BufferUsageFlags) -> AoResult<Buffer> {
-        let d = &gpu.device;
-        let info = vk::BufferCreateInfo::default().size(size.max(4)).usage(usage).sharing_mode(vk::SharingMode::EXCLUSIVE);
-        // SAFETY: valid create infos; destroyed in `destroy` or on the error path.
-        unsafe {
-            let buffer = crate::vk::fault::guard("vkCreateBuffer", || d.create_buffer(&info, None))?;
-            let req = d.get_buffer_memory_requirements(buffer);
-            let memory = match gpu.allocate(req, vk::MemoryPropertyFlags::DEVICE_LOCAL) {
-                Ok(m) => m,
-                Err(e) => {
-                    d.destroy_buffer(buffer, None);
-                    return Err(e);
-                }
-            };
-            if let Err(e) = d.bind_buffer_memory(buffer, memory, 0).vk("vkBindBufferMemory") {
-                d.destroy_buffer(buffer, None);
-                gpu.free(memory, req.size);
-                return Err(e);
-            }
-            Ok(Buffer { buffer, memory, bytes: req.size, size })
-        }
+        let (buffer, memory, req) = bound_buffer(gpu, size, usage, vk::MemoryPropertyFlags::DEVICE_LOCAL)?;
+        Ok(Buffer { buffer, memory, bytes: req.size, size })
     }
 
     pub fn destroy(&mut self, gpu: &Gpu) {
@@ -186,34 +217,20 @@ pub struct HostBuffer {
 
 impl HostBuffer {
     pub fn new(gpu: &Gpu, size: u64, usage: vk::BufferUsageFlags) -> AoResult<HostBuffer> {
+        let want = vk::MemoryPropertyFlags::HOST_VISIBLE | vk::MemoryPropertyFlags::HOST_COHERENT;
+        let (buffer, memory, req) = bound_buffer(gpu, size, usage, want)?;
         let d = &gpu.device;
-        let info = vk::BufferCreateInfo::default().size(size.max(4)).usage(usage).sharing_mode(vk::SharingMode::EXCLUSIVE);
-        // SAFETY: valid create infos; destroyed in `destroy` or on the error path.
-        unsafe {
-            let buffer = crate::vk::fault::guard("vkCreateBuffer", || d.create_buffer(&info, None))?;
-            let req = d.get_buffer_memory_requirements(buffer);
-            let want = vk::MemoryPropertyFlags::HOST_VISIBLE | vk::MemoryPropertyFlags::HOST_COHERENT;
-            let memory = match gpu.allocate(req, want) {
-                Ok(m) => m,
-                Err(e) => {
-                    d.destroy_buffer(buffer, None);
-                    return Err(e);
-                }
-            };
-            let mapped = match d
-                .bind_buffer_memory(buffer, memory, 0)
-                .vk("vkBindBufferMemory")
-                .and_then(|_| d.map_memory(memory, 0, vk::WHOLE_SIZE, vk::MemoryMapFlags::empty()).vk("vkMapMemory"))
-            {
-                Ok(p) => p as *mut u8,
-                Err(e) => {
-                    d.destroy_buffer(buffer, None);
-                    gpu.free(memory, req.size);
-                    return Err(e);
-                }
-            };
-            Ok(HostBuffer { buffer, memory, bytes: req.size, mapped, size })
-        }
+        // SAFETY: host-visible memory, mapped once, unmapped when it is freed.
+        let mapped = match unsafe { d.map_memory(memory, 0, vk::WHOLE_SIZE, vk::MemoryMapFlags::empty()) }.vk("vkMapMemory") {
+            Ok(p) => p as *mut u8,
+            Err(e) => {
+                // SAFETY: the buffer and its memory are unused.
+                unsafe { d.destroy_buffer(buffer, None) };
+                gpu.free(memory, req.size);
+                return Err(e);
+            }
+        };
+        Ok(HostBuffer { buffer, memory, bytes: req.size, mapped, size })
     }
 
     pub fn destroy(&mut self, gpu: &Gpu) {

@@ -1,7 +1,15 @@
-//! Config → Plan: which passes run, on which images, at what size. Pure data, built without a
-//! GPU, so "a layer that is off costs nothing" and AMD's blur rule are unit-tested here.
+//! Config → Plan: which passes run, with which kernels and specializations, on which images,
+//! at what size, over how many groups. Pure data, built without a GPU, so "a layer that is
+//! off costs nothing", AMD's blur rule and what a Resize rebuilds ([`diff`]) are unit-tested
+//! here.
+
+pub mod diff;
+pub mod kernels;
+
+pub use kernels::{KernelId, PipelineKey, SpecKey};
 
 use crate::settings::{Config, LayerConfig, UpsampleMode};
+use ash::vk;
 
 /// A layer's sizes (`hdao-reference.md` §1.6).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -26,8 +34,39 @@ pub fn source_texel(p: u32, scaled: u32, full: u32) -> u32 {
     (((2 * p as u64 + 1) * full as u64) / (2 * scaled as u64)).min(full as u64 - 1) as u32
 }
 
+/// What identifies a layer's images: equal keys keep the images across a Resize.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct LayerImages {
+    pub geom: LayerGeom,
+    pub fused: bool,
+    pub preprocess: bool,
+    pub normals: bool,
+    /// fp32 slices (m_WorkingPrecision FP32).
+    pub fp32: bool,
+}
+
+/// What a blur runs on.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum BlurTarget {
+    /// An active layer's full-size AO, before the combine (plan index of the layer).
+    Layer(usize),
+    /// The combined AO.
+    Combined,
+}
+
+/// One blur: flag the 16x16 blocks, list them, then its two directions over the list.
+#[derive(Clone, Debug, PartialEq)]
+pub struct BlurPlan {
+    pub target: BlurTarget,
+    pub radius: u32,
+    /// The layer whose threshold the blur uses.
+    pub threshold_layer: usize,
+    pub horizontal: PipelineKey,
+    pub vertical: PipelineKey,
+}
+
 /// What runs for one active layer.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct LayerPlan {
     pub index: usize,
     pub config: LayerConfig,
@@ -51,12 +90,61 @@ pub struct LayerPlan {
     pub ortho: bool,
     /// fp32 working precision (m_WorkingPrecision).
     pub fp32: bool,
+    /// The key of its images (what a Resize compares).
+    pub images: LayerImages,
+    /// The pre-processed slices' format (a scaled layer).
+    pub slice_format: Option<vk::Format>,
+    /// The pre-process pipeline and its groups (32x32 texels of the de-interleaved image).
+    pub pre: Option<(PipelineKey, [u32; 2])>,
+    /// The tile classification and its groups (one per tile).
+    pub classify: (PipelineKey, [u32; 2]),
+    /// The AO pass (dispatched over the tiles the classification listed).
+    pub ao: PipelineKey,
+    /// 32x32 tiles of the AO pass: (x, y, slices); the fused kernel has 1 slice.
+    pub tile_grid: (u32, u32, u32),
 }
 
 impl LayerPlan {
     /// De-interleaved at scale 1: the slice AO pass reads the engine's images directly.
     pub fn direct(&self) -> bool {
         !self.fused && !self.preprocess
+    }
+
+    /// The tiles of the layer's classification (its group count).
+    pub fn tile_count(&self) -> u64 {
+        let (x, y, s) = self.tile_grid;
+        x as u64 * y as u64 * s as u64
+    }
+
+    /// Where the tiled output pass's vkCmdDrawIndirect arguments sit in the tile buffer.
+    pub fn tile_draw_offset(&self) -> u64 {
+        16 + 8 * self.tile_count()
+    }
+
+    /// The tile buffer: the indirect arguments (4 u32), one list entry per tile, one flag per
+    /// tile (zeroed every frame: the classification appends a tile when it sets the tile's flag
+    /// first), then the tiled output's draw arguments (6 vertices, one instance a listed tile).
+    pub fn tile_buffer_size(&self) -> u64 {
+        self.tile_draw_offset() + 16
+    }
+}
+
+/// The pre-processed slices' format.
+fn slice_format(normals: bool, fp32: bool) -> vk::Format {
+    match (normals, fp32) {
+        (false, false) => vk::Format::R16_SFLOAT,
+        (true, false) => vk::Format::R16G16B16A16_SFLOAT,
+        (false, true) => vk::Format::R32_SFLOAT,
+        (true, true) => vk::Format::R32G32B32A32_SFLOAT,
+    }
+}
+
+/// 32x32 tiles of a layer's AO pass.
+fn tile_grid(fused: bool, g: &LayerGeom) -> (u32, u32, u32) {
+    if fused {
+        (g.full.0.div_ceil(32), g.full.1.div_ceil(32), 1)
+    } else {
+        (g.slice.0.div_ceil(32), g.slice.1.div_ceil(32), g.factor * g.factor)
     }
 }
 
@@ -72,6 +160,18 @@ pub struct Plan {
     /// The output pass applies this layer's pow (no combine ran); None: pow 1.
     pub output_pow_layer: Option<usize>,
     pub upsample_mode: UpsampleMode,
+    /// The upsample pipeline (any layer upsamples).
+    pub upsample: Option<PipelineKey>,
+    /// The blurs in recording order: the layers' own, then the combined one. Blur i uses
+    /// block buffer i.
+    pub blurs: Vec<BlurPlan>,
+    /// The combine pipeline.
+    pub combine_key: Option<PipelineKey>,
+    /// 16x16 blocks of a full-size blur.
+    pub blur_blocks: (u32, u32),
+    /// The output pass draws only the listed tiles (over a clear to 1): it reads the AO of one
+    /// fused layer as that layer's AO pass wrote it (no combine, no blur, no upsample).
+    pub tiled_output: bool,
 }
 
 impl Plan {
@@ -82,29 +182,125 @@ impl Plan {
         // active layers have different radii; otherwise blur once after the combine, with the
         // common radius and the first active layer's threshold.
         let separate = active.iter().any(|a| a.1.blur != active[0].1.blur);
+        let normals = config.normals;
         let layers: Vec<LayerPlan> = active
             .iter()
             .map(|&(index, c)| {
                 let geom = layer_geometry(full, c.scale, c.factor);
-                LayerPlan {
+                let fused = c.scale == 1.0 && c.factor == 1;
+                let preprocess = c.scale < 1.0;
+                let mut l = LayerPlan {
                     index,
                     config: c,
                     geom,
-                    fused: c.scale == 1.0 && c.factor == 1,
-                    preprocess: c.scale < 1.0,
+                    fused,
+                    preprocess,
                     upsample: geom.scaled != full,
                     own_blur: if separate { c.blur } else { None },
                     reversed: config.reversed,
                     ortho: config.ortho,
                     fp32: config.fp32,
-                }
+                    images: LayerImages { geom, fused, preprocess, normals, fp32: config.fp32 },
+                    slice_format: preprocess.then(|| slice_format(normals, config.fp32)),
+                    pre: None,
+                    classify: (PipelineKey::new(KernelId::Classify, Vec::new()), [0, 0]),
+                    ao: PipelineKey::new(KernelId::Fused, Vec::new()),
+                    tile_grid: tile_grid(fused, &geom),
+                };
+                let (tx, ty, slices) = l.tile_grid;
+                l.pre = preprocess.then(|| {
+                    let groups = [(geom.slice.0 * geom.factor).div_ceil(32), (geom.slice.1 * geom.factor).div_ceil(32)];
+                    (kernels::preprocess(&l, normals), groups)
+                });
+                l.classify = (kernels::classify(&l, normals), if fused { [tx, ty] } else { [tx * slices, ty] });
+                l.ao = kernels::ao(&l, normals);
+                l
             })
             .collect();
         let combined_blur = if separate { None } else { active.first().and_then(|a| a.1.blur.map(|r| (r, a.0))) };
         let any_blur = combined_blur.is_some() || layers.iter().any(|l| l.own_blur.is_some());
         let combine = layers.len() > 1 || any_blur;
         let output_pow_layer = if combine { None } else { layers.first().map(|l| l.index) };
-        Plan { config: *config, layers, combine, combined_blur, output_pow_layer, upsample_mode: config.upsample }
+        let depth = (config.reversed, config.ortho);
+        let blur = |target, radius, threshold_layer| BlurPlan {
+            target,
+            radius,
+            threshold_layer,
+            horizontal: kernels::blur(radius, true, depth),
+            vertical: kernels::blur(radius, false, depth),
+        };
+        let mut blurs: Vec<BlurPlan> = layers
+            .iter()
+            .enumerate()
+            .filter_map(|(i, l)| l.own_blur.map(|r| blur(BlurTarget::Layer(i), r, l.index)))
+            .collect();
+        blurs.extend(combined_blur.map(|(r, t)| blur(BlurTarget::Combined, r, t)));
+        let mask = layers.iter().map(|l| 1u32 << l.index).sum();
+        let tiled_output = matches!(layers.as_slice(), [l] if l.fused && !l.upsample && l.own_blur.is_none())
+            && !combine
+            && combined_blur.is_none();
+        Plan {
+            config: *config,
+            upsample: layers.iter().any(|l| l.upsample).then(|| kernels::upsample(config.upsample, depth)),
+            combine_key: combine.then(|| kernels::combine(mask)),
+            blur_blocks: (config.width.div_ceil(16), config.height.div_ceil(16)),
+            layers,
+            combine,
+            combined_blur,
+            output_pow_layer,
+            upsample_mode: config.upsample,
+            blurs,
+            tiled_output,
+        }
+    }
+
+    /// Every pipeline the plan records, each once, in the order the frame first uses it.
+    pub fn pipelines(&self) -> Vec<PipelineKey> {
+        let mut v: Vec<PipelineKey> = Vec::new();
+        let mut add = |k: &PipelineKey| {
+            if !v.contains(k) {
+                v.push(k.clone());
+            }
+        };
+        for l in &self.layers {
+            add(&l.classify.0);
+            if let Some((k, _)) = &l.pre {
+                add(k);
+            }
+            add(&l.ao);
+        }
+        if let Some(k) = &self.upsample {
+            add(k);
+        }
+        for b in &self.blurs {
+            add(&b.horizontal);
+            add(&b.vertical);
+            add(&kernels::blur_flags());
+            add(&kernels::blur_list());
+        }
+        if let Some(k) = &self.combine_key {
+            add(k);
+        }
+        v
+    }
+
+    /// Which of the frame's 7 timed intervals (pre-process, AO, upsample, layer blurs, combine,
+    /// combined blur, output) the plan runs.
+    pub fn stages_run(&self) -> [bool; 7] {
+        [
+            self.layers.iter().any(|l| l.preprocess),
+            true,
+            self.upsample.is_some(),
+            self.layers.iter().any(|l| l.own_blur.is_some()),
+            self.combine,
+            self.combined_blur.is_some(),
+            true,
+        ]
+    }
+
+    /// Bytes of a blur's block buffer: indirect arguments, block list, block flags.
+    pub fn blur_list_size(&self) -> u64 {
+        16 + 8 * self.blur_blocks.0 as u64 * self.blur_blocks.1 as u64
     }
 
     pub fn is_empty(&self) -> bool {

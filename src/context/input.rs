@@ -1,0 +1,155 @@
+//! What a frame reads from the engine: the checks before anything is recorded, and the
+//! descriptor sets of the engine's depth and normal views (cached until the next Resize).
+
+use super::Context;
+use crate::error::{AoError, AoResult, VkResultExt};
+use crate::passes::Frame;
+use crate::settings::Settings;
+use ash::vk;
+
+/// Descriptor sets of the engine's inputs cached until the next Resize.
+pub const MAX_INPUT_SETS: u32 = 64;
+
+/// Which depth and normal views (in which layouts) an input set was written for.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct InputKey {
+    pub depth: vk::ImageView,
+    pub depth_layout: vk::ImageLayout,
+    pub normal: vk::ImageView,
+    pub normal_layout: vk::ImageLayout,
+}
+
+const DEPTH_LAYOUTS: [vk::ImageLayout; 5] = [
+    vk::ImageLayout::DEPTH_STENCIL_READ_ONLY_OPTIMAL,
+    vk::ImageLayout::DEPTH_READ_ONLY_OPTIMAL,
+    vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL,
+    vk::ImageLayout::READ_ONLY_OPTIMAL,
+    vk::ImageLayout::GENERAL,
+];
+const NORMAL_LAYOUTS: [vk::ImageLayout; 3] =
+    [vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL, vk::ImageLayout::READ_ONLY_OPTIMAL, vk::ImageLayout::GENERAL];
+const ATTACHMENT_LAYOUTS: [vk::ImageLayout; 3] =
+    [vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL, vk::ImageLayout::ATTACHMENT_OPTIMAL, vk::ImageLayout::GENERAL];
+
+fn valid_after_layout(l: vk::ImageLayout) -> bool {
+    [
+        vk::ImageLayout::GENERAL,
+        vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL,
+        vk::ImageLayout::ATTACHMENT_OPTIMAL,
+        vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL,
+        vk::ImageLayout::READ_ONLY_OPTIMAL,
+        vk::ImageLayout::TRANSFER_SRC_OPTIMAL,
+        vk::ImageLayout::TRANSFER_DST_OPTIMAL,
+        vk::ImageLayout::PRESENT_SRC_KHR,
+    ]
+    .contains(&l)
+}
+
+impl Context {
+    /// Checks everything about the frame before anything is recorded. An engine frame must use
+    /// the output AO_Resize built; the host path brings its own (built by `prepare_output`).
+    pub(super) fn check_frame(&self, s: &Settings, f: &Frame, engine: bool) -> AoResult<()> {
+        let Some(sized) = &self.built else {
+            return Err(AoError::resize_required("AO_Render before AO_Resize"));
+        };
+        if let Some(k) = self.kernels.as_ref() {
+            if let Some(p) = sized.pipelines.iter().find(|p| k.pipeline(p).is_none()) {
+                // The plan and its pipelines disagree: an internal error, never a frame of 1.
+                let e = AoError::new(
+                    crate::ffi::desc::AO_RETURN_CODE::AO_RETURN_CODE_FAIL,
+                    format!("no pipeline for {:?} {:?}", p.kernel, p.spec),
+                );
+                crate::log::emit(&format!("AO_Render: {e}"));
+                return Err(e);
+            }
+        }
+        if sized.plan.config != s.config {
+            return Err(AoError::resize_required(format!(
+                "the desc asks for {:?} but AO_Resize built {:?}; call AO_Resize",
+                s.config, sized.plan.config
+            )));
+        }
+        // With every layer off nothing is drawn (AMD returns at once), so no output pipeline is
+        // needed; the layouts are still checked since the image is still transitioned.
+        if !sized.plan.is_empty()
+            && ((engine && sized.engine_output != Some(f.target.key)) || !self.output.has(&f.target.key))
+        {
+            return Err(AoError::resize_required(format!(
+                "output format / channel mask / blend state {:?} changed since AO_Resize; call AO_Resize",
+                f.target.key
+            )));
+        }
+        if !DEPTH_LAYOUTS.contains(&f.depth_layout) {
+            return Err(AoError::invalid_argument(format!(
+                "m_SrvDepthLayout {:?} is not one of {DEPTH_LAYOUTS:?}",
+                f.depth_layout
+            )));
+        }
+        if s.config.normals && !NORMAL_LAYOUTS.contains(&f.normal_layout) {
+            return Err(AoError::invalid_argument(format!(
+                "m_SrvNormalLayout {:?} is not one of {NORMAL_LAYOUTS:?}",
+                f.normal_layout
+            )));
+        }
+        let t = &f.target;
+        if t.image == vk::Image::null() {
+            if t.before != t.after || !ATTACHMENT_LAYOUTS.contains(&t.before) {
+                return Err(AoError::invalid_argument(format!(
+                    "without m_pRtvOutputImage the output layouts must be one attachment layout of {ATTACHMENT_LAYOUTS:?} (got {:?} -> {:?})",
+                    t.before, t.after
+                )));
+            }
+        } else if !(t.before == vk::ImageLayout::UNDEFINED || valid_after_layout(t.before)) || !valid_after_layout(t.after) {
+            return Err(AoError::invalid_argument(format!(
+                "m_RtvOutputLayoutBefore/After {:?} -> {:?} are not usable layouts",
+                t.before, t.after
+            )));
+        }
+        Ok(())
+    }
+
+    /// The input set for these views, written on first use.
+    pub(super) fn input_set(&mut self, key: InputKey) -> AoResult<vk::DescriptorSet> {
+        if let Some(&(_, s)) = self.input_sets.iter().find(|(k, _)| *k == key) {
+            return Ok(s);
+        }
+        if self.input_sets.len() as u32 >= MAX_INPUT_SETS {
+            return Err(AoError::invalid_argument(format!(
+                "more than {MAX_INPUT_SETS} distinct depth/normal views since the last AO_Resize; call AO_Resize"
+            )));
+        }
+        let layouts = [self.input_layout];
+        let alloc = vk::DescriptorSetAllocateInfo::default().descriptor_pool(self.input_pool).set_layouts(&layouts);
+        // SAFETY: the pool has room (counted above).
+        let set = crate::vk::fault::guard("vkAllocateDescriptorSets", || unsafe { self.gpu.device.allocate_descriptor_sets(&alloc) })?[0];
+        let depth = [vk::DescriptorImageInfo { sampler: self.sampler, image_view: key.depth, image_layout: key.depth_layout }];
+        let normal =
+            [vk::DescriptorImageInfo { sampler: self.sampler, image_view: key.normal, image_layout: key.normal_layout }];
+        let writes = [
+            vk::WriteDescriptorSet::default()
+                .dst_set(set)
+                .dst_binding(0)
+                .descriptor_type(vk::DescriptorType::COMBINED_IMAGE_SAMPLER)
+                .image_info(&depth),
+            vk::WriteDescriptorSet::default()
+                .dst_set(set)
+                .dst_binding(1)
+                .descriptor_type(vk::DescriptorType::COMBINED_IMAGE_SAMPLER)
+                .image_info(&normal),
+        ];
+        // SAFETY: the set is new, not in use.
+        unsafe { self.gpu.device.update_descriptor_sets(&writes, &[]) };
+        self.input_sets.push((key, set));
+        Ok(set)
+    }
+
+
+    /// Frees the cached input sets (a Resize: the engine may have destroyed their views).
+    pub(super) fn reset_input_sets(&mut self) -> AoResult<()> {
+        // SAFETY: no input set is in use (the device is idle during a Resize).
+        unsafe { self.gpu.device.reset_descriptor_pool(self.input_pool, vk::DescriptorPoolResetFlags::empty()) }
+            .vk("vkResetDescriptorPool")?;
+        self.input_sets.clear();
+        Ok(())
+    }
+}

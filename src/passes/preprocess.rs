@@ -1,0 +1,58 @@
+//! The pre-process of each scaled layer: point decimation, linearisation, the normal
+//! displacement and the de-interleave into the layer's F² slices.
+
+use super::kernel::{push_bytes, Binding, KernelDesc, Res};
+use super::layers::PrePush;
+use super::{Build, Pass, Rec, Stage};
+use crate::error::AoResult;
+use crate::plan::{KernelId, LayerGeom, PipelineKey};
+use ash::vk;
+
+const PUSH: u32 = std::mem::size_of::<PrePush>() as u32;
+const W: Binding = Binding::Storage;
+
+pub static KERNELS: &[KernelDesc] = &[
+    KernelDesc { id: KernelId::Pre, name: "preprocess", spv: crate::shaders::PREPROCESS_COMP, bindings: &[W], random: false, push: PUSH },
+    KernelDesc { id: KernelId::PreNormals, name: "preprocess normals", spv: crate::shaders::PREPROCESS_NORMALS_COMP, bindings: &[W], random: false, push: PUSH },
+    KernelDesc { id: KernelId::PreFp32, name: "preprocess fp32", spv: crate::shaders::PREPROCESS_FP32_COMP, bindings: &[W], random: false, push: PUSH },
+    KernelDesc { id: KernelId::PreNormalsFp32, name: "preprocess normals fp32", spv: crate::shaders::PREPROCESS_NORMALS_FP32_COMP, bindings: &[W], random: false, push: PUSH },
+];
+
+struct Layer {
+    index: usize,
+    geom: LayerGeom,
+    key: PipelineKey,
+    groups: [u32; 2],
+    set: vk::DescriptorSet,
+}
+
+pub struct Preprocess {
+    layers: Vec<Layer>,
+}
+
+impl Preprocess {
+    /// None when no layer of the plan is scaled.
+    pub fn build(b: &Build) -> AoResult<Option<Preprocess>> {
+        let mut layers = Vec::new();
+        for (lp, lr) in b.plan.layers.iter().zip(&b.res.layers) {
+            let (Some((key, groups)), Some(pre)) = (&lp.pre, lr.pre) else { continue };
+            let set = b.set(key, &[Res::View(pre.view)])?;
+            layers.push(Layer { index: lp.index, geom: lp.geom, key: key.clone(), groups: *groups, set });
+        }
+        Ok((!layers.is_empty()).then_some(Preprocess { layers }))
+    }
+}
+
+impl Pass for Preprocess {
+    fn stage(&self) -> Stage {
+        Stage::Preprocess
+    }
+
+    fn record(&self, r: &Rec) -> AoResult<()> {
+        for l in &self.layers {
+            let push = PrePush::new(&l.geom, &r.cam, &r.s.layers[l.index], r.s.decode);
+            r.dispatch(&l.key, l.set, false, push_bytes(&push), l.groups)?;
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,175 @@
+//! Which compute kernel each step of a plan runs, with which specialization constants: the
+//! only place a kernel is chosen. Pipelines are keyed by the pair ([`PipelineKey`]).
+
+use super::LayerPlan;
+use crate::settings::{TapKind, UpsampleMode};
+
+/// Specialization constants, as (id, value) pairs.
+pub type SpecKey = Vec<(u32, u32)>;
+
+/// The library's compute kernels (one SPIR-V module each).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub enum KernelId {
+    /// The fused AO pass (scale 1, no de-interleave), fixed or random taps.
+    Fused,
+    FusedRandom,
+    /// The pre-process: depth only or with normals, fp16 (AMD's) or fp32 slices.
+    Pre,
+    PreNormals,
+    PreFp32,
+    PreNormalsFp32,
+    /// The AO pass over pre-processed slices.
+    Slices,
+    SlicesRandom,
+    /// The AO pass over the engine's images, de-interleaved at scale 1.
+    SlicesDirect,
+    SlicesDirectRandom,
+    /// The tile classification of each AO kind.
+    Classify,
+    ClassifySlices,
+    ClassifyDirect,
+    Upsample,
+    Combine,
+    Blur,
+    BlurFlags,
+    BlurList,
+}
+
+impl KernelId {
+    pub const COUNT: usize = 18;
+    pub const ALL: [KernelId; KernelId::COUNT] = [
+        KernelId::Fused,
+        KernelId::FusedRandom,
+        KernelId::Pre,
+        KernelId::PreNormals,
+        KernelId::PreFp32,
+        KernelId::PreNormalsFp32,
+        KernelId::Slices,
+        KernelId::SlicesRandom,
+        KernelId::SlicesDirect,
+        KernelId::SlicesDirectRandom,
+        KernelId::Classify,
+        KernelId::ClassifySlices,
+        KernelId::ClassifyDirect,
+        KernelId::Upsample,
+        KernelId::Combine,
+        KernelId::Blur,
+        KernelId::BlurFlags,
+        KernelId::BlurList,
+    ];
+
+    pub fn index(self) -> usize {
+        self as usize
+    }
+}
+
+/// One pipeline: a kernel and its specialization.
+#[derive(Clone, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub struct PipelineKey {
+    pub kernel: KernelId,
+    pub spec: SpecKey,
+}
+
+impl PipelineKey {
+    pub fn new(kernel: KernelId, spec: SpecKey) -> PipelineKey {
+        PipelineKey { kernel, spec }
+    }
+}
+
+/// The layer's source texels need the decimation formula (else they are the pixels themselves).
+fn scaled(l: &LayerPlan) -> bool {
+    l.geom.scaled != l.geom.full
+}
+
+/// Reversed depth and the orthographic projection are specialization constants 10 and 11 of
+/// every pass that reads depth (absent for the standard convention, so its pipelines keep
+/// their keys).
+fn with_depth_spec(mut k: SpecKey, (reversed, ortho): (bool, bool)) -> SpecKey {
+    if reversed {
+        k.push((10, 1));
+    }
+    if ortho {
+        k.push((11, 1));
+    }
+    k
+}
+
+fn depth(l: &LayerPlan) -> (bool, bool) {
+    (l.reversed, l.ortho)
+}
+
+/// The AO pass of a layer: fused, over the engine's images de-interleaved (direct), or over
+/// pre-processed slices; each with fixed or random taps.
+pub fn ao(l: &LayerPlan, normals: bool) -> PipelineKey {
+    let random = l.config.taps.is_random();
+    let kernel = match (l.fused, l.direct(), random) {
+        (true, _, false) => KernelId::Fused,
+        (true, _, true) => KernelId::FusedRandom,
+        (false, true, false) => KernelId::SlicesDirect,
+        (false, true, true) => KernelId::SlicesDirectRandom,
+        (false, false, false) => KernelId::Slices,
+        (false, false, true) => KernelId::SlicesRandom,
+    };
+    let tap_source = (l.config.taps == TapKind::RandomSrv) as u32;
+    let mut k = vec![(0, l.config.valleys as u32), (1, normals as u32), (2, tap_source)];
+    if !l.fused {
+        k.push((3, l.config.factor));
+        k.push((4, scaled(l) as u32));
+    }
+    if l.fp32 {
+        k.push((12, 1));
+    }
+    PipelineKey::new(kernel, with_depth_spec(k, depth(l)))
+}
+
+/// The tile classification of a layer (the AO kernel's kind, built with -DCLASSIFY). It reads
+/// what the AO pass's early-out reads: the normal option, and for slices the factor and
+/// whether the source texel needs the division.
+pub fn classify(l: &LayerPlan, normals: bool) -> PipelineKey {
+    let kernel = if l.fused {
+        KernelId::Classify
+    } else if l.direct() {
+        KernelId::ClassifyDirect
+    } else {
+        KernelId::ClassifySlices
+    };
+    let mut k = vec![(1, normals as u32)];
+    if !l.fused {
+        k.push((3, l.config.factor));
+        k.push((4, scaled(l) as u32));
+    }
+    PipelineKey::new(kernel, with_depth_spec(k, depth(l)))
+}
+
+/// The pre-process of a scaled layer: depth only or with normals, fp16 or fp32 slices.
+pub fn preprocess(l: &LayerPlan, normals: bool) -> PipelineKey {
+    let kernel = match (normals, l.fp32) {
+        (false, false) => KernelId::Pre,
+        (true, false) => KernelId::PreNormals,
+        (false, true) => KernelId::PreFp32,
+        (true, true) => KernelId::PreNormalsFp32,
+    };
+    PipelineKey::new(kernel, with_depth_spec(vec![(0, l.config.factor), (1, scaled(l) as u32)], depth(l)))
+}
+
+pub fn upsample(mode: UpsampleMode, depth: (bool, bool)) -> PipelineKey {
+    PipelineKey::new(KernelId::Upsample, with_depth_spec(vec![(0, (mode == UpsampleMode::Bilateral) as u32)], depth))
+}
+
+/// One direction of a blur of `radius`.
+pub fn blur(radius: u32, horizontal: bool, depth: (bool, bool)) -> PipelineKey {
+    PipelineKey::new(KernelId::Blur, with_depth_spec(vec![(0, radius), (1, horizontal as u32)], depth))
+}
+
+pub fn blur_flags() -> PipelineKey {
+    PipelineKey::new(KernelId::BlurFlags, vec![])
+}
+
+pub fn blur_list() -> PipelineKey {
+    PipelineKey::new(KernelId::BlurList, vec![])
+}
+
+/// The combine of the active layers (`mask`: bit i for layer i).
+pub fn combine(mask: u32) -> PipelineKey {
+    PipelineKey::new(KernelId::Combine, vec![(0, mask)])
+}
