@@ -177,3 +177,33 @@ fn memory_usage_follows_the_layers() {
     assert_eq!(AO_GetMemoryUsage(std::ptr::null(), std::ptr::null_mut()), Rc::AO_RETURN_CODE_INVALID_POINTER);
     assert_eq!(AO_GetValidationMessageCount(), 0);
 }
+
+static LOG: Mutex<Vec<String>> = Mutex::new(Vec::new());
+
+unsafe extern "C" fn collect(line: *const std::ffi::c_char, _user: *mut std::ffi::c_void) {
+    // SAFETY: the library passes a NUL-terminated line valid for the call.
+    let line = unsafe { std::ffi::CStr::from_ptr(line) }.to_string_lossy().into_owned();
+    LOG.lock().unwrap_or_else(|e| e.into_inner()).push(line);
+}
+
+/// A frame whose plan lacks a pipeline is an error with a code and a log line (even without
+/// verbose logging), never a silent frame of 1.
+#[test]
+fn a_missing_pipeline_is_an_error_not_a_frame_of_one() {
+    let _g = GPU.lock().unwrap_or_else(|e| e.into_inner());
+    let mut r = HostRunner::new(true).expect("init");
+    let scene = scenes::render(SceneKind::Corner, 96, 64);
+    r.run(&scene, &RunConfig::new(16, None)).expect("render");
+    r.desc.m_EnableVerboseLogging = false;
+    // SAFETY: m_pOpaque is the live context; this thread alone uses it.
+    unsafe { &mut *(r.desc.m_pOpaque as *mut amd_ao::context::Context) }.drop_compute_pipelines();
+    LOG.lock().unwrap_or_else(|e| e.into_inner()).clear();
+    assert_eq!(AO_SetLogCallback(Some(collect), std::ptr::null_mut()), Rc::AO_RETURN_CODE_SUCCESS);
+    let mut out = vec![f32::NAN; scene.depth.len()];
+    let rc = AO_RenderHostMemory(&r.desc, scene.depth.as_ptr(), std::ptr::null(), out.as_mut_ptr());
+    assert_eq!(AO_SetLogCallback(None, std::ptr::null_mut()), Rc::AO_RETURN_CODE_SUCCESS);
+    assert_eq!(rc, Rc::AO_RETURN_CODE_FAIL, "the frame without its pipelines");
+    let log = LOG.lock().unwrap_or_else(|e| e.into_inner()).clone();
+    assert!(log.iter().any(|l| l.contains("no pipeline")), "no log line: {log:?}");
+    assert!(out.iter().all(|v| v.is_nan()), "nothing was written to the output");
+}

@@ -74,25 +74,10 @@ fn faulted(what: &str, n: u64, result: vk::Result, mut step: impl FnMut() -> Rc)
     if rc != OK {
         assert!(fired, "{what} #{n}: {rc:?} without the injected fault");
         assert_eq!(rc, code_for(result), "{what} #{n}: the injected {result:?} came back as {rc:?}");
-        let retry = step();
-        // A failure in the last step of a Resize (the descriptor writes, after the old images
-        // are gone) leaves no plan: AO_ChangeLowResolution then asks for AO_Resize (README).
-        let retry = if retry == Rc::AO_RETURN_CODE_RESIZE_REQUIRED && what == "AO_ChangeLowResolution" {
-            resize_after_failure()
-        } else {
-            retry
-        };
-        assert_eq!(retry, OK, "{what} #{n}: the retry after the failure");
+        // A failed Resize keeps the previous plan, so the same call succeeds when retried.
+        assert_eq!(step(), OK, "{what} #{n}: the retry after the failure");
     }
     fired
-}
-
-thread_local! {
-    static DESC: std::cell::Cell<*const AO_DESC> = const { std::cell::Cell::new(std::ptr::null()) };
-}
-
-fn resize_after_failure() -> Rc {
-    AO_Resize(DESC.with(|d| d.get()))
 }
 
 #[test]
@@ -126,7 +111,6 @@ fn every_creation_in_resize_and_render_can_fail_cleanly() {
     assert!(fired > 20, "only {fired} guarded calls in Resize and the frame");
     // AO_ChangeLowResolution: layer 1 to 4x4 de-interleaved at scale 0.5, and back.
     let mut fired_change = 0;
-    DESC.with(|d| d.set(&r.desc));
     for n in 1.. {
         r.desc.m_LayerProcess[1] = AO_LAYER_PROCESS::AO_LAYER_PROCESS_DEINTERLEAVE_4 as i32;
         r.desc.m_MultiResLayerScale[1] = 0.5;
@@ -180,4 +164,73 @@ fn every_creation_in_initialize_can_fail_cleanly() {
     assert!(fired > 20, "only {fired} guarded calls in AO_Initialize");
     eprintln!("AO_Initialize: {fired} guarded calls failed in turn");
     assert_eq!(AO_GetValidationMessageCount(), 0, "validation messages (leaked objects)");
+}
+
+fn context(r: &HostRunner) -> &amd_ao::context::Context {
+    // SAFETY: m_pOpaque is the live context AO_Initialize made; this thread alone uses it.
+    unsafe { &*(r.desc.m_pOpaque as *const amd_ao::context::Context) }
+}
+
+/// What a failed Resize must not change: the plan, each layer's images, the pipelines held and
+/// the device memory.
+fn state(r: &mut HostRunner) -> (Option<amd_ao::plan::Plan>, Vec<Option<[vk::Image; 3]>>, usize, u64) {
+    // SAFETY: as in `context`.
+    let ctx = unsafe { &mut *(r.desc.m_pOpaque as *mut amd_ao::context::Context) };
+    let images = (0..3).map(|i| ctx.layer_images(i)).collect();
+    (ctx.plan().cloned(), images, ctx.pipeline_count(), ctx.memory_usage())
+}
+
+/// The header's promise: a failed AO_Resize leaves the context as it was. Every guarded call
+/// of a Resize from one plan to another fails in turn (both directions: everything on to a
+/// small plan and back); after each failure the context still holds the previous plan with
+/// the same images, pipelines and memory, and renders it bit for bit as before, without a
+/// Resize in between (the host path would resize on a missing plan, so the plan is checked
+/// first).
+#[test]
+fn a_failed_resize_leaves_the_previous_plan_rendering() {
+    let _g = GPU.lock().unwrap_or_else(|e| e.into_inner());
+    let scene = scenes::render(SceneKind::Room, 96, 64);
+    let mut r = HostRunner::new(true).expect("init");
+    let full = |r: &mut HostRunner, s: &Scene| {
+        full_desc(r, s);
+        r.desc.m_EnableCapture = false;
+    };
+    let directions: [(&str, fn(&mut HostRunner, &Scene), fn(&mut HostRunner, &Scene)); 2] =
+        [("full -> small", full, small_desc), ("small -> full", small_desc, full)];
+    for (what, from, to) in directions {
+        from(&mut r, &scene);
+        assert_eq!(AO_Resize(&r.desc), OK);
+        let (rc, want) = render(&r, &scene);
+        assert_eq!(rc, OK);
+        let before = state(&mut r);
+        assert!(context(&r).plan().is_some());
+        let mut fired = 0;
+        for n in 1.. {
+            to(&mut r, &scene);
+            let result = [vk::Result::ERROR_OUT_OF_DEVICE_MEMORY, vk::Result::ERROR_OUT_OF_HOST_MEMORY][n as usize % 2];
+            fault::arm(n, result);
+            let rc = AO_Resize(&r.desc);
+            let hit = fault::disarm();
+            from(&mut r, &scene);
+            if rc == OK {
+                if !hit {
+                    break; // every guarded call of this Resize has failed once
+                }
+                assert_eq!(AO_Resize(&r.desc), OK, "{what} #{n}: back to the first plan");
+                continue;
+            }
+            assert!(hit, "{what} #{n}: {rc:?} without the injected fault");
+            assert_eq!(rc, code_for(result), "{what} #{n}");
+            assert!(state(&mut r) == before, "{what} #{n}: the failed Resize changed the context");
+            let (rc, got) = render(&r, &scene);
+            assert_eq!(rc, OK, "{what} #{n}: the previous plan renders");
+            assert!(got.iter().zip(&want).all(|(g, w)| g.to_bits() == w.to_bits()), "{what} #{n}: the frame differs");
+            fired += 1;
+            assert!(n < 2000, "the sweep does not end");
+        }
+        assert!(fired >= 8, "{what}: only {fired} guarded calls in the Resize");
+        eprintln!("{what}: {fired} guarded calls failed in turn, the previous plan kept each time");
+    }
+    drop(r);
+    assert_eq!(AO_GetValidationMessageCount(), 0, "validation messages (leaked or misused objects)");
 }
