@@ -415,42 +415,6 @@ pub fn png_rgb(w: u32, h: u32, rgb: &[u8]) -> Vec<u8> {
     png
 }
 
-/// A capture folder read back: the desc text and the raw arrays.
-pub struct Loaded {
-    pub desc_text: String,
-    pub width: u32,
-    pub height: u32,
-    pub depth: Vec<f32>,
-    pub normals: Option<Vec<f32>>,
-    pub ao: Vec<f32>,
-}
-
-fn read_f32(path: &Path, want: usize) -> Result<Vec<f32>, String> {
-    let bytes = std::fs::read(path).map_err(|e| format!("{}: {e}", path.display()))?;
-    if bytes.len() != want * 4 {
-        return Err(format!("{}: {} bytes, expected {}", path.display(), bytes.len(), want * 4));
-    }
-    Ok(bytes.chunks_exact(4).map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]])).collect())
-}
-
-/// Reads a capture folder (`desc.txt` gives the size and whether normals were captured).
-pub fn load(dir: &Path) -> Result<Loaded, String> {
-    let desc_text = std::fs::read_to_string(dir.join("desc.txt")).map_err(|e| format!("desc.txt: {e}"))?;
-    let mut d = crate::settings::default_desc();
-    crate::ffi::serialize::apply_text(&mut d, &desc_text)?;
-    let (w, h) = (d.m_SrvSize.x, d.m_SrvSize.y);
-    let n = w as usize * h as usize;
-    let normals = if d.m_NormalOption != 0 { Some(read_f32(&dir.join("normals.f32"), n * 4)?) } else { None };
-    Ok(Loaded {
-        depth: read_f32(&dir.join("depth.f32"), n)?,
-        ao: read_f32(&dir.join("ao.f32"), n)?,
-        normals,
-        desc_text,
-        width: w,
-        height: h,
-    })
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;

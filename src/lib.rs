@@ -2,8 +2,10 @@
 //! AMD's AMD_AO library.
 //!
 //! The flow: `AO_DESC` (C, `ffi/desc.rs`) → `ffi/` checks pointers and catches panics →
-//! `settings.rs` validates the value fields into `Settings` → `context.rs` owns the Vulkan side
-//! (Initialize / Resize / Render) → `passes/` records each pass → `vk/` wraps ash.
+//! `settings.rs` validates the value fields into `Settings` → `plan/` decides from them what
+//! runs (pure data: passes, kernels, specializations, sizes) → `context/` owns the Vulkan side
+//! (Initialize / Resize / Render, and the host-memory path) → `passes/` build their sets and
+//! record → `vk/` wraps ash. The core never calls the C boundary; `ffi/` calls the core.
 //! `hdao.rs` holds the kernel's constants shared with the CPU reference in `testkit/`.
 
 pub mod capture;
@@ -13,7 +15,6 @@ pub mod ffi;
 pub mod hdao;
 pub mod log;
 pub mod patterns;
-pub mod host;
 pub mod passes;
 pub mod plan;
 pub mod presets;

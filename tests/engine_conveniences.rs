@@ -144,7 +144,7 @@ fn host_path_capture_writes_inputs_output_and_desc() {
     let written = ctx(&r).capture.as_ref().map(|c| c.written.clone()).unwrap_or_default();
     assert_eq!(written, [root.join("capture_0000")], "one capture, written before the call returned");
     let dir = &written[0];
-    let c = amd_ao::capture::load(dir).expect("load");
+    let c = amd_ao::testkit::replay::load(dir).expect("load");
     let bits = |v: &[f32]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
     assert_eq!(bits(&c.ao), bits(&ao), "captured AO = the returned AO");
     assert_eq!(bits(&c.depth), bits(&scene.depth));

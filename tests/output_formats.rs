@@ -921,7 +921,7 @@ fn capture_of_an_engine_frame_replays_exactly() {
         desc.m_EnableCapture = false;
         render_frame(&mut eng, desc, &depth, &out, vk::ImageLayout::TRANSFER_SRC_OPTIMAL, None, "next frame");
         let dir = root.join("capture_0000");
-        let c = amd_ao::capture::load(&dir).unwrap_or_else(|e| panic!("{e}"));
+        let c = amd_ao::testkit::replay::load(&dir).unwrap_or_else(|e| panic!("{e}"));
         assert!(!root.join("capture_0001").exists(), "only the flagged frame is captured");
         let engine: Vec<f32> = decode(format, &captured).iter().map(|t| t[0]).collect();
         assert_eq!(c.ao.len(), N);

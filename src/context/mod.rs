@@ -3,12 +3,15 @@
 //! Settings' Config into a Plan and builds what differs from the last one beside it
 //! (`resize`); Render records the passes the Resize built (`record`).
 
+mod host;
 mod input;
 mod patterns;
 mod record;
 mod resize;
 #[cfg(feature = "testkit")]
 mod hooks;
+#[cfg(feature = "testkit")]
+mod readback;
 
 use crate::error::{AoError, AoResult};
 use crate::ffi::desc::AO_RETURN_CODE;
@@ -23,6 +26,9 @@ use crate::vk::resources::{Buffer, Image};
 use ash::vk;
 
 pub use crate::passes::{Frame, Target};
+pub(crate) use host::HostPath;
+#[cfg(feature = "testkit")]
+pub use readback::Stages;
 pub use input::{InputKey, MAX_INPUT_SETS};
 pub use record::STAGE_LABELS;
 pub(crate) use record::timings_from;
@@ -131,7 +137,7 @@ pub struct Context {
     /// combined blur, output) that frame ran; the others read 0 in AO_GetTimings.
     slot_stages: [[bool; 7]; TIMESTAMP_FRAMES as usize],
     built: Option<Built>,
-    pub(crate) host: Option<crate::host::HostPath>,
+    pub(crate) host: Option<HostPath>,
     /// Set by the host path's profiling run: split the frame at each timestamp (see record).
     #[cfg(feature = "testkit")]
     pub(crate) profile_fence: Option<vk::Fence>,

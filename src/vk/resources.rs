@@ -145,7 +145,8 @@ impl Image {
     }
 }
 
-/// A colour-image barrier on mip 0 / layer 0, with no queue-family transfer.
+/// A colour-image barrier on mip 0 / layer 0, with no queue-family transfer (for tools that
+/// record their own copies; the library's passes use `vk::barrier`).
 pub fn color_barrier(
     image: vk::Image,
     old: vk::ImageLayout,

@@ -1,19 +1,17 @@
 //! The host-memory path: hardware depth (and normals) from caller memory, through the same
 //! passes as AO_Render, AO back to caller memory. Used by the demo, tests and offline tools.
 
-use crate::context::{Context, Frame, Target};
+use super::{Context, Frame, Target};
 use crate::error::{AoError, AoResult, VkResultExt};
 use crate::ffi::desc::AO_TIMINGS;
 use crate::passes::output::{BlendKey, OutputKey};
 use crate::settings::Settings;
 use crate::vk::device::Gpu;
-use crate::vk::resources::{color_barrier as barrier, HostBuffer, Image};
+use crate::passes::output::target_transition;
+use crate::vk::barrier::{Access, Barrier};
+use crate::vk::resources::{HostBuffer, Image};
 use ash::vk;
 
-#[cfg(feature = "testkit")]
-mod readback;
-#[cfg(feature = "testkit")]
-pub use readback::Stages;
 
 /// Input depth is a R32_SFLOAT colour image (exact floats, NaN included), normals RGBA32F,
 /// output R32_SFLOAT with the R channel written.
@@ -29,8 +27,8 @@ pub struct HostPath {
     upload: HostBuffer,
     download: HostBuffer,
     pool: vk::CommandPool,
-    cmd: vk::CommandBuffer,
-    fence: vk::Fence,
+    pub(super) cmd: vk::CommandBuffer,
+    pub(super) fence: vk::Fence,
 }
 
 impl HostPath {
@@ -227,24 +225,27 @@ impl Context {
             d.reset_command_buffer(cmd, vk::CommandBufferResetFlags::empty()).vk("vkResetCommandBuffer")?;
             let begin = vk::CommandBufferBeginInfo::default().flags(vk::CommandBufferUsageFlags::ONE_TIME_SUBMIT);
             d.begin_command_buffer(cmd, &begin).vk("vkBeginCommandBuffer")?;
-            let ud = vk::ImageLayout::UNDEFINED;
-            let dst = vk::ImageLayout::TRANSFER_DST_OPTIMAL;
-            let mut pre = vec![barrier(hd, ud, dst, vk::AccessFlags::empty(), vk::AccessFlags::TRANSFER_WRITE)];
-            if normals.is_some() {
-                pre.push(barrier(hn, ud, dst, vk::AccessFlags::empty(), vk::AccessFlags::TRANSFER_WRITE));
-            }
-            d.cmd_pipeline_barrier(cmd, vk::PipelineStageFlags::TOP_OF_PIPE, vk::PipelineStageFlags::TRANSFER,
-                vk::DependencyFlags::empty(), &[], &[], &pre);
+        }
+        // The inputs: UNDEFINED -> transfer destination, the upload, then shader reads.
+        let (dst, ro) = (vk::ImageLayout::TRANSFER_DST_OPTIMAL, vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL);
+        let inputs: Vec<vk::Image> = std::iter::once(hd).chain(normals.map(|_| hn)).collect();
+        let write = Access::new(vk::PipelineStageFlags::TRANSFER, vk::AccessFlags::TRANSFER_WRITE);
+        let pre: Vec<Barrier> = inputs
+            .iter()
+            .map(|&i| Barrier::image(Access::new(vk::PipelineStageFlags::TOP_OF_PIPE, vk::AccessFlags::empty()), write,
+                target_transition(i, vk::ImageLayout::UNDEFINED, dst)))
+            .collect();
+        crate::vk::barrier::record_all(&self.gpu, cmd, &pre);
+        // SAFETY: the command buffer is recording; the upload buffer holds both inputs.
+        unsafe {
             d.cmd_copy_buffer_to_image(cmd, up, hd, dst, &[region(0)]);
-            let ro = vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL;
-            let mut post = vec![barrier(hd, dst, ro, vk::AccessFlags::TRANSFER_WRITE, vk::AccessFlags::SHADER_READ)];
             if normals.is_some() {
                 d.cmd_copy_buffer_to_image(cmd, up, hn, dst, &[region(normal_offset as u64)]);
-                post.push(barrier(hn, dst, ro, vk::AccessFlags::TRANSFER_WRITE, vk::AccessFlags::SHADER_READ));
             }
-            d.cmd_pipeline_barrier(cmd, vk::PipelineStageFlags::TRANSFER, vk::PipelineStageFlags::COMPUTE_SHADER,
-                vk::DependencyFlags::empty(), &[], &[], &post);
         }
+        let read = Access::new(vk::PipelineStageFlags::COMPUTE_SHADER, vk::AccessFlags::SHADER_READ);
+        let post: Vec<Barrier> = inputs.iter().map(|&i| Barrier::image(write, read, target_transition(i, dst, ro))).collect();
+        crate::vk::barrier::record_all(&self.gpu, cmd, &post);
         if let Err(e) = self.render_host_frame(s, &frame) {
             // SAFETY: end the half-recorded buffer so it can be reset next time.
             unsafe {

@@ -1,7 +1,7 @@
 //! Test hooks of the host path (the `testkit` feature): a frame profiled pass by pass, and
 //! the intermediate images of the last frame read back.
 
-use crate::context::Context;
+use super::Context;
 use crate::error::{AoError, AoResult, VkResultExt};
 use crate::ffi::desc::AO_TIMINGS;
 use crate::settings::Settings;
