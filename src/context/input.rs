@@ -52,7 +52,7 @@ impl Context {
         let Some(sized) = &self.built else {
             return Err(AoError::resize_required("AO_Render before AO_Resize"));
         };
-        if let Some(k) = self.kernels.as_ref() {
+        if let Some(k) = self.kernels.as_ref().filter(|k| k.generation() != sized.checked) {
             if let Some(p) = sized.pipelines.iter().find(|p| k.pipeline(p).is_none()) {
                 // The plan and its pipelines disagree: an internal error, never a frame of 1.
                 let e = AoError::new(

@@ -95,8 +95,10 @@ struct Built {
     /// Every descriptor set of the passes.
     pool: vk::DescriptorPool,
     passes: Vec<Box<dyn Pass>>,
-    /// The plan's pipelines (each frame checks they exist before it records anything).
+    /// The plan's pipelines (a frame checks they exist before it records anything).
     pipelines: Vec<crate::plan::PipelineKey>,
+    /// `Kernels::generation` when all of `pipelines` were last known to exist.
+    checked: u64,
     handles: Handles,
     /// False until the first recorded frame has moved the images out of UNDEFINED.
     initialised: bool,

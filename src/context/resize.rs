@@ -272,6 +272,10 @@ impl Context {
         }
         let tiled = self.built.as_ref().is_some_and(|b| b.plan.tiled_output);
         self.output.retain(&self.gpu, &outputs, tiled);
+        // What was kept is exactly the state's pipelines, each prepared by its Resize.
+        if let (Some(b), Some(k)) = (self.built.as_mut(), self.kernels.as_ref()) {
+            b.checked = k.generation();
+        }
     }
 
     /// The images the diff says to create; on failure the ones made are destroyed.
@@ -411,6 +415,7 @@ impl Context {
         }
         self.built = Some(Built {
             pipelines: plan.pipelines(),
+            checked: u64::MAX,
             plan,
             layers,
             combined,

@@ -44,6 +44,9 @@ pub struct KernelDesc {
 /// Every compute kernel, indexed by [`KernelId`].
 pub struct Kernels {
     list: Vec<Kernel>,
+    /// Bumped whenever a pipeline is destroyed: a state that checked its pipelines at this
+    /// value still has them all.
+    generation: u64,
 }
 
 impl Kernels {
@@ -71,7 +74,7 @@ impl Kernels {
                 }
             }
         }
-        Ok(Kernels { list })
+        Ok(Kernels { list, generation: 0 })
     }
 
     pub fn get(&self, id: KernelId) -> &Kernel {
@@ -94,10 +97,18 @@ impl Kernels {
 
     /// Destroys every pipeline not in `keep` (device idle).
     pub fn retain(&mut self, gpu: &Gpu, keep: &[crate::plan::PipelineKey]) {
+        let before = self.pipeline_count();
         for (id, k) in KernelId::ALL.iter().zip(self.list.iter_mut()) {
             let specs: Vec<SpecKey> = keep.iter().filter(|p| p.kernel == *id).map(|p| p.spec.clone()).collect();
             k.retain(gpu, &specs);
         }
+        if self.pipeline_count() != before {
+            self.generation += 1;
+        }
+    }
+
+    pub fn generation(&self) -> u64 {
+        self.generation
     }
 
     pub fn pipeline_count(&self) -> usize {

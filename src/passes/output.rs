@@ -349,19 +349,21 @@ impl super::Pass for Draw {
         let engine_image = t.image != vk::Image::null();
         // The tiled output reads the tile list as a vertex buffer (its indirect read is covered
         // by the barrier after the classification).
-        let mut before = vec![Barrier::memory(
+        let results = Barrier::memory(
             Access::new(S::COMPUTE_SHADER, A::SHADER_WRITE),
             Access::new(S::FRAGMENT_SHADER | S::VERTEX_INPUT, A::SHADER_READ | A::VERTEX_ATTRIBUTE_READ),
-        )];
+        );
         if engine_image {
             // The engine's earlier use of its image: wait for all of it (see the README).
-            before.push(Barrier::image(
+            let target = Barrier::image(
                 Access::new(S::ALL_COMMANDS, A::MEMORY_WRITE),
                 Access::new(S::COLOR_ATTACHMENT_OUTPUT, A::COLOR_ATTACHMENT_READ | A::COLOR_ATTACHMENT_WRITE),
                 target_transition(t.image, t.before, vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL),
-            ));
+            );
+            crate::vk::barrier::record_all(r.gpu, r.cmd, &[results, target]);
+        } else {
+            r.barrier(&results);
         }
-        crate::vk::barrier::record_all(r.gpu, r.cmd, &before);
         let layout = if engine_image { vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL } else { t.before };
         let pow = self.pow_layer.map(|i| r.s.layers[i].pow_intensity).unwrap_or(1.0);
         let extent = vk::Extent2D { width: r.s.config.width, height: r.s.config.height };

@@ -54,38 +54,49 @@ pub const COMPUTE_READ_WRITE: Access = Access::new(
     vk::AccessFlags::from_raw(vk::AccessFlags::SHADER_READ.as_raw() | vk::AccessFlags::SHADER_WRITE.as_raw()),
 );
 
+fn memory_barrier(b: &Barrier) -> vk::MemoryBarrier<'static> {
+    vk::MemoryBarrier::default().src_access_mask(b.prev.access).dst_access_mask(b.next.access)
+}
+
+fn image_barrier(b: &Barrier, t: &Transition) -> vk::ImageMemoryBarrier<'static> {
+    vk::ImageMemoryBarrier::default()
+        .old_layout(t.old)
+        .new_layout(t.new)
+        .src_access_mask(b.prev.access)
+        .dst_access_mask(b.next.access)
+        .src_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
+        .dst_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
+        .image(t.image)
+        .subresource_range(t.range)
+}
+
+fn pipeline_barrier(
+    gpu: &Gpu,
+    cmd: vk::CommandBuffer,
+    src: vk::PipelineStageFlags,
+    dst: vk::PipelineStageFlags,
+    memory: &[vk::MemoryBarrier],
+    images: &[vk::ImageMemoryBarrier],
+) {
+    // SAFETY: cmd is recording outside a render pass (the callers' contract); the images are
+    // live handles the library created or was given for this frame.
+    unsafe { gpu.device.cmd_pipeline_barrier(cmd, src, dst, vk::DependencyFlags::empty(), memory, &[], images) };
+}
+
 /// Records one barrier.
 pub fn record(gpu: &Gpu, cmd: vk::CommandBuffer, b: &Barrier) {
-    record_all(gpu, cmd, std::slice::from_ref(b));
+    // Every frame records a dozen of these: no allocation.
+    match &b.image {
+        None => pipeline_barrier(gpu, cmd, b.prev.stage, b.next.stage, &[memory_barrier(b)], &[]),
+        Some(t) => pipeline_barrier(gpu, cmd, b.prev.stage, b.next.stage, &[], &[image_barrier(b, t)]),
+    }
 }
 
 /// Records several barriers as one vkCmdPipelineBarrier (their stages joined).
 pub fn record_all(gpu: &Gpu, cmd: vk::CommandBuffer, bs: &[Barrier]) {
     let src = bs.iter().fold(vk::PipelineStageFlags::empty(), |s, b| s | b.prev.stage);
     let dst = bs.iter().fold(vk::PipelineStageFlags::empty(), |s, b| s | b.next.stage);
-    let memory: Vec<vk::MemoryBarrier> = bs
-        .iter()
-        .filter(|b| b.image.is_none())
-        .map(|b| vk::MemoryBarrier::default().src_access_mask(b.prev.access).dst_access_mask(b.next.access))
-        .collect();
-    let images: Vec<vk::ImageMemoryBarrier> = bs
-        .iter()
-        .filter_map(|b| {
-            let t = b.image?;
-            Some(
-                vk::ImageMemoryBarrier::default()
-                    .old_layout(t.old)
-                    .new_layout(t.new)
-                    .src_access_mask(b.prev.access)
-                    .dst_access_mask(b.next.access)
-                    .src_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
-                    .dst_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
-                    .image(t.image)
-                    .subresource_range(t.range),
-            )
-        })
-        .collect();
-    // SAFETY: cmd is recording outside a render pass (the callers' contract); the images are
-    // live handles the library created or was given for this frame.
-    unsafe { gpu.device.cmd_pipeline_barrier(cmd, src, dst, vk::DependencyFlags::empty(), &memory, &[], &images) };
+    let memory: Vec<vk::MemoryBarrier> = bs.iter().filter(|b| b.image.is_none()).map(memory_barrier).collect();
+    let images: Vec<vk::ImageMemoryBarrier> = bs.iter().filter_map(|b| b.image.as_ref().map(|t| image_barrier(b, t))).collect();
+    pipeline_barrier(gpu, cmd, src, dst, &memory, &images);
 }
