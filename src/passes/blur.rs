@@ -3,7 +3,6 @@
 //! scratch image), then the two directions over the listed blocks only.
 
 use super::kernel::{push_bytes, Binding, KernelDesc, Res};
-use super::layers::{BlockPush, BlurPush};
 use super::{Build, Pass, Rec, Stage};
 use crate::error::AoResult;
 use crate::plan::{kernels, BlurTarget, KernelId, PipelineKey};
@@ -13,6 +12,25 @@ use ash::vk;
 use Binding::{Buffer as B, Sampled as S, Storage as W};
 
 const BLOCK: u32 = std::mem::size_of::<BlockPush>() as u32;
+
+crate::push_constants! {
+    #[derive(Clone, Copy, Debug, Default, PartialEq)]
+    pub struct BlockPush {
+        pub size: [u32; 2],
+        /// 16x16 blocks in x and y.
+        pub blocks: [u32; 2],
+    }
+}
+
+crate::push_constants! {
+    #[derive(Clone, Copy, Debug, Default, PartialEq)]
+    pub struct BlurPush {
+        pub size: [u32; 2],
+        pub q: f32,
+        pub q_times_near: f32,
+        pub threshold: f32,
+    }
+}
 
 pub static KERNELS: &[KernelDesc] = &[
     KernelDesc { id: KernelId::Blur, name: "blur", spv: crate::shaders::BLUR_COMP, bindings: &[S, W, B], random: false, push: std::mem::size_of::<BlurPush>() as u32 },
@@ -92,5 +110,25 @@ impl Pass for Blurs {
             r.barrier(&done);
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::passes::kernel::tests::push_offsets;
+    use std::mem::{offset_of, size_of};
+
+    #[test]
+    fn push_blocks_match_the_shaders() {
+        let blur: Vec<u32> = [offset_of!(BlurPush, size), offset_of!(BlurPush, q), offset_of!(BlurPush, q_times_near), offset_of!(BlurPush, threshold)]
+            .map(|o| o as u32)
+            .to_vec();
+        assert_eq!(push_offsets(crate::shaders::BLUR_COMP), blur);
+        assert_eq!(size_of::<BlurPush>(), 20);
+        let block: Vec<u32> = [offset_of!(BlockPush, size), offset_of!(BlockPush, blocks)].map(|o| o as u32).to_vec();
+        assert_eq!(push_offsets(crate::shaders::BLUR_FLAGS_COMP), block, "blur flags");
+        assert_eq!(push_offsets(crate::shaders::BLUR_LIST_COMP), block, "blur list");
+        assert_eq!(size_of::<BlockPush>(), 16);
     }
 }

@@ -1,7 +1,6 @@
 //! The combine of the active layers: each layer's AO to its pow, the minimum of them.
 
 use super::kernel::{push_bytes, Binding, KernelDesc, Res};
-use super::layers::CombinePush;
 use super::{Build, Pass, Rec, Stage};
 use crate::error::AoResult;
 use crate::plan::{KernelId, PipelineKey};
@@ -9,6 +8,15 @@ use crate::vk::barrier::{Barrier, COMPUTE_READ_WRITE, COMPUTE_WRITE};
 use ash::vk;
 
 use Binding::{Sampled as S, Storage as W};
+
+crate::push_constants! {
+    #[derive(Clone, Copy, Debug, Default, PartialEq)]
+    pub struct CombinePush {
+        pub size: [u32; 2],
+        pub pad: [u32; 2],
+        pub pow_intensity: [f32; 4],
+    }
+}
 
 pub static KERNELS: &[KernelDesc] = &[KernelDesc {
     id: KernelId::Combine,
@@ -63,5 +71,25 @@ impl Pass for Combine {
         r.dispatch(&self.key, self.set, false, push_bytes(&push), [w.div_ceil(16), h.div_ceil(16)])?;
         r.barrier(&Barrier::memory(COMPUTE_WRITE, COMPUTE_READ_WRITE));
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::passes::kernel::tests::push_offsets;
+    use std::mem::{offset_of, size_of};
+
+    /// The GLSL block has no member for `pad`: its vec4 sits at its 16-byte alignment.
+    #[test]
+    fn push_block_matches_the_shader() {
+        let rust: Vec<u32> = [
+            offset_of!(CombinePush, size),
+            offset_of!(CombinePush, pow_intensity),
+        ]
+        .map(|o| o as u32)
+        .to_vec();
+        assert_eq!(push_offsets(crate::shaders::COMBINE_COMP), rust);
+        assert_eq!(size_of::<CombinePush>(), 32);
     }
 }

@@ -11,7 +11,6 @@ pub mod combine;
 pub mod frame;
 pub mod hdao;
 pub mod kernel;
-pub mod layers;
 pub mod output;
 pub mod preprocess;
 pub mod upsample;

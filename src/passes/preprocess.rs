@@ -2,14 +2,51 @@
 //! displacement and the de-interleave into the layer's F² slices.
 
 use super::kernel::{push_bytes, Binding, KernelDesc, Res};
-use super::layers::PrePush;
 use super::{Build, Pass, Rec, Stage};
 use crate::error::AoResult;
+use crate::hdao::{CameraConstants, LayerParams, NormalDecode};
 use crate::plan::{KernelId, LayerGeom, PipelineKey};
 use ash::vk;
 
 const PUSH: u32 = std::mem::size_of::<PrePush>() as u32;
 const W: Binding = Binding::Storage;
+
+fn rcp2(n: u32) -> f32 {
+    (2.0f64 / n as f64) as f32
+}
+
+crate::push_constants! {
+    #[derive(Clone, Copy, Debug, Default, PartialEq)]
+    pub struct PrePush {
+        pub full_size: [u32; 2],
+        pub scaled_size: [u32; 2],
+        pub slice_size: [u32; 2],
+        pub rcp2_scaled: [f32; 2],
+        pub q: f32,
+        pub q_times_near: f32,
+        pub tan_h: f32,
+        pub tan_v: f32,
+        pub normal_scale: f32,
+        pub normal_decode: u32,
+    }
+}
+
+impl PrePush {
+    pub fn new(g: &LayerGeom, cam: &CameraConstants, p: &LayerParams, decode: NormalDecode) -> Self {
+        PrePush {
+            full_size: [g.full.0, g.full.1],
+            scaled_size: [g.scaled.0, g.scaled.1],
+            slice_size: [g.slice.0, g.slice.1],
+            rcp2_scaled: [rcp2(g.scaled.0), rcp2(g.scaled.1)],
+            q: cam.q,
+            q_times_near: cam.q_times_near,
+            tan_h: cam.tan_half_fov_h,
+            tan_v: cam.tan_half_fov_v,
+            normal_scale: p.normal_scale,
+            normal_decode: decode.index(),
+        }
+    }
+}
 
 pub static KERNELS: &[KernelDesc] = &[
     KernelDesc { id: KernelId::Pre, name: "preprocess", spv: crate::shaders::PREPROCESS_COMP, bindings: &[W], random: false, push: PUSH },
@@ -54,5 +91,34 @@ impl Pass for Preprocess {
             r.dispatch(&l.key, l.set, false, push_bytes(&push), l.groups)?;
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::passes::kernel::tests::push_offsets;
+    use std::mem::{offset_of, size_of};
+
+    #[test]
+    fn push_block_matches_the_shaders() {
+        let rust: Vec<u32> = [
+            offset_of!(PrePush, full_size),
+            offset_of!(PrePush, scaled_size),
+            offset_of!(PrePush, slice_size),
+            offset_of!(PrePush, rcp2_scaled),
+            offset_of!(PrePush, q),
+            offset_of!(PrePush, q_times_near),
+            offset_of!(PrePush, tan_h),
+            offset_of!(PrePush, tan_v),
+            offset_of!(PrePush, normal_scale),
+            offset_of!(PrePush, normal_decode),
+        ]
+        .map(|o| o as u32)
+        .to_vec();
+        for k in KERNELS {
+            assert_eq!(push_offsets(k.spv), rust, "{}", k.name);
+        }
+        assert_eq!(size_of::<PrePush>(), 56);
     }
 }

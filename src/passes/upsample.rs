@@ -1,12 +1,22 @@
 //! The upsample of each scaled layer's AO to full size (point or bilateral).
 
 use super::kernel::{push_bytes, Binding, KernelDesc, Res};
-use super::layers::UpsamplePush;
 use super::{Build, Pass, Rec, Stage};
 use crate::error::AoResult;
 use crate::plan::{KernelId, PipelineKey};
 use crate::vk::barrier::{Barrier, COMPUTE_READ_WRITE, COMPUTE_WRITE};
 use ash::vk;
+
+crate::push_constants! {
+    #[derive(Clone, Copy, Debug, Default, PartialEq)]
+    pub struct UpsamplePush {
+        pub full_size: [u32; 2],
+        pub scaled_size: [u32; 2],
+        pub q: f32,
+        pub q_times_near: f32,
+        pub threshold: f32,
+    }
+}
 
 pub static KERNELS: &[KernelDesc] = &[KernelDesc {
     id: KernelId::Upsample,
@@ -61,5 +71,27 @@ impl Pass for Upsample {
         }
         r.barrier(&Barrier::memory(COMPUTE_WRITE, COMPUTE_READ_WRITE));
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::passes::kernel::tests::push_offsets;
+    use std::mem::{offset_of, size_of};
+
+    #[test]
+    fn push_block_matches_the_shader() {
+        let rust: Vec<u32> = [
+            offset_of!(UpsamplePush, full_size),
+            offset_of!(UpsamplePush, scaled_size),
+            offset_of!(UpsamplePush, q),
+            offset_of!(UpsamplePush, q_times_near),
+            offset_of!(UpsamplePush, threshold),
+        ]
+        .map(|o| o as u32)
+        .to_vec();
+        assert_eq!(push_offsets(crate::shaders::UPSAMPLE_COMP), rust);
+        assert_eq!(size_of::<UpsamplePush>(), 28);
     }
 }
