@@ -81,29 +81,32 @@ impl HostPath {
             let info = vk::CommandPoolCreateInfo::default()
                 .queue_family_index(gpu.queue_family)
                 .flags(vk::CommandPoolCreateFlags::RESET_COMMAND_BUFFER);
-            // SAFETY: valid create infos.
-            unsafe {
-                let pool = crate::vk::fault::guard("vkCreateCommandPool", || gpu.device.create_command_pool(&info, None))?;
-                let alloc = vk::CommandBufferAllocateInfo::default()
-                    .command_pool(pool)
-                    .level(vk::CommandBufferLevel::PRIMARY)
-                    .command_buffer_count(1);
-                let cmd = match crate::vk::fault::guard("vkAllocateCommandBuffers", || gpu.device.allocate_command_buffers(&alloc)) {
-                    Ok(c) => c[0],
-                    Err(e) => {
-                        gpu.device.destroy_command_pool(pool, None);
-                        return Err(e);
-                    }
-                };
-                let fence = match crate::vk::fault::guard("vkCreateFence", || gpu.device.create_fence(&vk::FenceCreateInfo::default(), None)) {
-                    Ok(f) => f,
-                    Err(e) => {
-                        gpu.device.destroy_command_pool(pool, None);
-                        return Err(e);
-                    }
-                };
-                Ok((pool, cmd, fence))
-            }
+            let d = &gpu.device;
+            // SAFETY: a valid create info; destroyed in `destroy` or below.
+            let pool = crate::vk::fault::guard("vkCreateCommandPool", || unsafe { d.create_command_pool(&info, None) })?;
+            // SAFETY: the pool is unused; its buffers go with it.
+            let drop_pool = || unsafe { d.destroy_command_pool(pool, None) };
+            let alloc = vk::CommandBufferAllocateInfo::default()
+                .command_pool(pool)
+                .level(vk::CommandBufferLevel::PRIMARY)
+                .command_buffer_count(1);
+            // SAFETY: a valid allocate info from the live pool.
+            let cmd = match crate::vk::fault::guard("vkAllocateCommandBuffers", || unsafe { d.allocate_command_buffers(&alloc) }) {
+                Ok(c) => c[0],
+                Err(e) => {
+                    drop_pool();
+                    return Err(e);
+                }
+            };
+            // SAFETY: a valid create info; destroyed in `destroy`.
+            let fence = match crate::vk::fault::guard("vkCreateFence", || unsafe { d.create_fence(&vk::FenceCreateInfo::default(), None) }) {
+                Ok(f) => f,
+                Err(e) => {
+                    drop_pool();
+                    return Err(e);
+                }
+            };
+            Ok((pool, cmd, fence))
         })();
         match made {
             Ok((pool, cmd, fence)) => Ok(HostPath { extent, depth, normal, out, upload, download, pool, cmd, fence }),
@@ -282,29 +285,38 @@ impl Context {
         out: &mut [f32],
         texels: usize,
     ) -> AoResult<()> {
-        // SAFETY: as above; the queue is externally synchronised by the caller (README).
+        let to_host = vk::BufferMemoryBarrier::default()
+            .src_access_mask(vk::AccessFlags::TRANSFER_WRITE)
+            .dst_access_mask(vk::AccessFlags::HOST_READ)
+            .src_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
+            .dst_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
+            .buffer(down)
+            .offset(0)
+            .size(vk::WHOLE_SIZE);
+        // SAFETY: the host path's command buffer is recording; its output image is in
+        // TRANSFER_SRC (the output pass's After layout) and the download buffer holds it.
         unsafe {
             d.cmd_copy_image_to_buffer(cmd, ho, vk::ImageLayout::TRANSFER_SRC_OPTIMAL, down, &[region]);
-            let to_host = vk::BufferMemoryBarrier::default()
-                .src_access_mask(vk::AccessFlags::TRANSFER_WRITE)
-                .dst_access_mask(vk::AccessFlags::HOST_READ)
-                .src_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
-                .dst_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
-                .buffer(down)
-                .offset(0)
-                .size(vk::WHOLE_SIZE);
             d.cmd_pipeline_barrier(cmd, vk::PipelineStageFlags::TRANSFER, vk::PipelineStageFlags::HOST,
                 vk::DependencyFlags::empty(), &[], &[to_host], &[]);
             d.end_command_buffer(cmd).vk("vkEndCommandBuffer")?;
-            let cmds = [cmd];
-            let submit = [vk::SubmitInfo::default().command_buffers(&cmds)];
-            crate::vk::fault::guard("vkQueueSubmit", || d.queue_submit(self.gpu.queue, &submit, fence))?;
-            let waited = d.wait_for_fences(&[fence], true, u64::MAX).vk("vkWaitForFences");
-            d.reset_fences(&[fence]).vk("vkResetFences")?;
-            waited?;
-            let Some(hp) = self.host.as_ref() else { unreachable!() };
-            std::ptr::copy_nonoverlapping(hp.download.mapped as *const f32, out.as_mut_ptr(), texels);
         }
+        let cmds = [cmd];
+        let submit = [vk::SubmitInfo::default().command_buffers(&cmds)];
+        // SAFETY: the queue is externally synchronised by the caller (README); the fence is
+        // the host path's, unsignalled.
+        crate::vk::fault::guard("vkQueueSubmit", || unsafe { d.queue_submit(self.gpu.queue, &submit, fence) })?;
+        // SAFETY: the fence was just submitted with the buffer.
+        let waited = unsafe { d.wait_for_fences(&[fence], true, u64::MAX) }.vk("vkWaitForFences");
+        // SAFETY: the fence is signalled or its submit failed; nothing waits on it.
+        unsafe { d.reset_fences(&[fence]) }.vk("vkResetFences")?;
+        waited?;
+        let Some(hp) = self.host.as_ref() else {
+            return Err(AoError::new(crate::ffi::desc::AO_RETURN_CODE::AO_RETURN_CODE_FAIL, "no host path"));
+        };
+        // SAFETY: the download buffer is mapped, coherent and holds `texels` floats the copy we
+        // waited for wrote; `out` holds at least `texels` (checked by render_host).
+        unsafe { std::ptr::copy_nonoverlapping(hp.download.mapped as *const f32, out.as_mut_ptr(), texels) };
         Ok(())
     }
 }

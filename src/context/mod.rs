@@ -40,6 +40,7 @@ const TIMESTAMP_FRAMES: u32 = 8;
 const QUERIES_PER_FRAME: u32 = 8;
 
 /// Which intermediate an image holds (see `Context::read_stages`).
+#[cfg(feature = "testkit")]
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum StageKind {
     /// A layer's pre-processed slices: [z, x, y, z'] per texel (depth only: [z, 0, 0, 0]),
