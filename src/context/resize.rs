@@ -199,6 +199,9 @@ impl Context {
             self.reset_input_sets()?;
             if let Some(b) = self.built.as_mut() {
                 b.engine_output = engine_output;
+                // A frame recorded since may never have run: the next one takes the images
+                // from UNDEFINED again, as after any Resize.
+                b.initialised = false;
             }
             self.retain_pipelines();
             return Ok(report);
