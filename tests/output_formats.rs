@@ -548,7 +548,7 @@ fn capture_of_an_engine_frame_replays_exactly() {
         desc.m_EnableCapture = false;
         eng.render_frame(desc, &depth, &out, vk::ImageLayout::TRANSFER_SRC_OPTIMAL, None, "next frame");
         let dir = root.join("capture_0000");
-        let c = amd_ao::capture::load(&dir).unwrap_or_else(|e| panic!("{e}"));
+        let c = amd_ao::testkit::replay::load(&dir).unwrap_or_else(|e| panic!("{e}"));
         assert!(!root.join("capture_0001").exists(), "only the flagged frame is captured");
         let engine: Vec<f32> = decode(format, &captured).iter().map(|t| t[0]).collect();
         assert_eq!(c.ao.len(), N);
@@ -557,7 +557,7 @@ fn capture_of_an_engine_frame_replays_exactly() {
         for f in ["desc.txt", "depth.png", "ao.png"] {
             assert!(dir.join(f).is_file(), "{f}");
         }
-        let r = amd_ao::capture::replay(&dir).unwrap_or_else(|e| panic!("{e}"));
+        let r = amd_ao::testkit::replay::replay(&dir).unwrap_or_else(|e| panic!("{e}"));
         assert_eq!(r.max_abs, 0.0, "replay through the host path: {r:?}");
     }
     std::env::remove_var(amd_ao::capture::ENV_CAPTURE_DIR);

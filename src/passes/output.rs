@@ -6,6 +6,7 @@
 //! the instances), so the output of sky and far tiles costs a clear.
 
 use crate::error::AoResult;
+use crate::vk::barrier::{Access, Barrier, Transition};
 use crate::vk::device::Gpu;
 use crate::vk::pipeline;
 use ash::vk;
@@ -77,13 +78,14 @@ impl OutputKey {
     }
 }
 
-/// The push constants of both vertex shaders and the fragment shader.
-#[repr(C)]
-#[derive(Clone, Copy)]
-struct OutputPush {
-    pow_intensity: f32,
-    width: u32,
-    height: u32,
+crate::push_constants! {
+    /// The push constants of both vertex shaders and the fragment shader.
+    #[derive(Clone, Copy)]
+    pub struct OutputPush {
+        pub pow_intensity: f32,
+        pub width: u32,
+        pub height: u32,
+    }
 }
 
 /// The listed tiles of a fused layer: its tile buffer, the offset of the list (read as a
@@ -252,10 +254,7 @@ impl OutputPass {
             max_depth: 1.0,
         };
         let push = OutputPush { pow_intensity, width: extent.width, height: extent.height };
-        // SAFETY: OutputPush is repr(C) plain data.
-        let push_bytes = unsafe {
-            std::slice::from_raw_parts(&push as *const OutputPush as *const u8, std::mem::size_of::<OutputPush>())
-        };
+        let push_bytes = crate::passes::kernel::push_bytes(&push);
         // SAFETY: cmd is recording outside a render pass (caller's contract).
         unsafe {
             d.cmd_begin_rendering(cmd, &rendering);
@@ -311,5 +310,71 @@ impl OutputPass {
         self.layout = vk::PipelineLayout::null();
         self.set_layout = vk::DescriptorSetLayout::null();
         self.set = vk::DescriptorSet::null();
+    }
+}
+
+/// The output pass of a frame: the compute results before the fragment (and tiled vertex)
+/// reads, the engine image's transitions around the draw, and the draw.
+pub struct Draw {
+    tiles: Option<TileDraw>,
+    pow_layer: Option<usize>,
+}
+
+impl Draw {
+    pub fn new(b: &super::Build) -> Draw {
+        let tiles = b
+            .plan
+            .tiled_output
+            .then(|| b.plan.layers.first().zip(b.res.layers.first()))
+            .flatten()
+            .map(|(lp, lr)| TileDraw { buffer: lr.tiles, list_offset: 16, args_offset: lp.tile_draw_offset() });
+        Draw { tiles, pow_layer: b.plan.output_pow_layer }
+    }
+}
+
+/// The engine image's whole colour subresource (mip 0, layer 0) from `old` to `new`.
+pub fn target_transition(image: vk::Image, old: vk::ImageLayout, new: vk::ImageLayout) -> Transition {
+    Transition { image, old, new, range: crate::vk::resources::subresource(vk::ImageAspectFlags::COLOR) }
+}
+
+impl super::Pass for Draw {
+    fn stage(&self) -> super::Stage {
+        super::Stage::Output
+    }
+
+    fn record(&self, r: &super::Rec) -> AoResult<()> {
+        type S = vk::PipelineStageFlags;
+        type A = vk::AccessFlags;
+        let t = &r.frame.target;
+        let engine_image = t.image != vk::Image::null();
+        // The tiled output reads the tile list as a vertex buffer (its indirect read is covered
+        // by the barrier after the classification).
+        let results = Barrier::memory(
+            Access::new(S::COMPUTE_SHADER, A::SHADER_WRITE),
+            Access::new(S::FRAGMENT_SHADER | S::VERTEX_INPUT, A::SHADER_READ | A::VERTEX_ATTRIBUTE_READ),
+        );
+        if engine_image {
+            // The engine's earlier use of its image: wait for all of it (see the README).
+            let target = Barrier::image(
+                Access::new(S::ALL_COMMANDS, A::MEMORY_WRITE),
+                Access::new(S::COLOR_ATTACHMENT_OUTPUT, A::COLOR_ATTACHMENT_READ | A::COLOR_ATTACHMENT_WRITE),
+                target_transition(t.image, t.before, vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL),
+            );
+            crate::vk::barrier::record_all(r.gpu, r.cmd, &[results, target]);
+        } else {
+            r.barrier(&results);
+        }
+        let layout = if engine_image { vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL } else { t.before };
+        let pow = self.pow_layer.map(|i| r.s.layers[i].pow_intensity).unwrap_or(1.0);
+        let extent = vk::Extent2D { width: r.s.config.width, height: r.s.config.height };
+        r.output.record(r.gpu, r.cmd, &t.key, t.view, layout, extent, pow, self.tiles);
+        if engine_image {
+            r.barrier(&Barrier::image(
+                Access::new(S::COLOR_ATTACHMENT_OUTPUT, A::COLOR_ATTACHMENT_WRITE),
+                Access::new(S::ALL_COMMANDS, A::MEMORY_READ | A::MEMORY_WRITE),
+                target_transition(t.image, vk::ImageLayout::COLOR_ATTACHMENT_OPTIMAL, t.after),
+            ));
+        }
+        Ok(())
     }
 }

@@ -13,6 +13,7 @@ pub mod gt;
 pub mod metrics;
 pub mod pipeline;
 pub mod reference;
+pub mod replay;
 pub mod runner;
 pub mod scenes;
 pub mod tradeoff;

@@ -1,14 +1,17 @@
 //! The host-memory path: hardware depth (and normals) from caller memory, through the same
 //! passes as AO_Render, AO back to caller memory. Used by the demo, tests and offline tools.
 
-use crate::context::{Context, Frame, Target};
+use super::{Context, Frame, Target};
 use crate::error::{AoError, AoResult, VkResultExt};
 use crate::ffi::desc::AO_TIMINGS;
 use crate::passes::output::{BlendKey, OutputKey};
 use crate::settings::Settings;
 use crate::vk::device::Gpu;
-use crate::vk::resources::{color_barrier as barrier, HostBuffer, Image};
+use crate::passes::output::target_transition;
+use crate::vk::barrier::{Access, Barrier};
+use crate::vk::resources::{HostBuffer, Image};
 use ash::vk;
+
 
 /// Input depth is a R32_SFLOAT colour image (exact floats, NaN included), normals RGBA32F,
 /// output R32_SFLOAT with the R channel written.
@@ -24,8 +27,8 @@ pub struct HostPath {
     upload: HostBuffer,
     download: HostBuffer,
     pool: vk::CommandPool,
-    cmd: vk::CommandBuffer,
-    fence: vk::Fence,
+    pub(super) cmd: vk::CommandBuffer,
+    pub(super) fence: vk::Fence,
 }
 
 impl HostPath {
@@ -78,29 +81,32 @@ impl HostPath {
             let info = vk::CommandPoolCreateInfo::default()
                 .queue_family_index(gpu.queue_family)
                 .flags(vk::CommandPoolCreateFlags::RESET_COMMAND_BUFFER);
-            // SAFETY: valid create infos.
-            unsafe {
-                let pool = crate::vk::fault::guard("vkCreateCommandPool", || gpu.device.create_command_pool(&info, None))?;
-                let alloc = vk::CommandBufferAllocateInfo::default()
-                    .command_pool(pool)
-                    .level(vk::CommandBufferLevel::PRIMARY)
-                    .command_buffer_count(1);
-                let cmd = match crate::vk::fault::guard("vkAllocateCommandBuffers", || gpu.device.allocate_command_buffers(&alloc)) {
-                    Ok(c) => c[0],
-                    Err(e) => {
-                        gpu.device.destroy_command_pool(pool, None);
-                        return Err(e);
-                    }
-                };
-                let fence = match crate::vk::fault::guard("vkCreateFence", || gpu.device.create_fence(&vk::FenceCreateInfo::default(), None)) {
-                    Ok(f) => f,
-                    Err(e) => {
-                        gpu.device.destroy_command_pool(pool, None);
-                        return Err(e);
-                    }
-                };
-                Ok((pool, cmd, fence))
-            }
+            let d = &gpu.device;
+            // SAFETY: a valid create info; destroyed in `destroy` or below.
+            let pool = crate::vk::fault::guard("vkCreateCommandPool", || unsafe { d.create_command_pool(&info, None) })?;
+            // SAFETY: the pool is unused; its buffers go with it.
+            let drop_pool = || unsafe { d.destroy_command_pool(pool, None) };
+            let alloc = vk::CommandBufferAllocateInfo::default()
+                .command_pool(pool)
+                .level(vk::CommandBufferLevel::PRIMARY)
+                .command_buffer_count(1);
+            // SAFETY: a valid allocate info from the live pool.
+            let cmd = match crate::vk::fault::guard("vkAllocateCommandBuffers", || unsafe { d.allocate_command_buffers(&alloc) }) {
+                Ok(c) => c[0],
+                Err(e) => {
+                    drop_pool();
+                    return Err(e);
+                }
+            };
+            // SAFETY: a valid create info; destroyed in `destroy`.
+            let fence = match crate::vk::fault::guard("vkCreateFence", || unsafe { d.create_fence(&vk::FenceCreateInfo::default(), None) }) {
+                Ok(f) => f,
+                Err(e) => {
+                    drop_pool();
+                    return Err(e);
+                }
+            };
+            Ok((pool, cmd, fence))
         })();
         match made {
             Ok((pool, cmd, fence)) => Ok(HostPath { extent, depth, normal, out, upload, download, pool, cmd, fence }),
@@ -130,30 +136,6 @@ impl HostPath {
 }
 
 impl Context {
-    /// As `render_host`, but each pass is submitted and waited for on its own and timed with
-    /// the CPU clock (the benchmark's per-pass table on llvmpipe; see `record_frame`).
-    pub fn render_host_profiled(
-        &mut self,
-        s: &Settings,
-        depth: &[f32],
-        normals: Option<&[f32]>,
-        out: &mut [f32],
-    ) -> AoResult<AO_TIMINGS> {
-        if self.host.is_none() || self.config() != Some(s.config) {
-            self.render_host(s, depth, normals, out)?; // sizes everything first
-        }
-        let start = std::time::Instant::now();
-        self.profile_fence = self.host.as_ref().map(|h| h.fence);
-        self.profile_marks.clear();
-        let r = self.render_host(s, depth, normals, out);
-        self.profile_fence = None;
-        r?;
-        let marks = std::mem::take(&mut self.profile_marks);
-        let at = |i: usize| marks.iter().find(|m| m.0 as usize == i).map(|m| m.1).unwrap_or(start);
-        let ms = |a: usize, b: usize| at(b).saturating_duration_since(at(a)).as_secs_f32() * 1e3;
-        Ok(crate::context::timings_from(self.last_frame_stages(), ms))
-    }
-
     /// Runs one frame from host memory. `depth` and `out` hold width×height floats, `normals`
     /// width×height×4. Resizes the context first when the Config changed (waits for idle).
     pub fn render_host(
@@ -163,6 +145,7 @@ impl Context {
         normals: Option<&[f32]>,
         out: &mut [f32],
     ) -> AoResult<AO_TIMINGS> {
+        self.set_verbose(s.verbose);
         if self.gpu.queue == vk::Queue::null() {
             return Err(AoError::invalid_pointer("the host-memory path needs m_pQueue (and m_QueueFamilyIndex)"));
         }
@@ -178,7 +161,7 @@ impl Context {
         }
         if self.config() != Some(s.config) {
             let engine = self.engine_output();
-            self.resize(s.config, engine)?;
+            self.resize(s, engine)?;
         }
         if self.plan().is_some_and(|p| p.is_empty()) {
             out[..texels].fill(1.0); // every layer off: no occlusion (AO_Render records nothing)
@@ -245,24 +228,27 @@ impl Context {
             d.reset_command_buffer(cmd, vk::CommandBufferResetFlags::empty()).vk("vkResetCommandBuffer")?;
             let begin = vk::CommandBufferBeginInfo::default().flags(vk::CommandBufferUsageFlags::ONE_TIME_SUBMIT);
             d.begin_command_buffer(cmd, &begin).vk("vkBeginCommandBuffer")?;
-            let ud = vk::ImageLayout::UNDEFINED;
-            let dst = vk::ImageLayout::TRANSFER_DST_OPTIMAL;
-            let mut pre = vec![barrier(hd, ud, dst, vk::AccessFlags::empty(), vk::AccessFlags::TRANSFER_WRITE)];
-            if normals.is_some() {
-                pre.push(barrier(hn, ud, dst, vk::AccessFlags::empty(), vk::AccessFlags::TRANSFER_WRITE));
-            }
-            d.cmd_pipeline_barrier(cmd, vk::PipelineStageFlags::TOP_OF_PIPE, vk::PipelineStageFlags::TRANSFER,
-                vk::DependencyFlags::empty(), &[], &[], &pre);
+        }
+        // The inputs: UNDEFINED -> transfer destination, the upload, then shader reads.
+        let (dst, ro) = (vk::ImageLayout::TRANSFER_DST_OPTIMAL, vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL);
+        let inputs: Vec<vk::Image> = std::iter::once(hd).chain(normals.map(|_| hn)).collect();
+        let write = Access::new(vk::PipelineStageFlags::TRANSFER, vk::AccessFlags::TRANSFER_WRITE);
+        let pre: Vec<Barrier> = inputs
+            .iter()
+            .map(|&i| Barrier::image(Access::new(vk::PipelineStageFlags::TOP_OF_PIPE, vk::AccessFlags::empty()), write,
+                target_transition(i, vk::ImageLayout::UNDEFINED, dst)))
+            .collect();
+        crate::vk::barrier::record_all(&self.gpu, cmd, &pre);
+        // SAFETY: the command buffer is recording; the upload buffer holds both inputs.
+        unsafe {
             d.cmd_copy_buffer_to_image(cmd, up, hd, dst, &[region(0)]);
-            let ro = vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL;
-            let mut post = vec![barrier(hd, dst, ro, vk::AccessFlags::TRANSFER_WRITE, vk::AccessFlags::SHADER_READ)];
             if normals.is_some() {
                 d.cmd_copy_buffer_to_image(cmd, up, hn, dst, &[region(normal_offset as u64)]);
-                post.push(barrier(hn, dst, ro, vk::AccessFlags::TRANSFER_WRITE, vk::AccessFlags::SHADER_READ));
             }
-            d.cmd_pipeline_barrier(cmd, vk::PipelineStageFlags::TRANSFER, vk::PipelineStageFlags::COMPUTE_SHADER,
-                vk::DependencyFlags::empty(), &[], &[], &post);
         }
+        let read = Access::new(vk::PipelineStageFlags::COMPUTE_SHADER, vk::AccessFlags::SHADER_READ);
+        let post: Vec<Barrier> = inputs.iter().map(|&i| Barrier::image(write, read, target_transition(i, dst, ro))).collect();
+        crate::vk::barrier::record_all(&self.gpu, cmd, &post);
         if let Err(e) = self.render_host_frame(s, &frame) {
             // SAFETY: end the half-recorded buffer so it can be reset next time.
             unsafe {
@@ -299,46 +285,39 @@ impl Context {
         out: &mut [f32],
         texels: usize,
     ) -> AoResult<()> {
-        // SAFETY: as above; the queue is externally synchronised by the caller (README).
+        let to_host = vk::BufferMemoryBarrier::default()
+            .src_access_mask(vk::AccessFlags::TRANSFER_WRITE)
+            .dst_access_mask(vk::AccessFlags::HOST_READ)
+            .src_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
+            .dst_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
+            .buffer(down)
+            .offset(0)
+            .size(vk::WHOLE_SIZE);
+        // SAFETY: the host path's command buffer is recording; its output image is in
+        // TRANSFER_SRC (the output pass's After layout) and the download buffer holds it.
         unsafe {
             d.cmd_copy_image_to_buffer(cmd, ho, vk::ImageLayout::TRANSFER_SRC_OPTIMAL, down, &[region]);
-            let to_host = vk::BufferMemoryBarrier::default()
-                .src_access_mask(vk::AccessFlags::TRANSFER_WRITE)
-                .dst_access_mask(vk::AccessFlags::HOST_READ)
-                .src_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
-                .dst_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
-                .buffer(down)
-                .offset(0)
-                .size(vk::WHOLE_SIZE);
             d.cmd_pipeline_barrier(cmd, vk::PipelineStageFlags::TRANSFER, vk::PipelineStageFlags::HOST,
                 vk::DependencyFlags::empty(), &[], &[to_host], &[]);
             d.end_command_buffer(cmd).vk("vkEndCommandBuffer")?;
-            let cmds = [cmd];
-            let submit = [vk::SubmitInfo::default().command_buffers(&cmds)];
-            crate::vk::fault::guard("vkQueueSubmit", || d.queue_submit(self.gpu.queue, &submit, fence))?;
-            let waited = d.wait_for_fences(&[fence], true, u64::MAX).vk("vkWaitForFences");
-            d.reset_fences(&[fence]).vk("vkResetFences")?;
-            waited?;
-            let Some(hp) = self.host.as_ref() else { unreachable!() };
-            std::ptr::copy_nonoverlapping(hp.download.mapped as *const f32, out.as_mut_ptr(), texels);
         }
+        let cmds = [cmd];
+        let submit = [vk::SubmitInfo::default().command_buffers(&cmds)];
+        // SAFETY: the queue is externally synchronised by the caller (README); the fence is
+        // the host path's, unsignalled.
+        crate::vk::fault::guard("vkQueueSubmit", || unsafe { d.queue_submit(self.gpu.queue, &submit, fence) })?;
+        // SAFETY: the fence was just submitted with the buffer.
+        let waited = unsafe { d.wait_for_fences(&[fence], true, u64::MAX) }.vk("vkWaitForFences");
+        // SAFETY: the fence is signalled or its submit failed; nothing waits on it.
+        unsafe { d.reset_fences(&[fence]) }.vk("vkResetFences")?;
+        waited?;
+        let Some(hp) = self.host.as_ref() else {
+            return Err(AoError::new(crate::ffi::desc::AO_RETURN_CODE::AO_RETURN_CODE_FAIL, "no host path"));
+        };
+        // SAFETY: the download buffer is mapped, coherent and holds `texels` floats the copy we
+        // waited for wrote; `out` holds at least `texels` (checked by render_host).
+        unsafe { std::ptr::copy_nonoverlapping(hp.download.mapped as *const f32, out.as_mut_ptr(), texels) };
         Ok(())
-    }
-}
-
-/// The library's intermediate images after the last frame, decoded to floats.
-#[derive(Clone, Debug, Default)]
-pub struct Stages {
-    /// (kind, layer index (0 for Combined), texels: 4 floats each for Preprocessed, else 1).
-    pub images: Vec<(crate::context::StageKind, usize, Vec<f32>)>,
-    /// Per active layer: (layer index, tiles the classification listed, tiles in all); then
-    /// per blur: (100 + its position in the plan, blocks listed, blocks in all).
-    pub tiles: Vec<(usize, u32, u32)>,
-}
-
-impl Stages {
-    pub fn get(&self, kind: crate::context::StageKind, layer: usize) -> Option<&[f32]> {
-        self.images.iter().find(|(k, l, _)| *k == kind && *l == layer).map(|(_, _, v)| v.as_slice())
     }
 }
 
@@ -385,110 +364,5 @@ impl Context {
             r?;
         }
         Ok(times)
-    }
-
-    /// Copies every intermediate image of the last frame to host memory (the per-pass tests and
-    /// offline tools use it; it waits for the device). Needs a queue, like the host path.
-    pub fn read_stages(&mut self) -> AoResult<Stages> {
-        if self.gpu.queue == vk::Queue::null() {
-            return Err(AoError::invalid_pointer("reading the stages needs m_pQueue"));
-        }
-        let Some(hp) = self.host.as_ref() else {
-            return Err(AoError::new(crate::ffi::desc::AO_RETURN_CODE::AO_RETURN_CODE_FAIL, "run the host path first"));
-        };
-        let (cmd, fence) = (hp.cmd, hp.fence);
-        let list = self.stage_images();
-        let tile_list = self.stage_tiles();
-        let d = self.gpu.device.clone();
-        let mut buffers: Vec<HostBuffer> = Vec::new();
-        let mut tile_buffers: Vec<HostBuffer> = Vec::new();
-        let result = (|| -> AoResult<Stages> {
-            // SAFETY: the command buffer and fence are the host path's, idle (waited on).
-            unsafe {
-                d.reset_command_buffer(cmd, vk::CommandBufferResetFlags::empty()).vk("vkResetCommandBuffer")?;
-                let begin = vk::CommandBufferBeginInfo::default().flags(vk::CommandBufferUsageFlags::ONE_TIME_SUBMIT);
-                d.begin_command_buffer(cmd, &begin).vk("vkBeginCommandBuffer")?;
-                let m = [vk::MemoryBarrier::default()
-                    .src_access_mask(vk::AccessFlags::SHADER_WRITE)
-                    .dst_access_mask(vk::AccessFlags::TRANSFER_READ)];
-                d.cmd_pipeline_barrier(cmd, vk::PipelineStageFlags::ALL_COMMANDS, vk::PipelineStageFlags::TRANSFER,
-                    vk::DependencyFlags::empty(), &m, &[], &[]);
-                for &(_, _, image, format, extent, layers) in &list {
-                    let texel = match format {
-                        vk::Format::R8_UNORM => 1,
-                        vk::Format::R16_SFLOAT => 2,
-                        vk::Format::R32_SFLOAT => 4,
-                        vk::Format::R32G32B32A32_SFLOAT => 16,
-                        _ => 8,
-                    };
-                    let size = extent.width as u64 * extent.height as u64 * layers as u64 * texel;
-                    let buf = HostBuffer::new(&self.gpu, size, vk::BufferUsageFlags::TRANSFER_DST)?;
-                    let region = vk::BufferImageCopy {
-                        buffer_offset: 0,
-                        buffer_row_length: 0,
-                        buffer_image_height: 0,
-                        image_subresource: vk::ImageSubresourceLayers {
-                            aspect_mask: vk::ImageAspectFlags::COLOR,
-                            mip_level: 0,
-                            base_array_layer: 0,
-                            layer_count: layers,
-                        },
-                        image_offset: vk::Offset3D::default(),
-                        image_extent: vk::Extent3D { width: extent.width, height: extent.height, depth: 1 },
-                    };
-                    d.cmd_copy_image_to_buffer(cmd, image, vk::ImageLayout::GENERAL, buf.buffer, &[region]);
-                    buffers.push(buf);
-                }
-                for &(_, tiles, _) in &tile_list {
-                    let buf = HostBuffer::new(&self.gpu, 16, vk::BufferUsageFlags::TRANSFER_DST)?;
-                    d.cmd_copy_buffer(cmd, tiles, buf.buffer, &[vk::BufferCopy { src_offset: 0, dst_offset: 0, size: 16 }]);
-                    tile_buffers.push(buf);
-                }
-                let m = [vk::MemoryBarrier::default()
-                    .src_access_mask(vk::AccessFlags::TRANSFER_WRITE)
-                    .dst_access_mask(vk::AccessFlags::HOST_READ)];
-                d.cmd_pipeline_barrier(cmd, vk::PipelineStageFlags::TRANSFER, vk::PipelineStageFlags::HOST,
-                    vk::DependencyFlags::empty(), &m, &[], &[]);
-                d.end_command_buffer(cmd).vk("vkEndCommandBuffer")?;
-                let cmds = [cmd];
-                let submit = [vk::SubmitInfo::default().command_buffers(&cmds)];
-                crate::vk::fault::guard("vkQueueSubmit", || d.queue_submit(self.gpu.queue, &submit, fence))?;
-                let waited = d.wait_for_fences(&[fence], true, u64::MAX).vk("vkWaitForFences");
-                d.reset_fences(&[fence]).vk("vkResetFences")?;
-                waited?;
-            }
-            let mut stages = Stages::default();
-            for (&(kind, layer, _, format, _, _), buf) in list.iter().zip(&buffers) {
-                let n = buf.size as usize;
-                // SAFETY: mapped, coherent, `size` bytes, written by the copy we waited for.
-                let bytes = unsafe { std::slice::from_raw_parts(buf.mapped as *const u8, n) };
-                let values: Vec<f32> = match format {
-                    vk::Format::R8_UNORM => bytes.iter().map(|&b| b as f32 / 255.0).collect(),
-                    vk::Format::R16_SFLOAT => bytes
-                        .chunks_exact(2)
-                        .flat_map(|c| [crate::hdao::f16_bits_to_f32(u16::from_le_bytes([c[0], c[1]])), 0.0, 0.0, 0.0])
-                        .collect(),
-                    vk::Format::R32_SFLOAT => bytes
-                        .chunks_exact(4)
-                        .flat_map(|c| [f32::from_le_bytes([c[0], c[1], c[2], c[3]]), 0.0, 0.0, 0.0])
-                        .collect(),
-                    vk::Format::R32G32B32A32_SFLOAT => {
-                        bytes.chunks_exact(4).map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]])).collect()
-                    }
-                    _ => bytes.chunks_exact(2).map(|c| crate::hdao::f16_bits_to_f32(u16::from_le_bytes([c[0], c[1]]))).collect(),
-                };
-                stages.images.push((kind, layer, values));
-            }
-            for (&(layer, _, total), buf) in tile_list.iter().zip(&tile_buffers) {
-                // SAFETY: mapped, coherent, 16 bytes, written by the copy we waited for.
-                let listed = unsafe { *(buf.mapped as *const u32) };
-                stages.tiles.push((layer, listed, total));
-            }
-            Ok(stages)
-        })();
-        for mut b in buffers.into_iter().chain(tile_buffers) {
-            b.destroy(&self.gpu);
-        }
-        result
     }
 }
