@@ -291,14 +291,14 @@ impl Harness {
                     let mut k = ok(Kernel::new(&self.gpu, "bench", spv, layout, &[Binding::Storage, Binding::Buffer], None, size));
                     ok(k.prepare(&self.gpu, &spec));
                     let own = ok(k.own_set_with(&self.gpu, self.sampler, &[Res::View(self.out.view), Res::Buffer(buf.buffer)]));
-                    k.dispatch(&self.gpu, cmd, &spec, self.input_sets[input as usize], own, None, push.bytes(), [n, 1]);
+                    ok(k.dispatch(&self.gpu, cmd, &spec, self.input_sets[input as usize], own, None, push.bytes(), [n, 1]));
                     made = Some(k);
                     tiles = Some(buf);
                 } else {
                     let mut k = ok(Kernel::new(&self.gpu, "bench", spv, layout, &[Binding::Storage], None, size));
                     ok(k.prepare(&self.gpu, &spec));
                     let own = ok(k.own_set(&self.gpu, self.sampler, &[self.out.view]));
-                    k.dispatch(&self.gpu, cmd, &spec, self.input_sets[input as usize], own, None, push.bytes(), groups);
+                    ok(k.dispatch(&self.gpu, cmd, &spec, self.input_sets[input as usize], own, None, push.bytes(), groups));
                     made = Some(k);
                 }
             }
