@@ -166,6 +166,14 @@ pub enum AO_WORKING_PRECISION {
     /// normals, plus the displacement's fp16 deviation from that rebuild, bounded by the normal
     /// scale); pre-processed slices are R32F / RGBA32F.
     AO_WORKING_PRECISION_FP32 = 1,
+    /// AOFX 2.0's: view z rounded to fp16 where AOFX 2.0 stores it (its pre-process writes
+    /// R16F / RGBA16F for every layer, scale 1 included), in every path: the fused and
+    /// de-interleaved scale-1 passes round z (depth only: before xy is rebuilt from it; with
+    /// normals: the displaced x, y and z) while filling their tile, with no extra pass, and the
+    /// pre-processed slices are AMD_FP16's. Otherwise AMD_FP16. It reproduces AOFX 2.0's output
+    /// for an engine moving from it; AMD_FP16 keeps z in fp32 in the tile, as the HDAO design
+    /// stores it.
+    AO_WORKING_PRECISION_AOFX2_FP16 = 2,
 }
 
 /// The camera's projection.
@@ -352,7 +360,7 @@ pub struct AO_DESC {
     pub m_DepthConvention: AO_DEPTH_CONVENTION_RAW,
     /// Perspective or orthographic (then m_Camera.m_Fov is the view height, not an angle).
     pub m_Projection: AO_PROJECTION_RAW,
-    /// AMD's fp16 positions (default) or fp32 (AO_WORKING_PRECISION).
+    /// AMD's fp16 positions (default), fp32, or AOFX 2.0's fp16 z (AO_WORKING_PRECISION).
     pub m_WorkingPrecision: AO_WORKING_PRECISION_RAW,
     /// AO_UPSAMPLE_MODE for scaled layers (default AMD's point upsample).
     pub m_UpsampleMode: AO_UPSAMPLE_MODE_RAW,
