@@ -95,6 +95,29 @@ pub enum UpsampleMode {
     Bilateral,
 }
 
+/// The AO passes' working precision (m_WorkingPrecision).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum WorkingPrecision {
+    /// AMD's: fp16 xy and fp32 z in the tile; fp16 pre-processed slices.
+    AmdFp16,
+    /// fp32 z, xy rebuilt per tap; fp32 slices.
+    Fp32,
+    /// AOFX 2.0's: AmdFp16 with view z rounded to fp16 in every path.
+    Aofx2Fp16,
+}
+
+impl WorkingPrecision {
+    /// fp32 tiles and slices.
+    pub fn fp32(self) -> bool {
+        self == WorkingPrecision::Fp32
+    }
+
+    /// View z (and with normals the displaced position) rounded to fp16 where AOFX 2.0 stores it.
+    pub fn fp16_z(self) -> bool {
+        self == WorkingPrecision::Aofx2Fp16
+    }
+}
+
 /// What AO_Resize builds for one active layer.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct LayerConfig {
@@ -119,8 +142,8 @@ pub struct Config {
     pub reversed: bool,
     /// Orthographic projection (m_Projection): also a specialization of those passes.
     pub ortho: bool,
-    /// m_WorkingPrecision FP32: a specialization of the AO passes, fp32 slices.
-    pub fp32: bool,
+    /// m_WorkingPrecision: a specialization of the AO passes (and the slices' format).
+    pub precision: WorkingPrecision,
 }
 
 impl Config {
@@ -237,9 +260,10 @@ impl Settings {
         }
 
         let cam = &desc.m_Camera;
-        let fp32 = match desc.m_WorkingPrecision {
-            0 => false,
-            1 => true,
+        let precision = match desc.m_WorkingPrecision {
+            0 => WorkingPrecision::AmdFp16,
+            1 => WorkingPrecision::Fp32,
+            2 => WorkingPrecision::Aofx2Fp16,
             v => return Err(AoError::invalid_argument(format!("m_WorkingPrecision {v} is not an AO_WORKING_PRECISION"))),
         };
         let ortho = match desc.m_Projection {
@@ -331,7 +355,7 @@ impl Settings {
             thresholds[i] = t;
         }
         Ok(Settings {
-            config: Config { width: w, height: h, normals, layers, upsample, reversed, ortho, fp32 },
+            config: Config { width: w, height: h, normals, layers, upsample, reversed, ortho, precision },
             camera: Camera { fov, aspect, near, far },
             fov_mode,
             decode,
@@ -366,6 +390,16 @@ mod tests {
     }
 
     #[test]
+    fn working_precisions_map_to_their_modes() {
+        for (v, p) in [(0, WorkingPrecision::AmdFp16), (1, WorkingPrecision::Fp32), (2, WorkingPrecision::Aofx2Fp16)] {
+            let mut d = sized();
+            d.m_WorkingPrecision = v;
+            let s = Settings::from_desc(&d).expect("a working precision");
+            assert_eq!(s.config.precision, p, "m_WorkingPrecision {v}");
+        }
+    }
+
+    #[test]
     fn rejects_bad_values() {
         use AO_RETURN_CODE::*;
         let cases: Vec<(&str, Box<dyn Fn(&mut AO_DESC)>, AO_RETURN_CODE)> = vec![
@@ -375,7 +409,7 @@ mod tests {
             ("-inf far", Box::new(|d| d.m_Camera.m_FarPlane = f32::NEG_INFINITY), AO_RETURN_CODE_INVALID_ARGUMENT),
             ("depth convention 2", Box::new(|d| d.m_DepthConvention = 2), AO_RETURN_CODE_INVALID_ARGUMENT),
             ("projection 2", Box::new(|d| d.m_Projection = 2), AO_RETURN_CODE_INVALID_ARGUMENT),
-            ("precision 2", Box::new(|d| d.m_WorkingPrecision = 2), AO_RETURN_CODE_INVALID_ARGUMENT),
+            ("precision 3", Box::new(|d| d.m_WorkingPrecision = 3), AO_RETURN_CODE_INVALID_ARGUMENT),
             ("ortho inf far", Box::new(|d| { d.m_Projection = 1; d.m_Camera.m_FarPlane = f32::INFINITY }), AO_RETURN_CODE_INVALID_ARGUMENT),
             ("neg aspect", Box::new(|d| d.m_Camera.m_Aspect = -1.0), AO_RETURN_CODE_INVALID_ARGUMENT),
             ("sample 4", Box::new(|d| d.m_SampleCount[0] = 4), AO_RETURN_CODE_INVALID_ARGUMENT),
