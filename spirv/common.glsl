@@ -43,6 +43,26 @@ layout(constant_id = 11) const bool ORTHOGRAPHIC = false;
 // normals plus the displacement's deviation from that rebuild in fp16 (bounded by the normal
 // scale, so its error does not grow with distance).
 layout(constant_id = 12) const bool FP32_POSITIONS = false;
+// AOFX 2.0's working precision (m_WorkingPrecision AOFX2_FP16), a constant of the passes that
+// linearise the engine's depth into positions themselves (the fused and direct AO passes and
+// their classifications): view z rounded to fp16 as AOFX 2.0's R16F pre-process stores it
+// (depth only: before xy is rebuilt from it; with normals: the displaced x, y and z, as its
+// RGBA16F stores them). The pre-processed slices are fp16 already.
+layout(constant_id = 13) const bool FP16_Z = false;
+
+// Round to fp16 and back (packHalf2x16 rounds to nearest even; an R16F store may not: lavapipe
+// rounds toward zero).
+float fp16_round(float v) {
+    return unpackHalf2x16(packHalf2x16(vec2(v, 0.0))).x;
+}
+
+// The view z a depth-only position is built from: rounded to fp16 in AOFX 2.0's precision.
+float stored_z(float z) {
+    if (FP16_Z) { // an if: selects on specialization constants (see above)
+        return fp16_round(z);
+    }
+    return z;
+}
 
 // Standard: NaN and >= 1 become 1 (the far plane), < 0 becomes 0 (src/hdao.rs sanitize_depth).
 // Reversed: NaN and <= 0 become 0 (the far plane), > 1 becomes 1.
@@ -144,9 +164,10 @@ struct Camera {
 
 // The position of slice texel c of the slice at `layer` of a factor x factor de-interleave,
 // read straight from the engine's depth (and normals) at pixel c * factor + layer and
-// linearised in fp32; a full-resolution layer is factor 1, layer 0 (then the clamp to full_size
-// changes nothing). The texel is clamped at the slice's edge (and at the image's, for the
-// padding slices of an odd size).
+// linearised in fp32 (then rounded to fp16 in AOFX 2.0's precision, FP16_Z); a
+// full-resolution layer is factor 1, layer 0 (then the clamp to full_size changes nothing). The
+// texel is clamped at the slice's edge (and at the image's, for the padding slices of an odd
+// size).
 vec3 depth_position(sampler2D depth, sampler2D normal, ivec2 c, int factor, ivec2 layer,
                     ivec2 slice_size, ivec2 full_size, Camera cam, bool normals) {
     ivec2 cc = clamp(c, ivec2(0), slice_size - 1);
@@ -161,11 +182,17 @@ vec3 depth_position(sampler2D depth, sampler2D normal, ivec2 c, int factor, ivec
         vec3 n = decode_normal(texelFetch(normal, src, 0).xyz, cam.normal_decode);
         precise vec2 dxy = xy + n.xy * cam.normal_scale;
         precise float dz = z + n.z * cam.normal_scale;
-        xy = dxy;
-        z = dz;
+        if (FP16_Z) {
+            xy = vec2(fp16_round(dxy.x), fp16_round(dxy.y));
+            z = fp16_round(dz);
+        } else {
+            xy = dxy;
+            z = dz;
+        }
     } else {
         // AMD rebuilds xy from the (unclamped) tap position, z from the clamped texel.
         ivec2 qu = c * factor + layer;
+        z = stored_z(z);
         xy = view_xy(qu, z, cam.rcp2_size, cam.tan_h, cam.tan_v);
     }
     return vec3(xy, z);

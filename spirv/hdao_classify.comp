@@ -15,12 +15,12 @@ void main() {
         ivec2 g = classified_texel(gl_WorkGroupID.xy, gl_LocalInvocationID.xy, k);
         if (all(lessThan(g, ivec2(pc.size)))) {
             float d = texelFetch(u_depth, g, 0).r;
-            // Depth only, the position's z is view_z of this texel (one fetch, no xy).
+            // Depth only, the position's z is view_z of this texel (one fetch, no xy), as stored.
             float z;
             if (USE_NORMALS) { // an if: selects on specialization constants (see common.glsl)
                 z = position(g).z;
             } else {
-                z = view_z(sanitize_depth(d), pc.q, pc.q_times_near);
+                z = stored_z(view_z(sanitize_depth(d), pc.q, pc.q_times_near));
             }
             need |= needs_ao(d, z, pc.view_distance_discard) ? 1u : 0u;
         }

@@ -25,7 +25,7 @@ void main() {
             float z;
             if (DIRECT_SOURCE && !USE_NORMALS) {
                 // The slice texel is inside: position() would fetch this same texel.
-                z = view_z(sanitize_depth(d), pc.q, pc.q_times_near);
+                z = stored_z(view_z(sanitize_depth(d), pc.q, pc.q_times_near));
             } else {
                 z = position(st, layer, slice).z;
             }

@@ -89,7 +89,7 @@ pub fn diff(old: Option<&Plan>, new: &Plan) -> Diff {
 mod tests {
     use super::*;
     use crate::plan::KernelId;
-    use crate::settings::{Config, LayerConfig, TapKind, UpsampleMode};
+    use crate::settings::{Config, LayerConfig, TapKind, UpsampleMode, WorkingPrecision};
 
     fn layer(factor: u32, scale: f32, blur: Option<u32>) -> Option<LayerConfig> {
         Some(LayerConfig { factor, scale, valleys: 16, taps: TapKind::Fixed, blur })
@@ -104,7 +104,7 @@ mod tests {
             upsample: UpsampleMode::Point,
             reversed: false,
             ortho: false,
-            fp32: false,
+            precision: WorkingPrecision::AmdFp16,
         }
     }
 

@@ -98,6 +98,17 @@ fn depth(l: &LayerPlan) -> (bool, bool) {
     (l.reversed, l.ortho)
 }
 
+/// AOFX 2.0's fp16 view z is specialization constant 13 of the passes that linearise depth
+/// into positions themselves (the fused and direct AO passes and their classifications); the
+/// pre-processed slices are fp16 in AMD's precision already. Absent in the other precisions, so
+/// their pipelines keep their keys.
+fn with_fp16_z(mut k: SpecKey, l: &LayerPlan) -> SpecKey {
+    if l.fp16_z && !l.preprocess {
+        k.push((13, 1));
+    }
+    k
+}
+
 /// The AO pass of a layer: fused, over the engine's images de-interleaved (direct), or over
 /// pre-processed slices; each with fixed or random taps.
 pub fn ao(l: &LayerPlan, normals: bool) -> PipelineKey {
@@ -119,7 +130,7 @@ pub fn ao(l: &LayerPlan, normals: bool) -> PipelineKey {
     if l.fp32 {
         k.push((12, 1));
     }
-    PipelineKey::new(kernel, with_depth_spec(k, depth(l)))
+    PipelineKey::new(kernel, with_depth_spec(with_fp16_z(k, l), depth(l)))
 }
 
 /// The tile classification of a layer (the AO kernel's kind, built with -DCLASSIFY). It reads
@@ -138,7 +149,7 @@ pub fn classify(l: &LayerPlan, normals: bool) -> PipelineKey {
         k.push((3, l.config.factor));
         k.push((4, scaled(l) as u32));
     }
-    PipelineKey::new(kernel, with_depth_spec(k, depth(l)))
+    PipelineKey::new(kernel, with_depth_spec(with_fp16_z(k, l), depth(l)))
 }
 
 /// The pre-process of a scaled layer: depth only or with normals, fp16 or fp32 slices.

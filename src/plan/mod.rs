@@ -90,6 +90,10 @@ pub struct LayerPlan {
     pub ortho: bool,
     /// fp32 working precision (m_WorkingPrecision).
     pub fp32: bool,
+    /// View z rounded to fp16 where AOFX 2.0 stores it (m_WorkingPrecision AOFX2_FP16): a
+    /// specialization of the fused and direct AO passes and their classifications; the
+    /// pre-processed slices are fp16 already.
+    pub fp16_z: bool,
     /// The key of its images (what a Resize compares).
     pub images: LayerImages,
     /// The pre-processed slices' format (a scaled layer).
@@ -199,9 +203,10 @@ impl Plan {
                     own_blur: if separate { c.blur } else { None },
                     reversed: config.reversed,
                     ortho: config.ortho,
-                    fp32: config.fp32,
-                    images: LayerImages { geom, fused, preprocess, normals, fp32: config.fp32 },
-                    slice_format: preprocess.then(|| slice_format(normals, config.fp32)),
+                    fp32: config.precision.fp32(),
+                    fp16_z: config.precision.fp16_z(),
+                    images: LayerImages { geom, fused, preprocess, normals, fp32: config.precision.fp32() },
+                    slice_format: preprocess.then(|| slice_format(normals, config.precision.fp32())),
                     pre: None,
                     classify: (PipelineKey::new(KernelId::Classify, Vec::new()), [0, 0]),
                     ao: PipelineKey::new(KernelId::Fused, Vec::new()),
@@ -364,14 +369,14 @@ impl Plan {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::settings::TapKind;
+    use crate::settings::{TapKind, WorkingPrecision};
 
     fn layer(factor: u32, scale: f32, blur: Option<u32>) -> Option<LayerConfig> {
         Some(LayerConfig { factor, scale, valleys: 16, taps: TapKind::Fixed, blur })
     }
 
     fn config(layers: [Option<LayerConfig>; 3]) -> Config {
-        Config { width: 1920, height: 1080, normals: false, layers, upsample: UpsampleMode::Point, reversed: false, ortho: false, fp32: false }
+        Config { width: 1920, height: 1080, normals: false, layers, upsample: UpsampleMode::Point, reversed: false, ortho: false, precision: WorkingPrecision::AmdFp16 }
     }
 
     #[test]
@@ -419,6 +424,22 @@ mod tests {
         let p = Plan::new(&config([layer(4, 0.5, None), None, None]));
         assert!(p.layers[0].preprocess && !p.layers[0].direct() && p.layers[0].upsample);
         assert_eq!(p.dispatch_count(), 4);
+    }
+
+    #[test]
+    fn aofx2_precision_specializes_only_the_passes_that_linearise_into_positions() {
+        let layers = [layer(1, 1.0, None), layer(4, 1.0, None), layer(2, 0.5, None)];
+        let amd = Plan::new(&config(layers));
+        let aofx2 = Plan::new(&Config { precision: WorkingPrecision::Aofx2Fp16, ..config(layers) });
+        let has13 = |k: &PipelineKey| k.spec.contains(&(13, 1));
+        assert!(amd.pipelines().iter().all(|k| !has13(k)), "mode 0 keeps its keys");
+        // Fused and direct: the AO pass and its classification round z; the pre-processed layer
+        // is AMD's (its slices are fp16 already), same pipelines, same slice format.
+        assert_eq!(aofx2.layers.iter().map(|l| (has13(&l.ao), has13(&l.classify.0))).collect::<Vec<_>>(),
+                   [(true, true), (true, true), (false, false)]);
+        let (a, b) = (&aofx2.layers[2], &amd.layers[2]);
+        assert_eq!((&a.pre, &a.classify, &a.ao, &a.images), (&b.pre, &b.classify, &b.ao, &b.images));
+        assert_eq!(aofx2.layers[2].slice_format, Some(vk::Format::R16_SFLOAT));
     }
 
     #[test]
