@@ -93,6 +93,34 @@ fn every_scene_size_sample_count_and_normal_option_matches_the_reference() {
     assert!(failures.is_empty(), "outside max 2/255 / mean 0.5/255:\n{}", failures.join("\n"));
 }
 
+/// m_WorkingPrecision AOFX2_FP16 (view z rounded to fp16 in the fused tile fill) against the
+/// reference's GpuAofx2 model: every scene × two sizes × sample count × normal option, at the
+/// matrix's tolerances.
+#[test]
+fn aofx2_working_precision_matches_the_reference() {
+    let _g = GPU.lock().unwrap_or_else(|e| e.into_inner());
+    let mut r = runner();
+    r.desc.m_WorkingPrecision = amd_ao::ffi::desc::AO_WORKING_PRECISION::AO_WORKING_PRECISION_AOFX2_FP16 as u32;
+    let scenes: Vec<Scene> =
+        [(333, 197), (64, 64)].iter().flat_map(|&(w, h)| SceneKind::all().map(move |k| scenes::render(k, w, h))).collect();
+    let mut failures = Vec::new();
+    for valleys in [8, 16, 24, 32] {
+        for normals in [None, Some(NormalDecode::Signed)] {
+            let cfg = RunConfig::new(valleys, normals);
+            for scene in &scenes {
+                let (gpu, _) = r.run(scene, &cfg).expect("render");
+                let st = compare_to_range(&gpu, &reference_output(scene, &cfg, Precision::GpuAofx2));
+                println!("aofx2 {} {st}", label(scene, &cfg));
+                if !within(&st) {
+                    failures.push(format!("aofx2 {} {st}", label(scene, &cfg)));
+                }
+            }
+        }
+    }
+    assert_no_validation("the AOFX2_FP16 matrix");
+    assert!(failures.is_empty(), "outside max 2/255 / mean 0.5/255:\n{}", failures.join("\n"));
+}
+
 /// A fronto-parallel wall has no valley: AO is 1 ± 1/255 everywhere (depth only) and away from
 /// the border with normals (where AMD's clamped fetch folds the pattern back, see the README).
 #[test]

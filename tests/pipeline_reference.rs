@@ -382,3 +382,46 @@ fn fp32_working_precision_matches_the_reference() {
     assert_eq!(AO_GetValidationMessageCount(), 0, "validation messages");
     assert!(failures.is_empty(), "{} failures:\n{}", failures.len(), failures.join("\n"));
 }
+
+/// m_WorkingPrecision AOFX2_FP16 against the reference's GpuAofx2 model: every factor at scale
+/// 1 (fused and direct, z rounded to fp16 in the tile fill) and 0.5 (AMD's fp16 slices), fixed
+/// and random taps, depth only and with normals, and AMD's multi-layer set-ups, on the four
+/// scenes at 333x197; the output, at the same tolerances.
+#[test]
+fn aofx2_working_precision_matches_the_reference() {
+    let _g = GPU.lock().unwrap_or_else(|e| e.into_inner());
+    let mut r = HostRunner::new(true).expect("init");
+    let mut report = Vec::new();
+    let mut failures = Vec::new();
+    // Pixels where the mode's reference differs from AMD_FP16's: the mode must change something.
+    let mut changed = 0usize;
+    let scenes = scenes_at(333, 197, &SceneKind::all());
+    let cases = factor_cases(1.0).into_iter().chain(factor_cases(0.5)).filter(|c| c.taps != DescTaps::Srv).chain(setup_cases());
+    for case in cases {
+        for scene in &scenes {
+            configure(&mut r, scene, &case);
+            r.desc.m_WorkingPrecision = AO_WORKING_PRECISION::AO_WORKING_PRECISION_AOFX2_FP16 as u32;
+            let out = match r.run_desc(scene) {
+                Ok((out, _)) => out,
+                Err(e) => panic!("{}: {e}", case.name),
+            };
+            let want = reference_in(scene, &case, Precision::GpuAofx2);
+            let amd = reference_in(scene, &case, Precision::Gpu);
+            changed += want.output.iter().zip(&amd.output).filter(|(a, b)| a.value != b.value).count();
+            let st = compare_to_range(&out, &want.output);
+            let label = format!("aofx2 {:<34} {:>9}", case.name, scene.kind.name());
+            report.push(format!("{label} output {st}"));
+            if !(st.max_abs <= MAX_TOL && st.mean_abs <= MEAN_TOL) {
+                failures.push(format!("{label}: {st}"));
+            }
+        }
+    }
+    r.desc.m_WorkingPrecision = AO_WORKING_PRECISION::AO_WORKING_PRECISION_AMD_FP16 as u32;
+    for l in &report {
+        println!("{l}");
+    }
+    println!("pixels where AOFX2_FP16's reference differs from AMD_FP16's: {changed}");
+    assert_eq!(AO_GetValidationMessageCount(), 0, "validation messages");
+    assert!(failures.is_empty(), "{} failures:\n{}", failures.len(), failures.join("\n"));
+    assert!(changed > 0, "AOFX2_FP16 changes no reference pixel");
+}

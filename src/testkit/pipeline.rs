@@ -141,10 +141,11 @@ pub fn preprocess(input: &RefInput, g: &LayerGeom) -> Vec<[f32; 4]> {
 
 /// What the direct slice AO pass (scale 1, F > 1: no pre-process pass) caches, as slices in the
 /// layout of [`preprocess`]: z linearised in f32 without the fp16 rounding; with normals the
-/// displaced x and y rounded to fp16 (the tile's packed xy) and z in f32.
+/// displaced x and y rounded to fp16 (the tile's packed xy) and z in f32. In
+/// [`Precision::GpuAofx2`] z is rounded to fp16 too: exactly what the pre-process stores.
 pub fn slices_direct(input: &RefInput, g: &LayerGeom) -> Vec<[f32; 4]> {
     assert_eq!(g.scale, 1.0, "the direct slice pass is for scale-1 layers");
-    slices_of(input, g, false)
+    slices_of(input, g, input.precision == Precision::GpuAofx2)
 }
 
 fn slices_of(input: &RefInput, g: &LayerGeom, fp16_z: bool) -> Vec<[f32; 4]> {
@@ -166,7 +167,7 @@ fn slices_of(input: &RefInput, g: &LayerGeom, fp16_z: bool) -> Vec<[f32; 4]> {
             let d = sanitize_depth(input.depth[i]);
             let normal = input.normals.map(|n| n[i]);
             *texel = match input.precision {
-                Precision::Gpu | Precision::GpuFp32 => {
+                Precision::Gpu | Precision::GpuFp32 | Precision::GpuAofx2 => {
                     let zr = |z: f32| if input.precision == Precision::GpuFp32 { z } else { zr(z) };
                     let round_to_f16 = |v: f32| if input.precision == Precision::GpuFp32 { v } else { round_to_f16(v) };
                     let z = cam.q_times_near / (cam.q - d);
@@ -276,7 +277,7 @@ pub fn hdao_preprocessed(input: &RefInput, g: &LayerGeom, pre: &[[f32; 4]]) -> V
                 let (qx, qy) = (cx * f + sx, cy * f + sy);
                 let z = t[0];
                 match input.precision {
-                    Precision::Gpu | Precision::GpuFp32 => {
+                    Precision::Gpu | Precision::GpuFp32 | Precision::GpuAofx2 => {
                         let ndc_x = (qx as f32 + 0.5f32) * rx - 1.0f32;
                         let ndc_y = (qy as f32 + 0.5f32) * ry - 1.0f32;
                         let (x, y) = cam.view_xy(ndc_x, ndc_y, z);
@@ -1112,6 +1113,34 @@ mod tests {
                     );
                     let d = sanitize_depth(s.depth[q[1] as usize * 333 + q[0] as usize]);
                     assert_eq!(pre[last][0], round_to_f16(cam.q_times_near / (cam.q - d)));
+                }
+            }
+        }
+    }
+
+    /// AOFX 2.0 pre-processes every layer, scale 1 included, into fp16 slices; the fused and
+    /// direct passes round z in their tile fill instead. Both must give the same bits: the
+    /// AOFX2_FP16 model of each scale-1 path against AMD's precision over pre-processed slices
+    /// (F = 1 for the fused path), and differ from AMD_FP16 (so the mode does something).
+    #[test]
+    fn aofx2_fp16_z_is_the_pre_processed_path_at_scale_1() {
+        let bits = |v: &[AoRange]| v.iter().map(|r| (r.lo.to_bits(), r.hi.to_bits(), r.value.to_bits())).collect::<Vec<_>>();
+        let s = render(SceneKind::Stairs, 160, 96);
+        for normals in [false, true] {
+            for taps in [TapKind::Fixed, TapKind::Random] {
+                let amd = layer_input(&s, normals, 16, taps, Precision::Gpu);
+                let aofx2 = layer_input(&s, normals, 16, taps, Precision::GpuAofx2);
+                for f in [1, 2, 4] {
+                    let g = LayerGeom::new(160, 96, 1.0, f);
+                    let want = hdao_preprocessed(&amd, &g, &preprocess(&amd, &g));
+                    let (got, mode0) = if f == 1 {
+                        (hdao_layer(&aofx2), hdao_layer(&amd))
+                    } else {
+                        (hdao_preprocessed(&aofx2, &g, &slices_direct(&aofx2, &g)), hdao_preprocessed(&amd, &g, &slices_direct(&amd, &g)))
+                    };
+                    assert!(bits(&got) == bits(&want), "normals {normals} {taps:?} F {f}: AOFX2_FP16 is not the pre-processed path");
+                    let differ = got.iter().zip(&mode0).filter(|(a, b)| a.value != b.value).count();
+                    assert!(differ > 0, "normals {normals} {taps:?} F {f}: AOFX2_FP16 changes nothing");
                 }
             }
         }

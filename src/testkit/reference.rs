@@ -103,7 +103,12 @@ pub enum Precision {
     /// rebuilt from the tap's pixel in f32 (with normals plus the fp16-rounded deviation of
     /// the displaced xy from that rebuild); fp32 slices.
     GpuFp32,
+    /// m_WorkingPrecision AOFX2_FP16 on the GPU: [`Precision::Gpu`] with view z rounded to
+    /// fp16 where AOFX 2.0 stores it (depth only: before xy is rebuilt from it; with normals:
+    /// the displaced z, x and y being fp16 already); pre-processed slices as in `Gpu`.
+    GpuAofx2,
 }
+
 
 /// Which valley offsets the kernel takes (`hdao-reference.md` §2.5).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -474,7 +479,8 @@ impl<'a> TexelPos<'a> {
         // Depth only: xy from the unclamped coordinate. With normals: everything from the texel.
         let (qx, qy) = if normal.is_some() { (cx, cy) } else { (px, py) };
         match self.input.precision {
-            Precision::Gpu => self.gpu(qx, qy, d, normal),
+            Precision::Gpu => self.gpu(qx, qy, d, normal, false),
+            Precision::GpuAofx2 => self.gpu(qx, qy, d, normal, true),
             Precision::F64 => self.f64(qx, qy, d, normal),
             Precision::GpuFp32 => self.gpu_fp32(px, py, qx, qy, d, normal),
         }
@@ -504,18 +510,26 @@ impl<'a> TexelPos<'a> {
         [(rx + dx) as f64, (ry + dy) as f64, z as f64]
     }
 
-    /// The shader's `precise` f32 arithmetic, in its order, then the shared-memory storage.
-    fn gpu(&self, qx: i64, qy: i64, d: f32, normal: Option<[f32; 4]>) -> [f64; 3] {
+    /// The shader's `precise` f32 arithmetic, in its order, then the shared-memory storage;
+    /// `fp16_z`: AOFX 2.0's z, rounded to fp16 before xy is rebuilt (depth only) or after the
+    /// displacement (with normals).
+    fn gpu(&self, qx: i64, qy: i64, d: f32, normal: Option<[f32; 4]>, fp16_z: bool) -> [f64; 3] {
         let cam = &self.input.camera;
         let ndc_x = (qx as f32 + 0.5f32) * self.rcp2x - 1.0f32;
         let ndc_y = (qy as f32 + 0.5f32) * self.rcp2y - 1.0f32;
         let mut z = cam.q_times_near / (cam.q - d);
+        if fp16_z && normal.is_none() {
+            z = round_to_f16(z);
+        }
         let (mut x, mut y) = cam.view_xy(ndc_x, ndc_y, z);
         if let Some(n) = normal {
             let nd = decode_f32(self.input.decode, n);
             x += nd[0] * self.normal_scale;
             y += nd[1] * self.normal_scale;
             z += nd[2] * self.normal_scale;
+            if fp16_z {
+                z = round_to_f16(z);
+            }
         }
         [round_to_f16(x) as f64, round_to_f16(y) as f64, z as f64]
     }
