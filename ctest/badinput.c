@@ -636,6 +636,8 @@ static void engine_desc(AO_DESC *d)
 {
     memset(d, 0, sizeof *d);
     if (AO_GetDefaultDesc(d) != AO_RETURN_CODE_SUCCESS) fatal("AO_GetDefaultDesc", VK_ERROR_UNKNOWN);
+    /* One layer (AMD's sample's set-up): the configuration changes below turn layer 1 on. */
+    d->m_LayerProcess[1] = d->m_LayerProcess[2] = AO_LAYER_PROCESS_NONE;
     vku_desc_set_device(d, &g, NULL);
     set_frame(d);
 }

@@ -664,9 +664,10 @@ static void api_without_device(void)
     memset(&d, 0, sizeof d);
     vku_expect_code("AO_GetDefaultDesc", AO_GetDefaultDesc(&d), AO_RETURN_CODE_SUCCESS);
     vku_report(d.m_pOpaque == NULL && d.m_SampleCount[0] == AO_SAMPLE_COUNT_LOW && d.m_LayerProcess[0] == AO_LAYER_PROCESS_DEINTERLEAVE_NONE &&
-               d.m_LayerProcess[1] == AO_LAYER_PROCESS_NONE && d.m_LayerProcess[2] == AO_LAYER_PROCESS_NONE &&
+               d.m_LayerProcess[1] == AO_LAYER_PROCESS_DEINTERLEAVE_NONE && d.m_LayerProcess[2] == AO_LAYER_PROCESS_DEINTERLEAVE_NONE &&
+               d.m_MultiResLayerScale[1] == 0.5f && d.m_MultiResLayerScale[2] == 0.25f &&
                d.m_OutputChannelsFlag == 0xF && d.m_PowIntensity[0] == 1.0f,
-           "AO_GetDefaultDesc defaults (opaque NULL, layer 0 only, mask 0xF)", "unexpected defaults");
+           "AO_GetDefaultDesc defaults (opaque NULL, AMD's three layers at 1, 0.5, 0.25, mask 0xF)", "unexpected defaults");
     vku_expect_code("AO_Render on a default desc never initialised is NOT_INITIALIZED", AO_Render(&d), AO_RETURN_CODE_NOT_INITIALIZED);
     d.m_SrvSize.x = 64;
     d.m_SrvSize.y = 32;
@@ -1288,6 +1289,9 @@ int main(void)
     /* The engine path. */
     memset(&engine, 0, sizeof engine);
     vku_expect_code("engine AO_GetDefaultDesc", AO_GetDefaultDesc(&engine), AO_RETURN_CODE_SUCCESS);
+    /* One layer (AMD's sample's set-up), as the layer checks below assume; the defaults turn on
+       all three. */
+    engine.m_LayerProcess[1] = engine.m_LayerProcess[2] = AO_LAYER_PROCESS_NONE;
     vku_desc_set_device(&engine, &g, "AO_HARNESS_VERBOSE");
     engine.m_RtvOutputFormat = OUTPUT_FORMAT;
     engine_ok = vku_expect_code("engine AO_Initialize", AO_Initialize(&engine), AO_RETURN_CODE_SUCCESS);
@@ -1317,6 +1321,7 @@ int main(void)
     /* The embedded device, for the host-memory reference. */
     memset(&embedded, 0, sizeof embedded);
     AO_GetDefaultDesc(&embedded);
+    embedded.m_LayerProcess[1] = embedded.m_LayerProcess[2] = AO_LAYER_PROCESS_NONE; /* as the engine's */
     embedded.m_pDevice = VK_NULL_HANDLE;
     embedded.m_RtvOutputFormat = VK_FORMAT_UNDEFINED;
     embedded.m_EnableVerboseLogging = vku_env_flag("AO_HARNESS_VERBOSE");

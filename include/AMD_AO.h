@@ -262,6 +262,8 @@ typedef uint32_t AO_WORKING_PRECISION;
 // Named parameter sets for AO_ApplyPreset. AMD_DEFAULT is AO_GetDefaultDesc's (AMD's values);
 // LOW..ULTRA are 8/16/24/32 valleys with layer 0's radii, fade, intensity and power tuned
 // against ray-traced ground truth (examples/tune.rs, docs/tradeoff/tune.md), and the exact FOV.
+// A preset sets layer 0 only and leaves m_LayerProcess as it is; LOW..ULTRA were tuned with
+// layer 0 alone (turn layers 1 and 2 off, see m_LayerProcess, for the tuned result).
 enum AO_PRESET
 #if defined(__cplusplus) || __STDC_VERSION__ >= 202311L
   : uint32_t
@@ -447,7 +449,9 @@ typedef struct {
   // AO_RenderHostMemory writes them before it returns. `examples/replay.rs` re-runs one.
   bool m_EnableCapture;
   // Per layer (AOFX's arrays of 3): off (NONE), or on with a de-interleave factor 1/2/4/8.
-  // Default: layer 0 on without de-interleave, layers 1 and 2 off.
+  // Default (AMD's AOFX_Desc constructor): all three on without de-interleave, at scales 1,
+  // 0.5 and 0.25. AMD's sample application runs layer 0 alone:
+  // `m_LayerProcess[1] = m_LayerProcess[2] = AO_LAYER_PROCESS_NONE;`.
   AO_LAYER_PROCESS m_LayerProcess[AO_LAYER_COUNT];
   // AO_SAMPLE_COUNT: 8, 16, 24 or 32 valley pairs.
   AO_SAMPLE_COUNT m_SampleCount[AO_LAYER_COUNT];

@@ -6,10 +6,11 @@ use crate::ffi::desc::*;
 use crate::hdao::{Camera, FovMode, LayerParams, NormalDecode};
 use ash::vk;
 
-/// AMD's defaults (`hdao-reference.md` §1.3), with two decisions of ours, both documented in
-/// the README: layers 1 and 2 are off (AMD's constructor turns all three on, which the AOFX
-/// sample immediately undoes; quirk 15), and the camera is AMD's sample camera (FOV pi/4,
-/// near 0.1, far 1000; aspect 16/9), so a default desc renders.
+/// AMD's AOFX_Desc constructor's defaults (`hdao-reference.md` §1.3), all three layers on, so
+/// an engine that fills a default desc gets what AMD's DLL gave it (AMD's sample application
+/// then turns layers 1 and 2 off; quirk 15: the README gives the line). One decision of ours,
+/// documented in the README: AMD's constructor leaves the camera unset; here it is AMD's sample
+/// camera (FOV pi/4, near 0.1, far 1000; aspect 16/9), so a default desc renders.
 pub fn default_desc() -> AO_DESC {
     AO_DESC {
         m_pInstance: vk::Instance::null(),
@@ -47,11 +48,7 @@ pub fn default_desc() -> AO_DESC {
         m_OutputChannelsFlag: 0xF,
         m_EnableVerboseLogging: false,
         m_EnableCapture: false,
-        m_LayerProcess: [
-            AO_LAYER_PROCESS::AO_LAYER_PROCESS_DEINTERLEAVE_NONE as i32,
-            AO_LAYER_PROCESS::AO_LAYER_PROCESS_NONE as i32,
-            AO_LAYER_PROCESS::AO_LAYER_PROCESS_NONE as i32,
-        ],
+        m_LayerProcess: [AO_LAYER_PROCESS::AO_LAYER_PROCESS_DEINTERLEAVE_NONE as i32; 3],
         m_SampleCount: [AO_SAMPLE_COUNT::AO_SAMPLE_COUNT_LOW as u32; 3],
         m_TapType: [AO_TAP_TYPE::AO_TAP_TYPE_FIXED as u32; 3],
         m_RejectRadius: [0.8; 3],
@@ -383,7 +380,9 @@ mod tests {
         let s = Settings::from_desc(&sized()).expect("defaults are valid");
         let l0 = s.config.layers[0].expect("layer 0 on");
         assert_eq!((l0.valleys, l0.factor, l0.scale, l0.taps, l0.blur), (8, 1, 1.0, TapKind::Fixed, None));
-        assert!(s.config.layers[1].is_none() && s.config.layers[2].is_none());
+        // AMD's constructor: all three layers, at scales 1, 0.5 and 0.25, none de-interleaved.
+        let scales = s.config.layers.map(|l| l.map(|l| (l.factor, l.scale)));
+        assert_eq!(scales, [Some((1, 1.0)), Some((1, 0.5)), Some((1, 0.25))]);
         assert!(!s.config.normals);
         assert_eq!(s.channel_mask, 0xF);
         assert_eq!(s.layers[0].reject_radius, 0.8);

@@ -53,7 +53,7 @@ fn expected(d: &AO_DESC, field: &str) -> Option<String> {
         "m_FovMode" => ["AMD", "EXACT"][d.m_FovMode as usize].into(),
         "m_DepthConvention" => ["STANDARD", "REVERSED"][d.m_DepthConvention as usize].into(),
         "m_Projection" => ["PERSPECTIVE", "ORTHOGRAPHIC"][d.m_Projection as usize].into(),
-        "m_WorkingPrecision" => ["AMD_FP16", "FP32"][d.m_WorkingPrecision as usize].into(),
+        "m_WorkingPrecision" => ["AMD_FP16", "FP32", "AOFX2_FP16"][d.m_WorkingPrecision as usize].into(),
         "m_UpsampleMode" => ["POINT", "BILATERAL"][d.m_UpsampleMode as usize].into(),
         "m_Camera.m_Fov" => f(d.m_Camera.m_Fov),
         "m_Camera.m_Aspect" => f(d.m_Camera.m_Aspect),

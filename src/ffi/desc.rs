@@ -145,6 +145,8 @@ pub enum AO_FOV_MODE {
 /// Named parameter sets for AO_ApplyPreset. AMD_DEFAULT is AO_GetDefaultDesc's (AMD's values);
 /// LOW..ULTRA are 8/16/24/32 valleys with layer 0's radii, fade, intensity and power tuned
 /// against ray-traced ground truth (examples/tune.rs, docs/tradeoff/tune.md), and the exact FOV.
+/// A preset sets layer 0 only and leaves m_LayerProcess as it is; LOW..ULTRA were tuned with
+/// layer 0 alone (turn layers 1 and 2 off, see m_LayerProcess, for the tuned result).
 #[repr(u32)]
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum AO_PRESET {
@@ -377,7 +379,9 @@ pub struct AO_DESC {
     pub m_EnableCapture: bool,
 
     /// Per layer (AOFX's arrays of 3): off (NONE), or on with a de-interleave factor 1/2/4/8.
-    /// Default: layer 0 on without de-interleave, layers 1 and 2 off.
+    /// Default (AMD's AOFX_Desc constructor): all three on without de-interleave, at scales 1,
+    /// 0.5 and 0.25. AMD's sample application runs layer 0 alone:
+    /// `m_LayerProcess[1] = m_LayerProcess[2] = AO_LAYER_PROCESS_NONE;`.
     pub m_LayerProcess: [AO_LAYER_PROCESS_RAW; AO_LAYER_COUNT],
     /// AO_SAMPLE_COUNT: 8, 16, 24 or 32 valley pairs.
     pub m_SampleCount: [AO_SAMPLE_COUNT_RAW; AO_LAYER_COUNT],

@@ -44,6 +44,10 @@ impl HostRunner {
         }
         let mut desc = crate::settings::default_desc();
         desc.m_RtvOutputFormat = ash::vk::Format::UNDEFINED; // host-memory use only
+        // One layer: `configure` sets layer 0 and the reference models one layer (AMD's sample
+        // application's set-up); the defaults turn all three on. `configure_pipeline` sets all.
+        desc.m_LayerProcess[1] = AO_LAYER_PROCESS::AO_LAYER_PROCESS_NONE as i32;
+        desc.m_LayerProcess[2] = AO_LAYER_PROCESS::AO_LAYER_PROCESS_NONE as i32;
         desc.m_EnableVerboseLogging = std::env::var("AMD_AO_VERBOSE").is_ok_and(|v| v == "1");
         check(AO_Initialize(&mut desc), "AO_Initialize")?;
         Ok(HostRunner { desc })
