@@ -320,11 +320,18 @@ fn gpu_hdao_correlates_with_the_ground_truth() {
         .run(&truth.scene(), &truth.run_config(8))
         .expect("render with normals")
         .0;
+    // AMD's default desc: its constructor's three layers (1, 0.5, 0.25), reported, not asserted.
+    use amd_ao::ffi::desc::AO_LAYER_PROCESS;
+    runner.desc.m_LayerProcess = [AO_LAYER_PROCESS::AO_LAYER_PROCESS_DEINTERLEAVE_NONE as i32; 3];
+    let (three, _) = runner.run(&truth.scene(), &cfg).expect("render three layers");
+    runner.desc.m_LayerProcess[1] = AO_LAYER_PROCESS::AO_LAYER_PROCESS_NONE as i32;
+    runner.desc.m_LayerProcess[2] = AO_LAYER_PROCESS::AO_LAYER_PROCESS_NONE as i32;
+    println!("HDAO default desc (three layers) vs visibility: {}", truth.evaluate(&three, Target::Visibility));
     assert_eq!(AO_GetValidationMessageCount(), 0, "validation messages");
     let rep = truth.evaluate(&ao, Target::Visibility);
     let rep_n = truth.evaluate(&with_normals, Target::Visibility);
     let rep_o = truth.evaluate(&ao, Target::Obscurance);
-    println!("HDAO defaults vs visibility:  {rep}");
+    println!("HDAO layer 0 (defaults) vs visibility: {rep}");
     println!("HDAO + normals vs visibility: {rep_n}");
     println!("HDAO defaults vs obscurance:  {rep_o}");
     // HDAO misses the far floor–wall creases at this size (its 9-pixel taps reach past the
