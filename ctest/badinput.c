@@ -337,7 +337,7 @@ MUT(far_inf, d->m_Camera.m_FarPlane = -INFINITY)
 MUT(far_neg, d->m_Camera.m_FarPlane = -1000.0f)
 MUT(depth_convention_2, d->m_DepthConvention = 2)
 MUT(projection_2, d->m_Projection = 2)
-MUT(precision_2, d->m_WorkingPrecision = 2)
+MUT(precision_3, d->m_WorkingPrecision = 3)
 MUT(ortho_inf_far, d->m_Projection = AO_PROJECTION_ORTHOGRAPHIC; d->m_Camera.m_FarPlane = INFINITY)
 MUT(near_eq_far, d->m_Camera.m_FarPlane = d->m_Camera.m_NearPlane)
 MUT(near_gt_far, d->m_Camera.m_NearPlane = 10.0f; d->m_Camera.m_FarPlane = 5.0f)
@@ -477,7 +477,7 @@ static const Case CASES[] = {
     {"m_FarPlane -Inf", far_inf, IA, EP_RENDER},
     {"m_DepthConvention 2", depth_convention_2, IA, EP_RESIZE},
     {"m_Projection 2", projection_2, IA, EP_RESIZE},
-    {"m_WorkingPrecision 2", precision_2, IA, EP_RESIZE},
+    {"m_WorkingPrecision 3", precision_3, IA, EP_RESIZE},
     {"orthographic with m_FarPlane +Inf", ortho_inf_far, IA, EP_RESIZE},
     {"m_FarPlane -1000", far_neg, IA, EP_RESIZE},
     {"m_FarPlane == m_NearPlane", near_eq_far, IA, EP_RENDER},
