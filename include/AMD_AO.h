@@ -242,6 +242,14 @@ enum AO_WORKING_PRECISION
   // normals, plus the displacement's fp16 deviation from that rebuild, bounded by the normal
   // scale); pre-processed slices are R32F / RGBA32F.
   AO_WORKING_PRECISION_FP32 = 1,
+  // AOFX 2.0's: view z rounded to fp16 where AOFX 2.0 stores it (its pre-process writes
+  // R16F / RGBA16F for every layer, scale 1 included), in every path: the fused and
+  // de-interleaved scale-1 passes round z (depth only: before xy is rebuilt from it; with
+  // normals: the displaced x, y and z) while filling their tile, with no extra pass, and the
+  // pre-processed slices are AMD_FP16's. Otherwise AMD_FP16. It reproduces AOFX 2.0's output
+  // for an engine moving from it; AMD_FP16 keeps z in fp32 in the tile, as the HDAO design
+  // stores it.
+  AO_WORKING_PRECISION_AOFX2_FP16 = 2,
 };
 #ifndef __cplusplus
 #if __STDC_VERSION__ >= 202311L
@@ -254,6 +262,8 @@ typedef uint32_t AO_WORKING_PRECISION;
 // Named parameter sets for AO_ApplyPreset. AMD_DEFAULT is AO_GetDefaultDesc's (AMD's values);
 // LOW..ULTRA are 8/16/24/32 valleys with layer 0's radii, fade, intensity and power tuned
 // against ray-traced ground truth (examples/tune.rs, docs/tradeoff/tune.md), and the exact FOV.
+// A preset sets layer 0 only and leaves m_LayerProcess as it is; LOW..ULTRA were tuned with
+// layer 0 alone (turn layers 1 and 2 off, see m_LayerProcess, for the tuned result).
 enum AO_PRESET
 #if defined(__cplusplus) || __STDC_VERSION__ >= 202311L
   : uint32_t
@@ -423,7 +433,7 @@ typedef struct {
   AO_DEPTH_CONVENTION m_DepthConvention;
   // Perspective or orthographic (then m_Camera.m_Fov is the view height, not an angle).
   AO_PROJECTION m_Projection;
-  // AMD's fp16 positions (default) or fp32 (AO_WORKING_PRECISION).
+  // AMD's fp16 positions (default), fp32, or AOFX 2.0's fp16 z (AO_WORKING_PRECISION).
   AO_WORKING_PRECISION m_WorkingPrecision;
   // AO_UPSAMPLE_MODE for scaled layers (default AMD's point upsample).
   AO_UPSAMPLE_MODE m_UpsampleMode;
@@ -439,7 +449,9 @@ typedef struct {
   // AO_RenderHostMemory writes them before it returns. `examples/replay.rs` re-runs one.
   bool m_EnableCapture;
   // Per layer (AOFX's arrays of 3): off (NONE), or on with a de-interleave factor 1/2/4/8.
-  // Default: layer 0 on without de-interleave, layers 1 and 2 off.
+  // Default (AMD's AOFX_Desc constructor): all three on without de-interleave, at scales 1,
+  // 0.5 and 0.25. AMD's sample application runs layer 0 alone:
+  // `m_LayerProcess[1] = m_LayerProcess[2] = AO_LAYER_PROCESS_NONE;`.
   AO_LAYER_PROCESS m_LayerProcess[AO_LAYER_COUNT];
   // AO_SAMPLE_COUNT: 8, 16, 24 or 32 valley pairs.
   AO_SAMPLE_COUNT m_SampleCount[AO_LAYER_COUNT];

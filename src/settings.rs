@@ -6,10 +6,11 @@ use crate::ffi::desc::*;
 use crate::hdao::{Camera, FovMode, LayerParams, NormalDecode};
 use ash::vk;
 
-/// AMD's defaults (`hdao-reference.md` §1.3), with two decisions of ours, both documented in
-/// the README: layers 1 and 2 are off (AMD's constructor turns all three on, which the AOFX
-/// sample immediately undoes; quirk 15), and the camera is AMD's sample camera (FOV pi/4,
-/// near 0.1, far 1000; aspect 16/9), so a default desc renders.
+/// AMD's AOFX_Desc constructor's defaults (`hdao-reference.md` §1.3), all three layers on, so
+/// an engine that fills a default desc gets what AMD's DLL gave it (AMD's sample application
+/// then turns layers 1 and 2 off; quirk 15: the README gives the line). One decision of ours,
+/// documented in the README: AMD's constructor leaves the camera unset; here it is AMD's sample
+/// camera (FOV pi/4, near 0.1, far 1000; aspect 16/9), so a default desc renders.
 pub fn default_desc() -> AO_DESC {
     AO_DESC {
         m_pInstance: vk::Instance::null(),
@@ -47,11 +48,7 @@ pub fn default_desc() -> AO_DESC {
         m_OutputChannelsFlag: 0xF,
         m_EnableVerboseLogging: false,
         m_EnableCapture: false,
-        m_LayerProcess: [
-            AO_LAYER_PROCESS::AO_LAYER_PROCESS_DEINTERLEAVE_NONE as i32,
-            AO_LAYER_PROCESS::AO_LAYER_PROCESS_NONE as i32,
-            AO_LAYER_PROCESS::AO_LAYER_PROCESS_NONE as i32,
-        ],
+        m_LayerProcess: [AO_LAYER_PROCESS::AO_LAYER_PROCESS_DEINTERLEAVE_NONE as i32; 3],
         m_SampleCount: [AO_SAMPLE_COUNT::AO_SAMPLE_COUNT_LOW as u32; 3],
         m_TapType: [AO_TAP_TYPE::AO_TAP_TYPE_FIXED as u32; 3],
         m_RejectRadius: [0.8; 3],
@@ -95,6 +92,29 @@ pub enum UpsampleMode {
     Bilateral,
 }
 
+/// The AO passes' working precision (m_WorkingPrecision).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum WorkingPrecision {
+    /// AMD's: fp16 xy and fp32 z in the tile; fp16 pre-processed slices.
+    AmdFp16,
+    /// fp32 z, xy rebuilt per tap; fp32 slices.
+    Fp32,
+    /// AOFX 2.0's: AmdFp16 with view z rounded to fp16 in every path.
+    Aofx2Fp16,
+}
+
+impl WorkingPrecision {
+    /// fp32 tiles and slices.
+    pub fn fp32(self) -> bool {
+        self == WorkingPrecision::Fp32
+    }
+
+    /// View z (and with normals the displaced position) rounded to fp16 where AOFX 2.0 stores it.
+    pub fn fp16_z(self) -> bool {
+        self == WorkingPrecision::Aofx2Fp16
+    }
+}
+
 /// What AO_Resize builds for one active layer.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct LayerConfig {
@@ -119,8 +139,8 @@ pub struct Config {
     pub reversed: bool,
     /// Orthographic projection (m_Projection): also a specialization of those passes.
     pub ortho: bool,
-    /// m_WorkingPrecision FP32: a specialization of the AO passes, fp32 slices.
-    pub fp32: bool,
+    /// m_WorkingPrecision: a specialization of the AO passes (and the slices' format).
+    pub precision: WorkingPrecision,
 }
 
 impl Config {
@@ -237,9 +257,10 @@ impl Settings {
         }
 
         let cam = &desc.m_Camera;
-        let fp32 = match desc.m_WorkingPrecision {
-            0 => false,
-            1 => true,
+        let precision = match desc.m_WorkingPrecision {
+            0 => WorkingPrecision::AmdFp16,
+            1 => WorkingPrecision::Fp32,
+            2 => WorkingPrecision::Aofx2Fp16,
             v => return Err(AoError::invalid_argument(format!("m_WorkingPrecision {v} is not an AO_WORKING_PRECISION"))),
         };
         let ortho = match desc.m_Projection {
@@ -331,7 +352,7 @@ impl Settings {
             thresholds[i] = t;
         }
         Ok(Settings {
-            config: Config { width: w, height: h, normals, layers, upsample, reversed, ortho, fp32 },
+            config: Config { width: w, height: h, normals, layers, upsample, reversed, ortho, precision },
             camera: Camera { fov, aspect, near, far },
             fov_mode,
             decode,
@@ -359,10 +380,22 @@ mod tests {
         let s = Settings::from_desc(&sized()).expect("defaults are valid");
         let l0 = s.config.layers[0].expect("layer 0 on");
         assert_eq!((l0.valleys, l0.factor, l0.scale, l0.taps, l0.blur), (8, 1, 1.0, TapKind::Fixed, None));
-        assert!(s.config.layers[1].is_none() && s.config.layers[2].is_none());
+        // AMD's constructor: all three layers, at scales 1, 0.5 and 0.25, none de-interleaved.
+        let scales = s.config.layers.map(|l| l.map(|l| (l.factor, l.scale)));
+        assert_eq!(scales, [Some((1, 1.0)), Some((1, 0.5)), Some((1, 0.25))]);
         assert!(!s.config.normals);
         assert_eq!(s.channel_mask, 0xF);
         assert_eq!(s.layers[0].reject_radius, 0.8);
+    }
+
+    #[test]
+    fn working_precisions_map_to_their_modes() {
+        for (v, p) in [(0, WorkingPrecision::AmdFp16), (1, WorkingPrecision::Fp32), (2, WorkingPrecision::Aofx2Fp16)] {
+            let mut d = sized();
+            d.m_WorkingPrecision = v;
+            let s = Settings::from_desc(&d).expect("a working precision");
+            assert_eq!(s.config.precision, p, "m_WorkingPrecision {v}");
+        }
     }
 
     #[test]
@@ -375,7 +408,7 @@ mod tests {
             ("-inf far", Box::new(|d| d.m_Camera.m_FarPlane = f32::NEG_INFINITY), AO_RETURN_CODE_INVALID_ARGUMENT),
             ("depth convention 2", Box::new(|d| d.m_DepthConvention = 2), AO_RETURN_CODE_INVALID_ARGUMENT),
             ("projection 2", Box::new(|d| d.m_Projection = 2), AO_RETURN_CODE_INVALID_ARGUMENT),
-            ("precision 2", Box::new(|d| d.m_WorkingPrecision = 2), AO_RETURN_CODE_INVALID_ARGUMENT),
+            ("precision 3", Box::new(|d| d.m_WorkingPrecision = 3), AO_RETURN_CODE_INVALID_ARGUMENT),
             ("ortho inf far", Box::new(|d| { d.m_Projection = 1; d.m_Camera.m_FarPlane = f32::INFINITY }), AO_RETURN_CODE_INVALID_ARGUMENT),
             ("neg aspect", Box::new(|d| d.m_Camera.m_Aspect = -1.0), AO_RETURN_CODE_INVALID_ARGUMENT),
             ("sample 4", Box::new(|d| d.m_SampleCount[0] = 4), AO_RETURN_CODE_INVALID_ARGUMENT),

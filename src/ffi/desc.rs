@@ -145,6 +145,8 @@ pub enum AO_FOV_MODE {
 /// Named parameter sets for AO_ApplyPreset. AMD_DEFAULT is AO_GetDefaultDesc's (AMD's values);
 /// LOW..ULTRA are 8/16/24/32 valleys with layer 0's radii, fade, intensity and power tuned
 /// against ray-traced ground truth (examples/tune.rs, docs/tradeoff/tune.md), and the exact FOV.
+/// A preset sets layer 0 only and leaves m_LayerProcess as it is; LOW..ULTRA were tuned with
+/// layer 0 alone (turn layers 1 and 2 off, see m_LayerProcess, for the tuned result).
 #[repr(u32)]
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum AO_PRESET {
@@ -166,6 +168,14 @@ pub enum AO_WORKING_PRECISION {
     /// normals, plus the displacement's fp16 deviation from that rebuild, bounded by the normal
     /// scale); pre-processed slices are R32F / RGBA32F.
     AO_WORKING_PRECISION_FP32 = 1,
+    /// AOFX 2.0's: view z rounded to fp16 where AOFX 2.0 stores it (its pre-process writes
+    /// R16F / RGBA16F for every layer, scale 1 included), in every path: the fused and
+    /// de-interleaved scale-1 passes round z (depth only: before xy is rebuilt from it; with
+    /// normals: the displaced x, y and z) while filling their tile, with no extra pass, and the
+    /// pre-processed slices are AMD_FP16's. Otherwise AMD_FP16. It reproduces AOFX 2.0's output
+    /// for an engine moving from it; AMD_FP16 keeps z in fp32 in the tile, as the HDAO design
+    /// stores it.
+    AO_WORKING_PRECISION_AOFX2_FP16 = 2,
 }
 
 /// The camera's projection.
@@ -352,7 +362,7 @@ pub struct AO_DESC {
     pub m_DepthConvention: AO_DEPTH_CONVENTION_RAW,
     /// Perspective or orthographic (then m_Camera.m_Fov is the view height, not an angle).
     pub m_Projection: AO_PROJECTION_RAW,
-    /// AMD's fp16 positions (default) or fp32 (AO_WORKING_PRECISION).
+    /// AMD's fp16 positions (default), fp32, or AOFX 2.0's fp16 z (AO_WORKING_PRECISION).
     pub m_WorkingPrecision: AO_WORKING_PRECISION_RAW,
     /// AO_UPSAMPLE_MODE for scaled layers (default AMD's point upsample).
     pub m_UpsampleMode: AO_UPSAMPLE_MODE_RAW,
@@ -369,7 +379,9 @@ pub struct AO_DESC {
     pub m_EnableCapture: bool,
 
     /// Per layer (AOFX's arrays of 3): off (NONE), or on with a de-interleave factor 1/2/4/8.
-    /// Default: layer 0 on without de-interleave, layers 1 and 2 off.
+    /// Default (AMD's AOFX_Desc constructor): all three on without de-interleave, at scales 1,
+    /// 0.5 and 0.25. AMD's sample application runs layer 0 alone:
+    /// `m_LayerProcess[1] = m_LayerProcess[2] = AO_LAYER_PROCESS_NONE;`.
     pub m_LayerProcess: [AO_LAYER_PROCESS_RAW; AO_LAYER_COUNT],
     /// AO_SAMPLE_COUNT: 8, 16, 24 or 32 valley pairs.
     pub m_SampleCount: [AO_SAMPLE_COUNT_RAW; AO_LAYER_COUNT],
