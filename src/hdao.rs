@@ -151,33 +151,36 @@ impl CameraConstants {
     /// `y = −ndc_y·tan_v` with `tan_h`, `tan_v` the view volume's half width and half height
     /// (`m_Fov` is its height).
     pub fn with_projection(camera: &Camera, mode: FovMode, reversed: bool, ortho: bool) -> Self {
+        // Everything in f32, in the order AMD's `AO_Data` constructor writes it (AOFX 2.0,
+        // `AMD_AOFX_OPAQUE.h`): each operation rounds, as AMD's float arithmetic does, so the
+        // constants carry AMD's bits and not those of an f64 evaluation rounded once (Q and
+        // Q·near land one ulp apart for many near/far pairs, tanH at AMD's sample camera).
+        let (near, far) = (camera.near, camera.far);
+        let half = camera.fov * 0.5f32; // exact
         if ortho {
-            let (near, far) = (camera.near as f64, camera.far as f64);
-            let half_h = camera.fov as f64 * 0.5;
+            // No AMD counterpart; the same f32 style for consistency.
+            let depth_range = far - near;
             return CameraConstants {
-                q: if reversed { -(far - near) } else { far - near } as f32,
-                q_times_near: if reversed { far } else { near } as f32,
-                tan_half_fov_h: (half_h * camera.aspect as f64) as f32,
-                tan_half_fov_v: half_h as f32,
+                q: if reversed { -depth_range } else { depth_range },
+                q_times_near: if reversed { far } else { near },
+                tan_half_fov_h: half * camera.aspect,
+                tan_half_fov_v: half,
             };
         }
-        let fov = camera.fov as f64;
-        let aspect = camera.aspect as f64;
-        let near = camera.near as f64;
-        let far = camera.far as f64;
-        let q_full = if far.is_infinite() { 1.0 } else { far / (far - near) };
+        let z_distance = far - near;
+        // An infinite far plane has the limit Q = 1 (inf / inf would be NaN).
+        let q_full = if far.is_infinite() { 1.0f32 } else { far / z_distance };
+        // The rounded Q, as AMD multiplies it.
+        let q_times_near = q_full * near;
+        // Exact for Q in [1, 2] (Sterbenz).
         let q = if reversed { q_full - 1.0 } else { q_full };
-        let tan_v = (fov * 0.5).tan();
+        let tan_v = tanf(half);
         let tan_h = match mode {
-            FovMode::Amd => (fov * 0.5 * aspect).tan(),
-            FovMode::Exact => aspect * tan_v,
+            // `tanf(m_Fov * 0.5f * m_Aspect)`: the argument is rounded to f32 before the tangent.
+            FovMode::Amd => tanf(half * camera.aspect),
+            FovMode::Exact => camera.aspect * tan_v,
         };
-        CameraConstants {
-            q: q as f32,
-            q_times_near: (q_full * near) as f32,
-            tan_half_fov_h: tan_h as f32,
-            tan_half_fov_v: tan_v as f32,
-        }
+        CameraConstants { q, q_times_near, tan_half_fov_h: tan_h, tan_half_fov_v: tan_v }
     }
 
     /// View-space z from hardware depth: `z = Q·n / (Q − d)`, after the kernel's sanitising of
@@ -186,6 +189,16 @@ impl CameraConstants {
         let d = sanitize_depth(d) as f64;
         self.q_times_near as f64 / (self.q as f64 - d)
     }
+}
+
+/// C's `tanf`, deterministically: the f64 tangent of the f32 argument, rounded to f32. That is
+/// the correctly rounded result unless the exact tangent lies within about 2^-29 of an f32 ulp of
+/// a rounding tie, and it does not depend on the platform's `tanf` (which `f32::tan` calls, and
+/// whose last bit varies between C libraries). Any `tanf` AMD was linked with that is accurate to
+/// better than a quarter ulp gives the same bits at AMD's sample camera (its tangents lie 0.12
+/// and 0.24 ulp from their f32 values).
+pub fn tanf(x: f32) -> f32 {
+    (x as f64).tan() as f32
 }
 
 /// The kernel's depth sanitising, written the way the shader writes it
@@ -231,6 +244,14 @@ impl LayerParams {
     /// `1 / (Discard − Fade)`, computed once on the CPU so GPU and reference share it.
     pub fn recip_fade_interval(&self) -> f32 {
         (1.0f64 / (self.view_distance_discard as f64 - self.view_distance_fade as f64)) as f32
+    }
+
+    /// AMD's `m_FadeIntervalLength`, `Discard − Fade` in f32: the kernel divides by it
+    /// (`(z − Fade) / length`), as AMD's does. Validation keeps `0 ≤ Fade < Discard`, both
+    /// finite, so the length is finite and positive (an f32 difference of two distinct values is
+    /// never 0) and the division never gives NaN for a finite z.
+    pub fn fade_interval_length(&self) -> f32 {
+        self.view_distance_discard - self.view_distance_fade
     }
 }
 
@@ -396,6 +417,34 @@ mod tests {
         assert!((a.tan_half_fov_h - 1.0f32.tan()).abs() < 1e-6);
         assert!((e.tan_half_fov_h - 2.0 * 0.5f32.tan()).abs() < 1e-6);
         assert_eq!(a.tan_half_fov_v, e.tan_half_fov_v);
+    }
+
+    #[test]
+    fn camera_constants_carry_amds_f32_bits() {
+        // Each constant as AMD's constructor computes it, one f32 operation at a time (computed
+        // by hand with every operation rounded to f32; an f64 evaluation rounded once differs
+        // where noted). FOV π/4 = 0x3f490fdb, aspect 16/9 = 0x3fe38e39, near 0.1 = 0x3dcccccd.
+        let fov = std::f32::consts::FRAC_PI_4;
+        let aspect = 16.0f32 / 9.0;
+        let bits = |k: CameraConstants| [k.q, k.q_times_near, k.tan_half_fov_h, k.tan_half_fov_v].map(f32::to_bits);
+        // far 1000: z_distance = 1000 − 0.1 = 0x4479f99a, Q = 1000 / that = 0x3f800347,
+        // Q·near = 0x3dccd20b; fov·0.5 = 0x3ec90fdb, tan = 0x3ed413cd; fov·0.5·aspect rounds to
+        // 0x3f32b8c3 first, whose tangent is 0x3f56cf3d (the unrounded argument gives ...3c).
+        let k = CameraConstants::new(&Camera { fov, aspect, near: 0.1, far: 1000.0 }, FovMode::Amd);
+        assert_eq!(bits(k), [0x3f80_0347, 0x3dcc_d20b, 0x3f56_cf3d, 0x3ed4_13cd]);
+        // far 200: z_distance 0x4347e666, Q = 0x3f801065 (1.0005003; the f64 quotient rounds to
+        // ...64), Q·near of that rounded Q = 0x3dcce708 (f64: ...07).
+        let k = CameraConstants::new(&Camera { fov, aspect, near: 0.1, far: 200.0 }, FovMode::Amd);
+        assert_eq!(bits(k), [0x3f80_1065, 0x3dcc_e708, 0x3f56_cf3d, 0x3ed4_13cd]);
+        // Exact mode: aspect · tanV in f32 = 0x3f3c8361.
+        let k = CameraConstants::new(&Camera { fov, aspect, near: 0.1, far: 200.0 }, FovMode::Exact);
+        assert_eq!(k.tan_half_fov_h.to_bits(), 0x3f3c_8361);
+        // Reversed: q = Q − 1, exact; an infinite far plane keeps Q = 1 and Q·near = near.
+        let r = CameraConstants::with_depth(&Camera { fov, aspect, near: 0.1, far: 200.0 }, FovMode::Amd, true);
+        assert_eq!((r.q, r.q_times_near), (f32::from_bits(0x3f80_1065) - 1.0, k.q_times_near));
+        let inf = CameraConstants::with_depth(&Camera { fov, aspect, near: 0.1, far: f32::INFINITY }, FovMode::Amd, true);
+        assert_eq!((inf.q, inf.q_times_near), (0.0, 0.1));
+        assert_eq!(tanf(0.0), 0.0);
     }
 
     #[test]

@@ -5,8 +5,9 @@
 use crate::hdao::{CameraConstants, LayerParams, NormalDecode};
 use crate::plan::LayerGeom;
 
+/// AMD's `m_InputSizeRcp = 2.0f / m_InputSize`, in f32 (`m_InputSize` is a float).
 fn rcp2(n: u32) -> f32 {
-    (2.0f64 / n as f64) as f32
+    2.0f32 / n as f32
 }
 
 crate::push_constants! {
