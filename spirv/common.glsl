@@ -118,10 +118,12 @@ float valley(vec3 P, float D0, vec3 A, vec3 B, float reject, float accept, float
     return 0.0;
 }
 
-// occ / N * intensity, then 1 - saturate, then the distance fade toward 1.
-float finish_ao(float occ, int valleys, float intensity, float z, float fade, float recip_fade_interval) {
+// occ / N * intensity, then 1 - saturate, then the distance fade toward 1. The fade divides by
+// the interval's length, as AMD's kernel does (a reciprocal uploaded and multiplied by gives
+// other bits); the length is finite and > 0 (settings validation), so t is never NaN.
+float finish_ao(float occ, int valleys, float intensity, float z, float fade, float fade_interval_length) {
     float ao = 1.0 - clamp(occ / float(valleys) * intensity, 0.0, 1.0);
-    float t = clamp((z - fade) * recip_fade_interval, 0.0, 1.0);
+    float t = clamp((z - fade) / fade_interval_length, 0.0, 1.0);
     return mix(ao, 1.0, t);
 }
 

@@ -30,7 +30,7 @@ void main() {
     }
     AoParams ao = AoParams(pc.reject_radius, pc.accept_radius, pc.recip_fade_out_dist,
                            pc.linear_intensity, pc.view_distance_fade, pc.view_distance_discard,
-                           pc.recip_fade_interval);
+                           pc.fade_interval_length);
     int rotation = int(pattern_rotation(uvec2(g), 1u, 0u));
     imageStore(u_ao, g, vec4(tile_ao(P, c, g, 1, ivec2(0), VALLEYS, rotation, TAP_SOURCE, cam, ao,
                                      USE_NORMALS, FP32_POSITIONS)));

@@ -19,7 +19,7 @@ layout(push_constant) uniform Push {
     float normal_scale;
     float view_distance_fade;
     float view_distance_discard;
-    float recip_fade_interval; // 1 / (discard - fade)
+    float fade_interval_length; // discard - fade
     uint normal_decode;
 } pc;
 

@@ -37,7 +37,7 @@ void main() {
     }
     AoParams ao = AoParams(pc.reject_radius, pc.accept_radius, pc.recip_fade_out_dist,
                            pc.linear_intensity, pc.view_distance_fade, pc.view_distance_discard,
-                           pc.recip_fade_interval);
+                           pc.fade_interval_length);
     int rotation = int(pattern_rotation(p, FACTOR, uint(slice)));
     imageStore(u_ao, ivec2(p), vec4(tile_ao(P, c, st, f, ivec2(layer), VALLEYS, rotation,
                                             TAP_SOURCE, cam, ao, USE_NORMALS, FP32_POSITIONS)));

@@ -31,7 +31,7 @@ layout(set = 1, binding = 1, r8) uniform writeonly image2D u_ao;
 #endif
 #include "tile_list.glsl"
 
-// Same layout as SlicePush in src/passes/layers.rs.
+// Same layout as SlicePush in src/passes/hdao.rs (a test checks size and offsets).
 layout(push_constant) uniform Push {
     uvec2 full_size;
     uvec2 scaled_size;
@@ -45,7 +45,7 @@ layout(push_constant) uniform Push {
     float linear_intensity;
     float view_distance_fade;
     float view_distance_discard;
-    float recip_fade_interval;
+    float fade_interval_length; // discard - fade
     float q;
     float q_times_near;
     float normal_scale;

@@ -22,7 +22,7 @@ struct AoParams {
     float linear_intensity;
     float view_distance_fade;
     float view_distance_discard;
-    float recip_fade_interval; // 1 / (discard - fade)
+    float fade_interval_length; // discard - fade
 };
 
 // [y][x]: (packHalf2x16(x, y), floatBitsToUint(z)). One array, so that a tap is one shared load
@@ -105,7 +105,7 @@ float tile_ao(vec3 P, ivec2 c, ivec2 t, int factor, ivec2 layer, int valleys, in
         occ += valley(P, D0, A, B, ao.reject_radius, ao.accept_radius, ao.recip_fade_out_dist);
     }
     return finish_ao(occ, valleys, ao.linear_intensity, P.z, ao.view_distance_fade,
-                     ao.recip_fade_interval);
+                     ao.fade_interval_length);
 }
 
 #endif

@@ -241,11 +241,6 @@ pub struct LayerParams {
 }
 
 impl LayerParams {
-    /// `1 / (Discard − Fade)`, computed once on the CPU so GPU and reference share it.
-    pub fn recip_fade_interval(&self) -> f32 {
-        (1.0f64 / (self.view_distance_discard as f64 - self.view_distance_fade as f64)) as f32
-    }
-
     /// AMD's `m_FadeIntervalLength`, `Discard − Fade` in f32: the kernel divides by it
     /// (`(z − Fade) / length`), as AMD's does. Validation keeps `0 ≤ Fade < Discard`, both
     /// finite, so the length is finite and positive (an f32 difference of two distinct values is

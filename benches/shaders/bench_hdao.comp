@@ -127,6 +127,6 @@ void main() {
                       pc.reject_radius, pc.accept_radius, pc.recip_fade_out_dist);
     }
     float ao = finish_ao(occ, VALLEYS, pc.linear_intensity, P.z,
-                         pc.view_distance_fade, pc.recip_fade_interval);
+                         pc.view_distance_fade, pc.fade_interval_length);
     imageStore(u_ao, g, vec4(ao));
 }

@@ -27,7 +27,8 @@ crate::push_constants! {
     pub struct DistanceFade {
         pub view_distance_fade: f32,
         pub view_distance_discard: f32,
-        pub recip_fade_interval: f32,
+        /// Discard − Fade (AMD's `m_FadeIntervalLength`), which the kernel divides by.
+        pub fade_interval_length: f32,
     }
 }
 
@@ -47,7 +48,7 @@ impl DistanceFade {
         DistanceFade {
             view_distance_fade: p.view_distance_fade,
             view_distance_discard: p.view_distance_discard,
-            recip_fade_interval: p.recip_fade_interval(),
+            fade_interval_length: p.fade_interval_length(),
         }
     }
 }
@@ -152,7 +153,7 @@ mod tests {
             [
                 offset_of!(DistanceFade, view_distance_fade),
                 offset_of!(DistanceFade, view_distance_discard),
-                offset_of!(DistanceFade, recip_fade_interval),
+                offset_of!(DistanceFade, fade_interval_length),
             ]
             .map(|o| base + o)
         };
