@@ -177,6 +177,12 @@ fn decode_fov_and_parameter_variants_match_the_reference() {
     strong.params.view_distance_fade = 5.0;
     strong.params.view_distance_discard = 8.0;
     cases.push(("custom radii + fade 5..8".into(), strong));
+    // A fade interval whose f32 length rounds (33.3 − 1.1 = 32.2 = 0x4200cccd), over the whole
+    // room (3..10 units away), so every pixel's AO is faded by the division.
+    let mut fade = RunConfig::new(16, None);
+    fade.params.view_distance_fade = 1.1;
+    fade.params.view_distance_discard = 33.3;
+    cases.push(("fade 1.1..33.3".into(), fade));
     let mut failures = Vec::new();
     for (name, cfg) in &cases {
         let (gpu, _) = r.run(&scene, cfg).expect("render");

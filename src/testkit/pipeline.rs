@@ -993,7 +993,7 @@ pub fn amd_v2_layers(valleys: usize, taps: TapKind, normals: bool) -> Vec<Option
 mod tests {
     use super::*;
     use crate::hdao::{taps, FovMode};
-    use crate::testkit::reference::recip_fade_interval;
+    use crate::testkit::reference::fade_interval_length;
     use crate::patterns::random_patterns;
     use crate::testkit::default_params;
     use crate::testkit::scenes::{render, Scene, SceneKind};
@@ -1212,7 +1212,7 @@ mod tests {
             }
         }
         let ao = 1.0 - (occ / offsets.len() as f64 * prm.linear_intensity as f64).clamp(0.0, 1.0);
-        let tf = ((pc[2] - prm.view_distance_fade as f64) * recip_fade_interval(&prm) as f64)
+        let tf = ((pc[2] - prm.view_distance_fade as f64) / fade_interval_length(&prm) as f64)
             .clamp(0.0, 1.0);
         (ao + (1.0 - ao) * tf) as f32
     }

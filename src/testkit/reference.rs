@@ -17,9 +17,9 @@ use crate::patterns::{random_patterns, ROTATIONS};
 pub struct RefCamera {
     /// Q = far / (far − near); 1 for an infinite far plane (the limit).
     pub q: f32,
-    /// Q · near.
+    /// Q · near, of the rounded Q.
     pub q_times_near: f32,
-    /// AMD: tan(fov · 0.5 · aspect); exact: aspect · tan(fov / 2).
+    /// AMD: tan(fov · 0.5 · aspect), the argument rounded to f32; exact: aspect · tan(fov / 2).
     pub tan_half_fov_h: f32,
     /// tan(fov / 2), `fov` being the vertical field of view.
     pub tan_half_fov_v: f32,
@@ -27,17 +27,22 @@ pub struct RefCamera {
 
 impl RefCamera {
     /// From the desc's `m_Camera` (vertical FOV in radians, width / height, near, far) and
-    /// `m_FovMode`, in f64 and rounded to f32 once.
+    /// `m_FovMode`, as AMD's `AO_Data` constructor computes them: in f32, each operation
+    /// rounded, in its order (far − near, then far over that, then the rounded Q times near;
+    /// the tangents of f32 arguments). The tangent is the f64 one rounded to f32, i.e. a
+    /// correctly rounded `tanf` but for near-ties, the same on every platform.
     pub fn new(camera: &Camera, mode: FovMode) -> RefCamera {
-        let (fov, aspect) = (camera.fov as f64, camera.aspect as f64);
-        let (near, far) = (camera.near as f64, camera.far as f64);
-        let q = if far == f64::INFINITY { 1.0 } else { far / (far - near) };
-        let half_v = fov / 2.0;
+        let tanf = |x: f32| (x as f64).tan() as f32;
+        let Camera { fov, aspect, near, far } = *camera;
+        let depth_range: f32 = far - near;
+        let q: f32 = if far == f32::INFINITY { 1.0 } else { far / depth_range };
+        let half_v: f32 = fov * 0.5;
+        let tan_v = tanf(half_v);
         let tan_h = match mode {
-            FovMode::Amd => (half_v * aspect).tan(),
-            FovMode::Exact => half_v.tan() * aspect,
+            FovMode::Amd => tanf(half_v * aspect),
+            FovMode::Exact => aspect * tan_v,
         };
-        RefCamera { q: q as f32, q_times_near: (q * near) as f32, tan_half_fov_h: tan_h as f32, tan_half_fov_v: half_v.tan() as f32 }
+        RefCamera { q, q_times_near: q * near, tan_half_fov_h: tan_h, tan_half_fov_v: tan_v }
     }
 
     /// View z of hardware depth `d` (D3D: 0 at the near plane, 1 at the far one): solving
@@ -85,10 +90,10 @@ pub fn rotation(pixel: [u32; 2], factor: u32, slice: u32) -> usize {
     (r % ROTATIONS as u32) as usize
 }
 
-/// 1 / (ViewDistanceDiscard − ViewDistanceFade) (AMD's 1 / FadeIntervalLength), the f32 the
-/// shader multiplies by.
-pub fn recip_fade_interval(p: &LayerParams) -> f32 {
-    (1.0 / (p.view_distance_discard as f64 - p.view_distance_fade as f64)) as f32
+/// ViewDistanceDiscard − ViewDistanceFade in f32 (AMD's FadeIntervalLength), which the shader
+/// divides `z − Fade` by.
+pub fn fade_interval_length(p: &LayerParams) -> f32 {
+    p.view_distance_discard - p.view_distance_fade
 }
 
 /// How the cached positions are computed.
@@ -570,7 +575,7 @@ pub(crate) struct Kernel {
     intensity: f64,
     fade: f64,
     discard: f64,
-    recip_fade_interval: f64,
+    fade_interval_length: f64,
 }
 
 /// One side's weight: nominal, and the least and greatest the GPU may give.
@@ -591,7 +596,7 @@ impl Kernel {
             intensity: p.linear_intensity as f64,
             fade: p.view_distance_fade as f64,
             discard: p.view_distance_discard as f64,
-            recip_fade_interval: recip_fade_interval(p) as f64,
+            fade_interval_length: fade_interval_length(p) as f64,
         }
     }
 
@@ -643,7 +648,7 @@ impl Kernel {
             occ_lo += wa.lo * wb.lo * a3;
             occ_hi += wa.hi * wb.hi * a3;
         }
-        let t = ((p[2] - self.fade) * self.recip_fade_interval).clamp(0.0, 1.0);
+        let t = ((p[2] - self.fade) / self.fade_interval_length).clamp(0.0, 1.0);
         let finish = |occ: f64| -> f32 {
             let ao = 1.0 - (occ / self.valleys * self.intensity).clamp(0.0, 1.0);
             (ao + (1.0 - ao) * t) as f32
@@ -933,7 +938,7 @@ mod tests {
                     }
                 }
                 let ao = 1.0 - (occ / offsets.len() as f32 * p.linear_intensity).clamp(0.0, 1.0);
-                let t = ((c[2] - p.view_distance_fade) * recip_fade_interval(&p)).clamp(0.0, 1.0);
+                let t = ((c[2] - p.view_distance_fade) / fade_interval_length(&p)).clamp(0.0, 1.0);
                 out.push(ao + (1.0 - ao) * t);
             }
         }
@@ -1062,6 +1067,13 @@ mod tests {
         assert!(close(amd.tan_half_fov_h, (std::f64::consts::PI / 8.0 * 16.0 / 9.0).tan()), "{amd:?}");
         assert!(close(exact.tan_half_fov_h, 0.414_213_562_373 * 16.0 / 9.0), "{exact:?}");
         assert_eq!(amd.tan_half_fov_v, exact.tan_half_fov_v);
+        // AMD's f32 bits (each operation rounded to f32, computed by hand): tanH of the rounded
+        // argument 0x3f32b8c3 is 0x3f56cf3d (the unrounded one gives …3c); at far 200 the
+        // rounded far − near (0x4347e666) gives Q = 0x3f801065 and Q·near = 0x3dcce708, one
+        // ulp above an f64 evaluation rounded once.
+        assert_eq!([amd.q, amd.q_times_near, amd.tan_half_fov_h, amd.tan_half_fov_v].map(f32::to_bits), [0x3f80_0347, 0x3dcc_d20b, 0x3f56_cf3d, 0x3ed4_13cd]);
+        let near200 = RefCamera::new(&Camera { far: 200.0, ..cam }, FovMode::Amd);
+        assert_eq!((near200.q.to_bits(), near200.q_times_near.to_bits()), (0x3f80_1065, 0x3dcc_e708));
         // Depth 0 is the near plane, Q (1 − near/z) comes back as z, 1 and NaN are the far plane.
         assert!((amd.view_z(0.0) - 0.1).abs() < 1e-6);
         for z in [0.5f64, 3.0, 40.0] {
@@ -1089,7 +1101,10 @@ mod tests {
         assert_eq!(rotation([u32::MAX, 2], 1, 0), (u32::MAX.wrapping_mul(2) % 64) as usize);
         assert_eq!((rotation([100, 7], 2, 3), rotation([1, 1], 8, 63), rotation([1, 1], 8, 64)), (3, 63, 0));
         let p = LayerParams { view_distance_fade: 10.0, view_distance_discard: 14.0, ..default_params(8) };
-        assert_eq!(recip_fade_interval(&p), 0.25);
+        assert_eq!(fade_interval_length(&p), 4.0);
+        // The f32 difference, as AMD uploads it: 33.3 − 1.1 rounds to 0x4200cccd (32.2).
+        let p = LayerParams { view_distance_fade: 1.1, view_distance_discard: 33.3, ..p };
+        assert_eq!(fade_interval_length(&p).to_bits(), 0x4200_cccd);
     }
 
     #[test]
