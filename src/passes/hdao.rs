@@ -5,8 +5,9 @@
 use crate::hdao::{CameraConstants, LayerParams, NormalDecode};
 use crate::plan::LayerGeom;
 
+/// AMD's `m_InputSizeRcp = 2.0f / m_InputSize`, in f32 (`m_InputSize` is a float).
 fn rcp2(n: u32) -> f32 {
-    (2.0f64 / n as f64) as f32
+    2.0f32 / n as f32
 }
 
 crate::push_constants! {
@@ -26,7 +27,8 @@ crate::push_constants! {
     pub struct DistanceFade {
         pub view_distance_fade: f32,
         pub view_distance_discard: f32,
-        pub recip_fade_interval: f32,
+        /// Discard − Fade (AMD's `m_FadeIntervalLength`), which the kernel divides by.
+        pub fade_interval_length: f32,
     }
 }
 
@@ -46,7 +48,7 @@ impl DistanceFade {
         DistanceFade {
             view_distance_fade: p.view_distance_fade,
             view_distance_discard: p.view_distance_discard,
-            recip_fade_interval: p.recip_fade_interval(),
+            fade_interval_length: p.fade_interval_length(),
         }
     }
 }
@@ -151,7 +153,7 @@ mod tests {
             [
                 offset_of!(DistanceFade, view_distance_fade),
                 offset_of!(DistanceFade, view_distance_discard),
-                offset_of!(DistanceFade, recip_fade_interval),
+                offset_of!(DistanceFade, fade_interval_length),
             ]
             .map(|o| base + o)
         };
