@@ -13,27 +13,28 @@ pub struct AoError {
 
 pub type AoResult<T> = Result<T, AoError>;
 
+/// One `AoError::name(reason)` shorthand per code that the core raises often.
+macro_rules! constructors {
+    ($($name:ident => $code:ident),* $(,)?) => {
+        $(
+            pub fn $name(reason: impl Into<String>) -> Self {
+                Self::new(Code::$code, reason)
+            }
+        )*
+    };
+}
+
 impl AoError {
     pub fn new(code: Code, reason: impl Into<String>) -> Self {
         AoError { code, reason: reason.into() }
     }
-    pub fn invalid_argument(reason: impl Into<String>) -> Self {
-        Self::new(Code::AO_RETURN_CODE_INVALID_ARGUMENT, reason)
-    }
-    pub fn invalid_pointer(reason: impl Into<String>) -> Self {
-        Self::new(Code::AO_RETURN_CODE_INVALID_POINTER, reason)
-    }
-    pub fn not_implemented(reason: impl Into<String>) -> Self {
-        Self::new(Code::AO_RETURN_CODE_NOT_IMPLEMENTED, reason)
-    }
-    pub fn unsupported_device(reason: impl Into<String>) -> Self {
-        Self::new(Code::AO_RETURN_CODE_UNSUPPORTED_DEVICE, reason)
-    }
-    pub fn unsupported_format(reason: impl Into<String>) -> Self {
-        Self::new(Code::AO_RETURN_CODE_UNSUPPORTED_FORMAT, reason)
-    }
-    pub fn resize_required(reason: impl Into<String>) -> Self {
-        Self::new(Code::AO_RETURN_CODE_RESIZE_REQUIRED, reason)
+    constructors! {
+        invalid_argument => AO_RETURN_CODE_INVALID_ARGUMENT,
+        invalid_pointer => AO_RETURN_CODE_INVALID_POINTER,
+        not_implemented => AO_RETURN_CODE_NOT_IMPLEMENTED,
+        unsupported_device => AO_RETURN_CODE_UNSUPPORTED_DEVICE,
+        unsupported_format => AO_RETURN_CODE_UNSUPPORTED_FORMAT,
+        resize_required => AO_RETURN_CODE_RESIZE_REQUIRED,
     }
     /// A failed Vulkan call: memory and device-loss results get their own codes.
     pub fn vulkan(what: &str, result: vk::Result) -> Self {
