@@ -35,26 +35,23 @@ pub struct Diff {
 impl Diff {
     /// Images the Resize creates (each layer: full, and its pre-processed and scaled ones).
     pub fn images_created(&self, new: &Plan) -> usize {
-        let layers: usize = new
-            .layers
-            .iter()
-            .zip(&self.layers)
-            .filter(|(_, kept)| kept.is_none())
-            .map(|(l, _)| 1 + l.preprocess as usize + l.upsample as usize)
-            .sum();
-        layers + (self.combined == Reuse::Create) as usize + (self.scratch == Reuse::Create) as usize
+        self.images_where(new, Reuse::Create)
     }
 
     /// Images the Resize keeps.
     pub fn images_kept(&self, new: &Plan) -> usize {
+        self.images_where(new, Reuse::Keep)
+    }
+
+    fn images_where(&self, new: &Plan, want: Reuse) -> usize {
         let layers: usize = new
             .layers
             .iter()
             .zip(&self.layers)
-            .filter(|(_, kept)| kept.is_some())
+            .filter(|(_, kept)| kept.is_some() == (want == Reuse::Keep))
             .map(|(l, _)| 1 + l.preprocess as usize + l.upsample as usize)
             .sum();
-        layers + (self.combined == Reuse::Keep) as usize + (self.scratch == Reuse::Keep) as usize
+        layers + (self.combined == want) as usize + (self.scratch == want) as usize
     }
 }
 
