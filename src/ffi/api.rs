@@ -27,18 +27,10 @@ pub fn code_name(code: AO_RETURN_CODE) -> &'static str {
 #[no_mangle]
 pub extern "C" fn AO_GetDefaultDesc(desc: *mut AO_DESC) -> AO_RETURN_CODE {
     guard("AO_GetDefaultDesc", false, || {
-        // SAFETY: a non-NULL desc points at writable memory for an AO_DESC.
-        let Some(d) = (unsafe { desc.as_mut() }) else {
-            return Err(AoError::invalid_pointer("the desc pointer is NULL"));
-        };
         // Reading m_pOpaque of uninitialised memory is what C callers do with a fresh stack
         // desc; treat only a zeroed or defaulted one as new. A non-NULL value is refused.
-        if !d.m_pOpaque.is_null() {
-            return Err(AoError::new(
-                AO_RETURN_CODE::AO_RETURN_CODE_ALREADY_INITIALIZED,
-                "the desc holds a context; AO_Release it first",
-            ));
-        }
+        // SAFETY: a non-NULL desc points at writable memory for an AO_DESC.
+        unsafe { desc_without_context(desc, "the desc holds a context; AO_Release it first") }?;
         // SAFETY: plain write of a fully initialised value.
         unsafe { std::ptr::write(desc, default_desc()) };
         Ok(())
@@ -81,15 +73,7 @@ pub extern "C" fn AO_GetReturnCodeString(code: u32) -> *const c_char {
 pub extern "C" fn AO_Initialize(desc: *mut AO_DESC) -> AO_RETURN_CODE {
     guard("AO_Initialize", verbose(desc), || {
         // SAFETY: a non-NULL desc points at a live AO_DESC.
-        let Some(d) = (unsafe { desc.as_mut() }) else {
-            return Err(AoError::invalid_pointer("the desc pointer is NULL"));
-        };
-        if !d.m_pOpaque.is_null() {
-            return Err(AoError::new(
-                AO_RETURN_CODE::AO_RETURN_CODE_ALREADY_INITIALIZED,
-                "the desc already holds a context (AO_Release it first)",
-            ));
-        }
+        let d = unsafe { desc_without_context(desc, "the desc already holds a context (AO_Release it first)") }?;
         let gpu = if d.m_pDevice == vk::Device::null() {
             Gpu::create_embedded()?
         } else {
@@ -131,6 +115,36 @@ pub extern "C" fn AO_Initialize(desc: *mut AO_DESC) -> AO_RETURN_CODE {
     })
 }
 
+/// The desc behind `desc`, refused with INVALID_POINTER when NULL and ALREADY_INITIALIZED
+/// (`why`) when it holds a context: what the two entry points that make a desc new require.
+///
+/// # Safety
+/// A non-NULL `desc` points at an AO_DESC that nothing else uses for `'a`.
+unsafe fn desc_without_context<'a>(desc: *mut AO_DESC, why: &str) -> Result<&'a mut AO_DESC, AoError> {
+    let Some(d) = (unsafe { desc.as_mut() }) else {
+        return Err(AoError::invalid_pointer("the desc pointer is NULL"));
+    };
+    if !d.m_pOpaque.is_null() {
+        return Err(AoError::new(AO_RETURN_CODE::AO_RETURN_CODE_ALREADY_INITIALIZED, why));
+    }
+    Ok(d)
+}
+
+/// The boundary of the entry points that act on an initialised context with the desc's
+/// settings: INVALID_POINTER, NOT_INITIALIZED and INVALID_ARGUMENT come from here.
+fn with_settings(
+    name: &str,
+    desc: *const AO_DESC,
+    f: impl FnOnce(&AO_DESC, &mut Context, Settings) -> Result<(), AoError>,
+) -> AO_RETURN_CODE {
+    guard(name, verbose(desc), || {
+        let d = desc_ref(desc)?;
+        let ctx = context(d)?;
+        let s = Settings::from_desc(d)?;
+        f(d, ctx, s)
+    })
+}
+
 fn blend_of(d: &AO_DESC) -> Option<BlendKey> {
     // SAFETY: a non-NULL blend state points at a live struct for the call.
     unsafe { d.m_pOutputBlendState.as_ref() }.map(BlendKey::from_state)
@@ -146,10 +160,7 @@ fn blend_of(d: &AO_DESC) -> Option<BlendKey> {
 /// what it had.
 #[no_mangle]
 pub extern "C" fn AO_Resize(desc: *const AO_DESC) -> AO_RETURN_CODE {
-    guard("AO_Resize", verbose(desc), || {
-        let d = desc_ref(desc)?;
-        let ctx = context(d)?;
-        let s = Settings::from_desc(d)?;
+    with_settings("AO_Resize", desc, |d, ctx, s| {
         let key = if d.m_RtvOutputFormat == vk::Format::UNDEFINED {
             None
         } else {
@@ -218,12 +229,7 @@ pub extern "C" fn AO_Render(desc: *const AO_DESC) -> AO_RETURN_CODE {
 /// VULKAN_CALL_FAILED.
 #[no_mangle]
 pub extern "C" fn AO_ChangeLowResolution(desc: *const AO_DESC) -> AO_RETURN_CODE {
-    guard("AO_ChangeLowResolution", verbose(desc), || {
-        let d = desc_ref(desc)?;
-        let ctx = context(d)?;
-        let s = Settings::from_desc(d)?;
-        ctx.change_low_resolution(&s).map(|_| ())
-    })
+    with_settings("AO_ChangeLowResolution", desc, |_, ctx, s| ctx.change_low_resolution(&s).map(|_| ()))
 }
 
 /// Waits for the device to be idle, destroys everything the context created (the embedded
@@ -270,10 +276,7 @@ pub extern "C" fn AO_RenderHostMemory(
     normals: *const f32,
     ao_out: *mut f32,
 ) -> AO_RETURN_CODE {
-    guard("AO_RenderHostMemory", verbose(desc), || {
-        let d = desc_ref(desc)?;
-        let ctx = context(d)?;
-        let s = Settings::from_desc(d)?;
+    with_settings("AO_RenderHostMemory", desc, |d, ctx, s| {
         if depth.is_null() || ao_out.is_null() {
             return Err(AoError::invalid_pointer("depth or ao_out is NULL"));
         }
