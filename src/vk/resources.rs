@@ -87,17 +87,7 @@ impl Image {
         aspect: vk::ImageAspectFlags,
     ) -> AoResult<Image> {
         let d = &gpu.device;
-        let info = vk::ImageCreateInfo::default()
-            .image_type(vk::ImageType::TYPE_2D)
-            .format(format)
-            .extent(vk::Extent3D { width: extent.width, height: extent.height, depth: 1 })
-            .mip_levels(1)
-            .array_layers(layers.max(1))
-            .samples(vk::SampleCountFlags::TYPE_1)
-            .tiling(vk::ImageTiling::OPTIMAL)
-            .usage(usage)
-            .sharing_mode(vk::SharingMode::EXCLUSIVE)
-            .initial_layout(vk::ImageLayout::UNDEFINED);
+        let info = image_info(format, extent, layers.max(1), usage);
         // SAFETY: a valid create info; the image is destroyed on the error paths below or in
         // `destroy`.
         let image = crate::vk::fault::guard("vkCreateImage", || unsafe { d.create_image(&info, None) })?;
@@ -145,10 +135,43 @@ impl Image {
     }
 }
 
+/// A single-mip, optimally tiled, exclusive 2D image starting UNDEFINED: the only kind the
+/// library and its test engine create.
+pub fn image_info(
+    format: vk::Format,
+    extent: vk::Extent2D,
+    layers: u32,
+    usage: vk::ImageUsageFlags,
+) -> vk::ImageCreateInfo<'static> {
+    vk::ImageCreateInfo::default()
+        .image_type(vk::ImageType::TYPE_2D)
+        .format(format)
+        .extent(vk::Extent3D { width: extent.width, height: extent.height, depth: 1 })
+        .mip_levels(1)
+        .array_layers(layers)
+        .samples(vk::SampleCountFlags::TYPE_1)
+        .tiling(vk::ImageTiling::OPTIMAL)
+        .usage(usage)
+        .sharing_mode(vk::SharingMode::EXCLUSIVE)
+        .initial_layout(vk::ImageLayout::UNDEFINED)
+}
+
 /// A colour-image barrier on mip 0 / layer 0, with no queue-family transfer (for tools that
 /// record their own copies; the library's passes use `vk::barrier`).
 pub fn color_barrier(
     image: vk::Image,
+    old: vk::ImageLayout,
+    new: vk::ImageLayout,
+    src: vk::AccessFlags,
+    dst: vk::AccessFlags,
+) -> vk::ImageMemoryBarrier<'static> {
+    image_barrier(image, vk::ImageAspectFlags::COLOR, old, new, src, dst)
+}
+
+/// As [`color_barrier`], on the `aspect` of the image.
+pub fn image_barrier(
+    image: vk::Image,
+    aspect: vk::ImageAspectFlags,
     old: vk::ImageLayout,
     new: vk::ImageLayout,
     src: vk::AccessFlags,
@@ -162,7 +185,7 @@ pub fn color_barrier(
         .src_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
         .dst_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
         .image(image)
-        .subresource_range(subresource(vk::ImageAspectFlags::COLOR))
+        .subresource_range(subresource(aspect))
 }
 
 pub fn subresource(aspect: vk::ImageAspectFlags) -> vk::ImageSubresourceRange {
@@ -195,14 +218,9 @@ impl Buffer {
         Ok(Buffer { buffer, memory, bytes: req.size, size })
     }
 
+    /// The GPU must be done with the buffer (device idle).
     pub fn destroy(&mut self, gpu: &Gpu) {
-        // SAFETY: the GPU is done with the buffer (device idle).
-        unsafe {
-            gpu.device.destroy_buffer(self.buffer, None);
-            gpu.free(self.memory, self.bytes);
-        }
-        self.buffer = vk::Buffer::null();
-        self.memory = vk::DeviceMemory::null();
+        free_buffer(gpu, &mut self.buffer, &mut self.memory, self.bytes);
     }
 }
 
@@ -234,14 +252,21 @@ impl HostBuffer {
         Ok(HostBuffer { buffer, memory, bytes: req.size, mapped, size })
     }
 
+    /// The GPU must be done with the buffer (callers wait on their fence first).
     pub fn destroy(&mut self, gpu: &Gpu) {
-        // SAFETY: the GPU is done with the buffer (callers wait on their fence first).
-        unsafe {
-            gpu.device.destroy_buffer(self.buffer, None);
-            gpu.free(self.memory, self.bytes);
-        }
-        self.buffer = vk::Buffer::null();
-        self.memory = vk::DeviceMemory::null();
+        free_buffer(gpu, &mut self.buffer, &mut self.memory, self.bytes);
         self.mapped = std::ptr::null_mut();
     }
+}
+
+/// Destroys a buffer, frees its memory (freeing unmaps it) and nulls both handles. The caller
+/// guarantees the GPU is done with it.
+fn free_buffer(gpu: &Gpu, buffer: &mut vk::Buffer, memory: &mut vk::DeviceMemory, bytes: u64) {
+    // SAFETY: the caller's guarantee above; null handles are ignored.
+    unsafe {
+        gpu.device.destroy_buffer(*buffer, None);
+        gpu.free(*memory, bytes);
+    }
+    *buffer = vk::Buffer::null();
+    *memory = vk::DeviceMemory::null();
 }
