@@ -109,28 +109,21 @@ fn gauss() -> [f64; 11] {
 
 /// Separable masked Gaussian blur (zero outside the image).
 fn blur(v: &[f64], w: usize, h: usize) -> Vec<f64> {
+    let rows = blur_1d(v, w, h, (1, 0));
+    blur_1d(&rows, w, h, (0, 1))
+}
+
+/// One pass of [`blur`] along `step` ((1, 0): rows, (0, 1): columns).
+fn blur_1d(v: &[f64], w: usize, h: usize, step: (i64, i64)) -> Vec<f64> {
     let g = gauss();
-    let mut tmp = vec![0.0; v.len()];
-    for y in 0..h {
-        for x in 0..w {
-            let mut s = 0.0;
-            for (k, gk) in g.iter().enumerate() {
-                let xx = x as i64 + k as i64 - 5;
-                if xx >= 0 && (xx as usize) < w {
-                    s += gk * v[y * w + xx as usize];
-                }
-            }
-            tmp[y * w + x] = s;
-        }
-    }
     let mut out = vec![0.0; v.len()];
     for y in 0..h {
         for x in 0..w {
             let mut s = 0.0;
             for (k, gk) in g.iter().enumerate() {
-                let yy = y as i64 + k as i64 - 5;
-                if yy >= 0 && (yy as usize) < h {
-                    s += gk * tmp[yy as usize * w + x];
+                let (xx, yy) = (x as i64 + step.0 * (k as i64 - 5), y as i64 + step.1 * (k as i64 - 5));
+                if (0..w as i64).contains(&xx) && (0..h as i64).contains(&yy) {
+                    s += gk * v[yy as usize * w + xx as usize];
                 }
             }
             out[y * w + x] = s;
