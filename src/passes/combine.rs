@@ -74,22 +74,5 @@ impl Pass for Combine {
     }
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::passes::kernel::tests::push_offsets;
-    use std::mem::{offset_of, size_of};
-
-    /// The GLSL block has no member for `pad`: its vec4 sits at its 16-byte alignment.
-    #[test]
-    fn push_block_matches_the_shader() {
-        let rust: Vec<u32> = [
-            offset_of!(CombinePush, size),
-            offset_of!(CombinePush, pow_intensity),
-        ]
-        .map(|o| o as u32)
-        .to_vec();
-        assert_eq!(push_offsets(crate::shaders::COMBINE_COMP), rust);
-        assert_eq!(size_of::<CombinePush>(), 32);
-    }
-}
+// The GLSL block has no member for `pad`: its vec4 sits at its 16-byte alignment.
+crate::passes::kernel::push_block_test!(crate::shaders::COMBINE_COMP, CombinePush, 32, [size, pow_intensity]);

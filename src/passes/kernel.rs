@@ -470,6 +470,21 @@ pub fn push_bytes<T: PushConstants>(v: &T) -> &[u8] {
     unsafe { std::slice::from_raw_parts(v as *const T as *const u8, std::mem::size_of::<T>()) }
 }
 
+/// A unit test that the push-constant struct `$t` has the member offsets (its `$field`s, in
+/// the GLSL block's order) and the size of the "Push" block in the SPIR-V `$spv`.
+macro_rules! push_block_test {
+    ($spv:expr, $t:ty, $size:expr, [$($field:ident),+ $(,)?]) => {
+        #[cfg(test)]
+        #[test]
+        fn push_block_matches_the_shader() {
+            let rust: Vec<u32> = vec![$(std::mem::offset_of!($t, $field) as u32),+];
+            assert_eq!(crate::passes::kernel::tests::push_offsets($spv), rust);
+            assert_eq!(std::mem::size_of::<$t>(), $size);
+        }
+    };
+}
+pub(crate) use push_block_test;
+
 #[cfg(test)]
 pub(crate) mod tests {
     /// Member offsets of the block named "Push" in a SPIR-V module.

@@ -74,24 +74,9 @@ impl Pass for Upsample {
     }
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::passes::kernel::tests::push_offsets;
-    use std::mem::{offset_of, size_of};
-
-    #[test]
-    fn push_block_matches_the_shader() {
-        let rust: Vec<u32> = [
-            offset_of!(UpsamplePush, full_size),
-            offset_of!(UpsamplePush, scaled_size),
-            offset_of!(UpsamplePush, q),
-            offset_of!(UpsamplePush, q_times_near),
-            offset_of!(UpsamplePush, threshold),
-        ]
-        .map(|o| o as u32)
-        .to_vec();
-        assert_eq!(push_offsets(crate::shaders::UPSAMPLE_COMP), rust);
-        assert_eq!(size_of::<UpsamplePush>(), 28);
-    }
-}
+crate::passes::kernel::push_block_test!(
+    crate::shaders::UPSAMPLE_COMP,
+    UpsamplePush,
+    28,
+    [full_size, scaled_size, q, q_times_near, threshold]
+);
