@@ -13,6 +13,7 @@
 use amd_ao::ffi::api::*;
 use amd_ao::ffi::desc::*;
 use amd_ao::hdao::f16_bits_to_f32;
+use amd_ao::passes::output::OUTPUT_FORMATS;
 use amd_ao::testkit::engine::{self, texel_bytes, Engine, Img};
 use amd_ao::testkit::runner::{HostRunner, RunConfig};
 use amd_ao::testkit::scenes::{self, Scene, SceneKind};
@@ -33,15 +34,6 @@ static GPU: Mutex<()> = Mutex::new(());
 fn gpu_lock() -> MutexGuard<'static, ()> {
     GPU.lock().unwrap_or_else(|poisoned| poisoned.into_inner())
 }
-
-const FORMATS: [vk::Format; 6] = [
-    vk::Format::R8_UNORM,
-    vk::Format::R8G8B8A8_UNORM,
-    vk::Format::B8G8R8A8_UNORM,
-    vk::Format::R16_SFLOAT,
-    vk::Format::R16G16B16A16_SFLOAT,
-    vk::Format::R32_SFLOAT,
-];
 
 fn expect_code(got: Rc, want: Rc, what: &str) {
     assert_eq!(got, want, "{what}: returned {} but {} was expected", code_name(got), code_name(want));
@@ -182,6 +174,13 @@ fn resize(desc: &AO_DESC, what: &str) {
     expect_code(AO_Resize(desc), Rc::AO_RETURN_CODE_SUCCESS, &format!("AO_Resize ({what})"));
 }
 
+/// An output image of `format` after a Resize for it (SUCCESS expected).
+fn output_for(eng: &mut Engine, desc: &mut AO_DESC, format: vk::Format, what: &str) -> Img {
+    desc.m_RtvOutputFormat = format;
+    resize(desc, what);
+    eng.output(format)
+}
+
 /// One test's set-up: the GPU lock, a validated embedded context configured for `kind`, its
 /// host-memory AO, and the engine on the context's device with the scene's depth image.
 /// Fields drop in order: the engine's objects go before the runner releases the device.
@@ -214,6 +213,14 @@ impl Fixture {
         (&mut self.eng, &mut self.runner.desc, self.depth, &self.ao)
     }
 
+    /// `test` on a new fixture's parts, then `finish`.
+    fn run(kind: SceneKind, depth_format: vk::Format, name: &str, test: impl FnOnce(&mut Engine, &mut AO_DESC, Img, &[f32])) {
+        let mut fx = Fixture::new(kind, depth_format);
+        let (eng, desc, depth, ao) = fx.parts();
+        test(eng, desc, depth, ao);
+        fx.finish(name);
+    }
+
     /// Destroys the engine's objects, then fails on any validation message since `new`.
     fn finish(self, name: &str) {
         let Fixture { eng, runner, start, validation_before, .. } = self;
@@ -233,13 +240,9 @@ impl Fixture {
 /// matches the host-memory AO in every channel it has.
 #[test]
 fn every_output_format_matches_host_memory() {
-    let mut fx = Fixture::new(SceneKind::Room, vk::Format::R32_SFLOAT);
-    {
-        let (eng, desc, depth, ao) = fx.parts();
-        for format in FORMATS {
-            desc.m_RtvOutputFormat = format;
-            resize(desc, &format!("{format:?}"));
-            let out = eng.output(format);
+    Fixture::run(SceneKind::Room, vk::Format::R32_SFLOAT, "every_output_format_matches_host_memory", |eng, desc, depth, ao| {
+        for format in OUTPUT_FORMATS {
+            let out = output_for(eng, desc, format, &format!("{format:?}"));
             let channels: Vec<usize> = (0..channel_count(format)).collect();
             // A sentinel the AO cannot take (AO >= 1 - m_LinearIntensity = 0.4 here; floats: < 0).
             let sentinel = if format_rounding(format, 1.0) > 1e-3 { 3.0 / 255.0 } else { -3.0 };
@@ -255,25 +258,19 @@ fn every_output_format_matches_host_memory() {
                 eprintln!("  {what}: {} channel(s), max |engine - host| = {worst:.3e}", channels.len());
             }
         }
-    }
-    fx.finish("every_output_format_matches_host_memory");
+    });
 }
 
 /// A D32_SFLOAT depth image (depth-aspect view) gives the same AO as the host path's R32_SFLOAT.
 #[test]
 fn d32_depth_view_matches_host_memory() {
-    let mut fx = Fixture::new(SceneKind::Room, vk::Format::D32_SFLOAT);
-    {
-        let (eng, desc, depth, ao) = fx.parts();
+    Fixture::run(SceneKind::Room, vk::Format::D32_SFLOAT, "d32_depth_view_matches_host_memory", |eng, desc, depth, ao| {
         let format = vk::Format::R32_SFLOAT;
-        desc.m_RtvOutputFormat = format;
-        resize(desc, "R32_SFLOAT");
-        let out = eng.output(format);
+        let out = output_for(eng, desc, format, "R32_SFLOAT");
         let bytes = eng.render_frame(desc, &depth, &out, vk::ImageLayout::UNDEFINED, None, "D32 depth");
         let worst = compare("D32_SFLOAT depth -> R32_SFLOAT", &decode(format, &bytes), &[0], |p| ao[p], |v| tolerance(format, v));
         eprintln!("  D32_SFLOAT depth: max |engine - host| = {worst:.3e}");
-    }
-    fx.finish("d32_depth_view_matches_host_memory");
+    });
 }
 
 /// R8G8_UNORM, R32G32B32A32_UINT and D32_SFLOAT are refused at Resize; the context keeps its
@@ -281,14 +278,10 @@ fn d32_depth_view_matches_host_memory() {
 /// correctly after a Resize back.
 #[test]
 fn unsupported_formats_are_refused_at_resize() {
-    let mut fx = Fixture::new(SceneKind::Room, vk::Format::R32_SFLOAT);
-    {
-        let (eng, desc, depth, ao) = fx.parts();
+    Fixture::run(SceneKind::Room, vk::Format::R32_SFLOAT, "unsupported_formats_are_refused_at_resize", |eng, desc, depth, ao| {
         let good = vk::Format::R8G8B8A8_UNORM;
         let all = [0, 1, 2, 3];
-        desc.m_RtvOutputFormat = good;
-        resize(desc, "R8G8B8A8_UNORM");
-        let out = eng.output(good);
+        let out = output_for(eng, desc, good, "R8G8B8A8_UNORM");
         let bytes = eng.render_frame(desc, &depth, &out, vk::ImageLayout::UNDEFINED, None, "before the refused formats");
         compare("RGBA8 before the refused formats", &decode(good, &bytes), &all, |p| ao[p], |v| tolerance(good, v));
 
@@ -326,17 +319,14 @@ fn unsupported_formats_are_refused_at_resize() {
         eng.render_refused(desc, &depth, &out, &bytes, Rc::AO_RETURN_CODE_RESIZE_REQUIRED,
             "m_RtvOutputFormat changed from R8G8B8A8_UNORM to B8G8R8A8_UNORM without Resize");
         desc.m_RtvOutputFormat = good;
-    }
-    fx.finish("unsupported_formats_are_refused_at_resize");
+    });
 }
 
 /// m_OutputChannelsFlag: G only leaves R, B, A as cleared; 0 writes all four (AMD's meaning,
 /// the same configuration as 0xF); R only on BGRA8 writes the logical R (memory byte 2).
 #[test]
 fn channel_mask_writes_only_the_masked_channels() {
-    let mut fx = Fixture::new(SceneKind::Room, vk::Format::R32_SFLOAT);
-    {
-        let (eng, desc, depth, ao) = fx.parts();
+    Fixture::run(SceneKind::Room, vk::Format::R32_SFLOAT, "channel_mask_writes_only_the_masked_channels", |eng, desc, depth, ao| {
         let clear_bytes = [10u8, 20, 30, 40];
         let clear = clear_bytes.map(|b| b as f32 / 255.0);
         let names = ["R", "G", "B", "A"];
@@ -347,10 +337,8 @@ fn channel_mask_writes_only_the_masked_channels() {
             (vk::Format::B8G8R8A8_UNORM, 1),
             (vk::Format::B8G8R8A8_UNORM, 0b1010),
         ] {
-            desc.m_RtvOutputFormat = format;
             desc.m_OutputChannelsFlag = mask;
-            resize(desc, &format!("{format:?} mask {mask:#x}"));
-            let out = eng.output(format);
+            let out = output_for(eng, desc, format, &format!("{format:?} mask {mask:#x}"));
             let what = format!("{format:?} mask {mask:#x}");
             let bytes = eng.render_frame(desc, &depth, &out, vk::ImageLayout::UNDEFINED, Some(clear), &what);
             let written: Vec<usize> = (0..4).filter(|c| mask == 0 || mask & (1 << c) != 0).collect();
@@ -377,8 +365,7 @@ fn channel_mask_writes_only_the_masked_channels() {
             }
         }
         desc.m_OutputChannelsFlag = 0xF;
-    }
-    fx.finish("channel_mask_writes_only_the_masked_channels");
+    });
 }
 
 /// A multiplying blend state: each channel == clear * AO. Changing the state's content (through
@@ -407,10 +394,8 @@ fn blend_state_multiplies_and_is_checked_at_render() {
         let format = vk::Format::R8G8B8A8_UNORM;
         let clear_bytes = [200u8, 100, 50, 255];
         let clear = clear_bytes.map(|b| b as f32 / 255.0);
-        desc.m_RtvOutputFormat = format;
         desc.m_pOutputBlendState = blend;
-        resize(desc, "RGBA8 with the multiply blend state");
-        let out = eng.output(format);
+        let out = output_for(eng, desc, format, "RGBA8 with the multiply blend state");
         let bytes = eng.render_frame(desc, &depth, &out, vk::ImageLayout::UNDEFINED, Some(clear), "multiply blend");
         let texels = decode(format, &bytes);
         let mut worst = 0.0f32;
@@ -504,14 +489,10 @@ fn two_frames_in_flight() {
 /// AO_Resize, even when the host-memory path has built a pipeline for that configuration.
 #[test]
 fn host_paths_output_configuration_still_needs_resize() {
-    let mut fx = Fixture::new(SceneKind::Room, vk::Format::R32_SFLOAT);
-    {
-        let (eng, desc, depth, _ao) = fx.parts();
+    Fixture::run(SceneKind::Room, vk::Format::R32_SFLOAT, "host_paths_output_configuration_still_needs_resize", |eng, desc, depth, _ao| {
         let format = vk::Format::R32_SFLOAT;
-        desc.m_RtvOutputFormat = format;
         desc.m_OutputChannelsFlag = 1;
-        resize(desc, "R32_SFLOAT mask R");
-        let out = eng.output(format);
+        let out = output_for(eng, desc, format, "R32_SFLOAT mask R");
         let bytes = eng.render_frame(desc, &depth, &out, vk::ImageLayout::UNDEFINED, None, "R32_SFLOAT mask R");
         desc.m_RtvOutputFormat = vk::Format::R8G8B8A8_UNORM;
         desc.m_OutputChannelsFlag = 0xF;
@@ -521,8 +502,7 @@ fn host_paths_output_configuration_still_needs_resize() {
         eng.render_refused(desc, &depth, &out, &bytes, Rc::AO_RETURN_CODE_RESIZE_REQUIRED,
             "R32_SFLOAT mask R after AO_Resize built R8G8B8A8_UNORM mask 0xF");
         desc.m_OutputChannelsFlag = 0xF;
-    }
-    fx.finish("host_paths_output_configuration_still_needs_resize");
+    });
 }
 
 /// m_EnableCapture on the engine path: the frame's depth and output are copied in its own
@@ -539,9 +519,7 @@ fn capture_of_an_engine_frame_replays_exactly() {
     {
         let (eng, desc, depth, _) = fx.parts();
         let format = vk::Format::R32_SFLOAT;
-        desc.m_RtvOutputFormat = format;
-        resize(desc, "R32_SFLOAT");
-        let out = eng.output(format);
+        let out = output_for(eng, desc, format, "R32_SFLOAT");
         desc.m_EnableCapture = true;
         let captured = eng.render_frame(desc, &depth, &out, vk::ImageLayout::UNDEFINED, None, "captured frame");
         assert!(!root.join("capture_0000").exists(), "AO_Render itself writes no file");

@@ -168,14 +168,7 @@ pub fn mutate(d: &mut AO_DESC, rng: &mut Rng) {
             4 => {
                 d.m_RtvOutputFormat = match rng.below(4) {
                     0 => vk::Format::UNDEFINED,
-                    1 => rng.pick(&[
-                        vk::Format::R8_UNORM,
-                        vk::Format::R8G8B8A8_UNORM,
-                        vk::Format::B8G8R8A8_UNORM,
-                        vk::Format::R16_SFLOAT,
-                        vk::Format::R16G16B16A16_SFLOAT,
-                        vk::Format::R32_SFLOAT,
-                    ]),
+                    1 => rng.pick(&crate::passes::output::OUTPUT_FORMATS),
                     2 => rng.pick(&[
                         vk::Format::R8G8_UNORM,
                         vk::Format::D32_SFLOAT,
