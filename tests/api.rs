@@ -2,17 +2,16 @@
 
 use amd_ao::ffi::api::*;
 use amd_ao::ffi::desc::*;
+use amd_ao::testkit::engine;
 use amd_ao::testkit::runner::{HostRunner, RunConfig};
 use amd_ao::testkit::scenes::{self, SceneKind};
 use std::sync::Mutex;
 
-static GPU: Mutex<()> = Mutex::new(());
 type Rc = AO_RETURN_CODE;
 
 #[test]
 fn change_low_resolution_and_timings() {
-    let _g = GPU.lock().unwrap_or_else(|e| e.into_inner());
-    let mut r = HostRunner::new(true).expect("init");
+    let (_g, mut r) = engine::validated_runner();
     let mut t = AO_TIMINGS::default();
     assert_eq!(AO_GetTimings(&r.desc, &mut t), Rc::AO_RETURN_CODE_NOT_READY, "no frame yet");
     assert_eq!(AO_GetTimings(&r.desc, std::ptr::null_mut()), Rc::AO_RETURN_CODE_INVALID_POINTER);
@@ -80,10 +79,7 @@ fn change_low_resolution_and_timings() {
 /// pipeline and no image; switching them on and off again adds and removes exactly theirs.
 #[test]
 fn resize_builds_only_what_the_desc_needs() {
-    let _g = GPU.lock().unwrap_or_else(|e| e.into_inner());
-    let mut r = HostRunner::new(true).expect("init");
-    let scene = scenes::render(SceneKind::Room, 96, 64);
-    r.run(&scene, &RunConfig::new(16, None)).expect("render");
+    let (_g, mut r, _scene) = engine::rendered(SceneKind::Room, 96, 64, 16);
     let ctx = |r: &mut HostRunner| unsafe { &mut *(r.desc.m_pOpaque as *mut amd_ao::context::Context) };
     // One fused layer: its classification and AO pipelines and the host path's two output
     // pipelines (full-screen, and the tiled one a single fused layer uses), nothing else.
@@ -120,7 +116,7 @@ fn resize_builds_only_what_the_desc_needs() {
 
 #[test]
 fn failed_initialize_leaves_the_desc_unchanged_and_release_is_harmless() {
-    let _g = GPU.lock().unwrap_or_else(|e| e.into_inner());
+    let _g = engine::gpu_lock();
     let mut d: AO_DESC = unsafe { std::mem::zeroed() };
     assert_eq!(AO_GetDefaultDesc(&mut d), Rc::AO_RETURN_CODE_SUCCESS);
     std::env::set_var("AMD_AO_DEVICE", "no-such-device");
@@ -151,10 +147,7 @@ fn failed_initialize_leaves_the_desc_unchanged_and_release_is_harmless() {
 /// with it, exactly.
 #[test]
 fn memory_usage_follows_the_layers() {
-    let _g = GPU.lock().unwrap_or_else(|e| e.into_inner());
-    let mut r = HostRunner::new(true).expect("init");
-    let scene = scenes::render(SceneKind::Room, 96, 64);
-    r.run(&scene, &RunConfig::new(8, None)).expect("render");
+    let (_g, mut r, _scene) = engine::rendered(SceneKind::Room, 96, 64, 8);
     let usage = |r: &HostRunner| {
         let mut b = 0u64;
         assert_eq!(AO_GetMemoryUsage(&r.desc, &mut b), Rc::AO_RETURN_CODE_SUCCESS);
@@ -190,10 +183,7 @@ unsafe extern "C" fn collect(line: *const std::ffi::c_char, _user: *mut std::ffi
 /// verbose logging), never a silent frame of 1.
 #[test]
 fn a_missing_pipeline_is_an_error_not_a_frame_of_one() {
-    let _g = GPU.lock().unwrap_or_else(|e| e.into_inner());
-    let mut r = HostRunner::new(true).expect("init");
-    let scene = scenes::render(SceneKind::Corner, 96, 64);
-    r.run(&scene, &RunConfig::new(16, None)).expect("render");
+    let (_g, mut r, scene) = engine::rendered(SceneKind::Corner, 96, 64, 16);
     r.desc.m_EnableVerboseLogging = false;
     // SAFETY: m_pOpaque is the live context; this thread alone uses it.
     unsafe { &mut *(r.desc.m_pOpaque as *mut amd_ao::context::Context) }.drop_compute_pipelines();

@@ -56,25 +56,13 @@ fn debug_labels_name_each_pass_that_runs() {
 /// An instance without VK_EXT_debug_utils: the wrapped device records no labels.
 #[test]
 fn no_labels_without_the_extension() {
-    use ash::vk;
     let _g = GPU.lock().unwrap_or_else(|e| e.into_inner());
-    std::env::set_var("VK_ICD_FILENAMES", std::env::var("VK_ICD_FILENAMES").unwrap_or_else(|_| "/usr/share/vulkan/icd.d/lvp_icd.x86_64.json".into()));
-    // SAFETY: plain instance and device creation and destruction, nothing else uses them.
-    unsafe {
-        let entry = ash::Entry::load().expect("libvulkan");
-        let app = vk::ApplicationInfo::default().api_version(vk::API_VERSION_1_3);
-        let instance = entry.create_instance(&vk::InstanceCreateInfo::default().application_info(&app), None).expect("instance");
-        let physical = instance.enumerate_physical_devices().expect("devices")[0];
-        let prio = [1.0f32];
-        let queues = [vk::DeviceQueueCreateInfo::default().queue_family_index(0).queue_priorities(&prio)];
-        let device = instance.create_device(physical, &vk::DeviceCreateInfo::default().queue_create_infos(&queues), None).expect("device");
-        let queue = device.get_device_queue(0, 0);
-        let gpu = amd_ao::vk::device::Gpu::wrap(instance.handle(), physical, device.handle(), queue, 0, None).expect("wrap");
-        assert!(gpu.labels.is_none(), "no debug-utils commands on an instance that did not enable the extension");
-        drop(gpu);
-        device.destroy_device(None);
-        instance.destroy_instance(None);
-    }
+    // The test kit's engine makes a plain Vulkan 1.3 instance with no extensions at all.
+    let engine = amd_ao::testkit::engine::Engine::create(1, 1);
+    let gpu = amd_ao::vk::device::Gpu::wrap(engine.instance().handle(), engine.physical, engine.device.handle(), engine.queue, engine.family, None)
+        .expect("wrap");
+    assert!(gpu.labels.is_none(), "no debug-utils commands on an instance that did not enable the extension");
+    drop(gpu);
 }
 
 static LINES: Mutex<Vec<String>> = Mutex::new(Vec::new());

@@ -11,11 +11,10 @@ use amd_ao::hdao::{FovMode, NormalDecode};
 use amd_ao::testkit::metrics::{compare_to_range, Stats};
 use amd_ao::testkit::pipeline::{self, default_layer, LayerDesc, PipelineInput, PipelineOutput, Upsample};
 use amd_ao::testkit::reference::{self, AoRange, Precision, RefCamera, TapKind};
+use amd_ao::testkit::engine;
 use amd_ao::testkit::runner::{HostRunner, RandomSource};
 use amd_ao::testkit::scenes::{self, Scene, SceneKind};
-use std::sync::Mutex;
 
-static GPU: Mutex<()> = Mutex::new(());
 const MAX_TOL: f64 = 2.0 / 255.0;
 const MEAN_TOL: f64 = 0.5 / 255.0;
 
@@ -138,8 +137,7 @@ fn layer(scale: f32, factor: u32, valleys: usize, taps: DescTaps, normals: bool)
 }
 
 fn run(cases: &[Case], scenes: &[Scene]) {
-    let _g = GPU.lock().unwrap_or_else(|e| e.into_inner());
-    let mut r = HostRunner::new(true).expect("init");
+    let (_g, mut r) = engine::validated_runner();
     let mut report = Vec::new();
     let mut failures = Vec::new();
     for case in cases {
@@ -282,8 +280,7 @@ fn amd_setups_blur_and_upsample_at_1080p() {
 /// scale 1 no slice image exists.
 #[test]
 fn reinterleaving_reproduces_the_linearised_depth() {
-    let _g = GPU.lock().unwrap_or_else(|e| e.into_inner());
-    let mut r = HostRunner::new(true).expect("init");
+    let (_g, mut r) = engine::validated_runner();
     let scene = scenes::render(SceneKind::Stairs, 333, 197);
     let cam = RefCamera::new(&scene.camera, FovMode::Amd);
     for factor in [1, 2, 4, 8] {
@@ -335,8 +332,7 @@ fn reinterleaving_reproduces_the_linearised_depth() {
 
 #[test]
 fn every_layer_off_writes_no_occlusion() {
-    let _g = GPU.lock().unwrap_or_else(|e| e.into_inner());
-    let mut r = HostRunner::new(true).expect("init");
+    let (_g, mut r) = engine::validated_runner();
     let scene = scenes::render(SceneKind::Room, 64, 48);
     let case = Case { name: "off".into(), layers: vec![None, None, None], taps: DescTaps::Fixed, normals: false, upsample: Upsample::Point };
     configure(&mut r, &scene, &case);
@@ -353,8 +349,7 @@ fn every_layer_off_writes_no_occlusion() {
 /// four scenes at 333x197; per layer and the output.
 #[test]
 fn fp32_working_precision_matches_the_reference() {
-    let _g = GPU.lock().unwrap_or_else(|e| e.into_inner());
-    let mut r = HostRunner::new(true).expect("init");
+    let (_g, mut r) = engine::validated_runner();
     let mut report = Vec::new();
     let mut failures = Vec::new();
     let scenes = scenes_at(333, 197, &SceneKind::all());

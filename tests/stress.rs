@@ -6,11 +6,10 @@
 
 use amd_ao::ffi::api::*;
 use amd_ao::ffi::desc::*;
+use amd_ao::testkit::engine;
 use amd_ao::testkit::runner::{HostRunner, RunConfig};
 use amd_ao::testkit::scenes::{self, SceneKind};
-use std::sync::Mutex;
 
-static GPU: Mutex<()> = Mutex::new(());
 type Rc = AO_RETURN_CODE;
 
 fn check_output(what: &str, out: &[f32]) {
@@ -30,10 +29,7 @@ fn render(r: &mut HostRunner, w: u32, h: u32, depth: &[f32], normals: Option<&[f
 
 #[test]
 fn special_depth_values_and_normals() {
-    let _g = GPU.lock().unwrap_or_else(|e| e.into_inner());
-    let mut r = HostRunner::new(true).expect("init");
-    let scene = scenes::render(SceneKind::Room, 96, 64);
-    r.run(&scene, &RunConfig::new(16, None)).expect("configure");
+    let (_g, mut r, scene) = engine::rendered(SceneKind::Room, 96, 64, 16);
     let specials = [0.0f32, -0.0, 1.0, 0.99999994, f32::NAN, f32::INFINITY, f32::NEG_INFINITY, -1.0, 2.0, 1e-45, f32::MIN_POSITIVE, 0.5];
     // Every special value in a stripe pattern over the room, and each alone over a whole frame.
     let mut depth = scene.depth.clone();
@@ -72,10 +68,7 @@ fn special_depth_values_and_normals() {
 
 #[test]
 fn extreme_cameras_are_finite_or_refused() {
-    let _g = GPU.lock().unwrap_or_else(|e| e.into_inner());
-    let mut r = HostRunner::new(true).expect("init");
-    let scene = scenes::render(SceneKind::Stairs, 80, 48);
-    r.run(&scene, &RunConfig::new(8, None)).expect("configure");
+    let (_g, mut r, scene) = engine::rendered(SceneKind::Stairs, 80, 48, 8);
     let mut rendered = 0;
     let mut refused = 0;
     for near in [1e-4f32, 1e-2, 1.0, 10.0] {
@@ -116,10 +109,7 @@ fn extreme_cameras_are_finite_or_refused() {
 
 #[test]
 fn degenerate_sizes() {
-    let _g = GPU.lock().unwrap_or_else(|e| e.into_inner());
-    let mut r = HostRunner::new(true).expect("init");
-    let scene = scenes::render(SceneKind::Corner, 64, 64);
-    r.run(&scene, &RunConfig::new(16, None)).expect("configure");
+    let (_g, mut r, scene) = engine::rendered(SceneKind::Corner, 64, 64, 16);
     for (w, h) in [(1u32, 1u32), (1, 4096), (4096, 1), (33, 17), (4097, 3), (2, 2)] {
         let s = scenes::render(SceneKind::Corner, w, h);
         for process in [AO_LAYER_PROCESS::AO_LAYER_PROCESS_DEINTERLEAVE_NONE, AO_LAYER_PROCESS::AO_LAYER_PROCESS_DEINTERLEAVE_8] {
@@ -151,8 +141,7 @@ fn degenerate_sizes() {
 /// sky exactly 1 in each. Also through the de-interleaved and scaled paths and with a blur.
 #[test]
 fn reversed_and_infinite_depth_match_standard() {
-    let _g = GPU.lock().unwrap_or_else(|e| e.into_inner());
-    let mut r = HostRunner::new(true).expect("init");
+    let (_g, mut r) = engine::validated_runner();
     let (w, h) = (160u32, 96u32);
     let scene = scenes::render(SceneKind::Room, w, h);
     let cam = scene.camera;
@@ -212,10 +201,7 @@ fn reversed_and_infinite_depth_match_standard() {
 /// near it on both sides, nearly symmetrically, sky is 1; reversed depth gives the same AO (within 2/255).
 #[test]
 fn orthographic_projection_closed_forms() {
-    let _g = GPU.lock().unwrap_or_else(|e| e.into_inner());
-    let mut r = HostRunner::new(true).expect("init");
-    let scene = scenes::render(SceneKind::Room, 64, 64);
-    r.run(&scene, &RunConfig::new(16, None)).expect("configure");
+    let (_g, mut r, _scene) = engine::rendered(SceneKind::Room, 64, 64, 16);
     let (w, h) = (192u32, 96u32);
     let (near, far, height) = (0.1f64, 100.0f64, 4.0f64);
     let aspect = w as f64 / h as f64;
@@ -313,10 +299,7 @@ fn render_scaled(r: &mut HostRunner, w: u32, h: u32, depth: &[f32], cam: &amd_ao
 /// gives the same AO at D = 1000 and D = 4000 (where length(P) ≈ z, so exact AO is the same).
 #[test]
 fn fp16_error_grows_with_distance_and_fp32_removes_it() {
-    let _g = GPU.lock().unwrap_or_else(|e| e.into_inner());
-    let mut r = HostRunner::new(true).expect("init");
-    let scene = scenes::render(SceneKind::Room, 64, 64);
-    r.run(&scene, &RunConfig::new(16, None)).expect("configure");
+    let (_g, mut r, _scene) = engine::rendered(SceneKind::Room, 64, 64, 16);
     let (w, h) = (192u32, 96u32);
     let (near, height) = (0.1f64, 4.0f64);
     let aspect = w as f64 / h as f64;
@@ -372,11 +355,8 @@ fn fp16_error_grows_with_distance_and_fp32_removes_it() {
 /// parameters change).
 #[test]
 fn fp32_is_scale_invariant() {
-    let _g = GPU.lock().unwrap_or_else(|e| e.into_inner());
-    let mut r = HostRunner::new(true).expect("init");
-    let (w, h) = (240u32, 135u32);
-    let scene = scenes::render(SceneKind::Stairs, w, h);
-    r.run(&scene, &RunConfig::new(16, None)).expect("configure");
+    let (_g, mut r, scene) = engine::rendered(SceneKind::Stairs, 240, 135, 16);
+    let (w, h) = (scene.width, scene.height);
     let base = render_scaled(&mut r, w, h, &scene.depth, &scene.camera, 1.0, true);
     assert!(base.iter().filter(|&&v| v < 0.9).count() > 100, "the scene must have occlusion");
     for s in [1e-3f32, 1e-2, 0.1, 10.0, 100.0, 1e3] {

@@ -9,7 +9,34 @@
 
 use crate::ffi::api::{AO_GetReturnCodeString, AO_GetValidationMessageCount, AO_Render};
 use crate::ffi::desc::{AO_DESC, AO_RETURN_CODE};
+use crate::testkit::runner::{HostRunner, RunConfig};
+use crate::testkit::scenes::{self, Scene, SceneKind};
 use ash::vk;
+use std::sync::{Mutex, MutexGuard};
+
+/// One GPU test at a time in a test binary: the validation env var and one lavapipe device on
+/// few cores are shared.
+static GPU: Mutex<()> = Mutex::new(());
+
+/// The GPU lock (a test that panicked while holding it does not stop the others).
+pub fn gpu_lock() -> MutexGuard<'static, ()> {
+    GPU.lock().unwrap_or_else(|poisoned| poisoned.into_inner())
+}
+
+/// The host-path tests' set-up: the GPU lock and a host runner with validation on.
+pub fn validated_runner() -> (MutexGuard<'static, ()>, HostRunner) {
+    let lock = gpu_lock();
+    (lock, HostRunner::new(true).expect("init"))
+}
+
+/// As [`validated_runner`], with `kind` rendered at `width` × `height` and run once with
+/// `valleys` taps (so that the context is sized and configured).
+pub fn rendered(kind: SceneKind, width: u32, height: u32, valleys: usize) -> (MutexGuard<'static, ()>, HostRunner, Scene) {
+    let (lock, mut runner) = validated_runner();
+    let scene = scenes::render(kind, width, height);
+    runner.run(&scene, &RunConfig::new(valleys, None)).expect("the first render");
+    (lock, runner, scene)
+}
 
 /// An image with its own memory and a 2D view of `aspect`.
 #[derive(Clone, Copy, Debug)]
@@ -169,17 +196,8 @@ impl Engine {
     /// A width × height image of `format` with its own memory and a 2D view of `aspect`.
     pub fn image(&mut self, format: vk::Format, usage: vk::ImageUsageFlags, aspect: vk::ImageAspectFlags) -> Img {
         let d = &self.device;
-        let info = vk::ImageCreateInfo::default()
-            .image_type(vk::ImageType::TYPE_2D)
-            .format(format)
-            .extent(vk::Extent3D { width: self.width, height: self.height, depth: 1 })
-            .mip_levels(1)
-            .array_layers(1)
-            .samples(vk::SampleCountFlags::TYPE_1)
-            .tiling(vk::ImageTiling::OPTIMAL)
-            .usage(usage)
-            .sharing_mode(vk::SharingMode::EXCLUSIVE)
-            .initial_layout(vk::ImageLayout::UNDEFINED);
+        let extent = vk::Extent2D { width: self.width, height: self.height };
+        let info = crate::vk::resources::image_info(format, extent, 1, usage);
         // SAFETY: valid create infos; destroyed in Drop.
         unsafe {
             let image = d.create_image(&info, None).unwrap_or_else(|e| panic!("vkCreateImage {format:?}: {e}"));
@@ -287,15 +305,7 @@ impl Engine {
         dst_stage: vk::PipelineStageFlags,
         dst_access: vk::AccessFlags,
     ) {
-        let b = vk::ImageMemoryBarrier::default()
-            .old_layout(old)
-            .new_layout(new)
-            .src_access_mask(src_access)
-            .dst_access_mask(dst_access)
-            .src_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
-            .dst_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
-            .image(img.image)
-            .subresource_range(range(img.aspect));
+        let b = crate::vk::resources::image_barrier(img.image, img.aspect, old, new, src_access, dst_access);
         // SAFETY: cmd is recording outside a render pass.
         unsafe { self.device.cmd_pipeline_barrier(cmd, src_stage, dst_stage, vk::DependencyFlags::empty(), &[], &[], &[b]) };
     }
