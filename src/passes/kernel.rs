@@ -343,17 +343,9 @@ impl Kernel {
         push: &[u8],
         groups: [u32; 2],
     ) -> AoResult<()> {
-        let pipeline = self.pipeline_for(spec)?;
-        let mut sets = vec![input, own];
-        sets.extend(patterns);
-        let d = &gpu.device;
-        // SAFETY: cmd is recording outside a render pass; the objects are live.
-        unsafe {
-            d.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::COMPUTE, pipeline);
-            d.cmd_bind_descriptor_sets(cmd, vk::PipelineBindPoint::COMPUTE, self.layout, 0, &sets, &[]);
-            d.cmd_push_constants(cmd, self.layout, vk::ShaderStageFlags::COMPUTE, 0, push);
-            d.cmd_dispatch(cmd, groups[0].max(1), groups[1].max(1), 1);
-        }
+        self.bind(gpu, cmd, spec, [input, own], patterns, push)?;
+        // SAFETY: cmd is recording outside a render pass, with the pipeline and sets bound.
+        unsafe { gpu.device.cmd_dispatch(cmd, groups[0].max(1), groups[1].max(1), 1) };
         Ok(())
     }
 
@@ -370,17 +362,34 @@ impl Kernel {
         push: &[u8],
         args: vk::Buffer,
     ) -> AoResult<()> {
+        self.bind(gpu, cmd, spec, [input, own], patterns, push)?;
+        // SAFETY: cmd is recording outside a render pass, with the pipeline and sets bound;
+        // `args` holds the 3 group counts at offset 0 (written by the classification before a
+        // barrier).
+        unsafe { gpu.device.cmd_dispatch_indirect(cmd, args, 0) };
+        Ok(())
+    }
+
+    /// Binds the pipeline for `spec` (an error when the plan did not build it), the input and
+    /// own sets (and the pattern set of a random-taps kernel) and pushes `push`.
+    fn bind(
+        &self,
+        gpu: &Gpu,
+        cmd: vk::CommandBuffer,
+        spec: &SpecKey,
+        sets: [vk::DescriptorSet; 2],
+        patterns: Option<vk::DescriptorSet>,
+        push: &[u8],
+    ) -> AoResult<()> {
         let pipeline = self.pipeline_for(spec)?;
-        let mut sets = vec![input, own];
+        let mut sets = sets.to_vec();
         sets.extend(patterns);
         let d = &gpu.device;
-        // SAFETY: cmd is recording outside a render pass; the objects are live; `args` holds
-        // the 3 group counts at offset 0 (written by the classification before a barrier).
+        // SAFETY: cmd is recording outside a render pass; the objects are live.
         unsafe {
             d.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::COMPUTE, pipeline);
             d.cmd_bind_descriptor_sets(cmd, vk::PipelineBindPoint::COMPUTE, self.layout, 0, &sets, &[]);
             d.cmd_push_constants(cmd, self.layout, vk::ShaderStageFlags::COMPUTE, 0, push);
-            d.cmd_dispatch_indirect(cmd, args, 0);
         }
         Ok(())
     }
