@@ -1,5 +1,5 @@
 // The HDAO kernel as pure functions, shared by the passes (hdao-reference.md section 2).
-// The tap tables are the same as src/hdao.rs (a unit test and the GPU tests check both).
+// The tap tables are the same as src/hdao.rs (tests/freshness.rs compares them; the GPU tests use both).
 
 #ifndef AMD_AO_COMMON_GLSL
 #define AMD_AO_COMMON_GLSL

@@ -3,7 +3,7 @@
 //! Everything here is pure data and arithmetic: the tap tables of AMD's AOFX
 //! (`hdao-reference.md` §2.5), the camera constants (§1.7) and the per-layer
 //! parameters the kernel reads. The GLSL side (`spirv/common.glsl`) holds the
-//! same tables; a unit test below and a GPU test check that they agree.
+//! same tables; `tests/freshness.rs` checks that they agree, and the GPU-vs-reference tests use both.
 
 /// AMD's LOW pattern: its own 8-entry list (not a prefix of MEDIUM).
 pub const TAPS_LOW: [[i32; 2]; 8] = [
