@@ -332,6 +332,29 @@ typedef uint32_t AO_OUTPUT_CHANNEL;
 #endif // __STDC_VERSION__ >= 202311L
 #endif // __cplusplus
 
+// The AO technique (m_Technique).
+enum AO_TECHNIQUE
+#if defined(__cplusplus) || __STDC_VERSION__ >= 202311L
+  : uint32_t
+#endif // defined(__cplusplus) || __STDC_VERSION__ >= 202311L
+ {
+  // AMD's HDAO (valley detection over the layers). The default; every HDAO field applies.
+  AO_TECHNIQUE_HDAO = 0,
+  // Horizon-based AO (GTAO, Jimenez et al. 2016) with an optional visibility bitmask
+  // (Therrien et al. 2023): one full-resolution pass that estimates cosine-weighted
+  // visibility within `m_WorldRadius`. It reads the GTAO fields after m_Technique and, of
+  // HDAO's, only layer 0's m_ViewDistanceFade and m_ViewDistanceDiscard; the layers, blur
+  // and upsample are off.
+  AO_TECHNIQUE_GTAO = 1,
+};
+#ifndef __cplusplus
+#if __STDC_VERSION__ >= 202311L
+typedef enum AO_TECHNIQUE AO_TECHNIQUE;
+#else
+typedef uint32_t AO_TECHNIQUE;
+#endif // __STDC_VERSION__ >= 202311L
+#endif // __cplusplus
+
 // Width and height in pixels.
 typedef struct {
   uint32_t x;
@@ -470,6 +493,33 @@ typedef struct {
   // The blur's (and the bilateral upsample's) depth-difference cutoff (view units), >= 0.
   // Default 0.05.
   float m_DepthUpsampleThreshold[AO_LAYER_COUNT];
+  // AO_TECHNIQUE: HDAO (default) or GTAO. The fields below are GTAO's; HDAO ignores them.
+  AO_TECHNIQUE m_Technique;
+  // GTAO: the AO radius in the scene (view units), finite and > 0: geometry farther than this
+  // from a pixel does not occlude it (the radius ray-traced AO is defined with). Default 0.8.
+  float m_WorldRadius;
+  // GTAO: the assumed thickness of every surface behind its front face (view units), finite
+  // and >= 0. > 0: the visibility bitmask (32 sectors a slice; a sample occludes the sectors
+  // between its front face and its front face pushed back by this along the view ray), so
+  // thin objects occlude only what they cover; 0: the classic horizons (every surface is
+  // infinitely thick). Default 0.25.
+  float m_Thickness;
+  // GTAO: screen-space directions (slices) per pixel, 1..=16. Default 4.
+  uint32_t m_SliceCount;
+  // GTAO: depth samples on each side of each slice, 1..=32. Default 4.
+  uint32_t m_StepsPerSlice;
+  // GTAO: the fraction of `m_WorldRadius` over which a sample's weight falls linearly to 0
+  // (at the radius), in [0, 1]. With the bitmask a sample counts while its weight is >= 0.5
+  // (the bitmask is binary). Default 0.2.
+  float m_FalloffRange;
+  // GTAO: the AO is 1 - m_GtaoIntensity * (1 - visibility), clamped to [0, 1], finite and
+  // >= 0. Default 1 (the estimate as it is).
+  float m_GtaoIntensity;
+  // GTAO: exponent applied after the intensity, finite and > 0. Default 1.
+  float m_GtaoPower;
+  // GTAO: the frame's index into the per-pixel noise (slice rotation, step offset), any value:
+  // 0 = the same noise every frame; an engine that accumulates frames (TAA) counts it up.
+  uint32_t m_FrameIndex;
   // The library's context: set by AO_Initialize, cleared by AO_Release. Must be NULL before
   // AO_Initialize (AO_GetDefaultDesc sets it so). Never touch it.
   void *m_pOpaque;
@@ -644,6 +694,7 @@ using ::AO_TAP_TYPE_FIXED; using ::AO_TAP_TYPE_RANDOM_CB; using ::AO_TAP_TYPE_RA
 using ::AO_NORMAL_OPTION_NONE; using ::AO_NORMAL_OPTION_READ_FROM_NORMAL_SRV;
 using ::AO_NORMAL_DECODE_AMD; using ::AO_NORMAL_DECODE_UNORM; using ::AO_NORMAL_DECODE_SIGNED;
 using ::AO_FOV_MODE_AMD; using ::AO_FOV_MODE_EXACT;
+using ::AO_TECHNIQUE_HDAO; using ::AO_TECHNIQUE_GTAO;
 using ::AO_UPSAMPLE_MODE_POINT; using ::AO_UPSAMPLE_MODE_BILATERAL;
 using ::AO_BILATERAL_BLUR_RADIUS_NONE; using ::AO_BILATERAL_BLUR_RADIUS_2; using ::AO_BILATERAL_BLUR_RADIUS_4;
 using ::AO_BILATERAL_BLUR_RADIUS_8; using ::AO_BILATERAL_BLUR_RADIUS_16;

@@ -31,6 +31,7 @@ build blur_comp.spv blur.comp
 build blur_flags_comp.spv blur_flags.comp
 build blur_list_comp.spv blur_list.comp
 build capture_comp.spv capture.comp
+build gtao_comp.spv gtao.comp
 build output_vert.spv output.vert
 build output_tiles_vert.spv output_tiles.vert
 build output_frag.spv output.frag

@@ -65,6 +65,15 @@ pub fn default_desc() -> AO_DESC {
         m_BilateralBlurRadius: [AO_BILATERAL_BLUR_RADIUS::AO_BILATERAL_BLUR_RADIUS_NONE as i32; 3],
         m_MultiResLayerScale: [1.0, 0.5, 0.25],
         m_DepthUpsampleThreshold: [0.05; 3],
+        m_Technique: AO_TECHNIQUE::AO_TECHNIQUE_HDAO as u32,
+        m_WorldRadius: 0.8,
+        m_Thickness: 0.25,
+        m_SliceCount: 4,
+        m_StepsPerSlice: 4,
+        m_FalloffRange: 0.2,
+        m_GtaoIntensity: 1.0,
+        m_GtaoPower: 1.0,
+        m_FrameIndex: 0,
         m_pOpaque: std::ptr::null_mut(),
     }
 }
@@ -121,6 +130,8 @@ pub struct Config {
     pub ortho: bool,
     /// m_WorkingPrecision FP32: a specialization of the AO passes, fp32 slices.
     pub fp32: bool,
+    /// m_Technique GTAO: the plan is the horizon pass instead of HDAO's layers.
+    pub gtao: bool,
 }
 
 impl Config {
@@ -145,6 +156,48 @@ pub struct Settings {
     pub verbose: bool,
     /// m_EnableCapture: this frame's inputs and output are written to files (src/capture.rs).
     pub capture: bool,
+    /// GTAO's per-frame values (validated whatever the technique).
+    pub gtao: GtaoParams,
+}
+
+/// GTAO's desc fields, validated (`AO_DESC` documents each).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct GtaoParams {
+    pub radius: f32,
+    pub thickness: f32,
+    pub slices: u32,
+    pub steps: u32,
+    pub falloff: f32,
+    pub intensity: f32,
+    pub power: f32,
+    pub frame: u32,
+}
+
+impl GtaoParams {
+    pub fn from_desc(desc: &AO_DESC) -> AoResult<GtaoParams> {
+        let slices = desc.m_SliceCount;
+        if !(1..=16).contains(&slices) {
+            return Err(AoError::invalid_argument(format!("m_SliceCount {slices} must be in 1..=16")));
+        }
+        let steps = desc.m_StepsPerSlice;
+        if !(1..=32).contains(&steps) {
+            return Err(AoError::invalid_argument(format!("m_StepsPerSlice {steps} must be in 1..=32")));
+        }
+        let falloff = non_negative("m_FalloffRange", desc.m_FalloffRange)?;
+        if falloff > 1.0 {
+            return Err(AoError::invalid_argument(format!("m_FalloffRange {falloff} must be in [0, 1]")));
+        }
+        Ok(GtaoParams {
+            radius: positive("m_WorldRadius", desc.m_WorldRadius)?,
+            thickness: non_negative("m_Thickness", desc.m_Thickness)?,
+            slices,
+            steps,
+            falloff,
+            intensity: non_negative("m_GtaoIntensity", desc.m_GtaoIntensity)?,
+            power: positive("m_GtaoPower", desc.m_GtaoPower)?,
+            frame: desc.m_FrameIndex,
+        })
+    }
 }
 
 fn finite(name: &str, v: f32) -> AoResult<f32> {
@@ -311,6 +364,12 @@ impl Settings {
                 )))
             }
         };
+        let gtao = match desc.m_Technique {
+            0 => false,
+            1 => true,
+            v => return Err(AoError::invalid_argument(format!("m_Technique {v} is not an AO_TECHNIQUE"))),
+        };
+        let gtao_params = GtaoParams::from_desc(desc)?;
         let mut layers = [None; AO_LAYER_COUNT];
         let mut params = [crate::hdao::LayerParams {
             valleys: 8,
@@ -331,7 +390,7 @@ impl Settings {
             thresholds[i] = t;
         }
         Ok(Settings {
-            config: Config { width: w, height: h, normals, layers, upsample, reversed, ortho, fp32 },
+            config: Config { width: w, height: h, normals, layers, upsample, reversed, ortho, fp32, gtao },
             camera: Camera { fov, aspect, near, far },
             fov_mode,
             decode,
@@ -340,6 +399,7 @@ impl Settings {
             thresholds,
             verbose: desc.m_EnableVerboseLogging,
             capture: desc.m_EnableCapture,
+            gtao: gtao_params,
         })
     }
 }
@@ -363,6 +423,12 @@ mod tests {
         assert!(!s.config.normals);
         assert_eq!(s.channel_mask, 0xF);
         assert_eq!(s.layers[0].reject_radius, 0.8);
+        assert!(!s.config.gtao, "HDAO is the default technique");
+        let mut d = sized();
+        d.m_Technique = AO_TECHNIQUE::AO_TECHNIQUE_GTAO as u32;
+        d.m_FrameIndex = u32::MAX;
+        let s = Settings::from_desc(&d).expect("GTAO defaults are valid");
+        assert!(s.config.gtao && s.gtao.frame == u32::MAX);
     }
 
     #[test]
@@ -395,6 +461,20 @@ mod tests {
             ("tap 3", Box::new(|d| d.m_TapType[0] = 3), AO_RETURN_CODE_INVALID_ARGUMENT),
             ("layer1 fade>=discard", Box::new(|d| d.m_ViewDistanceFade[1] = 200.0), AO_RETURN_CODE_INVALID_ARGUMENT),
             ("blur -2", Box::new(|d| d.m_BilateralBlurRadius[0] = -2), AO_RETURN_CODE_INVALID_ARGUMENT),
+            ("technique 2", Box::new(|d| d.m_Technique = 2), AO_RETURN_CODE_INVALID_ARGUMENT),
+            ("world radius 0", Box::new(|d| d.m_WorldRadius = 0.0), AO_RETURN_CODE_INVALID_ARGUMENT),
+            ("world radius inf", Box::new(|d| d.m_WorldRadius = f32::INFINITY), AO_RETURN_CODE_INVALID_ARGUMENT),
+            ("thickness < 0", Box::new(|d| d.m_Thickness = -0.1), AO_RETURN_CODE_INVALID_ARGUMENT),
+            ("thickness nan", Box::new(|d| d.m_Thickness = f32::NAN), AO_RETURN_CODE_INVALID_ARGUMENT),
+            ("slices 0", Box::new(|d| d.m_SliceCount = 0), AO_RETURN_CODE_INVALID_ARGUMENT),
+            ("slices 17", Box::new(|d| d.m_SliceCount = 17), AO_RETURN_CODE_INVALID_ARGUMENT),
+            ("steps 0", Box::new(|d| d.m_StepsPerSlice = 0), AO_RETURN_CODE_INVALID_ARGUMENT),
+            ("steps 33", Box::new(|d| d.m_StepsPerSlice = 33), AO_RETURN_CODE_INVALID_ARGUMENT),
+            ("falloff 1.5", Box::new(|d| d.m_FalloffRange = 1.5), AO_RETURN_CODE_INVALID_ARGUMENT),
+            ("falloff < 0", Box::new(|d| d.m_FalloffRange = -0.5), AO_RETURN_CODE_INVALID_ARGUMENT),
+            ("gtao intensity < 0", Box::new(|d| d.m_GtaoIntensity = -1.0), AO_RETURN_CODE_INVALID_ARGUMENT),
+            ("gtao power 0", Box::new(|d| d.m_GtaoPower = 0.0), AO_RETURN_CODE_INVALID_ARGUMENT),
+            ("gtao power nan", Box::new(|d| d.m_GtaoPower = f32::NAN), AO_RETURN_CODE_INVALID_ARGUMENT),
             ("amd fov too wide", Box::new(|d| { d.m_Camera.m_Fov = 2.0; d.m_Camera.m_Aspect = 2.0 }), AO_RETURN_CODE_INVALID_ARGUMENT),
         ];
         for (name, edit, code) in cases {

@@ -22,3 +22,4 @@ pub const BLUR_COMP: &[u8] = include_bytes!("../spirv/blur_comp.spv");
 pub const OUTPUT_VERT: &[u8] = include_bytes!("../spirv/output_vert.spv");
 pub const OUTPUT_TILES_VERT: &[u8] = include_bytes!("../spirv/output_tiles_vert.spv");
 pub const OUTPUT_FRAG: &[u8] = include_bytes!("../spirv/output_frag.spv");
+pub const GTAO_COMP: &[u8] = include_bytes!("../spirv/gtao_comp.spv");

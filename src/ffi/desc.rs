@@ -222,7 +222,22 @@ pub enum AO_OUTPUT_CHANNEL {
     AO_OUTPUT_CHANNEL_A = 8,
 }
 
+/// The AO technique (m_Technique).
+#[repr(u32)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum AO_TECHNIQUE {
+    /// AMD's HDAO (valley detection over the layers). The default; every HDAO field applies.
+    AO_TECHNIQUE_HDAO = 0,
+    /// Horizon-based AO (GTAO, Jimenez et al. 2016) with an optional visibility bitmask
+    /// (Therrien et al. 2023): one full-resolution pass that estimates cosine-weighted
+    /// visibility within `m_WorldRadius`. It reads the GTAO fields after m_Technique and, of
+    /// HDAO's, only layer 0's m_ViewDistanceFade and m_ViewDistanceDiscard; the layers, blur
+    /// and upsample are off.
+    AO_TECHNIQUE_GTAO = 1,
+}
+
 // Field types: the integer the C side stores, under the enum's name in the header.
+pub type AO_TECHNIQUE_RAW = u32;
 pub type AO_LAYER_PROCESS_RAW = i32;
 pub type AO_SAMPLE_COUNT_RAW = u32;
 pub type AO_TAP_TYPE_RAW = u32;
@@ -400,6 +415,34 @@ pub struct AO_DESC {
     /// The blur's (and the bilateral upsample's) depth-difference cutoff (view units), >= 0.
     /// Default 0.05.
     pub m_DepthUpsampleThreshold: [f32; AO_LAYER_COUNT],
+
+    /// AO_TECHNIQUE: HDAO (default) or GTAO. The fields below are GTAO's; HDAO ignores them.
+    pub m_Technique: AO_TECHNIQUE_RAW,
+    /// GTAO: the AO radius in the scene (view units), finite and > 0: geometry farther than this
+    /// from a pixel does not occlude it (the radius ray-traced AO is defined with). Default 0.8.
+    pub m_WorldRadius: f32,
+    /// GTAO: the assumed thickness of every surface behind its front face (view units), finite
+    /// and >= 0. > 0: the visibility bitmask (32 sectors a slice; a sample occludes the sectors
+    /// between its front face and its front face pushed back by this along the view ray), so
+    /// thin objects occlude only what they cover; 0: the classic horizons (every surface is
+    /// infinitely thick). Default 0.25.
+    pub m_Thickness: f32,
+    /// GTAO: screen-space directions (slices) per pixel, 1..=16. Default 4.
+    pub m_SliceCount: u32,
+    /// GTAO: depth samples on each side of each slice, 1..=32. Default 4.
+    pub m_StepsPerSlice: u32,
+    /// GTAO: the fraction of `m_WorldRadius` over which a sample's weight falls linearly to 0
+    /// (at the radius), in [0, 1]. With the bitmask a sample counts while its weight is >= 0.5
+    /// (the bitmask is binary). Default 0.2.
+    pub m_FalloffRange: f32,
+    /// GTAO: the AO is 1 - m_GtaoIntensity * (1 - visibility), clamped to [0, 1], finite and
+    /// >= 0. Default 1 (the estimate as it is).
+    pub m_GtaoIntensity: f32,
+    /// GTAO: exponent applied after the intensity, finite and > 0. Default 1.
+    pub m_GtaoPower: f32,
+    /// GTAO: the frame's index into the per-pixel noise (slice rotation, step offset), any value:
+    /// 0 = the same noise every frame; an engine that accumulates frames (TAA) counts it up.
+    pub m_FrameIndex: u32,
 
     /// The library's context: set by AO_Initialize, cleared by AO_Release. Must be NULL before
     /// AO_Initialize (AO_GetDefaultDesc sets it so). Never touch it.

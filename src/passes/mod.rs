@@ -9,6 +9,7 @@ pub mod blur;
 pub mod classify;
 pub mod combine;
 pub mod frame;
+pub mod gtao;
 pub mod hdao;
 pub mod kernel;
 pub mod output;
@@ -163,7 +164,7 @@ pub trait Pass {
 
 /// Every kernel the passes declare.
 pub fn kernel_descs() -> Vec<&'static KernelDesc> {
-    [preprocess::KERNELS, classify::KERNELS, hdao::KERNELS, upsample::KERNELS, blur::KERNELS, combine::KERNELS]
+    [preprocess::KERNELS, classify::KERNELS, hdao::KERNELS, upsample::KERNELS, blur::KERNELS, combine::KERNELS, gtao::KERNELS]
         .into_iter()
         .flatten()
         .collect()
@@ -177,7 +178,10 @@ pub fn build(b: &Build) -> AoResult<Vec<Box<dyn Pass>>> {
     }
     v.push(Box::new(frame::Ready));
     v.push(Box::new(classify::Classify::build(b)?));
-    v.push(Box::new(hdao::Hdao::build(b)?));
+    match gtao::Gtao::build(b)? {
+        Some(p) => v.push(Box::new(p)),
+        None => v.push(Box::new(hdao::Hdao::build(b)?)),
+    }
     if let Some(p) = upsample::Upsample::build(b)? {
         v.push(Box::new(p));
     }

@@ -105,6 +105,7 @@ mod tests {
             reversed: false,
             ortho: false,
             fp32: false,
+            gtao: false,
         }
     }
 

@@ -33,10 +33,12 @@ pub enum KernelId {
     Blur,
     BlurFlags,
     BlurList,
+    /// The GTAO horizon pass (m_Technique GTAO).
+    Gtao,
 }
 
 impl KernelId {
-    pub const COUNT: usize = 18;
+    pub const COUNT: usize = 19;
     pub const ALL: [KernelId; KernelId::COUNT] = [
         KernelId::Fused,
         KernelId::FusedRandom,
@@ -56,6 +58,7 @@ impl KernelId {
         KernelId::Blur,
         KernelId::BlurFlags,
         KernelId::BlurList,
+        KernelId::Gtao,
     ];
 
     pub fn index(self) -> usize {
@@ -172,4 +175,9 @@ pub fn blur_list() -> PipelineKey {
 /// The combine of the active layers (`mask`: bit i for layer i).
 pub fn combine(mask: u32) -> PipelineKey {
     PipelineKey::new(KernelId::Combine, vec![(0, mask)])
+}
+
+/// The GTAO pass: the normal option and the depth conventions are its specializations.
+pub fn gtao(l: &LayerPlan, normals: bool) -> PipelineKey {
+    PipelineKey::new(KernelId::Gtao, with_depth_spec(vec![(1, normals as u32)], depth(l)))
 }

@@ -172,12 +172,21 @@ pub struct Plan {
     /// The output pass draws only the listed tiles (over a clear to 1): it reads the AO of one
     /// fused layer as that layer's AO pass wrote it (no combine, no blur, no upsample).
     pub tiled_output: bool,
+    /// m_Technique GTAO: the one layer is the horizon pass (its AO pass is `kernels::gtao`, its
+    /// classification depth only), whose output already holds intensity and power.
+    pub gtao: bool,
 }
 
 impl Plan {
     pub fn new(config: &Config) -> Plan {
         let full = (config.width, config.height);
-        let active: Vec<(usize, LayerConfig)> = config.active().map(|(i, l)| (i, *l)).collect();
+        // GTAO is one full-resolution layer: it shares HDAO's fused layer's images, tile
+        // classification and tiled output, and HDAO's layers are not built.
+        let active: Vec<(usize, LayerConfig)> = if config.gtao {
+            vec![(0, LayerConfig { factor: 1, scale: 1.0, valleys: 8, taps: crate::settings::TapKind::Fixed, blur: None })]
+        } else {
+            config.active().map(|(i, l)| (i, *l)).collect()
+        };
         // AMD's separateBlur (§3.3, its bug 4 fixed): blur each layer on its own when any two
         // active layers have different radii; otherwise blur once after the combine, with the
         // common radius and the first active layer's threshold.
@@ -212,15 +221,17 @@ impl Plan {
                     let groups = [(geom.slice.0 * geom.factor).div_ceil(32), (geom.slice.1 * geom.factor).div_ceil(32)];
                     (kernels::preprocess(&l, normals), groups)
                 });
-                l.classify = (kernels::classify(&l, normals), if fused { [tx, ty] } else { [tx * slices, ty] });
-                l.ao = kernels::ao(&l, normals);
+                // GTAO's early-out tests the undisplaced depth: so does its classification.
+                let classify_normals = normals && !config.gtao;
+                l.classify = (kernels::classify(&l, classify_normals), if fused { [tx, ty] } else { [tx * slices, ty] });
+                l.ao = if config.gtao { kernels::gtao(&l, normals) } else { kernels::ao(&l, normals) };
                 l
             })
             .collect();
         let combined_blur = if separate { None } else { active.first().and_then(|a| a.1.blur.map(|r| (r, a.0))) };
         let any_blur = combined_blur.is_some() || layers.iter().any(|l| l.own_blur.is_some());
         let combine = layers.len() > 1 || any_blur;
-        let output_pow_layer = if combine { None } else { layers.first().map(|l| l.index) };
+        let output_pow_layer = if combine || config.gtao { None } else { layers.first().map(|l| l.index) };
         let depth = (config.reversed, config.ortho);
         let blur = |target, radius, threshold_layer| BlurPlan {
             target,
@@ -251,6 +262,7 @@ impl Plan {
             upsample_mode: config.upsample,
             blurs,
             tiled_output,
+            gtao: config.gtao,
         }
     }
 
@@ -322,6 +334,11 @@ impl Plan {
             v.push("plan: every layer is off: AO_Render records nothing but the output of 1".into());
             return v;
         }
+        if self.gtao {
+            v.push("plan: GTAO: one full-resolution horizon pass over the classified tiles, then the output".into());
+            v.push(format!("plan: {} dispatch(es) and the output draw per frame", self.dispatch_count()));
+            return v;
+        }
         for l in &self.layers {
             let c = &l.config;
             let how = if l.fused {
@@ -371,7 +388,7 @@ mod tests {
     }
 
     fn config(layers: [Option<LayerConfig>; 3]) -> Config {
-        Config { width: 1920, height: 1080, normals: false, layers, upsample: UpsampleMode::Point, reversed: false, ortho: false, fp32: false }
+        Config { width: 1920, height: 1080, normals: false, layers, upsample: UpsampleMode::Point, reversed: false, ortho: false, fp32: false, gtao: false }
     }
 
     #[test]
@@ -439,6 +456,23 @@ mod tests {
         // Radius NONE everywhere: no blur pass at all.
         let p = Plan::new(&config([layer(1, 1.0, None), layer(1, 0.5, None), None]));
         assert!(!p.any_blur());
+    }
+
+    #[test]
+    fn gtao_is_one_pass_and_builds_nothing_of_hdao() {
+        let mut c = config([layer(1, 0.5, Some(4)), layer(2, 1.0, None), None]);
+        c.gtao = true;
+        c.normals = true;
+        let p = Plan::new(&c);
+        assert!(p.gtao && p.layers.len() == 1 && p.layers[0].fused && p.tiled_output);
+        assert_eq!(p.dispatch_count(), 2, "classification and GTAO");
+        assert_eq!(p.output_pow_layer, None, "GTAO applies its own power");
+        let kinds: Vec<KernelId> = p.pipelines().iter().map(|k| k.kernel).collect();
+        assert_eq!(kinds, [KernelId::Classify, KernelId::Gtao]);
+        assert_eq!(p.layers[0].classify.0.spec, vec![(1, 0)], "depth-only classification");
+        // HDAO's plan never holds the GTAO kernel.
+        c.gtao = false;
+        assert!(!Plan::new(&c).pipelines().iter().any(|k| k.kernel == KernelId::Gtao));
     }
 
     #[test]

@@ -1,0 +1,151 @@
+//! The GTAO pass (`spirv/gtao.comp`, m_Technique GTAO): per pixel of the tiles the depth-only
+//! classification listed, the horizon search (or the visibility bitmask) within the world
+//! radius, intensity and power, into the layer's R8 AO image that the output pass reads. It
+//! takes the place of the HDAO pass in a GTAO plan and is absent from an HDAO one.
+
+use super::kernel::{push_bytes, Binding, KernelDesc};
+use super::{Build, Pass, Rec, Stage};
+use crate::error::AoResult;
+use crate::hdao::{CameraConstants, LayerParams, NormalDecode};
+use crate::plan::{KernelId, PipelineKey};
+use crate::settings::GtaoParams;
+use crate::vk::barrier::{Barrier, COMPUTE_READ_WRITE, COMPUTE_WRITE};
+use ash::vk;
+
+crate::push_constants! {
+    /// `Push` in gtao.comp (a test checks the offsets against the SPIR-V).
+    #[derive(Clone, Copy, Debug, Default, PartialEq)]
+    pub struct GtaoPush {
+        pub size: [u32; 2],
+        pub rcp2_size: [f32; 2],
+        pub q: f32,
+        pub q_times_near: f32,
+        pub tan_h: f32,
+        pub tan_v: f32,
+        pub radius: f32,
+        pub thickness: f32,
+        pub falloff: f32,
+        pub intensity: f32,
+        pub power: f32,
+        pub view_distance_fade: f32,
+        pub view_distance_discard: f32,
+        pub recip_fade_interval: f32,
+        pub max_radius_px: f32,
+        pub slices: u32,
+        pub steps: u32,
+        pub frame: u32,
+        pub normal_decode: u32,
+    }
+}
+
+/// The largest screen radius a slice searches, in pixels: half the image's larger side (a
+/// radius that covers more than that is mostly off screen anyway, and the steps would be sparse).
+pub fn max_radius_px(width: u32, height: u32) -> f32 {
+    0.5 * width.max(height) as f32
+}
+
+impl GtaoPush {
+    pub fn new(width: u32, height: u32, cam: &CameraConstants, g: &GtaoParams, fade: &LayerParams, decode: NormalDecode) -> Self {
+        GtaoPush {
+            size: [width, height],
+            rcp2_size: [(2.0f64 / width as f64) as f32, (2.0f64 / height as f64) as f32],
+            q: cam.q,
+            q_times_near: cam.q_times_near,
+            tan_h: cam.tan_half_fov_h,
+            tan_v: cam.tan_half_fov_v,
+            radius: g.radius,
+            thickness: g.thickness,
+            falloff: g.falloff,
+            intensity: g.intensity,
+            power: g.power,
+            view_distance_fade: fade.view_distance_fade,
+            view_distance_discard: fade.view_distance_discard,
+            recip_fade_interval: fade.recip_fade_interval(),
+            max_radius_px: max_radius_px(width, height),
+            slices: g.slices,
+            steps: g.steps,
+            frame: g.frame,
+            normal_decode: decode.index(),
+        }
+    }
+}
+
+const PUSH: u32 = std::mem::size_of::<GtaoPush>() as u32;
+
+pub static KERNELS: &[KernelDesc] = &[KernelDesc {
+    id: KernelId::Gtao,
+    name: "gtao",
+    spv: crate::shaders::GTAO_COMP,
+    bindings: &[Binding::Storage, Binding::Buffer],
+    random: false,
+    push: PUSH,
+}];
+
+/// The GTAO pass of a GTAO plan (its one layer), over the listed tiles.
+pub struct Gtao {
+    key: PipelineKey,
+    tiles: vk::Buffer,
+    set: vk::DescriptorSet,
+}
+
+impl Gtao {
+    /// None for an HDAO plan.
+    pub fn build(b: &Build) -> AoResult<Option<Gtao>> {
+        if !b.plan.gtao {
+            return Ok(None);
+        }
+        let (Some(lp), Some(lr)) = (b.plan.layers.first(), b.res.layers.first()) else { return Ok(None) };
+        let set = b.set(&lp.ao, &super::classify::layer_resources(true, lr))?;
+        Ok(Some(Gtao { key: lp.ao.clone(), tiles: lr.tiles, set }))
+    }
+}
+
+impl Pass for Gtao {
+    fn stage(&self) -> Stage {
+        Stage::Ao
+    }
+
+    fn record(&self, r: &Rec) -> AoResult<()> {
+        let (w, h) = (r.s.config.width, r.s.config.height);
+        let push = GtaoPush::new(w, h, &r.cam, &r.s.gtao, &r.s.layers[0], r.s.decode);
+        r.dispatch_indirect(&self.key, self.set, false, push_bytes(&push), self.tiles)?;
+        r.barrier(&Barrier::memory(COMPUTE_WRITE, COMPUTE_READ_WRITE));
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::passes::kernel::tests::push_offsets;
+    use std::mem::{offset_of, size_of};
+
+    #[test]
+    fn push_block_matches_the_shader() {
+        let rust: Vec<u32> = [
+            offset_of!(GtaoPush, size),
+            offset_of!(GtaoPush, rcp2_size),
+            offset_of!(GtaoPush, q),
+            offset_of!(GtaoPush, q_times_near),
+            offset_of!(GtaoPush, tan_h),
+            offset_of!(GtaoPush, tan_v),
+            offset_of!(GtaoPush, radius),
+            offset_of!(GtaoPush, thickness),
+            offset_of!(GtaoPush, falloff),
+            offset_of!(GtaoPush, intensity),
+            offset_of!(GtaoPush, power),
+            offset_of!(GtaoPush, view_distance_fade),
+            offset_of!(GtaoPush, view_distance_discard),
+            offset_of!(GtaoPush, recip_fade_interval),
+            offset_of!(GtaoPush, max_radius_px),
+            offset_of!(GtaoPush, slices),
+            offset_of!(GtaoPush, steps),
+            offset_of!(GtaoPush, frame),
+            offset_of!(GtaoPush, normal_decode),
+        ]
+        .map(|o| o as u32)
+        .to_vec();
+        assert_eq!(push_offsets(crate::shaders::GTAO_COMP), rust);
+        assert_eq!(size_of::<GtaoPush>(), 84);
+    }
+}
