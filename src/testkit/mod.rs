@@ -10,6 +10,7 @@
 pub mod engine;
 pub mod fuzz;
 pub mod gt;
+pub mod gtao_ref;
 pub mod metrics;
 pub mod pipeline;
 pub mod reference;

@@ -217,3 +217,33 @@ impl HostRunner {
         ctx.render_host_profiled(&s, &scene.depth, normals.as_deref(), &mut out).map_err(|e| e.to_string())
     }
 }
+
+impl HostRunner {
+    /// Switches the desc to GTAO with `g`'s values (the rest of the desc as it is).
+    pub fn configure_gtao(&mut self, g: &crate::settings::GtaoParams) {
+        set_gtao(&mut self.desc, g);
+    }
+}
+
+/// Sets m_Technique GTAO and every GTAO field of `d` from `g`.
+pub fn set_gtao(d: &mut AO_DESC, g: &crate::settings::GtaoParams) {
+    d.m_Technique = AO_TECHNIQUE::AO_TECHNIQUE_GTAO as u32;
+    d.m_WorldRadius = g.radius;
+    d.m_Thickness = g.thickness;
+    d.m_SliceCount = g.slices;
+    d.m_StepsPerSlice = g.steps;
+    d.m_FalloffRange = g.falloff;
+    d.m_GtaoIntensity = g.intensity;
+    d.m_GtaoPower = g.power;
+    d.m_FrameIndex = g.frame;
+}
+
+/// GTAO's defaults (`settings::default_desc`, the one source of defaults).
+pub fn default_gtao() -> crate::settings::GtaoParams {
+    let mut d = crate::settings::default_desc();
+    d.m_Technique = AO_TECHNIQUE::AO_TECHNIQUE_GTAO as u32;
+    // The defaults are valid (a unit test of settings.rs checks it).
+    crate::settings::GtaoParams::from_desc(&d).unwrap_or(crate::settings::GtaoParams {
+        radius: 0.8, thickness: 0.25, slices: 4, steps: 4, falloff: 0.2, intensity: 1.0, power: 1.0, frame: 0,
+    })
+}
