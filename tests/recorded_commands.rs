@@ -246,6 +246,30 @@ fn each_desc_records_exactly_the_passes_it_needs() {
         report.push(format!("{name}: {got:?}"));
         assert_eq!(got, *want, "{name}");
     }
+    // GTAO, with HDAO's three layers and a blur still set in the desc: they cost nothing. One
+    // classification and the GTAO pass (indirect), the tiled output: the one fused layer's
+    // counts; its Resize builds two pipelines: GTAO's and the output's tiled variant (the HDAO
+    // desc before it had two layers and drew untiled; its fused layer's depth-only
+    // classification is kept).
+    for (name, normals) in [("GTAO", false), ("GTAO with normals", true)] {
+        r.configure_pipeline(&scene, &layers_with(pipeline::amd_v1_layers(8, TapKind::Fixed, false), |l| l.blur_radius = Some(4)),
+            RandomSource::Cb, normals, Upsample::Point);
+        let mut g = amd_ao::testkit::runner::default_gtao();
+        g.thickness = if normals { 0.0 } else { 0.25 };
+        r.configure_gtao(&g);
+        let pipelines_before = PIPELINES.load(Ordering::SeqCst);
+        r.run_desc(&scene).expect("first GTAO frame");
+        if !normals {
+            assert_eq!(PIPELINES.load(Ordering::SeqCst), pipelines_before + 2, "{name}: the Resize to GTAO builds GTAO's and the tiled output");
+        }
+        take();
+        let (ao, _) = r.run_desc(&scene).expect("GTAO frame");
+        assert!(ao.iter().all(|v| (0.0..=1.0).contains(v)) && ao.iter().any(|&v| v < 0.9), "{name}: AO in range and not white");
+        let got = take();
+        report.push(format!("{name}: {got:?}"));
+        assert_eq!(got, Counts { dispatches: 1, indirect: 1, barriers: HOST + FRAME, draws: 0, draws_indirect: 1 }, "{name}");
+    }
+    r.desc.m_Technique = AO_TECHNIQUE::AO_TECHNIQUE_HDAO as u32;
     // Every layer off: the host path writes 1 and records nothing.
     let d = &mut r.desc;
     d.m_LayerProcess = [AO_LAYER_PROCESS::AO_LAYER_PROCESS_NONE as i32; 3];
