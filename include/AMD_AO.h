@@ -506,11 +506,11 @@ typedef struct {
   float m_Thickness;
   // GTAO: screen-space directions (slices) per pixel, 1..=16. Default 4.
   uint32_t m_SliceCount;
-  // GTAO: depth samples on each side of each slice, 1..=32. Default 4.
+  // GTAO: depth samples on each side of each slice, 1..=32. Default 8.
   uint32_t m_StepsPerSlice;
   // GTAO: the fraction of `m_WorldRadius` over which a sample's weight falls linearly to 0
   // (at the radius), in [0, 1]. With the bitmask a sample counts while its weight is >= 0.5
-  // (the bitmask is binary). Default 0.2.
+  // (the bitmask is binary). Default 0 (the ground truth is binary within the radius).
   float m_FalloffRange;
   // GTAO: the AO is 1 - m_GtaoIntensity * (1 - visibility), clamped to [0, 1], finite and
   // >= 0. Default 1 (the estimate as it is).

@@ -38,10 +38,10 @@ crate::push_constants! {
     }
 }
 
-/// The largest screen radius a slice searches, in pixels: half the image's larger side (a
-/// radius that covers more than that is mostly off screen anyway, and the steps would be sparse).
+/// The largest screen radius a slice searches, in pixels: the image's larger side (a radius
+/// that covers more than that is off screen on at least one side anyway).
 pub fn max_radius_px(width: u32, height: u32) -> f32 {
-    0.5 * width.max(height) as f32
+    width.max(height) as f32
 }
 
 impl GtaoPush {

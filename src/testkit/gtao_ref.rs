@@ -182,7 +182,7 @@ fn pixel_ao(view: &View, x: i64, y: i64, p: V3) -> f64 {
     if radius * sx.min(sy) < 1.0 {
         return 1.0;
     }
-    let max_px = 0.5 * i.width.max(i.height) as f64;
+    let max_px = i.width.max(i.height) as f64;
     let (xi_slice, xi_step) = pixel_noise(x as u32, y as u32, g.frame);
     let (mut visible, mut open) = (0.0, 0.0);
     for k in 0..g.slices {
