@@ -188,8 +188,10 @@ void main() {
             float hi = n + HALF_PI;
             // Classic: the cosines of the highest horizon each side (-1: negative, 1: positive),
             // starting at the hemisphere's edge. Bitmask: the occluded sectors of [lo, hi].
-            float hc_neg = cos(lo);
-            float hc_pos = cos(hi);
+            float edge_neg = cos(lo);
+            float edge_pos = cos(hi);
+            float hc_neg = edge_neg;
+            float hc_pos = edge_pos;
             uint mask = 0u;
             for (int side = -1; side <= 1; side += 2) {
                 for (uint j = 0u; j < pc.steps; ++j) {
@@ -236,7 +238,7 @@ void main() {
                             mask |= bits << uint(i0);
                         }
                     } else {
-                        float h = mix(side < 0 ? cos(lo) : cos(hi), c, weight);
+                        float h = mix(side < 0 ? edge_neg : edge_pos, c, weight);
                         if (side < 0) {
                             hc_neg = max(hc_neg, h);
                         } else {
