@@ -493,7 +493,8 @@ typedef struct {
   // The blur's (and the bilateral upsample's) depth-difference cutoff (view units), >= 0.
   // Default 0.05.
   float m_DepthUpsampleThreshold[AO_LAYER_COUNT];
-  // AO_TECHNIQUE: HDAO (default) or GTAO. The fields below are GTAO's; HDAO ignores them.
+  // AO_TECHNIQUE: HDAO (default) or GTAO (a change needs AO_Resize). The fields below are
+  // GTAO's, read per frame (no Resize needed); HDAO ignores them, unvalidated.
   AO_TECHNIQUE m_Technique;
   // GTAO: the AO radius in the scene (view units), finite and > 0: geometry farther than this
   // from a pixel does not occlude it (the radius ray-traced AO is defined with). Default 0.8.

@@ -156,12 +156,13 @@ pub struct Settings {
     pub verbose: bool,
     /// m_EnableCapture: this frame's inputs and output are written to files (src/capture.rs).
     pub capture: bool,
-    /// GTAO's per-frame values (validated whatever the technique).
+    /// GTAO's per-frame values (validated and used with m_Technique GTAO only; HDAO ignores
+    /// the fields, so a desc that predates them keeps working: all zero then).
     pub gtao: GtaoParams,
 }
 
 /// GTAO's desc fields, validated (`AO_DESC` documents each).
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct GtaoParams {
     pub radius: f32,
     pub thickness: f32,
@@ -369,7 +370,7 @@ impl Settings {
             1 => true,
             v => return Err(AoError::invalid_argument(format!("m_Technique {v} is not an AO_TECHNIQUE"))),
         };
-        let gtao_params = GtaoParams::from_desc(desc)?;
+        let gtao_params = if gtao { GtaoParams::from_desc(desc)? } else { GtaoParams::default() };
         let mut layers = [None; AO_LAYER_COUNT];
         let mut params = [crate::hdao::LayerParams {
             valleys: 8,
@@ -429,6 +430,11 @@ mod tests {
         d.m_FrameIndex = u32::MAX;
         let s = Settings::from_desc(&d).expect("GTAO defaults are valid");
         assert!(s.config.gtao && s.gtao.frame == u32::MAX);
+        // HDAO ignores GTAO's fields, even out of range.
+        let mut d = sized();
+        d.m_SliceCount = 0;
+        d.m_WorldRadius = f32::NAN;
+        assert!(Settings::from_desc(&d).is_ok(), "an HDAO desc with GTAO fields out of range");
     }
 
     #[test]
@@ -462,19 +468,19 @@ mod tests {
             ("layer1 fade>=discard", Box::new(|d| d.m_ViewDistanceFade[1] = 200.0), AO_RETURN_CODE_INVALID_ARGUMENT),
             ("blur -2", Box::new(|d| d.m_BilateralBlurRadius[0] = -2), AO_RETURN_CODE_INVALID_ARGUMENT),
             ("technique 2", Box::new(|d| d.m_Technique = 2), AO_RETURN_CODE_INVALID_ARGUMENT),
-            ("world radius 0", Box::new(|d| d.m_WorldRadius = 0.0), AO_RETURN_CODE_INVALID_ARGUMENT),
-            ("world radius inf", Box::new(|d| d.m_WorldRadius = f32::INFINITY), AO_RETURN_CODE_INVALID_ARGUMENT),
-            ("thickness < 0", Box::new(|d| d.m_Thickness = -0.1), AO_RETURN_CODE_INVALID_ARGUMENT),
-            ("thickness nan", Box::new(|d| d.m_Thickness = f32::NAN), AO_RETURN_CODE_INVALID_ARGUMENT),
-            ("slices 0", Box::new(|d| d.m_SliceCount = 0), AO_RETURN_CODE_INVALID_ARGUMENT),
-            ("slices 17", Box::new(|d| d.m_SliceCount = 17), AO_RETURN_CODE_INVALID_ARGUMENT),
-            ("steps 0", Box::new(|d| d.m_StepsPerSlice = 0), AO_RETURN_CODE_INVALID_ARGUMENT),
-            ("steps 33", Box::new(|d| d.m_StepsPerSlice = 33), AO_RETURN_CODE_INVALID_ARGUMENT),
-            ("falloff 1.5", Box::new(|d| d.m_FalloffRange = 1.5), AO_RETURN_CODE_INVALID_ARGUMENT),
-            ("falloff < 0", Box::new(|d| d.m_FalloffRange = -0.5), AO_RETURN_CODE_INVALID_ARGUMENT),
-            ("gtao intensity < 0", Box::new(|d| d.m_GtaoIntensity = -1.0), AO_RETURN_CODE_INVALID_ARGUMENT),
-            ("gtao power 0", Box::new(|d| d.m_GtaoPower = 0.0), AO_RETURN_CODE_INVALID_ARGUMENT),
-            ("gtao power nan", Box::new(|d| d.m_GtaoPower = f32::NAN), AO_RETURN_CODE_INVALID_ARGUMENT),
+            ("world radius 0", Box::new(|d| { d.m_Technique = 1; d.m_WorldRadius = 0.0 }), AO_RETURN_CODE_INVALID_ARGUMENT),
+            ("world radius inf", Box::new(|d| { d.m_Technique = 1; d.m_WorldRadius = f32::INFINITY }), AO_RETURN_CODE_INVALID_ARGUMENT),
+            ("thickness < 0", Box::new(|d| { d.m_Technique = 1; d.m_Thickness = -0.1 }), AO_RETURN_CODE_INVALID_ARGUMENT),
+            ("thickness nan", Box::new(|d| { d.m_Technique = 1; d.m_Thickness = f32::NAN }), AO_RETURN_CODE_INVALID_ARGUMENT),
+            ("slices 0", Box::new(|d| { d.m_Technique = 1; d.m_SliceCount = 0 }), AO_RETURN_CODE_INVALID_ARGUMENT),
+            ("slices 17", Box::new(|d| { d.m_Technique = 1; d.m_SliceCount = 17 }), AO_RETURN_CODE_INVALID_ARGUMENT),
+            ("steps 0", Box::new(|d| { d.m_Technique = 1; d.m_StepsPerSlice = 0 }), AO_RETURN_CODE_INVALID_ARGUMENT),
+            ("steps 33", Box::new(|d| { d.m_Technique = 1; d.m_StepsPerSlice = 33 }), AO_RETURN_CODE_INVALID_ARGUMENT),
+            ("falloff 1.5", Box::new(|d| { d.m_Technique = 1; d.m_FalloffRange = 1.5 }), AO_RETURN_CODE_INVALID_ARGUMENT),
+            ("falloff < 0", Box::new(|d| { d.m_Technique = 1; d.m_FalloffRange = -0.5 }), AO_RETURN_CODE_INVALID_ARGUMENT),
+            ("gtao intensity < 0", Box::new(|d| { d.m_Technique = 1; d.m_GtaoIntensity = -1.0 }), AO_RETURN_CODE_INVALID_ARGUMENT),
+            ("gtao power 0", Box::new(|d| { d.m_Technique = 1; d.m_GtaoPower = 0.0 }), AO_RETURN_CODE_INVALID_ARGUMENT),
+            ("gtao power nan", Box::new(|d| { d.m_Technique = 1; d.m_GtaoPower = f32::NAN }), AO_RETURN_CODE_INVALID_ARGUMENT),
             ("amd fov too wide", Box::new(|d| { d.m_Camera.m_Fov = 2.0; d.m_Camera.m_Aspect = 2.0 }), AO_RETURN_CODE_INVALID_ARGUMENT),
         ];
         for (name, edit, code) in cases {

@@ -416,7 +416,8 @@ pub struct AO_DESC {
     /// Default 0.05.
     pub m_DepthUpsampleThreshold: [f32; AO_LAYER_COUNT],
 
-    /// AO_TECHNIQUE: HDAO (default) or GTAO. The fields below are GTAO's; HDAO ignores them.
+    /// AO_TECHNIQUE: HDAO (default) or GTAO (a change needs AO_Resize). The fields below are
+    /// GTAO's, read per frame (no Resize needed); HDAO ignores them, unvalidated.
     pub m_Technique: AO_TECHNIQUE_RAW,
     /// GTAO: the AO radius in the scene (view units), finite and > 0: geometry farther than this
     /// from a pixel does not occlude it (the radius ray-traced AO is defined with). Default 0.8.
