@@ -2,7 +2,8 @@
 //! through the host path and the engine path, with validation on and no message allowed: both
 //! thickness modes, given normals in each decode and normals from depth, slice and step counts,
 //! forward / reversed / reversed-infinite depth, perspective / orthographic, both FOV modes, the
-//! falloff, intensity and power, and the frame index (0 and not 0 give different noise, each
+//! falloff, intensity and power, the discard distance and fade (sky and discarded pixels exactly
+//! 1), and the frame index (0 and not 0 give different noise, each
 //! matching the reference).
 //!
 //! Tolerance. The GPU computes in f32 what the reference computes in f64 and writes R8: a pixel
@@ -45,6 +46,9 @@ struct Case {
     fov_mode: FovMode,
     normals: Option<(NormalDecode, Vec<[f32; 4]>)>,
     params: GtaoParams,
+    /// Layer 0's m_ViewDistanceFade and m_ViewDistanceDiscard.
+    fade: f32,
+    discard: f32,
 }
 
 impl Case {
@@ -58,6 +62,8 @@ impl Case {
             fov_mode: FovMode::Exact,
             normals: None,
             params: default_gtao(),
+            fade: amd_ao::settings::default_desc().m_ViewDistanceFade[0],
+            discard: amd_ao::settings::default_desc().m_ViewDistanceDiscard[0],
         }
     }
 
@@ -89,11 +95,12 @@ impl Case {
         d.m_FovMode = (self.fov_mode == FovMode::Exact) as u32;
         d.m_NormalOption = self.normals.is_some() as u32;
         d.m_NormalDecode = self.normals.as_ref().map(|n| n.0.index()).unwrap_or(0);
+        d.m_ViewDistanceFade[0] = self.fade;
+        d.m_ViewDistanceDiscard[0] = self.discard;
         amd_ao::testkit::runner::set_gtao(d, &self.params);
     }
 
     fn reference(&self) -> Vec<f64> {
-        let def = amd_ao::settings::default_desc();
         gtao(&GtaoInput {
             width: W,
             height: H,
@@ -105,8 +112,8 @@ impl Case {
             reversed: self.reversed,
             ortho: self.ortho,
             params: self.params,
-            fade: def.m_ViewDistanceFade[0],
-            discard: def.m_ViewDistanceDiscard[0],
+            fade: self.fade,
+            discard: self.discard,
         })
     }
 }
@@ -128,6 +135,13 @@ fn compare(what: &str, gpu: &[f32], reference: &[f64]) -> (f64, f64) {
     assert!(beyond * 100 <= gpu.len(), "{what}: {beyond} of {} pixels differ by more than 2/255 (max {:.1}/255)", gpu.len(), max * 255.0);
     assert!(mean <= 0.35 / 255.0, "{what}: mean |GPU - reference| {:.3}/255", mean * 255.0);
     (max, mean)
+}
+
+/// Sky and discarded pixels (no sample taken) are exactly 1 on the GPU.
+fn check_skipped(what: &str, gpu: &[f32], skipped: &[bool]) {
+    let wrong = gpu.iter().zip(skipped).filter(|(&g, &s)| s && g != 1.0).count();
+    assert!(skipped.iter().any(|&s| s), "{what}: no pixel is sky or discarded");
+    assert_eq!(wrong, 0, "{what}: {wrong} sky or discarded pixels are not exactly 1");
 }
 
 fn host_run(runner: &mut HostRunner, case: &Case) -> Vec<f32> {
@@ -193,6 +207,11 @@ fn cases(scene: &Scene) -> Vec<Case> {
                 .collect();
         }),
         Case::new("AMD FOV mode", scene).with(|c| c.fov_mode = FovMode::Amd),
+        // Discarded beyond z = 6 (tiles left out by the classification read 1), faded from 4.
+        Case::new("discard 6, fade from 4", scene).with(|c| {
+            c.fade = 4.0;
+            c.discard = 6.0;
+        }),
         Case::new("frame 7", scene).with(|c| c.params.frame = 7),
     ]
 }
@@ -208,6 +227,13 @@ fn host_path_matches_the_reference_in_every_option() {
         for case in cases(&scene) {
             let got = host_run(&mut runner, &case);
             compare(&format!("{kind:?} {}", case.name), &got, &case.reference());
+            if case.name.starts_with("discard") {
+                let skipped: Vec<bool> = scene.depth.iter().map(|&d| d >= 1.0 || view_z(&scene, d) > 6.0).collect();
+                check_skipped(&case.name, &got, &skipped);
+            } else if kind == SceneKind::Stairs && !case.reversed && !case.ortho {
+                let sky: Vec<bool> = case.depth.iter().map(|&d| d >= 1.0).collect();
+                check_skipped(&case.name, &got, &sky);
+            }
             if case.name.starts_with("bitmask 0.25") {
                 frame0 = Some(got);
             } else if case.name == "frame 7" {
