@@ -3,8 +3,7 @@
 //! thickness modes, given normals in each decode and normals from depth, slice and step counts,
 //! forward / reversed / reversed-infinite depth, perspective / orthographic, both FOV modes, the
 //! falloff, intensity and power, the discard distance and fade (sky and discarded pixels exactly
-//! 1), and the frame index (0 and not 0 give different noise, each
-//! matching the reference).
+//! 1), and the frame index (0 and not 0 give different noise, each matching the reference).
 //!
 //! Tolerance. The GPU computes in f32 what the reference computes in f64 and writes R8: a pixel
 //! off by up to 1/255 (the quantisation, 0.5/255, plus f32 rounding) is exact. A few pixels
