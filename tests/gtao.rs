@@ -318,7 +318,7 @@ fn timing() {
     let mut runner = HostRunner::new(false).unwrap_or_else(|e| panic!("{e}"));
     eprintln!("device: {}", runner.device_name());
     let scene = scenes::render(SceneKind::Room, w, h);
-    let mut frame = |runner: &mut HostRunner| -> (f32, f32) {
+    let frame = |runner: &mut HostRunner| -> (f32, f32) {
         let mut v: Vec<(f32, f32)> = (0..5)
             .map(|_| {
                 let (_, t) = runner.run_desc(&scene).unwrap_or_else(|e| panic!("{e}"));

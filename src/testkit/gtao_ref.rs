@@ -84,9 +84,9 @@ impl View<'_> {
 
     fn is_sky(&self, d: f32) -> bool {
         if self.i.reversed {
-            !(d > 0.0)
+            d.is_nan() || d <= 0.0
         } else {
-            !(d < 1.0)
+            d.is_nan() || d >= 1.0
         }
     }
 
@@ -221,7 +221,7 @@ fn pixel_ao(view: &View, x: i64, y: i64, p: V3) -> f64 {
                 let sp = view.position(s[0], s[1]);
                 let w = sub(sp, p);
                 let dist = norm(w);
-                if !(dist > 0.0) || !finite(w) {
+                if dist.is_nan() || dist <= 0.0 || !finite(w) {
                     continue;
                 }
                 let falloff = g.falloff as f64;
