@@ -102,6 +102,7 @@ mod tests {
             reversed: false,
             ortho: false,
             precision: WorkingPrecision::AmdFp16,
+            gtao: false,
         }
     }
 
