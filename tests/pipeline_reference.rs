@@ -384,8 +384,7 @@ fn fp32_working_precision_matches_the_reference() {
 /// scenes at 333x197; the output, at the same tolerances.
 #[test]
 fn aofx2_working_precision_matches_the_reference() {
-    let _g = GPU.lock().unwrap_or_else(|e| e.into_inner());
-    let mut r = HostRunner::new(true).expect("init");
+    let (_g, mut r) = engine::validated_runner();
     let mut report = Vec::new();
     let mut failures = Vec::new();
     // Pixels where the mode's reference differs from AMD_FP16's: the mode must change something.
