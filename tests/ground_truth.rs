@@ -400,38 +400,6 @@ const SSIM_MARGIN_OVER_MEAN: f64 = 0.02;
 /// GTAO's size for the truth comparisons (the trade-off's quick size).
 const GTAO_SIZE: (u32, u32) = (480, 270);
 
-/// GTAO of `truth` through the host path: the library's GTAO defaults with `edit` applied, the
-/// scene's own radius as m_WorldRadius (the truth's definition), the exact projection and
-/// `normals` (raw signed) or normals from depth.
-fn gtao_of(
-    runner: &mut amd_ao::testkit::runner::HostRunner,
-    truth: &gt::GroundTruth,
-    normals: bool,
-    edit: impl Fn(&mut amd_ao::settings::GtaoParams),
-) -> Vec<f32> {
-    let mut cfg = truth.run_config(8);
-    if !normals {
-        cfg.normals = None;
-    }
-    let mut g = amd_ao::testkit::runner::default_gtao();
-    g.radius = truth.radius;
-    edit(&mut g);
-    runner.configure(&truth.scene(), &cfg);
-    runner.configure_gtao(&g);
-    let n = truth.depth.len();
-    let mut out = vec![f32::NAN; n];
-    let nptr = if normals { truth.normals.as_ptr() as *const f32 } else { std::ptr::null() };
-    let rc = amd_ao::ffi::api::AO_RenderHostMemory(&runner.desc, truth.depth.as_ptr(), nptr, out.as_mut_ptr());
-    assert_eq!(rc, amd_ao::ffi::desc::AO_RETURN_CODE::AO_RETURN_CODE_SUCCESS, "GTAO render");
-    runner.desc.m_Technique = amd_ao::ffi::desc::AO_TECHNIQUE::AO_TECHNIQUE_HDAO as u32;
-    out
-}
-
-/// HDAO with 16 valley pairs and normals (one layer, AMD's other defaults, exact projection).
-fn hdao16_of(runner: &mut amd_ao::testkit::runner::HostRunner, truth: &gt::GroundTruth) -> Vec<f32> {
-    runner.run(&truth.scene(), &truth.run_config(16)).expect("HDAO render").0
-}
-
 /// GTAO's default (with normals, m_WorldRadius = the scene's R) beats HDAO 16 valleys + normals
 /// and the constant image of the true mean on every ground-truth scene at 480×270, with a mean
 /// bias within ±0.1. Margins from what was measured on lavapipe (docs/quality.md, GTAO).
@@ -442,8 +410,8 @@ fn gtao_default_beats_hdao_and_the_constant_mean_on_every_scene() {
     let mut runner = amd_ao::testkit::runner::HostRunner::new(true).expect("AO_Initialize");
     for kind in GtKind::all() {
         let truth = gt::ground_truth(kind, w, h, gt::DEFAULT_SPP);
-        let g = truth.evaluate(&gtao_of(&mut runner, &truth, true, |_| {}), Target::Visibility);
-        let hd = truth.evaluate(&hdao16_of(&mut runner, &truth), Target::Visibility);
+        let g = truth.evaluate(&runner.gtao_of(&truth, true, |_| {}).expect("GTAO render"), Target::Visibility);
+        let hd = truth.evaluate(&runner.hdao16_of(&truth).expect("HDAO render"), Target::Visibility);
         let (_, flat) = truth.baselines(Target::Visibility);
         println!("{}: GTAO {g}\n  HDAO-16+n {hd}\n  mean {flat}", kind.name());
         assert!(g.psnr > hd.psnr + GTAO_MARGIN_OVER_HDAO_DB, "{}: GTAO {g} vs HDAO {hd}", kind.name());
@@ -461,53 +429,3 @@ const GTAO_MARGIN_OVER_HDAO_DB: f64 = 2.5;
 const GTAO_MARGIN_OVER_MEAN_DB: f64 = 2.5;
 const GTAO_BIAS: f64 = 0.1;
 
-/// The measurement behind GTAO's defaults and docs/quality.md's GTAO table (prints it; no
-/// assertion): `cargo test --release --features testkit --test ground_truth -- --ignored
-/// gtao_measurement --nocapture`.
-#[test]
-#[ignore]
-fn gtao_measurement() {
-    let (w, h) = GTAO_SIZE;
-    let mut runner = amd_ao::testkit::runner::HostRunner::new(false).expect("AO_Initialize");
-    println!("device: {}", runner.device_name());
-    let truths: Vec<gt::GroundTruth> = GtKind::all().iter().map(|&k| gt::ground_truth(k, w, h, gt::DEFAULT_SPP)).collect();
-    let row = |name: &str, reps: Vec<gt::ErrorReport>| {
-        let cells: Vec<String> = reps.iter().map(|r| format!("{:.2} ({:+.3})", r.psnr, r.mean_signed)).collect();
-        let mean = reps.iter().map(|r| r.psnr).sum::<f64>() / reps.len() as f64;
-        println!("| {name} | {} | {mean:.2} |", cells.join(" | "));
-    };
-    println!("| method | {} | mean PSNR |", GtKind::all().map(|k| k.name()).join(" | "));
-    row("all white", truths.iter().map(|t| t.baselines(Target::Visibility).0).collect());
-    row("constant true mean", truths.iter().map(|t| t.baselines(Target::Visibility).1).collect());
-    row("HDAO 16 + normals", truths.iter().map(|t| t.evaluate(&hdao16_of(&mut runner, t), Target::Visibility)).collect());
-    let slices_steps = [(3u32, 3u32), (4, 4), (4, 8), (6, 6), (8, 8)];
-    for thickness in [0.0f32, 0.25, 0.5, 1.0] {
-        for &(sl, st) in &slices_steps {
-            for normals in [true, false] {
-                if !normals && (sl, st) != (4, 8) {
-                    continue;
-                }
-                let reps = truths
-                    .iter()
-                    .map(|t| {
-                        let ao = gtao_of(&mut runner, t, normals, |g| {
-                            g.thickness = thickness;
-                            g.slices = sl;
-                            g.steps = st;
-                        });
-                        t.evaluate(&ao, Target::Visibility)
-                    })
-                    .collect();
-                let n = if normals { "normals" } else { "depth normals" };
-                row(&format!("GTAO t={thickness} {sl}x{st} {n}"), reps);
-            }
-        }
-    }
-    for falloff in [0.0f32, 0.2, 0.5] {
-        let reps = truths
-            .iter()
-            .map(|t| t.evaluate(&gtao_of(&mut runner, t, true, |g| g.falloff = falloff), Target::Visibility))
-            .collect();
-        row(&format!("GTAO default, falloff {falloff}"), reps);
-    }
-}

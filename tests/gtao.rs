@@ -307,38 +307,3 @@ fn technique_switch_and_bad_fields() {
     assert!(out.iter().all(|&v| v == -1.0), "a refused call wrote the output");
 }
 
-/// GPU times of GTAO's default against HDAO 16 valleys + normals, same device, same run (prints
-/// them; no assertion): `cargo test --release --features testkit --test gtao -- --ignored
-/// timing --nocapture`. Per-pass timestamps of AO_RenderHostMemory, the median of 5 frames.
-#[test]
-#[ignore]
-fn timing() {
-    let _gpu = gpu_lock();
-    let (w, h) = (1920u32, 1080u32);
-    let mut runner = HostRunner::new(false).unwrap_or_else(|e| panic!("{e}"));
-    eprintln!("device: {}", runner.device_name());
-    let scene = scenes::render(SceneKind::Room, w, h);
-    let frame = |runner: &mut HostRunner| -> (f32, f32) {
-        let mut v: Vec<(f32, f32)> = (0..5)
-            .map(|_| {
-                let (_, t) = runner.run_desc(&scene).unwrap_or_else(|e| panic!("{e}"));
-                (t.m_AoPassMs, t.m_TotalMs)
-            })
-            .collect();
-        v.sort_by(|a, b| a.1.total_cmp(&b.1));
-        v[2]
-    };
-    let mut cfg = amd_ao::testkit::runner::RunConfig::new(16, Some(NormalDecode::Signed));
-    cfg.fov_mode = FovMode::Exact;
-    runner.configure(&scene, &cfg);
-    let hdao = frame(&mut runner);
-    runner.configure_gtao(&default_gtao());
-    let gtao = frame(&mut runner);
-    eprintln!("{w}x{h} room: HDAO-16 + normals: AO pass {:.2} ms, total {:.2} ms", hdao.0, hdao.1);
-    eprintln!("{w}x{h} room: GTAO default (4x8, bitmask, normals): AO pass {:.2} ms, total {:.2} ms", gtao.0, gtao.1);
-    let mut g = default_gtao();
-    (g.slices, g.steps, g.thickness) = (3, 3, 0.0);
-    runner.configure_gtao(&g);
-    let small = frame(&mut runner);
-    eprintln!("{w}x{h} room: GTAO 3x3 classic, normals: AO pass {:.2} ms, total {:.2} ms", small.0, small.1);
-}

@@ -251,3 +251,35 @@ pub fn default_gtao() -> crate::settings::GtaoParams {
         radius: 0.8, thickness: 0.25, slices: 4, steps: 8, falloff: 0.0, intensity: 1.0, power: 1.0, frame: 0,
     })
 }
+
+impl HostRunner {
+    /// GTAO of a ground-truth scene through the host path: the library's GTAO defaults with
+    /// `edit` applied, the scene's own radius as m_WorldRadius (the truth's definition), the
+    /// exact projection and `normals` (raw signed) or normals from depth. Leaves the desc on HDAO.
+    pub fn gtao_of(
+        &mut self,
+        truth: &crate::testkit::gt::GroundTruth,
+        normals: bool,
+        edit: impl Fn(&mut crate::settings::GtaoParams),
+    ) -> Result<Vec<f32>, String> {
+        let mut cfg = truth.run_config(8);
+        if !normals {
+            cfg.normals = None;
+        }
+        let mut g = default_gtao();
+        g.radius = truth.radius;
+        edit(&mut g);
+        self.configure(&truth.scene(), &cfg);
+        self.configure_gtao(&g);
+        let mut out = vec![f32::NAN; truth.depth.len()];
+        let nptr = if normals { truth.normals.as_ptr() as *const f32 } else { std::ptr::null() };
+        let rc = AO_RenderHostMemory(&self.desc, truth.depth.as_ptr(), nptr, out.as_mut_ptr());
+        self.desc.m_Technique = AO_TECHNIQUE::AO_TECHNIQUE_HDAO as u32;
+        check(rc, "GTAO AO_RenderHostMemory").map(|_| out)
+    }
+
+    /// HDAO 16 valleys with the scene's normals, the ground truth's set-up.
+    pub fn hdao16_of(&mut self, truth: &crate::testkit::gt::GroundTruth) -> Result<Vec<f32>, String> {
+        self.run(&truth.scene(), &truth.run_config(16)).map(|r| r.0)
+    }
+}

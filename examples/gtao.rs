@@ -1,0 +1,113 @@
+//! GTAO's measurements (benchmarks, not tests):
+//!
+//! - `--accuracy` (the default): GTAO against the ray-traced truth on the six ground-truth
+//!   scenes at 480x270, over thickness × slices × steps (and normals from depth, falloff),
+//!   beside all-white, the constant true mean and HDAO 16 valleys + normals; PSNR (bias) per
+//!   scene and the mean. The table behind GTAO's defaults and docs/quality.md.
+//! - `--timing`: GPU times of GTAO's default, a 3×3 classic set-up and HDAO 16 valleys +
+//!   normals on the room scene at 1920x1080, same device, interleaved rounds, medians.
+//!
+//! `cargo run --release --features testkit --example gtao -- [--accuracy | --timing] [--rounds N]`
+
+use amd_ao::ffi::desc::AO_TIMINGS;
+use amd_ao::hdao::{FovMode, NormalDecode};
+use amd_ao::testkit::gt::{self, GtKind, Target};
+use amd_ao::testkit::runner::{default_gtao, HostRunner, RunConfig};
+use amd_ao::testkit::scenes::{self, SceneKind};
+
+fn accuracy(runner: &mut HostRunner) {
+    let (w, h) = (480u32, 270u32);
+    let truths: Vec<gt::GroundTruth> = GtKind::all().iter().map(|&k| gt::ground_truth(k, w, h, gt::DEFAULT_SPP)).collect();
+    let row = |name: &str, reps: Vec<gt::ErrorReport>| {
+        let cells: Vec<String> = reps.iter().map(|r| format!("{:.2} ({:+.3})", r.psnr, r.mean_signed)).collect();
+        let mean = reps.iter().map(|r| r.psnr).sum::<f64>() / reps.len() as f64;
+        println!("| {name} | {} | {mean:.2} |", cells.join(" | "));
+    };
+    println!("{w}x{h}, PSNR in dB (mean signed error) against {} spp visibility within each scene's R\n", gt::DEFAULT_SPP);
+    println!("| method | {} | mean PSNR |", GtKind::all().map(|k| k.name()).join(" | "));
+    println!("|---|{}---|", "---|".repeat(GtKind::all().len()));
+    row("all white", truths.iter().map(|t| t.baselines(Target::Visibility).0).collect());
+    row("constant true mean", truths.iter().map(|t| t.baselines(Target::Visibility).1).collect());
+    let hdao = |r: &mut HostRunner, t: &gt::GroundTruth| t.evaluate(&r.hdao16_of(t).unwrap_or_else(|e| panic!("{e}")), Target::Visibility);
+    row("HDAO 16 + normals", truths.iter().map(|t| hdao(runner, t)).collect());
+    for thickness in [0.0f32, 0.25, 0.5, 1.0] {
+        for (slices, steps) in [(3u32, 3u32), (4, 4), (4, 8), (6, 6), (8, 8)] {
+            for normals in [true, false] {
+                if !normals && (slices, steps) != (4, 8) {
+                    continue;
+                }
+                let reps = truths
+                    .iter()
+                    .map(|t| {
+                        let edit = |g: &mut amd_ao::settings::GtaoParams| {
+                            g.thickness = thickness;
+                            g.slices = slices;
+                            g.steps = steps;
+                        };
+                        t.evaluate(&runner.gtao_of(t, normals, edit).unwrap_or_else(|e| panic!("{e}")), Target::Visibility)
+                    })
+                    .collect();
+                let n = if normals { "normals" } else { "normals from depth" };
+                row(&format!("GTAO thickness {thickness}, {slices}x{steps}, {n}"), reps);
+            }
+        }
+    }
+    for falloff in [0.0f32, 0.2, 0.5] {
+        let reps = truths
+            .iter()
+            .map(|t| t.evaluate(&runner.gtao_of(t, true, |g| g.falloff = falloff).unwrap_or_else(|e| panic!("{e}")), Target::Visibility))
+            .collect();
+        row(&format!("GTAO default, falloff {falloff}"), reps);
+    }
+}
+
+fn median(mut v: Vec<f32>) -> f32 {
+    v.sort_by(f32::total_cmp);
+    v[v.len() / 2]
+}
+
+fn timing(runner: &mut HostRunner, rounds: usize) {
+    let (w, h) = (1920u32, 1080u32);
+    let scene = scenes::render(SceneKind::Room, w, h);
+    let mut cfg = RunConfig::new(16, Some(NormalDecode::Signed));
+    cfg.fov_mode = FovMode::Exact;
+    let mut small = default_gtao();
+    (small.slices, small.steps, small.thickness) = (3, 3, 0.0);
+    let variants: [(&str, Option<amd_ao::settings::GtaoParams>); 3] =
+        [("HDAO 16 valleys + normals", None), ("GTAO default (4x8, bitmask, normals)", Some(default_gtao())), ("GTAO 3x3 classic, normals", Some(small))];
+    let mut times: Vec<Vec<AO_TIMINGS>> = vec![Vec::new(); variants.len()];
+    for round in 0..rounds + 1 {
+        for (i, (_, g)) in variants.iter().enumerate() {
+            runner.configure(&scene, &cfg);
+            if let Some(g) = g {
+                runner.configure_gtao(g);
+            }
+            let t = runner.run_desc(&scene).unwrap_or_else(|e| panic!("{e}")).1;
+            runner.desc.m_Technique = 0;
+            // Round 0 warms up (llvmpipe compiles a pipeline at its first dispatch).
+            if round > 0 {
+                times[i].push(t);
+            }
+        }
+    }
+    println!("{w}x{h} room, GPU timestamps, median of {rounds} interleaved rounds\n");
+    println!("| variant | AO pass (ms) | total (ms) | total / HDAO's |");
+    println!("|---|---|---|---|");
+    let total = |i: usize| median(times[i].iter().map(|t| t.m_TotalMs).collect());
+    for (i, (name, _)) in variants.iter().enumerate() {
+        let ao = median(times[i].iter().map(|t| t.m_AoPassMs).collect());
+        println!("| {name} | {ao:.2} | {:.2} | {:.2} |", total(i), total(i) / total(0));
+    }
+}
+
+fn main() {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let rounds = args.iter().position(|a| a == "--rounds").and_then(|i| args.get(i + 1)).and_then(|n| n.parse().ok()).unwrap_or(5);
+    let mut runner = HostRunner::new(false).unwrap_or_else(|e| panic!("{e}"));
+    println!("Device: {}\n", runner.device_name());
+    if args.iter().any(|a| a == "--timing") {
+        timing(&mut runner, rounds);
+    } else {
+        accuracy(&mut runner);
+    }
+}
