@@ -61,6 +61,15 @@ const FIELDS: &[(&str, bool, Get, Set)] = &[
     ("m_BilateralBlurRadius", true, |d, l| d.m_BilateralBlurRadius[l].to_string(), |d, l, s| Ok(d.m_BilateralBlurRadius[l] = i(s)?)),
     ("m_MultiResLayerScale", true, |d, l| format!("{:?}", d.m_MultiResLayerScale[l]), |d, l, s| Ok(d.m_MultiResLayerScale[l] = f(s)?)),
     ("m_DepthUpsampleThreshold", true, |d, l| format!("{:?}", d.m_DepthUpsampleThreshold[l]), |d, l, s| Ok(d.m_DepthUpsampleThreshold[l] = f(s)?)),
+    ("m_Technique", false, |d, _| d.m_Technique.to_string(), |d, _, s| Ok(d.m_Technique = u(s)?)),
+    ("m_WorldRadius", false, |d, _| format!("{:?}", d.m_WorldRadius), |d, _, s| Ok(d.m_WorldRadius = f(s)?)),
+    ("m_Thickness", false, |d, _| format!("{:?}", d.m_Thickness), |d, _, s| Ok(d.m_Thickness = f(s)?)),
+    ("m_SliceCount", false, |d, _| d.m_SliceCount.to_string(), |d, _, s| Ok(d.m_SliceCount = u(s)?)),
+    ("m_StepsPerSlice", false, |d, _| d.m_StepsPerSlice.to_string(), |d, _, s| Ok(d.m_StepsPerSlice = u(s)?)),
+    ("m_FalloffRange", false, |d, _| format!("{:?}", d.m_FalloffRange), |d, _, s| Ok(d.m_FalloffRange = f(s)?)),
+    ("m_GtaoIntensity", false, |d, _| format!("{:?}", d.m_GtaoIntensity), |d, _, s| Ok(d.m_GtaoIntensity = f(s)?)),
+    ("m_GtaoPower", false, |d, _| format!("{:?}", d.m_GtaoPower), |d, _, s| Ok(d.m_GtaoPower = f(s)?)),
+    ("m_FrameIndex", false, |d, _| d.m_FrameIndex.to_string(), |d, _, s| Ok(d.m_FrameIndex = u(s)?)),
 ];
 
 /// Every field of `d`: handles as `# name = 0x...` comments, value fields as `name = value`.
@@ -141,6 +150,7 @@ mod tests {
         d.m_SrvSize = AO_UINT2 { x: 4097, y: 3 };
         d.m_EnableCapture = true;
         d.m_RtvOutputFormat = vk::Format::R16G16B16A16_SFLOAT;
+        (d.m_Technique, d.m_WorldRadius, d.m_Thickness, d.m_FrameIndex) = (1, 0.3, 0.07, 7);
         let text = desc_to_text(&d);
         let mut back = crate::settings::default_desc();
         apply_text(&mut back, &text).expect("parses");
@@ -148,6 +158,8 @@ mod tests {
         assert_eq!(back.m_Camera.m_NearPlane.to_bits(), d.m_Camera.m_NearPlane.to_bits());
         assert!(back.m_RejectRadius[2].is_nan() && back.m_AcceptRadius[1] == f32::INFINITY);
         assert_eq!((back.m_SrvSize.x, back.m_SrvSize.y, back.m_LayerProcess[1]), (4097, 3, -1));
+        // A captured GTAO frame replays as GTAO.
+        assert_eq!((back.m_Technique, back.m_WorldRadius, back.m_Thickness, back.m_FrameIndex), (1, 0.3, 0.07, 7));
         // Every value field is written: one line per field (and per layer).
         let lines = text.lines().filter(|l| !l.starts_with('#')).count();
         let want: usize = FIELDS.iter().map(|f| if f.1 { AO_LAYER_COUNT } else { 1 }).sum();
