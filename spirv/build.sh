@@ -7,30 +7,37 @@
 # modules the library embeds (src/shaders.rs); the benchmark's are in benches/shaders.
 set -euo pipefail
 cd "$(dirname "$0")"
-build() { # build OUT SRC [DEFINES...]
+compile() { # compile OUT SRC [DEFINES...]
   local out="$1" src="$2"; shift 2
   glslangValidator --quiet -V --target-env vulkan1.2 "$@" -o "$out" "$src"
   spirv-val --target-env vulkan1.2 "$out"
 }
-build hdao_comp.spv hdao.comp
-build hdao_random_comp.spv hdao.comp -DRANDOM_TAPS
-build hdao_slices_comp.spv hdao_slices.comp
-build hdao_slices_random_comp.spv hdao_slices.comp -DRANDOM_TAPS
-build hdao_slices_direct_comp.spv hdao_slices.comp -DDIRECT
-build hdao_slices_direct_random_comp.spv hdao_slices.comp -DDIRECT -DRANDOM_TAPS
-build hdao_classify_comp.spv hdao_classify.comp
-build hdao_slices_classify_comp.spv hdao_slices_classify.comp
-build hdao_slices_direct_classify_comp.spv hdao_slices_classify.comp -DDIRECT
-build preprocess_comp.spv preprocess.comp
-build preprocess_normals_comp.spv preprocess.comp -DNORMALS
-build preprocess_fp32_comp.spv preprocess.comp -DFP32
-build preprocess_normals_fp32_comp.spv preprocess.comp -DNORMALS -DFP32
-build upsample_comp.spv upsample.comp
-build combine_comp.spv combine.comp
-build blur_comp.spv blur.comp
-build blur_flags_comp.spv blur_flags.comp
-build blur_list_comp.spv blur_list.comp
-build capture_comp.spv capture.comp
-build output_vert.spv output.vert
-build output_tiles_vert.spv output_tiles.vert
-build output_frag.spv output.frag
+# variants SRC [TAG:DEFINE...]: SRC built once for each subset of the defines, each module named
+# after the source, the subset's tags and the stage (hdao_slices.comp with direct:DIRECT and
+# random:RANDOM_TAPS: hdao_slices_comp.spv ... hdao_slices_direct_random_comp.spv).
+variants() {
+  local src="$1"; shift
+  subsets "$src" "" "" "$@"
+}
+subsets() { # subsets SRC TAGS DEFINES [TAG:DEFINE...]: TAGS and DEFINES so far, then the rest
+  local src="$1" tags="$2" defines="$3"; shift 3
+  if (($# == 0)); then
+    # shellcheck disable=SC2086 # the defines are separate words
+    compile "${src%.*}${tags}_${src##*.}.spv" "$src" $defines
+    return
+  fi
+  local opt="$1"; shift
+  subsets "$src" "$tags" "$defines" "$@"
+  subsets "$src" "${tags}_${opt%%:*}" "$defines -D${opt#*:}" "$@"
+}
+variants hdao.comp random:RANDOM_TAPS
+variants hdao_slices.comp direct:DIRECT random:RANDOM_TAPS
+variants hdao_classify.comp
+variants hdao_slices_classify.comp
+# Named as the classify pass of hdao_slices_direct, not as a variant of hdao_slices_classify.
+compile hdao_slices_direct_classify_comp.spv hdao_slices_classify.comp -DDIRECT
+variants preprocess.comp normals:NORMALS fp32:FP32
+for src in upsample.comp combine.comp blur.comp blur_flags.comp blur_list.comp capture.comp \
+  output.vert output_tiles.vert output.frag; do
+  variants "$src"
+done

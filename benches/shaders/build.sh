@@ -4,22 +4,25 @@
 # (-I), so that they run the library's own kernel functions; the library embeds none of them.
 set -euo pipefail
 cd "$(dirname "$0")"
-build() { # build OUT SRC [DEFINES...]
-  local out="$1" src="$2"; shift 2
-  glslangValidator --quiet -V --target-env vulkan1.2 -I../../spirv "$@" -o "$out" "$src"
+# each SRC [TAG:DEFINES...]: SRC plain and once with each option's defines (comma-separated),
+# named after the source, the tag and the stage (bench_naive.comp with f16:F16_XY:
+# bench_naive_comp.spv and bench_naive_f16_comp.spv).
+each() {
+  local src="$1" opt; shift
+  build "$src" "" ""
+  for opt in "$@"; do
+    build "$src" "_${opt%%:*}" "-D${opt#*:}"
+  done
+}
+build() { # build SRC TAG DEFINES
+  local out="${1%.*}$2_${1##*.}.spv"
+  glslangValidator --quiet -V --target-env vulkan1.2 -I../../spirv ${3//,/ -D} -o "$out" "$1"
   spirv-val --target-env vulkan1.2 "$out"
 }
-build bench_bandwidth_comp.spv bench_bandwidth.comp
-build bench_compute_comp.spv bench_compute.comp
-build bench_naive_comp.spv bench_naive.comp
-build bench_naive_f16_comp.spv bench_naive.comp -DF16_XY
-build bench_hdao_comp.spv bench_hdao.comp
-build bench_hdao_vec3_comp.spv bench_hdao.comp -DVEC3
-build bench_hdao_sky_comp.spv bench_hdao.comp -DSKY_TILE
-build bench_hdao_image_comp.spv bench_hdao.comp -DIMAGE_LOAD
-build bench_hdao_packed_comp.spv bench_hdao.comp -DPACKED
-# Timing only (its output is wrong: taps read cells other invocations have not filled yet).
-build bench_hdao_packed_nobarrier_comp.spv bench_hdao.comp -DPACKED -DNO_BARRIER
-build bench_hdao_z_comp.spv bench_hdao.comp -DZ_ONLY
-build bench_hdao_fill2d_comp.spv bench_hdao.comp -DFILL2D
-build bench_hdao_z_sky_comp.spv bench_hdao.comp -DZ_ONLY -DSKY_TILE -DFILL2D
+each bench_bandwidth.comp
+each bench_compute.comp
+each bench_naive.comp f16:F16_XY
+# packed_nobarrier is for timing only (its output is wrong: taps read cells other invocations have
+# not filled yet).
+each bench_hdao.comp vec3:VEC3 sky:SKY_TILE image:IMAGE_LOAD packed:PACKED \
+  packed_nobarrier:PACKED,NO_BARRIER z:Z_ONLY fill2d:FILL2D z_sky:Z_ONLY,SKY_TILE,FILL2D
