@@ -5,6 +5,8 @@
 #ifndef AMD_AO_HDAO_PUSH_GLSL
 #define AMD_AO_HDAO_PUSH_GLSL
 
+#include "ao_params.glsl"
+
 layout(push_constant) uniform Push {
     uvec2 size;
     vec2 rcp2_size;         // 2 / size
@@ -12,14 +14,9 @@ layout(push_constant) uniform Push {
     float q_times_near;
     float tan_h;
     float tan_v;
-    float reject_radius;
-    float accept_radius;
-    float recip_fade_out_dist;
-    float linear_intensity;
+    AO_RADII_MEMBERS
     float normal_scale;
-    float view_distance_fade;
-    float view_distance_discard;
-    float fade_interval_length; // discard - fade
+    AO_FADE_MEMBERS
     uint normal_decode;
 } pc;
 

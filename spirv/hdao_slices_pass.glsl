@@ -30,6 +30,7 @@ layout(set = 1, binding = 1, r8) uniform writeonly image2D u_ao;
 #define TILE_LIST_BINDING 2
 #endif
 #include "tile_list.glsl"
+#include "ao_params.glsl"
 
 // Same layout as SlicePush in src/passes/hdao.rs (a test checks size and offsets).
 layout(push_constant) uniform Push {
@@ -39,13 +40,8 @@ layout(push_constant) uniform Push {
     vec2 rcp2_scaled;
     float tan_h;
     float tan_v;
-    float reject_radius;
-    float accept_radius;
-    float recip_fade_out_dist;
-    float linear_intensity;
-    float view_distance_fade;
-    float view_distance_discard;
-    float fade_interval_length; // discard - fade
+    AO_RADII_MEMBERS
+    AO_FADE_MEMBERS
     float q;
     float q_times_near;
     float normal_scale;

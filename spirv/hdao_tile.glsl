@@ -13,16 +13,12 @@
 #define AMD_AO_HDAO_TILE_GLSL
 
 #include "common.glsl"
+#include "ao_params.glsl"
 
 // The valley test's radii and the AO's intensity and distance fade (the passes' push constants).
 struct AoParams {
-    float reject_radius;
-    float accept_radius;
-    float recip_fade_out_dist;
-    float linear_intensity;
-    float view_distance_fade;
-    float view_distance_discard;
-    float fade_interval_length; // discard - fade
+    AO_RADII_MEMBERS
+    AO_FADE_MEMBERS
 };
 
 // [y][x]: (packHalf2x16(x, y), floatBitsToUint(z)). One array, so that a tap is one shared load
