@@ -30,19 +30,13 @@ use amd_ao::vk::resources::{color_barrier, HostBuffer, Image};
 use ash::vk;
 use std::time::Instant;
 
-const BANDWIDTH: &[u8] = include_bytes!("../benches/shaders/bench_bandwidth_comp.spv");
-const COMPUTE: &[u8] = include_bytes!("../benches/shaders/bench_compute_comp.spv");
-const NAIVE: &[u8] = include_bytes!("../benches/shaders/bench_naive_comp.spv");
-const NAIVE_F16: &[u8] = include_bytes!("../benches/shaders/bench_naive_f16_comp.spv");
-const HDAO: &[u8] = include_bytes!("../benches/shaders/bench_hdao_comp.spv");
-const HDAO_VEC3: &[u8] = include_bytes!("../benches/shaders/bench_hdao_vec3_comp.spv");
-const HDAO_SKY: &[u8] = include_bytes!("../benches/shaders/bench_hdao_sky_comp.spv");
-const HDAO_Z: &[u8] = include_bytes!("../benches/shaders/bench_hdao_z_comp.spv");
-const HDAO_FILL2D: &[u8] = include_bytes!("../benches/shaders/bench_hdao_fill2d_comp.spv");
-const HDAO_Z_SKY: &[u8] = include_bytes!("../benches/shaders/bench_hdao_z_sky_comp.spv");
-const HDAO_IMAGE: &[u8] = include_bytes!("../benches/shaders/bench_hdao_image_comp.spv");
-const HDAO_PACKED: &[u8] = include_bytes!("../benches/shaders/bench_hdao_packed_comp.spv");
-const HDAO_PACKED_NO_BARRIER: &[u8] = include_bytes!("../benches/shaders/bench_hdao_packed_nobarrier_comp.spv");
+
+/// A benchmark-only kernel from benches/shaders (its build.sh), by the stem of its name.
+macro_rules! bench_spv {
+    ($stem:literal) => {
+        include_bytes!(concat!("../benches/shaders/bench_", $stem, "_comp.spv")) as &[u8]
+    };
+}
 
 fn fail(what: &str) -> ! {
     eprintln!("bench_floor: {what}");
@@ -424,38 +418,38 @@ fn run_size(w: u32, h: u32, args: &Args) {
     use Input::{Sampled as S, StorageImage as I};
     let mut rows: Vec<(String, Role, Option<KernelDesc>)> = vec![
         ("empty submission (one barrier)".into(), Role::Overhead, None),
-        ("bandwidth floor (1 depth read + 1 R8 write per pixel)".into(), Role::Bandwidth, Some((BANDWIDTH, S, one.clone(), 32))),
-        ("compute floor (valley loop, synthetic positions)".into(), Role::Compute, Some((COMPUTE, S, one.clone(), 32))),
+        ("bandwidth floor (1 depth read + 1 R8 write per pixel)".into(), Role::Bandwidth, Some((bench_spv!("bandwidth"), S, one.clone(), 32))),
+        ("compute floor (valley loop, synthetic positions)".into(), Role::Compute, Some((bench_spv!("compute"), S, one.clone(), 32))),
         ("**amd_ao fused AO pass** (hdao_comp.spv)".into(), Role::Library, Some((amd_ao::shaders::HDAO_COMP, S, lib_spec, 32))),
         ("amd_ao fused AO pass, m_WorkingPrecision FP32 (hdao_comp.spv)".into(), Role::LibraryFp32, Some((amd_ao::shaders::HDAO_COMP, S, lib_fp32, 32))),
-        ("naive (taps from the depth image, fp32 xy)".into(), Role::Naive, Some((NAIVE, S, one.clone(), 32))),
-        ("naive, xy rounded to fp16 as in the tile".into(), Role::NaiveF16, Some((NAIVE_F16, S, one.clone(), 32))),
-        ("variant: group 32, apron 16 (tile by loop: control)".into(), Role::Variant, Some((HDAO, S, var(32, 16), 32))),
-        (format!("variant: group 32, apron {apron}"), Role::Variant, Some((HDAO, S, var(32, apron), 32))),
-        ("variant: group 16, apron 16".into(), Role::Variant, Some((HDAO, S, var(16, 16), 16))),
-        (format!("variant: group 16, apron {apron}"), Role::Variant, Some((HDAO, S, var(16, apron), 16))),
-        ("variant: group 32, apron 16, sky from the tile".into(), Role::Variant, Some((HDAO_SKY, S, var(32, 16), 32))),
-        ("variant: group 32, apron 16, imageLoad depth".into(), Role::Variant, Some((HDAO_IMAGE, I, var(32, 16), 32))),
-        (format!("variant: group 32, apron {apron}, sky from the tile"), Role::Variant, Some((HDAO_SKY, S, var(32, apron), 32))),
+        ("naive (taps from the depth image, fp32 xy)".into(), Role::Naive, Some((bench_spv!("naive"), S, one.clone(), 32))),
+        ("naive, xy rounded to fp16 as in the tile".into(), Role::NaiveF16, Some((bench_spv!("naive_f16"), S, one.clone(), 32))),
+        ("variant: group 32, apron 16 (tile by loop: control)".into(), Role::Variant, Some((bench_spv!("hdao"), S, var(32, 16), 32))),
+        (format!("variant: group 32, apron {apron}"), Role::Variant, Some((bench_spv!("hdao"), S, var(32, apron), 32))),
+        ("variant: group 16, apron 16".into(), Role::Variant, Some((bench_spv!("hdao"), S, var(16, 16), 16))),
+        (format!("variant: group 16, apron {apron}"), Role::Variant, Some((bench_spv!("hdao"), S, var(16, apron), 16))),
+        ("variant: group 32, apron 16, sky from the tile".into(), Role::Variant, Some((bench_spv!("hdao_sky"), S, var(32, 16), 32))),
+        ("variant: group 32, apron 16, imageLoad depth".into(), Role::Variant, Some((bench_spv!("hdao_image"), I, var(32, 16), 32))),
+        (format!("variant: group 32, apron {apron}, sky from the tile"), Role::Variant, Some((bench_spv!("hdao_sky"), S, var(32, apron), 32))),
     ];
     // The fp32 tile (12 B a texel) fits 32 KiB only with the smaller apron.
     if (32 + 2 * apron).pow(2) * 12 <= 32768 {
-        rows.push((format!("variant: group 32, apron {apron}, fp32 xyz tile"), Role::Variant, Some((HDAO_VEC3, S, var(32, apron), 32))));
+        rows.push((format!("variant: group 32, apron {apron}, fp32 xyz tile"), Role::Variant, Some((bench_spv!("hdao_vec3"), S, var(32, apron), 32))));
     }
-    rows.push(("variant: group 32, apron 16, one uvec2 array (packed xy, z bits)".into(), Role::Variant, Some((HDAO_PACKED, S, var(32, 16), 32))));
+    rows.push(("variant: group 32, apron 16, one uvec2 array (packed xy, z bits)".into(), Role::Variant, Some((bench_spv!("hdao_packed"), S, var(32, 16), 32))));
     // Timing only: without the barrier the taps read cells not filled yet (its output differs);
     // against the row above it tells the barrier's cost from the shared loads'.
     rows.push((
         "variant: group 32, apron 16, one uvec2 array, no barrier (timing only, wrong output)".into(),
         Role::Variant,
-        Some((HDAO_PACKED_NO_BARRIER, S, var(32, 16), 32)),
+        Some((bench_spv!("hdao_packed_nobarrier"), S, var(32, 16), 32)),
     ));
-    rows.push(("variant: group 32, apron 16, 2D fill".into(), Role::Variant, Some((HDAO_FILL2D, S, var(32, 16), 32))));
-    rows.push((format!("variant: group 32, apron {apron}, 2D fill"), Role::Variant, Some((HDAO_FILL2D, S, var(32, apron), 32))));
-    rows.push(("variant: group 32, apron 16, z-only tile (xy per tap)".into(), Role::Variant, Some((HDAO_Z, S, var(32, 16), 32))));
-    rows.push((format!("variant: group 32, apron {apron}, z-only tile, 2D fill, sky from the tile"), Role::Variant, Some((HDAO_Z_SKY, S, var(32, apron), 32))));
-    rows.push((format!("variant: group 16, apron {apron}, z-only tile, 2D fill, sky from the tile"), Role::Variant, Some((HDAO_Z_SKY, S, var(16, apron), 16))));
-    rows.push(("variant: group 16, apron 16, fp32 xyz tile".into(), Role::Variant, Some((HDAO_VEC3, S, var(16, 16), 16))));
+    rows.push(("variant: group 32, apron 16, 2D fill".into(), Role::Variant, Some((bench_spv!("hdao_fill2d"), S, var(32, 16), 32))));
+    rows.push((format!("variant: group 32, apron {apron}, 2D fill"), Role::Variant, Some((bench_spv!("hdao_fill2d"), S, var(32, apron), 32))));
+    rows.push(("variant: group 32, apron 16, z-only tile (xy per tap)".into(), Role::Variant, Some((bench_spv!("hdao_z"), S, var(32, 16), 32))));
+    rows.push((format!("variant: group 32, apron {apron}, z-only tile, 2D fill, sky from the tile"), Role::Variant, Some((bench_spv!("hdao_z_sky"), S, var(32, apron), 32))));
+    rows.push((format!("variant: group 16, apron {apron}, z-only tile, 2D fill, sky from the tile"), Role::Variant, Some((bench_spv!("hdao_z_sky"), S, var(16, apron), 16))));
+    rows.push(("variant: group 16, apron 16, fp32 xyz tile".into(), Role::Variant, Some((bench_spv!("hdao_vec3"), S, var(16, 16), 16))));
     let mut variants: Vec<Variant> = rows.into_iter().map(|(n, r, k)| harness.variant(n, r, k, &push)).collect();
 
     // The library itself (its own device), for the output check and the cross-check time.
