@@ -698,22 +698,23 @@ fn extreme_means(
     centre: AoRange,
 ) -> (f64, f64) {
     let mean = |s: f64, wsum: f64, c: f32| if wsum > 1e-5 { s / wsum } else { c as f64 };
+    // The best of the means over the prefixes of `amb` in its order, starting from `sum`; `value`
+    // picks a tap's lo or hi, `better` min or max.
+    type Tap = (f64, f64, f64);
+    let sweep = |amb: &[Tap], sum: f64, c: f32, value: fn(&Tap) -> f64, better: fn(f64, f64) -> f64| {
+        let (mut s, mut wsum) = (sum, ws);
+        let mut best = mean(s, wsum, c);
+        for t in amb {
+            s += t.0 * value(t);
+            wsum += t.0;
+            best = better(best, mean(s, wsum, c));
+        }
+        best
+    };
     amb.sort_by(|a, b| a.1.total_cmp(&b.1));
-    let (mut s, mut wsum) = (lo, ws);
-    let mut best_lo = mean(s, wsum, centre.lo);
-    for &(wt, l, _) in amb.iter() {
-        s += wt * l;
-        wsum += wt;
-        best_lo = best_lo.min(mean(s, wsum, centre.lo));
-    }
+    let best_lo = sweep(amb, lo, centre.lo, |t| t.1, f64::min);
     amb.sort_by(|a, b| b.2.total_cmp(&a.2));
-    let (mut s, mut wsum) = (hi, ws);
-    let mut best_hi = mean(s, wsum, centre.hi);
-    for &(wt, _, hv) in amb.iter() {
-        s += wt * hv;
-        wsum += wt;
-        best_hi = best_hi.max(mean(s, wsum, centre.hi));
-    }
+    let best_hi = sweep(amb, hi, centre.hi, |t| t.2, f64::max);
     (best_lo, best_hi)
 }
 
@@ -1749,6 +1750,11 @@ mod tests {
         }
     }
 
+    /// The AO values alone, to compare two stages' outputs.
+    fn values(v: &[AoRange]) -> Vec<f32> {
+        v.iter().map(|a| a.value).collect()
+    }
+
     #[test]
     fn blur_decision() {
         let (w, h) = (128, 96);
@@ -1778,13 +1784,7 @@ mod tests {
         ));
         assert!(o.combined.is_none() && o.blurred.is_none());
         let st = o.layers[0].as_ref().unwrap();
-        assert_eq!(
-            o.output.iter().map(|a| a.value).collect::<Vec<_>>(),
-            output_pass(&st.ao_full, 2.0)
-                .iter()
-                .map(|a| a.value)
-                .collect::<Vec<_>>()
-        );
+        assert_eq!(values(&o.output), values(&output_pass(&st.ao_full, 2.0)));
 
         // One layer with a blur: combine (pow), then one blur, output without pow.
         let o = pipeline(&pipe_input(
@@ -1795,28 +1795,9 @@ mod tests {
         let st = o.layers[1].as_ref().unwrap();
         let c = combine(&[(&st.ao_full, 2.0)]);
         let bl = blur(&c, &b(0.3, 4));
-        assert_eq!(
-            o.combined
-                .as_ref()
-                .unwrap()
-                .iter()
-                .map(|a| a.value)
-                .collect::<Vec<_>>(),
-            c.iter().map(|a| a.value).collect::<Vec<_>>()
-        );
-        assert_eq!(
-            o.blurred
-                .as_ref()
-                .unwrap()
-                .iter()
-                .map(|a| a.value)
-                .collect::<Vec<_>>(),
-            bl.iter().map(|a| a.value).collect::<Vec<_>>()
-        );
-        assert_eq!(
-            o.output.iter().map(|a| a.value).collect::<Vec<_>>(),
-            bl.iter().map(|a| a.value).collect::<Vec<_>>()
-        );
+        assert_eq!(values(o.combined.as_ref().unwrap()), values(&c));
+        assert_eq!(values(o.blurred.as_ref().unwrap()), values(&bl));
+        assert_eq!(values(&o.output), values(&bl));
 
         // Shared radius, layer 0 off: the first active layer's threshold (AMD's bug 4 fixed).
         let o = pipeline(&pipe_input(
@@ -1832,15 +1813,7 @@ mod tests {
         let l2 = &o.layers[2].as_ref().unwrap().ao_full;
         let c = combine(&[(l1, 1.0), (l2, 1.0)]);
         let bl = blur(&c, &b(0.001, 8));
-        assert_eq!(
-            o.blurred
-                .as_ref()
-                .unwrap()
-                .iter()
-                .map(|a| a.value)
-                .collect::<Vec<_>>(),
-            bl.iter().map(|a| a.value).collect::<Vec<_>>()
-        );
+        assert_eq!(values(o.blurred.as_ref().unwrap()), values(&bl));
         let other = blur(&c, &b(5.0, 8));
         assert!(
             bl.iter().zip(&other).any(|(x, y)| x.value != y.value),
@@ -1869,19 +1842,10 @@ mod tests {
         ));
         let l0 = &o.layers[0].as_ref().unwrap().ao_full;
         let l0_plain = &plain.layers[0].as_ref().unwrap().ao_full;
-        assert_eq!(
-            l0.iter().map(|a| a.value).collect::<Vec<_>>(),
-            blur(l0_plain, &b(0.1, 2))
-                .iter()
-                .map(|a| a.value)
-                .collect::<Vec<_>>()
-        );
+        assert_eq!(values(l0), values(&blur(l0_plain, &b(0.1, 2))));
         let l1 = &o.layers[1].as_ref().unwrap().ao_full;
         let c = combine(&[(l0, 1.0), (l1, 3.0)]);
-        assert_eq!(
-            o.output.iter().map(|a| a.value).collect::<Vec<_>>(),
-            c.iter().map(|a| a.value).collect::<Vec<_>>()
-        );
+        assert_eq!(values(&o.output), values(&c));
 
         // Every layer off: 1.
         let o = pipeline(&pipe_input(&s, vec![None, None, None], Upsample::Point));

@@ -758,6 +758,11 @@ mod tests {
         })
     }
 
+    /// `run` with the default parameters for `valleys` taps and AMD's field of view.
+    fn run_amd(scene: &Scene, normals: bool, valleys: usize, precision: Precision) -> Vec<AoRange> {
+        run(scene, normals, default_params(valleys), precision, FovMode::Amd)
+    }
+
     /// Distance of pixel `i` from the nearest image edge.
     fn border(i: usize) -> usize {
         let (x, y) = (i % W as usize, i / W as usize);
@@ -799,13 +804,7 @@ mod tests {
         for kind in [SceneKind::Corner, SceneKind::Stairs] {
             let s = render(kind, W, H);
             for normals in [false, true] {
-                let ao = run(
-                    &s,
-                    normals,
-                    default_params(32),
-                    Precision::Gpu,
-                    FovMode::Amd,
-                );
+                let ao = run_amd(&s, normals, 32, Precision::Gpu);
                 let mut sky = 0;
                 for (d, r) in s.depth.iter().zip(&ao) {
                     if *d == 1.0 {
@@ -829,13 +828,7 @@ mod tests {
         let ndc_y = 1.0 / (8.0 * tan_v);
         let crease_row = ((ndc_y + 1.0) * H as f64 * 0.5 - 0.5).round() as i64;
         for normals in [false, true] {
-            let ao = run(
-                &s,
-                normals,
-                default_params(16),
-                Precision::Gpu,
-                FovMode::Amd,
-            );
+            let ao = run_amd(&s, normals, 16, Precision::Gpu);
             // Columns away from the left and right edges (see `flat_wall_is_unoccluded`).
             let min_near = |rows: std::ops::RangeInclusive<i64>| {
                 rows.flat_map(|y| (16..W as i64 - 16).map(move |x| (y * W as i64 + x) as usize))
@@ -860,7 +853,7 @@ mod tests {
             let s = render(kind, W, H);
             for normals in [false, true] {
                 for precision in [Precision::Gpu, Precision::F64] {
-                    let ao = run(&s, normals, default_params(32), precision, FovMode::Amd);
+                    let ao = run_amd(&s, normals, 32, precision);
                     for r in &ao {
                         assert!(r.lo <= r.value && r.value <= r.hi, "{kind:?} {r:?}");
                         assert!((0.0..=1.0).contains(&r.lo) && r.hi <= 1.0, "{kind:?} {r:?}");
@@ -876,20 +869,8 @@ mod tests {
         for kind in SceneKind::all() {
             let s = render(kind, W, H);
             for normals in [false, true] {
-                let g = run(
-                    &s,
-                    normals,
-                    default_params(32),
-                    Precision::Gpu,
-                    FovMode::Amd,
-                );
-                let f = run(
-                    &s,
-                    normals,
-                    default_params(32),
-                    Precision::F64,
-                    FovMode::Amd,
-                );
+                let g = run_amd(&s, normals, 32, Precision::Gpu);
+                let f = run_amd(&s, normals, 32, Precision::F64);
                 let diffs: Vec<f64> = g
                     .iter()
                     .zip(&f)
