@@ -52,35 +52,51 @@ fn within(st: &Stats) -> bool {
     st.max_abs <= MAX_TOL && st.mean_abs <= MEAN_TOL
 }
 
+/// Every sample count × normal option, the sample count outermost: each permutation builds its
+/// pipeline once.
+fn configs() -> impl Iterator<Item = RunConfig> {
+    [8, 16, 24, 32].into_iter().flat_map(|v| [None, Some(NormalDecode::Signed)].map(move |n| RunConfig::new(v, n)))
+}
+
+/// The scenes of every kind at each size.
+fn scenes_at(sizes: &[(u32, u32)]) -> Vec<Scene> {
+    sizes.iter().flat_map(|&(w, h)| SceneKind::all().map(move |k| scenes::render(k, w, h))).collect()
+}
+
+/// No validation message during `what`, and no case outside the tolerances.
+fn assert_all_within(what: &str, failures: &[String]) {
+    assert_no_validation(what);
+    assert!(failures.is_empty(), "outside max 2/255 / mean 0.5/255:\n{}", failures.join("\n"));
+}
+
+/// Prints `st` under `name` and records a failure where it is outside the tolerances.
+fn judge(name: String, st: &Stats, failures: &mut Vec<String>) {
+    println!("{name} {st}");
+    if !within(st) {
+        failures.push(format!("{name} {st}"));
+    }
+}
+
 /// Every scene × size × sample count × normal option, against the reference.
 #[test]
 fn every_scene_size_sample_count_and_normal_option_matches_the_reference() {
     let _g = GPU.lock().unwrap_or_else(|e| e.into_inner());
     let mut r = runner();
     println!("device: {}", r.device_name());
-    let sizes = [(1920, 1080), (333, 197), (64, 64)];
-    let scenes: Vec<Scene> =
-        sizes.iter().flat_map(|&(w, h)| SceneKind::all().map(move |k| scenes::render(k, w, h))).collect();
+    let scenes = scenes_at(&[(1920, 1080), (333, 197), (64, 64)]);
     let mut failures = Vec::new();
     let mut worst = 0.0f64;
     let mut f64_report = Vec::new();
-    // Permutation outermost: each one builds its pipeline once.
-    for valleys in [8, 16, 24, 32] {
-        for normals in [None, Some(NormalDecode::Signed)] {
-            let cfg = RunConfig::new(valleys, normals);
-            for scene in &scenes {
-                let (gpu, _) = r.run(scene, &cfg).expect("render");
-                let reference = reference_output(scene, &cfg, Precision::Gpu);
-                let st = compare_to_range(&gpu, &reference);
-                worst = worst.max(st.max_abs);
-                println!("{} {st}", label(scene, &cfg));
-                if !within(&st) {
-                    failures.push(format!("{} {st}", label(scene, &cfg)));
-                }
-                if scene.width == 1920 {
-                    let all_f64 = reference_output(scene, &cfg, Precision::F64);
-                    f64_report.push(format!("{} vs all-f64: {}", label(scene, &cfg), compare_to_value(&gpu, &all_f64)));
-                }
+    for cfg in configs() {
+        for scene in &scenes {
+            let (gpu, _) = r.run(scene, &cfg).expect("render");
+            let reference = reference_output(scene, &cfg, Precision::Gpu);
+            let st = compare_to_range(&gpu, &reference);
+            worst = worst.max(st.max_abs);
+            judge(label(scene, &cfg), &st, &mut failures);
+            if scene.width == 1920 {
+                let all_f64 = reference_output(scene, &cfg, Precision::F64);
+                f64_report.push(format!("{} vs all-f64: {}", label(scene, &cfg), compare_to_value(&gpu, &all_f64)));
             }
         }
     }
@@ -89,8 +105,7 @@ fn every_scene_size_sample_count_and_normal_option_matches_the_reference() {
         println!("  {line}");
     }
     println!("worst max |delta| over the matrix: {:.2}/255", worst * 255.0);
-    assert_no_validation("the matrix");
-    assert!(failures.is_empty(), "outside max 2/255 / mean 0.5/255:\n{}", failures.join("\n"));
+    assert_all_within("the matrix", &failures);
 }
 
 /// m_WorkingPrecision AOFX2_FP16 (view z rounded to fp16 in the fused tile fill) against the
@@ -101,24 +116,16 @@ fn aofx2_working_precision_matches_the_reference() {
     let _g = GPU.lock().unwrap_or_else(|e| e.into_inner());
     let mut r = runner();
     r.desc.m_WorkingPrecision = amd_ao::ffi::desc::AO_WORKING_PRECISION::AO_WORKING_PRECISION_AOFX2_FP16 as u32;
-    let scenes: Vec<Scene> =
-        [(333, 197), (64, 64)].iter().flat_map(|&(w, h)| SceneKind::all().map(move |k| scenes::render(k, w, h))).collect();
+    let scenes = scenes_at(&[(333, 197), (64, 64)]);
     let mut failures = Vec::new();
-    for valleys in [8, 16, 24, 32] {
-        for normals in [None, Some(NormalDecode::Signed)] {
-            let cfg = RunConfig::new(valleys, normals);
-            for scene in &scenes {
-                let (gpu, _) = r.run(scene, &cfg).expect("render");
-                let st = compare_to_range(&gpu, &reference_output(scene, &cfg, Precision::GpuAofx2));
-                println!("aofx2 {} {st}", label(scene, &cfg));
-                if !within(&st) {
-                    failures.push(format!("aofx2 {} {st}", label(scene, &cfg)));
-                }
-            }
+    for cfg in configs() {
+        for scene in &scenes {
+            let (gpu, _) = r.run(scene, &cfg).expect("render");
+            let st = compare_to_range(&gpu, &reference_output(scene, &cfg, Precision::GpuAofx2));
+            judge(format!("aofx2 {}", label(scene, &cfg)), &st, &mut failures);
         }
     }
-    assert_no_validation("the AOFX2_FP16 matrix");
-    assert!(failures.is_empty(), "outside max 2/255 / mean 0.5/255:\n{}", failures.join("\n"));
+    assert_all_within("the AOFX2_FP16 matrix", &failures);
 }
 
 /// A fronto-parallel wall has no valley: AO is 1 ± 1/255 everywhere (depth only) and away from
@@ -128,20 +135,17 @@ fn flat_wall_is_unoccluded() {
     let _g = GPU.lock().unwrap_or_else(|e| e.into_inner());
     let mut r = runner();
     let scene = scenes::render(SceneKind::FlatWall, 333, 197);
-    for valleys in [8, 16, 24, 32] {
-        for normals in [None, Some(NormalDecode::Signed)] {
-            let cfg = RunConfig::new(valleys, normals);
-            let (gpu, _) = r.run(&scene, &cfg).expect("render");
-            let margin = if normals.is_some() { 16 } else { 0 };
-            let mut min = 1.0f32;
-            for y in margin..scene.height - margin {
-                for x in margin..scene.width - margin {
-                    min = min.min(gpu[(y * scene.width + x) as usize]);
-                }
+    for cfg in configs() {
+        let (gpu, _) = r.run(&scene, &cfg).expect("render");
+        let margin = if cfg.normals.is_some() { 16 } else { 0 };
+        let mut min = 1.0f32;
+        for y in margin..scene.height - margin {
+            for x in margin..scene.width - margin {
+                min = min.min(gpu[(y * scene.width + x) as usize]);
             }
-            assert!(min >= 1.0 - 1.0 / 255.0, "{valleys} valleys normals {normals:?}: min AO {min}");
-            assert!(gpu.iter().all(|v| *v <= 1.0 + 1e-6), "AO above 1");
         }
+        assert!(min >= 1.0 - 1.0 / 255.0, "{} valleys normals {:?}: min AO {min}", cfg.valleys, cfg.normals);
+        assert!(gpu.iter().all(|v| *v <= 1.0 + 1e-6), "AO above 1");
     }
     assert_no_validation("flat wall");
 }

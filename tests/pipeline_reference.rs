@@ -344,26 +344,32 @@ fn every_layer_off_writes_no_occlusion() {
     let _ = AoRange::ONE;
 }
 
-/// m_WorkingPrecision FP32 against the reference's GpuFp32 model: every factor at scale 1 (fused
-/// and direct) and 0.5 (fp32 slices), fixed and random taps, depth only and with normals, on the
-/// four scenes at 333x197; per layer and the output.
-#[test]
-fn fp32_working_precision_matches_the_reference() {
+/// Runs `cases` on the four scenes at 333x197 with m_WorkingPrecision `mode` and compares the
+/// output with the reference's `model` at the usual tolerances (reported under `tag`); `each`
+/// sees every case's reference output. The runner goes back to AMD_FP16 after.
+fn working_precision_matches(
+    tag: &str,
+    mode: AO_WORKING_PRECISION,
+    model: Precision,
+    cases: impl Iterator<Item = Case>,
+    mut each: impl FnMut(&Scene, &Case, &PipelineOutput),
+) {
     let (_g, mut r) = engine::validated_runner();
     let mut report = Vec::new();
     let mut failures = Vec::new();
     let scenes = scenes_at(333, 197, &SceneKind::all());
-    for case in factor_cases(1.0).into_iter().chain(factor_cases(0.5)).filter(|c| c.taps != DescTaps::Srv) {
+    for case in cases {
         for scene in &scenes {
             configure(&mut r, scene, &case);
-            r.desc.m_WorkingPrecision = AO_WORKING_PRECISION::AO_WORKING_PRECISION_FP32 as u32;
+            r.desc.m_WorkingPrecision = mode as u32;
             let out = match r.run_desc(scene) {
                 Ok((out, _)) => out,
                 Err(e) => panic!("{}: {e}", case.name),
             };
-            let want = reference_in(scene, &case, Precision::GpuFp32);
+            let want = reference_in(scene, &case, model);
+            each(scene, &case, &want);
             let st = compare_to_range(&out, &want.output);
-            let label = format!("fp32 {:<34} {:>9}", case.name, scene.kind.name());
+            let label = format!("{tag} {:<34} {:>9}", case.name, scene.kind.name());
             report.push(format!("{label} output {st}"));
             if !(st.max_abs <= MAX_TOL && st.mean_abs <= MEAN_TOL) {
                 failures.push(format!("{label}: {st}"));
@@ -378,45 +384,30 @@ fn fp32_working_precision_matches_the_reference() {
     assert!(failures.is_empty(), "{} failures:\n{}", failures.len(), failures.join("\n"));
 }
 
+/// m_WorkingPrecision FP32 against the reference's GpuFp32 model: every factor at scale 1 (fused
+/// and direct) and 0.5 (fp32 slices), fixed and random taps, depth only and with normals, on the
+/// four scenes at 333x197; per layer and the output.
+#[test]
+fn fp32_working_precision_matches_the_reference() {
+    let cases = factor_cases(1.0).into_iter().chain(factor_cases(0.5)).filter(|c| c.taps != DescTaps::Srv);
+    let mode = AO_WORKING_PRECISION::AO_WORKING_PRECISION_FP32;
+    working_precision_matches("fp32", mode, Precision::GpuFp32, cases, |_, _, _| {});
+}
+
 /// m_WorkingPrecision AOFX2_FP16 against the reference's GpuAofx2 model: every factor at scale
 /// 1 (fused and direct, z rounded to fp16 in the tile fill) and 0.5 (AMD's fp16 slices), fixed
 /// and random taps, depth only and with normals, and AMD's multi-layer set-ups, on the four
 /// scenes at 333x197; the output, at the same tolerances.
 #[test]
 fn aofx2_working_precision_matches_the_reference() {
-    let _g = GPU.lock().unwrap_or_else(|e| e.into_inner());
-    let mut r = HostRunner::new(true).expect("init");
-    let mut report = Vec::new();
-    let mut failures = Vec::new();
     // Pixels where the mode's reference differs from AMD_FP16's: the mode must change something.
     let mut changed = 0usize;
-    let scenes = scenes_at(333, 197, &SceneKind::all());
     let cases = factor_cases(1.0).into_iter().chain(factor_cases(0.5)).filter(|c| c.taps != DescTaps::Srv).chain(setup_cases());
-    for case in cases {
-        for scene in &scenes {
-            configure(&mut r, scene, &case);
-            r.desc.m_WorkingPrecision = AO_WORKING_PRECISION::AO_WORKING_PRECISION_AOFX2_FP16 as u32;
-            let out = match r.run_desc(scene) {
-                Ok((out, _)) => out,
-                Err(e) => panic!("{}: {e}", case.name),
-            };
-            let want = reference_in(scene, &case, Precision::GpuAofx2);
-            let amd = reference_in(scene, &case, Precision::Gpu);
-            changed += want.output.iter().zip(&amd.output).filter(|(a, b)| a.value != b.value).count();
-            let st = compare_to_range(&out, &want.output);
-            let label = format!("aofx2 {:<34} {:>9}", case.name, scene.kind.name());
-            report.push(format!("{label} output {st}"));
-            if !(st.max_abs <= MAX_TOL && st.mean_abs <= MEAN_TOL) {
-                failures.push(format!("{label}: {st}"));
-            }
-        }
-    }
-    r.desc.m_WorkingPrecision = AO_WORKING_PRECISION::AO_WORKING_PRECISION_AMD_FP16 as u32;
-    for l in &report {
-        println!("{l}");
-    }
+    let mode = AO_WORKING_PRECISION::AO_WORKING_PRECISION_AOFX2_FP16;
+    working_precision_matches("aofx2", mode, Precision::GpuAofx2, cases, |scene, case, want| {
+        let amd = reference_in(scene, case, Precision::Gpu);
+        changed += want.output.iter().zip(&amd.output).filter(|(a, b)| a.value != b.value).count();
+    });
     println!("pixels where AOFX2_FP16's reference differs from AMD_FP16's: {changed}");
-    assert_eq!(AO_GetValidationMessageCount(), 0, "validation messages");
-    assert!(failures.is_empty(), "{} failures:\n{}", failures.len(), failures.join("\n"));
     assert!(changed > 0, "AOFX2_FP16 changes no reference pixel");
 }

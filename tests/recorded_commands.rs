@@ -86,35 +86,30 @@ unsafe extern "system" fn draw_indirect(cmd: vk::CommandBuffer, buffer: vk::Buff
     real!(REAL_DRAW_INDIRECT, vk::PFN_vkCmdDrawIndirect)(cmd, buffer, offset, count, stride)
 }
 
-unsafe extern "system" fn compute_pipelines(
-    device: vk::Device,
-    cache: vk::PipelineCache,
-    n: u32,
-    infos: *const vk::ComputePipelineCreateInfo<'_>,
-    alloc: *const vk::AllocationCallbacks<'_>,
-    out: *mut vk::Pipeline,
-) -> vk::Result {
-    PIPELINES.fetch_add(n, Ordering::SeqCst);
-    if ash::vk::Handle::as_raw(cache) != CACHE.load(Ordering::SeqCst) {
-        UNCACHED.fetch_add(n, Ordering::SeqCst);
-    }
-    real!(REAL_COMPUTE_PIPELINES, vk::PFN_vkCreateComputePipelines)(device, cache, n, infos, alloc, out)
+/// vkCreateComputePipelines and vkCreateGraphicsPipelines: count the pipelines and those made
+/// without the desc's cache, then call the driver's.
+macro_rules! pipelines_hook {
+    ($name:ident, $info:ty, $slot:ident, $pfn:ty) => {
+        unsafe extern "system" fn $name(
+            device: vk::Device,
+            cache: vk::PipelineCache,
+            n: u32,
+            infos: *const $info,
+            alloc: *const vk::AllocationCallbacks<'_>,
+            out: *mut vk::Pipeline,
+        ) -> vk::Result {
+            PIPELINES.fetch_add(n, Ordering::SeqCst);
+            if ash::vk::Handle::as_raw(cache) != CACHE.load(Ordering::SeqCst) {
+                UNCACHED.fetch_add(n, Ordering::SeqCst);
+            }
+            real!($slot, $pfn)(device, cache, n, infos, alloc, out)
+        }
+    };
 }
-
-unsafe extern "system" fn graphics_pipelines(
-    device: vk::Device,
-    cache: vk::PipelineCache,
-    n: u32,
-    infos: *const vk::GraphicsPipelineCreateInfo<'_>,
-    alloc: *const vk::AllocationCallbacks<'_>,
-    out: *mut vk::Pipeline,
-) -> vk::Result {
-    PIPELINES.fetch_add(n, Ordering::SeqCst);
-    if ash::vk::Handle::as_raw(cache) != CACHE.load(Ordering::SeqCst) {
-        UNCACHED.fetch_add(n, Ordering::SeqCst);
-    }
-    real!(REAL_GRAPHICS_PIPELINES, vk::PFN_vkCreateGraphicsPipelines)(device, cache, n, infos, alloc, out)
-}
+pipelines_hook!(compute_pipelines, vk::ComputePipelineCreateInfo<'_>, REAL_COMPUTE_PIPELINES,
+    vk::PFN_vkCreateComputePipelines);
+pipelines_hook!(graphics_pipelines, vk::GraphicsPipelineCreateInfo<'_>, REAL_GRAPHICS_PIPELINES,
+    vk::PFN_vkCreateGraphicsPipelines);
 
 unsafe extern "system" fn gdpa(device: vk::Device, name: *const c_char) -> vk::PFN_vkVoidFunction {
     let real = real!(REAL_GDPA, vk::PFN_vkGetDeviceProcAddr)(device, name);
