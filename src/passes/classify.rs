@@ -1,8 +1,8 @@
 //! Tile classification: per layer, the 32x32 tiles with a pixel to compute are listed (with the
 //! AO pass's indirect group count); the others keep the clear's 1.
 
-use super::hdao::{HdaoPush, SlicePush};
-use super::kernel::{push_bytes, Binding, KernelDesc, Res};
+use super::hdao::{HdaoPush, LayerPush, SlicePush};
+use super::kernel::{Binding, KernelDesc, Res};
 use super::{Build, Pass, Rec, Stage};
 use crate::error::AoResult;
 use crate::plan::{KernelId, LayerGeom, PipelineKey};
@@ -60,16 +60,9 @@ impl Pass for Classify {
     }
 
     fn record(&self, r: &Rec) -> AoResult<()> {
-        let (w, h) = (r.s.config.width, r.s.config.height);
         for l in &self.layers {
-            let p = &r.s.layers[l.index];
-            if l.fused {
-                let push = HdaoPush::new(w, h, &r.cam, p, r.s.decode);
-                r.dispatch(&l.key, l.set, false, push.bytes(), l.groups)?;
-            } else {
-                let push = SlicePush::new(&l.geom, &r.cam, p, r.s.decode);
-                r.dispatch(&l.key, l.set, false, push_bytes(&push), l.groups)?;
-            }
+            let push = LayerPush::new(r, l.index, l.fused, &l.geom);
+            r.dispatch(&l.key, l.set, false, push.bytes(), l.groups)?;
         }
         r.barrier(&list_written());
         Ok(())

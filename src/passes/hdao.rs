@@ -130,41 +130,53 @@ impl SlicePush {
     }
 }
 
+/// One layer's push block for the AO kernels and the classification before them: the fused
+/// kernel's over the full image, the slice kernels' over the layer's slices.
+pub enum LayerPush {
+    Fused(HdaoPush),
+    Slices(SlicePush),
+}
+
+impl LayerPush {
+    pub fn new(r: &Rec, index: usize, fused: bool, geom: &LayerGeom) -> Self {
+        let p = &r.s.layers[index];
+        if fused {
+            LayerPush::Fused(HdaoPush::new(r.s.config.width, r.s.config.height, &r.cam, p, r.s.decode))
+        } else {
+            LayerPush::Slices(SlicePush::new(geom, &r.cam, p, r.s.decode))
+        }
+    }
+
+    pub fn bytes(&self) -> &[u8] {
+        match self {
+            LayerPush::Fused(push) => push.bytes(),
+            LayerPush::Slices(push) => push_bytes(push),
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::passes::kernel::tests::push_offsets;
     use std::mem::{offset_of, size_of};
 
+    /// `base` plus the offsets of `ty`'s fields, in the order named.
+    macro_rules! offsets {
+        ($ty:ty, $base:expr; $($field:ident),+) => {
+            [$($base + offset_of!($ty, $field)),+]
+        };
+    }
+
     /// The push blocks' member offsets as glslang laid them out, against the Rust structs
     /// (the embedded groups' fields at their place in the flat GLSL block).
     #[test]
     fn push_layout_matches_spirv() {
-        let params = |base: usize| {
-            [
-                offset_of!(AoParams, reject_radius),
-                offset_of!(AoParams, accept_radius),
-                offset_of!(AoParams, recip_fade_out_dist),
-                offset_of!(AoParams, linear_intensity),
-            ]
-            .map(|o| base + o)
-        };
-        let fade = |base: usize| {
-            [
-                offset_of!(DistanceFade, view_distance_fade),
-                offset_of!(DistanceFade, view_distance_discard),
-                offset_of!(DistanceFade, fade_interval_length),
-            ]
-            .map(|o| base + o)
-        };
-        let mut fused = vec![
-            offset_of!(HdaoPush, size),
-            offset_of!(HdaoPush, rcp2_size),
-            offset_of!(HdaoPush, q),
-            offset_of!(HdaoPush, q_times_near),
-            offset_of!(HdaoPush, tan_h),
-            offset_of!(HdaoPush, tan_v),
-        ];
+        let params =
+            |base: usize| offsets!(AoParams, base; reject_radius, accept_radius, recip_fade_out_dist, linear_intensity);
+        let fade =
+            |base: usize| offsets!(DistanceFade, base; view_distance_fade, view_distance_discard, fade_interval_length);
+        let mut fused = offsets!(HdaoPush, 0; size, rcp2_size, q, q_times_near, tan_h, tan_v).to_vec();
         fused.extend(params(offset_of!(HdaoPush, params)));
         fused.push(offset_of!(HdaoPush, normal_scale));
         fused.extend(fade(offset_of!(HdaoPush, fade)));
@@ -174,22 +186,10 @@ mod tests {
         assert_eq!(push_offsets(crate::shaders::HDAO_RANDOM_COMP), fused, "fused random");
         assert_eq!(size_of::<HdaoPush>(), 68);
 
-        let mut slices = vec![
-            offset_of!(SlicePush, full_size),
-            offset_of!(SlicePush, scaled_size),
-            offset_of!(SlicePush, slice_size),
-            offset_of!(SlicePush, rcp2_scaled),
-            offset_of!(SlicePush, tan_h),
-            offset_of!(SlicePush, tan_v),
-        ];
+        let mut slices = offsets!(SlicePush, 0; full_size, scaled_size, slice_size, rcp2_scaled, tan_h, tan_v).to_vec();
         slices.extend(params(offset_of!(SlicePush, params)));
         slices.extend(fade(offset_of!(SlicePush, fade)));
-        slices.extend([
-            offset_of!(SlicePush, q),
-            offset_of!(SlicePush, q_times_near),
-            offset_of!(SlicePush, normal_scale),
-            offset_of!(SlicePush, normal_decode),
-        ]);
+        slices.extend(offsets!(SlicePush, 0; q, q_times_near, normal_scale, normal_decode));
         let slices: Vec<u32> = slices.into_iter().map(|o| o as u32).collect();
         for (name, spv) in [
             ("slices", crate::shaders::HDAO_SLICES_COMP),
@@ -264,16 +264,9 @@ impl Pass for Hdao {
     }
 
     fn record(&self, r: &Rec) -> AoResult<()> {
-        let (w, h) = (r.s.config.width, r.s.config.height);
         for l in &self.layers {
-            let p = &r.s.layers[l.index];
-            if l.fused {
-                let push = HdaoPush::new(w, h, &r.cam, p, r.s.decode);
-                r.dispatch_indirect(&l.key, l.set, l.random, push.bytes(), l.tiles)?;
-            } else {
-                let push = SlicePush::new(&l.geom, &r.cam, p, r.s.decode);
-                r.dispatch_indirect(&l.key, l.set, l.random, push_bytes(&push), l.tiles)?;
-            }
+            let push = LayerPush::new(r, l.index, l.fused, &l.geom);
+            r.dispatch_indirect(&l.key, l.set, l.random, push.bytes(), l.tiles)?;
         }
         r.barrier(&Barrier::memory(COMPUTE_WRITE, COMPUTE_READ_WRITE));
         Ok(())
