@@ -17,7 +17,7 @@ use crate::ffi::desc::AO_RETURN_CODE;
 use crate::hdao::CameraConstants;
 use crate::vk::device::Gpu;
 use crate::vk::pipeline;
-use crate::vk::resources::HostBuffer;
+use crate::vk::resources::{descriptor_write, HostBuffer};
 use ash::vk;
 use std::path::{Path, PathBuf};
 
@@ -191,16 +191,8 @@ impl Capture {
         let image = [vk::DescriptorImageInfo { sampler, image_view: ao_view, image_layout: vk::ImageLayout::GENERAL }];
         let buf = [vk::DescriptorBufferInfo { buffer: buffer.buffer, offset: 0, range: vk::WHOLE_SIZE }];
         let writes = [
-            vk::WriteDescriptorSet::default()
-                .dst_set(set)
-                .dst_binding(0)
-                .descriptor_type(vk::DescriptorType::COMBINED_IMAGE_SAMPLER)
-                .image_info(&image),
-            vk::WriteDescriptorSet::default()
-                .dst_set(set)
-                .dst_binding(1)
-                .descriptor_type(vk::DescriptorType::STORAGE_BUFFER)
-                .buffer_info(&buf),
+            descriptor_write(set, 0, vk::DescriptorType::COMBINED_IMAGE_SAMPLER).image_info(&image),
+            descriptor_write(set, 1, vk::DescriptorType::STORAGE_BUFFER).buffer_info(&buf),
         ];
         // SAFETY: cmd is recording outside a render pass (the caller's contract); the set and
         // buffer live until the event is seen set (or the device is idle).

@@ -5,6 +5,7 @@ use super::Context;
 use crate::error::{AoError, AoResult, VkResultExt};
 use crate::passes::Frame;
 use crate::settings::Settings;
+use crate::vk::resources::descriptor_write;
 use ash::vk;
 
 /// Descriptor sets of the engine's inputs cached until the next Resize.
@@ -126,16 +127,8 @@ impl Context {
         let normal =
             [vk::DescriptorImageInfo { sampler: self.sampler, image_view: key.normal, image_layout: key.normal_layout }];
         let writes = [
-            vk::WriteDescriptorSet::default()
-                .dst_set(set)
-                .dst_binding(0)
-                .descriptor_type(vk::DescriptorType::COMBINED_IMAGE_SAMPLER)
-                .image_info(&depth),
-            vk::WriteDescriptorSet::default()
-                .dst_set(set)
-                .dst_binding(1)
-                .descriptor_type(vk::DescriptorType::COMBINED_IMAGE_SAMPLER)
-                .image_info(&normal),
+            descriptor_write(set, 0, vk::DescriptorType::COMBINED_IMAGE_SAMPLER).image_info(&depth),
+            descriptor_write(set, 1, vk::DescriptorType::COMBINED_IMAGE_SAMPLER).image_info(&normal),
         ];
         // SAFETY: the set is new, not in use.
         unsafe { self.gpu.device.update_descriptor_sets(&writes, &[]) };

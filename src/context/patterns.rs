@@ -4,7 +4,7 @@
 use crate::error::AoResult;
 use crate::vk::device::Gpu;
 use crate::vk::fault::guard;
-use crate::vk::resources::HostBuffer;
+use crate::vk::resources::{descriptor_write, HostBuffer};
 use ash::vk;
 
 pub(super) struct Patterns {
@@ -57,16 +57,8 @@ impl Patterns {
         let binfo = [vk::DescriptorBufferInfo { buffer: self.ivec2.buffer, offset: 0, range: vk::WHOLE_SIZE }];
         let views = [self.view];
         let writes = [
-            vk::WriteDescriptorSet::default()
-                .dst_set(self.set)
-                .dst_binding(0)
-                .descriptor_type(vk::DescriptorType::STORAGE_BUFFER)
-                .buffer_info(&binfo),
-            vk::WriteDescriptorSet::default()
-                .dst_set(self.set)
-                .dst_binding(1)
-                .descriptor_type(vk::DescriptorType::UNIFORM_TEXEL_BUFFER)
-                .texel_buffer_view(&views),
+            descriptor_write(self.set, 0, vk::DescriptorType::STORAGE_BUFFER).buffer_info(&binfo),
+            descriptor_write(self.set, 1, vk::DescriptorType::UNIFORM_TEXEL_BUFFER).texel_buffer_view(&views),
         ];
         // SAFETY: the set is new and not in use; the buffer and view are live.
         unsafe { d.update_descriptor_sets(&writes, &[]) };

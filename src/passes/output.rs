@@ -9,6 +9,7 @@ use crate::error::AoResult;
 use crate::vk::barrier::{Access, Barrier, Transition};
 use crate::vk::device::Gpu;
 use crate::vk::pipeline;
+use crate::vk::resources::descriptor_write;
 use ash::vk;
 
 /// The blend state as plain integers, so pipelines can be keyed and compared.
@@ -175,11 +176,7 @@ impl OutputPass {
     /// Points the set at the (new) AO image. Resize calls it with the device idle.
     pub fn bind_ao(&self, gpu: &Gpu, sampler: vk::Sampler, ao_view: vk::ImageView) {
         let info = [vk::DescriptorImageInfo { sampler, image_view: ao_view, image_layout: vk::ImageLayout::GENERAL }];
-        let writes = [vk::WriteDescriptorSet::default()
-            .dst_set(self.set)
-            .dst_binding(0)
-            .descriptor_type(vk::DescriptorType::COMBINED_IMAGE_SAMPLER)
-            .image_info(&info)];
+        let writes = [descriptor_write(self.set, 0, vk::DescriptorType::COMBINED_IMAGE_SAMPLER).image_info(&info)];
         // SAFETY: the set is not in use (device idle).
         unsafe { gpu.device.update_descriptor_sets(&writes, &[]) };
     }

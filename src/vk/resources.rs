@@ -135,6 +135,12 @@ impl Image {
     }
 }
 
+/// The write of binding `binding` of `set`, of type `ty`; the caller adds the one descriptor
+/// (`.image_info`, `.buffer_info` or `.texel_buffer_view`).
+pub fn descriptor_write<'a>(set: vk::DescriptorSet, binding: u32, ty: vk::DescriptorType) -> vk::WriteDescriptorSet<'a> {
+    vk::WriteDescriptorSet::default().dst_set(set).dst_binding(binding).descriptor_type(ty)
+}
+
 /// A single-mip, optimally tiled, exclusive 2D image starting UNDEFINED: the only kind the
 /// library and its test engine create.
 pub fn image_info(
