@@ -706,6 +706,15 @@ static int change_needs_resize(const char *size, const char *change, const char 
     return vku_expect_code(name, AO_Resize(d), AO_RETURN_CODE_SUCCESS);
 }
 
+/* AO_Render of a copy b of the valid desc d, with EDIT (one or more assignments to b) applied,
+   must fail with CODE. */
+#define EXPECT_EDIT_FAILS(EDIT, NAME, CODE)  \
+    do {                                     \
+        b = *d;                              \
+        EDIT;                                \
+        expect_render_fails(NAME, &b, CODE); \
+    } while (0)
+
 /* Bad inputs to AO_Render on an initialised, resized engine desc; each restores the desc. */
 static void bad_render_inputs(AO_DESC *d, const Targets *t)
 {
@@ -715,69 +724,57 @@ static void bad_render_inputs(AO_DESC *d, const Targets *t)
        it; these copies are only read by AO_Render and never initialised or released. */
     set_frame_fields(d, t);
 
-    b = *d;
-    b.m_pDeviceContext = VK_NULL_HANDLE;
-    expect_render_fails("Render with m_pDeviceContext NULL is INVALID_DEVICE_CONTEXT", &b, AO_RETURN_CODE_INVALID_DEVICE_CONTEXT);
-    b = *d;
-    b.m_pSrvDepth = VK_NULL_HANDLE;
-    expect_render_fails("Render with m_pSrvDepth NULL is INVALID_POINTER", &b, AO_RETURN_CODE_INVALID_POINTER);
-    b = *d;
-    b.m_pRtvOutputAO = VK_NULL_HANDLE;
-    expect_render_fails("Render with m_pRtvOutputAO NULL is INVALID_POINTER", &b, AO_RETURN_CODE_INVALID_POINTER);
-    b = *d;
-    b.m_SampleCount[0] = 7;
-    expect_render_fails("Render with m_SampleCount[0] = 7 is INVALID_ARGUMENT", &b, AO_RETURN_CODE_INVALID_ARGUMENT);
+    EXPECT_EDIT_FAILS(b.m_pDeviceContext = VK_NULL_HANDLE,
+                      "Render with m_pDeviceContext NULL is INVALID_DEVICE_CONTEXT",
+                      AO_RETURN_CODE_INVALID_DEVICE_CONTEXT);
+    EXPECT_EDIT_FAILS(b.m_pSrvDepth = VK_NULL_HANDLE, "Render with m_pSrvDepth NULL is INVALID_POINTER",
+                      AO_RETURN_CODE_INVALID_POINTER);
+    EXPECT_EDIT_FAILS(b.m_pRtvOutputAO = VK_NULL_HANDLE, "Render with m_pRtvOutputAO NULL is INVALID_POINTER",
+                      AO_RETURN_CODE_INVALID_POINTER);
+    EXPECT_EDIT_FAILS(b.m_SampleCount[0] = 7, "Render with m_SampleCount[0] = 7 is INVALID_ARGUMENT",
+                      AO_RETURN_CODE_INVALID_ARGUMENT);
     /* Layer 1 is built now: turning it on is a configuration change like any other. */
-    b = *d;
-    b.m_LayerProcess[1] = AO_LAYER_PROCESS_DEINTERLEAVE_NONE;
-    expect_render_fails("Render after turning layer 1 on without Resize is RESIZE_REQUIRED", &b, AO_RETURN_CODE_RESIZE_REQUIRED);
-    b = *d;
-    b.m_OutputChannelsFlag = 16;
-    expect_render_fails("Render with m_OutputChannelsFlag = 16 is INVALID_ARGUMENT", &b, AO_RETURN_CODE_INVALID_ARGUMENT);
-    b = *d;
-    b.m_Camera.m_FarPlane = b.m_Camera.m_NearPlane;
-    expect_render_fails("Render with m_FarPlane == m_NearPlane is INVALID_ARGUMENT", &b, AO_RETURN_CODE_INVALID_ARGUMENT);
-    b = *d;
-    b.m_SrvDepthLayout = VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL;
-    expect_render_fails("Render with m_SrvDepthLayout TRANSFER_DST is INVALID_ARGUMENT", &b, AO_RETURN_CODE_INVALID_ARGUMENT);
-    b = *d;
-    b.m_RtvOutputLayoutAfter = VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL;
-    expect_render_fails("Render without m_pRtvOutputImage and Before != After is INVALID_ARGUMENT", &b,
-                        AO_RETURN_CODE_INVALID_ARGUMENT);
-    b = *d;
-    b.m_pRtvOutputImage = t->out.image;
-    b.m_RtvOutputLayoutBefore = VK_IMAGE_LAYOUT_UNDEFINED;
-    b.m_RtvOutputLayoutAfter = VK_IMAGE_LAYOUT_UNDEFINED;
-    expect_render_fails("Render with m_pRtvOutputImage and m_RtvOutputLayoutAfter UNDEFINED is INVALID_ARGUMENT", &b,
-                        AO_RETURN_CODE_INVALID_ARGUMENT);
-    b = *d;
-    b.m_NormalOption = AO_NORMAL_OPTION_READ_FROM_NORMAL_SRV;
-    b.m_pSrvNormal = VK_NULL_HANDLE;
-    expect_render_fails("Render with the normal option and m_pSrvNormal NULL is INVALID_POINTER", &b, AO_RETURN_CODE_INVALID_POINTER);
-    b = *d;
-    b.m_SampleCount[0] = AO_SAMPLE_COUNT_MEDIUM;
-    expect_render_fails("Render after changing m_SampleCount without Resize is RESIZE_REQUIRED", &b, AO_RETURN_CODE_RESIZE_REQUIRED);
-    b = *d;
-    b.m_RtvOutputFormat = VK_FORMAT_R8_UNORM;
-    expect_render_fails("Render after changing m_RtvOutputFormat without Resize is RESIZE_REQUIRED", &b,
-                        AO_RETURN_CODE_RESIZE_REQUIRED);
+    EXPECT_EDIT_FAILS(b.m_LayerProcess[1] = AO_LAYER_PROCESS_DEINTERLEAVE_NONE,
+                      "Render after turning layer 1 on without Resize is RESIZE_REQUIRED",
+                      AO_RETURN_CODE_RESIZE_REQUIRED);
+    EXPECT_EDIT_FAILS(b.m_OutputChannelsFlag = 16, "Render with m_OutputChannelsFlag = 16 is INVALID_ARGUMENT",
+                      AO_RETURN_CODE_INVALID_ARGUMENT);
+    EXPECT_EDIT_FAILS(b.m_Camera.m_FarPlane = b.m_Camera.m_NearPlane,
+                      "Render with m_FarPlane == m_NearPlane is INVALID_ARGUMENT", AO_RETURN_CODE_INVALID_ARGUMENT);
+    EXPECT_EDIT_FAILS(b.m_SrvDepthLayout = VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL,
+                      "Render with m_SrvDepthLayout TRANSFER_DST is INVALID_ARGUMENT", AO_RETURN_CODE_INVALID_ARGUMENT);
+    EXPECT_EDIT_FAILS(b.m_RtvOutputLayoutAfter = VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL,
+                      "Render without m_pRtvOutputImage and Before != After is INVALID_ARGUMENT",
+                      AO_RETURN_CODE_INVALID_ARGUMENT);
+    EXPECT_EDIT_FAILS(b.m_pRtvOutputImage = t->out.image;
+                      b.m_RtvOutputLayoutBefore = VK_IMAGE_LAYOUT_UNDEFINED;
+                      b.m_RtvOutputLayoutAfter = VK_IMAGE_LAYOUT_UNDEFINED,
+                      "Render with m_pRtvOutputImage and m_RtvOutputLayoutAfter UNDEFINED is INVALID_ARGUMENT",
+                      AO_RETURN_CODE_INVALID_ARGUMENT);
+    EXPECT_EDIT_FAILS(b.m_NormalOption = AO_NORMAL_OPTION_READ_FROM_NORMAL_SRV;
+                      b.m_pSrvNormal = VK_NULL_HANDLE,
+                      "Render with the normal option and m_pSrvNormal NULL is INVALID_POINTER",
+                      AO_RETURN_CODE_INVALID_POINTER);
+    EXPECT_EDIT_FAILS(b.m_SampleCount[0] = AO_SAMPLE_COUNT_MEDIUM,
+                      "Render after changing m_SampleCount without Resize is RESIZE_REQUIRED",
+                      AO_RETURN_CODE_RESIZE_REQUIRED);
+    EXPECT_EDIT_FAILS(b.m_RtvOutputFormat = VK_FORMAT_R8_UNORM,
+                      "Render after changing m_RtvOutputFormat without Resize is RESIZE_REQUIRED",
+                      AO_RETURN_CODE_RESIZE_REQUIRED);
     /* A format the output pass does not support at all: AO_Render's doc lists RESIZE_REQUIRED
        for a changed output format (UNSUPPORTED_FORMAT is AO_Resize's code, not AO_Render's). */
-    b = *d;
-    b.m_RtvOutputFormat = VK_FORMAT_R8G8_UNORM;
-    expect_render_fails("Render after changing m_RtvOutputFormat to R8G8_UNORM without Resize is RESIZE_REQUIRED", &b,
-                        AO_RETURN_CODE_RESIZE_REQUIRED);
-    b = *d;
-    b.m_RtvOutputFormat = VK_FORMAT_UNDEFINED;
-    expect_render_fails("Render after changing m_RtvOutputFormat to UNDEFINED without Resize is RESIZE_REQUIRED", &b,
-                        AO_RETURN_CODE_RESIZE_REQUIRED);
+    EXPECT_EDIT_FAILS(b.m_RtvOutputFormat = VK_FORMAT_R8G8_UNORM,
+                      "Render after changing m_RtvOutputFormat to R8G8_UNORM without Resize is RESIZE_REQUIRED",
+                      AO_RETURN_CODE_RESIZE_REQUIRED);
+    EXPECT_EDIT_FAILS(b.m_RtvOutputFormat = VK_FORMAT_UNDEFINED,
+                      "Render after changing m_RtvOutputFormat to UNDEFINED without Resize is RESIZE_REQUIRED",
+                      AO_RETURN_CODE_RESIZE_REQUIRED);
     /* The host-memory path (run before this) built an R32_SFLOAT / mask R output of its own:
        that pipeline must not stand in for the engine's AO_Resize. */
-    b = *d;
-    b.m_RtvOutputFormat = VK_FORMAT_R32_SFLOAT;
-    b.m_OutputChannelsFlag = AO_OUTPUT_CHANNEL_R;
-    expect_render_fails("Render with the host path's output (R32_SFLOAT, mask R) without Resize is RESIZE_REQUIRED", &b,
-                        AO_RETURN_CODE_RESIZE_REQUIRED);
+    EXPECT_EDIT_FAILS(b.m_RtvOutputFormat = VK_FORMAT_R32_SFLOAT;
+                      b.m_OutputChannelsFlag = AO_OUTPUT_CHANNEL_R,
+                      "Render with the host path's output (R32_SFLOAT, mask R) without Resize is RESIZE_REQUIRED",
+                      AO_RETURN_CODE_RESIZE_REQUIRED);
 
     vku_expect_code("AO_ChangeLowResolution with layers 1-2 off is SUCCESS", AO_ChangeLowResolution(d), AO_RETURN_CODE_SUCCESS);
     /* Turning layer 2 on through AO_ChangeLowResolution rebuilds the context for it: the old
@@ -789,6 +786,7 @@ static void bad_render_inputs(AO_DESC *d, const Targets *t)
                         AO_RETURN_CODE_RESIZE_REQUIRED);
     vku_expect_code("AO_ChangeLowResolution back to layer 2 off", AO_ChangeLowResolution(d), AO_RETURN_CODE_SUCCESS);
 }
+#undef EXPECT_EDIT_FAILS
 
 static void host_memory_bad_inputs(const AO_DESC *d, const Scene *s, float *out)
 {
