@@ -229,6 +229,15 @@ fn finite(name: &str, v: f32) -> AoResult<f32> {
     }
 }
 
+/// The value an enum field `v` of the C struct stands for: `options[v]`, the options in the C
+/// enum `kind`'s order.
+fn choose<T: Copy>(field: &str, kind: &str, v: u32, options: &[T]) -> AoResult<T> {
+    usize::try_from(v)
+        .ok()
+        .and_then(|i| options.get(i).copied())
+        .ok_or_else(|| AoError::invalid_argument(format!("{field} {v} is not an {kind}")))
+}
+
 fn positive(name: &str, v: f32) -> AoResult<f32> {
     finite(name, v)?;
     if v > 0.0 {
@@ -339,44 +348,27 @@ impl Settings {
                 "m_Camera.m_FarPlane ({far}) must be > m_NearPlane ({near})"
             )));
         }
-        let reversed = match desc.m_DepthConvention {
-            0 => false,
-            1 => true,
-            v => return Err(AoError::invalid_argument(format!("m_DepthConvention {v} is not an AO_DEPTH_CONVENTION"))),
-        };
-        let fov_mode = match desc.m_FovMode {
-            0 => FovMode::Amd,
-            1 => FovMode::Exact,
-            v => return Err(AoError::invalid_argument(format!("m_FovMode {v} is not an AO_FOV_MODE"))),
-        };
+        let reversed = choose("m_DepthConvention", "AO_DEPTH_CONVENTION", desc.m_DepthConvention, &[false, true])?;
+        let fov_mode = choose("m_FovMode", "AO_FOV_MODE", desc.m_FovMode, &[FovMode::Amd, FovMode::Exact])?;
         if !ortho && fov_mode == FovMode::Amd && fov * 0.5 * aspect >= std::f32::consts::FRAC_PI_2 {
             return Err(AoError::invalid_argument(format!(
                 "AMD's tan(m_Fov * 0.5 * m_Aspect) is undefined for fov {fov} and aspect {aspect}; use AO_FOV_MODE_EXACT"
             )));
         }
 
-        let normals = match desc.m_NormalOption {
-            0 => false,
-            1 => true,
-            v => {
-                return Err(AoError::invalid_argument(format!("m_NormalOption {v} is not an AO_NORMAL_OPTION")))
-            }
-        };
-        let decode = match desc.m_NormalDecode {
-            0 => NormalDecode::Amd,
-            1 => NormalDecode::Unorm,
-            2 => NormalDecode::Signed,
-            v => {
-                return Err(AoError::invalid_argument(format!("m_NormalDecode {v} is not an AO_NORMAL_DECODE")))
-            }
-        };
-        let upsample = match desc.m_UpsampleMode {
-            0 => UpsampleMode::Point,
-            1 => UpsampleMode::Bilateral,
-            v => {
-                return Err(AoError::invalid_argument(format!("m_UpsampleMode {v} is not an AO_UPSAMPLE_MODE")))
-            }
-        };
+        let normals = choose("m_NormalOption", "AO_NORMAL_OPTION", desc.m_NormalOption, &[false, true])?;
+        let decode = choose(
+            "m_NormalDecode",
+            "AO_NORMAL_DECODE",
+            desc.m_NormalDecode,
+            &[NormalDecode::Amd, NormalDecode::Unorm, NormalDecode::Signed],
+        )?;
+        let upsample = choose(
+            "m_UpsampleMode",
+            "AO_UPSAMPLE_MODE",
+            desc.m_UpsampleMode,
+            &[UpsampleMode::Point, UpsampleMode::Bilateral],
+        )?;
         let channel_mask = match desc.m_OutputChannelsFlag {
             0 => 0xF,
             m @ 1..=15 => m,
@@ -386,11 +378,7 @@ impl Settings {
                 )))
             }
         };
-        let gtao = match desc.m_Technique {
-            0 => false,
-            1 => true,
-            v => return Err(AoError::invalid_argument(format!("m_Technique {v} is not an AO_TECHNIQUE"))),
-        };
+        let gtao = choose("m_Technique", "AO_TECHNIQUE", desc.m_Technique, &[false, true])?;
         let gtao_params = if gtao { GtaoParams::from_desc(desc)? } else { GtaoParams::default() };
         let mut layers = [None; AO_LAYER_COUNT];
         let mut params = [crate::hdao::LayerParams {
