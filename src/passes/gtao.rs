@@ -114,38 +114,29 @@ impl Pass for Gtao {
     }
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::passes::kernel::tests::push_offsets;
-    use std::mem::{offset_of, size_of};
-
-    #[test]
-    fn push_block_matches_the_shader() {
-        let rust: Vec<u32> = [
-            offset_of!(GtaoPush, size),
-            offset_of!(GtaoPush, rcp2_size),
-            offset_of!(GtaoPush, q),
-            offset_of!(GtaoPush, q_times_near),
-            offset_of!(GtaoPush, tan_h),
-            offset_of!(GtaoPush, tan_v),
-            offset_of!(GtaoPush, radius),
-            offset_of!(GtaoPush, thickness),
-            offset_of!(GtaoPush, falloff),
-            offset_of!(GtaoPush, intensity),
-            offset_of!(GtaoPush, power),
-            offset_of!(GtaoPush, view_distance_fade),
-            offset_of!(GtaoPush, view_distance_discard),
-            offset_of!(GtaoPush, fade_interval_length),
-            offset_of!(GtaoPush, max_radius_px),
-            offset_of!(GtaoPush, slices),
-            offset_of!(GtaoPush, steps),
-            offset_of!(GtaoPush, frame),
-            offset_of!(GtaoPush, normal_decode),
-        ]
-        .map(|o| o as u32)
-        .to_vec();
-        assert_eq!(push_offsets(crate::shaders::GTAO_COMP), rust);
-        assert_eq!(size_of::<GtaoPush>(), 84);
-    }
-}
+crate::passes::kernel::push_block_test!(
+    crate::shaders::GTAO_COMP,
+    GtaoPush,
+    84,
+    [
+        size,
+        rcp2_size,
+        q,
+        q_times_near,
+        tan_h,
+        tan_v,
+        radius,
+        thickness,
+        falloff,
+        intensity,
+        power,
+        view_distance_fade,
+        view_distance_discard,
+        fade_interval_length,
+        max_radius_px,
+        slices,
+        steps,
+        frame,
+        normal_decode,
+    ]
+);

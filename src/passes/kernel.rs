@@ -341,32 +341,16 @@ impl Kernel {
         own: vk::DescriptorSet,
         patterns: Option<vk::DescriptorSet>,
         push: &[u8],
-        groups: [u32; 2],
+        groups: Groups,
     ) -> AoResult<()> {
         self.bind(gpu, cmd, spec, [input, own], patterns, push)?;
-        // SAFETY: cmd is recording outside a render pass, with the pipeline and sets bound.
-        unsafe { gpu.device.cmd_dispatch(cmd, groups[0].max(1), groups[1].max(1), 1) };
-        Ok(())
-    }
-
-    /// As `dispatch`, with the group count read from `args` (vkCmdDispatchIndirect).
-    #[allow(clippy::too_many_arguments)]
-    pub fn dispatch_indirect(
-        &self,
-        gpu: &Gpu,
-        cmd: vk::CommandBuffer,
-        spec: &SpecKey,
-        input: vk::DescriptorSet,
-        own: vk::DescriptorSet,
-        patterns: Option<vk::DescriptorSet>,
-        push: &[u8],
-        args: vk::Buffer,
-    ) -> AoResult<()> {
-        self.bind(gpu, cmd, spec, [input, own], patterns, push)?;
-        // SAFETY: cmd is recording outside a render pass, with the pipeline and sets bound;
-        // `args` holds the 3 group counts at offset 0 (written by the classification before a
-        // barrier).
-        unsafe { gpu.device.cmd_dispatch_indirect(cmd, args, 0) };
+        match groups {
+            // SAFETY: cmd is recording outside a render pass, with the pipeline and sets bound.
+            Groups::Direct([x, y]) => unsafe { gpu.device.cmd_dispatch(cmd, x.max(1), y.max(1), 1) },
+            // SAFETY: as above; `args` holds the 3 group counts at offset 0 (written by the
+            // classification before a barrier).
+            Groups::Indirect(args) => unsafe { gpu.device.cmd_dispatch_indirect(cmd, args, 0) },
+        }
         Ok(())
     }
 
@@ -472,6 +456,14 @@ macro_rules! push_constants {
     };
 }
 
+/// How many workgroups a dispatch runs: counted on the host, or read by the GPU from a buffer
+/// an earlier kernel wrote (vkCmdDispatchIndirect).
+#[derive(Clone, Copy, Debug)]
+pub enum Groups {
+    Direct([u32; 2]),
+    Indirect(vk::Buffer),
+}
+
 /// The bytes of a push-constant block.
 pub fn push_bytes<T: PushConstants>(v: &T) -> &[u8] {
     // SAFETY: `T: PushConstants` is repr(C) without padding (checked at compile time by
@@ -481,7 +473,19 @@ pub fn push_bytes<T: PushConstants>(v: &T) -> &[u8] {
 
 /// A unit test that the push-constant struct `$t` has the member offsets (its `$field`s, in
 /// the GLSL block's order) and the size of the "Push" block in the SPIR-V `$spv`.
+/// With `each KERNELS` first, every kernel of the table (`KernelDesc`s sharing one block).
 macro_rules! push_block_test {
+    (each $kernels:expr, $t:ty, $size:expr, [$($field:ident),+ $(,)?]) => {
+        #[cfg(test)]
+        #[test]
+        fn push_block_matches_the_shaders() {
+            let rust: Vec<u32> = vec![$(std::mem::offset_of!($t, $field) as u32),+];
+            for k in $kernels {
+                assert_eq!(crate::passes::kernel::tests::push_offsets(k.spv), rust, "{}", k.name);
+            }
+            assert_eq!(std::mem::size_of::<$t>(), $size);
+        }
+    };
     ($spv:expr, $t:ty, $size:expr, [$($field:ident),+ $(,)?]) => {
         #[cfg(test)]
         #[test]

@@ -22,7 +22,7 @@ use crate::plan::{PipelineKey, Plan};
 use crate::settings::Settings;
 use crate::vk::device::Gpu;
 use ash::vk;
-use kernel::{KernelDesc, Kernels, Res};
+use kernel::{Groups, KernelDesc, Kernels, Res};
 use output::{OutputKey, OutputPass};
 
 /// The engine's image that receives the AO.
@@ -130,13 +130,16 @@ pub struct Rec<'a> {
 
 impl Rec<'_> {
     pub fn dispatch(&self, key: &PipelineKey, set: vk::DescriptorSet, patterns: bool, push: &[u8], groups: [u32; 2]) -> AoResult<()> {
-        let pat = if patterns { self.patterns } else { None };
-        self.kernels.get(key.kernel).dispatch(self.gpu, self.cmd, &key.spec, self.input, set, pat, push, groups)
+        self.run(key, set, patterns, push, Groups::Direct(groups))
     }
 
     pub fn dispatch_indirect(&self, key: &PipelineKey, set: vk::DescriptorSet, patterns: bool, push: &[u8], args: vk::Buffer) -> AoResult<()> {
+        self.run(key, set, patterns, push, Groups::Indirect(args))
+    }
+
+    fn run(&self, key: &PipelineKey, set: vk::DescriptorSet, patterns: bool, push: &[u8], groups: Groups) -> AoResult<()> {
         let pat = if patterns { self.patterns } else { None };
-        self.kernels.get(key.kernel).dispatch_indirect(self.gpu, self.cmd, &key.spec, self.input, set, pat, push, args)
+        self.kernels.get(key.kernel).dispatch(self.gpu, self.cmd, &key.spec, self.input, set, pat, push, groups)
     }
 
     pub fn barrier(&self, b: &crate::vk::barrier::Barrier) {

@@ -94,31 +94,9 @@ impl Pass for Preprocess {
     }
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use crate::passes::kernel::tests::push_offsets;
-    use std::mem::{offset_of, size_of};
-
-    #[test]
-    fn push_block_matches_the_shaders() {
-        let rust: Vec<u32> = [
-            offset_of!(PrePush, full_size),
-            offset_of!(PrePush, scaled_size),
-            offset_of!(PrePush, slice_size),
-            offset_of!(PrePush, rcp2_scaled),
-            offset_of!(PrePush, q),
-            offset_of!(PrePush, q_times_near),
-            offset_of!(PrePush, tan_h),
-            offset_of!(PrePush, tan_v),
-            offset_of!(PrePush, normal_scale),
-            offset_of!(PrePush, normal_decode),
-        ]
-        .map(|o| o as u32)
-        .to_vec();
-        for k in KERNELS {
-            assert_eq!(push_offsets(k.spv), rust, "{}", k.name);
-        }
-        assert_eq!(size_of::<PrePush>(), 56);
-    }
-}
+crate::passes::kernel::push_block_test!(
+    each KERNELS,
+    PrePush,
+    56,
+    [full_size, scaled_size, slice_size, rcp2_scaled, q, q_times_near, tan_h, tan_v, normal_scale, normal_decode]
+);
