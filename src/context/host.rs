@@ -135,16 +135,37 @@ impl HostPath {
     }
 }
 
+/// A copy of a whole colour image (mip 0, `layers` layers, tightly packed) to or from a buffer
+/// at `offset`.
+pub(super) fn color_copy(offset: u64, extent: vk::Extent2D, layers: u32) -> vk::BufferImageCopy {
+    vk::BufferImageCopy {
+        buffer_offset: offset,
+        buffer_row_length: 0,
+        buffer_image_height: 0,
+        image_subresource: vk::ImageSubresourceLayers {
+            aspect_mask: vk::ImageAspectFlags::COLOR,
+            mip_level: 0,
+            base_array_layer: 0,
+            layer_count: layers,
+        },
+        image_offset: vk::Offset3D::default(),
+        image_extent: vk::Extent3D { width: extent.width, height: extent.height, depth: 1 },
+    }
+}
+
+/// The caller's memory of one host-memory frame: `depth` and `out` hold width×height floats,
+/// `normals` (when the Config reads them) width×height×4.
+pub struct HostBuffers<'a> {
+    pub depth: &'a [f32],
+    pub normals: Option<&'a [f32]>,
+    pub out: &'a mut [f32],
+}
+
 impl Context {
-    /// Runs one frame from host memory. `depth` and `out` hold width×height floats, `normals`
-    /// width×height×4. Resizes the context first when the Config changed (waits for idle).
-    pub fn render_host(
-        &mut self,
-        s: &Settings,
-        depth: &[f32],
-        normals: Option<&[f32]>,
-        out: &mut [f32],
-    ) -> AoResult<AO_TIMINGS> {
+    /// Runs one frame from host memory (`b`). Resizes the context first when the Config changed
+    /// (waits for idle).
+    pub fn render_host(&mut self, s: &Settings, b: &mut HostBuffers) -> AoResult<AO_TIMINGS> {
+        let (depth, normals, out) = (b.depth, b.normals, &mut *b.out);
         self.set_verbose(s.verbose);
         if self.gpu.queue == vk::Queue::null() {
             return Err(AoError::invalid_pointer("the host-memory path needs m_pQueue (and m_QueueFamilyIndex)"));
@@ -196,19 +217,7 @@ impl Context {
             }
         }
         let d = self.gpu.device.clone();
-        let region = |offset: u64| vk::BufferImageCopy {
-            buffer_offset: offset,
-            buffer_row_length: 0,
-            buffer_image_height: 0,
-            image_subresource: vk::ImageSubresourceLayers {
-                aspect_mask: vk::ImageAspectFlags::COLOR,
-                mip_level: 0,
-                base_array_layer: 0,
-                layer_count: 1,
-            },
-            image_offset: vk::Offset3D::default(),
-            image_extent: vk::Extent3D { width: w, height: h, depth: 1 },
-        };
+        let region = |offset: u64| color_copy(offset, extent, 1);
         let frame = Frame {
             cmd,
             depth: depth_view,

@@ -26,6 +26,7 @@ use crate::vk::resources::{Buffer, Image};
 use ash::vk;
 
 pub use crate::passes::{Frame, Target};
+pub use host::HostBuffers;
 pub(crate) use host::HostPath;
 #[cfg(feature = "testkit")]
 pub use readback::Stages;

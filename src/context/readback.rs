@@ -1,7 +1,7 @@
 //! Test hooks of the host path (the `testkit` feature): a frame profiled pass by pass, and
 //! the intermediate images of the last frame read back.
 
-use super::Context;
+use super::{Context, HostBuffers};
 use crate::error::{AoError, AoResult, VkResultExt};
 use crate::ffi::desc::AO_TIMINGS;
 use crate::settings::Settings;
@@ -27,20 +27,14 @@ impl Stages {
 impl Context {
     /// As `render_host`, but each pass is submitted and waited for on its own and timed with
     /// the CPU clock (the benchmark's per-pass table on llvmpipe; see `record_frame`).
-    pub fn render_host_profiled(
-        &mut self,
-        s: &Settings,
-        depth: &[f32],
-        normals: Option<&[f32]>,
-        out: &mut [f32],
-    ) -> AoResult<AO_TIMINGS> {
+    pub fn render_host_profiled(&mut self, s: &Settings, b: &mut HostBuffers) -> AoResult<AO_TIMINGS> {
         if self.host.is_none() || self.config() != Some(s.config) {
-            self.render_host(s, depth, normals, out)?; // sizes everything first
+            self.render_host(s, b)?; // sizes everything first
         }
         let start = std::time::Instant::now();
         self.profile_fence = self.host.as_ref().map(|h| h.fence);
         self.profile_marks.clear();
-        let r = self.render_host(s, depth, normals, out);
+        let r = self.render_host(s, b);
         self.profile_fence = None;
         r?;
         let marks = std::mem::take(&mut self.profile_marks);
@@ -85,19 +79,7 @@ impl Context {
                     };
                     let size = extent.width as u64 * extent.height as u64 * layers as u64 * texel;
                     let buf = HostBuffer::new(&self.gpu, size, vk::BufferUsageFlags::TRANSFER_DST)?;
-                    let region = vk::BufferImageCopy {
-                        buffer_offset: 0,
-                        buffer_row_length: 0,
-                        buffer_image_height: 0,
-                        image_subresource: vk::ImageSubresourceLayers {
-                            aspect_mask: vk::ImageAspectFlags::COLOR,
-                            mip_level: 0,
-                            base_array_layer: 0,
-                            layer_count: layers,
-                        },
-                        image_offset: vk::Offset3D::default(),
-                        image_extent: vk::Extent3D { width: extent.width, height: extent.height, depth: 1 },
-                    };
+                    let region = super::host::color_copy(0, extent, layers);
                     d.cmd_copy_image_to_buffer(cmd, image, vk::ImageLayout::GENERAL, buf.buffer, &[region]);
                     buffers.push(buf);
                 }

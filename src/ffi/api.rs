@@ -294,7 +294,7 @@ pub extern "C" fn AO_RenderHostMemory(
             None
         };
         ctx.capture_request = s.capture.then(|| super::serialize::desc_to_text(d));
-        ctx.render_host(&s, depth, normals, out).map(|_| ())
+        ctx.render_host(&s, &mut crate::context::HostBuffers { depth, normals, out }).map(|_| ())
     })
 }
 

@@ -218,7 +218,8 @@ impl HostRunner {
         let mut out = vec![0.0f32; n];
         let normals: Option<Vec<f32>> =
             s.config.normals.then(|| scene.normals.iter().flat_map(|n| n.iter().copied()).collect());
-        ctx.render_host_profiled(&s, &scene.depth, normals.as_deref(), &mut out).map_err(|e| e.to_string())
+        let mut b = crate::context::HostBuffers { depth: &scene.depth, normals: normals.as_deref(), out: &mut out };
+        ctx.render_host_profiled(&s, &mut b).map_err(|e| e.to_string())
     }
 }
 
