@@ -118,6 +118,14 @@ impl Case {
 }
 
 /// Fails unless `gpu` is within the stated tolerance of `reference`; returns (max, mean) |diff|.
+/// What most tests start from: the GPU lock (held while the guard lives), a host runner and
+/// the room scene.
+fn room_setup() -> (MutexGuard<'static, ()>, HostRunner, Scene) {
+    let gpu = gpu_lock();
+    let runner = HostRunner::new(true).unwrap_or_else(|e| panic!("{e}"));
+    (gpu, runner, scenes::render(SceneKind::Room, W, H))
+}
+
 fn compare(what: &str, gpu: &[f32], reference: &[f64]) -> (f64, f64) {
     assert_eq!(gpu.len(), reference.len());
     let diffs: Vec<f64> = gpu.iter().zip(reference).map(|(&g, &r)| (g as f64 - r).abs()).collect();
@@ -247,9 +255,7 @@ fn host_path_matches_the_reference_in_every_option() {
 
 #[test]
 fn same_frame_index_gives_the_same_image() {
-    let _gpu = gpu_lock();
-    let mut runner = HostRunner::new(true).unwrap_or_else(|e| panic!("{e}"));
-    let scene = scenes::render(SceneKind::Room, W, H);
+    let (_gpu, mut runner, scene) = room_setup();
     let case = Case::new("frame 3", &scene).with(|c| c.params.frame = 3);
     let a = host_run(&mut runner, &case);
     let b = host_run(&mut runner, &case);
@@ -258,10 +264,8 @@ fn same_frame_index_gives_the_same_image() {
 
 #[test]
 fn engine_path_matches_the_reference() {
-    let _gpu = gpu_lock();
-    let mut runner = HostRunner::new(true).unwrap_or_else(|e| panic!("{e}"));
+    let (_gpu, mut runner, scene) = room_setup();
     let before = AO_GetValidationMessageCount();
-    let scene = scenes::render(SceneKind::Room, W, H);
     {
         let mut eng = Engine::attach(&runner.desc, W, H);
         for case in [
@@ -287,9 +291,7 @@ fn engine_path_matches_the_reference() {
 
 #[test]
 fn technique_switch_and_bad_fields() {
-    let _gpu = gpu_lock();
-    let mut runner = HostRunner::new(true).unwrap_or_else(|e| panic!("{e}"));
-    let scene = scenes::render(SceneKind::Room, W, H);
+    let (_gpu, mut runner, scene) = room_setup();
     let case = Case::new("gtao", &scene);
     let g = host_run(&mut runner, &case);
     // Back to HDAO on the same context: HDAO's own output, unlike GTAO's.
