@@ -28,7 +28,6 @@ pub const ENV_CAPTURE_DIR: &str = "AMD_AO_CAPTURE_DIR";
 const MAX_PENDING: u32 = 4;
 
 crate::push_constants! {
-    #[derive(Clone, Copy, Default)]
     pub struct CapturePush {
         pub size: [u32; 2],
         pub pow_intensity: f32,

@@ -14,7 +14,6 @@ use Binding::{Buffer as B, Sampled as S, Storage as W};
 const BLOCK: u32 = std::mem::size_of::<BlockPush>() as u32;
 
 crate::push_constants! {
-    #[derive(Clone, Copy, Debug, Default, PartialEq)]
     pub struct BlockPush {
         pub size: [u32; 2],
         /// 16x16 blocks in x and y.
@@ -23,7 +22,6 @@ crate::push_constants! {
 }
 
 crate::push_constants! {
-    #[derive(Clone, Copy, Debug, Default, PartialEq)]
     pub struct BlurPush {
         pub size: [u32; 2],
         pub q: f32,

@@ -10,7 +10,6 @@ use ash::vk;
 use Binding::{Sampled as S, Storage as W};
 
 crate::push_constants! {
-    #[derive(Clone, Copy, Debug, Default, PartialEq)]
     pub struct CombinePush {
         pub size: [u32; 2],
         pub pad: [u32; 2],

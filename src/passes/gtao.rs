@@ -14,7 +14,6 @@ use ash::vk;
 
 crate::push_constants! {
     /// `Push` in gtao.comp (a test checks the offsets against the SPIR-V).
-    #[derive(Clone, Copy, Debug, Default, PartialEq)]
     pub struct GtaoPush {
         pub size: [u32; 2],
         pub rcp2_size: [f32; 2],

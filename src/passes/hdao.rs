@@ -12,7 +12,6 @@ fn rcp2(n: u32) -> f32 {
 
 crate::push_constants! {
     /// The layer's occlusion parameters, in the order both AO kernels' push blocks hold them.
-    #[derive(Clone, Copy, Debug, Default, PartialEq)]
     pub struct AoParams {
         pub reject_radius: f32,
         pub accept_radius: f32,
@@ -23,7 +22,6 @@ crate::push_constants! {
 
 crate::push_constants! {
     /// The layer's view-distance fade, as both AO kernels' push blocks hold it.
-    #[derive(Clone, Copy, Debug, Default, PartialEq)]
     pub struct DistanceFade {
         pub view_distance_fade: f32,
         pub view_distance_discard: f32,
@@ -56,7 +54,6 @@ impl DistanceFade {
 crate::push_constants! {
     /// The push constants, laid out as `Push` in hdao.comp (std430 push-constant rules; a test
     /// checks size and offsets against the SPIR-V).
-    #[derive(Clone, Copy, Debug, Default, PartialEq)]
     pub struct HdaoPush {
         pub size: [u32; 2],
         pub rcp2_size: [f32; 2],
@@ -94,7 +91,6 @@ impl HdaoPush {
 
 crate::push_constants! {
     /// The slice kernels' push constants (`Push` in hdao_slices.comp).
-    #[derive(Clone, Copy, Debug, Default, PartialEq)]
     pub struct SlicePush {
         pub full_size: [u32; 2],
         pub scaled_size: [u32; 2],

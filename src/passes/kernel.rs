@@ -434,11 +434,13 @@ unsafe impl<const N: usize> PushField for [f32; N] {}
 
 /// Declares a push-constant struct (`#[repr(C)]`) and proves at compile time that it has no
 /// padding: its size must equal the sum of its fields' sizes, and every field must be a
-/// [`PushField`].
+/// [`PushField`]. Every push block is plain data, so each derives Clone, Copy, Debug, Default and
+/// PartialEq.
 #[macro_export]
 macro_rules! push_constants {
     ($(#[$m:meta])* pub struct $name:ident { $($(#[$fm:meta])* pub $field:ident : $ty:ty),* $(,)? }) => {
         $(#[$m])*
+        #[derive(Clone, Copy, Debug, Default, PartialEq)]
         #[repr(C)]
         pub struct $name { $($(#[$fm])* pub $field: $ty),* }
         const _: () = {

@@ -81,7 +81,6 @@ impl OutputKey {
 
 crate::push_constants! {
     /// The push constants of both vertex shaders and the fragment shader.
-    #[derive(Clone, Copy)]
     pub struct OutputPush {
         pub pow_intensity: f32,
         pub width: u32,

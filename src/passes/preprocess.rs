@@ -16,7 +16,6 @@ fn rcp2(n: u32) -> f32 {
 }
 
 crate::push_constants! {
-    #[derive(Clone, Copy, Debug, Default, PartialEq)]
     pub struct PrePush {
         pub full_size: [u32; 2],
         pub scaled_size: [u32; 2],

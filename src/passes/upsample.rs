@@ -8,7 +8,6 @@ use crate::vk::barrier::{Barrier, COMPUTE_READ_WRITE, COMPUTE_WRITE};
 use ash::vk;
 
 crate::push_constants! {
-    #[derive(Clone, Copy, Debug, Default, PartialEq)]
     pub struct UpsamplePush {
         pub full_size: [u32; 2],
         pub scaled_size: [u32; 2],
