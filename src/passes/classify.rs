@@ -2,10 +2,10 @@
 //! AO pass's indirect group count); the others keep the clear's 1.
 
 use super::hdao::{HdaoPush, LayerPush, SlicePush};
-use super::kernel::{Binding, KernelDesc, Res};
+use super::kernel::{Binding, Groups, KernelDesc, Res};
 use super::{Build, Pass, Rec, Stage};
 use crate::error::AoResult;
-use crate::plan::{KernelId, LayerGeom, PipelineKey};
+use crate::plan::{KernelId, LayerGeom, LayerPlan, PipelineKey};
 use crate::vk::barrier::{Access, Barrier, COMPUTE_WRITE};
 use ash::vk;
 
@@ -29,27 +29,56 @@ pub(crate) fn layer_resources(fused: bool, l: &super::LayerHandles) -> Vec<Res> 
     }
 }
 
-struct Layer {
+/// One layer's dispatch of its classification or its AO kernel: both read the layer's
+/// resources and the same push block (`LayerPush`), over `groups`.
+pub(crate) struct LayerDispatch {
     index: usize,
     fused: bool,
     geom: LayerGeom,
     key: PipelineKey,
-    groups: [u32; 2],
+    patterns: bool,
+    groups: Groups,
     set: vk::DescriptorSet,
 }
 
+impl LayerDispatch {
+    /// Every active layer's dispatch of the kernel `pick` chooses, with its patterns flag and
+    /// group count.
+    pub(crate) fn all(
+        b: &Build,
+        pick: impl Fn(&LayerPlan, &super::LayerHandles) -> (PipelineKey, bool, Groups),
+    ) -> AoResult<Vec<LayerDispatch>> {
+        let mut layers = Vec::new();
+        for (lp, lr) in b.plan.layers.iter().zip(&b.res.layers) {
+            let (key, patterns, groups) = pick(lp, lr);
+            let set = b.set(&key, &layer_resources(lp.fused, lr))?;
+            layers.push(LayerDispatch { index: lp.index, fused: lp.fused, geom: lp.geom, key, patterns, groups, set });
+        }
+        Ok(layers)
+    }
+
+    pub(crate) fn record(&self, r: &Rec) -> AoResult<()> {
+        let push = LayerPush::new(r, self.index, self.fused, &self.geom);
+        r.dispatch_groups(&self.key, self.set, self.patterns, push.bytes(), self.groups)
+    }
+
+    /// Every layer's dispatch, then `after` (the barrier before what reads their output).
+    pub(crate) fn record_all(layers: &[LayerDispatch], r: &Rec, after: &Barrier) -> AoResult<()> {
+        for l in layers {
+            l.record(r)?;
+        }
+        r.barrier(after);
+        Ok(())
+    }
+}
+
 pub struct Classify {
-    layers: Vec<Layer>,
+    layers: Vec<LayerDispatch>,
 }
 
 impl Classify {
     pub fn build(b: &Build) -> AoResult<Classify> {
-        let mut layers = Vec::new();
-        for (lp, lr) in b.plan.layers.iter().zip(&b.res.layers) {
-            let (key, groups) = &lp.classify;
-            let set = b.set(key, &layer_resources(lp.fused, lr))?;
-            layers.push(Layer { index: lp.index, fused: lp.fused, geom: lp.geom, key: key.clone(), groups: *groups, set });
-        }
+        let layers = LayerDispatch::all(b, |lp, _| (lp.classify.0.clone(), false, Groups::Direct(lp.classify.1)))?;
         Ok(Classify { layers })
     }
 }
@@ -60,12 +89,7 @@ impl Pass for Classify {
     }
 
     fn record(&self, r: &Rec) -> AoResult<()> {
-        for l in &self.layers {
-            let push = LayerPush::new(r, l.index, l.fused, &l.geom);
-            r.dispatch(&l.key, l.set, false, push.bytes(), l.groups)?;
-        }
-        r.barrier(&list_written());
-        Ok(())
+        LayerDispatch::record_all(&self.layers, r, &list_written())
     }
 }
 

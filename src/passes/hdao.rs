@@ -200,12 +200,12 @@ mod tests {
 
 // ---- The AO pass --------------------------------------------------------------------------
 
-use super::kernel::{push_bytes, Binding, KernelDesc};
+use super::classify::LayerDispatch;
+use super::kernel::{push_bytes, Binding, Groups, KernelDesc};
 use super::{Build, Pass, Rec, Stage};
 use crate::error::AoResult;
-use crate::plan::{KernelId, PipelineKey};
+use crate::plan::KernelId;
 use crate::vk::barrier::{Barrier, COMPUTE_READ_WRITE, COMPUTE_WRITE};
-use ash::vk;
 
 const HDAO: u32 = std::mem::size_of::<HdaoPush>() as u32;
 const SLICE: u32 = std::mem::size_of::<SlicePush>() as u32;
@@ -220,36 +220,14 @@ pub static KERNELS: &[KernelDesc] = &[
     KernelDesc { id: KernelId::SlicesDirectRandom, name: "hdao slices direct random", spv: crate::shaders::HDAO_SLICES_DIRECT_RANDOM_COMP, bindings: &[W, B], random: true, push: SLICE },
 ];
 
-struct Layer {
-    index: usize,
-    fused: bool,
-    random: bool,
-    geom: LayerGeom,
-    key: PipelineKey,
-    tiles: vk::Buffer,
-    set: vk::DescriptorSet,
-}
-
 /// The AO pass of every layer, over the tiles its classification listed.
 pub struct Hdao {
-    layers: Vec<Layer>,
+    layers: Vec<LayerDispatch>,
 }
 
 impl Hdao {
     pub fn build(b: &Build) -> AoResult<Hdao> {
-        let mut layers = Vec::new();
-        for (lp, lr) in b.plan.layers.iter().zip(&b.res.layers) {
-            let set = b.set(&lp.ao, &super::classify::layer_resources(lp.fused, lr))?;
-            layers.push(Layer {
-                index: lp.index,
-                fused: lp.fused,
-                random: lp.config.taps.is_random(),
-                geom: lp.geom,
-                key: lp.ao.clone(),
-                tiles: lr.tiles,
-                set,
-            });
-        }
+        let layers = LayerDispatch::all(b, |lp, lr| (lp.ao.clone(), lp.config.taps.is_random(), Groups::Indirect(lr.tiles)))?;
         Ok(Hdao { layers })
     }
 }
@@ -260,11 +238,6 @@ impl Pass for Hdao {
     }
 
     fn record(&self, r: &Rec) -> AoResult<()> {
-        for l in &self.layers {
-            let push = LayerPush::new(r, l.index, l.fused, &l.geom);
-            r.dispatch_indirect(&l.key, l.set, l.random, push.bytes(), l.tiles)?;
-        }
-        r.barrier(&Barrier::memory(COMPUTE_WRITE, COMPUTE_READ_WRITE));
-        Ok(())
+        LayerDispatch::record_all(&self.layers, r, &Barrier::memory(COMPUTE_WRITE, COMPUTE_READ_WRITE))
     }
 }

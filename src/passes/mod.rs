@@ -130,14 +130,14 @@ pub struct Rec<'a> {
 
 impl Rec<'_> {
     pub fn dispatch(&self, key: &PipelineKey, set: vk::DescriptorSet, patterns: bool, push: &[u8], groups: [u32; 2]) -> AoResult<()> {
-        self.run(key, set, patterns, push, Groups::Direct(groups))
+        self.dispatch_groups(key, set, patterns, push, Groups::Direct(groups))
     }
 
     pub fn dispatch_indirect(&self, key: &PipelineKey, set: vk::DescriptorSet, patterns: bool, push: &[u8], args: vk::Buffer) -> AoResult<()> {
-        self.run(key, set, patterns, push, Groups::Indirect(args))
+        self.dispatch_groups(key, set, patterns, push, Groups::Indirect(args))
     }
 
-    fn run(&self, key: &PipelineKey, set: vk::DescriptorSet, patterns: bool, push: &[u8], groups: Groups) -> AoResult<()> {
+    pub fn dispatch_groups(&self, key: &PipelineKey, set: vk::DescriptorSet, patterns: bool, push: &[u8], groups: Groups) -> AoResult<()> {
         let pat = if patterns { self.patterns } else { None };
         self.kernels.get(key.kernel).dispatch(self.gpu, self.cmd, &key.spec, self.input, set, pat, push, groups)
     }
