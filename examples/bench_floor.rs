@@ -18,7 +18,7 @@
 use amd_ao::error::AoResult;
 use amd_ao::hdao::{CameraConstants, FovMode, NormalDecode};
 use amd_ao::passes::hdao::HdaoPush;
-use amd_ao::passes::kernel::{Binding, Kernel, Res, SpecKey};
+use amd_ao::passes::kernel::{Binding, Groups, Kernel, Res, SpecKey};
 use amd_ao::testkit::pipeline::{self as pl, default_layer, Upsample};
 use amd_ao::testkit::reference::TapKind;
 use amd_ao::testkit::runner::{HostRunner, RandomSource, RunConfig};
@@ -285,14 +285,14 @@ impl Harness {
                     let mut k = ok(Kernel::new(&self.gpu, "bench", spv, layout, &[Binding::Storage, Binding::Buffer], None, size));
                     ok(k.prepare(&self.gpu, &spec));
                     let own = ok(k.own_set_with(&self.gpu, self.sampler, &[Res::View(self.out.view), Res::Buffer(buf.buffer)]));
-                    ok(k.dispatch(&self.gpu, cmd, &spec, self.input_sets[input as usize], own, None, push.bytes(), [n, 1]));
+                    ok(k.dispatch(&self.gpu, cmd, &spec, self.input_sets[input as usize], own, None, push.bytes(), Groups::Direct([n, 1])));
                     made = Some(k);
                     tiles = Some(buf);
                 } else {
                     let mut k = ok(Kernel::new(&self.gpu, "bench", spv, layout, &[Binding::Storage], None, size));
                     ok(k.prepare(&self.gpu, &spec));
                     let own = ok(k.own_set(&self.gpu, self.sampler, &[self.out.view]));
-                    ok(k.dispatch(&self.gpu, cmd, &spec, self.input_sets[input as usize], own, None, push.bytes(), groups));
+                    ok(k.dispatch(&self.gpu, cmd, &spec, self.input_sets[input as usize], own, None, push.bytes(), Groups::Direct(groups)));
                     made = Some(k);
                 }
             }
