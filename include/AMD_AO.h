@@ -533,8 +533,11 @@ typedef struct {
   // GTAO: the frame's index into the per-pixel noise (slice rotation, step offset), any value:
   // 0 = the same noise every frame; an engine that accumulates frames (TAA) counts it up.
   uint32_t m_FrameIndex;
-  // The library's context: set by AO_Initialize, cleared by AO_Release. Must be NULL before
-  // AO_Initialize (AO_GetDefaultDesc sets it so). Never touch it.
+  // The library's context: set by AO_Initialize, cleared by AO_Release. Never touch it. Every
+  // call checks it against the live contexts: one that is not live (a released desc, a copy
+  // of one, uninitialised memory) gets NOT_INITIALIZED, and AO_GetDefaultDesc overwrites it.
+  // This catches stale and garbage pointers, not a context released on one thread while
+  // another thread uses it (the threading rule forbids that).
   void *m_pOpaque;
 } AO_DESC;
 
@@ -568,8 +571,9 @@ extern "C" {
 #endif // __cplusplus
 
 // Fills `desc` with the defaults (the only place they live; table in the README) and sets
-// `m_pOpaque` to NULL. Call it on a new desc before AO_Initialize, never on one holding a
-// context (that context would leak: ALREADY_INITIALIZED is returned and nothing changes).
+// `m_pOpaque` to NULL. Any desc whose `m_pOpaque` is not a live context is new to it: a
+// zeroed one, uninitialised memory, a released desc or a copy of one. Only a desc holding a
+// live context is refused (ALREADY_INITIALIZED, nothing changes: that context would leak).
 // Returns INVALID_POINTER for a NULL desc.
 AO_RETURN_CODE AO_GetDefaultDesc(AO_DESC *desc);
 
@@ -586,8 +590,10 @@ const char *AO_GetReturnCodeString(uint32_t code);
 // desc (cleared again by AO_Release). With `m_pDevice` set, `m_pInstance` and
 // `m_pPhysicalDevice` are required (INVALID_DEVICE otherwise); the library never destroys
 // the engine's objects. Creates no size-dependent resources (AO_Resize does).
-// Codes: INVALID_POINTER, ALREADY_INITIALIZED, INVALID_DEVICE, UNSUPPORTED_DEVICE,
-// OUT_OF_*_MEMORY, VULKAN_CALL_FAILED. On failure the desc is unchanged.
+// A `m_pOpaque` that is not a live context (a released desc, a copy of one) is treated as
+// NULL; a live one is refused. Codes: INVALID_POINTER, ALREADY_INITIALIZED (the desc holds a
+// live context), INVALID_DEVICE, UNSUPPORTED_DEVICE, OUT_OF_*_MEMORY, VULKAN_CALL_FAILED.
+// On failure the desc is unchanged.
 AO_RETURN_CODE AO_Initialize(AO_DESC *desc);
 
 // Builds what the desc's size and configuration need (each active layer's images, the
@@ -621,8 +627,9 @@ AO_RETURN_CODE AO_ChangeLowResolution(const AO_DESC *desc);
 
 // Waits for the device to be idle, destroys everything the context created (the embedded
 // device too, clearing the handles AO_Initialize wrote) and sets `m_pOpaque` to NULL.
-// SUCCESS also for a desc that holds no context (harmless, so Release twice is fine);
-// INVALID_POINTER for a NULL desc.
+// SUCCESS also for a desc that holds no live context (NULL, released, a copy of a released
+// desc, garbage): then it only writes NULL into `m_pOpaque` and touches nothing else, so
+// Release twice is fine. INVALID_POINTER for a NULL desc.
 AO_RETURN_CODE AO_Release(AO_DESC *desc);
 
 // The host-memory path: `depth` holds m_SrvSize.x * m_SrvSize.y hardware-depth floats (row 0

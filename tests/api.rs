@@ -197,3 +197,81 @@ fn a_missing_pipeline_is_an_error_not_a_frame_of_one() {
     assert!(log.iter().any(|l| l.contains("no pipeline")), "no log line: {log:?}");
     assert!(out.iter().all(|v| v.is_nan()), "nothing was written to the output");
 }
+
+/// Every entry point that takes a desc, with the code it gives a desc holding no live context
+/// (AO_Release: SUCCESS, it has nothing to free).
+fn codes_without_a_live_context(d: &mut AO_DESC) -> Vec<(&'static str, Rc)> {
+    let (mut t, mut bytes, mut name) = (unsafe { std::mem::zeroed::<AO_TIMINGS>() }, 0u64, [0 as std::ffi::c_char; 64]);
+    let (depth, mut out) = ([0.5f32; 64], [0f32; 64]);
+    vec![
+        ("AO_Resize", AO_Resize(d)),
+        ("AO_Render", AO_Render(d)),
+        ("AO_RenderHostMemory", AO_RenderHostMemory(d, depth.as_ptr(), std::ptr::null(), out.as_mut_ptr())),
+        ("AO_ChangeLowResolution", AO_ChangeLowResolution(d)),
+        ("AO_GetTimings", AO_GetTimings(d, &mut t)),
+        ("AO_GetMemoryUsage", AO_GetMemoryUsage(d, &mut bytes)),
+        ("AO_GetDeviceName", AO_GetDeviceName(d, name.as_mut_ptr(), name.len() as u32)),
+        ("AO_Release", AO_Release(d)),
+    ]
+}
+
+/// m_pOpaque is looked up among the live contexts, never trusted: uninitialised memory is a new
+/// desc to AO_GetDefaultDesc, a released desc and a copy made before the release get
+/// NOT_INITIALIZED from every call, and only a live desc is refused by AO_GetDefaultDesc.
+#[test]
+fn m_popaque_is_checked_against_the_live_contexts() {
+    let _g = engine::gpu_lock();
+    let mut d = std::mem::MaybeUninit::<AO_DESC>::uninit();
+    // SAFETY: what a C caller's uninitialised stack desc looks like: bytes, never read as a desc.
+    unsafe { std::ptr::write_bytes(d.as_mut_ptr(), 0xAB, 1) };
+    assert_eq!(AO_GetDefaultDesc(d.as_mut_ptr()), Rc::AO_RETURN_CODE_SUCCESS, "garbage desc");
+    // SAFETY: AO_GetDefaultDesc wrote the whole desc.
+    let mut d = unsafe { d.assume_init() };
+    assert!(d.m_pOpaque.is_null() && d.m_pDevice == ash::vk::Device::null());
+    assert_eq!(AO_Initialize(&mut d), Rc::AO_RETURN_CODE_SUCCESS);
+    d.m_RtvOutputFormat = ash::vk::Format::UNDEFINED;
+    d.m_SrvSize = AO_UINT2 { x: 8, y: 8 };
+    assert_eq!(AO_Resize(&d), Rc::AO_RETURN_CODE_SUCCESS);
+    let (depth, mut out) = ([0.5f32; 64], [-1f32; 64]);
+    assert_eq!(AO_RenderHostMemory(&d, depth.as_ptr(), std::ptr::null(), out.as_mut_ptr()), Rc::AO_RETURN_CODE_SUCCESS);
+    assert!(out.iter().all(|v| (0.0..=1.0).contains(v)), "AO written: {out:?}");
+
+    // A live desc: refused, and nothing written.
+    let before = d.m_RejectRadius;
+    d.m_RejectRadius[0] = 123.0;
+    assert_eq!(AO_GetDefaultDesc(&mut d), Rc::AO_RETURN_CODE_ALREADY_INITIALIZED);
+    assert_eq!(d.m_RejectRadius[0], 123.0, "a live desc is not overwritten");
+    assert!(!d.m_pOpaque.is_null() && d.m_pDevice != ash::vk::Device::null());
+    d.m_RejectRadius = before;
+
+    // SAFETY: a bitwise copy, as a C caller's struct assignment makes; it is only handed to the
+    // library, which must refuse it once the original is released.
+    let mut copy: AO_DESC = unsafe { std::ptr::read(&d) };
+    assert_eq!(AO_Release(&mut d), Rc::AO_RETURN_CODE_SUCCESS);
+    let stale = copy.m_pOpaque;
+    for (which, desc) in [("released desc", &mut d), ("copy of a released desc", &mut copy)] {
+        // The released desc has NULL, the copy the freed pointer: both are not live.
+        for (call, rc) in codes_without_a_live_context(desc) {
+            let want = if call == "AO_Release" { Rc::AO_RETURN_CODE_SUCCESS } else { Rc::AO_RETURN_CODE_NOT_INITIALIZED };
+            assert_eq!(rc, want, "{call} on a {which}");
+        }
+        assert!(desc.m_pOpaque.is_null(), "AO_Release clears m_pOpaque of a {which}");
+    }
+    // The stale pointer again, with every call after AO_Release put back each time.
+    copy.m_pOpaque = stale;
+    copy.m_EnableVerboseLogging = true;
+    for (call, rc) in codes_without_a_live_context(&mut copy) {
+        let want = if call == "AO_Release" { Rc::AO_RETURN_CODE_SUCCESS } else { Rc::AO_RETURN_CODE_NOT_INITIALIZED };
+        assert_eq!(rc, want, "{call} on a stale pointer");
+    }
+    // A released copy is new to AO_Initialize and AO_GetDefaultDesc.
+    copy.m_pOpaque = stale;
+    assert_eq!(AO_GetDefaultDesc(&mut copy), Rc::AO_RETURN_CODE_SUCCESS, "a released copy is new");
+    assert!(copy.m_pOpaque.is_null());
+    copy.m_pOpaque = stale;
+    copy.m_pInstance = ash::vk::Instance::null();
+    copy.m_pPhysicalDevice = ash::vk::PhysicalDevice::null();
+    copy.m_pDevice = ash::vk::Device::null();
+    assert_eq!(AO_Initialize(&mut copy), Rc::AO_RETURN_CODE_SUCCESS, "a stale m_pOpaque is treated as NULL");
+    assert_eq!(AO_Release(&mut copy), Rc::AO_RETURN_CODE_SUCCESS);
+}

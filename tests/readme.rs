@@ -97,11 +97,11 @@ fn readme_defaults_table_matches_ao_get_default_desc() {
 }
 
 #[test]
-fn get_default_desc_refuses_a_desc_holding_a_context_and_null() {
+fn get_default_desc_overwrites_a_desc_holding_no_live_context_and_refuses_null() {
     let mut d: AO_DESC = unsafe { std::mem::zeroed() };
-    d.m_pOpaque = 8 as *mut _; // never dereferenced: the call must refuse before
-    assert_eq!(AO_GetDefaultDesc(&mut d), AO_RETURN_CODE::AO_RETURN_CODE_ALREADY_INITIALIZED);
-    assert_eq!(d.m_RejectRadius[0], 0.0, "nothing written on failure");
+    d.m_pOpaque = 8 as *mut _; // not a live context: never dereferenced, overwritten
+    assert_eq!(AO_GetDefaultDesc(&mut d), AO_RETURN_CODE::AO_RETURN_CODE_SUCCESS);
+    assert!(d.m_pOpaque.is_null() && d.m_RejectRadius[0] != 0.0, "the defaults written");
     assert_eq!(AO_GetDefaultDesc(std::ptr::null_mut()), AO_RETURN_CODE::AO_RETURN_CODE_INVALID_POINTER);
 }
 

@@ -4,7 +4,7 @@
 // These are the C entry points: raw pointers are their interface, checked for NULL here.
 #![allow(clippy::not_unsafe_ptr_arg_deref)]
 
-use super::boundary::{context, desc_ref, guard, verbose};
+use super::boundary::{context, desc_ref, guard, is_live, register, unregister, verbose, NOT_LIVE};
 use super::desc::*;
 use crate::context::{Context, Frame, Target};
 use crate::error::AoError;
@@ -21,14 +21,13 @@ pub fn code_name(code: AO_RETURN_CODE) -> &'static str {
 }
 
 /// Fills `desc` with the defaults (the only place they live; table in the README) and sets
-/// `m_pOpaque` to NULL. Call it on a new desc before AO_Initialize, never on one holding a
-/// context (that context would leak: ALREADY_INITIALIZED is returned and nothing changes).
+/// `m_pOpaque` to NULL. Any desc whose `m_pOpaque` is not a live context is new to it: a
+/// zeroed one, uninitialised memory, a released desc or a copy of one. Only a desc holding a
+/// live context is refused (ALREADY_INITIALIZED, nothing changes: that context would leak).
 /// Returns INVALID_POINTER for a NULL desc.
 #[no_mangle]
 pub extern "C" fn AO_GetDefaultDesc(desc: *mut AO_DESC) -> AO_RETURN_CODE {
     guard("AO_GetDefaultDesc", false, || {
-        // Reading m_pOpaque of uninitialised memory is what C callers do with a fresh stack
-        // desc; treat only a zeroed or defaulted one as new. A non-NULL value is refused.
         // SAFETY: a non-NULL desc points at writable memory for an AO_DESC.
         unsafe { desc_without_context(desc, "the desc holds a context; AO_Release it first") }?;
         // SAFETY: plain write of a fully initialised value.
@@ -67,8 +66,10 @@ pub extern "C" fn AO_GetReturnCodeString(code: u32) -> *const c_char {
 /// desc (cleared again by AO_Release). With `m_pDevice` set, `m_pInstance` and
 /// `m_pPhysicalDevice` are required (INVALID_DEVICE otherwise); the library never destroys
 /// the engine's objects. Creates no size-dependent resources (AO_Resize does).
-/// Codes: INVALID_POINTER, ALREADY_INITIALIZED, INVALID_DEVICE, UNSUPPORTED_DEVICE,
-/// OUT_OF_*_MEMORY, VULKAN_CALL_FAILED. On failure the desc is unchanged.
+/// A `m_pOpaque` that is not a live context (a released desc, a copy of one) is treated as
+/// NULL; a live one is refused. Codes: INVALID_POINTER, ALREADY_INITIALIZED (the desc holds a
+/// live context), INVALID_DEVICE, UNSUPPORTED_DEVICE, OUT_OF_*_MEMORY, VULKAN_CALL_FAILED.
+/// On failure the desc is unchanged.
 #[no_mangle]
 pub extern "C" fn AO_Initialize(desc: *mut AO_DESC) -> AO_RETURN_CODE {
     guard("AO_Initialize", verbose(desc), || {
@@ -110,24 +111,32 @@ pub extern "C" fn AO_Initialize(desc: *mut AO_DESC) -> AO_RETURN_CODE {
             d.m_pQueue = handles.3;
             d.m_QueueFamilyIndex = handles.4;
         }
-        d.m_pOpaque = Box::into_raw(Box::new(ctx)) as *mut _;
+        let p = Box::into_raw(Box::new(ctx));
+        register(p);
+        d.m_pOpaque = p as *mut _;
         Ok(())
     })
 }
 
 /// The desc behind `desc`, refused with INVALID_POINTER when NULL and ALREADY_INITIALIZED
-/// (`why`) when it holds a context: what the two entry points that make a desc new require.
+/// (`why`) when it holds a live context: what the two entry points that make a desc new
+/// require. Only m_pOpaque is read (a pointer: any bit pattern is a valid value to compare).
 ///
 /// # Safety
-/// A non-NULL `desc` points at an AO_DESC that nothing else uses for `'a`.
+/// A non-NULL `desc` points at memory for an AO_DESC that nothing else uses for `'a`.
 unsafe fn desc_without_context<'a>(desc: *mut AO_DESC, why: &str) -> Result<&'a mut AO_DESC, AoError> {
-    let Some(d) = (unsafe { desc.as_mut() }) else {
+    if desc.is_null() {
         return Err(AoError::invalid_pointer("the desc pointer is NULL"));
-    };
-    if !d.m_pOpaque.is_null() {
+    }
+    // SAFETY: non-NULL, points at an AO_DESC's memory; a raw field read forms no reference to
+    // a desc that may still be uninitialised memory.
+    let opaque = unsafe { std::ptr::addr_of!((*desc).m_pOpaque).read() };
+    if is_live(opaque) {
         return Err(AoError::new(AO_RETURN_CODE::AO_RETURN_CODE_ALREADY_INITIALIZED, why));
     }
-    Ok(d)
+    // SAFETY: as above; the callers write the whole desc (AO_GetDefaultDesc) or read a desc
+    // the caller filled (AO_Initialize).
+    Ok(unsafe { &mut *desc })
 }
 
 /// The boundary of the entry points that act on an initialised context with the desc's
@@ -234,19 +243,31 @@ pub extern "C" fn AO_ChangeLowResolution(desc: *const AO_DESC) -> AO_RETURN_CODE
 
 /// Waits for the device to be idle, destroys everything the context created (the embedded
 /// device too, clearing the handles AO_Initialize wrote) and sets `m_pOpaque` to NULL.
-/// SUCCESS also for a desc that holds no context (harmless, so Release twice is fine);
-/// INVALID_POINTER for a NULL desc.
+/// SUCCESS also for a desc that holds no live context (NULL, released, a copy of a released
+/// desc, garbage): then it only writes NULL into `m_pOpaque` and touches nothing else, so
+/// Release twice is fine. INVALID_POINTER for a NULL desc.
 #[no_mangle]
 pub extern "C" fn AO_Release(desc: *mut AO_DESC) -> AO_RETURN_CODE {
     guard("AO_Release", verbose(desc), || {
-        // SAFETY: a non-NULL desc points at a live AO_DESC.
-        let Some(d) = (unsafe { desc.as_mut() }) else {
+        if desc.is_null() {
             return Err(AoError::invalid_pointer("the desc pointer is NULL"));
-        };
-        if d.m_pOpaque.is_null() {
+        }
+        // Raw field access: a garbage desc is still memory for an AO_DESC, but not a valid one.
+        // SAFETY: non-NULL, points at writable memory for an AO_DESC (the caller's contract).
+        let opaque = unsafe { std::ptr::addr_of!((*desc).m_pOpaque).read() };
+        // Forgotten before it is freed, so no lookup can find a context being dropped.
+        if !unregister(opaque) {
+            if !opaque.is_null() && verbose(desc) {
+                crate::log::emit(&format!("AO_Release: {NOT_LIVE}; nothing to release"));
+            }
+            // SAFETY: as above.
+            unsafe { std::ptr::addr_of_mut!((*desc).m_pOpaque).write(std::ptr::null_mut()) };
             return Ok(());
         }
-        // SAFETY: m_pOpaque is the Box AO_Initialize made; it is taken exactly once here.
+        // SAFETY: the desc holds a live context, so it is the desc AO_Initialize filled.
+        let d = unsafe { &mut *desc };
+        // SAFETY: m_pOpaque is the live Box AO_Initialize made; unregister succeeded, so it is
+        // taken exactly once here.
         let ctx = unsafe { Box::from_raw(d.m_pOpaque as *mut Context) };
         d.m_pOpaque = std::ptr::null_mut();
         let owned = ctx.gpu.is_owned();

@@ -457,7 +457,10 @@ pub struct AO_DESC {
     /// 0 = the same noise every frame; an engine that accumulates frames (TAA) counts it up.
     pub m_FrameIndex: u32,
 
-    /// The library's context: set by AO_Initialize, cleared by AO_Release. Must be NULL before
-    /// AO_Initialize (AO_GetDefaultDesc sets it so). Never touch it.
+    /// The library's context: set by AO_Initialize, cleared by AO_Release. Never touch it. Every
+    /// call checks it against the live contexts: one that is not live (a released desc, a copy
+    /// of one, uninitialised memory) gets NOT_INITIALIZED, and AO_GetDefaultDesc overwrites it.
+    /// This catches stale and garbage pointers, not a context released on one thread while
+    /// another thread uses it (the threading rule forbids that).
     pub m_pOpaque: *mut c_void,
 }
