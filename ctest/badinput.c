@@ -217,6 +217,7 @@ static struct {
     AO_DESC fresh;    /* defaults + the engine's handles, never initialised */
     AO_DESC released; /* initialised on the engine device, then released */
     AO_DESC unsized;  /* initialised with m_pQueue NULL, never resized */
+    void *stale;      /* the m_pOpaque `released` had: what a copy made before the release holds */
 } base;
 
 /* Returns the desc to pass (NULL: pass a NULL desc). `d` is a copy of the live desc. */
@@ -249,6 +250,9 @@ MUT(use_fresh, *d = base.fresh)
 MUT(use_released, *d = base.released)
 MUT(use_unsized, *d = base.unsized)
 MUT(unchanged, (void)d)
+MUT(opaque_stale, d->m_pOpaque = base.stale)
+MUT(opaque_garbage, memset(&d->m_pOpaque, 0xAB, sizeof d->m_pOpaque))
+MUT(all_garbage, memset(d, 0xAB, sizeof *d))
 MUT(fresh_no_instance, *d = base.fresh; d->m_pInstance = VK_NULL_HANDLE)
 MUT(fresh_no_physical, *d = base.fresh; d->m_pPhysicalDevice = VK_NULL_HANDLE)
 MUT(fresh_no_instance_physical, *d = base.fresh; d->m_pInstance = VK_NULL_HANDLE; d->m_pPhysicalDevice = VK_NULL_HANDLE)
@@ -526,6 +530,25 @@ static const Case CASES[] = {
     {"after AO_Release", use_released, AO_RETURN_CODE_NOT_INITIALIZED, EP_RESIZE},
     {"after AO_Release", use_released, AO_RETURN_CODE_NOT_INITIALIZED, EP_GET_DEVICE_NAME},
     {"after AO_Release (Release twice)", use_released, AO_RETURN_CODE_SUCCESS, EP_RELEASE},
+    {"m_pOpaque of a released desc", opaque_stale, AO_RETURN_CODE_NOT_INITIALIZED, EP_RENDER},
+    {"m_pOpaque of a released desc", opaque_stale, AO_RETURN_CODE_NOT_INITIALIZED, EP_RESIZE},
+    {"m_pOpaque of a released desc", opaque_stale, AO_RETURN_CODE_NOT_INITIALIZED, EP_CHANGE_LOW_RESOLUTION},
+    {"m_pOpaque of a released desc", opaque_stale, AO_RETURN_CODE_NOT_INITIALIZED, EP_RENDER_HOST_MEMORY},
+    {"m_pOpaque of a released desc", opaque_stale, AO_RETURN_CODE_NOT_INITIALIZED, EP_GET_TIMINGS},
+    {"m_pOpaque of a released desc", opaque_stale, AO_RETURN_CODE_NOT_INITIALIZED, EP_GET_DEVICE_NAME},
+    {"m_pOpaque of a released desc", opaque_stale, AO_RETURN_CODE_SUCCESS, EP_RELEASE},
+    {"m_pOpaque of a released desc", opaque_stale, AO_RETURN_CODE_SUCCESS, EP_INITIALIZE},
+    {"m_pOpaque of a released desc", opaque_stale, AO_RETURN_CODE_SUCCESS, EP_GET_DEFAULT_DESC},
+    {"m_pOpaque garbage (0xAB…)", opaque_garbage, AO_RETURN_CODE_NOT_INITIALIZED, EP_RENDER},
+    {"m_pOpaque garbage (0xAB…)", opaque_garbage, AO_RETURN_CODE_NOT_INITIALIZED, EP_RESIZE},
+    {"m_pOpaque garbage (0xAB…)", opaque_garbage, AO_RETURN_CODE_NOT_INITIALIZED, EP_CHANGE_LOW_RESOLUTION},
+    {"m_pOpaque garbage (0xAB…)", opaque_garbage, AO_RETURN_CODE_NOT_INITIALIZED, EP_RENDER_HOST_MEMORY},
+    {"m_pOpaque garbage (0xAB…)", opaque_garbage, AO_RETURN_CODE_NOT_INITIALIZED, EP_GET_TIMINGS},
+    {"m_pOpaque garbage (0xAB…)", opaque_garbage, AO_RETURN_CODE_NOT_INITIALIZED, EP_GET_DEVICE_NAME},
+    {"m_pOpaque garbage (0xAB…)", opaque_garbage, AO_RETURN_CODE_SUCCESS, EP_RELEASE},
+    {"m_pOpaque garbage (0xAB…)", opaque_garbage, AO_RETURN_CODE_SUCCESS, EP_INITIALIZE},
+    {"m_pOpaque garbage (0xAB…)", opaque_garbage, AO_RETURN_CODE_SUCCESS, EP_GET_DEFAULT_DESC},
+    {"every byte 0xAB (uninitialised memory)", all_garbage, AO_RETURN_CODE_SUCCESS, EP_GET_DEFAULT_DESC},
     {"already initialised (Initialize twice)", unchanged, AO_RETURN_CODE_ALREADY_INITIALIZED, EP_INITIALIZE},
     {"holds a context", unchanged, AO_RETURN_CODE_ALREADY_INITIALIZED, EP_GET_DEFAULT_DESC},
     {"before any AO_Resize", use_unsized, AO_RETURN_CODE_RESIZE_REQUIRED, EP_RENDER},
@@ -674,13 +697,14 @@ int main(int argc, char **argv)
         fatal("AO_Initialize / AO_Resize of the live desc", VK_ERROR_UNKNOWN);
     engine_desc(&base.fresh);
     engine_desc(&base.released);
-    vku_report(AO_Initialize(&base.released) == AO_RETURN_CODE_SUCCESS && AO_Release(&base.released) == AO_RETURN_CODE_SUCCESS &&
-               base.released.m_pOpaque == NULL,
-           "set-up: a desc initialised and released", "Initialize / Release failed");
+    /* unsized is made before released is freed, so its context cannot reuse the stale address. */
     engine_desc(&base.unsized);
     base.unsized.m_pQueue = VK_NULL_HANDLE;
     vku_report(AO_Initialize(&base.unsized) == AO_RETURN_CODE_SUCCESS, "set-up: a desc initialised without m_pQueue",
            "AO_Initialize failed");
+    vku_report(AO_Initialize(&base.released) == AO_RETURN_CODE_SUCCESS && (base.stale = base.released.m_pOpaque) != NULL &&
+                   AO_Release(&base.released) == AO_RETURN_CODE_SUCCESS && base.released.m_pOpaque == NULL,
+           "set-up: a desc initialised and released", "Initialize / Release failed");
 
     /* The baseline: deterministic, equal to the host path, occluded at the step. */
     vku_report(good_frame(&live, baseline) == AO_RETURN_CODE_SUCCESS && good_frame(&live, again) == AO_RETURN_CODE_SUCCESS &&
