@@ -14,13 +14,19 @@ INPUT_SET
 layout(set = 1, binding = 0, r8) uniform writeonly image2D u_ao;
 #define TILE_LIST_BINDING 1
 #include "tile_list.glsl"
+// With the denoiser on: the AO (its first pass reads it) and the edges (left, right, up, down
+// packed as unorm8; 1: the same surface, 0: a discontinuity), one a pixel, row-major (storage
+// buffers: llvmpipe reads one far faster than an image).
+layout(set = 1, binding = 2, std430) writeonly buffer Noisy { float u_noisy[]; };
+layout(set = 1, binding = 4, std430) writeonly buffer Edges { uint u_edges[]; };
+// The depth pre-filter's view z (+INF: sky), full size and 1/2, 1/4, 1/8, one level after the
+// other, row-major (gtao_viewz.comp, gtao_downsample.comp).
+layout(set = 1, binding = 3, std430) readonly buffer Z { float u_z[]; };
 
 // Same layout as GtaoPush in src/passes/gtao.rs (a test checks the offsets).
 layout(push_constant) uniform Push {
     uvec2 size;
     vec2 rcp2_size;            // 2 / size
-    float q;
-    float q_times_near;
     float tan_h;
     float tan_v;
     float radius;              // m_WorldRadius
@@ -36,6 +42,9 @@ layout(push_constant) uniform Push {
     uint steps;
     uint frame;
     uint normal_decode;
+    uint write_edges;          // the denoiser runs
+    uvec4 level_offset;        // where each level starts in u_z
+    uvec4 level_width;
 } pc;
 
 layout(local_size_x = 32, local_size_y = 32, local_size_z = 1) in;
@@ -44,9 +53,40 @@ const float PI = 3.14159265358979;
 const float HALF_PI = 1.57079632679490;
 const int SECTORS = 32;
 
-vec3 position_at(ivec2 p, float d) {
-    float z = view_z(d, pc.q, pc.q_times_near);
-    return vec3(view_xy(p, z, pc.rcp2_size, pc.tan_h, pc.tan_v), z);
+// The view-space position at the full-size pixel coordinate c (texel centres at +0.5) and view z.
+vec3 position_xy(vec2 c, float z) {
+    vec2 ndc = c * pc.rcp2_size - 1.0;
+    if (ORTHOGRAPHIC) {
+        return vec3(ndc.x * pc.tan_h, -ndc.y * pc.tan_v, z);
+    }
+    return vec3(ndc.x * z * pc.tan_h, -ndc.y * z * pc.tan_v, z);
+}
+
+uint pixel_index(ivec2 p) {
+    return uint(p.y) * pc.size.x + uint(p.x);
+}
+
+// The AO goes to the layer's image, or to the denoiser's buffer when it runs.
+void store_ao(ivec2 g, float ao) {
+    if (pc.write_edges != 0u) {
+        u_noisy[pixel_index(g)] = ao;
+    } else {
+        imageStore(u_ao, g, vec4(ao));
+    }
+}
+
+float z_at(ivec2 p) {
+    return u_z[uint(p.y) * pc.size.x + uint(p.x)];
+}
+
+// A step's view z and the full-size coordinate of the texel it read: level 0 below 8 pixels from
+// the centre, then one level coarser per doubling (a cache-friendlier read of the surface in
+// front, see gtao_downsample.comp).
+vec3 step_sample(ivec2 s, float off) {
+    int level = off < 8.0 ? 0 : (off < 16.0 ? 1 : (off < 32.0 ? 2 : 3));
+    ivec2 t = s >> level;
+    float z = u_z[pc.level_offset[level] + uint(t.y) * pc.level_width[level] + uint(t.x)];
+    return vec3((vec2(t) + 0.5) * float(1 << level), z);
 }
 
 bool inside(ivec2 p) {
@@ -57,66 +97,86 @@ bool finite3(vec3 v) {
     return !(any(isinf(v)) || any(isnan(v)));
 }
 
-// Integer noise, so that the reference reproduces it bit for bit: the slice rotation is Roberts'
-// R2 dither (fract(a1 x + a2 y), 32-bit fixed point) advanced by the golden ratio per frame; the
-// step offset is a hash of (x, y, frame).
-uint hash32(uint x) {
-    x ^= x >> 16;
-    x *= 0x7feb352du;
-    x ^= x >> 15;
-    x *= 0x846ca68bu;
-    x ^= x >> 16;
-    return x;
-}
-
+// The noise, reproduced bit for bit by the reference: the slice rotation is Roberts' R2 dither
+// (fract(a1 x + a2 y), 32-bit fixed point) advanced by the golden ratio per frame; the step
+// offset is interleaved gradient noise (Jimenez 2014), shifted 5.588238 pixels a frame, in
+// `precise` f32 (no fused multiply-add, the reference's rounding). Both differ between
+// neighbours the way the 3x3 denoiser averages best.
 float unit_float(uint u) {
     return float(u >> 8) * (1.0 / 16777216.0);
 }
 
 vec2 pixel_noise(uvec2 p, uint frame) {
     uint r = p.x * 3242174889u + p.y * 2447445414u + frame * 2654435769u;
-    uint s = hash32(p.x ^ hash32(p.y ^ hash32(frame)));
-    return vec2(unit_float(r), unit_float(s));
+    precise float fx = float(p.x) + 5.588238 * float(frame % 64u);
+    precise float inner = 0.06711056 * fx + 0.00583715 * float(p.y);
+    precise float f = inner - floor(inner);
+    precise float outer = 52.982918 * f;
+    return vec2(unit_float(r), outer - floor(outer));
 }
 
 // The normal from depth: per axis the neighbour with the smaller depth difference (so that an
-// edge does not smear), facing the camera; -V when no neighbour gives one.
-vec3 depth_normal(ivec2 g, vec3 P, vec3 V) {
+// edge does not smear), facing the camera; -V when no neighbour gives one. `zn`: the left,
+// right, upper and lower neighbours' view z (+INF outside the image or sky).
+vec3 depth_normal(ivec2 g, vec3 P, vec3 V, vec4 zn) {
     vec3 nb[4];
-    bool ok[4];
     ivec2 off[4] = ivec2[4](ivec2(-1, 0), ivec2(1, 0), ivec2(0, -1), ivec2(0, 1));
     for (int i = 0; i < 4; ++i) {
-        ivec2 q = g + off[i];
-        ok[i] = inside(q);
-        nb[i] = ok[i] ? position_at(q, sanitize_depth(texelFetch(u_depth, q, 0).r)) : P;
-        ok[i] = ok[i] && finite3(nb[i]);
+        nb[i] = position_xy(vec2(g + off[i]) + 0.5, zn[i]);
     }
+    bool ok[4] = bool[4](!isinf(zn[0]), !isinf(zn[1]), !isinf(zn[2]), !isinf(zn[3]));
     vec3 dx = vec3(0.0);
-    if (ok[0] && (!ok[1] || abs(nb[0].z - P.z) <= abs(nb[1].z - P.z))) {
+    if (ok[0] && (!ok[1] || abs(zn[0] - P.z) <= abs(zn[1] - P.z))) {
         dx = P - nb[0];
     } else if (ok[1]) {
         dx = nb[1] - P;
     }
     vec3 dy = vec3(0.0);
-    if (ok[2] && (!ok[3] || abs(nb[2].z - P.z) <= abs(nb[3].z - P.z))) {
+    if (ok[2] && (!ok[3] || abs(zn[2] - P.z) <= abs(zn[3] - P.z))) {
         dy = P - nb[2];
     } else if (ok[3]) {
         dy = nb[3] - P;
     }
-    // dx points right, dy down the image: cross(dx, dy) faces the camera.
     vec3 n = cross(dx, dy);
     float l = length(n);
     if (!(l > 0.0) || !finite3(n)) {
-        return -V;
+        return V;
     }
-    return n / l;
+    n /= l;
+    return dot(n, V) < 0.0 ? -n : n;
 }
 
-// The signed cosine-weighted integral over the slice from angle 0 (the view vector) to t, for
-// the projected normal at angle n: the integrand is cos(t - n) |sin t|.
-float arc(float t, float n) {
-    float g = 0.25 * (-cos(2.0 * t - n) + cos(n) + 2.0 * t * sin(n));
+// The denoiser's edge weight toward each neighbour: 1 while the neighbour lies on the pixel's
+// surface (its z off by less than 0.5 % of the pixel's from both the pixel's and the straight
+// line through the opposite neighbour), falling to 0 at 1.5 %.
+vec4 edges_of(float z, vec4 zn) {
+    vec4 d = zn - z;
+    vec4 planar = abs(d + d.yxwz);
+    vec4 dev = min(abs(d), planar) / z;
+    vec4 e = clamp(1.5 - dev * 100.0, 0.0, 1.0);
+    return mix(e, vec4(0.0), isinf(zn));
+}
+
+// acos to about 7e-5 rad (Abramowitz & Stegun 4.4.45): llvmpipe's acos is several times the
+// cost, and the AO's error from this is far below one 8-bit step.
+float fast_acos(float x) {
+    float a = abs(x);
+    float r = sqrt(max(1.0 - a, 0.0)) * (1.5707288 + a * (-0.2121144 + a * (0.0742610 - 0.0187293 * a)));
+    return x >= 0.0 ? r : PI - r;
+}
+
+// The cosine-weighted measure of the slice from angle 0 (the view vector) to the signed angle t
+// of cosine c and sine s (the integral of cos(u - n) |sin u| over [0, t], signed like t), for
+// the projected normal at angle n: trigonometry-free, cos(2t - n) = cos 2t cos n + sin 2t sin n.
+float arc_cs(float t, float c, float s, float cos_n, float sin_n) {
+    float g = 0.25 * (cos_n + 2.0 * t * sin_n - ((2.0 * c * c - 1.0) * cos_n + 2.0 * s * c * sin_n));
     return t >= 0.0 ? g : -g;
+}
+
+// The signed angle on side `side` (+1: along the slice direction, -1: against it) whose cosine
+// against the view vector is c, with its sine.
+vec2 side_angle(float c, float side) {
+    return vec2(side * fast_acos(c), side * sqrt(max(1.0 - c * c, 0.0)));
 }
 
 // A sample's weight: 1 within the radius, falling linearly to 0 over the last `falloff` of it.
@@ -132,29 +192,47 @@ void main() {
     if (any(greaterThanEqual(uvec2(g), pc.size))) {
         return;
     }
-    float raw = texelFetch(u_depth, g, 0).r;
-    vec3 P = position_at(g, sanitize_depth(raw));
-    if (!needs_ao(raw, P.z, pc.view_distance_discard)) {
-        imageStore(u_ao, g, vec4(1.0));
+    float zc = z_at(g);
+    if (isinf(zc) || zc > pc.view_distance_discard) {
+        store_ao(g, 1.0);
+        if (pc.write_edges != 0u) {
+            u_edges[pixel_index(g)] = 0u;
+        }
         return;
     }
+    vec3 P = position_xy(vec2(g) + 0.5, zc);
     vec3 V;
     if (ORTHOGRAPHIC) {
         V = vec3(0.0, 0.0, -1.0);
     } else {
         V = normalize(-P);
     }
-    vec3 N;
+    ivec2 last = ivec2(pc.size) - 1;
+    vec4 zn = vec4(uintBitsToFloat(0x7f800000u));
+    bool need_nb = pc.write_edges != 0u;
+    vec3 N = vec3(0.0);
+    bool have_n = false;
     if (USE_NORMALS) {
         vec3 n = decode_normal(texelFetch(u_normal, g, 0).xyz, pc.normal_decode);
         float l = length(n);
-        if (l > 1e-6 && finite3(n)) {
+        have_n = l > 1e-6 && finite3(n);
+        if (have_n) {
             N = n / l;
-        } else {
-            N = depth_normal(g, P, V);
         }
-    } else {
-        N = depth_normal(g, P, V);
+    }
+    if (need_nb || !have_n) {
+        if (g.x > 0) zn.x = z_at(g + ivec2(-1, 0));
+        if (g.x < last.x) zn.y = z_at(g + ivec2(1, 0));
+        if (g.y > 0) zn.z = z_at(g + ivec2(0, -1));
+        if (g.y < last.y) zn.w = z_at(g + ivec2(0, 1));
+    }
+    if (!have_n) {
+        N = depth_normal(g, P, V, zn);
+    }
+    if (need_nb) {
+        // Neighbours beyond the discard distance may lie in tiles no pass writes: weight 0.
+        vec4 ze = mix(zn, vec4(uintBitsToFloat(0x7f800000u)), greaterThan(zn, vec4(pc.view_distance_discard)));
+        u_edges[pixel_index(g)] = packUnorm4x8(edges_of(zc, ze));
     }
 
     // Pixels per view unit along x and y at this depth.
@@ -167,116 +245,119 @@ void main() {
     float ao = 1.0;
     if (pc.radius * min(sx, sy) >= 1.0) {
         vec2 xi = pixel_noise(uvec2(g), pc.frame);
+        bool bitmask = pc.thickness > 0.0;
         float visible = 0.0;
         float open = 0.0;
+        vec2 pg = vec2(g) + 0.5;
+        // The slices' directions: the noise's rotation, then turned by pi / slices each (one
+        // sin and cos a pixel, not a slice).
+        float phi0 = xi.x * PI / float(pc.slices);
+        vec2 dir = vec2(cos(phi0), sin(phi0)); // pixels, y down
+        vec2 turn = vec2(cos(PI / float(pc.slices)), sin(PI / float(pc.slices)));
+        float thick2 = pc.thickness * pc.thickness;
         for (uint k = 0u; k < pc.slices; ++k) {
-            float phi = (float(k) + xi.x) * PI / float(pc.slices);
-            vec2 dir = vec2(cos(phi), sin(phi)); // pixels, y down
+            if (k > 0u) {
+                dir = vec2(dir.x * turn.x - dir.y * turn.y, dir.x * turn.y + dir.y * turn.x);
+            }
             vec2 dv = vec2(dir.x / sx, -dir.y / sy); // view units per pixel along dir
-            float r_px = min(pc.radius / length(dv), pc.max_radius_px);
-            vec3 D = normalize(vec3(dv, 0.0));
+            float rl = inversesqrt(dot(dv, dv));
+            float r_px = min(pc.radius * rl, pc.max_radius_px);
+            vec3 D = vec3(dv * rl, 0.0);
             vec3 ortho_dir = D - dot(D, V) * V;
-            vec3 axis = normalize(cross(D, V));
-            vec3 pn = N - axis * dot(N, axis);
+            vec3 axis = cross(D, V);
+            vec3 pn = N - axis * (dot(N, axis) / dot(axis, axis));
             float len = length(pn);
             if (!(len > 1e-6)) {
                 continue;
             }
             float cos_n = clamp(dot(pn, V) / len, -1.0, 1.0);
-            float n = sign(dot(pn, ortho_dir)) * acos(cos_n);
-            float lo = n - HALF_PI;
-            float hi = n + HALF_PI;
-            // Classic: the cosines of the highest horizon each side (-1: negative, 1: positive),
-            // starting at the hemisphere's edge. Bitmask: the occluded sectors of [lo, hi].
-            float edge_neg = cos(lo);
-            float edge_pos = cos(hi);
-            float hc_neg = edge_neg;
-            float hc_pos = edge_pos;
+            float sgn = dot(pn, ortho_dir) >= 0.0 ? 1.0 : -1.0;
+            float n = sgn * fast_acos(cos_n);
+            float sin_n = sgn * sqrt(max(1.0 - cos_n * cos_n, 0.0));
+            // The cosine-weighted measure of the half disc [n - pi/2, n + pi/2], and of
+            // [n - pi/2, 0] (negative: the measure from 0 back to n - pi/2).
+            float slice_open = cos_n + n * sin_n;
+            float base = -0.5 * (cos_n + (n - HALF_PI) * sin_n);
+            // Classic: the cosines of the highest horizon each side, from the half disc's edges
+            // (cos(n + pi/2) = -sin n on the positive side, cos(n - pi/2) = sin n on the
+            // negative): a horizon never leaves the half disc. Bitmask: 32 sectors of equal
+            // cosine-weighted measure, so that the visible fraction is a bit count.
+            float hc_pos = -sin_n;
+            float hc_neg = sin_n;
             uint mask = 0u;
+            float to_unit = 1.0 / slice_open;
             for (int side = -1; side <= 1; side += 2) {
+                float fs = float(side);
+                float edge = -fs * sin_n; // the half disc's edge on this side, as a cosine
                 for (uint j = 0u; j < pc.steps; ++j) {
                     float t = (float(j) + xi.y) / float(pc.steps);
                     float off = max(t * t * r_px, 1.0);
-                    ivec2 s = ivec2(floor(vec2(g) + 0.5 + float(side) * off * dir));
+                    ivec2 s = ivec2(floor(pg + fs * off * dir));
                     if (!inside(s)) {
                         break;
                     }
-                    float sraw = texelFetch(u_depth, s, 0).r;
-                    if (is_sky(sraw)) {
+                    vec3 sz = step_sample(s, off);
+                    if (isinf(sz.z)) {
                         continue;
                     }
-                    vec3 S = position_at(s, sanitize_depth(sraw));
-                    vec3 w = S - P;
-                    float dist = length(w);
-                    if (!(dist > 0.0) || !finite3(w)) {
+                    vec3 w = position_xy(sz.xy, sz.z) - P;
+                    float d2 = dot(w, w);
+                    float wv = dot(w, V);
+                    float rd = inversesqrt(d2);
+                    float dist = d2 * rd;
+                    if (!(dist > 0.0) || isinf(d2)) {
                         continue;
                     }
                     float weight = falloff_weight(dist);
-                    float c = dot(w, V) / dist;
-                    if (pc.thickness > 0.0) {
+                    float c = wv * rd;
+                    if (bitmask) {
                         if (weight < 0.5) {
                             continue;
                         }
-                        vec3 ray;
-                        if (ORTHOGRAPHIC) {
-                            ray = vec3(0.0, 0.0, 1.0);
-                        } else {
-                            ray = normalize(S);
-                        }
-                        vec3 wb = S + pc.thickness * ray - P;
-                        float cb = dot(wb, V) / length(wb);
-                        float tf = float(side) * acos(clamp(c, -1.0, 1.0));
-                        float tb = float(side) * acos(clamp(cb, -1.0, 1.0));
-                        float u0 = clamp((min(tf, tb) - lo) / PI, 0.0, 1.0);
-                        float u1 = clamp((max(tf, tb) - lo) / PI, 0.0, 1.0);
-                        // Sectors whose centre (i + 0.5) / 32 lies in [u0, u1].
-                        int i0 = int(ceil(u0 * float(SECTORS) - 0.5));
-                        int i1 = min(int(floor(u1 * float(SECTORS) - 0.5)), SECTORS - 1);
+                        // The back face: the sample pushed away from the eye by the thickness
+                        // along the pixel's view direction. Both cosines clamped to the half disc.
+                        float cb = (wv - pc.thickness) * inversesqrt(d2 - 2.0 * pc.thickness * wv + thick2);
+                        float cf = clamp(c, edge, 1.0);
+                        cb = clamp(cb, edge, 1.0);
+                        vec2 af = side_angle(cf, fs);
+                        vec2 ab = side_angle(cb, fs);
+                        float uf = (arc_cs(af.x, cf, af.y, cos_n, sin_n) - base) * to_unit;
+                        float ub = (arc_cs(ab.x, cb, ab.y, cos_n, sin_n) - base) * to_unit;
+                        // Sectors whose centre (i + 0.5) / 32 lies between the two.
+                        int i0 = max(int(ceil(min(uf, ub) * float(SECTORS) - 0.5)), 0);
+                        int i1 = min(int(floor(max(uf, ub) * float(SECTORS) - 0.5)), SECTORS - 1);
                         if (i0 <= i1) {
                             uint count = uint(i1 - i0 + 1);
                             uint bits = count >= 32u ? 0xffffffffu : ((1u << count) - 1u);
                             mask |= bits << uint(i0);
                         }
+                    } else if (side > 0) {
+                        hc_pos = max(hc_pos, mix(edge, c, weight));
                     } else {
-                        float h = mix(side < 0 ? edge_neg : edge_pos, c, weight);
-                        if (side < 0) {
-                            hc_neg = max(hc_neg, h);
-                        } else {
-                            hc_pos = max(hc_pos, h);
-                        }
+                        hc_neg = max(hc_neg, mix(edge, c, weight));
                     }
                 }
             }
-            float slice_open = arc(hi, n) - arc(lo, n);
             float slice_visible;
-            if (pc.thickness > 0.0) {
-                // Each unoccluded sector counts with its exact cosine-weighted integral.
-                slice_visible = 0.0;
-                bool run = false;
-                float start = 0.0;
-                for (int i = 0; i <= SECTORS; ++i) {
-                    bool occluded = i == SECTORS || ((mask >> uint(i)) & 1u) != 0u;
-                    float a = lo + float(i) * (PI / float(SECTORS));
-                    if (!occluded && !run) {
-                        start = arc(a, n);
-                        run = true;
-                    } else if (occluded && run) {
-                        slice_visible += arc(a, n) - start;
-                        run = false;
-                    }
-                }
+            if (bitmask) {
+                slice_visible = slice_open * float(32 - bitCount(mask)) * (1.0 / 32.0);
             } else {
-                float h0 = clamp(-acos(clamp(hc_neg, -1.0, 1.0)), lo, hi);
-                float h1 = clamp(acos(clamp(hc_pos, -1.0, 1.0)), lo, hi);
-                slice_visible = max(arc(h1, n) - arc(h0, n), 0.0);
+                hc_neg = min(hc_neg, 1.0);
+                hc_pos = min(hc_pos, 1.0);
+                vec2 a0 = side_angle(hc_neg, -1.0);
+                vec2 a1 = side_angle(hc_pos, 1.0);
+                slice_visible = max(arc_cs(a1.x, hc_pos, a1.y, cos_n, sin_n) - arc_cs(a0.x, hc_neg, a0.y, cos_n, sin_n), 0.0);
             }
             visible += len * slice_visible;
             open += len * slice_open;
         }
         // The ratio to what the same slices give unoccluded: exactly 1 on an open surface.
         float v = open > 0.0 ? clamp(visible / open, 0.0, 1.0) : 1.0;
-        ao = pow(clamp(1.0 - pc.intensity * (1.0 - v), 0.0, 1.0), pc.power);
+        ao = clamp(1.0 - pc.intensity * (1.0 - v), 0.0, 1.0);
+        if (pc.power != 1.0) {
+            ao = pow(ao, pc.power);
+        }
     }
-    float fade = clamp((P.z - pc.view_distance_fade) / pc.fade_interval_length, 0.0, 1.0);
-    imageStore(u_ao, g, vec4(mix(ao, 1.0, fade)));
+    float fade = clamp((zc - pc.view_distance_fade) / pc.fade_interval_length, 0.0, 1.0);
+    store_ao(g, mix(ao, 1.0, fade));
 }

@@ -71,6 +71,7 @@ pub fn default_desc() -> AO_DESC {
         m_GtaoIntensity: 1.0,
         m_GtaoPower: 1.0,
         m_FrameIndex: 0,
+        m_DenoisePasses: 2,
         m_pOpaque: std::ptr::null_mut(),
     }
 }
@@ -192,6 +193,8 @@ pub struct GtaoParams {
     pub intensity: f32,
     pub power: f32,
     pub frame: u32,
+    /// Denoiser passes, 0..=3.
+    pub denoise: u32,
 }
 
 impl GtaoParams {
@@ -203,6 +206,10 @@ impl GtaoParams {
         let steps = desc.m_StepsPerSlice;
         if !(1..=32).contains(&steps) {
             return Err(AoError::invalid_argument(format!("m_StepsPerSlice {steps} must be in 1..=32")));
+        }
+        let denoise = desc.m_DenoisePasses;
+        if denoise > 3 {
+            return Err(AoError::invalid_argument(format!("m_DenoisePasses {denoise} must be in 0..=3")));
         }
         let falloff = non_negative("m_FalloffRange", desc.m_FalloffRange)?;
         if falloff > 1.0 {
@@ -217,6 +224,7 @@ impl GtaoParams {
             intensity: non_negative("m_GtaoIntensity", desc.m_GtaoIntensity)?,
             power: positive("m_GtaoPower", desc.m_GtaoPower)?,
             frame: desc.m_FrameIndex,
+            denoise,
         })
     }
 }

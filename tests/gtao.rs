@@ -220,6 +220,16 @@ fn cases(scene: &Scene) -> Vec<Case> {
             c.discard = 6.0;
         }),
         Case::new("frame 7", scene).with(|c| c.params.frame = 7),
+        Case::new("no denoiser, classic", scene).with(|c| {
+            c.params.denoise = 0;
+            c.params.thickness = 0.0;
+        }),
+        Case::new("1 denoiser pass, signed normals", scene).normals(scene, NormalDecode::Signed).with(|c| c.params.denoise = 1),
+        Case::new("3 denoiser passes, 2x3", scene).with(|c| {
+            c.params.denoise = 3;
+            c.params.slices = 2;
+            c.params.steps = 3;
+        }),
     ]
 }
 

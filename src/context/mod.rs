@@ -67,6 +67,23 @@ struct LayerRes {
     full: Image,
     /// The tile classification's output: the AO pass's indirect arguments and tile list.
     tiles: Buffer,
+    /// GTAO's own images and buffer (None for HDAO).
+    gtao: Option<GtaoRes>,
+}
+
+/// GTAO's buffers: the depth pre-filter levels, the denoiser's edges and its two AO buffers.
+struct GtaoRes {
+    z: Buffer,
+    edges: Buffer,
+    ao: [Buffer; 2],
+}
+
+impl GtaoRes {
+    fn destroy(self, gpu: &Gpu) {
+        for mut b in [self.z, self.edges].into_iter().chain(self.ao) {
+            b.destroy(gpu);
+        }
+    }
 }
 
 fn handle(i: &Image) -> ImageHandle {
@@ -75,7 +92,15 @@ fn handle(i: &Image) -> ImageHandle {
 
 impl LayerRes {
     fn handles(&self) -> LayerHandles {
-        LayerHandles { pre: self.pre.as_ref().map(handle), scaled: self.scaled.as_ref().map(handle), full: handle(&self.full), tiles: self.tiles.buffer }
+        let gtao =
+            self.gtao.as_ref().map(|g| crate::passes::GtaoHandles { z: g.z.buffer, edges: g.edges.buffer, ao: g.ao.each_ref().map(|b| b.buffer) });
+        LayerHandles {
+            pre: self.pre.as_ref().map(handle),
+            scaled: self.scaled.as_ref().map(handle),
+            full: handle(&self.full),
+            tiles: self.tiles.buffer,
+            gtao,
+        }
     }
 
     fn destroy(mut self, gpu: &Gpu) {
@@ -83,6 +108,9 @@ impl LayerRes {
         self.scaled.iter_mut().for_each(|i| i.destroy(gpu));
         self.full.destroy(gpu);
         self.tiles.destroy(gpu);
+        if let Some(g) = self.gtao {
+            g.destroy(gpu);
+        }
     }
 }
 

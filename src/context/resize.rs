@@ -93,14 +93,49 @@ fn layer_images(gpu: &crate::vk::device::Gpu, l: &crate::plan::LayerPlan) -> AoR
             }
         }
     })();
+    let made = made.and_then(|(mut full, mut tiles)| match gtao_images(gpu, l) {
+        Ok(gtao) => Ok((full, tiles, gtao)),
+        Err(e) => {
+            full.destroy(gpu);
+            tiles.destroy(gpu);
+            Err(e)
+        }
+    });
     match made {
-        Ok((full, tiles)) => Ok(LayerRes { pre, scaled, full, tiles }),
+        Ok((full, tiles, gtao)) => Ok(LayerRes { pre, scaled, full, tiles, gtao }),
         Err(e) => {
             for mut i in pre.into_iter().chain(scaled) {
                 i.destroy(gpu);
             }
             Err(e)
         }
+    }
+}
+
+/// A GTAO layer's own buffers; none for HDAO.
+fn gtao_images(gpu: &crate::vk::device::Gpu, l: &crate::plan::LayerPlan) -> AoResult<Option<super::GtaoRes>> {
+    if !l.images.gtao {
+        return Ok(None);
+    }
+    let (w, h) = l.geom.full;
+    let pixels = w as u64 * h as u64;
+    let sizes = [crate::plan::gtao_level_offsets(w, h).1 as u64, pixels, pixels, pixels];
+    // TRANSFER_SRC: the tests read them back.
+    let usage = vk::BufferUsageFlags::STORAGE_BUFFER | vk::BufferUsageFlags::TRANSFER_SRC;
+    let mut made: Vec<Buffer> = Vec::new();
+    for n in sizes {
+        match Buffer::new(gpu, 4 * n, usage) {
+            Ok(b) => made.push(b),
+            Err(e) => {
+                made.iter_mut().for_each(|b| b.destroy(gpu));
+                return Err(e);
+            }
+        }
+    }
+    let mut it = made.into_iter();
+    match (it.next(), it.next(), it.next(), it.next()) {
+        (Some(z), Some(edges), Some(a), Some(b)) => Ok(Some(super::GtaoRes { z, edges, ao: [a, b] })),
+        _ => Err(AoError::new(AO_RETURN_CODE::AO_RETURN_CODE_FAIL, "GTAO buffers")),
     }
 }
 
@@ -349,7 +384,7 @@ impl Context {
         // At most 4 sets per layer (pre-process, classification, AO, upsample), 4 per blur
         // (3 at most) and the combine; each set binds at most 3 of a type.
         type T = vk::DescriptorType;
-        let per_set = [(T::COMBINED_IMAGE_SAMPLER, 3), (T::STORAGE_IMAGE, 2), (T::STORAGE_BUFFER, 1)];
+        let per_set = [(T::COMBINED_IMAGE_SAMPLER, 3), (T::STORAGE_IMAGE, 2), (T::STORAGE_BUFFER, 2)];
         let pool = crate::vk::pipeline::descriptor_pool(&self.gpu, 32, &per_set)?;
         let b = Build { gpu: &self.gpu, kernels, pool, sampler: self.sampler, plan, res: handles };
         match crate::passes::build(&b) {

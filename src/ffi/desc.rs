@@ -456,6 +456,10 @@ pub struct AO_DESC {
     /// GTAO: the frame's index into the per-pixel noise (slice rotation, step offset), any value:
     /// 0 = the same noise every frame; an engine that accumulates frames (TAA) counts it up.
     pub m_FrameIndex: u32,
+    /// GTAO: passes of the edge-aware spatial denoiser after the horizon pass, 0..=3 (read per
+    /// frame): each averages a pixel's 3x3 neighbours on its own surface (depth edges stop
+    /// it), which the per-pixel slice rotation makes a mean over more directions. Default 2.
+    pub m_DenoisePasses: u32,
 
     /// The library's context: set by AO_Initialize, cleared by AO_Release. Never touch it. Every
     /// call checks it against the live contexts: one that is not live (a released desc, a copy

@@ -3,7 +3,7 @@
 //! radius, intensity and power, into the layer's R8 AO image that the output pass reads. It
 //! takes the place of the HDAO pass in a GTAO plan and is absent from an HDAO one.
 
-use super::kernel::{push_bytes, Binding, KernelDesc};
+use super::kernel::{push_bytes, Binding, KernelDesc, Res};
 use super::{Build, Pass, Rec, Stage};
 use crate::error::AoResult;
 use crate::hdao::{CameraConstants, LayerParams, NormalDecode};
@@ -17,8 +17,6 @@ crate::push_constants! {
     pub struct GtaoPush {
         pub size: [u32; 2],
         pub rcp2_size: [f32; 2],
-        pub q: f32,
-        pub q_times_near: f32,
         pub tan_h: f32,
         pub tan_v: f32,
         pub radius: f32,
@@ -34,6 +32,9 @@ crate::push_constants! {
         pub steps: u32,
         pub frame: u32,
         pub normal_decode: u32,
+        pub write_edges: u32,
+        pub level_offset: [u32; 4],
+        pub level_width: [u32; 4],
     }
 }
 
@@ -48,8 +49,6 @@ impl GtaoPush {
         GtaoPush {
             size: [width, height],
             rcp2_size: [(2.0f64 / width as f64) as f32, (2.0f64 / height as f64) as f32],
-            q: cam.q,
-            q_times_near: cam.q_times_near,
             tan_h: cam.tan_half_fov_h,
             tan_v: cam.tan_half_fov_v,
             radius: g.radius,
@@ -65,6 +64,9 @@ impl GtaoPush {
             steps: g.steps,
             frame: g.frame,
             normal_decode: decode.index(),
+            write_edges: (g.denoise > 0) as u32,
+            level_offset: crate::plan::gtao_level_offsets(width, height).0,
+            level_width: [0, 1, 2, 3].map(|l| crate::plan::gtao_level_size(width, height, l).0),
         }
     }
 }
@@ -75,12 +77,19 @@ pub static KERNELS: &[KernelDesc] = &[KernelDesc {
     id: KernelId::Gtao,
     name: "gtao",
     spv: crate::shaders::GTAO_COMP,
-    bindings: &[Binding::Storage, Binding::Buffer],
+    bindings: &[
+        Binding::Storage,
+        Binding::Buffer,
+        Binding::Buffer,
+        Binding::Buffer,
+        Binding::Buffer,
+    ],
     random: false,
     push: PUSH,
 }];
 
-/// The GTAO pass of a GTAO plan (its one layer), over the listed tiles.
+/// The GTAO pass of a GTAO plan (its one layer), over the listed tiles: into the layer's full
+/// AO image, or with the denoiser on into its first buffer (with the edges).
 pub struct Gtao {
     key: PipelineKey,
     tiles: vk::Buffer,
@@ -94,8 +103,9 @@ impl Gtao {
             return Ok(None);
         }
         let (Some(lp), Some(lr)) = (b.plan.layers.first(), b.res.layers.first()) else { return Ok(None) };
-        let set = b.set(&lp.ao, &super::classify::layer_resources(true, lr))?;
-        Ok(Some(Gtao { key: lp.ao.clone(), tiles: lr.tiles, set }))
+        let Some(g) = &lr.gtao else { return Ok(None) };
+        let res = [Res::View(lr.full.view), Res::Buffer(lr.tiles), Res::Buffer(g.ao[0]), Res::Buffer(g.z), Res::Buffer(g.edges)];
+        Ok(Some(Gtao { key: lp.ao.clone(), tiles: lr.tiles, set: b.set(&lp.ao, &res)? }))
     }
 }
 
@@ -116,12 +126,10 @@ impl Pass for Gtao {
 crate::passes::kernel::push_block_test!(
     crate::shaders::GTAO_COMP,
     GtaoPush,
-    84,
+    112,
     [
         size,
         rcp2_size,
-        q,
-        q_times_near,
         tan_h,
         tan_v,
         radius,
@@ -137,5 +145,8 @@ crate::passes::kernel::push_block_test!(
         steps,
         frame,
         normal_decode,
+        write_edges,
+        level_offset,
+        level_width,
     ]
 );

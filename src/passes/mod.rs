@@ -10,6 +10,8 @@ pub mod classify;
 pub mod combine;
 pub mod frame;
 pub mod gtao;
+pub mod gtao_denoise;
+pub mod gtao_prefilter;
 pub mod hdao;
 pub mod kernel;
 pub mod output;
@@ -66,6 +68,20 @@ pub struct LayerHandles {
     /// The classification's indirect arguments, tile list and flags, and the tiled draw's
     /// arguments.
     pub tiles: vk::Buffer,
+    /// A GTAO layer's own images.
+    pub gtao: Option<GtaoHandles>,
+}
+
+/// GTAO's buffers (storage buffers, one entry a pixel, row-major: llvmpipe reads them far
+/// faster than images): the depth pre-filter's levels (floats, full size then halved,
+/// `plan::gtao_level_offsets`), the denoiser's edges (4 x unorm8 a pixel) and its two AO
+/// buffers (floats; the horizon pass writes the first, the denoiser alternates, and its last
+/// pass writes the layer's full AO image, which the output reads).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct GtaoHandles {
+    pub z: vk::Buffer,
+    pub edges: vk::Buffer,
+    pub ao: [vk::Buffer; 2],
 }
 
 impl LayerHandles {
@@ -167,7 +183,7 @@ pub trait Pass {
 
 /// Every kernel the passes declare.
 pub fn kernel_descs() -> Vec<&'static KernelDesc> {
-    [preprocess::KERNELS, classify::KERNELS, hdao::KERNELS, upsample::KERNELS, blur::KERNELS, combine::KERNELS, gtao::KERNELS]
+    [preprocess::KERNELS, classify::KERNELS, hdao::KERNELS, upsample::KERNELS, blur::KERNELS, combine::KERNELS, gtao::KERNELS, gtao_prefilter::KERNELS, gtao_denoise::KERNELS]
         .into_iter()
         .flatten()
         .collect()
@@ -179,11 +195,17 @@ pub fn build(b: &Build) -> AoResult<Vec<Box<dyn Pass>>> {
     if let Some(p) = preprocess::Preprocess::build(b)? {
         v.push(Box::new(p));
     }
+    if let Some(p) = gtao_prefilter::Prefilter::build(b)? {
+        v.push(Box::new(p));
+    }
     v.push(Box::new(frame::Ready));
     v.push(Box::new(classify::Classify::build(b)?));
     match gtao::Gtao::build(b)? {
         Some(p) => v.push(Box::new(p)),
         None => v.push(Box::new(hdao::Hdao::build(b)?)),
+    }
+    if let Some(p) = gtao_denoise::Denoise::build(b)? {
+        v.push(Box::new(p));
     }
     if let Some(p) = upsample::Upsample::build(b)? {
         v.push(Box::new(p));

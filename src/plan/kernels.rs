@@ -35,10 +35,15 @@ pub enum KernelId {
     BlurList,
     /// The GTAO horizon pass (m_Technique GTAO).
     Gtao,
+    /// GTAO's depth pre-filter: view z from the engine's depth, then each coarser level.
+    GtaoViewZ,
+    GtaoDownsample,
+    /// GTAO's edge-aware denoiser.
+    GtaoDenoise,
 }
 
 impl KernelId {
-    pub const COUNT: usize = 19;
+    pub const COUNT: usize = 22;
     pub const ALL: [KernelId; KernelId::COUNT] = [
         KernelId::Fused,
         KernelId::FusedRandom,
@@ -59,6 +64,9 @@ impl KernelId {
         KernelId::BlurFlags,
         KernelId::BlurList,
         KernelId::Gtao,
+        KernelId::GtaoViewZ,
+        KernelId::GtaoDownsample,
+        KernelId::GtaoDenoise,
     ];
 
     pub fn index(self) -> usize {
@@ -191,4 +199,18 @@ pub fn combine(mask: u32) -> PipelineKey {
 /// The GTAO pass: the normal option and the depth conventions are its specializations.
 pub fn gtao(l: &LayerPlan, normals: bool) -> PipelineKey {
     PipelineKey::new(KernelId::Gtao, with_depth_spec(vec![(1, normals as u32)], depth(l)))
+}
+
+/// GTAO's depth pre-filter (level 0 linearises: the depth conventions are its
+/// specializations), its downsample and its denoiser.
+pub fn gtao_viewz(l: &LayerPlan) -> PipelineKey {
+    PipelineKey::new(KernelId::GtaoViewZ, with_depth_spec(vec![], depth(l)))
+}
+
+pub fn gtao_downsample() -> PipelineKey {
+    PipelineKey::new(KernelId::GtaoDownsample, vec![])
+}
+
+pub fn gtao_denoise() -> PipelineKey {
+    PipelineKey::new(KernelId::GtaoDenoise, vec![])
 }

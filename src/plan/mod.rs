@@ -43,6 +43,9 @@ pub struct LayerImages {
     pub normals: bool,
     /// fp32 slices (m_WorkingPrecision FP32).
     pub fp32: bool,
+    /// GTAO's images: the depth pre-filter's levels, the denoiser's edges and its second AO
+    /// image.
+    pub gtao: bool,
 }
 
 /// What a blur runs on.
@@ -214,7 +217,7 @@ impl Plan {
                     ortho: config.ortho,
                     fp32: config.precision.fp32(),
                     fp16_z: config.precision.fp16_z(),
-                    images: LayerImages { geom, fused, preprocess, normals, fp32: config.precision.fp32() },
+                    images: LayerImages { geom, fused, preprocess, normals, fp32: config.precision.fp32(), gtao: config.gtao },
                     slice_format: preprocess.then(|| slice_format(normals, config.precision.fp32())),
                     pre: None,
                     classify: (PipelineKey::new(KernelId::Classify, Vec::new()), [0, 0]),
@@ -285,6 +288,11 @@ impl Plan {
                 add(k);
             }
             add(&l.ao);
+            if self.gtao {
+                add(&kernels::gtao_viewz(l));
+                add(&kernels::gtao_downsample());
+                add(&kernels::gtao_denoise());
+            }
         }
         if let Some(k) = &self.upsample {
             add(k);
@@ -305,10 +313,11 @@ impl Plan {
     /// combined blur, output) the plan runs.
     pub fn stages_run(&self) -> [bool; 7] {
         [
-            self.layers.iter().any(|l| l.preprocess),
+            self.gtao || self.layers.iter().any(|l| l.preprocess),
             true,
             self.upsample.is_some(),
-            self.layers.iter().any(|l| l.own_blur.is_some()),
+            // GTAO's denoiser times as the layer's blur.
+            self.gtao || self.layers.iter().any(|l| l.own_blur.is_some()),
             self.combine,
             self.combined_blur.is_some(),
             true,
@@ -340,7 +349,7 @@ impl Plan {
             return v;
         }
         if self.gtao {
-            v.push("plan: GTAO: one full-resolution horizon pass over the classified tiles, then the output".into());
+            v.push("plan: GTAO: the depth pre-filter (view z, 4 levels), the horizon pass over the classified tiles, m_DenoisePasses denoiser passes, then the output".into());
             v.push(format!("plan: {} dispatch(es) and the output draw per frame", self.dispatch_count()));
             return v;
         }
@@ -379,8 +388,32 @@ impl Plan {
             .iter()
             .map(|l| l.preprocess as usize + 2 + l.upsample as usize + 4 * l.own_blur.is_some() as usize)
             .sum();
-        per_layer + self.combine as usize + 4 * self.combined_blur.is_some() as usize
+        // GTAO: the pre-filter's levels (its denoiser's passes are per frame, not counted).
+        let prefilter = if self.gtao { GTAO_Z_LEVELS as usize } else { 0 };
+        per_layer + prefilter + self.combine as usize + 4 * self.combined_blur.is_some() as usize
     }
+}
+
+/// GTAO's depth pre-filter levels: full size, 1/2, 1/4, 1/8 (the horizon pass reads 3 coarser
+/// ones as its steps leave the pixel; gtao.comp binds exactly these).
+pub const GTAO_Z_LEVELS: u32 = 4;
+
+/// The size of pre-filter level `level` of a width x height image.
+pub fn gtao_level_size(width: u32, height: u32, level: u32) -> (u32, u32) {
+    (width.div_ceil(1 << level).max(1), height.div_ceil(1 << level).max(1))
+}
+
+/// Where each pre-filter level starts in GTAO's z buffer (in floats; the levels follow each
+/// other, row-major), and the floats of all of them.
+pub fn gtao_level_offsets(width: u32, height: u32) -> ([u32; GTAO_Z_LEVELS as usize], u32) {
+    let mut offsets = [0; GTAO_Z_LEVELS as usize];
+    let mut at = 0;
+    for (level, o) in offsets.iter_mut().enumerate() {
+        *o = at;
+        let (w, h) = gtao_level_size(width, height, level as u32);
+        at += w * h;
+    }
+    (offsets, at)
 }
 
 #[cfg(test)]
@@ -486,14 +519,18 @@ mod tests {
         c.normals = true;
         let p = Plan::new(&c);
         assert!(p.gtao && p.layers.len() == 1 && p.layers[0].fused && p.tiled_output);
-        assert_eq!(p.dispatch_count(), 2, "classification and GTAO");
+        assert_eq!(p.dispatch_count(), 2 + 4, "classification, GTAO and the 4 pre-filter levels");
+        assert!(p.layers[0].images.gtao, "GTAO's buffers belong to its layer");
         assert_eq!(p.output_pow_layer, None, "GTAO applies its own power");
         let kinds: Vec<KernelId> = p.pipelines().iter().map(|k| k.kernel).collect();
-        assert_eq!(kinds, [KernelId::Classify, KernelId::Gtao]);
+        assert_eq!(kinds, [KernelId::Classify, KernelId::Gtao, KernelId::GtaoViewZ, KernelId::GtaoDownsample, KernelId::GtaoDenoise]);
         assert_eq!(p.layers[0].classify.0.spec, vec![(1, 0)], "depth-only classification");
-        // HDAO's plan never holds the GTAO kernel.
+        // HDAO's plan never holds a GTAO kernel or buffer: a technique that is off costs nothing.
         c.gtao = false;
-        assert!(!Plan::new(&c).pipelines().iter().any(|k| k.kernel == KernelId::Gtao));
+        let h = Plan::new(&c);
+        let gtao_kernels = [KernelId::Gtao, KernelId::GtaoViewZ, KernelId::GtaoDownsample, KernelId::GtaoDenoise];
+        assert!(!h.pipelines().iter().any(|k| gtao_kernels.contains(&k.kernel)));
+        assert!(h.layers.iter().all(|l| !l.images.gtao));
     }
 
     #[test]

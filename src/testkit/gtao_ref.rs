@@ -1,37 +1,15 @@
 //! The CPU reference of the GTAO pass, in f64, written from the method (docs/algorithm.md, GTAO)
 //! and not from the shader: what `AO_TECHNIQUE_GTAO` must return for a depth (and normal)
-//! image. The noise is integer arithmetic, so it is the shader's bit for bit; everything else
-//! differs from the GPU only by rounding (f64 here, f32 there), which the tests bound.
+//! image. The noise is the shader's bit for bit; everything else differs from the GPU only by
+//! rounding (f64 here, f32 there, and the shader's polynomial acos), which the tests bound.
 
 use crate::hdao::{Camera, FovMode, NormalDecode};
 use crate::settings::GtaoParams;
+use glam::DVec3;
 use std::f64::consts::{FRAC_PI_2, PI};
 
-type V3 = [f64; 3];
-
-fn sub(a: V3, b: V3) -> V3 {
-    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
-}
-fn add(a: V3, b: V3) -> V3 {
-    [a[0] + b[0], a[1] + b[1], a[2] + b[2]]
-}
-fn scale(a: V3, s: f64) -> V3 {
-    [a[0] * s, a[1] * s, a[2] * s]
-}
-fn dot(a: V3, b: V3) -> f64 {
-    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-}
-fn cross(a: V3, b: V3) -> V3 {
-    [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
-}
-fn norm(a: V3) -> f64 {
-    dot(a, a).sqrt()
-}
-fn unit(a: V3) -> V3 {
-    scale(a, 1.0 / norm(a))
-}
-fn finite(a: V3) -> bool {
-    a.iter().all(|v| v.is_finite())
+fn finite(a: DVec3) -> bool {
+    a.is_finite()
 }
 
 /// What the reference needs of a frame.
@@ -54,34 +32,67 @@ pub struct GtaoInput<'a> {
     pub discard: f32,
 }
 
-/// The shader's noise (R2 dither advanced by the golden ratio per frame, and a hash), as
-/// (slice rotation, step offset) in [0, 1).
+/// The shader's noise as (slice rotation, step offset) in [0, 1): the slice rotation is R2's
+/// dither (integer arithmetic, advanced by the golden ratio per frame), the step offset
+/// interleaved gradient noise (Jimenez 2014) shifted per frame, in f32 operations the shader
+/// performs in the same order, so both are the shader's bit for bit.
 pub fn pixel_noise(x: u32, y: u32, frame: u32) -> (f64, f64) {
-    fn hash(mut v: u32) -> u32 {
-        v ^= v >> 16;
-        v = v.wrapping_mul(0x7feb_352d);
-        v ^= v >> 15;
-        v = v.wrapping_mul(0x846c_a68b);
-        v ^= v >> 16;
-        v
-    }
     let r = x.wrapping_mul(3_242_174_889).wrapping_add(y.wrapping_mul(2_447_445_414)).wrapping_add(frame.wrapping_mul(2_654_435_769));
-    let s = hash(x ^ hash(y ^ hash(frame)));
-    let f = |u: u32| (u >> 8) as f64 / 16_777_216.0;
-    (f(r), f(s))
+    let fx = x as f32 + 5.588238 * (frame % 64) as f32;
+    let fy = y as f32;
+    let inner = fract32(0.06711056f32 * fx + 0.00583715f32 * fy);
+    let ign = fract32(52.982_918f32 * inner);
+    ((r >> 8) as f64 / 16_777_216.0, ign as f64)
+}
+
+/// GLSL's fract (x - floor x), with the shader's rounding: two separately rounded f32
+/// operations where the shader writes a * b + c (no fused multiply-add: `precise` there).
+fn fract32(v: f32) -> f32 {
+    v - v.floor()
+}
+
+/// The depth pre-filter's levels (view z, +INF for sky): full size, then 1/2, 1/4, 1/8, each
+/// texel the mean of the 2x2 below it that lie within 2 % of their nearest.
+pub const LEVELS: usize = 4;
+
+struct Level {
+    w: usize,
+    h: usize,
+    z: Vec<f64>,
+}
+
+impl Level {
+    fn at(&self, x: i64, y: i64) -> f64 {
+        self.z[y as usize * self.w + x as usize]
+    }
+
+    fn down(&self) -> Level {
+        let (w, h) = (self.w.div_ceil(2).max(1), self.h.div_ceil(2).max(1));
+        let mut z = vec![f64::INFINITY; w * h];
+        for y in 0..h {
+            for x in 0..w {
+                let q: Vec<f64> = (0..4)
+                    .map(|i| self.at(((2 * x + (i & 1)).min(self.w - 1)) as i64, ((2 * y + (i >> 1)).min(self.h - 1)) as i64))
+                    .collect();
+                let near = q.iter().cloned().fold(f64::INFINITY, f64::min);
+                if near.is_finite() {
+                    let kept: Vec<f64> = q.into_iter().filter(|&v| v <= near * 1.02).collect();
+                    z[y * w + x] = kept.iter().sum::<f64>() / kept.len() as f64;
+                }
+            }
+        }
+        Level { w, h, z }
+    }
 }
 
 struct View<'a> {
     i: &'a GtaoInput<'a>,
     tan_h: f64,
     tan_v: f64,
+    levels: Vec<Level>,
 }
 
 impl View<'_> {
-    fn raw(&self, x: i64, y: i64) -> f32 {
-        self.i.depth[y as usize * self.i.width as usize + x as usize]
-    }
-
     fn is_sky(&self, d: f32) -> bool {
         if self.i.reversed {
             d.is_nan() || d <= 0.0
@@ -107,14 +118,14 @@ impl View<'_> {
         }
     }
 
-    fn position(&self, x: i64, y: i64) -> V3 {
-        let z = self.z(self.raw(x, y));
-        let nx = (x as f64 + 0.5) * 2.0 / self.i.width as f64 - 1.0;
-        let ny = (y as f64 + 0.5) * 2.0 / self.i.height as f64 - 1.0;
+    /// The view-space position at full-size pixel coordinate (cx, cy) (texel centres at +0.5).
+    fn position_at(&self, cx: f64, cy: f64, z: f64) -> DVec3 {
+        let nx = cx * 2.0 / self.i.width as f64 - 1.0;
+        let ny = cy * 2.0 / self.i.height as f64 - 1.0;
         if self.i.ortho {
-            [nx * self.tan_h, -ny * self.tan_v, z]
+            DVec3::new(nx * self.tan_h, -ny * self.tan_v, z)
         } else {
-            [nx * z * self.tan_h, -ny * z * self.tan_v, z]
+            DVec3::new(nx * z * self.tan_h, -ny * z * self.tan_v, z)
         }
     }
 
@@ -122,32 +133,65 @@ impl View<'_> {
         x >= 0 && y >= 0 && x < self.i.width as i64 && y < self.i.height as i64
     }
 
-    /// Per axis the neighbour whose depth is closer to the pixel's; facing the camera.
-    fn depth_normal(&self, x: i64, y: i64, p: V3, v: V3) -> V3 {
-        let nb = |dx: i64, dy: i64| -> Option<V3> {
-            if !self.inside(x + dx, y + dy) {
-                return None;
-            }
-            let q = self.position(x + dx, y + dy);
-            finite(q).then_some(q)
-        };
-        let pick = |a: Option<V3>, b: Option<V3>| -> V3 {
-            match (a, b) {
-                (Some(a), Some(b)) if (a[2] - p[2]).abs() <= (b[2] - p[2]).abs() => sub(p, a),
-                (Some(a), None) => sub(p, a),
-                (_, Some(b)) => sub(b, p),
-                (None, None) => [0.0; 3],
-            }
-        };
-        let dx = pick(nb(-1, 0), nb(1, 0));
-        let dy = pick(nb(0, -1), nb(0, 1));
-        let n = cross(dx, dy);
-        let l = norm(n);
-        if l > 0.0 && finite(n) {
-            scale(n, 1.0 / l)
+    /// Level 0's z of a pixel, +INF outside the image or for sky.
+    fn z0(&self, x: i64, y: i64) -> f64 {
+        if self.inside(x, y) {
+            self.levels[0].at(x, y)
         } else {
-            scale(v, -1.0)
+            f64::INFINITY
         }
+    }
+
+    /// The left, right, upper and lower neighbours' z.
+    fn neighbours(&self, x: i64, y: i64) -> [f64; 4] {
+        [self.z0(x - 1, y), self.z0(x + 1, y), self.z0(x, y - 1), self.z0(x, y + 1)]
+    }
+
+    /// Per axis the neighbour whose depth is closer to the pixel's; facing the camera (the view
+    /// vector when no neighbour gives one).
+    fn depth_normal(&self, x: i64, y: i64, p: DVec3, v: DVec3) -> DVec3 {
+        let zn = self.neighbours(x, y);
+        let nb = |k: usize, dx: i64, dy: i64| -> Option<DVec3> {
+            zn[k].is_finite().then(|| self.position_at((x + dx) as f64 + 0.5, (y + dy) as f64 + 0.5, zn[k]))
+        };
+        let pick = |a: Option<DVec3>, b: Option<DVec3>| -> DVec3 {
+            match (a, b) {
+                (Some(a), Some(b)) if (a.z - p.z).abs() <= (b.z - p.z).abs() => p - a,
+                (Some(a), None) => p - a,
+                (_, Some(b)) => b - p,
+                (None, None) => DVec3::ZERO,
+            }
+        };
+        let dx = pick(nb(0, -1, 0), nb(1, 1, 0));
+        let dy = pick(nb(2, 0, -1), nb(3, 0, 1));
+        let n = dx.cross(dy);
+        let l = n.length();
+        if !(l > 0.0 && finite(n)) {
+            return v;
+        }
+        let n = n / l;
+        if n.dot(v) < 0.0 {
+            -n
+        } else {
+            n
+        }
+    }
+
+    /// A step's sample: the level its distance picks (0 below 8 pixels, one coarser per
+    /// doubling), the texel of that level under the pixel, the texel's centre at full size.
+    fn step_sample(&self, sx: i64, sy: i64, off: f64) -> (f64, f64, f64) {
+        let level = if off < 8.0 {
+            0
+        } else if off < 16.0 {
+            1
+        } else if off < 32.0 {
+            2
+        } else {
+            3
+        };
+        let (tx, ty) = (sx >> level, sy >> level);
+        let scale = (1 << level) as f64;
+        ((tx as f64 + 0.5) * scale, (ty as f64 + 0.5) * scale, self.levels[level].at(tx, ty))
     }
 }
 
@@ -162,27 +206,28 @@ fn cosine_arc(t: f64, n: f64) -> f64 {
 }
 
 /// The AO of pixel (x, y), before the distance fade.
-fn pixel_ao(view: &View, x: i64, y: i64, p: V3) -> f64 {
+fn pixel_ao(view: &View, x: i64, y: i64, p: DVec3) -> f64 {
     let i = view.i;
     let g = &i.params;
-    let v = if i.ortho { [0.0, 0.0, -1.0] } else { unit(scale(p, -1.0)) };
+    let v = if i.ortho { DVec3::new(0.0, 0.0, -1.0) } else { (-p).normalize() };
     let given = i.normals.and_then(|ns| {
         let t = ns[y as usize * i.width as usize + x as usize];
-        let n = i.decode.apply([t[0] as f64, t[1] as f64, t[2] as f64]);
-        (norm(n) > 1e-6 && finite(n)).then(|| unit(n))
+        let n = DVec3::from(i.decode.apply([t[0] as f64, t[1] as f64, t[2] as f64]));
+        (n.length() > 1e-6 && finite(n)).then(|| n.normalize())
     });
     let n_px = given.unwrap_or_else(|| view.depth_normal(x, y, p, v));
     let mut sx = i.width as f64 * 0.5 / view.tan_h;
     let mut sy = i.height as f64 * 0.5 / view.tan_v;
     if !i.ortho {
-        sx /= p[2];
-        sy /= p[2];
+        sx /= p.z;
+        sy /= p.z;
     }
     let radius = g.radius as f64;
     if radius * sx.min(sy) < 1.0 {
         return 1.0;
     }
     let max_px = i.width.max(i.height) as f64;
+    let thickness = g.thickness as f64;
     let (xi_slice, xi_step) = pixel_noise(x as u32, y as u32, g.frame);
     let (mut visible, mut open) = (0.0, 0.0);
     for k in 0..g.slices {
@@ -190,17 +235,21 @@ fn pixel_ao(view: &View, x: i64, y: i64, p: V3) -> f64 {
         let dir = [phi.cos(), phi.sin()];
         let dv = [dir[0] / sx, -dir[1] / sy];
         let r_px = (radius / (dv[0] * dv[0] + dv[1] * dv[1]).sqrt()).min(max_px);
-        let d = unit([dv[0], dv[1], 0.0]);
-        let along = sub(d, scale(v, dot(d, v)));
-        let axis = unit(cross(d, v));
-        let pn = sub(n_px, scale(axis, dot(n_px, axis)));
-        let len = norm(pn);
+        let d = DVec3::new(dv[0], dv[1], 0.0).normalize();
+        let along = d - v * d.dot(v);
+        let axis = d.cross(v).normalize();
+        let pn = n_px - axis * n_px.dot(axis);
+        let len = pn.length();
         if len <= 1e-6 {
             continue;
         }
-        let n = dot(pn, along).signum() * (dot(pn, v) / len).clamp(-1.0, 1.0).acos();
-        let n = if dot(pn, along) == 0.0 { 0.0 } else { n };
+        let sign = if pn.dot(along) >= 0.0 { 1.0 } else { -1.0 };
+        let n = sign * (pn.dot(v) / len).clamp(-1.0, 1.0).acos();
         let (lo, hi) = (n - FRAC_PI_2, n + FRAC_PI_2);
+        let slice_open = cosine_arc(hi, n) - cosine_arc(lo, n);
+        // The fraction of the half disc's cosine-weighted measure from lo to t: the bitmask's
+        // sectors are equal in it.
+        let unit = |t: f64| (cosine_arc(t.clamp(lo, hi), n) - cosine_arc(lo, n)) / slice_open;
         let mut horizon = [lo.cos(), hi.cos()]; // cosines, negative side then positive
         let mut occluded = [false; 32];
         for side in [-1i64, 1] {
@@ -214,13 +263,12 @@ fn pixel_ao(view: &View, x: i64, y: i64, p: V3) -> f64 {
                 if !view.inside(s[0], s[1]) {
                     break;
                 }
-                let raw = view.raw(s[0], s[1]);
-                if view.is_sky(raw) {
+                let (cx, cy, z) = view.step_sample(s[0], s[1], off);
+                if !z.is_finite() {
                     continue;
                 }
-                let sp = view.position(s[0], s[1]);
-                let w = sub(sp, p);
-                let dist = norm(w);
+                let w = view.position_at(cx, cy, z) - p;
+                let dist = w.length();
                 if dist.is_nan() || dist <= 0.0 || !finite(w) {
                     continue;
                 }
@@ -232,18 +280,18 @@ fn pixel_ao(view: &View, x: i64, y: i64, p: V3) -> f64 {
                 } else {
                     0.0
                 };
-                let c = dot(w, v) / dist;
-                if g.thickness > 0.0 {
+                let c = w.dot(v) / dist;
+                if thickness > 0.0 {
                     if weight < 0.5 {
                         continue;
                     }
-                    let ray = if i.ortho { [0.0, 0.0, 1.0] } else { unit(sp) };
-                    let wb = sub(add(sp, scale(ray, g.thickness as f64)), p);
-                    let cb = dot(wb, v) / norm(wb);
-                    let tf = side as f64 * c.clamp(-1.0, 1.0).acos();
-                    let tb = side as f64 * cb.clamp(-1.0, 1.0).acos();
-                    let u0 = ((tf.min(tb) - lo) / PI).clamp(0.0, 1.0);
-                    let u1 = ((tf.max(tb) - lo) / PI).clamp(0.0, 1.0);
+                    // The back face: the sample pushed away from the eye along the pixel's view
+                    // direction by the thickness.
+                    let wb = w - v * thickness;
+                    let cb = wb.dot(v) / wb.length();
+                    let tf = unit(side as f64 * c.clamp(-1.0, 1.0).acos());
+                    let tb = unit(side as f64 * cb.clamp(-1.0, 1.0).acos());
+                    let (u0, u1) = (tf.min(tb), tf.max(tb));
                     for (b, o) in occluded.iter_mut().enumerate() {
                         let centre = (b as f64 + 0.5) / 32.0;
                         if centre >= u0 && centre <= u1 {
@@ -258,15 +306,8 @@ fn pixel_ao(view: &View, x: i64, y: i64, p: V3) -> f64 {
                 }
             }
         }
-        let slice_open = cosine_arc(hi, n) - cosine_arc(lo, n);
-        let slice_visible = if g.thickness > 0.0 {
-            (0..32)
-                .filter(|&b| !occluded[b])
-                .map(|b| {
-                    let a = lo + b as f64 * PI / 32.0;
-                    cosine_arc(a + PI / 32.0, n) - cosine_arc(a, n)
-                })
-                .sum()
+        let slice_visible = if thickness > 0.0 {
+            slice_open * occluded.iter().filter(|&&o| !o).count() as f64 / 32.0
         } else {
             let h0 = (-horizon[0].clamp(-1.0, 1.0).acos()).clamp(lo, hi);
             let h1 = horizon[1].clamp(-1.0, 1.0).acos().clamp(lo, hi);
@@ -279,7 +320,44 @@ fn pixel_ao(view: &View, x: i64, y: i64, p: V3) -> f64 {
     (1.0 - g.intensity as f64 * (1.0 - vis)).clamp(0.0, 1.0).powf(g.power as f64)
 }
 
-/// The AO image GTAO writes (row-major, 1 = unoccluded), before the R8 quantisation.
+/// The denoiser's weight toward each neighbour (left, right, up, down): 1 while the neighbour
+/// is on the pixel's surface (off by under 0.5 % of its z from the pixel and from the line
+/// through the opposite neighbour), 0 from 1.5 %; 0 toward sky, outside the image and beyond
+/// the discard distance.
+fn edges(z: f64, zn: [f64; 4], discard: f64) -> [f64; 4] {
+    let zn = zn.map(|n| if n > discard { f64::INFINITY } else { n });
+    let d = zn.map(|n| n - z);
+    let opposite = [1, 0, 3, 2];
+    let mut e = [0.0; 4];
+    for k in 0..4 {
+        if zn[k].is_finite() {
+            let dev = d[k].abs().min((d[k] + d[opposite[k]]).abs()) / z;
+            e[k] = (1.5 - dev * 100.0).clamp(0.0, 1.0);
+        }
+    }
+    e
+}
+
+/// Runs `f` on every pixel, rows split among the machine's threads.
+fn per_pixel(w: usize, h: usize, f: impl Fn(i64, i64) -> f64 + Sync) -> Vec<f64> {
+    let mut out = vec![1.0f64; w * h];
+    let threads = std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1).max(1);
+    let rows = h.div_ceil(threads).max(1);
+    std::thread::scope(|sc| {
+        for (band, chunk) in out.chunks_mut(rows * w).enumerate() {
+            let f = &f;
+            sc.spawn(move || {
+                for (k, o) in chunk.iter_mut().enumerate() {
+                    *o = f((k % w) as i64, (band * rows + k / w) as i64);
+                }
+            });
+        }
+    });
+    out
+}
+
+/// The AO image GTAO writes (row-major, 1 = unoccluded), before the R8 quantisation: the
+/// horizon pass, then m_DenoisePasses passes of the edge-aware 3x3 denoiser.
 pub fn gtao(i: &GtaoInput) -> Vec<f64> {
     let c = &i.camera;
     let (tan_h, tan_v) = if i.ortho {
@@ -292,31 +370,58 @@ pub fn gtao(i: &GtaoInput) -> Vec<f64> {
         };
         (tan_h, tan_v)
     };
-    let view = View { i, tan_h, tan_v };
     let (w, h) = (i.width as usize, i.height as usize);
-    let mut out = vec![1.0f64; w * h];
-    let threads = std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1).max(1);
-    let rows = h.div_ceil(threads).max(1);
-    std::thread::scope(|sc| {
-        for (band, chunk) in out.chunks_mut(rows * w).enumerate() {
-            let view = &view;
-            sc.spawn(move || {
-                for (k, o) in chunk.iter_mut().enumerate() {
-                    let (x, y) = ((k % w) as i64, (band * rows + k / w) as i64);
-                    let raw = view.raw(x, y);
-                    let p = view.position(x, y);
-                    if view.is_sky(raw) || p[2] > view.i.discard as f64 {
-                        continue;
-                    }
-                    let ao = pixel_ao(view, x, y, p);
-                    let fade_len = view.i.discard as f64 - view.i.fade as f64;
-                    let t = ((p[2] - view.i.fade as f64) / fade_len).clamp(0.0, 1.0);
-                    *o = ao + (1.0 - ao) * t;
-                }
-            });
+    let mut view = View { i, tan_h, tan_v, levels: Vec::new() };
+    let z: Vec<f64> = i.depth.iter().map(|&d| if view.is_sky(d) { f64::INFINITY } else { view.z(d) }).collect();
+    view.levels.push(Level { w, h, z });
+    for k in 1..LEVELS {
+        let next = view.levels[k - 1].down();
+        view.levels.push(next);
+    }
+    let discard = i.discard as f64;
+    let fade = i.fade as f64;
+    // Sky and pixels beyond the discard distance: 1, and no sample taken.
+    let skipped = |x: i64, y: i64| {
+        let z = view.levels[0].at(x, y);
+        !z.is_finite() || z > discard
+    };
+    let mut ao = per_pixel(w, h, |x, y| {
+        if skipped(x, y) {
+            return 1.0;
         }
+        let z = view.levels[0].at(x, y);
+        let p = view.position_at(x as f64 + 0.5, y as f64 + 0.5, z);
+        let a = pixel_ao(&view, x, y, p);
+        let t = ((z - fade) / (discard - fade)).clamp(0.0, 1.0);
+        a + (1.0 - a) * t
     });
-    out
+    let offsets = [(-1i64, 0i64), (1, 0), (0, -1), (0, 1)];
+    for _ in 0..i.params.denoise {
+        let src = ao.clone();
+        ao = per_pixel(w, h, |x, y| {
+            let at = |dx: i64, dy: i64| {
+                let (qx, qy) = ((x + dx).clamp(0, w as i64 - 1), (y + dy).clamp(0, h as i64 - 1));
+                src[qy as usize * w + qx as usize]
+            };
+            if skipped(x, y) {
+                return at(0, 0);
+            }
+            let e = edges(view.levels[0].at(x, y), view.neighbours(x, y), discard);
+            let (mut sum, mut wsum) = (at(0, 0), 1.0);
+            for k in 0..4 {
+                sum += e[k] * at(offsets[k].0, offsets[k].1);
+                wsum += e[k];
+            }
+            for k in 0..4 {
+                let (hz, vt) = (k & 1, 2 + (k >> 1));
+                let wgt = 0.5 * e[hz] * e[vt];
+                sum += wgt * at(offsets[hz].0 + offsets[vt].0, offsets[hz].1 + offsets[vt].1);
+                wsum += wgt;
+            }
+            sum / wsum
+        });
+    }
+    ao
 }
 
 #[cfg(test)]
@@ -328,17 +433,17 @@ mod tests {
         assert!((cosine_arc(FRAC_PI_2, 0.0) - cosine_arc(-FRAC_PI_2, 0.0) - 1.0).abs() < 1e-12);
         // Averaged over slices, len · (arc(n + π/2) − arc(n − π/2)) is 1 for any normal: the
         // projected-solid-angle normalisation that the ratio estimator leans on.
-        let v = [0.0, 0.0, -1.0];
-        let nrm = unit([0.4, -0.3, -0.8]);
+        let v = DVec3::new(0.0, 0.0, -1.0);
+        let nrm = DVec3::new(0.4, -0.3, -0.8).normalize();
         let m = 4000;
         let mut sum = 0.0;
         for k in 0..m {
             let phi = (k as f64 + 0.5) * PI / m as f64;
-            let d = [phi.cos(), phi.sin(), 0.0];
-            let axis = unit(cross(d, v));
-            let pn = sub(nrm, scale(axis, dot(nrm, axis)));
-            let len = norm(pn);
-            let n = dot(pn, d).signum() * (dot(pn, v) / len).acos();
+            let d = DVec3::new(phi.cos(), phi.sin(), 0.0);
+            let axis = d.cross(v).normalize();
+            let pn = nrm - axis * nrm.dot(axis);
+            let len = pn.length();
+            let n = pn.dot(d).signum() * (pn.dot(v) / len).acos();
             sum += len * (cosine_arc(n + FRAC_PI_2, n) - cosine_arc(n - FRAC_PI_2, n));
         }
         assert!((sum / m as f64 - 1.0).abs() < 1e-4, "{}", sum / m as f64);

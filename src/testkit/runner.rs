@@ -241,6 +241,7 @@ pub fn set_gtao(d: &mut AO_DESC, g: &crate::settings::GtaoParams) {
     d.m_GtaoIntensity = g.intensity;
     d.m_GtaoPower = g.power;
     d.m_FrameIndex = g.frame;
+    d.m_DenoisePasses = g.denoise;
 }
 
 /// GTAO's defaults (`settings::default_desc`, the one source of defaults).
@@ -249,7 +250,7 @@ pub fn default_gtao() -> crate::settings::GtaoParams {
     d.m_Technique = AO_TECHNIQUE::AO_TECHNIQUE_GTAO as u32;
     // The defaults are valid (a unit test of settings.rs checks it).
     crate::settings::GtaoParams::from_desc(&d).unwrap_or(crate::settings::GtaoParams {
-        radius: 0.8, thickness: 0.25, slices: 4, steps: 8, falloff: 0.0, intensity: 1.0, power: 1.0, frame: 0,
+        radius: 0.8, thickness: 0.25, slices: 4, steps: 8, falloff: 0.0, intensity: 1.0, power: 1.0, frame: 0, denoise: 2,
     })
 }
 

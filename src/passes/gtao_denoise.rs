@@ -1,0 +1,72 @@
+//! GTAO's edge-aware spatial denoiser (`spirv/gtao_denoise.comp`): m_DenoisePasses passes (read
+//! per frame, 0..=3) over the listed tiles, alternating between GTAO's two AO buffers; the last
+//! writes the layer's full AO image, which the output reads. Absent from an HDAO plan.
+
+use super::kernel::{push_bytes, Binding, KernelDesc, Res};
+use super::{Build, Pass, Rec, Stage};
+use crate::error::AoResult;
+use crate::plan::{kernels, PipelineKey};
+use crate::vk::barrier::{Barrier, COMPUTE_READ_WRITE, COMPUTE_WRITE};
+use ash::vk;
+
+crate::push_constants! {
+    /// `Push` in gtao_denoise.comp.
+    pub struct DenoisePush {
+        pub size: [u32; 2],
+        pub last: u32,
+    }
+}
+
+pub static KERNELS: &[KernelDesc] = &[KernelDesc {
+    id: crate::plan::KernelId::GtaoDenoise,
+    name: "gtao_denoise",
+    spv: crate::shaders::GTAO_DENOISE_COMP,
+    bindings: &[Binding::Storage, Binding::Buffer, Binding::Buffer, Binding::Buffer, Binding::Buffer],
+    random: false,
+    push: std::mem::size_of::<DenoisePush>() as u32,
+}];
+
+pub struct Denoise {
+    key: PipelineKey,
+    tiles: vk::Buffer,
+    size: (u32, u32),
+    /// Reading the first AO buffer (writing the second, or the image), and the reverse.
+    sets: [vk::DescriptorSet; 2],
+}
+
+impl Denoise {
+    /// None for an HDAO plan.
+    pub fn build(b: &Build) -> AoResult<Option<Denoise>> {
+        if !b.plan.gtao {
+            return Ok(None);
+        }
+        let (Some(lp), Some(lr)) = (b.plan.layers.first(), b.res.layers.first()) else { return Ok(None) };
+        let Some(g) = &lr.gtao else { return Ok(None) };
+        let key = kernels::gtao_denoise();
+        let set = |src: vk::Buffer, dst: vk::Buffer| {
+            b.set(&key, &[Res::View(lr.full.view), Res::Buffer(lr.tiles), Res::Buffer(src), Res::Buffer(dst), Res::Buffer(g.edges)])
+        };
+        let sets = [set(g.ao[0], g.ao[1])?, set(g.ao[1], g.ao[0])?];
+        Ok(Some(Denoise { key, tiles: lr.tiles, size: lp.geom.full, sets }))
+    }
+}
+
+impl Pass for Denoise {
+    fn stage(&self) -> Stage {
+        Stage::LayerBlur
+    }
+
+    fn record(&self, r: &Rec) -> AoResult<()> {
+        let n = r.s.gtao.denoise;
+        for i in 1..=n {
+            // Pass 1 reads the horizon pass's buffer; each writes the other; the last the image.
+            let push = DenoisePush { size: [self.size.0, self.size.1], last: (i == n) as u32 };
+            let set = self.sets[((i - 1) % 2) as usize];
+            r.dispatch_indirect(&self.key, set, false, push_bytes(&push), self.tiles)?;
+            r.barrier(&Barrier::memory(COMPUTE_WRITE, COMPUTE_READ_WRITE));
+        }
+        Ok(())
+    }
+}
+
+crate::passes::kernel::push_block_test!(crate::shaders::GTAO_DENOISE_COMP, DenoisePush, 12, [size, last]);
