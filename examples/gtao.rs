@@ -1,7 +1,8 @@
 //! GTAO's measurements (benchmarks, not tests):
 //!
 //! - `--accuracy` (the default): GTAO against the ray-traced truth on the six ground-truth
-//!   scenes at 480x270, over thickness × slices × steps (and normals from depth, falloff),
+//!   scenes at 480x270, over thickness × slices × steps × denoiser passes (and normals from
+//!   depth, falloff),
 //!   beside all-white, the constant true mean and HDAO 16 valleys + normals; PSNR (bias) per
 //!   scene and the mean. The table behind GTAO's defaults and docs/quality.md.
 //! - `--timing`: GPU times of GTAO's default, a 3×3 classic set-up and HDAO 16 valleys +
@@ -30,25 +31,28 @@ fn accuracy(runner: &mut HostRunner) {
     row("constant true mean", truths.iter().map(|t| t.baselines(Target::Visibility).1).collect());
     let hdao = |r: &mut HostRunner, t: &gt::GroundTruth| t.evaluate(&r.hdao16_of(t).unwrap_or_else(|e| panic!("{e}")), Target::Visibility);
     row("HDAO 16 + normals", truths.iter().map(|t| hdao(runner, t)).collect());
-    for thickness in [0.0f32, 0.25, 0.5, 1.0] {
-        for (slices, steps) in [(3u32, 3u32), (4, 4), (4, 8), (6, 6), (8, 8)] {
-            for normals in [true, false] {
-                if !normals && (slices, steps) != (4, 8) {
-                    continue;
+    for thickness in [0.0f32, 0.1, 0.25, 0.5] {
+        for (slices, steps) in [(2u32, 3u32), (2, 4), (3, 3), (4, 4), (4, 8)] {
+            for denoise in [0u32, 2] {
+                for normals in [true, false] {
+                    if !normals && ((slices, steps) != (2, 4) || denoise != 2) {
+                        continue;
+                    }
+                    let reps = truths
+                        .iter()
+                        .map(|t| {
+                            let edit = |g: &mut amd_ao::settings::GtaoParams| {
+                                g.thickness = thickness;
+                                g.slices = slices;
+                                g.steps = steps;
+                                g.denoise = denoise;
+                            };
+                            t.evaluate(&runner.gtao_of(t, normals, edit).unwrap_or_else(|e| panic!("{e}")), Target::Visibility)
+                        })
+                        .collect();
+                    let n = if normals { "normals" } else { "normals from depth" };
+                    row(&format!("GTAO thickness {thickness}, {slices}x{steps}, denoise {denoise}, {n}"), reps);
                 }
-                let reps = truths
-                    .iter()
-                    .map(|t| {
-                        let edit = |g: &mut amd_ao::settings::GtaoParams| {
-                            g.thickness = thickness;
-                            g.slices = slices;
-                            g.steps = steps;
-                        };
-                        t.evaluate(&runner.gtao_of(t, normals, edit).unwrap_or_else(|e| panic!("{e}")), Target::Visibility)
-                    })
-                    .collect();
-                let n = if normals { "normals" } else { "normals from depth" };
-                row(&format!("GTAO thickness {thickness}, {slices}x{steps}, {n}"), reps);
             }
         }
     }
@@ -74,7 +78,7 @@ fn timing(runner: &mut HostRunner, rounds: usize) {
     let mut small = default_gtao();
     (small.slices, small.steps, small.thickness) = (3, 3, 0.0);
     let variants: [(&str, Option<amd_ao::settings::GtaoParams>); 3] =
-        [("HDAO 16 valleys + normals", None), ("GTAO default (4x8, bitmask, normals)", Some(default_gtao())), ("GTAO 3x3 classic, normals", Some(small))];
+        [("HDAO 16 valleys + normals", None), ("GTAO default (2x8, bitmask 0.25, 2 denoiser passes, normals)", Some(default_gtao())), ("GTAO 3x3 classic, normals", Some(small))];
     let mut times: Vec<Vec<AO_TIMINGS>> = vec![Vec::new(); variants.len()];
     for round in 0..rounds + 1 {
         for (i, (_, g)) in variants.iter().enumerate() {

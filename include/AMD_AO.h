@@ -517,7 +517,8 @@ typedef struct {
   // thin objects occlude only what they cover; 0: the classic horizons (every surface is
   // infinitely thick). Default 0.25.
   float m_Thickness;
-  // GTAO: screen-space directions (slices) per pixel, 1..=16. Default 4.
+  // GTAO: screen-space directions (slices) per pixel, 1..=16. Default 2 (the denoiser
+  // averages neighbours' rotations: 2 measured within 0.1 dB of 4).
   uint32_t m_SliceCount;
   // GTAO: depth samples on each side of each slice, 1..=32. Default 8.
   uint32_t m_StepsPerSlice;

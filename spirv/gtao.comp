@@ -6,6 +6,7 @@
 // The CPU reference (src/testkit/gtao_ref.rs) is written separately from this file; the math is
 // in docs/algorithm.md.
 #extension GL_GOOGLE_include_directive : require
+#extension GL_EXT_control_flow_attributes : require
 #include "common.glsl"
 
 layout(constant_id = 1) const bool USE_NORMALS = false;
@@ -79,14 +80,14 @@ float z_at(ivec2 p) {
     return u_z[uint(p.y) * pc.size.x + uint(p.x)];
 }
 
-// A step's view z and the full-size coordinate of the texel it read: level 0 below 8 pixels from
-// the centre, then one level coarser per doubling (a cache-friendlier read of the surface in
-// front, see gtao_downsample.comp).
+// A step's view z and the full-size pixel centre it belongs to: level 0 below 8 pixels from the
+// centre, then one level coarser per doubling (level k holds the pixels (x, y) * 2^k, see
+// gtao_downsample.comp): far steps snap to a coarser grid of the same pixels.
 vec3 step_sample(ivec2 s, float off) {
     int level = off < 8.0 ? 0 : (off < 16.0 ? 1 : (off < 32.0 ? 2 : 3));
     ivec2 t = s >> level;
     float z = u_z[pc.level_offset[level] + uint(t.y) * pc.level_width[level] + uint(t.x)];
-    return vec3((vec2(t) + 0.5) * float(1 << level), z);
+    return vec3(vec2(t << level) + 0.5, z);
 }
 
 bool inside(ivec2 p) {
@@ -286,34 +287,28 @@ void main() {
             float hc_neg = sin_n;
             uint mask = 0u;
             float to_unit = 1.0 / slice_open;
-            for (int side = -1; side <= 1; side += 2) {
-                float fs = float(side);
-                float edge = -fs * sin_n; // the half disc's edge on this side, as a cosine
-                for (uint j = 0u; j < pc.steps; ++j) {
-                    float t = (float(j) + xi.y) / float(pc.steps);
-                    float off = max(t * t * r_px, 1.0);
+            // Both sides in one iteration and no branch in the step (llvmpipe runs 8 pixels in
+            // lock step: masks are cheaper than divergent control flow). A step outside the image
+            // reads a clamped texel and counts for nothing; once outside, the further steps along
+            // the same ray are too (the search's break).
+            for (uint j = 0u; j < pc.steps; ++j) {
+                float t = (float(j) + xi.y) / float(pc.steps);
+                float off = max(t * t * r_px, 1.0);
+                [[unroll]] for (int side = 0; side < 2; ++side) {
+                    float fs = side == 0 ? -1.0 : 1.0;
+                    float edge = -fs * sin_n; // the half disc's edge on this side, as a cosine
                     ivec2 s = ivec2(floor(pg + fs * off * dir));
-                    if (!inside(s)) {
-                        break;
-                    }
-                    vec3 sz = step_sample(s, off);
-                    if (isinf(sz.z)) {
-                        continue;
-                    }
+                    bool valid = inside(s);
+                    vec3 sz = step_sample(clamp(s, ivec2(0), last), off);
                     vec3 w = position_xy(sz.xy, sz.z) - P;
                     float d2 = dot(w, w);
                     float wv = dot(w, V);
                     float rd = inversesqrt(d2);
                     float dist = d2 * rd;
-                    if (!(dist > 0.0) || isinf(d2)) {
-                        continue;
-                    }
+                    valid = valid && !isinf(sz.z) && dist > 0.0 && !isinf(d2);
                     float weight = falloff_weight(dist);
-                    float c = wv * rd;
+                    float c = clamp(wv * rd, -1.0, 1.0);
                     if (bitmask) {
-                        if (weight < 0.5) {
-                            continue;
-                        }
                         // The back face: the sample pushed away from the eye by the thickness
                         // along the pixel's view direction. Both cosines clamped to the half disc.
                         float cb = (wv - pc.thickness) * inversesqrt(d2 - 2.0 * pc.thickness * wv + thick2);
@@ -324,17 +319,19 @@ void main() {
                         float uf = (arc_cs(af.x, cf, af.y, cos_n, sin_n) - base) * to_unit;
                         float ub = (arc_cs(ab.x, cb, ab.y, cos_n, sin_n) - base) * to_unit;
                         // Sectors whose centre (i + 0.5) / 32 lies between the two.
-                        int i0 = max(int(ceil(min(uf, ub) * float(SECTORS) - 0.5)), 0);
-                        int i1 = min(int(floor(max(uf, ub) * float(SECTORS) - 0.5)), SECTORS - 1);
-                        if (i0 <= i1) {
-                            uint count = uint(i1 - i0 + 1);
-                            uint bits = count >= 32u ? 0xffffffffu : ((1u << count) - 1u);
-                            mask |= bits << uint(i0);
-                        }
-                    } else if (side > 0) {
-                        hc_pos = max(hc_pos, mix(edge, c, weight));
+                        int i0 = clamp(int(ceil(min(uf, ub) * float(SECTORS) - 0.5)), 0, SECTORS);
+                        int i1 = clamp(int(floor(max(uf, ub) * float(SECTORS) - 0.5)), -1, SECTORS - 1);
+                        uint count = uint(max(i1 - i0 + 1, 0));
+                        uint bits = count >= 32u ? 0xffffffffu : ((1u << count) - 1u);
+                        bool hit = valid && weight >= 0.5 && count > 0u;
+                        mask |= hit ? (bits << uint(min(i0, 31))) : 0u;
                     } else {
-                        hc_neg = max(hc_neg, mix(edge, c, weight));
+                        float h = valid ? mix(edge, c, weight) : edge;
+                        if (side == 0) {
+                            hc_neg = max(hc_neg, h);
+                        } else {
+                            hc_pos = max(hc_pos, h);
+                        }
                     }
                 }
             }

@@ -440,7 +440,8 @@ pub struct AO_DESC {
     /// thin objects occlude only what they cover; 0: the classic horizons (every surface is
     /// infinitely thick). Default 0.25.
     pub m_Thickness: f32,
-    /// GTAO: screen-space directions (slices) per pixel, 1..=16. Default 4.
+    /// GTAO: screen-space directions (slices) per pixel, 1..=16. Default 2 (the denoiser
+    /// averages neighbours' rotations: 2 measured within 0.1 dB of 4).
     pub m_SliceCount: u32,
     /// GTAO: depth samples on each side of each slice, 1..=32. Default 8.
     pub m_StepsPerSlice: u32,

@@ -52,7 +52,7 @@ fn fract32(v: f32) -> f32 {
 }
 
 /// The depth pre-filter's levels (view z, +INF for sky): full size, then 1/2, 1/4, 1/8, each
-/// texel the mean of the 2x2 below it that lie within 2 % of their nearest.
+/// texel the top-left of the 2x2 below it (level k holds the pixels (x, y) * 2^k).
 pub const LEVELS: usize = 4;
 
 struct Level {
@@ -68,19 +68,7 @@ impl Level {
 
     fn down(&self) -> Level {
         let (w, h) = (self.w.div_ceil(2).max(1), self.h.div_ceil(2).max(1));
-        let mut z = vec![f64::INFINITY; w * h];
-        for y in 0..h {
-            for x in 0..w {
-                let q: Vec<f64> = (0..4)
-                    .map(|i| self.at(((2 * x + (i & 1)).min(self.w - 1)) as i64, ((2 * y + (i >> 1)).min(self.h - 1)) as i64))
-                    .collect();
-                let near = q.iter().cloned().fold(f64::INFINITY, f64::min);
-                if near.is_finite() {
-                    let kept: Vec<f64> = q.into_iter().filter(|&v| v <= near * 1.02).collect();
-                    z[y * w + x] = kept.iter().sum::<f64>() / kept.len() as f64;
-                }
-            }
-        }
+        let z = (0..w * h).map(|k| self.at(2 * (k % w) as i64, 2 * (k / w) as i64)).collect();
         Level { w, h, z }
     }
 }
@@ -178,7 +166,7 @@ impl View<'_> {
     }
 
     /// A step's sample: the level its distance picks (0 below 8 pixels, one coarser per
-    /// doubling), the texel of that level under the pixel, the texel's centre at full size.
+    /// doubling), the texel of that level under the pixel, and the full-size pixel it holds.
     fn step_sample(&self, sx: i64, sy: i64, off: f64) -> (f64, f64, f64) {
         let level = if off < 8.0 {
             0
@@ -190,8 +178,7 @@ impl View<'_> {
             3
         };
         let (tx, ty) = (sx >> level, sy >> level);
-        let scale = (1 << level) as f64;
-        ((tx as f64 + 0.5) * scale, (ty as f64 + 0.5) * scale, self.levels[level].at(tx, ty))
+        (((tx << level) as f64) + 0.5, ((ty << level) as f64) + 0.5, self.levels[level].at(tx, ty))
     }
 }
 
