@@ -154,7 +154,7 @@ pub(super) fn color_copy(offset: u64, extent: vk::Extent2D, layers: u32) -> vk::
 }
 
 /// The caller's memory of one host-memory frame: `depth` and `out` hold width×height floats,
-/// `normals` (when the Config reads them) width×height×4.
+/// `normals` (when the Config reads them) width×height×m_HostNormalFloats (3 or 4).
 pub struct HostBuffers<'a> {
     pub depth: &'a [f32],
     pub normals: Option<&'a [f32]>,
@@ -172,7 +172,8 @@ impl Context {
         }
         let (w, h) = (s.config.width, s.config.height);
         let texels = w as usize * h as usize;
-        if depth.len() < texels || out.len() < texels || normals.is_some_and(|n| n.len() < texels * 4) {
+        let floats = s.host_normal_floats;
+        if depth.len() < texels || out.len() < texels || normals.is_some_and(|n| n.len() < texels * floats) {
             return Err(AoError::invalid_argument("host buffers are smaller than m_SrvSize"));
         }
         if s.config.normals != normals.is_some() {
@@ -212,8 +213,19 @@ impl Context {
         // the previous submit was waited on.
         unsafe {
             std::ptr::copy_nonoverlapping(depth.as_ptr(), hp.upload.mapped as *mut f32, texels);
-            if let Some(n) = normals {
-                std::ptr::copy_nonoverlapping(n.as_ptr(), hp.upload.mapped.add(normal_offset) as *mut f32, texels * 4);
+            let dst = hp.upload.mapped.add(normal_offset) as *mut f32;
+            match normals {
+                Some(n) if floats == 4 => std::ptr::copy_nonoverlapping(n.as_ptr(), dst, texels * 4),
+                // The image is RGBA32F (three-channel formats are rarely sampleable): widened
+                // here, the fourth float unused by every pass.
+                Some(n) => {
+                    let wide = std::slice::from_raw_parts_mut(dst, texels * 4);
+                    for (w, n) in wide.chunks_exact_mut(4).zip(n.chunks_exact(3)) {
+                        w[..3].copy_from_slice(n);
+                        w[3] = 0.0;
+                    }
+                }
+                None => {}
             }
         }
         let d = self.gpu.device.clone();
@@ -312,9 +324,8 @@ impl Context {
         }
         let cmds = [cmd];
         let submit = [vk::SubmitInfo::default().command_buffers(&cmds)];
-        // SAFETY: the queue is externally synchronised by the caller (README); the fence is
-        // the host path's, unsignalled.
-        crate::vk::fault::guard("vkQueueSubmit", || unsafe { d.queue_submit(self.gpu.queue, &submit, fence) })?;
+        // The fence is the host path's, unsignalled; Gpu::submit synchronises the queue.
+        self.gpu.submit(&submit, fence)?;
         // SAFETY: the fence was just submitted with the buffer.
         let waited = unsafe { d.wait_for_fences(&[fence], true, u64::MAX) }.vk("vkWaitForFences");
         // SAFETY: the fence is signalled or its submit failed; nothing waits on it.

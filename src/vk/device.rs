@@ -5,6 +5,7 @@ use crate::error::{AoError, AoResult, VkResultExt};
 use ash::vk;
 use std::ffi::{c_void, CStr};
 use std::sync::atomic::{AtomicU32, Ordering};
+use std::sync::{Arc, Mutex, Weak};
 
 /// Validation messages (warning or error severity) seen by messengers this library installed.
 pub static VALIDATION_MESSAGES: AtomicU32 = AtomicU32::new(0);
@@ -16,6 +17,43 @@ pub const ENV_VALIDATION: &str = "AMD_AO_VALIDATION";
 /// case-insensitive substring of its name.
 pub const ENV_DEVICE: &str = "AMD_AO_DEVICE";
 
+/// The embedded instance and device: one per process, shared by every context that
+/// AO_Initialize gave no engine device, created with the first and destroyed with the last.
+struct Embedded {
+    entry: ash::Entry,
+    instance: ash::Instance,
+    physical: vk::PhysicalDevice,
+    device: ash::Device,
+    queue: vk::Queue,
+    queue_family: u32,
+    debug: Option<(ash::ext::debug_utils::Instance, vk::DebugUtilsMessengerEXT)>,
+    /// vkQueueSubmit, vkQueueWaitIdle and vkDeviceWaitIdle need the queue externally
+    /// synchronised, and contexts on several threads share this one.
+    queue_lock: Mutex<()>,
+}
+
+/// The embedded device while a context holds it. Weak: the last context's release destroys it.
+static EMBEDDED: Mutex<Weak<Embedded>> = Mutex::new(Weak::new());
+
+impl Drop for Embedded {
+    fn drop(&mut self) {
+        // SAFETY: the last context destroyed every child object before it let go of the device.
+        unsafe {
+            let _ = self.device.device_wait_idle();
+            self.device.destroy_device(None);
+            if let Some((loader, m)) = self.debug.take() {
+                loader.destroy_debug_utils_messenger(m, None);
+            }
+            self.instance.destroy_instance(None);
+        }
+    }
+}
+
+/// How many contexts hold the embedded device now (0: none exists).
+pub fn embedded_users() -> usize {
+    EMBEDDED.lock().unwrap_or_else(|e| e.into_inner()).strong_count()
+}
+
 pub struct Gpu {
     pub entry: ash::Entry,
     pub instance: ash::Instance,
@@ -26,9 +64,8 @@ pub struct Gpu {
     pub props: vk::PhysicalDeviceProperties,
     pub memory: vk::PhysicalDeviceMemoryProperties,
     pub timestamp_valid_bits: u32,
-    /// True for the embedded device: the library destroys device and instance at Release.
-    owned: bool,
-    debug: Option<(ash::ext::debug_utils::Instance, vk::DebugUtilsMessengerEXT)>,
+    /// The embedded device this context shares (None: the engine's device, never destroyed here).
+    embedded: Option<Arc<Embedded>>,
     /// VK_EXT_debug_utils's command functions, when the extension is enabled on the instance
     /// (the embedded instance enables it when the loader offers it; for the engine's instance,
     /// vkGetInstanceProcAddr returns its commands only when the engine enabled it).
@@ -45,8 +82,9 @@ impl Gpu {
         unsafe { CStr::from_ptr(self.props.device_name.as_ptr()) }.to_string_lossy().into_owned()
     }
 
+    /// True for the embedded device (shared with the process's other host-path contexts).
     pub fn is_owned(&self) -> bool {
-        self.owned
+        self.embedded.is_some()
     }
 
     /// Wraps the engine's objects. The handles were checked for NULL by the caller.
@@ -62,7 +100,7 @@ impl Gpu {
         // SAFETY: the handles are the engine's live objects (documented precondition).
         let instance = unsafe { ash::Instance::load(entry.static_fn(), instance) };
         let device = unsafe { ash::Device::load(instance.fp_v1_0(), device) };
-        Ok(Gpu::from_parts(entry, instance, physical, device, queue, queue_family, false))
+        Ok(Gpu::from_parts(entry, instance, physical, device, queue, queue_family, None))
     }
 
     fn from_parts(
@@ -72,7 +110,7 @@ impl Gpu {
         device: ash::Device,
         queue: vk::Queue,
         queue_family: u32,
-        owned: bool,
+        embedded: Option<Arc<Embedded>>,
     ) -> Gpu {
         // SAFETY: physical is a live handle of the instance.
         let (props, memory, families) = unsafe {
@@ -96,16 +134,106 @@ impl Gpu {
             props,
             memory,
             timestamp_valid_bits,
-            owned,
-            debug: None,
+            embedded,
             labels,
             allocated: std::sync::atomic::AtomicU64::new(0),
             pipeline_cache: vk::PipelineCache::null(),
         }
     }
 
-    /// Creates the embedded instance and device.
+    /// The process's embedded device: the one a live context holds, or a new one. The
+    /// registry's lock is held while it is made, so two threads never make two.
     pub fn create_embedded() -> AoResult<Gpu> {
+        let mut slot = EMBEDDED.lock().unwrap_or_else(|e| e.into_inner());
+        let shared = match slot.upgrade() {
+            Some(e) => e,
+            None => {
+                let e = Arc::new(Embedded::create()?);
+                *slot = Arc::downgrade(&e);
+                e
+            }
+        };
+        drop(slot);
+        let e = &shared;
+        let (entry, instance, physical, device, queue, family) =
+            (e.entry.clone(), e.instance.clone(), e.physical, e.device.clone(), e.queue, e.queue_family);
+        Ok(Gpu::from_parts(entry, instance, physical, device, queue, family, Some(shared)))
+    }
+
+    /// The features and extensions the device offers, as `Support::check` reads them.
+    pub fn support(&self) -> Support {
+        Support::query(&self.instance, self.physical)
+    }
+
+    /// The limits, features and extensions the library needs (`REQUIREMENTS`).
+    pub fn check_support(&self) -> AoResult<()> {
+        #[allow(unused_mut)]
+        let mut support = self.support();
+        #[cfg(feature = "testkit")]
+        support.pretend_missing();
+        support.check(&self.device_name())
+    }
+
+    pub fn format_features(&self, format: vk::Format) -> vk::FormatFeatureFlags {
+        // SAFETY: live physical device.
+        unsafe { self.instance.get_physical_device_format_properties(self.physical, format) }.optimal_tiling_features
+    }
+
+    pub fn memory_type(&self, bits: u32, want: vk::MemoryPropertyFlags) -> AoResult<u32> {
+        (0..self.memory.memory_type_count)
+            .find(|&i| bits & (1 << i) != 0 && self.memory.memory_types[i as usize].property_flags.contains(want))
+            .ok_or_else(|| {
+                AoError::new(
+                    crate::ffi::desc::AO_RETURN_CODE::AO_RETURN_CODE_OUT_OF_DEVICE_MEMORY,
+                    format!("the device has no memory type that is {} for this resource", crate::error::memory_words(want)),
+                )
+            })
+    }
+
+    /// Allocates memory for `req` from a type with `want`, counted in `allocated`.
+    pub fn allocate(&self, req: vk::MemoryRequirements, want: vk::MemoryPropertyFlags) -> AoResult<vk::DeviceMemory> {
+        let t = self.memory_type(req.memory_type_bits, want)?;
+        let alloc = vk::MemoryAllocateInfo::default().allocation_size(req.size).memory_type_index(t);
+        // SAFETY: a valid allocate info; the caller frees it with `free`.
+        let m = crate::vk::fault::guard("vkAllocateMemory", || unsafe { self.device.allocate_memory(&alloc, None) })?;
+        self.allocated.fetch_add(req.size, Ordering::SeqCst);
+        Ok(m)
+    }
+
+    /// Frees memory from `allocate` (`bytes`: its size); null is ignored.
+    pub fn free(&self, memory: vk::DeviceMemory, bytes: u64) {
+        if memory != vk::DeviceMemory::null() {
+            // SAFETY: the GPU is done with it (callers wait first).
+            unsafe { self.device.free_memory(memory, None) };
+            self.allocated.fetch_sub(bytes, Ordering::SeqCst);
+        }
+    }
+
+    /// The embedded queue's lock, held across a call that needs the queue externally
+    /// synchronised (None for the engine's device: the engine synchronises, see the README).
+    fn queue_guard(&self) -> Option<std::sync::MutexGuard<'_, ()>> {
+        self.embedded.as_ref().map(|e| e.queue_lock.lock().unwrap_or_else(|p| p.into_inner()))
+    }
+
+    /// Submits to the context's queue (the host-memory path), under the embedded queue's lock.
+    pub fn submit(&self, submits: &[vk::SubmitInfo], fence: vk::Fence) -> AoResult<()> {
+        let _held = self.queue_guard();
+        // SAFETY: the queue is externally synchronised: by the lock for the embedded device, by
+        // the caller for the engine's (README); the submit infos are valid for the call.
+        crate::vk::fault::guard("vkQueueSubmit", || unsafe { self.device.queue_submit(self.queue, submits, fence) })
+    }
+
+    /// Waits until the device is idle (Resize and Release do, see the README).
+    pub fn wait_idle(&self) -> AoResult<()> {
+        let _held = self.queue_guard();
+        // SAFETY: live device; its queues are externally synchronised (the lock, or the caller).
+        unsafe { self.device.device_wait_idle() }.vk("vkDeviceWaitIdle")
+    }
+}
+
+impl Embedded {
+    /// Creates the instance and device.
+    fn create() -> AoResult<Embedded> {
         let entry = load_entry(None)?;
         let validation = std::env::var(ENV_VALIDATION).map(|v| v == "1").unwrap_or(false);
 
@@ -149,11 +277,17 @@ impl Gpu {
         } else {
             None
         };
-        match Self::create_embedded_device(entry.clone(), instance.clone()) {
-            Ok(mut gpu) => {
-                gpu.debug = debug;
-                Ok(gpu)
-            }
+        match Self::create_device(&instance) {
+            Ok((physical, device, queue, queue_family)) => Ok(Embedded {
+                entry,
+                instance,
+                physical,
+                device,
+                queue,
+                queue_family,
+                debug,
+                queue_lock: Mutex::new(()),
+            }),
             Err(e) => {
                 // SAFETY: nothing else was created from the instance.
                 unsafe {
@@ -167,7 +301,7 @@ impl Gpu {
         }
     }
 
-    fn create_embedded_device(entry: ash::Entry, instance: ash::Instance) -> AoResult<Gpu> {
+    fn create_device(instance: &ash::Instance) -> AoResult<(vk::PhysicalDevice, ash::Device, vk::Queue, u32)> {
         // SAFETY: the instance is live.
         let physicals = unsafe { instance.enumerate_physical_devices() }.vk("vkEnumeratePhysicalDevices")?;
         let mut usable = Vec::new();
@@ -186,7 +320,7 @@ impl Gpu {
         if usable.is_empty() {
             return Err(AoError::new(
                 crate::ffi::desc::AO_RETURN_CODE::AO_RETURN_CODE_INVALID_DEVICE,
-                "no Vulkan 1.3 device with a graphics+compute queue",
+                "no Vulkan 1.3 device with a graphics and compute queue",
             ));
         }
         let chosen = match std::env::var(ENV_DEVICE) {
@@ -198,106 +332,38 @@ impl Gpu {
                     usable.iter().find(|u| u.2.to_lowercase().contains(&s)).cloned()
                 }
                 .ok_or_else(|| {
-                    let names: Vec<_> = usable.iter().map(|u| u.2.as_str()).collect();
+                    let names: Vec<_> = usable.iter().map(|u| format!("\"{}\"", u.2)).collect();
                     AoError::new(
                         crate::ffi::desc::AO_RETURN_CODE::AO_RETURN_CODE_INVALID_DEVICE,
-                        format!("{ENV_DEVICE}={sel} matches none of {names:?}"),
+                        format!("{ENV_DEVICE}={sel} matches none of the usable devices ({})", names.join(", ")),
                     )
                 })?
             }
             _ => usable[0].clone(),
         };
-        let (physical, family, _) = chosen;
-
-        let mut f13 = vk::PhysicalDeviceVulkan13Features::default().dynamic_rendering(true);
-        let supported = unsafe { instance.get_physical_device_features(physical) };
-        let features = vk::PhysicalDeviceFeatures::default()
-            .shader_storage_image_extended_formats(supported.shader_storage_image_extended_formats == vk::TRUE);
+        let (physical, family, name) = chosen;
+        // Refused before a device exists, in the same words an engine device gets.
+        let support = Support::query(instance, physical);
+        support.check(&name)?;
+        // Exactly what REQUIREMENTS names: features it needs are enabled, nothing more.
+        let mut f13 = vk::PhysicalDeviceVulkan13Features::default();
+        let mut extensions = Vec::new();
+        for r in REQUIREMENTS {
+            match r.kind {
+                Kind::Vulkan13Feature(field) => *field(&mut f13) = vk::TRUE,
+                Kind::Extension(ext) => extensions.push(ext.as_ptr()),
+            }
+        }
         let prio = [1.0f32];
         let queues = [vk::DeviceQueueCreateInfo::default().queue_family_index(family).queue_priorities(&prio)];
         let info = vk::DeviceCreateInfo::default()
             .queue_create_infos(&queues)
-            .enabled_features(&features)
+            .enabled_extension_names(&extensions)
             .push_next(&mut f13);
         // SAFETY: valid create info; destroyed in Drop.
         let device = crate::vk::fault::guard("vkCreateDevice", || unsafe { instance.create_device(physical, &info, None) })?;
         let queue = unsafe { device.get_device_queue(family, 0) };
-        Ok(Gpu::from_parts(entry, instance, physical, device, queue, family, true))
-    }
-
-    /// The limits and features the kernel needs (`hdao-reference.md` §5).
-    pub fn check_support(&self) -> AoResult<()> {
-        let mut f13 = vk::PhysicalDeviceVulkan13Features::default();
-        let mut f2 = vk::PhysicalDeviceFeatures2::default().push_next(&mut f13);
-        // SAFETY: live physical device.
-        unsafe { self.instance.get_physical_device_features2(self.physical, &mut f2) };
-        let features = f2.features;
-        let support = Support {
-            api_version: self.props.api_version,
-            limits: self.props.limits,
-            storage_image_extended_formats: features.shader_storage_image_extended_formats == vk::TRUE,
-            dynamic_rendering: f13.dynamic_rendering == vk::TRUE,
-            r8: self.format_features(vk::Format::R8_UNORM),
-        };
-        support.check(&self.device_name())
-    }
-
-    pub fn format_features(&self, format: vk::Format) -> vk::FormatFeatureFlags {
-        // SAFETY: live physical device.
-        unsafe { self.instance.get_physical_device_format_properties(self.physical, format) }.optimal_tiling_features
-    }
-
-    pub fn memory_type(&self, bits: u32, want: vk::MemoryPropertyFlags) -> AoResult<u32> {
-        (0..self.memory.memory_type_count)
-            .find(|&i| bits & (1 << i) != 0 && self.memory.memory_types[i as usize].property_flags.contains(want))
-            .ok_or_else(|| {
-                AoError::new(
-                    crate::ffi::desc::AO_RETURN_CODE::AO_RETURN_CODE_OUT_OF_DEVICE_MEMORY,
-                    format!("no memory type with {want:?} in {bits:#b}"),
-                )
-            })
-    }
-
-    /// Allocates memory for `req` from a type with `want`, counted in `allocated`.
-    pub fn allocate(&self, req: vk::MemoryRequirements, want: vk::MemoryPropertyFlags) -> AoResult<vk::DeviceMemory> {
-        let t = self.memory_type(req.memory_type_bits, want)?;
-        let alloc = vk::MemoryAllocateInfo::default().allocation_size(req.size).memory_type_index(t);
-        // SAFETY: a valid allocate info; the caller frees it with `free`.
-        let m = crate::vk::fault::guard("vkAllocateMemory", || unsafe { self.device.allocate_memory(&alloc, None) })?;
-        self.allocated.fetch_add(req.size, Ordering::SeqCst);
-        Ok(m)
-    }
-
-    /// Frees memory from `allocate` (`bytes`: its size); null is ignored.
-    pub fn free(&self, memory: vk::DeviceMemory, bytes: u64) {
-        if memory != vk::DeviceMemory::null() {
-            // SAFETY: the GPU is done with it (callers wait first).
-            unsafe { self.device.free_memory(memory, None) };
-            self.allocated.fetch_sub(bytes, Ordering::SeqCst);
-        }
-    }
-
-    /// Waits until the device is idle (Resize and Release do, see the README).
-    pub fn wait_idle(&self) -> AoResult<()> {
-        // SAFETY: live device; the caller's queues are externally synchronised (documented).
-        unsafe { self.device.device_wait_idle() }.vk("vkDeviceWaitIdle")
-    }
-}
-
-impl Drop for Gpu {
-    fn drop(&mut self) {
-        if !self.owned {
-            return;
-        }
-        // SAFETY: the context destroyed every child object before dropping the Gpu.
-        unsafe {
-            let _ = self.device.device_wait_idle();
-            self.device.destroy_device(None);
-            if let Some((loader, m)) = self.debug.take() {
-                loader.destroy_debug_utils_messenger(m, None);
-            }
-            self.instance.destroy_instance(None);
-        }
+        Ok((physical, device, queue, family))
     }
 }
 
@@ -336,56 +402,147 @@ unsafe extern "system" fn on_validation_message(
     } else {
         CStr::from_ptr((*data).p_message).to_string_lossy().into_owned()
     };
-    crate::log::emit(&format!("validation {severity:?}: {msg}"));
+    let level = if severity.contains(vk::DebugUtilsMessageSeverityFlagsEXT::ERROR) { "error" } else { "warning" };
+    crate::log::emit(&format!("validation {level}: {msg}"));
     vk::FALSE
 }
 
-/// What AO_Initialize checks, as plain data (so a test can hand it a device that lacks things).
+/// What kind of requirement a device feature or extension is, and how to read and enable it.
 #[derive(Clone, Copy)]
+pub enum Kind {
+    /// A member of VkPhysicalDeviceVulkan13Features.
+    Vulkan13Feature(for<'a> fn(&'a mut vk::PhysicalDeviceVulkan13Features<'static>) -> &'a mut vk::Bool32),
+    /// A device extension, enabled on the embedded device.
+    Extension(&'static CStr),
+}
+
+/// A device feature or extension the library needs: its Vulkan name, and what needs it.
+pub struct Requirement {
+    pub name: &'static str,
+    pub kind: Kind,
+    pub needed_by: &'static str,
+}
+
+/// Every device feature and extension the library needs (the README's list is this one), checked
+/// at AO_Initialize against the physical device and enabled on the embedded device. One line
+/// a requirement. (`StorageImageExtendedFormats`, which the shaders declare for their r8 and
+/// r16f images, is a SPIR-V capability every Vulkan 1.0 device supports; what it needs are
+/// the formats' storage support, checked per format below and at AO_Resize.)
+pub static REQUIREMENTS: &[Requirement] = &[
+    Requirement { name: "dynamicRendering", kind: Kind::Vulkan13Feature(|f| &mut f.dynamic_rendering), needed_by: "the output pass" },
+];
+
+impl Requirement {
+    fn kind_words(&self) -> &'static str {
+        match self.kind {
+            Kind::Vulkan13Feature(_) => "Vulkan 1.3 feature",
+            Kind::Extension(_) => "device extension",
+        }
+    }
+}
+
+/// What AO_Initialize checks, as plain data (so a test can hand it a device that lacks things).
+#[derive(Clone)]
 pub struct Support {
     pub api_version: u32,
     pub limits: vk::PhysicalDeviceLimits,
-    pub storage_image_extended_formats: bool,
-    pub dynamic_rendering: bool,
+    pub f13: vk::PhysicalDeviceVulkan13Features<'static>,
+    pub extensions: Vec<std::ffi::CString>,
     pub r8: vk::FormatFeatureFlags,
 }
 
+#[cfg(feature = "testkit")]
+static PRETEND_MISSING: Mutex<Option<&'static str>> = Mutex::new(None);
+
+/// Test hook: AO_Initialize sees the device without requirement `name` (None: as it is).
+#[cfg(feature = "testkit")]
+pub fn pretend_missing(name: Option<&'static str>) {
+    *PRETEND_MISSING.lock().unwrap_or_else(|e| e.into_inner()) = name;
+}
+
 impl Support {
+    pub fn query(instance: &ash::Instance, physical: vk::PhysicalDevice) -> Support {
+        let mut f13 = vk::PhysicalDeviceVulkan13Features::default();
+        let mut f2 = vk::PhysicalDeviceFeatures2::default().push_next(&mut f13);
+        // SAFETY: live physical device; the chain lives for the call.
+        let (props, extensions, r8) = unsafe {
+            instance.get_physical_device_features2(physical, &mut f2);
+            (
+                instance.get_physical_device_properties(physical),
+                instance.enumerate_device_extension_properties(physical).unwrap_or_default(),
+                instance.get_physical_device_format_properties(physical, vk::Format::R8_UNORM).optimal_tiling_features,
+            )
+        };
+        let mut f13 = f13;
+        f13.p_next = std::ptr::null_mut();
+        let extensions = extensions.iter().filter_map(|e| e.extension_name_as_c_str().ok().map(CStr::to_owned)).collect();
+        Support { api_version: props.api_version, limits: props.limits, f13, extensions, r8 }
+    }
+
+    /// Whether the device offers `r`.
+    pub fn has(&self, r: &Requirement) -> bool {
+        match r.kind {
+            Kind::Vulkan13Feature(field) => *field(&mut self.f13.clone()) == vk::TRUE,
+            Kind::Extension(ext) => self.extensions.iter().any(|e| e.as_c_str() == ext),
+        }
+    }
+
+    /// Removes requirement `name` from what the device offers.
+    pub fn remove(&mut self, name: &str) {
+        for r in REQUIREMENTS.iter().filter(|r| r.name == name) {
+            match r.kind {
+                Kind::Vulkan13Feature(field) => *field(&mut self.f13) = vk::FALSE,
+                Kind::Extension(ext) => self.extensions.retain(|e| e.as_c_str() != ext),
+            }
+        }
+    }
+
+    #[cfg(feature = "testkit")]
+    fn pretend_missing(&mut self) {
+        if let Some(name) = *PRETEND_MISSING.lock().unwrap_or_else(|e| e.into_inner()) {
+            self.remove(name);
+        }
+    }
+
+    /// Every unmet requirement, named in one line (UNSUPPORTED_DEVICE).
     pub fn check(&self, name: &str) -> AoResult<()> {
         let l = &self.limits;
+        let mut lacks = Vec::new();
         if self.api_version < vk::API_VERSION_1_3 {
-            return Err(AoError::unsupported_device(format!("{name}: Vulkan 1.3 is required (dynamic rendering)")));
+            let v = self.api_version;
+            lacks.push(format!(
+                "Vulkan 1.3 (it offers {}.{}), needed by every pass",
+                vk::api_version_major(v),
+                vk::api_version_minor(v)
+            ));
         }
-        if l.max_compute_work_group_invocations < 1024
-            || l.max_compute_work_group_size[0] < 32
-            || l.max_compute_work_group_size[1] < 32
-        {
-            return Err(AoError::unsupported_device(format!(
-                "{name}: 32x32 = 1024 invocations per group are needed (device: {} max, {:?})",
-                l.max_compute_work_group_invocations, l.max_compute_work_group_size
-            )));
+        for r in REQUIREMENTS.iter().filter(|r| !self.has(r)) {
+            lacks.push(format!("{} ({}), needed by {}", r.name, r.kind_words(), r.needed_by));
+        }
+        let [gx, gy, _] = l.max_compute_work_group_size;
+        if l.max_compute_work_group_invocations < 1024 || gx < 32 || gy < 32 {
+            lacks.push(format!(
+                "compute groups of 32x32 = 1024 invocations (it allows {} invocations, {gx}x{gy}), needed by the AO pass",
+                l.max_compute_work_group_invocations
+            ));
         }
         if l.max_compute_shared_memory_size < 32768 {
-            return Err(AoError::unsupported_device(format!(
-                "{name}: 32 KiB of shared memory are needed (device: {} B)",
+            lacks.push(format!(
+                "32 KiB of compute shared memory (it has {} bytes), needed by the AO pass",
                 l.max_compute_shared_memory_size
-            )));
+            ));
         }
         if l.max_push_constants_size < 128 {
-            return Err(AoError::unsupported_device(format!("{name}: 128 B of push constants are needed")));
-        }
-        if !self.storage_image_extended_formats {
-            return Err(AoError::unsupported_device(format!(
-                "{name}: shaderStorageImageExtendedFormats is needed (R8 storage)"
-            )));
-        }
-        if !self.dynamic_rendering {
-            return Err(AoError::unsupported_device(format!("{name}: the dynamicRendering feature is needed")));
+            lacks.push(format!("128 bytes of push constants (it has {}), needed by every pass", l.max_push_constants_size));
         }
         if !self.r8.contains(vk::FormatFeatureFlags::STORAGE_IMAGE | vk::FormatFeatureFlags::SAMPLED_IMAGE) {
-            return Err(AoError::unsupported_device(format!("{name}: R8_UNORM storage + sampled images are needed")));
+            lacks.push("R8_UNORM storage and sampled images, needed by the AO images".into());
         }
-        Ok(())
+        if lacks.is_empty() {
+            Ok(())
+        } else {
+            Err(AoError::unsupported_device(format!("the device {name} lacks {}", lacks.join("; and "))))
+        }
     }
 }
 
@@ -400,11 +557,19 @@ mod tests {
         limits.max_compute_work_group_size = [1024, 1024, 64];
         limits.max_compute_shared_memory_size = 32768;
         limits.max_push_constants_size = 128;
+        let mut f13 = vk::PhysicalDeviceVulkan13Features::default();
+        let mut extensions = Vec::new();
+        for r in REQUIREMENTS {
+            match r.kind {
+                Kind::Vulkan13Feature(field) => *field(&mut f13) = vk::TRUE,
+                Kind::Extension(e) => extensions.push(e.to_owned()),
+            }
+        }
         Support {
             api_version: vk::API_VERSION_1_3,
             limits,
-            storage_image_extended_formats: true,
-            dynamic_rendering: true,
+            f13,
+            extensions,
             r8: vk::FormatFeatureFlags::STORAGE_IMAGE | vk::FormatFeatureFlags::SAMPLED_IMAGE,
         }
     }
@@ -412,20 +577,31 @@ mod tests {
     #[test]
     fn a_device_lacking_what_the_kernel_needs_is_unsupported() {
         assert!(good().check("dev").is_ok());
-        let cases: [(&str, fn(&mut Support)); 7] = [
-            ("vulkan 1.2", |s| s.api_version = vk::API_VERSION_1_2),
-            ("512 invocations", |s| s.limits.max_compute_work_group_invocations = 512),
-            ("16 KiB shared", |s| s.limits.max_compute_shared_memory_size = 16384),
-            ("group y 16", |s| s.limits.max_compute_work_group_size[1] = 16),
-            ("no extended formats", |s| s.storage_image_extended_formats = false),
-            ("no dynamic rendering", |s| s.dynamic_rendering = false),
-            ("no r8 storage", |s| s.r8 = vk::FormatFeatureFlags::SAMPLED_IMAGE),
+        let cases: [(&str, fn(&mut Support), &str); 6] = [
+            ("vulkan 1.2", |s| s.api_version = vk::API_VERSION_1_2, "Vulkan 1.3 (it offers 1.2)"),
+            ("512 invocations", |s| s.limits.max_compute_work_group_invocations = 512, "1024 invocations"),
+            ("16 KiB shared", |s| s.limits.max_compute_shared_memory_size = 16384, "32 KiB"),
+            ("group y 16", |s| s.limits.max_compute_work_group_size[1] = 16, "1024x16"),
+            ("no dynamic rendering", |s| s.f13.dynamic_rendering = vk::FALSE,
+                "lacks dynamicRendering (Vulkan 1.3 feature), needed by the output pass"),
+            ("no r8 storage", |s| s.r8 = vk::FormatFeatureFlags::SAMPLED_IMAGE, "R8_UNORM storage"),
         ];
-        for (name, edit) in cases {
+        for (name, edit, words) in cases {
             let mut s = good();
             edit(&mut s);
             let e = s.check("dev").expect_err(name);
             assert_eq!(e.code, AO_RETURN_CODE::AO_RETURN_CODE_UNSUPPORTED_DEVICE, "{name}");
+            assert!(e.reason.contains(words), "{name}: {}", e.reason);
+        }
+    }
+
+    #[test]
+    fn every_requirement_is_checked_and_named() {
+        for r in REQUIREMENTS {
+            let mut s = good();
+            s.remove(r.name);
+            let e = s.check("dev").expect_err(r.name);
+            assert!(e.reason.contains(r.name) && e.reason.contains(r.needed_by), "{}", e.reason);
         }
     }
 }
