@@ -533,6 +533,19 @@ typedef struct {
   // GTAO: the frame's index into the per-pixel noise (slice rotation, step offset), any value:
   // 0 = the same noise every frame; an engine that accumulates frames (TAA) counts it up.
   uint32_t m_FrameIndex;
+  // Optional: the extent of the image behind `m_pSrvDepth` as the engine created it (mip 0;
+  // Vulkan cannot query it from a view or image handle). {0, 0}: not given, not checked.
+  // Given, every call that reads the size (AO_Resize, AO_Render, ...) refuses one that is not
+  // `m_SrvSize` with INVALID_ARGUMENT: the AO of a smaller depth would read clamped texels.
+  AO_UINT2 m_SrvDepthExtent;
+  // Optional: the extent of the image behind `m_pRtvOutputAO` (`m_pRtvOutputImage`), mip 0.
+  // {0, 0}: not given, not checked. Given, one that is not `m_SrvSize` is INVALID_ARGUMENT:
+  // the output pass would render outside the image (undefined behaviour, a crash in the
+  // submit on some drivers).
+  AO_UINT2 m_RtvOutputExtent;
+  // AO_RenderHostMemory: floats per pixel in its `normals` buffer, 4 (x, y, z, unused; the
+  // default) or 3 (x, y, z); 0 reads as 4. Others: INVALID_ARGUMENT. AO_Render ignores it.
+  uint32_t m_HostNormalFloats;
   // The library's context: set by AO_Initialize, cleared by AO_Release. Never touch it. Every
   // call checks it against the live contexts: one that is not live (a released desc, a copy
   // of one, uninitialised memory) gets NOT_INITIALIZED, and AO_GetDefaultDesc overwrites it.
@@ -633,8 +646,8 @@ AO_RETURN_CODE AO_ChangeLowResolution(const AO_DESC *desc);
 AO_RETURN_CODE AO_Release(AO_DESC *desc);
 
 // The host-memory path: `depth` holds m_SrvSize.x * m_SrvSize.y hardware-depth floats (row 0
-// at the top), `normals` 4 floats per pixel (xyz used, decoded per m_NormalDecode; NULL unless
-// the normal option is on), `ao_out` receives one float per pixel (what the output pass writes
+// at the top), `normals` m_HostNormalFloats floats per pixel (4: x, y, z and one unused; 3:
+// x, y, z; decoded per m_NormalDecode; NULL unless the normal option is on), `ao_out` receives one float per pixel (what the output pass writes
 // into a R32_SFLOAT image). Runs the same passes as AO_Render on the context's queue
 // (`m_pQueue`; the embedded device has one), through staging copies, and waits for them.
 // Resizes first when the configuration changed. The buffers are only read / written during

@@ -44,7 +44,7 @@ impl AoError {
             vk::Result::ERROR_DEVICE_LOST => Code::AO_RETURN_CODE_DEVICE_LOST,
             _ => Code::AO_RETURN_CODE_VULKAN_CALL_FAILED,
         };
-        Self::new(code, format!("{what} failed: {result:?}"))
+        Self::new(code, format!("{what} failed with {}", result_name(result)))
     }
 }
 
@@ -96,5 +96,78 @@ pub fn code_cstr(code: u32) -> &'static std::ffi::CStr {
         15 => c"AO_RETURN_CODE_RESIZE_REQUIRED",
         16 => c"AO_RETURN_CODE_NOT_READY",
         _ => c"AO_RETURN_CODE_UNKNOWN",
+    }
+}
+
+/// A Vulkan enum value by its name in the spec without the type prefix (`R8G8_UNORM`,
+/// `SHADER_READ_ONLY_OPTIMAL`), or "the unknown value N" for one that has none: the words
+/// messages use instead of Rust debug text.
+pub fn vk_name(value: impl fmt::Debug) -> String {
+    let s = format!("{value:?}");
+    if s.chars().next().is_some_and(|c| c.is_ascii_uppercase()) && s.chars().all(|c| c.is_ascii_uppercase() || c.is_ascii_digit() || c == '_') {
+        s
+    } else {
+        let n: String = s.chars().filter(|c| c.is_ascii_digit() || *c == '-').collect();
+        format!("the unknown value {n}")
+    }
+}
+
+/// Several Vulkan names, "A, B or C".
+pub fn vk_names<T: fmt::Debug + Copy>(values: &[T]) -> String {
+    let names: Vec<String> = values.iter().map(|&v| vk_name(v)).collect();
+    match names.split_last() {
+        Some((last, rest)) if !rest.is_empty() => format!("{} or {last}", rest.join(", ")),
+        Some((last, _)) => last.clone(),
+        None => String::new(),
+    }
+}
+
+/// A failed call's result as the spec names it (`VK_ERROR_DEVICE_LOST`).
+pub fn result_name(r: vk::Result) -> String {
+    let n = vk_name(r);
+    if n.starts_with("the unknown") {
+        format!("the unknown result {}", r.as_raw())
+    } else {
+        format!("VK_{n}")
+    }
+}
+
+/// Memory property flags in words ("device-local", "host-visible and host-coherent").
+pub fn memory_words(want: vk::MemoryPropertyFlags) -> String {
+    let names = [
+        (vk::MemoryPropertyFlags::DEVICE_LOCAL, "device-local"),
+        (vk::MemoryPropertyFlags::HOST_VISIBLE, "host-visible"),
+        (vk::MemoryPropertyFlags::HOST_COHERENT, "host-coherent"),
+        (vk::MemoryPropertyFlags::HOST_CACHED, "host-cached"),
+    ];
+    let v: Vec<&str> = names.iter().filter(|(f, _)| want.contains(*f)).map(|(_, n)| *n).collect();
+    if v.is_empty() { "of any kind".into() } else { v.join(" and ") }
+}
+
+/// Format features in words ("colour attachment and blending").
+pub fn format_feature_words(f: vk::FormatFeatureFlags) -> String {
+    let names = [
+        (vk::FormatFeatureFlags::COLOR_ATTACHMENT, "colour-attachment"),
+        (vk::FormatFeatureFlags::COLOR_ATTACHMENT_BLEND, "blending"),
+        (vk::FormatFeatureFlags::STORAGE_IMAGE, "storage-image"),
+        (vk::FormatFeatureFlags::SAMPLED_IMAGE, "sampled-image"),
+        (vk::FormatFeatureFlags::UNIFORM_TEXEL_BUFFER, "uniform-texel-buffer"),
+    ];
+    let v: Vec<&str> = names.iter().filter(|(n, _)| f.contains(*n)).map(|(_, w)| *w).collect();
+    format!("{} support", v.join(" and "))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn vulkan_values_read_as_their_spec_names() {
+        assert_eq!(vk_name(vk::Format::R8G8_UNORM), "R8G8_UNORM");
+        assert_eq!(vk_name(vk::ImageLayout::from_raw(0x7fff_ffff)), "the unknown value 2147483647");
+        assert_eq!(vk_names(&[vk::ImageLayout::GENERAL, vk::ImageLayout::READ_ONLY_OPTIMAL, vk::ImageLayout::UNDEFINED]),
+            "GENERAL, READ_ONLY_OPTIMAL or UNDEFINED");
+        assert_eq!(result_name(vk::Result::ERROR_DEVICE_LOST), "VK_ERROR_DEVICE_LOST");
+        assert_eq!(memory_words(vk::MemoryPropertyFlags::HOST_VISIBLE | vk::MemoryPropertyFlags::HOST_COHERENT), "host-visible and host-coherent");
     }
 }

@@ -71,6 +71,9 @@ pub fn default_desc() -> AO_DESC {
         m_GtaoIntensity: 1.0,
         m_GtaoPower: 1.0,
         m_FrameIndex: 0,
+        m_SrvDepthExtent: AO_UINT2 { x: 0, y: 0 },
+        m_RtvOutputExtent: AO_UINT2 { x: 0, y: 0 },
+        m_HostNormalFloats: 4,
         m_pOpaque: std::ptr::null_mut(),
     }
 }
@@ -179,6 +182,8 @@ pub struct Settings {
     /// GTAO's per-frame values (validated and used with m_Technique GTAO only; HDAO ignores
     /// the fields, so a desc that predates them keeps working: all zero then).
     pub gtao: GtaoParams,
+    /// m_HostNormalFloats: 3 or 4 floats a pixel in the host path's normals.
+    pub host_normal_floats: usize,
 }
 
 /// GTAO's desc fields, validated (`AO_DESC` documents each).
@@ -309,6 +314,21 @@ fn layer(desc: &AO_DESC, i: usize) -> AoResult<(Option<LayerConfig>, LayerParams
     Ok((config, params, threshold))
 }
 
+/// The extents the engine gave for its images (m_SrvDepthExtent, m_RtvOutputExtent) must be
+/// m_SrvSize: the passes are sized from m_SrvSize alone.
+fn check_extents(desc: &AO_DESC) -> AoResult<()> {
+    let size = desc.m_SrvSize;
+    for (name, e) in [("m_SrvDepthExtent", desc.m_SrvDepthExtent), ("m_RtvOutputExtent", desc.m_RtvOutputExtent)] {
+        if (e.x, e.y) != (0, 0) && (e.x, e.y) != (size.x, size.y) {
+            return Err(AoError::invalid_argument(format!(
+                "{name} is {}x{} but m_SrvSize is {}x{}: the images must be m_SrvSize (or leave {name} 0x0 to skip the check)",
+                e.x, e.y, size.x, size.y
+            )));
+        }
+    }
+    Ok(())
+}
+
 impl Settings {
     /// Validates every value field of the desc (no handles). Errors name the field. The
     /// parameters of a layer that is off are validated too (AO_ChangeLowResolution may turn it
@@ -318,6 +338,12 @@ impl Settings {
         if w == 0 || h == 0 {
             return Err(AoError::invalid_argument(format!("m_SrvSize is {w}x{h}; both must be > 0")));
         }
+        check_extents(desc)?;
+        let host_normal_floats = match desc.m_HostNormalFloats {
+            0 | 4 => 4,
+            3 => 3,
+            v => return Err(AoError::invalid_argument(format!("m_HostNormalFloats is {v}; it must be 3 or 4 (0 reads as 4)"))),
+        };
 
         let cam = &desc.m_Camera;
         let precision = match desc.m_WorkingPrecision {
@@ -410,6 +436,7 @@ impl Settings {
             verbose: desc.m_EnableVerboseLogging,
             capture: desc.m_EnableCapture,
             gtao: gtao_params,
+            host_normal_floats,
         })
     }
 }

@@ -58,52 +58,49 @@ impl Context {
                 // The plan and its pipelines disagree: an internal error, never a frame of 1.
                 let e = AoError::new(
                     crate::ffi::desc::AO_RETURN_CODE::AO_RETURN_CODE_FAIL,
-                    format!("no pipeline for {:?} {:?}", p.kernel, p.spec),
+                    format!("no pipeline was built for kernel number {} of this plan (an internal error)", p.kernel.index()),
                 );
                 crate::log::emit(&format!("AO_Render: {e}"));
                 return Err(e);
             }
         }
         if sized.plan.config != s.config {
-            return Err(AoError::resize_required(format!(
-                "the desc asks for {:?} but AO_Resize built {:?}; call AO_Resize",
-                s.config, sized.plan.config
-            )));
+            return Err(AoError::resize_required(super::config_changes(&sized.plan.config, &s.config)));
         }
         // With every layer off nothing is drawn (AMD returns at once), so no output pipeline is
         // needed; the layouts are still checked since the image is still transitioned.
         if !sized.plan.is_empty()
             && ((engine && sized.engine_output != Some(f.target.key)) || !self.output.has(&f.target.key))
         {
-            return Err(AoError::resize_required(format!(
-                "output format / channel mask / blend state {:?} changed since AO_Resize; call AO_Resize",
-                f.target.key
-            )));
+            let built = if engine { sized.engine_output } else { None };
+            return Err(AoError::resize_required(super::output_changes(built, f.target.key)));
         }
         if !DEPTH_LAYOUTS.contains(&f.depth_layout) {
             return Err(AoError::invalid_argument(format!(
-                "m_SrvDepthLayout {:?} is not one of {DEPTH_LAYOUTS:?}",
-                f.depth_layout
+                "m_SrvDepthLayout {} is not one of {}",
+                crate::error::vk_name(f.depth_layout),
+                crate::error::vk_names(&DEPTH_LAYOUTS)
             )));
         }
         if s.config.normals && !NORMAL_LAYOUTS.contains(&f.normal_layout) {
             return Err(AoError::invalid_argument(format!(
-                "m_SrvNormalLayout {:?} is not one of {NORMAL_LAYOUTS:?}",
-                f.normal_layout
+                "m_SrvNormalLayout {} is not one of {}",
+                crate::error::vk_name(f.normal_layout),
+                crate::error::vk_names(&NORMAL_LAYOUTS)
             )));
         }
         let t = &f.target;
         if t.image == vk::Image::null() {
             if t.before != t.after || !ATTACHMENT_LAYOUTS.contains(&t.before) {
                 return Err(AoError::invalid_argument(format!(
-                    "without m_pRtvOutputImage the output layouts must be one attachment layout of {ATTACHMENT_LAYOUTS:?} (got {:?} -> {:?})",
-                    t.before, t.after
+                    "without m_pRtvOutputImage, m_RtvOutputLayoutBefore and m_RtvOutputLayoutAfter must be the same attachment layout, {} (they are {} and {})",
+                    crate::error::vk_names(&ATTACHMENT_LAYOUTS), crate::error::vk_name(t.before), crate::error::vk_name(t.after)
                 )));
             }
         } else if !(t.before == vk::ImageLayout::UNDEFINED || valid_after_layout(t.before)) || !valid_after_layout(t.after) {
             return Err(AoError::invalid_argument(format!(
-                "m_RtvOutputLayoutBefore/After {:?} -> {:?} are not usable layouts",
-                t.before, t.after
+                "m_RtvOutputLayoutBefore {} and m_RtvOutputLayoutAfter {}: After must be GENERAL, an attachment, read-only, transfer or present layout, Before one of those or UNDEFINED",
+                crate::error::vk_name(t.before), crate::error::vk_name(t.after)
             )));
         }
         Ok(())

@@ -19,10 +19,10 @@ use crate::passes::kernel::Kernels;
 use crate::passes::output::{BlendKey, OutputKey, OutputPass, OUTPUT_FORMATS};
 use crate::passes::{Handles, ImageHandle, LayerHandles, Pass};
 use crate::plan::Plan;
-use crate::settings::Config;
+use crate::settings::{Config, Settings};
 use crate::vk::device::Gpu;
 use crate::vk::pipeline;
-use crate::vk::resources::{Buffer, Image};
+use crate::vk::resources::{Buffer, HostBuffer, Image};
 use ash::vk;
 
 pub use crate::passes::{Frame, Target};
@@ -157,6 +157,13 @@ pub struct Context {
     /// The desc text of the frame about to be recorded with m_EnableCapture (set by the
     /// entry point, taken by record_frame).
     pub capture_request: Option<String>,
+    /// Each timestamp slot's frame's tile counts (`classify::record_count_copy`), read lazily
+    /// once that frame's timestamps are available (only with timestamps and verbose logging).
+    tile_counts: Option<HostBuffer>,
+    /// Per slot: the discard distance of the frame whose counts it holds (None: not copied).
+    count_slots: [Option<f32>; TIMESTAMP_FRAMES as usize],
+    /// Frames before this one have had their tile counts looked at (or can no longer be).
+    counts_checked: u64,
 }
 
 impl Context {
@@ -186,6 +193,9 @@ impl Context {
             last_labels: Vec::new(),
             capture: None,
             capture_request: None,
+            tile_counts: None,
+            count_slots: [None; TIMESTAMP_FRAMES as usize],
+            counts_checked: 0,
         };
         // On failure Drop destroys whatever was made (null handles are ignored).
         ctx.create()?;
@@ -228,6 +238,15 @@ impl Context {
             // SAFETY: a valid create info. A failure only disables timings.
             self.queries = unsafe { gpu.device.create_query_pool(&info, None) }.unwrap_or(vk::QueryPool::null());
         }
+        if self.queries != vk::QueryPool::null() {
+            let bytes = TIMESTAMP_FRAMES as u64 * crate::passes::classify::COUNT_SLOT_BYTES;
+            // A failure only loses the all-skipped diagnostic.
+            if let Ok(b) = HostBuffer::new(gpu, bytes, vk::BufferUsageFlags::TRANSFER_DST) {
+                // SAFETY: mapped, `bytes` long, not in use: no marker matches a frame yet.
+                unsafe { std::ptr::write_bytes(b.mapped, 0, bytes as usize) };
+                self.tile_counts = Some(b);
+            }
+        }
         Ok(())
     }
 
@@ -249,9 +268,68 @@ impl Context {
         }
     }
 
+    /// With verbose logging: records the copy of this frame's tile counts into its slot (the
+    /// frame about to be counted as `frames_recorded`), for `poll_tile_counts`.
+    pub(super) fn record_tile_count_copy(&mut self, cmd: vk::CommandBuffer, s: &Settings) {
+        let slot = (self.frames_recorded % TIMESTAMP_FRAMES as u64) as usize;
+        self.count_slots[slot] = None;
+        let (Some(counts), Some(built), true) = (self.tile_counts.as_ref(), self.built.as_ref(), self.verbose) else { return };
+        let Some(first) = built.plan.layers.first() else { return };
+        let tiles: Vec<vk::Buffer> = built.layers.iter().map(|l| l.tiles.buffer).collect();
+        let offset = slot as u64 * crate::passes::classify::COUNT_SLOT_BYTES;
+        let marker = (self.frames_recorded as u32).wrapping_add(1);
+        crate::passes::classify::record_count_copy(&self.gpu, cmd, &tiles, counts.buffer, offset, marker);
+        self.count_slots[slot] = Some(s.layers[first.index].view_distance_discard);
+    }
+
+    /// Logs one line for each finished frame whose classification skipped every tile, looking
+    /// only at frames the GPU is known to have finished (their last timestamp is available and
+    /// their slot holds their marker): never waits.
+    fn poll_tile_counts(&mut self) {
+        let Some(counts) = self.tile_counts.as_ref() else { return };
+        while self.counts_checked < self.frames_recorded {
+            let frame = self.counts_checked;
+            let slot = (frame % TIMESTAMP_FRAMES as u64) as usize;
+            if self.frames_recorded - frame > TIMESTAMP_FRAMES as u64 {
+                self.counts_checked += 1; // its slot has been reused: too late to look
+                continue;
+            }
+            let mut last = [[0u64; 2]; 1];
+            let query = slot as u32 * QUERIES_PER_FRAME + QUERIES_PER_FRAME - 1;
+            // SAFETY: a query of the pool; no wait flag.
+            let r = unsafe {
+                self.gpu.device.get_query_pool_results(
+                    self.queries,
+                    query,
+                    &mut last,
+                    vk::QueryResultFlags::TYPE_64 | vk::QueryResultFlags::WITH_AVAILABILITY,
+                )
+            };
+            // SAFETY: the slot is in the mapped buffer; the frame's last timestamp is past (its
+            // copy is done) when the marker matches.
+            let words = unsafe { std::ptr::read_volatile(counts.mapped.add(slot * 16) as *const [u32; 4]) };
+            let done = matches!(r, Ok(()) | Err(vk::Result::NOT_READY)) && last[0][1] != 0;
+            if !done || words[3] != (frame as u32).wrapping_add(1) {
+                // Not finished yet (a later call looks again), or never submitted (given up
+                // once its slot is reused).
+                return;
+            }
+            self.counts_checked += 1;
+            let Some(discard) = self.count_slots[slot] else { continue };
+            let layers = self.built.as_ref().map(|b| b.plan.layers.len()).unwrap_or(1).min(3);
+            if words[..layers].iter().all(|&n| n == 0) {
+                self.log(&format!(
+                    "AO_Render: frame {frame}: every pixel is beyond m_ViewDistanceDiscard ({discard} view units) or sky: \
+                     the AO is 1 everywhere; scale the view distances (AO_ScaleLengths) to the scene's units"
+                ));
+            }
+        }
+    }
+
     /// Writes the captures whose frames the GPU has finished (`idle`: the device is idle, so
     /// a capture still pending was never submitted and is dropped).
     pub fn poll_captures(&mut self, idle: bool) {
+        self.poll_tile_counts();
         let lines = match self.capture.as_mut() {
             Some(c) if c.pending() > 0 => c.poll(&self.gpu, idle),
             _ => return,
@@ -297,7 +375,9 @@ impl Context {
     pub fn output_key(&self, format: vk::Format, blend: Option<BlendKey>, mask: u32) -> AoResult<OutputKey> {
         if !OUTPUT_FORMATS.contains(&format) {
             return Err(AoError::unsupported_format(format!(
-                "m_RtvOutputFormat {format:?} is not one of {OUTPUT_FORMATS:?}"
+                "m_RtvOutputFormat {} is not one of the output formats ({})",
+                crate::error::vk_name(format),
+                crate::error::vk_names(&OUTPUT_FORMATS)
             )));
         }
         let key = OutputKey::new(format, blend, mask);
@@ -308,7 +388,9 @@ impl Context {
         }
         if !features.contains(need) {
             return Err(AoError::unsupported_format(format!(
-                "{format:?} lacks {need:?} on {}",
+                "m_RtvOutputFormat {} lacks {} on {}",
+                crate::error::vk_name(format),
+                crate::error::format_feature_words(need),
                 self.gpu.device_name()
             )));
         }
@@ -358,6 +440,111 @@ impl Context {
     }
 }
 
+/// What differs between the Config AO_Resize built and the one a frame asks for, named by the
+/// desc fields that make it (the RESIZE_REQUIRED line).
+pub(crate) fn config_changes(built: &Config, asked: &Config) -> String {
+    let mut v = Vec::new();
+    if (built.width, built.height) != (asked.width, asked.height) {
+        v.push(format!("m_SrvSize changed from {}x{} to {}x{}", built.width, built.height, asked.width, asked.height));
+    }
+    let on = |b: bool, yes: &str, no: &str| if b { yes.to_string() } else { no.to_string() };
+    if built.normals != asked.normals {
+        let n = |b| on(b, "READ_FROM_NORMAL_SRV", "NONE");
+        v.push(format!("m_NormalOption changed from {} to {}", n(built.normals), n(asked.normals)));
+    }
+    if built.gtao != asked.gtao {
+        let t = |b| on(b, "GTAO", "HDAO");
+        v.push(format!("m_Technique changed from {} to {}", t(built.gtao), t(asked.gtao)));
+    }
+    if built.reversed != asked.reversed {
+        let t = |b| on(b, "REVERSED", "STANDARD");
+        v.push(format!("m_DepthConvention changed from {} to {}", t(built.reversed), t(asked.reversed)));
+    }
+    if built.ortho != asked.ortho {
+        let t = |b| on(b, "ORTHOGRAPHIC", "PERSPECTIVE");
+        v.push(format!("m_Projection changed from {} to {}", t(built.ortho), t(asked.ortho)));
+    }
+    if built.precision != asked.precision {
+        let p = |p: crate::settings::WorkingPrecision| match p {
+            crate::settings::WorkingPrecision::AmdFp16 => "AMD_FP16",
+            crate::settings::WorkingPrecision::Fp32 => "FP32",
+            crate::settings::WorkingPrecision::Aofx2Fp16 => "AOFX2_FP16",
+        };
+        v.push(format!("m_WorkingPrecision changed from {} to {}", p(built.precision), p(asked.precision)));
+    }
+    if built.upsample != asked.upsample {
+        let u = |m| if m == crate::settings::UpsampleMode::Point { "POINT" } else { "BILATERAL" };
+        v.push(format!("m_UpsampleMode changed from {} to {}", u(built.upsample), u(asked.upsample)));
+    }
+    for (i, (b, a)) in built.layers.iter().zip(&asked.layers).enumerate() {
+        match (b, a) {
+            (Some(_), None) => v.push(format!("m_LayerProcess[{i}] turned the layer off")),
+            (None, Some(_)) => v.push(format!("m_LayerProcess[{i}] turned the layer on")),
+            (Some(b), Some(a)) if b != a => {
+                let mut f = Vec::new();
+                if b.factor != a.factor {
+                    f.push(format!("m_LayerProcess[{i}] from de-interleave {} to {}", b.factor, a.factor));
+                }
+                if b.scale != a.scale {
+                    f.push(format!("m_MultiResLayerScale[{i}] from {} to {}", b.scale, a.scale));
+                }
+                if b.valleys != a.valleys {
+                    f.push(format!("m_SampleCount[{i}] from {} to {} valleys", b.valleys, a.valleys));
+                }
+                if b.taps != a.taps {
+                    let t = |t: crate::settings::TapKind| match t {
+                        crate::settings::TapKind::Fixed => "FIXED",
+                        crate::settings::TapKind::RandomCb => "RANDOM_CB",
+                        crate::settings::TapKind::RandomSrv => "RANDOM_SRV",
+                    };
+                    f.push(format!("m_TapType[{i}] from {} to {}", t(b.taps), t(a.taps)));
+                }
+                if b.blur != a.blur {
+                    let r = |r: Option<u32>| r.map(|r| r.to_string()).unwrap_or_else(|| "NONE".into());
+                    f.push(format!("m_BilateralBlurRadius[{i}] from {} to {}", r(b.blur), r(a.blur)));
+                }
+                v.push(format!("{} changed", f.join(", ")));
+            }
+            _ => {}
+        }
+    }
+    if v.is_empty() {
+        v.push("the configuration changed".into());
+    }
+    format!("{}; call AO_Resize", v.join("; "))
+}
+
+/// What differs between the output AO_Resize built (None: none, m_RtvOutputFormat was
+/// UNDEFINED) and the one a frame asks for, in desc fields.
+pub(crate) fn output_changes(built: Option<OutputKey>, asked: OutputKey) -> String {
+    let Some(b) = built else {
+        return format!(
+            "AO_Resize built no output pass (m_RtvOutputFormat was UNDEFINED) but the frame draws into a {} image; call AO_Resize",
+            crate::error::vk_name(asked.format)
+        );
+    };
+    let mut v = Vec::new();
+    if b.format != asked.format {
+        v.push(format!("m_RtvOutputFormat changed from {} to {}", crate::error::vk_name(b.format), crate::error::vk_name(asked.format)));
+    }
+    if b.blend.blends() != asked.blend.blends() {
+        let g = |k: &BlendKey| if k.blends() { "a blending state" } else { "no blending" };
+        v.push(format!("m_pOutputBlendState changed from {} to {}", g(&b.blend), g(&asked.blend)));
+    } else if b.blend.write_mask() != asked.blend.write_mask() {
+        v.push(format!(
+            "the channels written (m_OutputChannelsFlag or the blend state's colorWriteMask) changed from {} to {}",
+            b.blend.write_mask(),
+            asked.blend.write_mask()
+        ));
+    } else if b.blend != asked.blend {
+        v.push("m_pOutputBlendState's factors or operations changed".into());
+    }
+    if v.is_empty() {
+        v.push("the output pass for this format is not built".into());
+    }
+    format!("{}; call AO_Resize", v.join("; "))
+}
+
 impl Drop for Context {
     fn drop(&mut self) {
         // Explicit teardown in reverse creation order, after the GPU is done.
@@ -368,6 +555,9 @@ impl Drop for Context {
         }
         if let Some(mut h) = self.host.take() {
             h.destroy(&self.gpu);
+        }
+        if let Some(mut c) = self.tile_counts.take() {
+            c.destroy(&self.gpu);
         }
         if let Some(b) = self.built.take() {
             b.destroy(&self.gpu);

@@ -213,6 +213,7 @@ impl Context {
             b.initialised = true;
         }
         self.record_capture(s, f, input, capture_src);
+        self.record_tile_count_copy(f.cmd, s);
         self.slot_stages[(self.frames_recorded % TIMESTAMP_FRAMES as u64) as usize] = ran;
         self.frames_recorded += 1;
         Ok(())

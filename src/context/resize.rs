@@ -147,12 +147,15 @@ impl Context {
                 self.gpu.instance.get_physical_device_format_properties(self.gpu.physical, vk::Format::R8G8_SINT)
             };
             if !f.buffer_features.contains(vk::FormatFeatureFlags::UNIFORM_TEXEL_BUFFER) {
-                return Err(AoError::unsupported_device("AO_TAP_TYPE_RANDOM_SRV needs R8G8_SINT uniform texel buffers"));
+                return Err(AoError::unsupported_device("the device lacks R8G8_SINT uniform texel buffers, needed by AO_TAP_TYPE_RANDOM_SRV"));
             }
         }
         if let Some(pre_format) = plan.layers.iter().find_map(|l| l.slice_format) {
             if !self.gpu.format_features(pre_format).contains(vk::FormatFeatureFlags::STORAGE_IMAGE) {
-                return Err(AoError::unsupported_device(format!("{pre_format:?} storage images are needed for the pre-process")));
+                return Err(AoError::unsupported_device(format!(
+                    "the device lacks {} storage images, needed by the pre-process of the layers this desc turns on",
+                    crate::error::vk_name(pre_format)
+                )));
             }
         }
         Ok(())

@@ -284,8 +284,8 @@ pub extern "C" fn AO_Release(desc: *mut AO_DESC) -> AO_RETURN_CODE {
 }
 
 /// The host-memory path: `depth` holds m_SrvSize.x * m_SrvSize.y hardware-depth floats (row 0
-/// at the top), `normals` 4 floats per pixel (xyz used, decoded per m_NormalDecode; NULL unless
-/// the normal option is on), `ao_out` receives one float per pixel (what the output pass writes
+/// at the top), `normals` m_HostNormalFloats floats per pixel (4: x, y, z and one unused; 3:
+/// x, y, z; decoded per m_NormalDecode; NULL unless the normal option is on), `ao_out` receives one float per pixel (what the output pass writes
 /// into a R32_SFLOAT image). Runs the same passes as AO_Render on the context's queue
 /// (`m_pQueue`; the embedded device has one), through staging copies, and waits for them.
 /// Resizes first when the configuration changed. The buffers are only read / written during
@@ -309,8 +309,8 @@ pub extern "C" fn AO_RenderHostMemory(
         let (depth, out) =
             unsafe { (std::slice::from_raw_parts(depth, texels), std::slice::from_raw_parts_mut(ao_out, texels)) };
         let normals = if s.config.normals {
-            // SAFETY: as above, 4 floats per pixel.
-            Some(unsafe { std::slice::from_raw_parts(normals, texels * 4) })
+            // SAFETY: as above, m_HostNormalFloats (3 or 4) floats per pixel.
+            Some(unsafe { std::slice::from_raw_parts(normals, texels * s.host_normal_floats) })
         } else {
             None
         };

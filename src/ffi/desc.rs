@@ -457,6 +457,20 @@ pub struct AO_DESC {
     /// 0 = the same noise every frame; an engine that accumulates frames (TAA) counts it up.
     pub m_FrameIndex: u32,
 
+    /// Optional: the extent of the image behind `m_pSrvDepth` as the engine created it (mip 0;
+    /// Vulkan cannot query it from a view or image handle). {0, 0}: not given, not checked.
+    /// Given, every call that reads the size (AO_Resize, AO_Render, ...) refuses one that is not
+    /// `m_SrvSize` with INVALID_ARGUMENT: the AO of a smaller depth would read clamped texels.
+    pub m_SrvDepthExtent: AO_UINT2,
+    /// Optional: the extent of the image behind `m_pRtvOutputAO` (`m_pRtvOutputImage`), mip 0.
+    /// {0, 0}: not given, not checked. Given, one that is not `m_SrvSize` is INVALID_ARGUMENT:
+    /// the output pass would render outside the image (undefined behaviour, a crash in the
+    /// submit on some drivers).
+    pub m_RtvOutputExtent: AO_UINT2,
+    /// AO_RenderHostMemory: floats per pixel in its `normals` buffer, 4 (x, y, z, unused; the
+    /// default) or 3 (x, y, z); 0 reads as 4. Others: INVALID_ARGUMENT. AO_Render ignores it.
+    pub m_HostNormalFloats: u32,
+
     /// The library's context: set by AO_Initialize, cleared by AO_Release. Never touch it. Every
     /// call checks it against the live contexts: one that is not live (a released desc, a copy
     /// of one, uninitialised memory) gets NOT_INITIALIZED, and AO_GetDefaultDesc overwrites it.

@@ -11,16 +11,16 @@ type Get = fn(&AO_DESC, usize) -> String;
 type Set = fn(&mut AO_DESC, usize, &str) -> Result<(), String>;
 
 fn f(s: &str) -> Result<f32, String> {
-    s.parse::<f32>().map_err(|e| format!("{s:?}: {e}"))
+    s.parse::<f32>().map_err(|e| format!("\"{s}\": {e}"))
 }
 fn u(s: &str) -> Result<u32, String> {
-    s.parse::<u32>().map_err(|e| format!("{s:?}: {e}"))
+    s.parse::<u32>().map_err(|e| format!("\"{s}\": {e}"))
 }
 fn i(s: &str) -> Result<i32, String> {
-    s.parse::<i32>().map_err(|e| format!("{s:?}: {e}"))
+    s.parse::<i32>().map_err(|e| format!("\"{s}\": {e}"))
 }
 fn b(s: &str) -> Result<bool, String> {
-    s.parse::<bool>().map_err(|e| format!("{s:?}: {e}"))
+    s.parse::<bool>().map_err(|e| format!("\"{s}\": {e}"))
 }
 
 /// (name, per-layer, getter, setter) of every value field, in struct order.
@@ -70,6 +70,11 @@ const FIELDS: &[(&str, bool, Get, Set)] = &[
     ("m_GtaoIntensity", false, |d, _| format!("{:?}", d.m_GtaoIntensity), |d, _, s| Ok(d.m_GtaoIntensity = f(s)?)),
     ("m_GtaoPower", false, |d, _| format!("{:?}", d.m_GtaoPower), |d, _, s| Ok(d.m_GtaoPower = f(s)?)),
     ("m_FrameIndex", false, |d, _| d.m_FrameIndex.to_string(), |d, _, s| Ok(d.m_FrameIndex = u(s)?)),
+    ("m_SrvDepthExtent.x", false, |d, _| d.m_SrvDepthExtent.x.to_string(), |d, _, s| Ok(d.m_SrvDepthExtent.x = u(s)?)),
+    ("m_SrvDepthExtent.y", false, |d, _| d.m_SrvDepthExtent.y.to_string(), |d, _, s| Ok(d.m_SrvDepthExtent.y = u(s)?)),
+    ("m_RtvOutputExtent.x", false, |d, _| d.m_RtvOutputExtent.x.to_string(), |d, _, s| Ok(d.m_RtvOutputExtent.x = u(s)?)),
+    ("m_RtvOutputExtent.y", false, |d, _| d.m_RtvOutputExtent.y.to_string(), |d, _, s| Ok(d.m_RtvOutputExtent.y = u(s)?)),
+    ("m_HostNormalFloats", false, |d, _| d.m_HostNormalFloats.to_string(), |d, _, s| Ok(d.m_HostNormalFloats = u(s)?)),
 ];
 
 /// Every field of `d`: handles as `# name = 0x...` comments, value fields as `name = value`.

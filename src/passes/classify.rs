@@ -102,3 +102,29 @@ pub fn list_written() -> Barrier {
     );
     Barrier::memory(COMPUTE_WRITE, next)
 }
+
+/// Bytes of one frame's slot in the tile-count read-back: the tile count of each of up to 3
+/// layers, then the frame's marker.
+pub const COUNT_SLOT_BYTES: u64 = 16;
+
+/// Copies each layer's tile count (the first word of its tile buffer: the AO pass's group count)
+/// to `dst` at `offset`, then writes `marker` after them, so the host can tell, without waiting,
+/// that the slot holds this frame's counts (read lazily at a later call, see the context).
+pub fn record_count_copy(gpu: &crate::vk::device::Gpu, cmd: vk::CommandBuffer, tiles: &[vk::Buffer], dst: vk::Buffer, offset: u64, marker: u32) {
+    type A = vk::AccessFlags;
+    let transfer = vk::PipelineStageFlags::TRANSFER;
+    crate::vk::barrier::record(gpu, cmd, &Barrier::memory(COMPUTE_WRITE, Access::new(transfer, A::TRANSFER_READ)));
+    // SAFETY: cmd is recording outside a render pass; the buffers are live, the regions in range
+    // (three layers at most, COUNT_SLOT_BYTES a slot).
+    unsafe {
+        for (i, &t) in tiles.iter().take(3).enumerate() {
+            let region = vk::BufferCopy { src_offset: 0, dst_offset: offset + 4 * i as u64, size: 4 };
+            gpu.device.cmd_copy_buffer(cmd, t, dst, &[region]);
+        }
+        gpu.device.cmd_fill_buffer(cmd, dst, offset + 12, 4, marker);
+    }
+    // For the host's read, and before the next frame's reset of the tile buffers (and this
+    // slot's next copy) overwrite what was read or written here.
+    let next = Access::new(transfer | vk::PipelineStageFlags::HOST, A::HOST_READ | A::TRANSFER_WRITE);
+    crate::vk::barrier::record(gpu, cmd, &Barrier::memory(Access::new(transfer, A::TRANSFER_WRITE), next));
+}

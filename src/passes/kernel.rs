@@ -62,7 +62,7 @@ impl Kernels {
         for id in KernelId::ALL {
             let made = match descs.iter().find(|d| d.id == id) {
                 Some(d) => Kernel::new(gpu, d.name, d.spv, input_layout, d.bindings, d.random.then_some(pattern_layout), d.push),
-                None => Err(AoError::new(crate::ffi::desc::AO_RETURN_CODE::AO_RETURN_CODE_FAIL, format!("no pass declares kernel {id:?}"))),
+                None => Err(AoError::new(crate::ffi::desc::AO_RETURN_CODE::AO_RETURN_CODE_FAIL, format!("no pass declares kernel number {} (an internal error)", id.index()))),
             };
             match made {
                 Ok(k) => list.push(k),
@@ -387,7 +387,7 @@ impl Kernel {
             None => {
                 let e = AoError::new(
                     crate::ffi::desc::AO_RETURN_CODE::AO_RETURN_CODE_FAIL,
-                    format!("{}: no pipeline for specialization {spec:?} (the plan and its pipelines disagree)", self.name),
+                    format!("no {} pipeline was built for this plan (an internal error: the plan and its pipelines disagree)", self.name),
                 );
                 crate::log::emit(&format!("AO_Render: {e}"));
                 Err(e)

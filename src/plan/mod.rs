@@ -356,9 +356,20 @@ impl Plan {
                     l.geom.scaled.0, l.geom.scaled.1, c.factor * c.factor, l.geom.slice.0, l.geom.slice.1
                 )
             };
-            let up = if l.upsample { format!(", {:?} upsample", self.upsample_mode).to_lowercase() } else { String::new() };
+            let up = if !l.upsample {
+                ""
+            } else if self.upsample_mode == crate::settings::UpsampleMode::Point {
+                ", point upsample"
+            } else {
+                ", bilateral upsample"
+            };
             let blur = l.own_blur.map(|r| format!(", its own blur of radius {r}")).unwrap_or_default();
-            v.push(format!("plan: layer {}: scale {}, {} valleys, {:?} taps: {how}{up}{blur}", l.index, c.scale, c.valleys, c.taps));
+            let taps = match c.taps {
+                crate::settings::TapKind::Fixed => "fixed",
+                crate::settings::TapKind::RandomCb => "random (storage buffer)",
+                crate::settings::TapKind::RandomSrv => "random (texel buffer)",
+            };
+            v.push(format!("plan: layer {}: scale {}, {} valleys, {taps} taps: {how}{up}{blur}", l.index, c.scale, c.valleys));
         }
         v.push(match (self.combine, self.combined_blur) {
             (true, Some((r, t))) => format!("plan: combine (pow, min) of {} layer(s), then one blur of radius {r} with layer {t}'s threshold", self.layers.len()),
