@@ -483,13 +483,13 @@ pub(crate) fn config_changes(built: &Config, asked: &Config) -> String {
             (Some(b), Some(a)) if b != a => {
                 let mut f = Vec::new();
                 if b.factor != a.factor {
-                    f.push(format!("m_LayerProcess[{i}] from de-interleave {} to {}", b.factor, a.factor));
+                    f.push(format!("m_LayerProcess[{i}] changed from de-interleave {} to {}", b.factor, a.factor));
                 }
                 if b.scale != a.scale {
-                    f.push(format!("m_MultiResLayerScale[{i}] from {} to {}", b.scale, a.scale));
+                    f.push(format!("m_MultiResLayerScale[{i}] changed from {} to {}", b.scale, a.scale));
                 }
                 if b.valleys != a.valleys {
-                    f.push(format!("m_SampleCount[{i}] from {} to {} valleys", b.valleys, a.valleys));
+                    f.push(format!("m_SampleCount[{i}] changed from {} to {} valleys", b.valleys, a.valleys));
                 }
                 if b.taps != a.taps {
                     let t = |t: crate::settings::TapKind| match t {
@@ -497,13 +497,13 @@ pub(crate) fn config_changes(built: &Config, asked: &Config) -> String {
                         crate::settings::TapKind::RandomCb => "RANDOM_CB",
                         crate::settings::TapKind::RandomSrv => "RANDOM_SRV",
                     };
-                    f.push(format!("m_TapType[{i}] from {} to {}", t(b.taps), t(a.taps)));
+                    f.push(format!("m_TapType[{i}] changed from {} to {}", t(b.taps), t(a.taps)));
                 }
                 if b.blur != a.blur {
                     let r = |r: Option<u32>| r.map(|r| r.to_string()).unwrap_or_else(|| "NONE".into());
-                    f.push(format!("m_BilateralBlurRadius[{i}] from {} to {}", r(b.blur), r(a.blur)));
+                    f.push(format!("m_BilateralBlurRadius[{i}] changed from {} to {}", r(b.blur), r(a.blur)));
                 }
-                v.push(format!("{} changed", f.join(", ")));
+                v.extend(f);
             }
             _ => {}
         }
