@@ -297,6 +297,11 @@ MUT(width_over, d->m_SrvSize.x = g.properties.limits.maxImageDimension2D + 1)
 MUT(height_over, d->m_SrvSize.y = g.properties.limits.maxImageDimension2D + 1)
 MUT(size_max_u32, d->m_SrvSize.x = 0xffffffffu; d->m_SrvSize.y = 0xffffffffu)
 MUT(size_other, d->m_SrvSize.x = W + 1)
+/* The images' extents, when the engine gives them, must be m_SrvSize (the size the passes use). */
+MUT(depth_extent_half, d->m_SrvDepthExtent.x = W / 2; d->m_SrvDepthExtent.y = H / 2)
+MUT(output_extent_half, d->m_RtvOutputExtent.x = W / 2; d->m_RtvOutputExtent.y = H / 2)
+MUT(output_extent_wider, d->m_RtvOutputExtent.x = W + 1; d->m_RtvOutputExtent.y = H)
+MUT(host_normal_floats_5, d->m_HostNormalFloats = 5)
 /* Enums: one past the last, and a raw 0x7fffffff (and below NONE for the signed ones). */
 MUT(normal_option_2, d->m_NormalOption = 2)
 MUT(normal_option_raw, d->m_NormalOption = 0x7fffffff)
@@ -437,6 +442,12 @@ static const Case CASES[] = {
     {"m_SrvSize.x maxImageDimension2D + 1", width_over, IA, EP_CHANGE_LOW_RESOLUTION},
     {"m_SrvSize differs from the last Resize", size_other, AO_RETURN_CODE_RESIZE_REQUIRED, EP_RENDER},
     {"m_SrvSize differs from the last Resize", size_other, IA, EP_CHANGE_LOW_RESOLUTION},
+    {"m_SrvDepthExtent half of m_SrvSize", depth_extent_half, IA, EP_RESIZE},
+    {"m_SrvDepthExtent half of m_SrvSize", depth_extent_half, IA, EP_RENDER},
+    {"m_RtvOutputExtent half of m_SrvSize", output_extent_half, IA, EP_RESIZE},
+    {"m_RtvOutputExtent half of m_SrvSize", output_extent_half, IA, EP_RENDER},
+    {"m_RtvOutputExtent one wider than m_SrvSize", output_extent_wider, IA, EP_RENDER},
+    {"m_HostNormalFloats 5", host_normal_floats_5, IA, EP_RENDER_HOST_MEMORY},
     /* Enums. */
     {"m_NormalOption 2", normal_option_2, IA, EP_RENDER},
     {"m_NormalOption 0x7fffffff", normal_option_raw, IA, EP_RESIZE},

@@ -2,9 +2,11 @@
  * Several amd_ao contexts on several threads at once, as the README's threading rule allows:
  * a context is used by one thread at a time, several contexts by several threads.
  *
- * (a) Embedded devices: THREADS threads, each with its own context and so its own instance
- *     and device (m_pDevice NULL), run AO_Resize + AO_RenderHostMemory over the four scenes
- *     (64x48 ... 160x120, each a wall with a slot between two bars and sky above) in turn.
+ * (a) The embedded device: THREADS threads, each with its own context (m_pDevice NULL),
+ *     run AO_Resize + AO_RenderHostMemory over the four scenes (64x48 ... 160x120, each a
+ *     wall with a slot between two bars and sky above) in turn. The process has one embedded
+ *     device, shared by every such context and kept here by a context of the main thread:
+ *     every thread's m_pDevice must be that one, and the library synchronises its queue.
  *     Every result must equal, within 1/255, the same scene rendered beforehand by one
  *     context on the main thread alone.
  * (b) One engine device: the test creates the instance (validation layer with
@@ -191,6 +193,7 @@ typedef struct {
     unsigned index;
     unsigned frames_ok;
     double max_delta;
+    VkDevice device; /* the device AO_Initialize wrote into the thread's desc */
 } EmbeddedJob;
 
 /* One thread of (a): its own context, every scene in turn starting at its own. */
@@ -205,6 +208,7 @@ static void *embedded_thread(void *arg)
     embedded_desc(&d);
     snprintf(name, sizeof name, "(a) thread %u: AO_Initialize (embedded)", job->index);
     if (vku_expect_code(name, AO_Initialize(&d), AO_RETURN_CODE_SUCCESS)) {
+        job->device = d.m_pDevice;
         for (f = 0; f < g_frames + 1; f++) {
             unsigned k = (job->index + f) % SCENES;
             size_t i, n = (size_t)g_scenes[k].w * g_scenes[k].h, bad = 0;
@@ -242,9 +246,12 @@ static void embedded_threads(void)
 {
     pthread_t threads[THREADS];
     EmbeddedJob jobs[THREADS];
-    unsigned t, frames_ok = 0;
+    unsigned t, frames_ok = 0, shared = 0;
     double max_delta = 0.0;
     char name[160];
+    AO_DESC keeper; /* holds the embedded device while the threads run */
+    embedded_desc(&keeper);
+    if (!vku_expect_code("(a) main thread: AO_Initialize (embedded)", AO_Initialize(&keeper), AO_RETURN_CODE_SUCCESS)) return;
     for (t = 0; t < THREADS; t++) {
         memset(&jobs[t], 0, sizeof jobs[t]);
         jobs[t].index = t;
@@ -254,7 +261,11 @@ static void embedded_threads(void)
         pthread_join(threads[t], NULL);
         frames_ok += jobs[t].frames_ok;
         if (jobs[t].max_delta > max_delta) max_delta = jobs[t].max_delta;
+        if (jobs[t].device == keeper.m_pDevice) shared++;
     }
+    snprintf(name, sizeof name, "(a) every thread's context is on the one embedded device");
+    vku_report(shared == THREADS && keeper.m_pDevice != VK_NULL_HANDLE, name, "%u of %u threads share it", shared, THREADS);
+    vku_expect_code("(a) main thread: AO_Release", AO_Release(&keeper), AO_RETURN_CODE_SUCCESS);
     snprintf(name, sizeof name, "(a) %u threads x %u frames, each == single-threaded within 1/255", THREADS, g_frames + 1);
     vku_report(frames_ok == THREADS * (g_frames + 1), name, "%u of %u frames matched", frames_ok, THREADS * (g_frames + 1));
     printf("# (a) largest difference from the single-threaded results: %.3g\n", max_delta);

@@ -64,6 +64,7 @@ fn expected(d: &AO_DESC, field: &str) -> Option<String> {
         "m_GtaoIntensity" => f(d.m_GtaoIntensity),
         "m_GtaoPower" => f(d.m_GtaoPower),
         "m_FrameIndex" => format!("{}", d.m_FrameIndex),
+        "m_HostNormalFloats" => format!("{}", d.m_HostNormalFloats),
         "m_Camera.m_Fov" => f(d.m_Camera.m_Fov),
         "m_Camera.m_Aspect" => f(d.m_Camera.m_Aspect),
         "m_Camera.m_NearPlane" => f(d.m_Camera.m_NearPlane),
