@@ -387,8 +387,9 @@ typedef struct {
 // Vulkan objects, then call `AO_Initialize`. The desc must not be copied while it holds a
 // context (`m_pOpaque`): the copy would share it.
 typedef struct {
-  // The engine's instance, or NULL: with `m_pDevice` NULL the library creates and owns an
-  // instance and device of its own (the embedded device). Required with `m_pDevice`.
+  // The engine's instance, or NULL: with `m_pDevice` NULL the context is on the library's
+  // own instance and device (the embedded device, one per process, shared by every context
+  // that asks for it). Required with `m_pDevice`.
   VkInstance m_pInstance;
   // The physical device of `m_pDevice` (required with it: limits and formats are queried).
   VkPhysicalDevice m_pPhysicalDevice;
@@ -598,9 +599,10 @@ AO_RETURN_CODE AO_GetVersion(uint32_t *major, uint32_t *minor, uint32_t *patch);
 const char *AO_GetReturnCodeString(uint32_t code);
 
 // Creates the library's context and stores it in `desc->m_pOpaque`.
-// With `m_pDevice` NULL, the library creates its own instance and device (the embedded
-// device, chosen by AMD_AO_DEVICE) and writes their handles, the queue and its family into the
-// desc (cleared again by AO_Release). With `m_pDevice` set, `m_pInstance` and
+// With `m_pDevice` NULL, the context is on the process's one embedded device (its own instance
+// and device, made by the first such AO_Initialize, chosen by AMD_AO_DEVICE, shared by every
+// such context on any thread and destroyed by the last one's AO_Release) and its handles, the
+// queue and its family are written into the desc (cleared again by AO_Release). With `m_pDevice` set, `m_pInstance` and
 // `m_pPhysicalDevice` are required (INVALID_DEVICE otherwise); the library never destroys
 // the engine's objects. Creates no size-dependent resources (AO_Resize does).
 // A `m_pOpaque` that is not a live context (a released desc, a copy of one) is treated as
@@ -639,7 +641,7 @@ AO_RETURN_CODE AO_Render(const AO_DESC *desc);
 AO_RETURN_CODE AO_ChangeLowResolution(const AO_DESC *desc);
 
 // Waits for the device to be idle, destroys everything the context created (the embedded
-// device too, clearing the handles AO_Initialize wrote) and sets `m_pOpaque` to NULL.
+// device too when no other context holds it; the handles AO_Initialize wrote are cleared) and sets `m_pOpaque` to NULL.
 // SUCCESS also for a desc that holds no live context (NULL, released, a copy of a released
 // desc, garbage): then it only writes NULL into `m_pOpaque` and touches nothing else, so
 // Release twice is fine. INVALID_POINTER for a NULL desc.
@@ -647,11 +649,13 @@ AO_RETURN_CODE AO_Release(AO_DESC *desc);
 
 // The host-memory path: `depth` holds m_SrvSize.x * m_SrvSize.y hardware-depth floats (row 0
 // at the top), `normals` m_HostNormalFloats floats per pixel (4: x, y, z and one unused; 3:
-// x, y, z; decoded per m_NormalDecode; NULL unless the normal option is on), `ao_out` receives one float per pixel (what the output pass writes
-// into a R32_SFLOAT image). Runs the same passes as AO_Render on the context's queue
-// (`m_pQueue`; the embedded device has one), through staging copies, and waits for them.
-// Resizes first when the configuration changed. The buffers are only read / written during
-// the call. Codes: as AO_Render, plus INVALID_POINTER for NULL buffers or a NULL m_pQueue.
+// x, y, z; decoded per m_NormalDecode; NULL unless the normal option is on), `ao_out`
+// receives one float per pixel (what the output pass writes into a R32_SFLOAT image). Runs the
+// same passes as AO_Render on the context's queue (`m_pQueue`; the embedded device has one,
+// shared by the process's embedded contexts, its submits locked by the library), through
+// staging copies, and waits for them. Resizes first when the configuration changed. The
+// buffers are only read / written during the call. Codes: as AO_Render, plus INVALID_POINTER
+// for NULL buffers or a NULL m_pQueue, INVALID_ARGUMENT for m_HostNormalFloats not 3 or 4.
 AO_RETURN_CODE AO_RenderHostMemory(const AO_DESC *desc,
                                    const float *depth,
                                    const float *normals,

@@ -308,8 +308,9 @@ pub struct AO_TIMINGS {
 /// context (`m_pOpaque`): the copy would share it.
 #[repr(C)]
 pub struct AO_DESC {
-    /// The engine's instance, or NULL: with `m_pDevice` NULL the library creates and owns an
-    /// instance and device of its own (the embedded device). Required with `m_pDevice`.
+    /// The engine's instance, or NULL: with `m_pDevice` NULL the context is on the library's
+    /// own instance and device (the embedded device, one per process, shared by every context
+    /// that asks for it). Required with `m_pDevice`.
     pub m_pInstance: VkInstance,
     /// The physical device of `m_pDevice` (required with it: limits and formats are queried).
     pub m_pPhysicalDevice: VkPhysicalDevice,
