@@ -112,8 +112,8 @@ fn log_callback_gets_one_line_per_decision() {
     let lines = take_lines();
     let has = |s: &str| lines.iter().any(|l| l.contains(s));
     assert!(lines.iter().all(|l| l.starts_with("amd_ao: ") && !l.contains('\n')), "{lines:#?}");
-    assert!(has("plan: layer 0: scale 1, 8 valleys, Fixed taps: fused AO pass"), "{lines:#?}");
-    assert!(has("plan: layer 1: scale 1, 8 valleys, Fixed taps: de-interleaved 8x8: AO over 64 slices read from the engine's depth"), "{lines:#?}");
+    assert!(has("plan: layer 0: scale 1, 8 valleys, fixed taps: fused AO pass"), "{lines:#?}");
+    assert!(has("plan: layer 1: scale 1, 8 valleys, fixed taps: de-interleaved 8x8: AO over 64 slices read from the engine's depth"), "{lines:#?}");
     assert!(has("plan: combine (pow, min) of 2 layer(s)"), "{lines:#?}");
     assert!(has("plan: 5 dispatch(es) and the output draw per frame"), "{lines:#?}");
     assert!(has("image(s) created"), "{lines:#?}");
