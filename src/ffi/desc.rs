@@ -308,8 +308,9 @@ pub struct AO_TIMINGS {
 /// context (`m_pOpaque`): the copy would share it.
 #[repr(C)]
 pub struct AO_DESC {
-    /// The engine's instance, or NULL: with `m_pDevice` NULL the library creates and owns an
-    /// instance and device of its own (the embedded device). Required with `m_pDevice`.
+    /// The engine's instance, or NULL: with `m_pDevice` NULL the context is on the library's
+    /// own instance and device (the embedded device, one per process, shared by every context
+    /// that asks for it). Required with `m_pDevice`.
     pub m_pInstance: VkInstance,
     /// The physical device of `m_pDevice` (required with it: limits and formats are queried).
     pub m_pPhysicalDevice: VkPhysicalDevice,
@@ -461,6 +462,20 @@ pub struct AO_DESC {
     /// frame): each averages a pixel's 3x3 neighbours on its own surface (depth edges stop
     /// it), which the per-pixel slice rotation makes a mean over more directions. Default 2.
     pub m_DenoisePasses: u32,
+
+    /// Optional: the extent of the image behind `m_pSrvDepth` as the engine created it (mip 0;
+    /// Vulkan cannot query it from a view or image handle). {0, 0}: not given, not checked.
+    /// Given, every call that reads the size (AO_Resize, AO_Render, ...) refuses one that is not
+    /// `m_SrvSize` with INVALID_ARGUMENT: the AO of a smaller depth would read clamped texels.
+    pub m_SrvDepthExtent: AO_UINT2,
+    /// Optional: the extent of the image behind `m_pRtvOutputAO` (`m_pRtvOutputImage`), mip 0.
+    /// {0, 0}: not given, not checked. Given, one that is not `m_SrvSize` is INVALID_ARGUMENT:
+    /// the output pass would render outside the image (undefined behaviour, a crash in the
+    /// submit on some drivers).
+    pub m_RtvOutputExtent: AO_UINT2,
+    /// AO_RenderHostMemory: floats per pixel in its `normals` buffer, 4 (x, y, z, unused; the
+    /// default) or 3 (x, y, z); 0 reads as 4. Others: INVALID_ARGUMENT. AO_Render ignores it.
+    pub m_HostNormalFloats: u32,
 
     /// The library's context: set by AO_Initialize, cleared by AO_Release. Never touch it. Every
     /// call checks it against the live contexts: one that is not live (a released desc, a copy
