@@ -404,7 +404,7 @@ fn run_size(w: u32, h: u32, args: &Args) {
     let scene = scenes::render(SceneKind::Room, w, h);
     let cfg = RunConfig::new(valleys, None);
     let cam = CameraConstants::new(&scene.camera, FovMode::Amd);
-    let push = HdaoPush::new(w, h, &cam, &cfg.params, NormalDecode::Amd);
+    let push = HdaoPush::new(w, h, &cam, &cfg.params, NormalDecode::Amd.index());
     // The taps' largest offset: the apron they need (hdao.comp's tile has 16).
     let apron = amd_ao::hdao::taps(valleys).iter().flat_map(|t| [t[0].abs(), t[1].abs()]).max().unwrap_or(16) as u32;
 

@@ -383,6 +383,10 @@ typedef struct {
   float m_FarPlane;
 } AO_CAMERA;
 
+typedef uint32_t AO_NORMAL_SPACE_RAW;
+
+typedef uint32_t AO_IMAGE_Y_RAW;
+
 // Everything the library needs, in AMD's shape. Fill it with `AO_GetDefaultDesc`, set the
 // Vulkan objects, then call `AO_Initialize`. The desc must not be copied while it holds a
 // context (`m_pOpaque`): the copy would share it.
@@ -418,7 +422,8 @@ typedef struct {
   // OPTIMAL, DEPTH_READ_ONLY_OPTIMAL, SHADER_READ_ONLY_OPTIMAL, READ_ONLY_OPTIMAL or GENERAL
   // (the DEPTH_* layouts need DEPTH_STENCIL_ATTACHMENT usage, a Vulkan rule).
   VkImageLayout m_SrvDepthLayout;
-  // View-space normals (x right, y up, z forward; see `m_NormalDecode`), a 2D float-format
+  // View-space normals (x right, y up, z forward unless `m_NormalSpace` says -z; see
+  // `m_NormalDecode`), a 2D float-format
   // view of `m_SrvSize` texels with SAMPLED usage. Used with
   // `AO_NORMAL_OPTION_READ_FROM_NORMAL_SRV` only.
   VkImageView m_pSrvNormal;
@@ -533,6 +538,14 @@ typedef struct {
   // GTAO: the frame's index into the per-pixel noise (slice rotation, step offset), any value:
   // 0 = the same noise every frame; an engine that accumulates frames (TAA) counts it up.
   uint32_t m_FrameIndex;
+  // AO_NORMAL_SPACE of the normal image: left-handed +z forward (default, AMD's) or
+  // right-handed -z forward (GL / Vulkan engines). Both techniques; read per frame.
+  AO_NORMAL_SPACE_RAW m_NormalSpace;
+  // AO_IMAGE_Y: whether row 0 of the images is the top (default) or the bottom of the view.
+  // Both techniques; read per frame. Positions are exact either way; HDAO's tap pattern and
+  // GTAO's noise are fixed in image space, so a BOTTOM_UP frame is the AO of the same scene
+  // with a mirrored pattern, not the bit-wise mirror of the TOP_DOWN frame.
+  AO_IMAGE_Y_RAW m_ImageYDirection;
   // The library's context: set by AO_Initialize, cleared by AO_Release. Never touch it. Every
   // call checks it against the live contexts: one that is not live (a released desc, a copy
   // of one, uninitialised memory) gets NOT_INITIALIZED, and AO_GetDefaultDesc overwrites it.
@@ -673,6 +686,34 @@ AO_RETURN_CODE AO_GetMemoryUsage(const AO_DESC *desc, uint64_t *bytes);
 // truth. Nothing else in the desc changes; call AO_Resize after it on an initialised desc.
 // Codes: INVALID_POINTER, INVALID_ARGUMENT (not an AO_PRESET).
 AO_RETURN_CODE AO_ApplyPreset(AO_DESC *desc, uint32_t preset);
+
+// Fills the camera from the engine's projection matrix `m` (16 floats, read as `layout`
+// says: AO_MATRIX_LAYOUT_COLUMN_MAJOR or _ROW_MAJOR, plus _CLIP_Z_MINUS_ONE_TO_ONE for GL's
+// clip z): `m_Camera` (vertical FOV, aspect, near, far; +INFINITY for an infinite far plane),
+// `m_FovMode` EXACT, `m_DepthConvention` (standard or reversed), `m_Projection` (perspective,
+// or orthographic with m_Fov the view height), and the conventions the matrix implies:
+// `m_NormalSpace` from its handedness (normals in the view space it projects) and
+// `m_ImageYDirection` as Vulkan rasterises it through a positive-height viewport (NDC y = -1
+// at row 0: a y-flipped Vulkan-style matrix is TOP_DOWN, a GL- or D3D-style one BOTTOM_UP;
+// with a negative-height viewport set TOP_DOWN after the call). A frustum shift (TAA jitter)
+// of up to one pixel of `m_SrvSize` (1/100 of NDC while m_SrvSize is 0) is accepted and
+// ignored; a larger off-centre frustum, a skewed, oblique, mirrored, singular or non-finite
+// matrix, or one with its near plane at or behind the camera is refused. Callable any time
+// (the fields are read at the next AO_Render). Codes: INVALID_POINTER (NULL desc or m),
+// INVALID_ARGUMENT (not an AO_MATRIX_LAYOUT, or a matrix the library cannot represent; the
+// reason is logged with verbose logging). On failure the desc is unchanged.
+AO_RETURN_CODE AO_SetProjection(AO_DESC *desc, const float *m, uint32_t layout);
+
+// Multiplies every field in view units, of both techniques, by `factor` and divides the one
+// in 1 / view units (m_RecipFadeOutDist): the camera's near and far planes (and m_Fov when
+// orthographic, where it is the view height), HDAO's m_RejectRadius, m_AcceptRadius,
+// m_NormalScale, m_ViewDistanceDiscard, m_ViewDistanceFade and m_DepthUpsampleThreshold of
+// every layer, and GTAO's m_WorldRadius and m_Thickness. So a scene in centimetres is
+// `AO_ScaleLengths(&desc, 100.0f)` after AO_GetDefaultDesc or AO_ApplyPreset (whose values
+// are for metres); the fields are read at the next AO_Render. Codes: INVALID_POINTER (NULL desc),
+// INVALID_ARGUMENT (a factor that is not finite and > 0, or that takes a field out of f32's
+// range). On failure the desc is unchanged.
+AO_RETURN_CODE AO_ScaleLengths(AO_DESC *desc, float factor);
 
 #ifdef __cplusplus
 }  // extern "C"

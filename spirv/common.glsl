@@ -109,11 +109,23 @@ vec2 view_xy(ivec2 p, float z, vec2 rcp2_size, float tan_h, float tan_v) {
     return vec2(x, y);
 }
 
-// AMD's form (mode 0): n - 0.5. Mode 1: n * 2 - 1. Mode 2: n as stored.
+// The low two bits: AMD's form (0): n - 0.5; 1: n * 2 - 1; 2: n as stored. Bit 2
+// (src/hdao.rs NORMAL_DECODE_FLIP_Z): the normals are right-handed (-z forward), so z is negated
+// into the kernel's left-handed view space (exact, and absent from the default's word).
 vec3 decode_normal(vec3 n, uint mode) {
-    if (mode == 0u) return n - 0.5;
-    if (mode == 1u) return n * 2.0 - 1.0;
-    return n;
+    uint form = mode & 3u;
+    vec3 d;
+    if (form == 0u) {
+        d = n - 0.5;
+    } else if (form == 1u) {
+        d = n * 2.0 - 1.0;
+    } else {
+        d = n;
+    }
+    if ((mode & 4u) != 0u) {
+        d.z = -d.z;
+    }
+    return d;
 }
 
 float tap_weight(float d, float reject, float accept, float recip_fade) {

@@ -117,6 +117,33 @@ impl NormalDecode {
     }
 }
 
+/// The view space of the normal image (m_NormalSpace): AMD's left-handed +z forward, or a
+/// right-handed -z forward one, whose decoded z the kernels negate (bit 2 of the shaders'
+/// `normal_decode`, so the default's word, and every output, stays as it was).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum NormalSpace {
+    #[default]
+    LeftHanded,
+    RightHanded,
+}
+
+/// The bit of the shaders' `normal_decode` word that negates the decoded z.
+pub const NORMAL_DECODE_FLIP_Z: u32 = 4;
+
+impl NormalSpace {
+    /// A decoded normal in the kernel's (left-handed) view space.
+    pub fn apply(self, n: [f64; 3]) -> [f64; 3] {
+        match self {
+            NormalSpace::LeftHanded => n,
+            NormalSpace::RightHanded => [n[0], n[1], -n[2]],
+        }
+    }
+    /// The shaders' `normal_decode` word for `decode` in this space.
+    pub fn decode_word(self, decode: NormalDecode) -> u32 {
+        decode.index() | if self == NormalSpace::RightHanded { NORMAL_DECODE_FLIP_Z } else { 0 }
+    }
+}
+
 /// The camera as AMD's desc gives it: vertical FOV in radians, width / height, near and far.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Camera {
@@ -181,6 +208,17 @@ impl CameraConstants {
             FovMode::Exact => camera.aspect * tan_v,
         };
         CameraConstants { q, q_times_near, tan_half_fov_h: tan_h, tan_half_fov_v: tan_v }
+    }
+
+    /// For images whose row 0 is the bottom of the view (m_ImageYDirection BOTTOM_UP): the
+    /// kernels compute `y = -ndc_y * tan_v`, so a negated `tan_v` puts every pixel at the
+    /// mirrored view-space y, bit for bit (a negation rounds nothing). Whatever divides by
+    /// `tan_v` (a pixels-per-view-unit scale) must use its magnitude.
+    pub fn with_rows_bottom_up(mut self, bottom_up: bool) -> Self {
+        if bottom_up {
+            self.tan_half_fov_v = -self.tan_half_fov_v;
+        }
+        self
     }
 
     /// View-space z from hardware depth: `z = Q·n / (Q − d)`, after the kernel's sanitising of

@@ -18,6 +18,7 @@ pub mod patterns;
 pub mod passes;
 pub mod plan;
 pub mod presets;
+pub mod projection;
 pub mod settings;
 pub mod shaders;
 pub mod vk;

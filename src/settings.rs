@@ -3,7 +3,7 @@
 
 use crate::error::{AoError, AoResult};
 use crate::ffi::desc::*;
-use crate::hdao::{Camera, FovMode, LayerParams, NormalDecode};
+use crate::hdao::{Camera, CameraConstants, FovMode, LayerParams, NormalDecode, NormalSpace};
 use ash::vk;
 
 /// AMD's AOFX_Desc constructor's defaults (`hdao-reference.md` §1.3), all three layers on, so
@@ -71,8 +71,89 @@ pub fn default_desc() -> AO_DESC {
         m_GtaoIntensity: 1.0,
         m_GtaoPower: 1.0,
         m_FrameIndex: 0,
+        m_NormalSpace: AO_NORMAL_SPACE::AO_NORMAL_SPACE_LEFT_HANDED_Z_FORWARD as u32,
+        m_ImageYDirection: AO_IMAGE_Y::AO_IMAGE_Y_TOP_DOWN as u32,
         m_pOpaque: std::ptr::null_mut(),
     }
+}
+
+/// The f32 fields in view units, by name as the desc's text form (`serialize.rs`) writes them
+/// (a `[]` suffix: every layer). `m_Camera.m_Fov` is one of them only for an orthographic
+/// projection (there it is the view height); every other f32 field is a ratio, an angle, an
+/// exponent or a count. tests/projection.rs checks this list against the header's fields.
+pub const LENGTH_FIELDS: &[&str] = &[
+    "m_Camera.m_NearPlane",
+    "m_Camera.m_FarPlane",
+    "m_RejectRadius[]",
+    "m_AcceptRadius[]",
+    "m_NormalScale[]",
+    "m_ViewDistanceDiscard[]",
+    "m_ViewDistanceFade[]",
+    "m_DepthUpsampleThreshold[]",
+    "m_WorldRadius",
+    "m_Thickness",
+];
+
+/// The f32 fields in 1 / view units.
+pub const RECIPROCAL_LENGTH_FIELDS: &[&str] = &["m_RecipFadeOutDist[]"];
+
+/// AO_ScaleLengths: every view-unit field of both techniques times `factor`, the reciprocal
+/// ones divided by it. All or nothing: a factor that is not finite and > 0, or one that would
+/// take a finite field to an infinity or a non-zero one to zero, changes nothing.
+pub fn scale_lengths(d: &mut AO_DESC, factor: f32) -> AoResult<()> {
+    if !(factor.is_finite() && factor > 0.0) {
+        return Err(AoError::invalid_argument(format!("the factor must be finite and > 0 (got {factor})")));
+    }
+    let ortho = d.m_Projection == AO_PROJECTION::AO_PROJECTION_ORTHOGRAPHIC as u32;
+    // Multiply (up) or divide (down): a division by the factor rounds once, as the engine's
+    // own value in the new unit would.
+    let (up, down) = (false, true);
+    let AO_DESC {
+        m_Camera: c,
+        m_RejectRadius,
+        m_AcceptRadius,
+        m_NormalScale,
+        m_ViewDistanceDiscard,
+        m_ViewDistanceFade,
+        m_DepthUpsampleThreshold,
+        m_RecipFadeOutDist,
+        m_WorldRadius,
+        m_Thickness,
+        ..
+    } = d;
+    let mut fields: Vec<(&str, &mut f32, bool)> = vec![
+        ("m_Camera.m_NearPlane", &mut c.m_NearPlane, up),
+        ("m_Camera.m_FarPlane", &mut c.m_FarPlane, up), // +INFINITY stays infinite
+        ("m_WorldRadius", m_WorldRadius, up),
+        ("m_Thickness", m_Thickness, up),
+    ];
+    if ortho {
+        fields.push(("m_Camera.m_Fov", &mut c.m_Fov, up));
+    }
+    let layered: [(&str, &mut [f32; AO_LAYER_COUNT], bool); 7] = [
+        ("m_RejectRadius", m_RejectRadius, up),
+        ("m_AcceptRadius", m_AcceptRadius, up),
+        ("m_NormalScale", m_NormalScale, up),
+        ("m_ViewDistanceDiscard", m_ViewDistanceDiscard, up),
+        ("m_ViewDistanceFade", m_ViewDistanceFade, up),
+        ("m_DepthUpsampleThreshold", m_DepthUpsampleThreshold, up),
+        ("m_RecipFadeOutDist", m_RecipFadeOutDist, down),
+    ];
+    for (name, values, by) in layered {
+        fields.extend(values.iter_mut().map(|v| (name, v, by)));
+    }
+    // Checked before anything is written.
+    let scaled = |v: f32, divide: bool| if divide { v / factor } else { v * factor };
+    for (name, v, divide) in &fields {
+        let x = scaled(**v, *divide);
+        if (v.is_finite() && !x.is_finite()) || (**v != 0.0 && x == 0.0) {
+            return Err(AoError::invalid_argument(format!("the factor {factor} takes {name} ({v}) out of f32's range")));
+        }
+    }
+    for (_, v, divide) in fields {
+        *v = scaled(*v, divide);
+    }
+    Ok(())
 }
 
 /// Tap pattern of a layer.
@@ -167,6 +248,10 @@ pub struct Settings {
     pub camera: Camera,
     pub fov_mode: FovMode,
     pub decode: NormalDecode,
+    /// m_NormalSpace: a right-handed normal's z is negated after the decode.
+    pub normal_space: NormalSpace,
+    /// m_ImageYDirection BOTTOM_UP: row 0 is the bottom of the view.
+    pub rows_bottom_up: bool,
     /// Colour write mask, 1..=15 (0 in the desc became 15).
     pub channel_mask: u32,
     /// Kernel parameters per layer (meaningful for the active ones).
@@ -363,6 +448,13 @@ impl Settings {
             desc.m_NormalDecode,
             &[NormalDecode::Amd, NormalDecode::Unorm, NormalDecode::Signed],
         )?;
+        let normal_space = choose(
+            "m_NormalSpace",
+            "AO_NORMAL_SPACE",
+            desc.m_NormalSpace,
+            &[NormalSpace::LeftHanded, NormalSpace::RightHanded],
+        )?;
+        let rows_bottom_up = choose("m_ImageYDirection", "AO_IMAGE_Y", desc.m_ImageYDirection, &[false, true])?;
         let upsample = choose(
             "m_UpsampleMode",
             "AO_UPSAMPLE_MODE",
@@ -380,6 +472,13 @@ impl Settings {
         };
         let gtao = choose("m_Technique", "AO_TECHNIQUE", desc.m_Technique, &[false, true])?;
         let gtao_params = if gtao { GtaoParams::from_desc(desc)? } else { GtaoParams::default() };
+        if gtao && rows_bottom_up {
+            // The GTAO pass's radius test takes min(pixels per unit in x, in y), which a negated
+            // tan_v makes negative: every pixel would silently read 1.
+            return Err(AoError::invalid_argument(
+                "m_ImageYDirection AO_IMAGE_Y_BOTTOM_UP is not supported with AO_TECHNIQUE_GTAO yet; flip the rows or the projection's y",
+            ));
+        }
         let mut layers = [None; AO_LAYER_COUNT];
         let mut params = [crate::hdao::LayerParams {
             valleys: 8,
@@ -404,6 +503,8 @@ impl Settings {
             camera: Camera { fov, aspect, near, far },
             fov_mode,
             decode,
+            normal_space,
+            rows_bottom_up,
             channel_mask,
             layers: params,
             thresholds,
@@ -411,6 +512,19 @@ impl Settings {
             capture: desc.m_EnableCapture,
             gtao: gtao_params,
         })
+    }
+}
+
+impl Settings {
+    /// The camera constants every pass that reads depth receives.
+    pub fn camera_constants(&self) -> CameraConstants {
+        CameraConstants::with_projection(&self.camera, self.fov_mode, self.config.reversed, self.config.ortho)
+            .with_rows_bottom_up(self.rows_bottom_up)
+    }
+
+    /// The shaders' `normal_decode` word: the decode and the normal space's z flip.
+    pub fn normal_decode_word(&self) -> u32 {
+        self.normal_space.decode_word(self.decode)
     }
 }
 
@@ -488,6 +602,9 @@ mod tests {
             ("tap 3", Box::new(|d| d.m_TapType[0] = 3), AO_RETURN_CODE_INVALID_ARGUMENT),
             ("layer1 fade>=discard", Box::new(|d| d.m_ViewDistanceFade[1] = 200.0), AO_RETURN_CODE_INVALID_ARGUMENT),
             ("blur -2", Box::new(|d| d.m_BilateralBlurRadius[0] = -2), AO_RETURN_CODE_INVALID_ARGUMENT),
+            ("normal space 2", Box::new(|d| d.m_NormalSpace = 2), AO_RETURN_CODE_INVALID_ARGUMENT),
+            ("image y 2", Box::new(|d| d.m_ImageYDirection = 2), AO_RETURN_CODE_INVALID_ARGUMENT),
+            ("gtao bottom-up", Box::new(|d| { d.m_Technique = 1; d.m_ImageYDirection = 1 }), AO_RETURN_CODE_INVALID_ARGUMENT),
             ("technique 2", Box::new(|d| d.m_Technique = 2), AO_RETURN_CODE_INVALID_ARGUMENT),
             ("world radius 0", Box::new(|d| { d.m_Technique = 1; d.m_WorldRadius = 0.0 }), AO_RETURN_CODE_INVALID_ARGUMENT),
             ("world radius inf", Box::new(|d| { d.m_Technique = 1; d.m_WorldRadius = f32::INFINITY }), AO_RETURN_CODE_INVALID_ARGUMENT),

@@ -106,6 +106,7 @@ impl Case {
             depth: &self.depth,
             normals: self.normals.as_ref().map(|n| n.1.as_slice()),
             decode: self.normals.as_ref().map(|n| n.0).unwrap_or(NormalDecode::Amd),
+            normal_space: Default::default(),
             camera: self.camera,
             fov_mode: self.fov_mode,
             reversed: self.reversed,

@@ -160,7 +160,7 @@ impl Context {
             input,
             patterns: self.patterns.as_ref().map(|p| p.set),
             s,
-            cam: CameraConstants::with_projection(&s.camera, s.fov_mode, s.config.reversed, s.config.ortho),
+            cam: s.camera_constants(),
             kernels,
             frame: f,
             output: &self.output,

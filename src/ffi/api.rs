@@ -405,3 +405,71 @@ pub extern "C" fn AO_ApplyPreset(desc: *mut AO_DESC, preset: u32) -> AO_RETURN_C
         crate::presets::apply(d, preset)
     })
 }
+
+/// Fills the camera from the engine's projection matrix `m` (16 floats, read as `layout`
+/// says: AO_MATRIX_LAYOUT_COLUMN_MAJOR or _ROW_MAJOR, plus _CLIP_Z_MINUS_ONE_TO_ONE for GL's
+/// clip z): `m_Camera` (vertical FOV, aspect, near, far; +INFINITY for an infinite far plane),
+/// `m_FovMode` EXACT, `m_DepthConvention` (standard or reversed), `m_Projection` (perspective,
+/// or orthographic with m_Fov the view height), and the conventions the matrix implies:
+/// `m_NormalSpace` from its handedness (normals in the view space it projects) and
+/// `m_ImageYDirection` as Vulkan rasterises it through a positive-height viewport (NDC y = -1
+/// at row 0: a y-flipped Vulkan-style matrix is TOP_DOWN, a GL- or D3D-style one BOTTOM_UP;
+/// with a negative-height viewport set TOP_DOWN after the call). A frustum shift (TAA jitter)
+/// of up to one pixel of `m_SrvSize` (1/100 of NDC while m_SrvSize is 0) is accepted and
+/// ignored; a larger off-centre frustum, a skewed, oblique, mirrored, singular or non-finite
+/// matrix, or one with its near plane at or behind the camera is refused. Callable any time
+/// (the fields are read at the next AO_Render). Codes: INVALID_POINTER (NULL desc or m),
+/// INVALID_ARGUMENT (not an AO_MATRIX_LAYOUT, or a matrix the library cannot represent; the
+/// reason is logged with verbose logging). On failure the desc is unchanged.
+#[no_mangle]
+pub extern "C" fn AO_SetProjection(desc: *mut AO_DESC, m: *const f32, layout: u32) -> AO_RETURN_CODE {
+    guard("AO_SetProjection", verbose(desc), || {
+        // SAFETY: a non-NULL desc points at a live AO_DESC.
+        let d = unsafe { desc.as_mut() }.ok_or_else(|| AoError::invalid_pointer("the desc pointer is NULL"))?;
+        if m.is_null() {
+            return Err(AoError::invalid_pointer("the matrix pointer is NULL"));
+        }
+        if layout > 3 {
+            return Err(AoError::invalid_argument(format!("layout {layout} is not an AO_MATRIX_LAYOUT")));
+        }
+        // SAFETY: a non-NULL m points at 16 floats (the caller's contract).
+        let v: [f32; 16] = unsafe { std::ptr::read_unaligned(m.cast::<[f32; 16]>()) };
+        let cols = glam::DMat4::from_cols_array(&v.map(f64::from));
+        let row_major = layout & AO_MATRIX_LAYOUT::AO_MATRIX_LAYOUT_ROW_MAJOR as u32 != 0;
+        let gl = layout & AO_MATRIX_LAYOUT::AO_MATRIX_LAYOUT_CLIP_Z_MINUS_ONE_TO_ONE as u32 != 0;
+        let pixel = |n: u32| if n > 0 { 2.0 / n as f64 } else { 0.01 };
+        let limit = [pixel(d.m_SrvSize.x), pixel(d.m_SrvSize.y)];
+        let p = crate::projection::decompose(if row_major { cols.transpose() } else { cols }, gl, limit)
+            .map_err(AoError::invalid_argument)?;
+        d.m_Camera = AO_CAMERA {
+            m_Fov: p.fov as f32,
+            m_Aspect: p.aspect as f32,
+            m_NearPlane: p.near as f32,
+            m_FarPlane: p.far as f32,
+        };
+        d.m_FovMode = AO_FOV_MODE::AO_FOV_MODE_EXACT as u32;
+        d.m_DepthConvention = p.reversed as u32;
+        d.m_Projection = p.ortho as u32;
+        d.m_NormalSpace = p.right_handed as u32;
+        d.m_ImageYDirection = p.rows_bottom_up as u32;
+        Ok(())
+    })
+}
+
+/// Multiplies every field in view units, of both techniques, by `factor` and divides the one
+/// in 1 / view units (m_RecipFadeOutDist): the camera's near and far planes (and m_Fov when
+/// orthographic, where it is the view height), HDAO's m_RejectRadius, m_AcceptRadius,
+/// m_NormalScale, m_ViewDistanceDiscard, m_ViewDistanceFade and m_DepthUpsampleThreshold of
+/// every layer, and GTAO's m_WorldRadius and m_Thickness. So a scene in centimetres is
+/// `AO_ScaleLengths(&desc, 100.0f)` after AO_GetDefaultDesc or AO_ApplyPreset (whose values
+/// are for metres); the fields are read at the next AO_Render. Codes: INVALID_POINTER (NULL desc),
+/// INVALID_ARGUMENT (a factor that is not finite and > 0, or that takes a field out of f32's
+/// range). On failure the desc is unchanged.
+#[no_mangle]
+pub extern "C" fn AO_ScaleLengths(desc: *mut AO_DESC, factor: f32) -> AO_RETURN_CODE {
+    guard("AO_ScaleLengths", verbose(desc), || {
+        // SAFETY: a non-NULL desc points at a live AO_DESC.
+        let d = unsafe { desc.as_mut() }.ok_or_else(|| AoError::invalid_pointer("the desc pointer is NULL"))?;
+        crate::settings::scale_lengths(d, factor)
+    })
+}

@@ -246,6 +246,46 @@ pub enum AO_TECHNIQUE {
     AO_TECHNIQUE_GTAO = 1,
 }
 
+/// The view space the normals of `m_pSrvNormal` are given in (m_NormalSpace). x is right and y
+/// up in both; they differ in where the camera looks.
+#[repr(u32)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum AO_NORMAL_SPACE {
+    /// Left-handed, +z forward (into the screen): AMD's and D3D's view space. The default.
+    AO_NORMAL_SPACE_LEFT_HANDED_Z_FORWARD = 0,
+    /// Right-handed, -z forward (the camera looks down -z): the view space of glm, GL and most
+    /// Vulkan engines. The library negates the decoded z.
+    AO_NORMAL_SPACE_RIGHT_HANDED_Z_BACKWARD = 1,
+}
+
+/// How the rows of the depth, normal and output images map to view-space y (m_ImageYDirection).
+#[repr(u32)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum AO_IMAGE_Y {
+    /// Row 0 is the top of the view (view-space +y points to row 0): D3D's, and Vulkan's with a
+    /// y-flipped projection (the Vulkan-style matrix) or a negative-height viewport. The default.
+    AO_IMAGE_Y_TOP_DOWN = 0,
+    /// Row 0 is the bottom of the view: GL's window origin, or Vulkan rasterising a GL- or
+    /// D3D-style matrix (NDC +y up) through a positive-height viewport.
+    AO_IMAGE_Y_BOTTOM_UP = 1,
+}
+
+/// How AO_SetProjection reads its 16 floats: the order, plus optionally GL's clip z.
+/// The matrix is the one that maps a column vector, clip = P * v.
+#[repr(u32)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum AO_MATRIX_LAYOUT {
+    /// m[4 * column + row]: glm's and GL's order. DirectXMath's XMFLOAT4X4 (a row-vector
+    /// matrix, v * P, stored row by row) holds the same 16 floats: pass it as COLUMN_MAJOR.
+    AO_MATRIX_LAYOUT_COLUMN_MAJOR = 0,
+    /// m[4 * row + column]: P written row by row (a float[4][4] in maths order, or
+    /// DirectXMath's matrix after XMMatrixTranspose).
+    AO_MATRIX_LAYOUT_ROW_MAJOR = 1,
+    /// Added to either: clip z is in [-1, 1] (GL; glm without GLM_FORCE_DEPTH_ZERO_TO_ONE) and
+    /// the depth buffer holds (z_ndc + 1) / 2. Without it clip z is in [0, 1] (Vulkan, D3D).
+    AO_MATRIX_LAYOUT_CLIP_Z_MINUS_ONE_TO_ONE = 2,
+}
+
 // Field types: the integer the C side stores, under the enum's name in the header.
 pub type AO_TECHNIQUE_RAW = u32;
 pub type AO_LAYER_PROCESS_RAW = i32;
@@ -259,6 +299,8 @@ pub type AO_PROJECTION_RAW = u32;
 pub type AO_WORKING_PRECISION_RAW = u32;
 pub type AO_UPSAMPLE_MODE_RAW = u32;
 pub type AO_BILATERAL_BLUR_RADIUS_RAW = i32;
+pub type AO_NORMAL_SPACE_RAW = u32;
+pub type AO_IMAGE_Y_RAW = u32;
 
 /// Width and height in pixels.
 #[repr(C)]
@@ -339,7 +381,8 @@ pub struct AO_DESC {
     /// OPTIMAL, DEPTH_READ_ONLY_OPTIMAL, SHADER_READ_ONLY_OPTIMAL, READ_ONLY_OPTIMAL or GENERAL
     /// (the DEPTH_* layouts need DEPTH_STENCIL_ATTACHMENT usage, a Vulkan rule).
     pub m_SrvDepthLayout: VkImageLayout,
-    /// View-space normals (x right, y up, z forward; see `m_NormalDecode`), a 2D float-format
+    /// View-space normals (x right, y up, z forward unless `m_NormalSpace` says -z; see
+    /// `m_NormalDecode`), a 2D float-format
     /// view of `m_SrvSize` texels with SAMPLED usage. Used with
     /// `AO_NORMAL_OPTION_READ_FROM_NORMAL_SRV` only.
     pub m_pSrvNormal: VkImageView,
@@ -456,6 +499,15 @@ pub struct AO_DESC {
     /// GTAO: the frame's index into the per-pixel noise (slice rotation, step offset), any value:
     /// 0 = the same noise every frame; an engine that accumulates frames (TAA) counts it up.
     pub m_FrameIndex: u32,
+
+    /// AO_NORMAL_SPACE of the normal image: left-handed +z forward (default, AMD's) or
+    /// right-handed -z forward (GL / Vulkan engines). Both techniques; read per frame.
+    pub m_NormalSpace: AO_NORMAL_SPACE_RAW,
+    /// AO_IMAGE_Y: whether row 0 of the images is the top (default) or the bottom of the view.
+    /// Both techniques; read per frame. Positions are exact either way; HDAO's tap pattern and
+    /// GTAO's noise are fixed in image space, so a BOTTOM_UP frame is the AO of the same scene
+    /// with a mirrored pattern, not the bit-wise mirror of the TOP_DOWN frame.
+    pub m_ImageYDirection: AO_IMAGE_Y_RAW,
 
     /// The library's context: set by AO_Initialize, cleared by AO_Release. Never touch it. Every
     /// call checks it against the live contexts: one that is not live (a released desc, a copy

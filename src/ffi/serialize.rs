@@ -70,6 +70,8 @@ const FIELDS: &[(&str, bool, Get, Set)] = &[
     ("m_GtaoIntensity", false, |d, _| format!("{:?}", d.m_GtaoIntensity), |d, _, s| Ok(d.m_GtaoIntensity = f(s)?)),
     ("m_GtaoPower", false, |d, _| format!("{:?}", d.m_GtaoPower), |d, _, s| Ok(d.m_GtaoPower = f(s)?)),
     ("m_FrameIndex", false, |d, _| d.m_FrameIndex.to_string(), |d, _, s| Ok(d.m_FrameIndex = u(s)?)),
+    ("m_NormalSpace", false, |d, _| d.m_NormalSpace.to_string(), |d, _, s| Ok(d.m_NormalSpace = u(s)?)),
+    ("m_ImageYDirection", false, |d, _| d.m_ImageYDirection.to_string(), |d, _, s| Ok(d.m_ImageYDirection = u(s)?)),
 ];
 
 /// Every field of `d`: handles as `# name = 0x...` comments, value fields as `name = value`.

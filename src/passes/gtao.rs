@@ -6,7 +6,7 @@
 use super::kernel::{push_bytes, Binding, KernelDesc};
 use super::{Build, Pass, Rec, Stage};
 use crate::error::AoResult;
-use crate::hdao::{CameraConstants, LayerParams, NormalDecode};
+use crate::hdao::{CameraConstants, LayerParams};
 use crate::plan::{KernelId, PipelineKey};
 use crate::settings::GtaoParams;
 use crate::vk::barrier::{Barrier, COMPUTE_READ_WRITE, COMPUTE_WRITE};
@@ -44,7 +44,7 @@ pub fn max_radius_px(width: u32, height: u32) -> f32 {
 }
 
 impl GtaoPush {
-    pub fn new(width: u32, height: u32, cam: &CameraConstants, g: &GtaoParams, fade: &LayerParams, decode: NormalDecode) -> Self {
+    pub fn new(width: u32, height: u32, cam: &CameraConstants, g: &GtaoParams, fade: &LayerParams, normal_decode: u32) -> Self {
         GtaoPush {
             size: [width, height],
             rcp2_size: [(2.0f64 / width as f64) as f32, (2.0f64 / height as f64) as f32],
@@ -64,7 +64,7 @@ impl GtaoPush {
             slices: g.slices,
             steps: g.steps,
             frame: g.frame,
-            normal_decode: decode.index(),
+            normal_decode,
         }
     }
 }
@@ -106,7 +106,7 @@ impl Pass for Gtao {
 
     fn record(&self, r: &Rec) -> AoResult<()> {
         let (w, h) = (r.s.config.width, r.s.config.height);
-        let push = GtaoPush::new(w, h, &r.cam, &r.s.gtao, &r.s.layers[0], r.s.decode);
+        let push = GtaoPush::new(w, h, &r.cam, &r.s.gtao, &r.s.layers[0], r.s.normal_decode_word());
         r.dispatch_indirect(&self.key, self.set, false, push_bytes(&push), self.tiles)?;
         r.barrier(&Barrier::memory(COMPUTE_WRITE, COMPUTE_READ_WRITE));
         Ok(())

@@ -2,7 +2,7 @@
 //! normals, in; the layer's AO as R8 out) and the slice kernels' (`spirv/hdao_slices.comp`).
 //! Both embed the same parameter groups of the layer, built once from its `LayerParams`.
 
-use crate::hdao::{CameraConstants, LayerParams, NormalDecode};
+use crate::hdao::{CameraConstants, LayerParams};
 use crate::plan::LayerGeom;
 
 /// AMD's `m_InputSizeRcp = 2.0f / m_InputSize`, in f32 (`m_InputSize` is a float).
@@ -69,7 +69,7 @@ crate::push_constants! {
 }
 
 impl HdaoPush {
-    pub fn new(width: u32, height: u32, cam: &CameraConstants, p: &LayerParams, decode: NormalDecode) -> Self {
+    pub fn new(width: u32, height: u32, cam: &CameraConstants, p: &LayerParams, normal_decode: u32) -> Self {
         HdaoPush {
             size: [width, height],
             rcp2_size: [rcp2(width), rcp2(height)],
@@ -80,7 +80,7 @@ impl HdaoPush {
             params: AoParams::of(p),
             normal_scale: p.normal_scale,
             fade: DistanceFade::of(p),
-            normal_decode: decode.index(),
+            normal_decode,
         }
     }
 
@@ -108,7 +108,7 @@ crate::push_constants! {
 }
 
 impl SlicePush {
-    pub fn new(g: &LayerGeom, cam: &CameraConstants, p: &LayerParams, decode: NormalDecode) -> Self {
+    pub fn new(g: &LayerGeom, cam: &CameraConstants, p: &LayerParams, normal_decode: u32) -> Self {
         SlicePush {
             full_size: [g.full.0, g.full.1],
             scaled_size: [g.scaled.0, g.scaled.1],
@@ -121,7 +121,7 @@ impl SlicePush {
             q: cam.q,
             q_times_near: cam.q_times_near,
             normal_scale: p.normal_scale,
-            normal_decode: decode.index(),
+            normal_decode,
         }
     }
 }
@@ -137,9 +137,9 @@ impl LayerPush {
     pub fn new(r: &Rec, index: usize, fused: bool, geom: &LayerGeom) -> Self {
         let p = &r.s.layers[index];
         if fused {
-            LayerPush::Fused(HdaoPush::new(r.s.config.width, r.s.config.height, &r.cam, p, r.s.decode))
+            LayerPush::Fused(HdaoPush::new(r.s.config.width, r.s.config.height, &r.cam, p, r.s.normal_decode_word()))
         } else {
-            LayerPush::Slices(SlicePush::new(geom, &r.cam, p, r.s.decode))
+            LayerPush::Slices(SlicePush::new(geom, &r.cam, p, r.s.normal_decode_word()))
         }
     }
 

@@ -4,7 +4,7 @@
 use super::kernel::{push_bytes, Binding, KernelDesc, Res};
 use super::{Build, Pass, Rec, Stage};
 use crate::error::AoResult;
-use crate::hdao::{CameraConstants, LayerParams, NormalDecode};
+use crate::hdao::{CameraConstants, LayerParams};
 use crate::plan::{KernelId, LayerGeom, PipelineKey};
 use ash::vk;
 
@@ -31,7 +31,7 @@ crate::push_constants! {
 }
 
 impl PrePush {
-    pub fn new(g: &LayerGeom, cam: &CameraConstants, p: &LayerParams, decode: NormalDecode) -> Self {
+    pub fn new(g: &LayerGeom, cam: &CameraConstants, p: &LayerParams, normal_decode: u32) -> Self {
         PrePush {
             full_size: [g.full.0, g.full.1],
             scaled_size: [g.scaled.0, g.scaled.1],
@@ -42,7 +42,7 @@ impl PrePush {
             tan_h: cam.tan_half_fov_h,
             tan_v: cam.tan_half_fov_v,
             normal_scale: p.normal_scale,
-            normal_decode: decode.index(),
+            normal_decode,
         }
     }
 }
@@ -86,7 +86,7 @@ impl Pass for Preprocess {
 
     fn record(&self, r: &Rec) -> AoResult<()> {
         for l in &self.layers {
-            let push = PrePush::new(&l.geom, &r.cam, &r.s.layers[l.index], r.s.decode);
+            let push = PrePush::new(&l.geom, &r.cam, &r.s.layers[l.index], r.s.normal_decode_word());
             r.dispatch(&l.key, l.set, false, push_bytes(&push), l.groups)?;
         }
         Ok(())

@@ -3,7 +3,7 @@
 //! image. The noise is integer arithmetic, so it is the shader's bit for bit; everything else
 //! differs from the GPU only by rounding (f64 here, f32 there), which the tests bound.
 
-use crate::hdao::{Camera, FovMode, NormalDecode};
+use crate::hdao::{Camera, FovMode, NormalDecode, NormalSpace};
 use crate::settings::GtaoParams;
 use std::f64::consts::{FRAC_PI_2, PI};
 
@@ -44,6 +44,8 @@ pub struct GtaoInput<'a> {
     /// The normal texels as the engine gives them (None: reconstructed from depth).
     pub normals: Option<&'a [[f32; 4]]>,
     pub decode: NormalDecode,
+    /// m_NormalSpace: right-handed normals have their decoded z negated.
+    pub normal_space: NormalSpace,
     pub camera: Camera,
     pub fov_mode: FovMode,
     pub reversed: bool,
@@ -168,7 +170,7 @@ fn pixel_ao(view: &View, x: i64, y: i64, p: V3) -> f64 {
     let v = if i.ortho { [0.0, 0.0, -1.0] } else { unit(scale(p, -1.0)) };
     let given = i.normals.and_then(|ns| {
         let t = ns[y as usize * i.width as usize + x as usize];
-        let n = i.decode.apply([t[0] as f64, t[1] as f64, t[2] as f64]);
+        let n = i.normal_space.apply(i.decode.apply([t[0] as f64, t[1] as f64, t[2] as f64]));
         (norm(n) > 1e-6 && finite(n)).then(|| unit(n))
     });
     let n_px = given.unwrap_or_else(|| view.depth_normal(x, y, p, v));

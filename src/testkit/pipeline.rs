@@ -906,6 +906,7 @@ fn run_layer(input: &PipelineInput, d: &LayerDesc) -> LayerStages {
         normals,
         camera: input.camera,
         decode: input.decode,
+        normal_space: crate::hdao::NormalSpace::LeftHanded,
         params: LayerParams {
             valleys: d.valleys,
             ..d.params
@@ -1014,6 +1015,7 @@ mod tests {
             normals: if normals { Some(&s.normals) } else { None },
             camera: RefCamera::new(&s.camera, FovMode::Amd),
             decode: NormalDecode::Signed,
+            normal_space: crate::hdao::NormalSpace::LeftHanded,
             params: default_params(valleys),
             precision,
             taps,

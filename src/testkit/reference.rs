@@ -5,7 +5,7 @@
 //! valley loop. Where the GPU's f32 evaluation of the strict `d > accept` test could go either way,
 //! the result is an interval ([`AoRange`]) rather than one value.
 
-use crate::hdao::{round_to_f16, taps, Camera, FovMode, LayerParams, NormalDecode};
+use crate::hdao::{round_to_f16, taps, Camera, FovMode, LayerParams, NormalDecode, NormalSpace};
 use crate::patterns::{random_patterns, ROTATIONS};
 
 /// The camera constants the AO pass reads (`hdao-reference.md` §1.7), derived here from the
@@ -136,6 +136,8 @@ pub struct RefInput<'a> {
     pub normals: Option<&'a [[f32; 4]]>,
     pub camera: RefCamera,
     pub decode: NormalDecode,
+    /// m_NormalSpace: right-handed normals have their decoded z negated.
+    pub normal_space: NormalSpace,
     pub params: LayerParams,
     pub precision: Precision,
     pub taps: TapKind,
@@ -506,7 +508,7 @@ impl<'a> TexelPos<'a> {
             return [x as f64, y as f64, z0 as f64];
         };
         let (mut x, mut y) = view(qx, qy, z0);
-        let nd = decode_f32(self.input.decode, n);
+        let nd = flip_f32(self.input.normal_space, decode_f32(self.input.decode, n));
         x += nd[0] * self.normal_scale;
         y += nd[1] * self.normal_scale;
         let z = z0 + nd[2] * self.normal_scale;
@@ -528,7 +530,7 @@ impl<'a> TexelPos<'a> {
         }
         let (mut x, mut y) = cam.view_xy(ndc_x, ndc_y, z);
         if let Some(n) = normal {
-            let nd = decode_f32(self.input.decode, n);
+            let nd = flip_f32(self.input.normal_space, decode_f32(self.input.decode, n));
             x += nd[0] * self.normal_scale;
             y += nd[1] * self.normal_scale;
             z += nd[2] * self.normal_scale;
@@ -546,7 +548,7 @@ impl<'a> TexelPos<'a> {
         let mut z = cam.q_times_near as f64 / (cam.q as f64 - d as f64);
         let (mut x, mut y) = cam.view_xy_f64(ndc_x, ndc_y, z);
         if let Some(n) = normal {
-            let nd = decode_f64(self.input.decode, n);
+            let nd = self.input.normal_space.apply(decode_f64(self.input.decode, n));
             let s = self.normal_scale as f64;
             x += nd[0] * s;
             y += nd[1] * s;
@@ -564,6 +566,14 @@ pub(crate) fn decode_f64(decode: NormalDecode, n: [f32; 4]) -> [f64; 3] {
         NormalDecode::Amd => n.map(|c| c - 0.5),
         NormalDecode::Unorm => n.map(|c| c * 2.0 - 1.0),
         NormalDecode::Signed => n,
+    }
+}
+
+/// A decoded f32 normal in the kernel's left-handed view space (the negation is exact).
+pub(crate) fn flip_f32(space: NormalSpace, n: [f32; 3]) -> [f32; 3] {
+    match space {
+        NormalSpace::LeftHanded => n,
+        NormalSpace::RightHanded => [n[0], n[1], -n[2]],
     }
 }
 
@@ -752,6 +762,7 @@ mod tests {
             normals: if normals { Some(&scene.normals) } else { None },
             camera: RefCamera::new(&scene.camera, mode),
             decode: NormalDecode::Signed,
+            normal_space: NormalSpace::LeftHanded,
             params,
             precision,
             taps: TapKind::Fixed,
@@ -953,6 +964,7 @@ mod tests {
                     normals: if normals { Some(&s.normals) } else { None },
                     camera: RefCamera::new(&s.camera, FovMode::Amd),
                     decode: NormalDecode::Signed,
+                    normal_space: NormalSpace::LeftHanded,
                     params: default_params(32),
                     precision: Precision::Gpu,
                     taps: TapKind::Fixed,
@@ -1113,6 +1125,7 @@ mod tests {
             normals: None,
             camera: RefCamera::new(&s.camera, FovMode::Amd),
             decode: NormalDecode::Signed,
+            normal_space: NormalSpace::LeftHanded,
             params: default_params(16),
             precision: Precision::Gpu,
             taps: TapKind::Fixed,

@@ -133,6 +133,7 @@ pub fn reference_output(scene: &Scene, cfg: &RunConfig, precision: Precision) ->
         normals: normals.as_deref(),
         camera: RefCamera::new(&scene.camera, cfg.fov_mode),
         decode: cfg.normals.unwrap_or(NormalDecode::Amd),
+        normal_space: crate::hdao::NormalSpace::LeftHanded,
         params: cfg.params,
         precision,
         taps: TapKind::Fixed,
