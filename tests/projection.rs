@@ -1,0 +1,574 @@
+//! AO_SetProjection, the conventions (m_NormalSpace, m_ImageYDirection) and AO_ScaleLengths.
+//!
+//! The matrices are written here as glm, DirectXMath and Vulkan-style code computes them (in
+//! f32, in their memory order), independently of the library's decomposition. Each must give
+//! the fields an engine would set by hand, and a depth buffer rendered with it must give back
+//! the view z it was rendered at. The GPU tests render through the host path (the same passes,
+//! shaders and push constants as AO_Render) on the embedded device, validation on.
+
+use amd_ao::ffi::api::*;
+use amd_ao::ffi::desc::*;
+use amd_ao::ffi::serialize::{apply_text, desc_to_text};
+use amd_ao::settings::{default_desc, Settings, LENGTH_FIELDS, RECIPROCAL_LENGTH_FIELDS};
+use amd_ao::testkit::engine::validated_runner;
+use amd_ao::testkit::reference::{hdao_layer, output_pass, Precision, RefCamera, RefInput, TapKind};
+use amd_ao::testkit::runner::{check, default_gtao, HostRunner};
+use amd_ao::testkit::scenes::{self, Scene, SceneKind};
+use amd_ao::hdao::{FovMode, NormalDecode, NormalSpace};
+use std::ffi::{c_char, c_void, CStr};
+use std::path::Path;
+use std::sync::Mutex;
+
+type Rc = AO_RETURN_CODE;
+const COL: u32 = AO_MATRIX_LAYOUT::AO_MATRIX_LAYOUT_COLUMN_MAJOR as u32;
+const ROW: u32 = AO_MATRIX_LAYOUT::AO_MATRIX_LAYOUT_ROW_MAJOR as u32;
+const GL: u32 = AO_MATRIX_LAYOUT::AO_MATRIX_LAYOUT_CLIP_Z_MINUS_ONE_TO_ONE as u32;
+
+#[derive(Clone, Copy, Debug)]
+struct Cam {
+    fov: f32,
+    aspect: f32,
+    near: f32,
+    far: f32,
+}
+
+const CAM: Cam = Cam { fov: 1.0472, aspect: 16.0 / 9.0, near: 0.1, far: 500.0 };
+
+/// glm's perspectiveRH_NO / _ZO (GL / Vulkan clip z), column-major: `Result[c][r]` is m[4c + r].
+fn glm_perspective(c: Cam, zero_to_one: bool) -> [f32; 16] {
+    let t = (c.fov / 2.0).tan();
+    let mut m = [0.0f32; 16];
+    m[0] = 1.0 / (c.aspect * t);
+    m[5] = 1.0 / t;
+    m[11] = -1.0;
+    if zero_to_one {
+        m[10] = c.far / (c.near - c.far);
+        m[14] = -(c.far * c.near) / (c.far - c.near);
+    } else {
+        m[10] = -(c.far + c.near) / (c.far - c.near);
+        m[14] = -(2.0 * c.far * c.near) / (c.far - c.near);
+    }
+    m
+}
+
+/// glm's infinitePerspectiveRH_NO (GL): far at infinity.
+fn glm_infinite(c: Cam) -> [f32; 16] {
+    let mut m = glm_perspective(c, false);
+    m[10] = -1.0;
+    m[14] = -2.0 * c.near;
+    m
+}
+
+/// The Vulkan tutorial's matrix: glm's _ZO with its y scale negated (Vulkan's NDC y is down).
+fn vulkan(c: Cam) -> [f32; 16] {
+    let mut m = glm_perspective(c, true);
+    m[5] = -m[5];
+    m
+}
+
+/// Reversed-Z in Vulkan: _ZO with near and far swapped, y flipped.
+fn vulkan_reversed(c: Cam) -> [f32; 16] {
+    vulkan(Cam { near: c.far, far: c.near, ..c })
+}
+
+/// Reversed-Z with an infinite far plane: depth = near / z.
+fn vulkan_reversed_infinite(c: Cam) -> [f32; 16] {
+    let mut m = vulkan(c);
+    m[10] = 0.0;
+    m[14] = c.near;
+    m
+}
+
+/// DirectXMath's XMMatrixPerspectiveFovLH (row vectors, stored row by row).
+fn dxm_perspective(c: Cam) -> [f32; 16] {
+    let (s, co) = (c.fov * 0.5).sin_cos();
+    let h = co / s;
+    let range = c.far / (c.far - c.near);
+    let mut m = [0.0f32; 16];
+    m[0] = h / c.aspect;
+    m[5] = h;
+    m[10] = range;
+    m[11] = 1.0;
+    m[14] = -range * c.near;
+    m
+}
+
+/// DirectXMath's XMMatrixOrthographicLH(width, height, near, far).
+fn dxm_ortho(w: f32, h: f32, near: f32, far: f32) -> [f32; 16] {
+    let range = 1.0 / (far - near);
+    let mut m = [0.0f32; 16];
+    m[0] = 2.0 / w;
+    m[5] = 2.0 / h;
+    m[10] = range;
+    m[14] = -range * near;
+    m[15] = 1.0;
+    m
+}
+
+/// glm's orthoRH_NO(l, r, b, t, near, far) (GL).
+fn glm_ortho(l: f32, r: f32, b: f32, t: f32, near: f32, far: f32) -> [f32; 16] {
+    let mut m = [0.0f32; 16];
+    m[0] = 2.0 / (r - l);
+    m[5] = 2.0 / (t - b);
+    m[10] = -2.0 / (far - near);
+    m[12] = -(r + l) / (r - l);
+    m[13] = -(t + b) / (t - b);
+    m[14] = -(far + near) / (far - near);
+    m[15] = 1.0;
+    m
+}
+
+/// glm's orthoRH_ZO with near and far swapped (reversed-Z), y flipped for Vulkan.
+fn vulkan_ortho_reversed(w: f32, h: f32, near: f32, far: f32) -> [f32; 16] {
+    let mut m = [0.0f32; 16];
+    m[0] = 2.0 / w;
+    m[5] = -2.0 / h;
+    m[10] = -1.0 / (near - far);
+    m[14] = -far / (near - far);
+    m[15] = 1.0;
+    m
+}
+
+fn transpose(m: [f32; 16]) -> [f32; 16] {
+    std::array::from_fn(|i| m[(i % 4) * 4 + i / 4])
+}
+
+/// The fields an engine sets by hand for each matrix.
+#[derive(Clone, Copy, Debug)]
+struct Want {
+    fov: f32,
+    aspect: f32,
+    near: f32,
+    far: f32,
+    reversed: bool,
+    ortho: bool,
+    right_handed: bool,
+    bottom_up: bool,
+}
+
+fn cases() -> Vec<(&'static str, [f32; 16], u32, Want)> {
+    let p = |reversed, right_handed, bottom_up, far| Want {
+        fov: CAM.fov, aspect: CAM.aspect, near: CAM.near, far, reversed, ortho: false, right_handed, bottom_up,
+    };
+    let o = |h: f32, aspect: f32, near, far, reversed, right_handed, bottom_up| Want {
+        fov: h, aspect, near, far, reversed, ortho: true, right_handed, bottom_up,
+    };
+    vec![
+        ("glm GL (RH, z in [-1, 1])", glm_perspective(CAM, false), COL | GL, p(false, true, true, CAM.far)),
+        ("glm GL, row-major", transpose(glm_perspective(CAM, false)), ROW | GL, p(false, true, true, CAM.far)),
+        ("glm GL infinite", glm_infinite(CAM), COL | GL, p(false, true, true, f32::INFINITY)),
+        ("glm ZO (RH, z in [0, 1], y up)", glm_perspective(CAM, true), COL, p(false, true, true, CAM.far)),
+        ("Vulkan (RH, z in [0, 1], y flipped)", vulkan(CAM), COL, p(false, true, false, CAM.far)),
+        ("Vulkan reversed", vulkan_reversed(CAM), COL, p(true, true, false, CAM.far)),
+        ("Vulkan reversed infinite", vulkan_reversed_infinite(CAM), COL, p(true, true, false, f32::INFINITY)),
+        ("DirectXMath LH", dxm_perspective(CAM), COL, p(false, false, true, CAM.far)),
+        ("DirectXMath LH transposed", transpose(dxm_perspective(CAM)), ROW, p(false, false, true, CAM.far)),
+        ("DirectXMath LH reversed", dxm_perspective(Cam { near: CAM.far, far: CAM.near, ..CAM }), COL, p(true, false, true, CAM.far)),
+        ("DirectXMath ortho LH", dxm_ortho(16.0, 9.0, 0.5, 200.0), COL, o(9.0, 16.0 / 9.0, 0.5, 200.0, false, false, true)),
+        ("glm ortho GL", glm_ortho(-8.0, 8.0, -4.5, 4.5, 0.5, 200.0), COL | GL, o(9.0, 16.0 / 9.0, 0.5, 200.0, false, true, true)),
+        ("Vulkan ortho reversed", vulkan_ortho_reversed(16.0, 9.0, 0.5, 200.0), COL, o(9.0, 16.0 / 9.0, 0.5, 200.0, true, true, false)),
+    ]
+}
+
+fn close(got: f32, want: f32, rel: f32) -> bool {
+    got == want || (got - want).abs() <= rel * want.abs()
+}
+
+/// The hardware depth the engine's depth buffer holds at forward distance z: clip = P · v in
+/// f64, stored as f32.
+fn depth_of(m: &[f32; 16], layout: u32, right_handed: bool, z: f64) -> f32 {
+    let at = |r: usize, c: usize| if layout & ROW != 0 { m[4 * r + c] } else { m[4 * c + r] } as f64;
+    let ze = if right_handed { -z } else { z };
+    let (cz, cw) = (at(2, 2) * ze + at(2, 3), at(3, 2) * ze + at(3, 3));
+    let ndc = cz / cw;
+    (if layout & GL != 0 { ndc * 0.5 + 0.5 } else { ndc }) as f32
+}
+
+/// View z from depth as the shaders compute it (common.glsl view_z) from the library's
+/// constants, in f64 of the f32 constants.
+fn view_z(s: &Settings, d: f32) -> f64 {
+    let k = s.camera_constants();
+    let (q, qn, d) = (k.q as f64, k.q_times_near as f64, d as f64);
+    if s.config.ortho {
+        qn + q * d
+    } else if s.config.reversed {
+        qn / (q + d)
+    } else {
+        qn / (q - d)
+    }
+}
+
+#[test]
+fn each_matrix_kind_round_trips_to_the_fields_set_by_hand() {
+    for (name, m, layout, w) in cases() {
+        let mut d = default_desc();
+        d.m_SrvSize = AO_UINT2 { x: 1280, y: 720 };
+        assert_eq!(AO_SetProjection(&mut d, m.as_ptr(), layout), Rc::AO_RETURN_CODE_SUCCESS, "{name}");
+        let c = d.m_Camera;
+        assert!(close(c.m_Fov, w.fov, 2e-6), "{name}: fov {} want {}", c.m_Fov, w.fov);
+        assert!(close(c.m_Aspect, w.aspect, 2e-6), "{name}: aspect {} want {}", c.m_Aspect, w.aspect);
+        assert!(close(c.m_NearPlane, w.near, 2e-5), "{name}: near {} want {}", c.m_NearPlane, w.near);
+        assert!(close(c.m_FarPlane, w.far, 5e-4), "{name}: far {} want {}", c.m_FarPlane, w.far);
+        assert_eq!(c.m_FarPlane.is_infinite(), w.far.is_infinite(), "{name}: infinite far plane");
+        assert_eq!(d.m_FovMode, AO_FOV_MODE::AO_FOV_MODE_EXACT as u32, "{name}");
+        assert_eq!(d.m_DepthConvention, w.reversed as u32, "{name}: depth convention");
+        assert_eq!(d.m_Projection, w.ortho as u32, "{name}: projection");
+        assert_eq!(d.m_NormalSpace, w.right_handed as u32, "{name}: normal space");
+        assert_eq!(d.m_ImageYDirection, w.bottom_up as u32, "{name}: image y");
+
+        // The depth buffer this matrix renders gives back the view z it was rendered at.
+        let s = Settings::from_desc(&d).unwrap_or_else(|e| panic!("{name}: the desc is valid: {e}"));
+        let (near, far) = (w.near as f64, (w.far as f64).min(60.0 * w.near as f64));
+        for t in [0.0, 0.01, 0.1, 0.3, 0.7, 1.0] {
+            let z = near + (far - near) * t;
+            let got = view_z(&s, depth_of(&m, layout, w.right_handed, z));
+            assert!((got - z).abs() <= 1e-4 * z, "{name}: view z {got} from the depth of z = {z}");
+        }
+    }
+}
+
+#[test]
+fn taa_jitter_within_a_pixel_is_accepted_and_a_real_off_centre_frustum_is_refused() {
+    for (name, m, layout, _) in cases().into_iter().filter(|c| !c.3.ortho) {
+        // Halton-style jitter of (0.4, -0.3) px at 1280 x 720, in the z column of P.
+        let (jx, jy) = (2.0 * 0.4 / 1280.0, 2.0 * -0.3 / 720.0);
+        let (ix, iy) = if layout & ROW != 0 { (2, 6) } else { (8, 9) };
+        let mut jittered = m;
+        jittered[ix] += jx;
+        jittered[iy] += jy;
+        let (mut a, mut b) = (default_desc(), default_desc());
+        a.m_SrvSize = AO_UINT2 { x: 1280, y: 720 };
+        b.m_SrvSize = a.m_SrvSize;
+        assert_eq!(AO_SetProjection(&mut a, m.as_ptr(), layout), Rc::AO_RETURN_CODE_SUCCESS);
+        assert_eq!(AO_SetProjection(&mut b, jittered.as_ptr(), layout), Rc::AO_RETURN_CODE_SUCCESS, "{name}: jitter");
+        assert_eq!(desc_to_text(&a), desc_to_text(&b), "{name}: jitter changes no field");
+        // A shift of 0.2 (a tenth of the view): not representable.
+        let mut shifted = m;
+        shifted[ix] += 0.2;
+        let before = desc_to_text(&b);
+        let (rc, lines) = logged(&mut b, |d| AO_SetProjection(d, shifted.as_ptr(), layout));
+        assert_eq!(rc, Rc::AO_RETURN_CODE_INVALID_ARGUMENT, "{name}: off-centre");
+        assert!(lines.iter().any(|l| l.contains("AO_SetProjection: ") && l.contains("off-centre frustum (x shift")), "{name}: {lines:?}");
+        assert_eq!(desc_to_text(&b), before, "{name}: a refusal changes nothing");
+    }
+}
+
+static LOG: Mutex<Vec<String>> = Mutex::new(Vec::new());
+
+unsafe extern "C" fn collect(line: *const c_char, _: *mut c_void) {
+    // SAFETY: the library passes a NUL-terminated line, valid during the call.
+    let line = unsafe { CStr::from_ptr(line) }.to_string_lossy().into_owned();
+    LOG.lock().unwrap_or_else(|e| e.into_inner()).push(line);
+}
+
+/// Runs `f` with verbose logging on `d` and the lines collected.
+fn logged(d: &mut AO_DESC, f: impl FnOnce(&mut AO_DESC) -> Rc) -> (Rc, Vec<String>) {
+    let _g = amd_ao::testkit::engine::gpu_lock();
+    let verbose = d.m_EnableVerboseLogging;
+    d.m_EnableVerboseLogging = true;
+    LOG.lock().unwrap_or_else(|e| e.into_inner()).clear();
+    assert_eq!(AO_SetLogCallback(Some(collect), std::ptr::null_mut()), Rc::AO_RETURN_CODE_SUCCESS);
+    let rc = f(d);
+    d.m_EnableVerboseLogging = verbose;
+    assert_eq!(AO_SetLogCallback(None, std::ptr::null_mut()), Rc::AO_RETURN_CODE_SUCCESS);
+    let lines = std::mem::take(&mut *LOG.lock().unwrap_or_else(|e| e.into_inner()));
+    (rc, lines)
+}
+
+#[test]
+fn what_the_library_cannot_represent_is_refused_with_a_reason() {
+    let good = vulkan(CAM);
+    let edit = |i: usize, v: f32| {
+        let mut m = good;
+        m[i] = v;
+        m
+    };
+    let cases: Vec<(&str, [f32; 16], u32, &str)> = vec![
+        ("NaN", edit(0, f32::NAN), COL, "NaN"),
+        ("all zero", [0.0; 16], COL, "w row is zero"),
+        ("not projective (w = z + 1)", edit(15, 1.0), COL, "not a perspective or orthographic"),
+        ("skewed x (x depends on y)", edit(4, 0.3), COL, "skewed"),
+        ("oblique near plane", edit(2, 0.2), COL, "oblique"),
+        ("mirrored x", edit(0, -good[0]), COL, "mirrored"),
+        ("zero y scale", edit(5, 0.0), COL, "singular"),
+        ("depth constant", { let mut m = edit(14, 0.0); m[10] = 0.5; m }, COL, "singular"),
+        ("near behind the camera", { let mut m = good; m[14] = -m[14]; m }, COL, "near plane"),
+        ("x translation in a perspective", edit(12, 0.5), COL, "not a camera projection"),
+        ("ortho near at 0", glm_ortho(-1.0, 1.0, -1.0, 1.0, 0.0, 10.0), COL | GL, "near plane"),
+    ];
+    for (name, m, layout, reason) in cases {
+        let mut d = default_desc();
+        let before = desc_to_text(&d);
+        let (rc, lines) = logged(&mut d, |d| AO_SetProjection(d, m.as_ptr(), layout));
+        assert_eq!(rc, Rc::AO_RETURN_CODE_INVALID_ARGUMENT, "{name}");
+        assert_eq!(lines.len(), 1, "{name}: one line: {lines:?}");
+        assert!(lines[0].contains("AO_SetProjection: ") && lines[0].contains(reason), "{name}: {lines:?}");
+        assert_eq!(desc_to_text(&d), before, "{name}: a refusal changes nothing");
+    }
+    let mut d = default_desc();
+    assert_eq!(AO_SetProjection(&mut d, good.as_ptr(), 4), Rc::AO_RETURN_CODE_INVALID_ARGUMENT, "layout 4");
+    assert_eq!(AO_SetProjection(&mut d, std::ptr::null(), COL), Rc::AO_RETURN_CODE_INVALID_POINTER);
+    assert_eq!(AO_SetProjection(std::ptr::null_mut(), good.as_ptr(), COL), Rc::AO_RETURN_CODE_INVALID_POINTER);
+}
+
+/// The f32 members of `name`'s struct in the header, in order.
+fn header_floats(header: &str, name: &str) -> Vec<(String, bool)> {
+    let end = header.find(&format!("}} {name};")).unwrap_or_else(|| panic!("{name} in the header"));
+    let start = header[..end].rfind("typedef struct").expect("the struct's start");
+    let body = &header[start..end];
+    body.lines()
+        .filter_map(|l| l.trim().strip_prefix("float ").map(|f| f.trim_end_matches(';')))
+        .map(|f| match f.split_once('[') {
+            Some((n, _)) => (n.to_string(), true),
+            None => (f.to_string(), false),
+        })
+        .collect()
+}
+
+#[test]
+fn every_f32_field_is_scaled_or_listed_as_unit_free() {
+    // Unit-free: angles, ratios, exponents, fractions (m_Fov is a length when orthographic).
+    const UNIT_FREE: &[&str] = &[
+        "m_Camera.m_Fov",
+        "m_Camera.m_Aspect",
+        "m_LinearIntensity[]",
+        "m_PowIntensity[]",
+        "m_MultiResLayerScale[]",
+        "m_FalloffRange",
+        "m_GtaoIntensity",
+        "m_GtaoPower",
+    ];
+    let header = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("include/AMD_AO.h")).expect("header");
+    let mut fields: Vec<String> = header_floats(&header, "AO_CAMERA").into_iter().map(|(n, _)| format!("m_Camera.{n}")).collect();
+    fields.extend(header_floats(&header, "AO_DESC").into_iter().map(|(n, layered)| if layered { format!("{n}[]") } else { n }));
+    assert!(fields.len() >= 19, "the header's f32 fields: {fields:?}");
+    for ortho in [false, true] {
+        // Every f32 field a distinct power-of-two-friendly value; scaled by 4 (exact).
+        let mut d = default_desc();
+        d.m_Projection = ortho as u32;
+        let mut text = String::new();
+        for (i, f) in fields.iter().enumerate() {
+            let v = 1.5 + i as f32 * 0.25;
+            match f.strip_suffix("[]") {
+                Some(n) => (0..AO_LAYER_COUNT).for_each(|l| text += &format!("{n}[{l}] = {v}\n")),
+                None => text += &format!("{f} = {v}\n"),
+            }
+        }
+        apply_text(&mut d, &text).expect("every header f32 field is in the desc's text form");
+        let before = desc_to_text(&d);
+        assert_eq!(AO_ScaleLengths(&mut d, 4.0), Rc::AO_RETURN_CODE_SUCCESS);
+        let after = desc_to_text(&d);
+        for f in &fields {
+            let key = |l: usize| f.strip_suffix("[]").map(|n| format!("{n}[{l}] = ")).unwrap_or(format!("{f} = "));
+            let value = |t: &str, l| -> f32 {
+                let k = key(l);
+                let line = t.lines().find(|x| x.starts_with(&k)).unwrap_or_else(|| panic!("{k} in the text"));
+                line[k.len()..].parse().expect("an f32")
+            };
+            let lists = [LENGTH_FIELDS.contains(&f.as_str()), RECIPROCAL_LENGTH_FIELDS.contains(&f.as_str()), UNIT_FREE.contains(&f.as_str())];
+            assert_eq!(lists.iter().filter(|&&x| x).count(), 1, "{f} is in exactly one list (lengths, reciprocal lengths, unit-free)");
+            let layers = if f.ends_with("[]") { AO_LAYER_COUNT } else { 1 };
+            for l in 0..layers {
+                let ratio = value(&after, l) / value(&before, l);
+                let want = if lists[0] || (ortho && f == "m_Camera.m_Fov") { 4.0 } else if lists[1] { 0.25 } else { 1.0 };
+                assert_eq!(ratio, want, "{f}[{l}] (orthographic: {ortho})");
+            }
+        }
+    }
+}
+
+#[test]
+fn scale_lengths_refuses_bad_factors_and_changes_nothing() {
+    for factor in [0.0, -1.0, f32::NAN, f32::INFINITY, f32::NEG_INFINITY] {
+        let mut d = default_desc();
+        let before = desc_to_text(&d);
+        assert_eq!(AO_ScaleLengths(&mut d, factor), Rc::AO_RETURN_CODE_INVALID_ARGUMENT, "factor {factor}");
+        assert_eq!(desc_to_text(&d), before);
+    }
+    // A factor that overflows one field (far 1000 * 1e36) changes none.
+    let mut d = default_desc();
+    let before = desc_to_text(&d);
+    assert_eq!(AO_ScaleLengths(&mut d, 1e36), Rc::AO_RETURN_CODE_INVALID_ARGUMENT);
+    assert_eq!(desc_to_text(&d), before);
+    assert_eq!(AO_ScaleLengths(std::ptr::null_mut(), 2.0), Rc::AO_RETURN_CODE_INVALID_POINTER);
+    // An infinite far plane stays infinite; 100 then 0.01 is back within an ulp.
+    let mut d = default_desc();
+    d.m_Camera.m_FarPlane = f32::INFINITY;
+    assert_eq!(AO_ScaleLengths(&mut d, 100.0), Rc::AO_RETURN_CODE_SUCCESS);
+    assert_eq!((d.m_Camera.m_FarPlane, d.m_RejectRadius[0], d.m_RecipFadeOutDist[0]), (f32::INFINITY, 80.0, 0.06));
+}
+
+fn max_diff(a: &[f32], b: &[f32]) -> f32 {
+    assert_eq!(a.len(), b.len());
+    a.iter().zip(b).map(|(x, y)| (x - y).abs()).fold(0.0, f32::max)
+}
+
+/// One frame of `d` through the host path.
+fn render(r: &mut HostRunner, d: &AO_DESC, depth: &[f32], normals: Option<&[[f32; 4]]>) -> Vec<f32> {
+    let keep = r.desc.m_pOpaque;
+    r.desc = AO_DESC { m_pOpaque: keep, ..clone(d) };
+    let mut out = vec![f32::NAN; depth.len()];
+    let nptr = normals.map(|n| n.as_ptr() as *const f32).unwrap_or(std::ptr::null());
+    check(AO_Resize(&mut r.desc), "AO_Resize").expect("resize");
+    check(AO_RenderHostMemory(&r.desc, depth.as_ptr(), nptr, out.as_mut_ptr()), "AO_RenderHostMemory").expect("render");
+    out
+}
+
+/// A bitwise copy of a desc (AO_DESC is not Clone: a copy of a live one shares its context,
+/// which `render` hands the runner's back to).
+fn clone(d: &AO_DESC) -> AO_DESC {
+    // SAFETY: AO_DESC is plain data (handles, numbers, raw pointers); nothing is freed twice.
+    unsafe { std::ptr::read(d) }
+}
+
+/// The runner's device fields on a default desc, sized and set for `scene` with the exact FOV.
+fn scene_desc(r: &HostRunner, scene: &Scene) -> AO_DESC {
+    let mut d = clone(&r.desc);
+    d.m_SrvSize = AO_UINT2 { x: scene.width, y: scene.height };
+    d.m_Camera = AO_CAMERA { m_Fov: scene.camera.fov, m_Aspect: scene.camera.aspect, m_NearPlane: scene.camera.near, m_FarPlane: scene.camera.far };
+    d.m_FovMode = AO_FOV_MODE::AO_FOV_MODE_EXACT as u32;
+    d
+}
+
+fn gtao(d: &mut AO_DESC) {
+    amd_ao::testkit::runner::set_gtao(d, &default_gtao());
+}
+
+#[test]
+fn a_centimetre_scene_after_scale_lengths_100_renders_as_the_metre_one() {
+    let (_g, mut r) = validated_runner();
+    // The depth buffer of a scene and of the same scene in centimetres (near and far times
+    // 100) is the same: d = Q (1 - n / z) is invariant under one scale of z, n and far.
+    let scene = scenes::render(SceneKind::Room, 192, 108);
+    for technique in ["HDAO", "GTAO"] {
+        let mut m = scene_desc(&r, &scene);
+        // fp32 positions: AMD's fp16 xy rounds x and 100·x differently (100 is no power of
+        // two), which moves a few taps across the accept radius (up to 5/255 here).
+        m.m_WorkingPrecision = AO_WORKING_PRECISION::AO_WORKING_PRECISION_FP32 as u32;
+        if technique == "GTAO" {
+            gtao(&mut m);
+        }
+        let metres = render(&mut r, &m, &scene.depth, None);
+        let mut cm = clone(&m);
+        assert_eq!(AO_ScaleLengths(&mut cm, 100.0), Rc::AO_RETURN_CODE_SUCCESS);
+        assert_eq!(cm.m_Camera.m_NearPlane, 10.0);
+        let centimetres = render(&mut r, &cm, &scene.depth, None);
+        let occluded = metres.iter().filter(|&&v| v < 0.9).count();
+        assert!(occluded > metres.len() / 50, "{technique}: the scene has occlusion ({occluded} px)");
+        let diff = max_diff(&metres, &centimetres);
+        let over = metres.iter().zip(&centimetres).filter(|(a, b)| (*a - *b).abs() > 1.0 / 255.0).count();
+        eprintln!("{technique}: metres vs centimetres: max |diff| {:.2}/255, {over} of {} px above 1/255", diff * 255.0, metres.len());
+        if technique == "HDAO" {
+            assert!(diff <= 1.0 / 255.0, "{technique}: metres vs centimetres differ by {diff}");
+        } else {
+            // Measured: one pixel of 20736 differs, by 3/255 (the GTAO pass's own scale
+            // invariance, not the fields: every other pixel is within 1/255).
+            assert!(over <= metres.len() / 5000 && diff <= 4.0 / 255.0, "{technique}: metres vs centimetres differ by {diff} ({over} px above 1/255)");
+        }
+        // Without the call the centimetre scene is wrong, so the comparison can fail.
+        let mut unscaled = clone(&cm);
+        unscaled.m_RejectRadius = m.m_RejectRadius;
+        unscaled.m_WorldRadius = m.m_WorldRadius;
+        unscaled.m_ViewDistanceDiscard = m.m_ViewDistanceDiscard;
+        unscaled.m_ViewDistanceFade = m.m_ViewDistanceFade;
+        assert!(max_diff(&metres, &render(&mut r, &unscaled, &scene.depth, None)) > 0.1, "{technique}: unscaled differs");
+    }
+    assert_eq!(AO_GetValidationMessageCount(), 0, "validation messages");
+}
+
+/// The room as a right-handed (-z forward) Vulkan engine renders it with `matrix`: the depth
+/// of each pixel's view z through the matrix, normals with z negated, rows flipped when the
+/// matrix puts the bottom of the view at row 0.
+fn engine_inputs(scene: &Scene, matrix: &[f32; 16], layout: u32, bottom_up: bool) -> (Vec<f32>, Vec<[f32; 4]>) {
+    let k = RefCamera::new(&scene.camera, FovMode::Exact);
+    let (w, h) = (scene.width as usize, scene.height as usize);
+    let mut depth = vec![0.0; w * h];
+    let mut normals = vec![[0.0; 4]; w * h];
+    for y in 0..h {
+        let src = if bottom_up { h - 1 - y } else { y };
+        for x in 0..w {
+            let (d, n) = (scene.depth[src * w + x], scene.normals[src * w + x]);
+            let i = y * w + x;
+            depth[i] = if d >= 1.0 { 1.0 } else { depth_of(matrix, layout, true, k.view_z(d)).min(0.999_999_94) };
+            normals[i] = [n[0], n[1], -n[2], n[3]];
+        }
+    }
+    (depth, normals)
+}
+
+#[test]
+fn a_gl_style_engine_path_gives_the_left_handed_reference_scene_s_ao() {
+    let (_g, mut r) = validated_runner();
+    let scene = scenes::render(SceneKind::Room, 192, 108);
+    let c = Cam { fov: scene.camera.fov, aspect: scene.camera.aspect, near: scene.camera.near, far: scene.camera.far };
+    // The Vulkan engine: glm's _ZO matrix with y flipped, a y-down (standard) viewport, so row
+    // 0 is the top; right-handed view-space normals.
+    let m = vulkan(c);
+    let (depth, rh_normals) = engine_inputs(&scene, &m, COL, false);
+    for technique in ["HDAO", "GTAO"] {
+        let mut lh = scene_desc(&r, &scene);
+        lh.m_NormalOption = AO_NORMAL_OPTION::AO_NORMAL_OPTION_READ_FROM_NORMAL_SRV as u32;
+        lh.m_NormalDecode = AO_NORMAL_DECODE::AO_NORMAL_DECODE_SIGNED as u32;
+        if technique == "GTAO" {
+            gtao(&mut lh);
+        }
+        let reference = render(&mut r, &lh, &scene.depth, Some(&scene.normals));
+        let mut engine = clone(&lh);
+        assert_eq!(AO_SetProjection(&mut engine, m.as_ptr(), COL), Rc::AO_RETURN_CODE_SUCCESS);
+        assert_eq!(engine.m_NormalSpace, AO_NORMAL_SPACE::AO_NORMAL_SPACE_RIGHT_HANDED_Z_BACKWARD as u32);
+        assert_eq!(engine.m_ImageYDirection, AO_IMAGE_Y::AO_IMAGE_Y_TOP_DOWN as u32);
+        let got = render(&mut r, &engine, &depth, Some(&rh_normals));
+        let diff = max_diff(&reference, &got);
+        assert!(diff <= 1.0 / 255.0, "{technique}: the GL-style engine path differs by {diff}");
+        // The same normals read as left-handed are wrong, so the comparison can fail.
+        engine.m_NormalSpace = AO_NORMAL_SPACE::AO_NORMAL_SPACE_LEFT_HANDED_Z_FORWARD as u32;
+        let wrong = max_diff(&reference, &render(&mut r, &engine, &depth, Some(&rh_normals)));
+        assert!(wrong > 0.05, "{technique}: right-handed normals read as left-handed differ by only {wrong}");
+    }
+    assert_eq!(AO_GetValidationMessageCount(), 0, "validation messages");
+}
+
+#[test]
+fn a_bottom_up_image_puts_every_pixel_at_its_mirrored_position() {
+    // GL's window origin: glm's GL matrix (y up, row 0 at the bottom). HDAO with normals
+    // against the CPU reference given the same rows with the mirrored camera (tan_v negated):
+    // the positions are exact; the tap pattern stays in image space.
+    let (_g, mut r) = validated_runner();
+    let scene = scenes::render(SceneKind::Room, 160, 96);
+    let c = Cam { fov: scene.camera.fov, aspect: scene.camera.aspect, near: scene.camera.near, far: scene.camera.far };
+    let m = glm_perspective(c, false);
+    let (depth, rh_normals) = engine_inputs(&scene, &m, COL | GL, true);
+    let mut d = scene_desc(&r, &scene);
+    d.m_NormalOption = AO_NORMAL_OPTION::AO_NORMAL_OPTION_READ_FROM_NORMAL_SRV as u32;
+    d.m_NormalDecode = AO_NORMAL_DECODE::AO_NORMAL_DECODE_SIGNED as u32;
+    d.m_WorkingPrecision = AO_WORKING_PRECISION::AO_WORKING_PRECISION_FP32 as u32;
+    assert_eq!(AO_SetProjection(&mut d, m.as_ptr(), COL | GL), Rc::AO_RETURN_CODE_SUCCESS);
+    assert_eq!(d.m_ImageYDirection, AO_IMAGE_Y::AO_IMAGE_Y_BOTTOM_UP as u32);
+    let got = render(&mut r, &d, &depth, Some(&rh_normals));
+    let s = Settings::from_desc(&d).expect("valid");
+    let mut camera = RefCamera::new(&s.camera, FovMode::Exact);
+    camera.tan_half_fov_v = -camera.tan_half_fov_v;
+    let input = RefInput {
+        width: scene.width,
+        height: scene.height,
+        depth: &depth,
+        normals: Some(&rh_normals),
+        camera,
+        decode: NormalDecode::Signed,
+        normal_space: NormalSpace::RightHanded,
+        params: s.layers[0],
+        precision: Precision::GpuFp32,
+        taps: TapKind::Fixed,
+    };
+    let want = output_pass(&hdao_layer(&input), s.layers[0].pow_intensity);
+    let bad = got.iter().zip(&want).filter(|(g, w)| **g < w.lo - 1.0 / 255.0 || **g > w.hi + 1.0 / 255.0).count();
+    assert_eq!(bad, 0, "pixels beyond the reference's interval ± 1/255");
+    // The image is the room upside down, not an unoccluded one.
+    assert!(got.iter().filter(|&&v| v < 0.9).count() > got.len() / 50);
+    // GTAO does not take BOTTOM_UP yet (its radius test needs |tan_v|): refused, not all white.
+    gtao(&mut d);
+    let keep = r.desc.m_pOpaque;
+    r.desc = AO_DESC { m_pOpaque: keep, ..clone(&d) };
+    assert_eq!(AO_Resize(&mut r.desc), Rc::AO_RETURN_CODE_INVALID_ARGUMENT);
+    assert_eq!(AO_GetValidationMessageCount(), 0, "validation messages");
+}
