@@ -29,8 +29,9 @@ demo: deps
 
 # Every test: Rust unit + GPU-vs-reference tests (validation layer on, lavapipe), header and
 # SPIR-V freshness, spirv-val, exported symbols, the C programs (also under Valgrind and
-# AddressSanitizer), and the installed library used through pkg-config.
-test: deps check-spirv test-rust check-symbols ctest check-install ctest-asan
+# AddressSanitizer), the README's C integration run, and the installed library used through
+# pkg-config.
+test: deps check-spirv test-rust check-symbols ctest readme-run check-install ctest-asan
 	@echo "make test: all checks passed"
 
 test-rust:
@@ -63,6 +64,19 @@ check-symbols: build
 ctest: build
 	VK_ICD_FILENAMES=$${VK_ICD_FILENAMES:-$(LVP_ICD)} $(MAKE) -C ctest run LIBDIR=$(CURDIR)/target/release INCDIR=$(CURDIR)/include
 	VK_ICD_FILENAMES=$${VK_ICD_FILENAMES:-$(LVP_ICD)} $(MAKE) -C ctest valgrind LIBDIR=$(CURDIR)/target/release INCDIR=$(CURDIR)/include
+
+# The README's C integration, cut out of README.md as it stands, built with the header's own
+# flags and linked with tests/readme_main.c (the engine: device, images, frames, checks of the
+# AO) and the library; run on lavapipe with the validation layer.
+.PHONY: readme-run
+readme-run: build
+	@set -e; tmp=$$(mktemp -d); trap 'rm -rf "$$tmp"' EXIT; \
+	awk '/^```c$$/ {on = 1; next} on && /^```$$/ {on = 0} on' README.md > $$tmp/readme_example.c; \
+	test -s $$tmp/readme_example.c || { echo "readme-run: no C block in README.md"; exit 1; }; \
+	$(CC) -std=c99 -Wall -Wextra -Werror -pedantic -O2 -Iinclude -Ictest -o $$tmp/readme \
+	  tests/readme_main.c $$tmp/readme_example.c ctest/vkutil.c \
+	  -L$(AO_RELEASE) -lamd_ao -Wl,-rpath,$(AO_RELEASE) -lvulkan -lm; \
+	VK_ICD_FILENAMES=$${VK_ICD_FILENAMES:-$(LVP_ICD)} $$tmp/readme
 
 # The timing tables (with the skip ratios), then the floors and the naive kernel on the same
 # device, so that every skip and floor ratio comes from one `make bench`.

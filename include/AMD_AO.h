@@ -365,6 +365,73 @@ typedef uint32_t AO_TECHNIQUE;
 #endif // __STDC_VERSION__ >= 202311L
 #endif // __cplusplus
 
+// The view space the normals of `m_pSrvNormal` are given in (m_NormalSpace). x is right and y
+// up in both; they differ in where the camera looks.
+enum AO_NORMAL_SPACE
+#if defined(__cplusplus) || __STDC_VERSION__ >= 202311L
+  : uint32_t
+#endif // defined(__cplusplus) || __STDC_VERSION__ >= 202311L
+ {
+  // Left-handed, +z forward (into the screen): AMD's and D3D's view space. The default.
+  AO_NORMAL_SPACE_LEFT_HANDED_Z_FORWARD = 0,
+  // Right-handed, -z forward (the camera looks down -z): the view space of glm, GL and most
+  // Vulkan engines. The library negates the decoded z.
+  AO_NORMAL_SPACE_RIGHT_HANDED_Z_BACKWARD = 1,
+};
+#ifndef __cplusplus
+#if __STDC_VERSION__ >= 202311L
+typedef enum AO_NORMAL_SPACE AO_NORMAL_SPACE;
+#else
+typedef uint32_t AO_NORMAL_SPACE;
+#endif // __STDC_VERSION__ >= 202311L
+#endif // __cplusplus
+
+// How the rows of the depth, normal and output images map to view-space y (m_ImageYDirection).
+enum AO_IMAGE_Y
+#if defined(__cplusplus) || __STDC_VERSION__ >= 202311L
+  : uint32_t
+#endif // defined(__cplusplus) || __STDC_VERSION__ >= 202311L
+ {
+  // Row 0 is the top of the view (view-space +y points to row 0): D3D's, and Vulkan's with a
+  // y-flipped projection (the Vulkan-style matrix) or a negative-height viewport. The default.
+  AO_IMAGE_Y_TOP_DOWN = 0,
+  // Row 0 is the bottom of the view: GL's window origin, or Vulkan rasterising a GL- or
+  // D3D-style matrix (NDC +y up) through a positive-height viewport.
+  AO_IMAGE_Y_BOTTOM_UP = 1,
+};
+#ifndef __cplusplus
+#if __STDC_VERSION__ >= 202311L
+typedef enum AO_IMAGE_Y AO_IMAGE_Y;
+#else
+typedef uint32_t AO_IMAGE_Y;
+#endif // __STDC_VERSION__ >= 202311L
+#endif // __cplusplus
+
+// How AO_SetProjection reads its 16 floats: the order, plus optionally GL's clip z.
+// The matrix is the one that maps a column vector, clip = P * v.
+enum AO_MATRIX_LAYOUT
+#if defined(__cplusplus) || __STDC_VERSION__ >= 202311L
+  : uint32_t
+#endif // defined(__cplusplus) || __STDC_VERSION__ >= 202311L
+ {
+  // m[4 * column + row]: glm's and GL's order. DirectXMath's XMFLOAT4X4 (a row-vector
+  // matrix, v * P, stored row by row) holds the same 16 floats: pass it as COLUMN_MAJOR.
+  AO_MATRIX_LAYOUT_COLUMN_MAJOR = 0,
+  // m[4 * row + column]: P written row by row (a float[4][4] in maths order, or
+  // DirectXMath's matrix after XMMatrixTranspose).
+  AO_MATRIX_LAYOUT_ROW_MAJOR = 1,
+  // Added to either: clip z is in [-1, 1] (GL; glm without GLM_FORCE_DEPTH_ZERO_TO_ONE) and
+  // the depth buffer holds (z_ndc + 1) / 2. Without it clip z is in [0, 1] (Vulkan, D3D).
+  AO_MATRIX_LAYOUT_CLIP_Z_MINUS_ONE_TO_ONE = 2,
+};
+#ifndef __cplusplus
+#if __STDC_VERSION__ >= 202311L
+typedef enum AO_MATRIX_LAYOUT AO_MATRIX_LAYOUT;
+#else
+typedef uint32_t AO_MATRIX_LAYOUT;
+#endif // __STDC_VERSION__ >= 202311L
+#endif // __cplusplus
+
 // Width and height in pixels.
 typedef struct {
   uint32_t x;
@@ -382,10 +449,6 @@ typedef struct {
   // Distance of the far plane, finite and > m_NearPlane.
   float m_FarPlane;
 } AO_CAMERA;
-
-typedef uint32_t AO_NORMAL_SPACE_RAW;
-
-typedef uint32_t AO_IMAGE_Y_RAW;
 
 // Everything the library needs, in AMD's shape. Fill it with `AO_GetDefaultDesc`, set the
 // Vulkan objects, then call `AO_Initialize`. The desc must not be copied while it holds a
@@ -540,12 +603,12 @@ typedef struct {
   uint32_t m_FrameIndex;
   // AO_NORMAL_SPACE of the normal image: left-handed +z forward (default, AMD's) or
   // right-handed -z forward (GL / Vulkan engines). Both techniques; read per frame.
-  AO_NORMAL_SPACE_RAW m_NormalSpace;
+  AO_NORMAL_SPACE m_NormalSpace;
   // AO_IMAGE_Y: whether row 0 of the images is the top (default) or the bottom of the view.
   // Both techniques; read per frame. Positions are exact either way; HDAO's tap pattern and
   // GTAO's noise are fixed in image space, so a BOTTOM_UP frame is the AO of the same scene
   // with a mirrored pattern, not the bit-wise mirror of the TOP_DOWN frame.
-  AO_IMAGE_Y_RAW m_ImageYDirection;
+  AO_IMAGE_Y m_ImageYDirection;
   // The library's context: set by AO_Initialize, cleared by AO_Release. Never touch it. Every
   // call checks it against the live contexts: one that is not live (a released desc, a copy
   // of one, uninitialised memory) gets NOT_INITIALIZED, and AO_GetDefaultDesc overwrites it.
@@ -756,6 +819,9 @@ using ::AO_NORMAL_OPTION_NONE; using ::AO_NORMAL_OPTION_READ_FROM_NORMAL_SRV;
 using ::AO_NORMAL_DECODE_AMD; using ::AO_NORMAL_DECODE_UNORM; using ::AO_NORMAL_DECODE_SIGNED;
 using ::AO_FOV_MODE_AMD; using ::AO_FOV_MODE_EXACT;
 using ::AO_TECHNIQUE_HDAO; using ::AO_TECHNIQUE_GTAO;
+using ::AO_NORMAL_SPACE_LEFT_HANDED_Z_FORWARD; using ::AO_NORMAL_SPACE_RIGHT_HANDED_Z_BACKWARD;
+using ::AO_IMAGE_Y_TOP_DOWN; using ::AO_IMAGE_Y_BOTTOM_UP;
+using ::AO_MATRIX_LAYOUT_COLUMN_MAJOR; using ::AO_MATRIX_LAYOUT_ROW_MAJOR; using ::AO_MATRIX_LAYOUT_CLIP_Z_MINUS_ONE_TO_ONE;
 using ::AO_UPSAMPLE_MODE_POINT; using ::AO_UPSAMPLE_MODE_BILATERAL;
 using ::AO_BILATERAL_BLUR_RADIUS_NONE; using ::AO_BILATERAL_BLUR_RADIUS_2; using ::AO_BILATERAL_BLUR_RADIUS_4;
 using ::AO_BILATERAL_BLUR_RADIUS_8; using ::AO_BILATERAL_BLUR_RADIUS_16;

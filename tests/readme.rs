@@ -64,6 +64,8 @@ fn expected(d: &AO_DESC, field: &str) -> Option<String> {
         "m_GtaoIntensity" => f(d.m_GtaoIntensity),
         "m_GtaoPower" => f(d.m_GtaoPower),
         "m_FrameIndex" => format!("{}", d.m_FrameIndex),
+        "m_NormalSpace" => ["LEFT_HANDED_Z_FORWARD", "RIGHT_HANDED_Z_BACKWARD"][d.m_NormalSpace as usize].into(),
+        "m_ImageYDirection" => ["TOP_DOWN", "BOTTOM_UP"][d.m_ImageYDirection as usize].into(),
         "m_Camera.m_Fov" => f(d.m_Camera.m_Fov),
         "m_Camera.m_Aspect" => f(d.m_Camera.m_Aspect),
         "m_Camera.m_NearPlane" => f(d.m_Camera.m_NearPlane),
