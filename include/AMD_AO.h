@@ -604,10 +604,10 @@ typedef struct {
   // AO_NORMAL_SPACE of the normal image: left-handed +z forward (default, AMD's) or
   // right-handed -z forward (GL / Vulkan engines). Both techniques; read per frame.
   AO_NORMAL_SPACE m_NormalSpace;
-  // AO_IMAGE_Y: whether row 0 of the images is the top (default) or the bottom of the view.
-  // Both techniques; read per frame. Positions are exact either way; HDAO's tap pattern and
-  // GTAO's noise are fixed in image space, so a BOTTOM_UP frame is the AO of the same scene
-  // with a mirrored pattern, not the bit-wise mirror of the TOP_DOWN frame.
+  // AO_IMAGE_Y: whether row 0 of the images is the top (default) or the bottom of the view;
+  // read per frame. Positions are exact either way; HDAO's tap pattern is fixed in image
+  // space, so a BOTTOM_UP frame is the AO of the same scene with a mirrored pattern, not the
+  // bit-wise mirror of the TOP_DOWN frame. BOTTOM_UP with GTAO is INVALID_ARGUMENT for now.
   AO_IMAGE_Y m_ImageYDirection;
   // The library's context: set by AO_Initialize, cleared by AO_Release. Never touch it. Every
   // call checks it against the live contexts: one that is not live (a released desc, a copy

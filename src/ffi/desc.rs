@@ -503,10 +503,10 @@ pub struct AO_DESC {
     /// AO_NORMAL_SPACE of the normal image: left-handed +z forward (default, AMD's) or
     /// right-handed -z forward (GL / Vulkan engines). Both techniques; read per frame.
     pub m_NormalSpace: AO_NORMAL_SPACE_RAW,
-    /// AO_IMAGE_Y: whether row 0 of the images is the top (default) or the bottom of the view.
-    /// Both techniques; read per frame. Positions are exact either way; HDAO's tap pattern and
-    /// GTAO's noise are fixed in image space, so a BOTTOM_UP frame is the AO of the same scene
-    /// with a mirrored pattern, not the bit-wise mirror of the TOP_DOWN frame.
+    /// AO_IMAGE_Y: whether row 0 of the images is the top (default) or the bottom of the view;
+    /// read per frame. Positions are exact either way; HDAO's tap pattern is fixed in image
+    /// space, so a BOTTOM_UP frame is the AO of the same scene with a mirrored pattern, not the
+    /// bit-wise mirror of the TOP_DOWN frame. BOTTOM_UP with GTAO is INVALID_ARGUMENT for now.
     pub m_ImageYDirection: AO_IMAGE_Y_RAW,
 
     /// The library's context: set by AO_Initialize, cleared by AO_Release. Never touch it. Every
