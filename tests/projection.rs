@@ -572,3 +572,42 @@ fn a_bottom_up_image_puts_every_pixel_at_its_mirrored_position() {
     assert_eq!(AO_Resize(&mut r.desc), Rc::AO_RETURN_CODE_INVALID_ARGUMENT);
     assert_eq!(AO_GetValidationMessageCount(), 0, "validation messages");
 }
+
+#[test]
+fn gtao_with_right_handed_normals_matches_its_cpu_reference() {
+    use amd_ao::testkit::gtao_ref::{gtao as gtao_reference, GtaoInput};
+    let (_g, mut r) = validated_runner();
+    let scene = scenes::render(SceneKind::Room, 160, 96);
+    let c = Cam { fov: scene.camera.fov, aspect: scene.camera.aspect, near: scene.camera.near, far: scene.camera.far };
+    let m = vulkan(c);
+    let (depth, rh_normals) = engine_inputs(&scene, &m, COL, false);
+    let mut d = scene_desc(&r, &scene);
+    d.m_NormalOption = AO_NORMAL_OPTION::AO_NORMAL_OPTION_READ_FROM_NORMAL_SRV as u32;
+    d.m_NormalDecode = AO_NORMAL_DECODE::AO_NORMAL_DECODE_SIGNED as u32;
+    gtao(&mut d);
+    assert_eq!(AO_SetProjection(&mut d, m.as_ptr(), COL), Rc::AO_RETURN_CODE_SUCCESS);
+    let got = render(&mut r, &d, &depth, Some(&rh_normals));
+    let s = Settings::from_desc(&d).expect("valid");
+    let want = gtao_reference(&GtaoInput {
+        width: scene.width,
+        height: scene.height,
+        depth: &depth,
+        normals: Some(&rh_normals),
+        decode: NormalDecode::Signed,
+        normal_space: NormalSpace::RightHanded,
+        camera: s.camera,
+        fov_mode: s.fov_mode,
+        reversed: false,
+        ortho: false,
+        params: s.gtao,
+        fade: s.layers[0].view_distance_fade,
+        discard: s.layers[0].view_distance_discard,
+    });
+    // The tolerances of tests/gtao.rs: at most 1 % of pixels beyond 2/255, mean <= 0.35/255.
+    let diffs: Vec<f64> = got.iter().zip(&want).map(|(&g, &w)| (g as f64 - w).abs()).collect();
+    let beyond = diffs.iter().filter(|&&x| x > 2.0 / 255.0).count();
+    let mean = diffs.iter().sum::<f64>() / diffs.len() as f64;
+    assert!(want.iter().filter(|&&w| w < 0.9).count() > want.len() / 50, "the reference has occlusion");
+    assert!(beyond * 100 <= got.len() && mean <= 0.35 / 255.0, "{beyond} px beyond 2/255, mean {:.3}/255", mean * 255.0);
+    assert_eq!(AO_GetValidationMessageCount(), 0, "validation messages");
+}
