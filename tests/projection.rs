@@ -32,7 +32,7 @@ struct Cam {
     far: f32,
 }
 
-const CAM: Cam = Cam { fov: 1.0472, aspect: 16.0 / 9.0, near: 0.1, far: 500.0 };
+const CAM: Cam = Cam { fov: std::f32::consts::FRAC_PI_3, aspect: 16.0 / 9.0, near: 0.1, far: 500.0 };
 
 /// glm's perspectiveRH_NO / _ZO (GL / Vulkan clip z), column-major: `Result[c][r]` is m[4c + r].
 fn glm_perspective(c: Cam, zero_to_one: bool) -> [f32; 16] {
@@ -409,7 +409,7 @@ fn render(r: &mut HostRunner, d: &AO_DESC, depth: &[f32], normals: Option<&[[f32
     r.desc = AO_DESC { m_pOpaque: keep, ..clone(d) };
     let mut out = vec![f32::NAN; depth.len()];
     let nptr = normals.map(|n| n.as_ptr() as *const f32).unwrap_or(std::ptr::null());
-    check(AO_Resize(&mut r.desc), "AO_Resize").expect("resize");
+    check(AO_Resize(&r.desc), "AO_Resize").expect("resize");
     check(AO_RenderHostMemory(&r.desc, depth.as_ptr(), nptr, out.as_mut_ptr()), "AO_RenderHostMemory").expect("render");
     out
 }
@@ -569,7 +569,7 @@ fn a_bottom_up_image_puts_every_pixel_at_its_mirrored_position() {
     gtao(&mut d);
     let keep = r.desc.m_pOpaque;
     r.desc = AO_DESC { m_pOpaque: keep, ..clone(&d) };
-    assert_eq!(AO_Resize(&mut r.desc), Rc::AO_RETURN_CODE_INVALID_ARGUMENT);
+    assert_eq!(AO_Resize(&r.desc), Rc::AO_RETURN_CODE_INVALID_ARGUMENT);
     assert_eq!(AO_GetValidationMessageCount(), 0, "validation messages");
 }
 
