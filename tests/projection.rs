@@ -59,6 +59,15 @@ fn glm_infinite(c: Cam) -> [f32; 16] {
     m
 }
 
+/// glm's tweakedInfinitePerspective (GL, epsilon 2.4e-7): its far plane lies just past infinity.
+fn glm_tweaked_infinite(c: Cam) -> [f32; 16] {
+    let ep = 2.4e-7f32;
+    let mut m = glm_perspective(c, false);
+    m[10] = ep - 1.0;
+    m[14] = (ep - 2.0) * c.near;
+    m
+}
+
 /// The Vulkan tutorial's matrix: glm's _ZO with its y scale negated (Vulkan's NDC y is down).
 fn vulkan(c: Cam) -> [f32; 16] {
     let mut m = glm_perspective(c, true);
@@ -157,6 +166,7 @@ fn cases() -> Vec<(&'static str, [f32; 16], u32, Want)> {
         ("glm GL (RH, z in [-1, 1])", glm_perspective(CAM, false), COL | GL, p(false, true, true, CAM.far)),
         ("glm GL, row-major", transpose(glm_perspective(CAM, false)), ROW | GL, p(false, true, true, CAM.far)),
         ("glm GL infinite", glm_infinite(CAM), COL | GL, p(false, true, true, f32::INFINITY)),
+        ("glm GL tweaked infinite", glm_tweaked_infinite(CAM), COL | GL, p(false, true, true, f32::INFINITY)),
         ("glm ZO (RH, z in [0, 1], y up)", glm_perspective(CAM, true), COL, p(false, true, true, CAM.far)),
         ("Vulkan (RH, z in [0, 1], y flipped)", vulkan(CAM), COL, p(false, true, false, CAM.far)),
         ("Vulkan reversed", vulkan_reversed(CAM), COL, p(true, true, false, CAM.far)),
