@@ -244,7 +244,8 @@ void main() {
         sy /= P.z;
     }
     float ao = 1.0;
-    if (pc.radius * min(sx, sy) >= 1.0) {
+    // abs: rows bottom-up (m_ImageYDirection) negate tan_v, and with it sy.
+    if (pc.radius * min(sx, abs(sy)) >= 1.0) {
         vec2 xi = pixel_noise(uvec2(g), pc.frame);
         bool bitmask = pc.thickness > 0.0;
         float visible = 0.0;

@@ -76,6 +76,8 @@ const FIELDS: &[(&str, bool, Get, Set)] = &[
     ("m_RtvOutputExtent.x", false, |d, _| d.m_RtvOutputExtent.x.to_string(), |d, _, s| Ok(d.m_RtvOutputExtent.x = u(s)?)),
     ("m_RtvOutputExtent.y", false, |d, _| d.m_RtvOutputExtent.y.to_string(), |d, _, s| Ok(d.m_RtvOutputExtent.y = u(s)?)),
     ("m_HostNormalFloats", false, |d, _| d.m_HostNormalFloats.to_string(), |d, _, s| Ok(d.m_HostNormalFloats = u(s)?)),
+    ("m_NormalSpace", false, |d, _| d.m_NormalSpace.to_string(), |d, _, s| Ok(d.m_NormalSpace = u(s)?)),
+    ("m_ImageYDirection", false, |d, _| d.m_ImageYDirection.to_string(), |d, _, s| Ok(d.m_ImageYDirection = u(s)?)),
 ];
 
 /// Every field of `d`: handles as `# name = 0x...` comments, value fields as `name = value`.

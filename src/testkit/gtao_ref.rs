@@ -3,7 +3,7 @@
 //! image. The noise is the shader's bit for bit; everything else differs from the GPU only by
 //! rounding (f64 here, f32 there, and the shader's polynomial acos), which the tests bound.
 
-use crate::hdao::{Camera, FovMode, NormalDecode};
+use crate::hdao::{Camera, FovMode, NormalDecode, NormalSpace};
 use crate::settings::GtaoParams;
 use glam::DVec3;
 use std::f64::consts::{FRAC_PI_2, PI};
@@ -22,6 +22,8 @@ pub struct GtaoInput<'a> {
     /// The normal texels as the engine gives them (None: reconstructed from depth).
     pub normals: Option<&'a [[f32; 4]]>,
     pub decode: NormalDecode,
+    /// m_NormalSpace: right-handed normals have their decoded z negated.
+    pub normal_space: NormalSpace,
     pub camera: Camera,
     pub fov_mode: FovMode,
     pub reversed: bool,
@@ -199,7 +201,7 @@ fn pixel_ao(view: &View, x: i64, y: i64, p: DVec3) -> f64 {
     let v = if i.ortho { DVec3::new(0.0, 0.0, -1.0) } else { (-p).normalize() };
     let given = i.normals.and_then(|ns| {
         let t = ns[y as usize * i.width as usize + x as usize];
-        let n = DVec3::from(i.decode.apply([t[0] as f64, t[1] as f64, t[2] as f64]));
+        let n = DVec3::from(i.normal_space.apply(i.decode.apply([t[0] as f64, t[1] as f64, t[2] as f64])));
         (n.length() > 1e-6 && finite(n)).then(|| n.normalize())
     });
     let n_px = given.unwrap_or_else(|| view.depth_normal(x, y, p, v));
@@ -210,7 +212,7 @@ fn pixel_ao(view: &View, x: i64, y: i64, p: DVec3) -> f64 {
         sy /= p.z;
     }
     let radius = g.radius as f64;
-    if radius * sx.min(sy) < 1.0 {
+    if radius * sx.min(sy.abs()) < 1.0 {
         return 1.0;
     }
     let max_px = i.width.max(i.height) as f64;
