@@ -350,6 +350,10 @@ static void gpu_create_device(VkuGpu *g, const VkuOptions *o)
     VkPhysicalDeviceFeatures2 f2, s2;
     VkDeviceQueueCreateInfo queue;
     VkDeviceCreateInfo info;
+    VkExtensionProperties *exts;
+    const char *push_descriptor = VK_KHR_PUSH_DESCRIPTOR_EXTENSION_NAME;
+    uint32_t n_exts = 0, i;
+    int has_push = 0;
     float priority = 1.0f;
     VkResult r;
 
@@ -364,6 +368,18 @@ static void gpu_create_device(VkuGpu *g, const VkuOptions *o)
     if (!s13.dynamicRendering || !s2.features.shaderStorageImageExtendedFormats || (o->synchronization2 && !s13.synchronization2))
         vku_fatal(o->program, "the device lacks dynamicRendering, shaderStorageImageExtendedFormats or synchronization2",
                   VK_ERROR_FEATURE_NOT_PRESENT);
+
+    /* The library pushes the engine's views with each dispatch. */
+    if ((r = vkEnumerateDeviceExtensionProperties(g->physical, NULL, &n_exts, NULL)) != VK_SUCCESS)
+        vku_fatal(o->program, "vkEnumerateDeviceExtensionProperties", r);
+    exts = calloc(n_exts ? n_exts : 1, sizeof *exts);
+    if (!exts) vku_fatal(o->program, "calloc (device extensions)", VK_ERROR_OUT_OF_HOST_MEMORY);
+    if ((r = vkEnumerateDeviceExtensionProperties(g->physical, NULL, &n_exts, exts)) != VK_SUCCESS)
+        vku_fatal(o->program, "vkEnumerateDeviceExtensionProperties", r);
+    for (i = 0; i < n_exts; i++)
+        if (strcmp(exts[i].extensionName, push_descriptor) == 0) has_push = 1;
+    free(exts);
+    if (!has_push) vku_fatal(o->program, "the device lacks VK_KHR_push_descriptor", VK_ERROR_EXTENSION_NOT_PRESENT);
 
     memset(&f13, 0, sizeof f13);
     f13.sType = VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_3_FEATURES;
@@ -385,6 +401,8 @@ static void gpu_create_device(VkuGpu *g, const VkuOptions *o)
     info.pNext = &f2;
     info.queueCreateInfoCount = 1;
     info.pQueueCreateInfos = &queue;
+    info.enabledExtensionCount = o->no_push_descriptor ? 0 : 1;
+    info.ppEnabledExtensionNames = &push_descriptor;
     if ((r = vkCreateDevice(g->physical, &info, NULL, &g->device)) != VK_SUCCESS) vku_fatal(o->program, "vkCreateDevice", r);
     vkGetDeviceQueue(g->device, g->family, 0, &g->queue);
 

@@ -71,6 +71,9 @@ typedef struct {
     /* synchronization2 besides what the library needs (dynamicRendering,
      * shaderStorageImageExtendedFormats): for a program's own vkCmdPipelineBarrier2. */
     int synchronization2;
+    /* Leaves VK_KHR_push_descriptor, which the library needs, off: a device AO_Initialize must
+     * refuse. */
+    int no_push_descriptor;
 } VkuOptions;
 
 typedef struct {
@@ -94,7 +97,9 @@ typedef struct {
 /* What every program but one asks for: the validation layer, no synchronization2. */
 VkuOptions vku_options(const char *program);
 /* A Vulkan 1.3 instance (with the messenger of vku_messenger_info) and the first Vulkan 1.3
- * device with a graphics + compute queue family, one queue of it. Any failure is fatal. */
+ * device with a graphics + compute queue family, one queue of it, with what the library needs
+ * enabled (dynamicRendering, shaderStorageImageExtendedFormats, VK_KHR_push_descriptor). Any
+ * failure is fatal. */
 void vku_gpu_create(VkuGpu *g, const VkuOptions *o);
 /* Waits for the device, then destroys in reverse order; the handles are zeroed (`program` and
  * `validation` stay, for the closing checks). */

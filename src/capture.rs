@@ -145,13 +145,13 @@ impl Capture {
     }
 
     /// Records the capture of the frame into `cmd`, after the frame's last compute write of
-    /// `ao_view` (GENERAL); `input` is the frame's input set (depth, normals).
+    /// `ao_view` (GENERAL); `input` is the frame's depth and normal views (pushed as set 0).
     #[allow(clippy::too_many_arguments)]
     pub fn record(
         &mut self,
         gpu: &Gpu,
         cmd: vk::CommandBuffer,
-        input: vk::DescriptorSet,
+        input: &crate::passes::kernel::InputViews,
         sampler: vk::Sampler,
         ao_view: vk::ImageView,
         push: CapturePush,
@@ -193,6 +193,12 @@ impl Capture {
             descriptor_write(set, 0, vk::DescriptorType::COMBINED_IMAGE_SAMPLER).image_info(&image),
             descriptor_write(set, 1, vk::DescriptorType::STORAGE_BUFFER).buffer_info(&buf),
         ];
+        // The layout's set 0 is the push-descriptor input layout. Pushed first: a failure (the
+        // context checked the extension, so none is expected) leaves nothing recorded.
+        if let Err(e) = input.push(gpu, cmd, self.layout) {
+            self.free(gpu, Pending { buffer, event, set, width: w, height: h, normals: push.normals != 0, desc_text, depth });
+            return Err(e);
+        }
         // SAFETY: cmd is recording outside a render pass (the caller's contract); the set and
         // buffer live until the event is seen set (or the device is idle).
         unsafe {
@@ -204,7 +210,7 @@ impl Capture {
             d.cmd_pipeline_barrier(cmd, vk::PipelineStageFlags::COMPUTE_SHADER, vk::PipelineStageFlags::COMPUTE_SHADER,
                 vk::DependencyFlags::empty(), &m, &[], &[]);
             d.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::COMPUTE, self.pipeline);
-            d.cmd_bind_descriptor_sets(cmd, vk::PipelineBindPoint::COMPUTE, self.layout, 0, &[input, set], &[]);
+            d.cmd_bind_descriptor_sets(cmd, vk::PipelineBindPoint::COMPUTE, self.layout, 1, &[set], &[]);
             d.cmd_push_constants(cmd, self.layout, vk::ShaderStageFlags::COMPUTE, 0, crate::passes::kernel::push_bytes(&push));
             d.cmd_dispatch(cmd, w.div_ceil(16), h.div_ceil(16), 1);
             let m = [vk::MemoryBarrier::default()

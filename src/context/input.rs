@@ -1,24 +1,12 @@
 //! What a frame reads from the engine: the checks before anything is recorded, and the
-//! descriptor sets of the engine's depth and normal views (cached until the next Resize).
+//! engine's depth and normal views as the kernels' pushed set 0.
 
 use super::Context;
-use crate::error::{AoError, AoResult, VkResultExt};
+use crate::error::{AoError, AoResult};
+use crate::passes::kernel::InputViews;
 use crate::passes::Frame;
 use crate::settings::Settings;
-use crate::vk::resources::descriptor_write;
 use ash::vk;
-
-/// Descriptor sets of the engine's inputs cached until the next Resize.
-pub const MAX_INPUT_SETS: u32 = 64;
-
-/// Which depth and normal views (in which layouts) an input set was written for.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct InputKey {
-    pub depth: vk::ImageView,
-    pub depth_layout: vk::ImageLayout,
-    pub normal: vk::ImageView,
-    pub normal_layout: vk::ImageLayout,
-}
 
 const DEPTH_LAYOUTS: [vk::ImageLayout; 5] = [
     vk::ImageLayout::DEPTH_STENCIL_READ_ONLY_OPTIMAL,
@@ -109,40 +97,13 @@ impl Context {
         Ok(())
     }
 
-    /// The input set for these views, written on first use.
-    pub(super) fn input_set(&mut self, key: InputKey) -> AoResult<vk::DescriptorSet> {
-        if let Some(&(_, s)) = self.input_sets.iter().find(|(k, _)| *k == key) {
-            return Ok(s);
-        }
-        if self.input_sets.len() as u32 >= MAX_INPUT_SETS {
-            return Err(AoError::invalid_argument(format!(
-                "more than {MAX_INPUT_SETS} distinct depth/normal views since the last AO_Resize; call AO_Resize"
-            )));
-        }
-        let layouts = [self.input_layout];
-        let alloc = vk::DescriptorSetAllocateInfo::default().descriptor_pool(self.input_pool).set_layouts(&layouts);
-        // SAFETY: the pool has room (counted above).
-        let set = crate::vk::fault::guard("vkAllocateDescriptorSets", || unsafe { self.gpu.device.allocate_descriptor_sets(&alloc) })?[0];
-        let depth = [vk::DescriptorImageInfo { sampler: self.sampler, image_view: key.depth, image_layout: key.depth_layout }];
-        let normal =
-            [vk::DescriptorImageInfo { sampler: self.sampler, image_view: key.normal, image_layout: key.normal_layout }];
-        let writes = [
-            descriptor_write(set, 0, vk::DescriptorType::COMBINED_IMAGE_SAMPLER).image_info(&depth),
-            descriptor_write(set, 1, vk::DescriptorType::COMBINED_IMAGE_SAMPLER).image_info(&normal),
-        ];
-        // SAFETY: the set is new, not in use.
-        unsafe { self.gpu.device.update_descriptor_sets(&writes, &[]) };
-        self.input_sets.push((key, set));
-        Ok(set)
-    }
-
-
-    /// Frees the cached input sets (a Resize: the engine may have destroyed their views).
-    pub(super) fn reset_input_sets(&mut self) -> AoResult<()> {
-        // SAFETY: no input set is in use (the device is idle during a Resize).
-        unsafe { self.gpu.device.reset_descriptor_pool(self.input_pool, vk::DescriptorPoolResetFlags::empty()) }
-            .vk("vkResetDescriptorPool")?;
-        self.input_sets.clear();
-        Ok(())
+    /// This frame's depth and normal views as the kernels' set 0 reads them: pushed with each
+    /// dispatch, so nothing is kept per view (an engine may create new views every frame).
+    /// Without normals the depth view fills the normal binding too (the kernels do not read it).
+    pub(super) fn input_views(&self, s: &Settings, f: &Frame) -> InputViews {
+        let (normal, normal_layout) =
+            if s.config.normals { (f.normal, f.normal_layout) } else { (f.depth, f.depth_layout) };
+        let info = |image_view, image_layout| vk::DescriptorImageInfo { sampler: self.sampler, image_view, image_layout };
+        InputViews { depth: info(f.depth, f.depth_layout), normal: info(normal, normal_layout) }
     }
 }

@@ -30,7 +30,6 @@ pub use host::HostBuffers;
 pub(crate) use host::HostPath;
 #[cfg(feature = "testkit")]
 pub use readback::Stages;
-pub use input::{InputKey, MAX_INPUT_SETS};
 pub use record::STAGE_LABELS;
 pub(crate) use record::timings_from;
 pub use resize::ResizeReport;
@@ -128,9 +127,8 @@ impl Built {
 pub struct Context {
     pub(crate) gpu: Gpu,
     sampler: vk::Sampler,
+    /// Set 0 of every kernel: the engine's views, pushed with each dispatch.
     input_layout: vk::DescriptorSetLayout,
-    input_pool: vk::DescriptorPool,
-    input_sets: Vec<(InputKey, vk::DescriptorSet)>,
     pattern_layout: vk::DescriptorSetLayout,
     patterns: Option<patterns::Patterns>,
     kernels: Option<Kernels>,
@@ -166,8 +164,6 @@ impl Context {
             gpu,
             sampler: vk::Sampler::null(),
             input_layout: vk::DescriptorSetLayout::null(),
-            input_pool: vk::DescriptorPool::null(),
-            input_sets: Vec::new(),
             pattern_layout: vk::DescriptorSetLayout::null(),
             patterns: None,
             kernels: None,
@@ -215,8 +211,7 @@ impl Context {
             vk::DescriptorSetLayoutBinding::default().binding(b).descriptor_type(ty).descriptor_count(1).stage_flags(cs)
         };
         let input = [0, 1].map(|b| binding(b, vk::DescriptorType::COMBINED_IMAGE_SAMPLER));
-        self.input_layout = pipeline::set_layout(gpu, &input)?;
-        self.input_pool = pipeline::descriptor_pool(gpu, MAX_INPUT_SETS, &[(vk::DescriptorType::COMBINED_IMAGE_SAMPLER, 2)])?;
+        self.input_layout = pipeline::push_set_layout(gpu, &input)?;
         let patterns = [binding(0, vk::DescriptorType::STORAGE_BUFFER), binding(1, vk::DescriptorType::UNIFORM_TEXEL_BUFFER)];
         self.pattern_layout = pipeline::set_layout(gpu, &patterns)?;
         self.kernels = Some(Kernels::new(gpu, &crate::passes::kernel_descs(), self.input_layout, self.pattern_layout)?);
@@ -384,7 +379,6 @@ impl Drop for Context {
         // SAFETY: as above; nothing uses the layouts, pool and sampler any more.
         unsafe {
             self.gpu.device.destroy_descriptor_set_layout(self.pattern_layout, None);
-            self.gpu.device.destroy_descriptor_pool(self.input_pool, None);
             self.gpu.device.destroy_descriptor_set_layout(self.input_layout, None);
             self.gpu.device.destroy_sampler(self.sampler, None);
         }

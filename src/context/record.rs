@@ -6,6 +6,7 @@ use crate::error::{AoError, AoResult};
 use crate::ffi::desc::AO_TIMINGS;
 use crate::hdao::CameraConstants;
 use crate::passes::output::target_transition;
+use crate::passes::kernel::InputViews;
 use crate::passes::{Frame, Rec};
 use crate::settings::Settings;
 use crate::vk::barrier::{Access, Barrier};
@@ -148,9 +149,7 @@ impl Context {
             self.log("every layer is off: no pass recorded");
             return Ok(());
         }
-        let (normal, normal_layout) =
-            if s.config.normals { (f.normal, f.normal_layout) } else { (f.depth, f.depth_layout) };
-        let input = self.input_set(super::InputKey { depth: f.depth, depth_layout: f.depth_layout, normal, normal_layout })?;
+        let input = self.input_views(s, f);
         let (Some(kernels), Some(built)) = (self.kernels.as_ref(), self.built.as_ref()) else {
             return Err(AoError::resize_required("AO_Render before AO_Resize"));
         };
@@ -221,7 +220,7 @@ impl Context {
     /// m_EnableCapture: copies this frame's depth, normals and output for the files. The frame
     /// is recorded by now, so a capture that cannot be made (no memory for its buffer, too many
     /// in flight) is logged and skipped, never an error of the frame.
-    fn record_capture(&mut self, s: &Settings, f: &Frame, input: vk::DescriptorSet, src: Option<(vk::ImageView, f32)>) {
+    fn record_capture(&mut self, s: &Settings, f: &Frame, input: InputViews, src: Option<(vk::ImageView, f32)>) {
         let (Some(text), Some((view, pow))) = (self.capture_request.take().filter(|_| s.capture), src) else { return };
         if self.capture.is_none() {
             match crate::capture::Capture::new(&self.gpu, self.input_layout) {
@@ -236,7 +235,7 @@ impl Context {
             ortho: s.config.ortho,
         };
         if let Some(c) = self.capture.as_mut() {
-            if let Err(e) = c.record(&self.gpu, f.cmd, input, self.sampler, view, push, text, depth) {
+            if let Err(e) = c.record(&self.gpu, f.cmd, &input, self.sampler, view, push, text, depth) {
                 crate::log::emit(&format!("AO_Render: capture skipped: {e}"));
             }
         }

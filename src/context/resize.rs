@@ -194,9 +194,7 @@ impl Context {
             pipelines_created: self.prepare_pipelines(&plan, engine_output)?,
         };
         if d.same {
-            // Nothing of the plan differs: its images, sets and passes stay. The input sets
-            // are released as after any Resize.
-            self.reset_input_sets()?;
+            // Nothing of the plan differs: its images, sets and passes stay.
             if let Some(b) = self.built.as_mut() {
                 b.engine_output = engine_output;
                 // A frame recorded since may never have run: the next one takes the images
@@ -219,15 +217,7 @@ impl Context {
             None
         };
         let handles = self.handles(d, &fresh);
-        let made = self.build_passes(&plan, &handles).and_then(|(pool, passes)| match self.reset_input_sets() {
-            Ok(()) => Ok((pool, passes)),
-            Err(e) => {
-                // SAFETY: the new pool's sets are not in use.
-                unsafe { self.gpu.device.destroy_descriptor_pool(pool, None) };
-                Err(e)
-            }
-        });
-        let (pool, passes) = match made {
+        let (pool, passes) = match self.build_passes(&plan, &handles) {
             Ok(m) => m,
             Err(e) => {
                 fresh.destroy(&self.gpu);

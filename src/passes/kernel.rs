@@ -1,5 +1,5 @@
 //! What every compute pass shares: its module, its set layouts (set 0 = the engine's input
-//! images, set 1 = the pass's own images, set 2 = the random patterns for the random-tap
+//! images, pushed with each dispatch, set 1 = the pass's own images, set 2 = the random patterns for the random-tap
 //! variants), its pipeline layout, the pipelines built for the specializations a plan needs,
 //! and a pool for its set-1 descriptor sets (rewritten at each Resize, with the device idle).
 
@@ -22,6 +22,48 @@ pub enum Binding {
 pub enum Res {
     View(vk::ImageView),
     Buffer(vk::Buffer),
+}
+
+/// Set 0 of the library's kernels: the engine's depth and normal views of this frame. They are
+/// pushed with each dispatch (VK_KHR_push_descriptor), never written into a set that outlives
+/// the frame, so a view the engine creates and destroys every frame needs nothing kept.
+#[derive(Clone, Copy, Debug)]
+pub struct InputViews {
+    pub depth: vk::DescriptorImageInfo,
+    pub normal: vk::DescriptorImageInfo,
+}
+
+impl InputViews {
+    /// Pushes the two views as set 0 of `layout` (whose set 0 is the push-descriptor input layout).
+    pub fn push(&self, gpu: &Gpu, cmd: vk::CommandBuffer, layout: vk::PipelineLayout) -> AoResult<()> {
+        let (depth, normal) = ([self.depth], [self.normal]);
+        let ty = vk::DescriptorType::COMBINED_IMAGE_SAMPLER;
+        let writes = [
+            vk::WriteDescriptorSet::default().dst_binding(0).descriptor_type(ty).image_info(&depth),
+            vk::WriteDescriptorSet::default().dst_binding(1).descriptor_type(ty).image_info(&normal),
+        ];
+        pipeline::push_descriptors(gpu, cmd, layout, 0, &writes)
+    }
+}
+
+/// Set 0 of a dispatch: the engine's views pushed (the library's passes), or a set bound as it
+/// is (a benchmark with its own, ordinary set-0 layout).
+#[derive(Clone, Copy, Debug)]
+pub enum Input {
+    Push(InputViews),
+    Set(vk::DescriptorSet),
+}
+
+impl From<InputViews> for Input {
+    fn from(v: InputViews) -> Input {
+        Input::Push(v)
+    }
+}
+
+impl From<vk::DescriptorSet> for Input {
+    fn from(s: vk::DescriptorSet) -> Input {
+        Input::Set(s)
+    }
 }
 
 pub use crate::plan::SpecKey;
@@ -337,13 +379,13 @@ impl Kernel {
         gpu: &Gpu,
         cmd: vk::CommandBuffer,
         spec: &SpecKey,
-        input: vk::DescriptorSet,
+        input: impl Into<Input>,
         own: vk::DescriptorSet,
         patterns: Option<vk::DescriptorSet>,
         push: &[u8],
         groups: Groups,
     ) -> AoResult<()> {
-        self.bind(gpu, cmd, spec, [input, own], patterns, push)?;
+        self.bind(gpu, cmd, spec, input.into(), own, patterns, push)?;
         match groups {
             // SAFETY: cmd is recording outside a render pass, with the pipeline and sets bound.
             Groups::Direct([x, y]) => unsafe { gpu.device.cmd_dispatch(cmd, x.max(1), y.max(1), 1) },
@@ -354,25 +396,43 @@ impl Kernel {
         Ok(())
     }
 
-    /// Binds the pipeline for `spec` (an error when the plan did not build it), the input and
-    /// own sets (and the pattern set of a random-taps kernel) and pushes `push`.
+    /// Binds the pipeline for `spec` (an error when the plan did not build it), pushes or binds
+    /// the input set, binds the own set (and the pattern set of a random-taps kernel) and pushes
+    /// `push`. The input is pushed with every dispatch: the kernels' pipeline layouts differ in
+    /// their push-constant ranges, so a set pushed for one is not kept for the next.
+    #[allow(clippy::too_many_arguments)]
     fn bind(
         &self,
         gpu: &Gpu,
         cmd: vk::CommandBuffer,
         spec: &SpecKey,
-        sets: [vk::DescriptorSet; 2],
+        input: Input,
+        own: vk::DescriptorSet,
         patterns: Option<vk::DescriptorSet>,
         push: &[u8],
     ) -> AoResult<()> {
         let pipeline = self.pipeline_for(spec)?;
-        let mut sets = sets.to_vec();
-        sets.extend(patterns);
+        // Set 0 bound (a benchmark's own layout), or pushed and the binding starting at set 1.
+        let (first, bound) = match input {
+            Input::Set(s) => (0, Some(s)),
+            Input::Push(_) => (1, None),
+        };
+        let mut sets = [vk::DescriptorSet::null(); 3];
+        let mut n = 0;
+        for s in bound.into_iter().chain([own]).chain(patterns) {
+            sets[n] = s;
+            n += 1;
+        }
+        let sets = &sets[..n];
         let d = &gpu.device;
         // SAFETY: cmd is recording outside a render pass; the objects are live.
+        unsafe { d.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::COMPUTE, pipeline) };
+        if let Input::Push(views) = input {
+            views.push(gpu, cmd, self.layout)?;
+        }
+        // SAFETY: as above.
         unsafe {
-            d.cmd_bind_pipeline(cmd, vk::PipelineBindPoint::COMPUTE, pipeline);
-            d.cmd_bind_descriptor_sets(cmd, vk::PipelineBindPoint::COMPUTE, self.layout, 0, &sets, &[]);
+            d.cmd_bind_descriptor_sets(cmd, vk::PipelineBindPoint::COMPUTE, self.layout, first, sets, &[]);
             d.cmd_push_constants(cmd, self.layout, vk::ShaderStageFlags::COMPUTE, 0, push);
         }
         Ok(())

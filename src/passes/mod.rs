@@ -22,7 +22,7 @@ use crate::plan::{PipelineKey, Plan};
 use crate::settings::Settings;
 use crate::vk::device::Gpu;
 use ash::vk;
-use kernel::{Groups, KernelDesc, Kernels, Res};
+use kernel::{Groups, InputViews, KernelDesc, Kernels, Res};
 use output::{OutputKey, OutputPass};
 
 /// The engine's image that receives the AO.
@@ -115,8 +115,8 @@ impl Build<'_> {
 pub struct Rec<'a> {
     pub gpu: &'a Gpu,
     pub cmd: vk::CommandBuffer,
-    /// Set 0: the engine's depth and normals.
-    pub input: vk::DescriptorSet,
+    /// Set 0: the engine's depth and normal views, pushed with each dispatch.
+    pub input: InputViews,
     /// Set 2 of the random-tap kernels.
     pub patterns: Option<vk::DescriptorSet>,
     pub s: &'a Settings,

@@ -122,9 +122,16 @@ impl Engine {
     }
 
     /// Creates the engine's own Vulkan 1.3 instance and device (queue family 0, dynamic
-    /// rendering and extended storage-image formats, what the library needs), on the ICD of
-    /// `VK_ICD_FILENAMES` (lavapipe when unset). [`give_to`](Self::give_to) hands it to a desc.
+    /// rendering, extended storage-image formats and VK_KHR_push_descriptor, what the library
+    /// needs), on the ICD of `VK_ICD_FILENAMES` (lavapipe when unset).
+    /// [`give_to`](Self::give_to) hands it to a desc.
     pub fn create(width: u32, height: u32) -> Engine {
+        Engine::create_with(width, height, true)
+    }
+
+    /// As [`create`](Self::create); `push_descriptor` false leaves VK_KHR_push_descriptor off
+    /// (a device AO_Initialize must refuse).
+    pub fn create_with(width: u32, height: u32, push_descriptor: bool) -> Engine {
         if std::env::var_os("VK_ICD_FILENAMES").is_none() {
             std::env::set_var("VK_ICD_FILENAMES", "/usr/share/vulkan/icd.d/lvp_icd.x86_64.json");
         }
@@ -138,7 +145,12 @@ impl Engine {
             let queues = [vk::DeviceQueueCreateInfo::default().queue_family_index(0).queue_priorities(&prio)];
             let mut f13 = vk::PhysicalDeviceVulkan13Features::default().dynamic_rendering(true);
             let features = vk::PhysicalDeviceFeatures::default().shader_storage_image_extended_formats(true);
-            let info = vk::DeviceCreateInfo::default().queue_create_infos(&queues).enabled_features(&features).push_next(&mut f13);
+            let extensions = [ash::khr::push_descriptor::NAME.as_ptr()];
+            let info = vk::DeviceCreateInfo::default()
+                .queue_create_infos(&queues)
+                .enabled_features(&features)
+                .enabled_extension_names(if push_descriptor { &extensions } else { &[] })
+                .push_next(&mut f13);
             let device = instance.create_device(physical, &info, None).expect("vkCreateDevice");
             let queue = device.get_device_queue(0, 0);
             Engine::with(entry, instance, physical, device, queue, 0, width, height, true)
@@ -207,16 +219,29 @@ impl Engine {
                 .memory_type_index(self.memory_type(req.memory_type_bits, vk::MemoryPropertyFlags::DEVICE_LOCAL));
             let memory = d.allocate_memory(&alloc, None).expect("vkAllocateMemory (image)");
             d.bind_image_memory(image, memory, 0).expect("vkBindImageMemory");
-            let view_info = vk::ImageViewCreateInfo::default()
-                .image(image)
-                .view_type(vk::ImageViewType::TYPE_2D)
-                .format(format)
-                .subresource_range(range(aspect));
-            let view = d.create_image_view(&view_info, None).expect("vkCreateImageView");
-            let img = Img { image, memory, view, format, aspect };
+            let mut img = Img { image, memory, view: vk::ImageView::null(), format, aspect };
+            img.view = self.view(&img);
             self.images.push(img);
             img
         }
+    }
+
+    /// Another 2D view of `img` (an engine's transient view); the caller destroys it with
+    /// [`destroy_view`](Self::destroy_view) once no submitted frame uses it.
+    pub fn view(&self, img: &Img) -> vk::ImageView {
+        let info = vk::ImageViewCreateInfo::default()
+            .image(img.image)
+            .view_type(vk::ImageViewType::TYPE_2D)
+            .format(img.format)
+            .subresource_range(range(img.aspect));
+        // SAFETY: a valid create info on a live image of this device.
+        unsafe { self.device.create_image_view(&info, None) }.expect("vkCreateImageView")
+    }
+
+    /// Destroys a view from [`view`](Self::view).
+    pub fn destroy_view(&self, view: vk::ImageView) {
+        // SAFETY: the caller's view, used by no pending submission (submit_wait waited).
+        unsafe { self.device.destroy_image_view(view, None) };
     }
 
     /// An output image: colour attachment, cleared and copied by the test.

@@ -37,6 +37,10 @@ pub struct Gpu {
     pub allocated: std::sync::atomic::AtomicU64,
     /// The engine's pipeline cache (m_pPipelineCache), or null.
     pub pipeline_cache: vk::PipelineCache,
+    /// vkCmdPushDescriptorSetKHR (or Vulkan 1.4's vkCmdPushDescriptorSet, the same command):
+    /// the engine's views are pushed with each dispatch. None when the device did not enable
+    /// VK_KHR_push_descriptor (check_support refuses it).
+    pub push_descriptor: Option<vk::PFN_vkCmdPushDescriptorSetKHR>,
 }
 
 impl Gpu {
@@ -86,6 +90,12 @@ impl Gpu {
         // SAFETY: a live instance; the name is a valid C string.
         let has_labels = unsafe { entry.get_instance_proc_addr(instance.handle(), c"vkCmdBeginDebugUtilsLabelEXT".as_ptr()) }.is_some();
         let labels = has_labels.then(|| ash::ext::debug_utils::Device::new(&instance, &device));
+        // SAFETY: a live device; the names are valid C strings. A device that did not enable the
+        // extension (nor is Vulkan 1.4) answers NULL for both; both have the same signature.
+        let push_descriptor = [c"vkCmdPushDescriptorSetKHR", c"vkCmdPushDescriptorSet"]
+            .iter()
+            .find_map(|n| unsafe { instance.get_device_proc_addr(device.handle(), n.as_ptr()) })
+            .map(|f| unsafe { std::mem::transmute::<unsafe extern "system" fn(), vk::PFN_vkCmdPushDescriptorSetKHR>(f) });
         Gpu {
             entry,
             instance,
@@ -101,6 +111,7 @@ impl Gpu {
             labels,
             allocated: std::sync::atomic::AtomicU64::new(0),
             pipeline_cache: vk::PipelineCache::null(),
+            push_descriptor,
         }
     }
 
@@ -215,9 +226,17 @@ impl Gpu {
             .shader_storage_image_extended_formats(supported.shader_storage_image_extended_formats == vk::TRUE);
         let prio = [1.0f32];
         let queues = [vk::DeviceQueueCreateInfo::default().queue_family_index(family).queue_priorities(&prio)];
+        // Without it the device is still made; check_support then names what is missing.
+        let push = ash::khr::push_descriptor::NAME;
+        // SAFETY: a live physical device.
+        let has_push = unsafe { instance.enumerate_device_extension_properties(physical) }
+            .map(|v| v.iter().any(|e| e.extension_name_as_c_str() == Ok(push)))
+            .unwrap_or(false);
+        let extensions = [push.as_ptr()];
         let info = vk::DeviceCreateInfo::default()
             .queue_create_infos(&queues)
             .enabled_features(&features)
+            .enabled_extension_names(if has_push { &extensions } else { &[] })
             .push_next(&mut f13);
         // SAFETY: valid create info; destroyed in Drop.
         let device = crate::vk::fault::guard("vkCreateDevice", || unsafe { instance.create_device(physical, &info, None) })?;
@@ -238,6 +257,7 @@ impl Gpu {
             storage_image_extended_formats: features.shader_storage_image_extended_formats == vk::TRUE,
             dynamic_rendering: f13.dynamic_rendering == vk::TRUE,
             r8: self.format_features(vk::Format::R8_UNORM),
+            push_descriptor: self.push_descriptor.is_some(),
         };
         support.check(&self.device_name())
     }
@@ -348,6 +368,8 @@ pub struct Support {
     pub storage_image_extended_formats: bool,
     pub dynamic_rendering: bool,
     pub r8: vk::FormatFeatureFlags,
+    /// VK_KHR_push_descriptor is enabled on the device (its command resolves).
+    pub push_descriptor: bool,
 }
 
 impl Support {
@@ -385,6 +407,11 @@ impl Support {
         if !self.r8.contains(vk::FormatFeatureFlags::STORAGE_IMAGE | vk::FormatFeatureFlags::SAMPLED_IMAGE) {
             return Err(AoError::unsupported_device(format!("{name}: R8_UNORM storage + sampled images are needed")));
         }
+        if !self.push_descriptor {
+            return Err(AoError::unsupported_device(format!(
+                "{name}: the device extension VK_KHR_push_descriptor is needed (enable it at vkCreateDevice; the engine's depth and normal views are pushed each frame)"
+            )));
+        }
         Ok(())
     }
 }
@@ -406,13 +433,14 @@ mod tests {
             storage_image_extended_formats: true,
             dynamic_rendering: true,
             r8: vk::FormatFeatureFlags::STORAGE_IMAGE | vk::FormatFeatureFlags::SAMPLED_IMAGE,
+            push_descriptor: true,
         }
     }
 
     #[test]
     fn a_device_lacking_what_the_kernel_needs_is_unsupported() {
         assert!(good().check("dev").is_ok());
-        let cases: [(&str, fn(&mut Support)); 7] = [
+        let cases: [(&str, fn(&mut Support)); 8] = [
             ("vulkan 1.2", |s| s.api_version = vk::API_VERSION_1_2),
             ("512 invocations", |s| s.limits.max_compute_work_group_invocations = 512),
             ("16 KiB shared", |s| s.limits.max_compute_shared_memory_size = 16384),
@@ -420,6 +448,7 @@ mod tests {
             ("no extended formats", |s| s.storage_image_extended_formats = false),
             ("no dynamic rendering", |s| s.dynamic_rendering = false),
             ("no r8 storage", |s| s.r8 = vk::FormatFeatureFlags::SAMPLED_IMAGE),
+            ("no push descriptors", |s| s.push_descriptor = false),
         ];
         for (name, edit) in cases {
             let mut s = good();

@@ -18,6 +18,27 @@ pub fn set_layout(gpu: &Gpu, bindings: &[vk::DescriptorSetLayoutBinding]) -> AoR
     crate::vk::fault::guard("vkCreateDescriptorSetLayout", || unsafe { gpu.device.create_descriptor_set_layout(&info, None) })
 }
 
+/// A set layout whose descriptors are pushed into the command buffer with each use
+/// (VK_KHR_push_descriptor) instead of allocated: for views that may change every frame.
+pub fn push_set_layout(gpu: &Gpu, bindings: &[vk::DescriptorSetLayoutBinding]) -> AoResult<vk::DescriptorSetLayout> {
+    let info = vk::DescriptorSetLayoutCreateInfo::default()
+        .flags(vk::DescriptorSetLayoutCreateFlags::PUSH_DESCRIPTOR_KHR)
+        .bindings(bindings);
+    // SAFETY: valid create info; check_support made sure the device has the extension.
+    crate::vk::fault::guard("vkCreateDescriptorSetLayout", || unsafe { gpu.device.create_descriptor_set_layout(&info, None) })
+}
+
+/// Pushes `writes` as set `set` of `layout` (a push-descriptor set layout) into `cmd`.
+pub fn push_descriptors(gpu: &Gpu, cmd: vk::CommandBuffer, layout: vk::PipelineLayout, set: u32, writes: &[vk::WriteDescriptorSet]) -> AoResult<()> {
+    let Some(push) = gpu.push_descriptor else {
+        return Err(AoError::unsupported_device("VK_KHR_push_descriptor is not enabled on the device"));
+    };
+    // SAFETY: cmd is recording (the caller's contract); the writes' views and samplers are live
+    // for as long as the command buffer may run (the engine's views: the README's lifetime rule).
+    unsafe { push(cmd, vk::PipelineBindPoint::COMPUTE, layout, set, writes.len() as u32, writes.as_ptr()) };
+    Ok(())
+}
+
 pub fn pipeline_layout(
     gpu: &Gpu,
     set_layout: vk::DescriptorSetLayout,
