@@ -82,9 +82,10 @@ $(BUILD)/harness: harness.c vkutil.c vkutil.h $(HEADER) $(LIB) $(SOLINK) $(STAMP
 
 # The slide's code first (on the embedded device; its summary line starts with "slide:"),
 # then the harness, whose closing line is the last line.
-run: header slide harness badinput engine threads
+run: header slide harness badinput engine threads transient
 	$(WITH_ICD) ./$(BUILD)/slide
 	$(WITH_ICD) ./$(BUILD)/threads
+	$(WITH_ICD) ./$(BUILD)/transient
 	$(WITH_ICD) ./$(BUILD)/harness
 	$(MAKE) --no-print-directory check-shaders
 	$(WITH_ICD) ./$(BUILD)/engine
@@ -134,6 +135,14 @@ check-shaders:
 	for f in $$tmp/*.spv; do \
 	  cmp -s $$f shaders/$$(basename $$f) || { echo "ctest/shaders/$$(basename $$f) is stale: run ctest/shaders/build.sh and commit"; rm -rf $$tmp; exit 1; }; \
 	done; rm -rf $$tmp; echo "check-shaders: ctest/shaders/*.spv are fresh and valid"
+
+# New depth and normal views every frame, a new depth image every 7th (ctest/transient.c): 500
+# frames, 3 in flight, with the validation layer and without. About 6 s on lavapipe.
+.PHONY: transient
+transient: $(BUILD)/transient
+
+$(BUILD)/transient: transient.c vkutil.c vkutil.h $(HEADER) $(LIB) $(SOLINK) $(STAMP) | $(BUILD)
+	$(CC) $(C_STD) $(OPT) $(CPPFLAGS) -o $@ $< vkutil.c $(AO_LIBS) $(VK_LIBS) -lm
 
 # Several contexts on several threads (ctest/threads.c): embedded devices, then one engine
 # device and queue shared under a mutex. About 0.5 s.

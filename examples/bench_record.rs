@@ -65,6 +65,8 @@ fn main() {
         unsafe { d.create_image_view(&info, None) }.expect("vkCreateImageView")
     };
     let pairs: Vec<(vk::ImageView, vk::ImageView)> = (0..cycle.unwrap_or(0)).map(|_| (view(&depth), view(&normal))).collect();
+    let thrash = args.iter().any(|a| a == "--cold");
+    let mut scratch = vec![0u8; if thrash { 32 << 20 } else { 0 }];
     let cmd = eng.begin();
     let mut times = Vec::with_capacity(frames);
     for i in 0..frames + 20 {
@@ -78,6 +80,10 @@ fn main() {
         desc.m_pRtvOutputImage = out.image;
         desc.m_RtvOutputLayoutBefore = vk::ImageLayout::UNDEFINED;
         desc.m_RtvOutputLayoutAfter = vk::ImageLayout::SHADER_READ_ONLY_OPTIMAL;
+        // --cold: what an engine's frame does between two AO_Render calls to the caches.
+        for (j, b) in scratch.iter_mut().enumerate().step_by(64) {
+            *b = b.wrapping_add(j as u8);
+        }
         let t = std::time::Instant::now();
         let rc = AO_Render(&desc);
         let dt = t.elapsed().as_secs_f64() * 1e6;
@@ -110,6 +116,7 @@ fn main() {
     // SAFETY: a live physical device.
     let props = unsafe { eng.instance().get_physical_device_properties(eng.physical) };
     let name = props.device_name_as_c_str().map(|c| c.to_string_lossy().into_owned()).unwrap_or_default();
+    std::hint::black_box(&scratch);
     println!(
         "AO_Render CPU time, {w}x{h}, {layers} layer(s){}, {} views, {frames} frames: median {:.1} us, p90 {:.1} us, min {:.1} us (device: {name})",
         if normals { ", depth + normals" } else { ", depth only" },
