@@ -5,11 +5,13 @@
 //! Prints the median, the 90th percentile and the device.
 //!
 //! `cargo run --release --features testkit --example bench_record -- [frames] [--size WxH]
-//! [--normals] [--layers N] [--cycle N]` (`--cycle N`: reuse N view pairs round robin instead of new ones).
+//! [--normals] [--layers N] [--cycle N] [--cold]` (`--cycle N`: reuse N view pairs round robin
+//! instead of new ones; `--cold`: write 32 MiB between two calls, as the rest of an engine's
+//! frame does to the caches).
 
 use amd_ao::ffi::api::*;
 use amd_ao::ffi::desc::*;
-use amd_ao::testkit::engine::{range, Engine};
+use amd_ao::testkit::engine::Engine;
 use ash::vk;
 
 fn percentile(sorted: &[f64], p: f64) -> f64 {
@@ -55,15 +57,7 @@ fn main() {
     let normal = eng.image(vk::Format::R16G16B16A16_SFLOAT, sampled, vk::ImageAspectFlags::COLOR);
     let out = eng.output(vk::Format::R8G8B8A8_UNORM);
     let d = eng.device.clone();
-    let view = |img: &amd_ao::testkit::engine::Img| {
-        let info = vk::ImageViewCreateInfo::default()
-            .image(img.image)
-            .view_type(vk::ImageViewType::TYPE_2D)
-            .format(img.format)
-            .subresource_range(range(img.aspect));
-        // SAFETY: a valid create info on a live image; destroyed below.
-        unsafe { d.create_image_view(&info, None) }.expect("vkCreateImageView")
-    };
+    let view = |img: &amd_ao::testkit::engine::Img| eng.view(img);
     let pairs: Vec<(vk::ImageView, vk::ImageView)> = (0..cycle.unwrap_or(0)).map(|_| (view(&depth), view(&normal))).collect();
     let thrash = args.iter().any(|a| a == "--cold");
     let mut scratch = vec![0u8; if thrash { 32 << 20 } else { 0 }];

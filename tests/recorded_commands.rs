@@ -6,7 +6,9 @@
 //! anything the desc leaves off (normals, random taps, blur, layers 1-2, upsample) must add
 //! nothing. The frame goes through the host-memory path on the engine's device (its upload and
 //! readback add 3 barriers, no dispatch). Also: AO_Render builds no pipeline (vkCreate*Pipelines
-//! counted too).
+//! counted too), and an engine frame with new views pushes them with each dispatch and
+//! allocates or writes no descriptor set (vkCmdPushDescriptorSetKHR, vkAllocateDescriptorSets
+//! and vkUpdateDescriptorSets counted).
 
 use amd_ao::ffi::api::*;
 use amd_ao::ffi::desc::*;
@@ -31,6 +33,9 @@ static REAL_DRAW: AtomicUsize = AtomicUsize::new(0);
 static REAL_DRAW_INDIRECT: AtomicUsize = AtomicUsize::new(0);
 static REAL_COMPUTE_PIPELINES: AtomicUsize = AtomicUsize::new(0);
 static REAL_GRAPHICS_PIPELINES: AtomicUsize = AtomicUsize::new(0);
+static REAL_PUSH_DESCRIPTORS: AtomicUsize = AtomicUsize::new(0);
+static REAL_ALLOCATE_SETS: AtomicUsize = AtomicUsize::new(0);
+static REAL_UPDATE_SETS: AtomicUsize = AtomicUsize::new(0);
 
 static DISPATCHES: AtomicU32 = AtomicU32::new(0);
 static INDIRECT: AtomicU32 = AtomicU32::new(0);
@@ -38,6 +43,10 @@ static BARRIERS: AtomicU32 = AtomicU32::new(0);
 static DRAWS: AtomicU32 = AtomicU32::new(0);
 static DRAWS_INDIRECT: AtomicU32 = AtomicU32::new(0);
 static PIPELINES: AtomicU32 = AtomicU32::new(0);
+/// vkCmdPushDescriptorSetKHR calls, and descriptor sets allocated or written.
+static PUSHES: AtomicU32 = AtomicU32::new(0);
+static SETS_ALLOCATED: AtomicU32 = AtomicU32::new(0);
+static SETS_WRITTEN: AtomicU32 = AtomicU32::new(0);
 /// Pipelines created with a cache other than the desc's m_pPipelineCache.
 static UNCACHED: AtomicU32 = AtomicU32::new(0);
 static CACHE: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
@@ -86,6 +95,38 @@ unsafe extern "system" fn draw_indirect(cmd: vk::CommandBuffer, buffer: vk::Buff
     real!(REAL_DRAW_INDIRECT, vk::PFN_vkCmdDrawIndirect)(cmd, buffer, offset, count, stride)
 }
 
+unsafe extern "system" fn push_descriptors(
+    cmd: vk::CommandBuffer,
+    bind_point: vk::PipelineBindPoint,
+    layout: vk::PipelineLayout,
+    set: u32,
+    n: u32,
+    writes: *const vk::WriteDescriptorSet<'_>,
+) {
+    PUSHES.fetch_add(1, Ordering::SeqCst);
+    real!(REAL_PUSH_DESCRIPTORS, vk::PFN_vkCmdPushDescriptorSetKHR)(cmd, bind_point, layout, set, n, writes)
+}
+
+unsafe extern "system" fn allocate_sets(
+    device: vk::Device,
+    info: *const vk::DescriptorSetAllocateInfo<'_>,
+    out: *mut vk::DescriptorSet,
+) -> vk::Result {
+    SETS_ALLOCATED.fetch_add((*info).descriptor_set_count, Ordering::SeqCst);
+    real!(REAL_ALLOCATE_SETS, vk::PFN_vkAllocateDescriptorSets)(device, info, out)
+}
+
+unsafe extern "system" fn update_sets(
+    device: vk::Device,
+    nw: u32,
+    w: *const vk::WriteDescriptorSet<'_>,
+    nc: u32,
+    c: *const vk::CopyDescriptorSet<'_>,
+) {
+    SETS_WRITTEN.fetch_add(nw + nc, Ordering::SeqCst);
+    real!(REAL_UPDATE_SETS, vk::PFN_vkUpdateDescriptorSets)(device, nw, w, nc, c)
+}
+
 /// vkCreateComputePipelines and vkCreateGraphicsPipelines: count the pipelines and those made
 /// without the desc's cache, then call the driver's.
 macro_rules! pipelines_hook {
@@ -126,6 +167,9 @@ unsafe extern "system" fn gdpa(device: vk::Device, name: *const c_char) -> vk::P
         b"vkCmdDrawIndirect" => wrap(&REAL_DRAW_INDIRECT, draw_indirect as *const () as usize),
         b"vkCreateComputePipelines" => wrap(&REAL_COMPUTE_PIPELINES, compute_pipelines as *const () as usize),
         b"vkCreateGraphicsPipelines" => wrap(&REAL_GRAPHICS_PIPELINES, graphics_pipelines as *const () as usize),
+        b"vkCmdPushDescriptorSetKHR" => wrap(&REAL_PUSH_DESCRIPTORS, push_descriptors as *const () as usize),
+        b"vkAllocateDescriptorSets" => wrap(&REAL_ALLOCATE_SETS, allocate_sets as *const () as usize),
+        b"vkUpdateDescriptorSets" => wrap(&REAL_UPDATE_SETS, update_sets as *const () as usize),
         _ => real,
     }
 }
@@ -158,6 +202,11 @@ fn take() -> Counts {
         draws: DRAWS.swap(0, Ordering::SeqCst),
         draws_indirect: DRAWS_INDIRECT.swap(0, Ordering::SeqCst),
     }
+}
+
+/// Pushes, sets allocated and sets written since the last call.
+fn descriptor_counts() -> (u32, u32, u32) {
+    (PUSHES.swap(0, Ordering::SeqCst), SETS_ALLOCATED.swap(0, Ordering::SeqCst), SETS_WRITTEN.swap(0, Ordering::SeqCst))
 }
 
 fn layers_with(mut v: Vec<Option<LayerDesc>>, f: impl Fn(&mut LayerDesc)) -> Vec<Option<LayerDesc>> {
@@ -279,5 +328,45 @@ fn each_desc_records_exactly_the_passes_it_needs() {
     // SAFETY: the context is released; nothing else uses the cache. The engine's device goes
     // with `eng`.
     unsafe { eng.device.destroy_pipeline_cache(cache, None) };
+    drop(eng);
+}
+
+/// The engine path with a new depth view every frame: each compute dispatch pushes the views
+/// (one vkCmdPushDescriptorSetKHR each), and no frame allocates or writes a descriptor set, so
+/// nothing is kept or grows per view.
+#[test]
+fn engine_frames_push_their_views_and_allocate_no_set() {
+    let _g = GPU.lock().unwrap_or_else(|e| e.into_inner());
+    let (w, h) = (96, 64);
+    let mut eng = Engine::create(w, h);
+    REAL_GIPA.store(eng.entry().static_fn().get_instance_proc_addr as usize, Ordering::SeqCst);
+    let mut desc = amd_ao::settings::default_desc();
+    eng.give_to(&mut desc);
+    desc.m_SrvSize = AO_UINT2 { x: w, y: h };
+    desc.m_RtvOutputFormat = vk::Format::R8G8B8A8_UNORM;
+    desc.m_LayerProcess[1] = AO_LAYER_PROCESS::AO_LAYER_PROCESS_NONE as i32;
+    desc.m_LayerProcess[2] = AO_LAYER_PROCESS::AO_LAYER_PROCESS_NONE as i32;
+    // SAFETY: gipa has vkGetInstanceProcAddr's signature.
+    desc.m_pfnGetInstanceProcAddr = Some(unsafe { std::mem::transmute::<usize, vk::PFN_vkGetInstanceProcAddr>(gipa as *const () as usize) });
+    assert_eq!(AO_Initialize(&mut desc), AO_RETURN_CODE::AO_RETURN_CODE_SUCCESS);
+    assert_eq!(AO_Resize(&desc), AO_RETURN_CODE::AO_RETURN_CODE_SUCCESS);
+    let scene = scenes::render(SceneKind::Room, w, h);
+    let depth = eng.depth_image(vk::Format::R32_SFLOAT, &scene.depth);
+    let out = eng.output(vk::Format::R8G8B8A8_UNORM);
+    let first = eng.render_frame(&mut desc, &depth, &out, vk::ImageLayout::UNDEFINED, None, "the first frame");
+    take();
+    assert!(descriptor_counts().0 > 0, "the first frame pushed no descriptor");
+    for frame in 1..=20 {
+        let view = eng.view(&depth);
+        let got = eng.render_frame(&mut desc, &amd_ao::testkit::engine::Img { view, ..depth }, &out,
+            vk::ImageLayout::TRANSFER_SRC_OPTIMAL, None, "a frame with a new view");
+        eng.destroy_view(view);
+        let (c, (pushes, allocated, written)) = (take(), descriptor_counts());
+        assert_eq!(pushes, c.dispatches + c.indirect, "frame {frame}: one push per compute dispatch ({c:?})");
+        assert!(pushes >= 2, "frame {frame}: {pushes} pushes: the classification and the AO pass each push the views");
+        assert_eq!((allocated, written), (0, 0), "frame {frame}: descriptor sets allocated / written while recording");
+        assert!(got == first, "frame {frame}: the AO with a new view differs from the first frame's");
+    }
+    assert_eq!(AO_Release(&mut desc), AO_RETURN_CODE::AO_RETURN_CODE_SUCCESS);
     drop(eng);
 }
