@@ -393,7 +393,8 @@ typedef struct {
   // The physical device of `m_pDevice` (required with it: limits and formats are queried).
   VkPhysicalDevice m_pPhysicalDevice;
   // The engine's VkDevice, or NULL for the embedded device. It must have been created with
-  // Vulkan 1.3 and the `dynamicRendering` feature enabled.
+  // Vulkan 1.3, the `dynamicRendering` feature and the `VK_KHR_push_descriptor` extension
+  // enabled (AO_Initialize: UNSUPPORTED_DEVICE without the extension).
   VkDevice m_pDevice;
   // A queue of `m_pDevice`, used only by the host-memory path (`AO_RenderHostMemory`);
   // may be NULL otherwise. Filled in by `AO_Initialize` for the embedded device.

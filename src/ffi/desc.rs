@@ -314,7 +314,8 @@ pub struct AO_DESC {
     /// The physical device of `m_pDevice` (required with it: limits and formats are queried).
     pub m_pPhysicalDevice: VkPhysicalDevice,
     /// The engine's VkDevice, or NULL for the embedded device. It must have been created with
-    /// Vulkan 1.3 and the `dynamicRendering` feature enabled.
+    /// Vulkan 1.3, the `dynamicRendering` feature and the `VK_KHR_push_descriptor` extension
+    /// enabled (AO_Initialize: UNSUPPORTED_DEVICE without the extension).
     pub m_pDevice: VkDevice,
     /// A queue of `m_pDevice`, used only by the host-memory path (`AO_RenderHostMemory`);
     /// may be NULL otherwise. Filled in by `AO_Initialize` for the embedded device.
