@@ -4,7 +4,8 @@
 #   make run        build, then run the slide's code and the harness on lavapipe (unless
 #                   VK_ICD_FILENAMES is set)
 #   make valgrind   run the harness under valgrind (slow)
-#   make asan       the harness, threads and badinput under AddressSanitizer + LeakSanitizer
+#   make asan       the harness, threads, badinput and transient under AddressSanitizer +
+#                   LeakSanitizer
 #   make clean
 #
 # LIBDIR holds libamd_ao.so (default: the crate's release build), INCDIR holds AMD_AO.h.
@@ -137,7 +138,7 @@ check-shaders:
 	done; rm -rf $$tmp; echo "check-shaders: ctest/shaders/*.spv are fresh and valid"
 
 # New depth and normal views every frame, a new depth image every 7th (ctest/transient.c): 500
-# frames, 3 in flight, with the validation layer and without. About 6 s on lavapipe.
+# frames, 3 in flight, with the validation layer and without. About 7 s on lavapipe.
 .PHONY: transient
 transient: $(BUILD)/transient
 
@@ -176,10 +177,15 @@ $(BUILD)/threads-asan: threads.c vkutil.c vkutil.h $(HEADER) $(LIB) $(SOLINK) $(
 $(BUILD)/badinput-asan: badinput.c vkutil.c vkutil.h $(HEADER) $(LIB) $(SOLINK) $(STAMP) | $(BUILD)
 	$(CC) $(C_STD) $(OPT) $(ASAN_FLAGS) $(CPPFLAGS) -o $@ $< vkutil.c $(AO_LIBS) $(VK_LIBS) -lm
 
-# Here: threads 1.3 s, the harness 4.5 s, badinput 0.7 s. The harness's watchdog gets 240 s.
-asan: $(BUILD)/asan_keep.so $(BUILD)/harness-asan $(BUILD)/threads-asan $(BUILD)/badinput-asan
+$(BUILD)/transient-asan: transient.c vkutil.c vkutil.h $(HEADER) $(LIB) $(SOLINK) $(STAMP) | $(BUILD)
+	$(CC) $(C_STD) $(OPT) $(ASAN_FLAGS) $(CPPFLAGS) -o $@ $< vkutil.c $(AO_LIBS) $(VK_LIBS) -lm
+
+# Here: threads 1.3 s, the harness 4.5 s, badinput 0.7 s, transient 15 s (not under Valgrind,
+# where 60 frames outlast its 20 s fence timeout). The harness's watchdog gets 240 s.
+asan: $(BUILD)/asan_keep.so $(BUILD)/harness-asan $(BUILD)/threads-asan $(BUILD)/badinput-asan $(BUILD)/transient-asan
 	$(WITH_ICD) $(ASAN_RUN) ./$(BUILD)/threads-asan
 	$(WITH_ICD) $(ASAN_RUN) ./$(BUILD)/badinput-asan
+	$(WITH_ICD) $(ASAN_RUN) ./$(BUILD)/transient-asan
 	$(WITH_ICD) $(ASAN_RUN) AO_HARNESS_TIMEOUT=240 ./$(BUILD)/harness-asan
 
 run-slide: slide
