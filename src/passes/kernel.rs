@@ -1,7 +1,8 @@
 //! What every compute pass shares: its module, its set layouts (set 0 = the engine's input
-//! images, pushed with each dispatch, set 1 = the pass's own images, set 2 = the random patterns for the random-tap
-//! variants), its pipeline layout, the pipelines built for the specializations a plan needs,
-//! and a pool for its set-1 descriptor sets (rewritten at each Resize, with the device idle).
+//! images, pushed with each dispatch, set 1 = the pass's own images, set 2 = the random
+//! patterns for the random-tap variants), its pipeline layout, the pipelines built for the
+//! specializations a plan needs, and a pool for its set-1 descriptor sets (rewritten at each
+//! Resize, with the device idle).
 
 use crate::error::{AoError, AoResult, VkResultExt};
 use crate::vk::device::Gpu;
