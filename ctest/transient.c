@@ -11,7 +11,8 @@
  * Checks, each pass: every AO_Render succeeds; every frame's AO is the first frame's, byte for
  * byte (the same scene each frame); the first frame is occluded at the steps and 255 in the
  * sky; AO_GetMemoryUsage is the same after every frame from the 4th on; no validation message
- * (with the layer; the library's own count too). Prints the median and 90th percentile of
+ * (with the layer; the library's own count too). First, a device without
+ * VK_KHR_push_descriptor must get UNSUPPORTED_DEVICE from AO_Initialize. Prints the median and 90th percentile of
  * AO_Render's time (its recording into the engine's command buffer while earlier frames run),
  * the calling thread's CPU time and the wall time (which includes the time lavapipe's threads,
  * running the frames in flight on the same cores, take the CPU away), and the device.
@@ -292,6 +293,24 @@ static void run_pass(int validation, int frames)
     }
 }
 
+/* A device without VK_KHR_push_descriptor (through the validation layer, whose
+   vkGetDeviceProcAddr must not hand out the command either) is refused at AO_Initialize. */
+static void refused_without_the_extension(void)
+{
+    AO_DESC desc;
+    AO_RETURN_CODE code;
+    VkuOptions o = vku_options("transient");
+    o.no_push_descriptor = 1;
+    vku_gpu_create(&g, &o);
+    memset(&desc, 0, sizeof desc);
+    if (AO_GetDefaultDesc(&desc) != AO_RETURN_CODE_SUCCESS) fatal("AO_GetDefaultDesc", VK_ERROR_UNKNOWN);
+    vku_desc_set_device(&desc, &g, "AO_TRANSIENT_VERBOSE");
+    code = AO_Initialize(&desc);
+    vku_expect_code("a device without VK_KHR_push_descriptor: AO_Initialize", code, AO_RETURN_CODE_UNSUPPORTED_DEVICE);
+    if (code == AO_RETURN_CODE_SUCCESS) AO_Release(&desc);
+    vku_gpu_destroy(&g);
+}
+
 int main(void)
 {
     const char *timeout_env = getenv("AO_TRANSIENT_TIMEOUT"), *frames_env = getenv("AO_TRANSIENT_FRAMES");
@@ -300,6 +319,7 @@ int main(void)
     int frames = frames_env ? atoi(frames_env) : 500;
     if (frames < 2 * IN_FLIGHT) frames = 2 * IN_FLIGHT;
     if (timeout) alarm(timeout);
+    refused_without_the_extension();
     if (!only || strcmp(only, "1") == 0) run_pass(1, frames);
     if (!only || strcmp(only, "0") == 0) run_pass(0, frames);
     vku_summary();
