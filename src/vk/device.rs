@@ -74,6 +74,10 @@ pub struct Gpu {
     pub allocated: std::sync::atomic::AtomicU64,
     /// The engine's pipeline cache (m_pPipelineCache), or null.
     pub pipeline_cache: vk::PipelineCache,
+    /// vkCmdPushDescriptorSetKHR (or Vulkan 1.4's vkCmdPushDescriptorSet, the same command):
+    /// the engine's views are pushed with each dispatch. None when the device did not enable
+    /// VK_KHR_push_descriptor (check_support refuses it).
+    pub push_descriptor: Option<vk::PFN_vkCmdPushDescriptorSetKHR>,
 }
 
 impl Gpu {
@@ -124,6 +128,12 @@ impl Gpu {
         // SAFETY: a live instance; the name is a valid C string.
         let has_labels = unsafe { entry.get_instance_proc_addr(instance.handle(), c"vkCmdBeginDebugUtilsLabelEXT".as_ptr()) }.is_some();
         let labels = has_labels.then(|| ash::ext::debug_utils::Device::new(&instance, &device));
+        // SAFETY: a live device; the names are valid C strings. A device that did not enable the
+        // extension (nor is Vulkan 1.4) answers NULL for both; both have the same signature.
+        let push_descriptor = [c"vkCmdPushDescriptorSetKHR", c"vkCmdPushDescriptorSet"]
+            .iter()
+            .find_map(|n| unsafe { instance.get_device_proc_addr(device.handle(), n.as_ptr()) })
+            .map(|f| unsafe { std::mem::transmute::<unsafe extern "system" fn(), vk::PFN_vkCmdPushDescriptorSetKHR>(f) });
         Gpu {
             entry,
             instance,
@@ -138,6 +148,7 @@ impl Gpu {
             labels,
             allocated: std::sync::atomic::AtomicU64::new(0),
             pipeline_cache: vk::PipelineCache::null(),
+            push_descriptor,
         }
     }
 
@@ -171,7 +182,16 @@ impl Gpu {
         let mut support = self.support();
         #[cfg(feature = "testkit")]
         support.pretend_missing();
-        support.check(&self.device_name())
+        support.check(&self.device_name())?;
+        // Offered is not enabled: the engine's device must have enabled it, so that its command
+        // resolves.
+        if self.push_descriptor.is_none() {
+            return Err(AoError::unsupported_device(format!(
+                "the device {} has VK_KHR_push_descriptor but it was not enabled at vkCreateDevice: enable it (the engine's depth and normal views are pushed each frame)",
+                self.device_name()
+            )));
+        }
+        Ok(())
     }
 
     pub fn format_features(&self, format: vk::Format) -> vk::FormatFeatureFlags {
@@ -430,6 +450,11 @@ pub struct Requirement {
 /// the formats' storage support, checked per format below and at AO_Resize.)
 pub static REQUIREMENTS: &[Requirement] = &[
     Requirement { name: "dynamicRendering", kind: Kind::Vulkan13Feature(|f| &mut f.dynamic_rendering), needed_by: "the output pass" },
+    Requirement {
+        name: "VK_KHR_push_descriptor",
+        kind: Kind::Extension(ash::khr::push_descriptor::NAME),
+        needed_by: "every pass that reads the engine's views (pushed each frame)",
+    },
 ];
 
 impl Requirement {
@@ -577,7 +602,7 @@ mod tests {
     #[test]
     fn a_device_lacking_what_the_kernel_needs_is_unsupported() {
         assert!(good().check("dev").is_ok());
-        let cases: [(&str, fn(&mut Support), &str); 6] = [
+        let cases: [(&str, fn(&mut Support), &str); 7] = [
             ("vulkan 1.2", |s| s.api_version = vk::API_VERSION_1_2, "Vulkan 1.3 (it offers 1.2)"),
             ("512 invocations", |s| s.limits.max_compute_work_group_invocations = 512, "1024 invocations"),
             ("16 KiB shared", |s| s.limits.max_compute_shared_memory_size = 16384, "32 KiB"),
@@ -585,6 +610,8 @@ mod tests {
             ("no dynamic rendering", |s| s.f13.dynamic_rendering = vk::FALSE,
                 "lacks dynamicRendering (Vulkan 1.3 feature), needed by the output pass"),
             ("no r8 storage", |s| s.r8 = vk::FormatFeatureFlags::SAMPLED_IMAGE, "R8_UNORM storage"),
+            ("no push descriptors", |s| s.extensions.clear(),
+                "lacks VK_KHR_push_descriptor (device extension), needed by every pass that reads the engine's views"),
         ];
         for (name, edit, words) in cases {
             let mut s = good();
