@@ -120,6 +120,20 @@ float tap_weight(float d, float reject, float accept, float recip_fade) {
     return d > accept ? clamp((reject - d) * recip_fade, 0.0, 1.0) : 0.0;
 }
 
+// A decoded normal the kernel can displace along: finite and not (nearly) zero-length, a test
+// of unitless values, so the same at every scene scale. The others (a cleared G-buffer texel,
+// NaN, Inf) displace nothing, and a pixel whose own normal is one of them takes the depth-only
+// AO (hdao_tile.glsl); a NaN would otherwise reach every pair the texel is in.
+bool usable_normal(vec3 n) {
+    return all(lessThan(abs(n), vec3(1e18))) && dot(n, n) >= 1e-6;
+}
+
+// The decoded normal of an engine texel, or 0 where it is not usable.
+vec3 engine_normal(sampler2D normal, ivec2 src, uint mode) {
+    vec3 n = decode_normal(texelFetch(normal, src, 0).xyz, mode);
+    return usable_normal(n) ? n : vec3(0.0);
+}
+
 vec3 safe_normalize(vec3 v) {
     float l = length(v);
     return l > 1e-30 ? v / l : vec3(0.0);
@@ -181,7 +195,7 @@ vec3 depth_position(sampler2D depth, sampler2D normal, ivec2 c, int factor, ivec
     if (normals) {
         // AMD stores the displaced position of the texel itself (clamped at the border).
         xy = view_xy(q, z, cam.rcp2_size, cam.tan_h, cam.tan_v);
-        vec3 n = decode_normal(texelFetch(normal, src, 0).xyz, cam.normal_decode);
+        vec3 n = engine_normal(normal, src, cam.normal_decode);
         precise vec2 dxy = xy + n.xy * cam.normal_scale;
         precise float dz = z + n.z * cam.normal_scale;
         if (FP16_Z) {

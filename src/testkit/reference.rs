@@ -105,8 +105,9 @@ pub enum Precision {
     /// No rounding anywhere: positions computed in f64 from the f32 inputs.
     F64,
     /// m_WorkingPrecision FP32 on the GPU: f32 arithmetic in the shader's order, z f32, xy
-    /// rebuilt from the tap's pixel in f32 (with normals plus the fp16-rounded deviation of
-    /// the displaced xy from that rebuild); fp32 slices.
+    /// rebuilt from the tap's pixel in f32 (with normals: from the texel's pixel at the
+    /// displaced z, plus the normal scale times an fp16 term of the normal and the pixel only);
+    /// fp32 slices.
     GpuFp32,
     /// m_WorkingPrecision AOFX2_FP16 on the GPU: [`Precision::Gpu`] with view z rounded to
     /// fp16 where AOFX 2.0 stores it (depth only: before xy is rebuilt from it; with normals:
@@ -220,6 +221,12 @@ pub fn hdao_layer(input: &RefInput) -> Vec<AoRange> {
     let pad = tap_reach(&sets);
     let grid = Grid::build(input, pad);
     let offs = cell_offsets(&sets, grid.stride);
+    // A pixel whose own normal is not usable takes the depth-only AO: the positions without
+    // normals, built only when there is such a pixel.
+    let unusable = |i: usize| input.normals.is_some_and(|n| !normal_is_usable(input.decode, n[i]));
+    let depth_only = (0..w * h)
+        .any(unusable)
+        .then(|| Grid::build(&RefInput { normals: None, ..*input }, pad));
 
     let k = Kernel::new(&input.params, sets[0].len());
     let mut out = vec![AoRange::ONE; w * h];
@@ -234,10 +241,30 @@ pub fn hdao_layer(input: &RefInput) -> Vec<AoRange> {
             } else {
                 &offs[rotation([x as u32, y as u32], 1, 0)]
             };
-            *slot = k.pixel(&grid.cells, base_row + x, o);
+            let cells = match &depth_only {
+                Some(d) if unusable(y * w + x) => &d.cells,
+                _ => &grid.cells,
+            };
+            *slot = k.pixel(cells, base_row + x, o);
         }
     });
     out
+}
+
+/// Whether the kernel displaces along normal texel `n` (common.glsl `usable_normal`, on the
+/// normal decoded in f32): finite and not (nearly) zero-length. A texel that is not displaces
+/// nothing, and its pixel takes the depth-only AO.
+pub fn normal_is_usable(decode: NormalDecode, n: [f32; 4]) -> bool {
+    let d = decode_f32(decode, n);
+    d.iter().all(|c| c.abs() < 1e18) && d[0] * d[0] + d[1] * d[1] + d[2] * d[2] >= 1e-6
+}
+
+/// The texel that decodes to no displacement (what an unusable normal is replaced by).
+fn neutral_normal(decode: NormalDecode) -> [f32; 4] {
+    match decode {
+        NormalDecode::Amd | NormalDecode::Unorm => [0.5, 0.5, 0.5, 0.0],
+        NormalDecode::Signed => [0.0; 4],
+    }
 }
 
 /// Within this distance of a rounding midpoint (in 1/255 units) the GPU's f32 AO may round
@@ -480,7 +507,8 @@ impl<'a> TexelPos<'a> {
         let cy = py.clamp(0, self.h - 1);
         let i = (cy * self.w + cx) as usize;
         let d = sanitize_depth(self.input.depth[i]);
-        let normal = self.input.normals.map(|n| n[i]);
+        let dec = self.input.decode;
+        let normal = self.input.normals.map(|n| if normal_is_usable(dec, n[i]) { n[i] } else { neutral_normal(dec) });
         // Depth only: xy from the unclamped coordinate. With normals: everything from the texel.
         let (qx, qy) = if normal.is_some() { (cx, cy) } else { (px, py) };
         match self.input.precision {
@@ -491,28 +519,27 @@ impl<'a> TexelPos<'a> {
         }
     }
 
-    /// FP32 working precision: the displaced position in f32 from the texel (qx, qy), then
-    /// xy rebuilt at the tap pixel (px, py) plus the fp16 deviation (depth only: no deviation).
+    /// FP32 working precision: depth only, z in f32 and xy rebuilt at the tap pixel (px, py).
+    /// With normals (hdao_tile.glsl `engine_fp32_value`): the displaced z in f32, xy rebuilt at
+    /// the texel (qx, qy) from it, plus the normal scale times the fp16 term
+    /// n.xy − ndc · tan · n.z, which depends on the normal and the pixel only.
     fn gpu_fp32(&self, px: i64, py: i64, qx: i64, qy: i64, d: f32, normal: Option<[f32; 4]>) -> [f64; 3] {
         let cam = &self.input.camera;
-        let view = |x: i64, y: i64, z: f32| {
-            let ndc_x = (x as f32 + 0.5f32) * self.rcp2x - 1.0f32;
-            let ndc_y = (y as f32 + 0.5f32) * self.rcp2y - 1.0f32;
-            cam.view_xy(ndc_x, ndc_y, z)
-        };
+        let ndc = |x: i64, y: i64| ((x as f32 + 0.5f32) * self.rcp2x - 1.0f32, (y as f32 + 0.5f32) * self.rcp2y - 1.0f32);
         let z0 = cam.q_times_near / (cam.q - d);
         let Some(n) = normal else {
-            let (x, y) = view(px, py, z0);
+            let (nx, ny) = ndc(px, py);
+            let (x, y) = cam.view_xy(nx, ny, z0);
             return [x as f64, y as f64, z0 as f64];
         };
-        let (mut x, mut y) = view(qx, qy, z0);
         let nd = decode_f32(self.input.decode, n);
-        x += nd[0] * self.normal_scale;
-        y += nd[1] * self.normal_scale;
-        let z = z0 + nd[2] * self.normal_scale;
-        let (rx, ry) = view(px, py, z);
-        let (dx, dy) = (round_to_f16(x - rx), round_to_f16(y - ry));
-        [(rx + dx) as f64, (ry + dy) as f64, z as f64]
+        let ns = self.normal_scale;
+        let z = z0 + nd[2] * ns;
+        let (nx, ny) = ndc(qx, qy);
+        let ex = round_to_f16(nd[0] - (nx * cam.tan_half_fov_h) * nd[2]);
+        let ey = round_to_f16(nd[1] - (ny * -cam.tan_half_fov_v) * nd[2]);
+        let (rx, ry) = cam.view_xy(nx, ny, z);
+        [(rx + ex * ns) as f64, (ry + ey * ns) as f64, z as f64]
     }
 
     /// The shader's `precise` f32 arithmetic, in its order, then the shared-memory storage;
