@@ -3,6 +3,7 @@
 //! Settings' Config into a Plan and builds what differs from the last one beside it
 //! (`resize`); Render records the passes the Resize built (`record`).
 
+pub mod calibrate;
 mod host;
 mod input;
 mod patterns;
@@ -157,6 +158,8 @@ pub struct Context {
     /// The desc text of the frame about to be recorded with m_EnableCapture (set by the
     /// entry point, taken by record_frame).
     pub capture_request: Option<String>,
+    /// Where the AO passes' taps read (chosen at Initialize, `calibrate`).
+    pub tap_reads: crate::plan::kernels::TapReads,
 }
 
 impl Context {
@@ -186,9 +189,16 @@ impl Context {
             last_labels: Vec::new(),
             capture: None,
             capture_request: None,
+            tap_reads: crate::plan::kernels::TapReads::Tile,
         };
         // On failure Drop destroys whatever was made (null handles are ignored).
         ctx.create()?;
+        let Some(kernels) = ctx.kernels.as_mut() else {
+            return Err(AoError::new(AO_RETURN_CODE::AO_RETURN_CODE_FAIL, "no kernels"));
+        };
+        let choice = calibrate::choose(&ctx.gpu, kernels, ctx.sampler, ctx.input_layout)?;
+        ctx.tap_reads = choice.reads();
+        ctx.log(&choice.describe());
         ctx.log(&format!(
             "initialised on {} ({} device, timestamps {})",
             ctx.gpu.device_name(),

@@ -159,7 +159,8 @@ impl Context {
     }
 
     pub(crate) fn resize_config(&mut self, config: Config, engine_output: Option<OutputKey>) -> AoResult<ResizeReport> {
-        let plan = Plan::new(&config);
+        let mut plan = Plan::new(&config);
+        crate::plan::kernels::set_tap_reads(&mut plan, self.tap_reads);
         self.check_plan_support(&plan)?;
         self.gpu.wait_idle()?;
         self.poll_captures(true);

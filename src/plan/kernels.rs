@@ -1,7 +1,7 @@
 //! Which compute kernel each step of a plan runs, with which specialization constants: the
 //! only place a kernel is chosen. Pipelines are keyed by the pair ([`PipelineKey`]).
 
-use super::LayerPlan;
+use super::{LayerPlan, Plan};
 use crate::settings::{TapKind, UpsampleMode};
 
 /// Specialization constants, as (id, value) pairs.
@@ -191,4 +191,34 @@ pub fn combine(mask: u32) -> PipelineKey {
 /// The GTAO pass: the normal option and the depth conventions are its specializations.
 pub fn gtao(l: &LayerPlan, normals: bool) -> PipelineKey {
     PipelineKey::new(KernelId::Gtao, with_depth_spec(vec![(1, normals as u32)], depth(l)))
+}
+
+/// Where HDAO's AO passes read their taps' texel values (specialization constant 14,
+/// TILE_READS in spirv/hdao_tile.glsl): the same bits either way, only the speed differs by
+/// device (`context::calibrate` chooses at AO_Initialize; AMD_AO_KERNEL forces one).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum TapReads {
+    /// From the group's shared tile (AMD's design).
+    Tile,
+    /// Each tap fetches and rebuilds its texels itself (no shared memory, no barrier).
+    Direct,
+}
+
+impl TapReads {
+    pub fn name(self) -> &'static str {
+        match self {
+            TapReads::Tile => "tile",
+            TapReads::Direct => "direct",
+        }
+    }
+}
+
+/// Gives the plan's HDAO AO passes the context's tap reads: TILE_READS false is (14, 0) in
+/// their keys; the tile keeps the keys without it (the pipelines of every earlier plan).
+pub fn set_tap_reads(plan: &mut Plan, reads: TapReads) {
+    if reads == TapReads::Direct && !plan.config.gtao {
+        for l in &mut plan.layers {
+            l.ao.spec.push((14, 0));
+        }
+    }
 }
