@@ -183,6 +183,17 @@ impl CameraConstants {
         CameraConstants { q, q_times_near, tan_half_fov_h: tan_h, tan_half_fov_v: tan_v }
     }
 
+    /// The same perspective depth with lengths in units of the near plane (`Q·n` becomes `Q`;
+    /// reversed, `q + 1`: exact, `q = Q − 1` being exact). Q, the tangents and the depth are
+    /// ratios and keep their bits, so positions built from these are the same bits whatever
+    /// the scene's unit: the FP32 working precision's AO passes use them (`LayerParams::in_units`)
+    /// to be scale invariant; in view units an f32 rounding of `Q·n` and of every z differs
+    /// per unit and flips accept-radius ties (up to 10/255 depth only on the stairs scene).
+    pub fn in_near_units(&self, reversed: bool) -> CameraConstants {
+        let q_full = if reversed { self.q + 1.0 } else { self.q };
+        CameraConstants { q_times_near: q_full, ..*self }
+    }
+
     /// View-space z from hardware depth: `z = Q·n / (Q − d)`, after the kernel's sanitising of
     /// `d`: NaN and anything ≥ 1 become 1 (the far plane), anything below 0 becomes 0.
     pub fn view_z(&self, d: f32) -> f64 {
@@ -245,6 +256,20 @@ impl LayerParams {
     /// (`(z − Fade) / length`), as AMD's does. Validation keeps `0 ≤ Fade < Discard`, both
     /// finite, so the length is finite and positive (an f32 difference of two distinct values is
     /// never 0) and the division never gives NaN for a finite z.
+    /// The view-unit fields in units of `unit` (f32 divisions; the fade-out's reciprocal
+    /// multiplied): the kernel's parameters for [`CameraConstants::in_near_units`].
+    pub fn in_units(&self, unit: f32) -> LayerParams {
+        LayerParams {
+            reject_radius: self.reject_radius / unit,
+            accept_radius: self.accept_radius / unit,
+            recip_fade_out_dist: self.recip_fade_out_dist * unit,
+            normal_scale: self.normal_scale / unit,
+            view_distance_fade: self.view_distance_fade / unit,
+            view_distance_discard: self.view_distance_discard / unit,
+            ..*self
+        }
+    }
+
     pub fn fade_interval_length(&self) -> f32 {
         self.view_distance_discard - self.view_distance_fade
     }

@@ -135,11 +135,21 @@ pub enum LayerPush {
 
 impl LayerPush {
     pub fn new(r: &Rec, index: usize, fused: bool, geom: &LayerGeom) -> Self {
-        let p = &r.s.layers[index];
-        if fused {
-            LayerPush::Fused(HdaoPush::new(r.s.config.width, r.s.config.height, &r.cam, p, r.s.decode))
+        let c = &r.s.config;
+        // The FP32 working precision's perspective AO passes that linearise the engine's depth
+        // themselves (fused and direct) work in units of the near plane, so their positions are
+        // the same bits whatever the scene's unit (`CameraConstants::in_near_units`). The
+        // pre-processed slices are in view units.
+        let near_units = c.precision.fp32() && !c.ortho && geom.scaled == geom.full;
+        let (cam, p) = if near_units {
+            (r.cam.in_near_units(c.reversed), r.s.layers[index].in_units(r.s.camera.near))
         } else {
-            LayerPush::Slices(SlicePush::new(geom, &r.cam, p, r.s.decode))
+            (r.cam, r.s.layers[index])
+        };
+        if fused {
+            LayerPush::Fused(HdaoPush::new(c.width, c.height, &cam, &p, r.s.decode))
+        } else {
+            LayerPush::Slices(SlicePush::new(geom, &cam, &p, r.s.decode))
         }
     }
 

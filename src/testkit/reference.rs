@@ -23,6 +23,8 @@ pub struct RefCamera {
     pub tan_half_fov_h: f32,
     /// tan(fov / 2), `fov` being the vertical field of view.
     pub tan_half_fov_v: f32,
+    /// The near plane (the FP32 working precision's unit).
+    pub near: f32,
 }
 
 impl RefCamera {
@@ -42,7 +44,7 @@ impl RefCamera {
             FovMode::Amd => tanf(half_v * aspect),
             FovMode::Exact => aspect * tan_v,
         };
-        RefCamera { q, q_times_near: q * near, tan_half_fov_h: tan_h, tan_half_fov_v: tan_v }
+        RefCamera { q, q_times_near: q * near, tan_half_fov_h: tan_h, tan_half_fov_v: tan_v, near }
     }
 
     /// View z of hardware depth `d` (D3D: 0 at the near plane, 1 at the far one): solving
@@ -219,6 +221,13 @@ pub fn hdao_layer(input: &RefInput) -> Vec<AoRange> {
     debug_assert!(sets.len() == 1 || sets.len() == ROTATIONS);
 
     let pad = tap_reach(&sets);
+    let near_units;
+    let input = if input.precision == Precision::GpuFp32 {
+        near_units = in_near_units(input);
+        &near_units
+    } else {
+        input
+    };
     let grid = Grid::build(input, pad);
     let offs = cell_offsets(&sets, grid.stride);
     // A pixel whose own normal is not usable takes the depth-only AO: the positions without
@@ -249,6 +258,24 @@ pub fn hdao_layer(input: &RefInput) -> Vec<AoRange> {
         }
     });
     out
+}
+
+/// The FP32 working precision's fused and direct AO passes work in units of the near plane
+/// (so that their positions are the same bits at every scene scale): Q·near is Q, and every
+/// view-unit parameter is divided by near in f32 (the fade-out's reciprocal multiplied).
+fn in_near_units<'a>(input: &RefInput<'a>) -> RefInput<'a> {
+    let near = input.camera.near;
+    let p = input.params;
+    let params = LayerParams {
+        reject_radius: p.reject_radius / near,
+        accept_radius: p.accept_radius / near,
+        recip_fade_out_dist: p.recip_fade_out_dist * near,
+        normal_scale: p.normal_scale / near,
+        view_distance_fade: p.view_distance_fade / near,
+        view_distance_discard: p.view_distance_discard / near,
+        ..p
+    };
+    RefInput { camera: RefCamera { q_times_near: input.camera.q, ..input.camera }, params, ..*input }
 }
 
 /// Whether the kernel displaces along normal texel `n` (common.glsl `usable_normal`, on the
