@@ -67,7 +67,10 @@ fn set_layer(r: &mut HostRunner, process: i32, scale: f32) {
 fn fp32_with_normals_is_scale_invariant() {
     let _g = lock();
     let mut r = runner();
-    println!("device: {}", r.device_name());
+    // The first context of the process on this device: it timed both tap reads.
+    // SAFETY: as in reads_of.
+    let ctx = unsafe { (r.desc.m_pOpaque as *const amd_ao::context::Context).as_ref() }.expect("a context");
+    println!("device: {}; {}", r.device_name(), ctx.tap_choice.describe());
     let mut failures = Vec::new();
     for kind in [SceneKind::Room, SceneKind::Stairs] {
         let scene = scenes::render(kind, 333, 197);
@@ -217,8 +220,10 @@ fn tile_and_direct_reads_give_identical_bits() {
     }
     println!("{} frames compared", tile.len());
     // And the default, auto, picks one of the two (and logs it with verbose logging).
-    let auto = reads_of(&runner());
-    println!("auto chose {auto:?} on this device");
+    let auto = runner();
+    // SAFETY: as in reads_of.
+    let ctx = unsafe { (auto.desc.m_pOpaque as *const amd_ao::context::Context).as_ref() }.expect("a context");
+    println!("auto on {}: {}", auto.device_name(), ctx.tap_choice.describe());
     assert_eq!(AO_GetValidationMessageCount(), 0, "validation messages");
     assert!(differ.is_empty(), "tile and direct reads differ:\n{}", differ.join("\n"));
 }

@@ -27,8 +27,8 @@ pub enum Choice {
     /// Timed at this AO_Initialize: the least of a few timed dispatches of each (µs), and what
     /// the calibration took (ms, pipelines and the first, compiling, dispatches included).
     Calibrated { reads: TapReads, tile_us: f64, direct_us: f64, cost_ms: f64, gpu_clock: bool },
-    /// Timed by an earlier AO_Initialize on the same physical device.
-    Cached(TapReads),
+    /// Timed by an earlier AO_Initialize on the same physical device (its times, µs).
+    Cached { reads: TapReads, tile_us: f64, direct_us: f64 },
     /// Not timed (no queue, e.g. an engine device given without one): the tile.
     Untimed,
 }
@@ -36,7 +36,7 @@ pub enum Choice {
 impl Choice {
     pub fn reads(&self) -> TapReads {
         match *self {
-            Choice::Forced(r) | Choice::Cached(r) | Choice::Calibrated { reads: r, .. } => r,
+            Choice::Forced(r) | Choice::Cached { reads: r, .. } | Choice::Calibrated { reads: r, .. } => r,
             Choice::Untimed => TapReads::Tile,
         }
     }
@@ -45,7 +45,9 @@ impl Choice {
     pub fn describe(&self) -> String {
         match *self {
             Choice::Forced(r) => format!("AO kernel: {} ({ENV_KERNEL})", r.name()),
-            Choice::Cached(r) => format!("AO kernel: {} (calibrated earlier on this device)", r.name()),
+            Choice::Cached { reads, tile_us, direct_us } => {
+                format!("AO kernel: {} (calibrated earlier on this device: tile {tile_us:.0} us, direct {direct_us:.0} us)", reads.name())
+            }
             Choice::Calibrated { reads, tile_us, direct_us, cost_ms, gpu_clock } => format!(
                 "AO kernel: {} (calibration: tile {tile_us:.0} us, direct {direct_us:.0} us, ratio {:.2}, {} clock; took {cost_ms:.1} ms)",
                 reads.name(),
@@ -79,7 +81,8 @@ fn device_key(gpu: &Gpu) -> DeviceKey {
     (p.vendor_id, p.device_id, p.driver_version, p.pipeline_cache_uuid)
 }
 
-static CHOSEN: Mutex<Vec<(DeviceKey, TapReads)>> = Mutex::new(Vec::new());
+/// Per physical device: the choice and the times it was made from (µs).
+static CHOSEN: Mutex<Vec<(DeviceKey, TapReads, f64, f64)>> = Mutex::new(Vec::new());
 
 /// The calibration image: 2x2 tiles of 32x32, a few ms of AO pass on llvmpipe.
 const SIZE: u32 = 64;
@@ -94,9 +97,9 @@ pub fn choose(gpu: &Gpu, kernels: &mut Kernels, sampler: vk::Sampler, input_layo
         return Ok(Choice::Forced(r));
     }
     let key = device_key(gpu);
-    let cached = CHOSEN.lock().unwrap_or_else(|e| e.into_inner()).iter().find(|(k, _)| *k == key).map(|c| c.1);
-    if let Some(r) = cached {
-        return Ok(Choice::Cached(r));
+    let cached = CHOSEN.lock().unwrap_or_else(|e| e.into_inner()).iter().find(|c| c.0 == key).copied();
+    if let Some((_, reads, tile_us, direct_us)) = cached {
+        return Ok(Choice::Cached { reads, tile_us, direct_us });
     }
     if gpu.queue == vk::Queue::null() {
         return Ok(Choice::Untimed);
@@ -107,7 +110,7 @@ pub fn choose(gpu: &Gpu, kernels: &mut Kernels, sampler: vk::Sampler, input_layo
     bench.destroy(gpu, kernels);
     let (tile_us, direct_us, gpu_clock) = timed?;
     let reads = if direct_us < tile_us { TapReads::Direct } else { TapReads::Tile };
-    CHOSEN.lock().unwrap_or_else(|e| e.into_inner()).push((key, reads));
+    CHOSEN.lock().unwrap_or_else(|e| e.into_inner()).push((key, reads, tile_us, direct_us));
     Ok(Choice::Calibrated { reads, tile_us, direct_us, cost_ms: start.elapsed().as_secs_f64() * 1e3, gpu_clock })
 }
 
@@ -223,7 +226,7 @@ impl Bench {
             dispatch(TapReads::Direct)
         })?;
 
-        let mut best = [f64::INFINITY; 2];
+        let (mut gpu_best, mut cpu_best) = ([f64::INFINITY; 2], [f64::INFINITY; 2]);
         let mut gpu_clock = self.queries != vk::QueryPool::null();
         for _ in 0..ROUNDS {
             for (i, reads) in [TapReads::Tile, TapReads::Direct].into_iter().enumerate() {
@@ -249,21 +252,21 @@ impl Bench {
                 })?;
                 let cpu_us = cpu.elapsed().as_secs_f64() * 1e6;
                 let mut t = [0u64; 2];
-                let us = if gpu_clock {
+                if gpu_clock {
                     // SAFETY: both queries were written by the submission just waited for.
                     match unsafe { d.get_query_pool_results(self.queries, 0, &mut t, vk::QueryResultFlags::TYPE_64 | vk::QueryResultFlags::WAIT) } {
-                        Ok(()) if t[1] > t[0] => (t[1] - t[0]) as f64 * gpu.props.limits.timestamp_period as f64 / 1e3,
-                        _ => {
-                            gpu_clock = false;
-                            cpu_us
-                        }
+                        Ok(()) if t[1] > t[0] => gpu_best[i] = gpu_best[i].min((t[1] - t[0]) as f64 * gpu.props.limits.timestamp_period as f64 / 1e3),
+                        _ => gpu_clock = false,
                     }
-                } else {
-                    cpu_us
-                };
-                best[i] = best[i].min(us);
+                }
+                cpu_best[i] = cpu_best[i].min(cpu_us);
             }
         }
+        // A timestamp interval shorter than a tenth of the submission's wall time did not
+        // enclose the work: llvmpipe writes a timestamp when it reaches it, not when the work
+        // before it is done. The CPU clock around submit and wait times it then.
+        gpu_clock &= (0..2).all(|i| gpu_best[i] * 10.0 >= cpu_best[i]);
+        let best = if gpu_clock { gpu_best } else { cpu_best };
         Ok((best[0], best[1], gpu_clock))
     }
 

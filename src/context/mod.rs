@@ -158,8 +158,9 @@ pub struct Context {
     /// The desc text of the frame about to be recorded with m_EnableCapture (set by the
     /// entry point, taken by record_frame).
     pub capture_request: Option<String>,
-    /// Where the AO passes' taps read (chosen at Initialize, `calibrate`).
+    /// Where the AO passes' taps read (chosen at Initialize, `calibrate`), and how.
     pub tap_reads: crate::plan::kernels::TapReads,
+    pub tap_choice: calibrate::Choice,
 }
 
 impl Context {
@@ -190,6 +191,7 @@ impl Context {
             capture: None,
             capture_request: None,
             tap_reads: crate::plan::kernels::TapReads::Tile,
+            tap_choice: calibrate::Choice::Untimed,
         };
         // On failure Drop destroys whatever was made (null handles are ignored).
         ctx.create()?;
@@ -198,6 +200,7 @@ impl Context {
         };
         let choice = calibrate::choose(&ctx.gpu, kernels, ctx.sampler, ctx.input_layout)?;
         ctx.tap_reads = choice.reads();
+        ctx.tap_choice = choice;
         ctx.log(&choice.describe());
         ctx.log(&format!(
             "initialised on {} ({} device, timestamps {})",

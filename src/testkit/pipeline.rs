@@ -10,7 +10,7 @@
 
 use crate::hdao::{round_to_f16, LayerParams, NormalDecode};
 use crate::testkit::reference::{
-    cell, cell_offsets, decode_f32, decode_f64, hdao_layer, is_sky, output_pass, par_from_fn, par_rows,
+    cell, cell_offsets, decode_f32, decode_f64, engine_fp32_position, hdao_layer, in_near_units, is_sky, output_pass, par_from_fn, par_rows,
     rotation, sanitize_depth, store_r8_in_place, store_r8_one, tap_reach,
     tap_sets, AoRange, Kernel, PowR8, Precision, RefCamera, RefInput, TapKind,
 };
@@ -136,19 +136,21 @@ fn rcp2(n: u32) -> f32 {
 /// from the scaled coordinate, whose padding texels lie past the image. [`Precision::F64`]
 /// computes in f64 and rounds to f32 only (no fp16).
 pub fn preprocess(input: &RefInput, g: &LayerGeom) -> Vec<[f32; 4]> {
-    slices_of(input, g, true)
+    slices_of(input, g, true, false)
 }
 
 /// What the direct slice AO pass (scale 1, F > 1: no pre-process pass) caches, as slices in the
 /// layout of [`preprocess`]: z linearised in f32 without the fp16 rounding; with normals the
 /// displaced x and y rounded to fp16 (the tile's packed xy) and z in f32. In
-/// [`Precision::GpuAofx2`] z is rounded to fp16 too: exactly what the pre-process stores.
+/// [`Precision::GpuAofx2`] z is rounded to fp16 too: exactly what the pre-process stores. In
+/// [`Precision::GpuFp32`] with normals the slices hold the final positions (the tile's scale-free
+/// normal term, `reference::engine_fp32_position`), to be read as they are.
 pub fn slices_direct(input: &RefInput, g: &LayerGeom) -> Vec<[f32; 4]> {
     assert_eq!(g.scale, 1.0, "the direct slice pass is for scale-1 layers");
-    slices_of(input, g, input.precision == Precision::GpuAofx2)
+    slices_of(input, g, input.precision == Precision::GpuAofx2, true)
 }
 
-fn slices_of(input: &RefInput, g: &LayerGeom, fp16_z: bool) -> Vec<[f32; 4]> {
+fn slices_of(input: &RefInput, g: &LayerGeom, fp16_z: bool, direct: bool) -> Vec<[f32; 4]> {
     check_input(input, g);
     let zr = |z: f32| if fp16_z { round_to_f16(z) } else { z };
     let cam = &input.camera;
@@ -173,6 +175,12 @@ fn slices_of(input: &RefInput, g: &LayerGeom, fp16_z: bool) -> Vec<[f32; 4]> {
                     let z = cam.q_times_near / (cam.q - d);
                     match normal {
                         None => [zr(z), 0.0, 0.0, 0.0],
+                        Some(n) if direct && input.precision == Precision::GpuFp32 => {
+                            let ndc_x = (p[0] as f32 + 0.5f32) * rx - 1.0f32;
+                            let ndc_y = (p[1] as f32 + 0.5f32) * ry - 1.0f32;
+                            let [x, y, zd] = engine_fp32_position(cam, ndc_x, ndc_y, z, decode_f32(input.decode, n), ns);
+                            [z, x, y, zd]
+                        }
                         Some(n) => {
                             let ndc_x = (p[0] as f32 + 0.5f32) * rx - 1.0f32;
                             let ndc_y = (p[1] as f32 + 0.5f32) * ry - 1.0f32;
@@ -916,8 +924,12 @@ fn run_layer(input: &PipelineInput, d: &LayerDesc) -> LayerStages {
     let (preprocessed, mut ao_scaled) = if geom.is_fused() {
         (None, hdao_layer(&rin))
     } else if d.scale == 1.0 {
-        // De-interleaved at scale 1: no pre-process pass (nothing stored to compare).
-        (None, hdao_preprocessed(&rin, &geom, &slices_direct(&rin, &geom)))
+        // De-interleaved at scale 1: no pre-process pass (nothing stored to compare). FP32 works
+        // in units of the near plane here, and with normals its slices hold final positions.
+        let rin = if rin.precision == Precision::GpuFp32 { in_near_units(&rin) } else { rin };
+        let slices = slices_direct(&rin, &geom);
+        let read = if rin.precision == Precision::GpuFp32 && d.normals { RefInput { precision: Precision::Gpu, ..rin } } else { rin };
+        (None, hdao_preprocessed(&read, &geom, &slices))
     } else {
         let pre = preprocess(&rin, &geom);
         let ao = hdao_preprocessed(&rin, &geom, &pre);

@@ -260,10 +260,22 @@ pub fn hdao_layer(input: &RefInput) -> Vec<AoRange> {
     out
 }
 
+/// The position the FP32 working precision's tile holds for an engine texel at NDC (`nx`,
+/// `ny`), view z `z0` and decoded normal `nd` (hdao_tile.glsl `engine_fp32_value`): the
+/// displaced z, xy rebuilt from it, plus the normal scale times the fp16 term
+/// n.xy − ndc · tan · n.z; in f32 in the shader's order.
+pub(crate) fn engine_fp32_position(cam: &RefCamera, nx: f32, ny: f32, z0: f32, nd: [f32; 3], ns: f32) -> [f32; 3] {
+    let z = z0 + nd[2] * ns;
+    let ex = round_to_f16(nd[0] - (nx * cam.tan_half_fov_h) * nd[2]);
+    let ey = round_to_f16(nd[1] - (ny * -cam.tan_half_fov_v) * nd[2]);
+    let (rx, ry) = cam.view_xy(nx, ny, z);
+    [rx + ex * ns, ry + ey * ns, z]
+}
+
 /// The FP32 working precision's fused and direct AO passes work in units of the near plane
 /// (so that their positions are the same bits at every scene scale): Q·near is Q, and every
 /// view-unit parameter is divided by near in f32 (the fade-out's reciprocal multiplied).
-fn in_near_units<'a>(input: &RefInput<'a>) -> RefInput<'a> {
+pub(crate) fn in_near_units<'a>(input: &RefInput<'a>) -> RefInput<'a> {
     let near = input.camera.near;
     let p = input.params;
     let params = LayerParams {
@@ -559,14 +571,8 @@ impl<'a> TexelPos<'a> {
             let (x, y) = cam.view_xy(nx, ny, z0);
             return [x as f64, y as f64, z0 as f64];
         };
-        let nd = decode_f32(self.input.decode, n);
-        let ns = self.normal_scale;
-        let z = z0 + nd[2] * ns;
         let (nx, ny) = ndc(qx, qy);
-        let ex = round_to_f16(nd[0] - (nx * cam.tan_half_fov_h) * nd[2]);
-        let ey = round_to_f16(nd[1] - (ny * -cam.tan_half_fov_v) * nd[2]);
-        let (rx, ry) = cam.view_xy(nx, ny, z);
-        [(rx + ex * ns) as f64, (ry + ey * ns) as f64, z as f64]
+        engine_fp32_position(cam, nx, ny, z0, decode_f32(self.input.decode, n), self.normal_scale).map(|v| v as f64)
     }
 
     /// The shader's `precise` f32 arithmetic, in its order, then the shared-memory storage;
