@@ -70,7 +70,7 @@ fn fp32_with_normals_is_scale_invariant() {
     // The first context of the process on this device: it timed both tap reads.
     // SAFETY: as in reads_of.
     let ctx = unsafe { (r.desc.m_pOpaque as *const amd_ao::context::Context).as_ref() }.expect("a context");
-    println!("device: {}; {}", r.device_name(), ctx.tap_choice.describe());
+    println!("device: {}; {}", r.device_name(), ctx.tap_choice.map(|c| c.describe()).unwrap_or_default());
     let mut failures = Vec::new();
     for kind in [SceneKind::Room, SceneKind::Stairs] {
         let scene = scenes::render(kind, 333, 197);
@@ -223,7 +223,7 @@ fn tile_and_direct_reads_give_identical_bits() {
     let auto = runner();
     // SAFETY: as in reads_of.
     let ctx = unsafe { (auto.desc.m_pOpaque as *const amd_ao::context::Context).as_ref() }.expect("a context");
-    println!("auto on {}: {}", auto.device_name(), ctx.tap_choice.describe());
+    println!("auto on {}: {}", auto.device_name(), ctx.tap_choice.map(|c| c.describe()).unwrap_or_default());
     assert_eq!(AO_GetValidationMessageCount(), 0, "validation messages");
     assert!(differ.is_empty(), "tile and direct reads differ:\n{}", differ.join("\n"));
 }

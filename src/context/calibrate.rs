@@ -1,8 +1,9 @@
 //! Where HDAO's AO passes read their taps (`AMD_AO_KERNEL`, the shaders' TILE_READS): the
 //! shared tile (AMD's design) or each tap's texels directly. Both give the same bits; which is
 //! faster depends on the device (on llvmpipe, on the host CPU: a shared load was 4-5x dearer on
-//! one VM than on another). `auto` times both on a small fixed image at AO_Initialize, once per
-//! physical device for the process.
+//! one VM than on another). `auto` times both on a small fixed image, once per physical device
+//! for the process: at AO_Initialize on the embedded device, at the first AO_Resize on an
+//! engine's (AO_Initialize leaves the engine's queue alone: the README's threading rule).
 
 use crate::error::{AoResult, VkResultExt};
 use crate::hdao::{Camera, CameraConstants, FovMode, LayerParams, NormalDecode};
@@ -24,10 +25,12 @@ pub const ENV_KERNEL: &str = "AMD_AO_KERNEL";
 pub enum Choice {
     /// Set by AMD_AO_KERNEL.
     Forced(TapReads),
-    /// Timed at this AO_Initialize: the least of a few timed dispatches of each (µs), and what
+    /// Timed by this context: the least of a few timed dispatches of each (µs), and what
     /// the calibration took (ms, pipelines and the first, compiling, dispatches included).
-    Calibrated { reads: TapReads, tile_us: f64, direct_us: f64, cost_ms: f64, gpu_clock: bool },
-    /// Timed by an earlier AO_Initialize on the same physical device (its times, µs).
+    /// `setup_ms`: of `cost_ms`, what came before the timed dispatches (resources, the two
+    /// pipelines and their first, compiling, dispatch).
+    Calibrated { reads: TapReads, tile_us: f64, direct_us: f64, cost_ms: f64, setup_ms: f64, gpu_clock: bool },
+    /// Timed by an earlier context on the same physical device (its times, µs).
     Cached { reads: TapReads, tile_us: f64, direct_us: f64 },
     /// Not timed (no queue, e.g. an engine device given without one): the tile.
     Untimed,
@@ -48,8 +51,8 @@ impl Choice {
             Choice::Cached { reads, tile_us, direct_us } => {
                 format!("AO kernel: {} (calibrated earlier on this device: tile {tile_us:.0} us, direct {direct_us:.0} us)", reads.name())
             }
-            Choice::Calibrated { reads, tile_us, direct_us, cost_ms, gpu_clock } => format!(
-                "AO kernel: {} (calibration: tile {tile_us:.0} us, direct {direct_us:.0} us, ratio {:.2}, {} clock; took {cost_ms:.1} ms)",
+            Choice::Calibrated { reads, tile_us, direct_us, cost_ms, setup_ms, gpu_clock } => format!(
+                "AO kernel: {} (calibration: tile {tile_us:.0} us, direct {direct_us:.0} us, tile/direct {:.2}, {} clock; took {cost_ms:.1} ms, {setup_ms:.1} of them pipelines, compiling and set-up)",
                 reads.name(),
                 tile_us / direct_us.max(1e-9),
                 if gpu_clock { "GPU" } else { "CPU" }
@@ -84,34 +87,40 @@ fn device_key(gpu: &Gpu) -> DeviceKey {
 /// Per physical device: the choice and the times it was made from (µs).
 static CHOSEN: Mutex<Vec<(DeviceKey, TapReads, f64, f64)>> = Mutex::new(Vec::new());
 
-/// The calibration image: 2x2 tiles of 32x32, a few ms of AO pass on llvmpipe.
-const SIZE: u32 = 64;
+/// The calibration image: 4x4 tiles of 32x32 (its depth is 64 KiB, what one
+/// vkCmdUpdateBuffer may write).
+const SIZE: u32 = 128;
 /// Timed dispatches of each kernel (the least counts).
 const ROUNDS: usize = 3;
 
-/// The choice for `gpu`: forced, cached, or timed now with the fused kernel (16 valleys, depth
-/// only) on a fixed image. Its pipelines stay in `kernels` until the first Resize retains the
-/// plan's.
-pub fn choose(gpu: &Gpu, kernels: &mut Kernels, sampler: vk::Sampler, input_layout: vk::DescriptorSetLayout) -> AoResult<Choice> {
+/// The choice for `gpu`: forced, cached, or (`may_submit`) timed now with the fused kernel (16
+/// valleys, depth only) on a fixed image; what it made, its two pipelines included, is
+/// destroyed before it returns. None: it needs a submission that `may_submit` does not allow
+/// (an engine's queue at AO_Initialize, which the threading rule leaves to the engine).
+pub fn choose(gpu: &Gpu, kernels: &mut Kernels, sampler: vk::Sampler, input_layout: vk::DescriptorSetLayout, may_submit: bool) -> AoResult<Option<Choice>> {
     if let Some(r) = forced() {
-        return Ok(Choice::Forced(r));
+        return Ok(Some(Choice::Forced(r)));
     }
     let key = device_key(gpu);
     let cached = CHOSEN.lock().unwrap_or_else(|e| e.into_inner()).iter().find(|c| c.0 == key).copied();
     if let Some((_, reads, tile_us, direct_us)) = cached {
-        return Ok(Choice::Cached { reads, tile_us, direct_us });
+        return Ok(Some(Choice::Cached { reads, tile_us, direct_us }));
     }
     if gpu.queue == vk::Queue::null() {
-        return Ok(Choice::Untimed);
+        return Ok(Some(Choice::Untimed));
+    }
+    if !may_submit {
+        return Ok(None);
     }
     let start = Instant::now();
     let mut bench = Bench::default();
     let timed = bench.run(gpu, kernels, sampler, input_layout);
     bench.destroy(gpu, kernels);
-    let (tile_us, direct_us, gpu_clock) = timed?;
+    let (tile_us, direct_us, gpu_clock, setup) = timed?;
+    let setup_ms = (setup - start).as_secs_f64() * 1e3;
     let reads = if direct_us < tile_us { TapReads::Direct } else { TapReads::Tile };
     CHOSEN.lock().unwrap_or_else(|e| e.into_inner()).push((key, reads, tile_us, direct_us));
-    Ok(Choice::Calibrated { reads, tile_us, direct_us, cost_ms: start.elapsed().as_secs_f64() * 1e3, gpu_clock })
+    Ok(Some(Choice::Calibrated { reads, tile_us, direct_us, cost_ms: start.elapsed().as_secs_f64() * 1e3, setup_ms, gpu_clock }))
 }
 
 /// The fused kernel's specialization for the calibration: 16 valleys, depth only, fixed taps.
@@ -129,6 +138,7 @@ struct Bench {
     depth: Option<Image>,
     out: Option<Image>,
     tiles: Option<Buffer>,
+    staging: Option<Buffer>,
     pool: vk::DescriptorPool,
     cmd_pool: vk::CommandPool,
     fence: vk::Fence,
@@ -136,8 +146,9 @@ struct Bench {
 }
 
 impl Bench {
-    /// Times both kernels: (tile µs, direct µs, whether GPU timestamps measured them).
-    fn run(&mut self, gpu: &Gpu, kernels: &mut Kernels, sampler: vk::Sampler, input_layout: vk::DescriptorSetLayout) -> AoResult<(f64, f64, bool)> {
+    /// Times both kernels: (tile µs, direct µs, whether GPU timestamps measured them, when the
+    /// set-up ended).
+    fn run(&mut self, gpu: &Gpu, kernels: &mut Kernels, sampler: vk::Sampler, input_layout: vk::DescriptorSetLayout) -> AoResult<(f64, f64, bool, Instant)> {
         let d = &gpu.device;
         let extent = vk::Extent2D { width: SIZE, height: SIZE };
         let color = vk::ImageAspectFlags::COLOR;
@@ -152,6 +163,8 @@ impl Bench {
         let list_bytes: Vec<u8> = list.iter().flat_map(|v| v.to_le_bytes()).collect();
         let usage = vk::BufferUsageFlags::STORAGE_BUFFER | vk::BufferUsageFlags::TRANSFER_DST;
         let tiles = self.tiles.insert(Buffer::new(gpu, list_bytes.len() as u64, usage)?).buffer;
+        let depth_bytes = calibration_depth();
+        let staging = self.staging.insert(Buffer::new(gpu, depth_bytes.len() as u64, vk::BufferUsageFlags::TRANSFER_SRC | vk::BufferUsageFlags::TRANSFER_DST)?).buffer;
 
         for reads in [TapReads::Tile, TapReads::Direct] {
             kernels.prepare(gpu, &crate::plan::PipelineKey::new(KernelId::Fused, spec(reads)))?;
@@ -204,20 +217,16 @@ impl Bench {
                 color_barrier(depth_image, vk::ImageLayout::TRANSFER_DST_OPTIMAL, vk::ImageLayout::GENERAL, vk::AccessFlags::TRANSFER_WRITE, vk::AccessFlags::SHADER_READ),
                 color_barrier(out_image, vk::ImageLayout::UNDEFINED, vk::ImageLayout::GENERAL, vk::AccessFlags::empty(), vk::AccessFlags::SHADER_WRITE),
             ];
-            let list_ready = vk::BufferMemoryBarrier::default()
-                .src_access_mask(vk::AccessFlags::TRANSFER_WRITE)
-                .dst_access_mask(vk::AccessFlags::SHADER_READ)
-                .src_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
-                .dst_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
-                .buffer(tiles)
-                .offset(0)
-                .size(vk::WHOLE_SIZE);
-            // A plane at a slant-free constant depth: every tap is read and linearised.
-            let clear = vk::ClearColorValue { float32: [0.99, 0.0, 0.0, 0.0] };
-            // SAFETY: cmd is recording; the images and buffer are live and in the layouts named.
+            let staged = [written(staging, vk::AccessFlags::TRANSFER_READ)];
+            let list_ready = written(tiles, vk::AccessFlags::SHADER_READ);
+            let region = vk::BufferImageCopy::default()
+                .image_subresource(vk::ImageSubresourceLayers { aspect_mask: color, mip_level: 0, base_array_layer: 0, layer_count: 1 })
+                .image_extent(vk::Extent3D { width: SIZE, height: SIZE, depth: 1 });
+            // SAFETY: cmd is recording; the images and buffers are live and in the layouts named.
             unsafe {
-                d.cmd_pipeline_barrier(cmd, vk::PipelineStageFlags::TOP_OF_PIPE, vk::PipelineStageFlags::TRANSFER, vk::DependencyFlags::empty(), &[], &[], &[to_dst]);
-                d.cmd_clear_color_image(cmd, depth_image, vk::ImageLayout::TRANSFER_DST_OPTIMAL, &clear, &[crate::vk::resources::subresource(color)]);
+                d.cmd_update_buffer(cmd, staging, 0, &depth_bytes);
+                d.cmd_pipeline_barrier(cmd, vk::PipelineStageFlags::TRANSFER, vk::PipelineStageFlags::TRANSFER, vk::DependencyFlags::empty(), &[], &staged, &[to_dst]);
+                d.cmd_copy_buffer_to_image(cmd, staging, depth_image, vk::ImageLayout::TRANSFER_DST_OPTIMAL, &[region]);
                 d.cmd_update_buffer(cmd, tiles, 0, &list_bytes);
                 d.cmd_pipeline_barrier(cmd, vk::PipelineStageFlags::TRANSFER, vk::PipelineStageFlags::COMPUTE_SHADER, vk::DependencyFlags::empty(), &[], &[list_ready], &to_general);
             }
@@ -226,6 +235,7 @@ impl Bench {
             dispatch(TapReads::Direct)
         })?;
 
+        let setup = Instant::now();
         let (mut gpu_best, mut cpu_best) = ([f64::INFINITY; 2], [f64::INFINITY; 2]);
         let mut gpu_clock = self.queries != vk::QueryPool::null();
         for _ in 0..ROUNDS {
@@ -265,9 +275,11 @@ impl Bench {
         // A timestamp interval shorter than a tenth of the submission's wall time did not
         // enclose the work: llvmpipe writes a timestamp when it reaches it, not when the work
         // before it is done. The CPU clock around submit and wait times it then.
-        gpu_clock &= (0..2).all(|i| gpu_best[i] * 10.0 >= cpu_best[i]);
+        // On a CPU device (llvmpipe) timestamps are that clock anyway, and do not enclose the
+        // work: the CPU clock times it there.
+        gpu_clock &= gpu.props.device_type != vk::PhysicalDeviceType::CPU && (0..2).all(|i| gpu_best[i] * 10.0 >= cpu_best[i]);
         let best = if gpu_clock { gpu_best } else { cpu_best };
-        Ok((best[0], best[1], gpu_clock))
+        Ok((best[0], best[1], gpu_clock, setup))
     }
 
     /// Records `record` into `cmd`, submits it and waits.
@@ -286,8 +298,8 @@ impl Bench {
         ended?;
         let cmds = [cmd];
         let submit = [vk::SubmitInfo::default().command_buffers(&cmds)];
-        // SAFETY: the queue is the context's (externally synchronised during AO_Initialize);
-        // the fence is unsignalled.
+        // SAFETY: the queue is the library's (embedded device, AO_Initialize) or held by the
+        // caller as for any AO_Resize (engine device); the fence is unsignalled.
         crate::vk::fault::guard("vkQueueSubmit", || unsafe { d.queue_submit(gpu.queue, &submit, self.fence) })?;
         // SAFETY: the fence was just submitted.
         let waited = unsafe { d.wait_for_fences(&[self.fence], true, u64::MAX) }.vk("vkWaitForFences");
@@ -311,13 +323,43 @@ impl Bench {
         if let Err(e) = kernels.get(KernelId::Fused).reset_sets(gpu) {
             crate::log::emit(&format!("calibration: {e}"));
         }
+        // Its pipelines go too: a Resize builds what its plan needs, and counts it, as without
+        // the calibration (an engine device calibrates before its first plan's pipelines).
+        kernels.retain(gpu, &[]);
         for i in self.depth.iter_mut().chain(self.out.iter_mut()) {
             i.destroy(gpu);
         }
-        if let Some(b) = self.tiles.as_mut() {
+        for b in self.tiles.iter_mut().chain(self.staging.iter_mut()) {
             b.destroy(gpu);
         }
     }
+}
+
+/// The calibration's hardware depth (the calibration camera's): floor rows rising from 3 to 7
+/// view units with 16-pixel steps of 0.5 in a checkerboard, so that valleys pass and fail as on
+/// a scene.
+fn calibration_depth() -> Vec<u8> {
+    let (near, far) = (0.1f64, 1000.0f64);
+    let q = far / (far - near);
+    (0..SIZE * SIZE)
+        .flat_map(|i| {
+            let (x, y) = (i % SIZE, i / SIZE);
+            let z = 3.0 + 4.0 * y as f64 / SIZE as f64 + 0.5 * (((x / 16) + (y / 16)) % 2) as f64;
+            ((q * (1.0 - near / z)) as f32).to_le_bytes()
+        })
+        .collect()
+}
+
+/// The whole of `buffer`, written by a transfer, made visible to `next`.
+fn written(buffer: vk::Buffer, next: vk::AccessFlags) -> vk::BufferMemoryBarrier<'static> {
+    vk::BufferMemoryBarrier::default()
+        .src_access_mask(vk::AccessFlags::TRANSFER_WRITE)
+        .dst_access_mask(next)
+        .src_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
+        .dst_queue_family_index(vk::QUEUE_FAMILY_IGNORED)
+        .buffer(buffer)
+        .offset(0)
+        .size(vk::WHOLE_SIZE)
 }
 
 /// Orders a dispatch's AO writes after the previous one's.

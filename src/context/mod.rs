@@ -158,9 +158,10 @@ pub struct Context {
     /// The desc text of the frame about to be recorded with m_EnableCapture (set by the
     /// entry point, taken by record_frame).
     pub capture_request: Option<String>,
-    /// Where the AO passes' taps read (chosen at Initialize, `calibrate`), and how.
+    /// Where the AO passes' taps read (`calibrate`), and how it was chosen (None until then:
+    /// an engine device's context chooses at its first Resize).
     pub tap_reads: crate::plan::kernels::TapReads,
-    pub tap_choice: calibrate::Choice,
+    pub tap_choice: Option<calibrate::Choice>,
 }
 
 impl Context {
@@ -191,17 +192,15 @@ impl Context {
             capture: None,
             capture_request: None,
             tap_reads: crate::plan::kernels::TapReads::Tile,
-            tap_choice: calibrate::Choice::Untimed,
+            tap_choice: None,
         };
         // On failure Drop destroys whatever was made (null handles are ignored).
         ctx.create()?;
-        let Some(kernels) = ctx.kernels.as_mut() else {
-            return Err(AoError::new(AO_RETURN_CODE::AO_RETURN_CODE_FAIL, "no kernels"));
-        };
-        let choice = calibrate::choose(&ctx.gpu, kernels, ctx.sampler, ctx.input_layout)?;
-        ctx.tap_reads = choice.reads();
-        ctx.tap_choice = choice;
-        ctx.log(&choice.describe());
+        // The embedded device's queue is the library's: calibrate now. An engine's queue is
+        // the engine's to synchronise, and AO_Initialize does not use it (README, threading):
+        // its context calibrates at its first AO_Resize, which waits for the device anyway.
+        let owned = ctx.gpu.is_owned();
+        ctx.settle_tap_reads(owned)?;
         ctx.log(&format!(
             "initialised on {} ({} device, timestamps {})",
             ctx.gpu.device_name(),
@@ -240,6 +239,23 @@ impl Context {
                 .query_count(TIMESTAMP_FRAMES * QUERIES_PER_FRAME);
             // SAFETY: a valid create info. A failure only disables timings.
             self.queries = unsafe { gpu.device.create_query_pool(&info, None) }.unwrap_or(vk::QueryPool::null());
+        }
+        Ok(())
+    }
+
+    /// Chooses the AO passes' tap reads (`calibrate`) unless chosen; `may_submit`: whether
+    /// the calibration may use the queue now. Logs the choice with verbose logging.
+    pub(crate) fn settle_tap_reads(&mut self, may_submit: bool) -> AoResult<()> {
+        if self.tap_choice.is_some() {
+            return Ok(());
+        }
+        let Some(kernels) = self.kernels.as_mut() else {
+            return Err(AoError::new(AO_RETURN_CODE::AO_RETURN_CODE_FAIL, "no kernels"));
+        };
+        if let Some(choice) = calibrate::choose(&self.gpu, kernels, self.sampler, self.input_layout, may_submit)? {
+            self.tap_reads = choice.reads();
+            self.tap_choice = Some(choice);
+            self.log(&choice.describe());
         }
         Ok(())
     }

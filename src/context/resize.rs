@@ -159,6 +159,7 @@ impl Context {
     }
 
     pub(crate) fn resize_config(&mut self, config: Config, engine_output: Option<OutputKey>) -> AoResult<ResizeReport> {
+        self.settle_tap_reads(true)?;
         let mut plan = Plan::new(&config);
         crate::plan::kernels::set_tap_reads(&mut plan, self.tap_reads);
         self.check_plan_support(&plan)?;
