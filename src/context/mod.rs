@@ -3,6 +3,7 @@
 //! Settings' Config into a Plan and builds what differs from the last one beside it
 //! (`resize`); Render records the passes the Resize built (`record`).
 
+pub mod calibrate;
 mod host;
 mod input;
 mod patterns;
@@ -190,6 +191,10 @@ pub struct Context {
     count_slots: [Option<f32>; TIMESTAMP_FRAMES as usize],
     /// Frames before this one have had their tile counts looked at (or can no longer be).
     counts_checked: u64,
+    /// Where the AO passes' taps read (`calibrate`), and how it was chosen (None until then:
+    /// an engine device's context chooses at its first Resize).
+    pub tap_reads: crate::plan::kernels::TapReads,
+    pub tap_choice: Option<calibrate::Choice>,
 }
 
 impl Context {
@@ -220,9 +225,16 @@ impl Context {
             tile_counts: None,
             count_slots: [None; TIMESTAMP_FRAMES as usize],
             counts_checked: 0,
+            tap_reads: crate::plan::kernels::TapReads::Tile,
+            tap_choice: None,
         };
         // On failure Drop destroys whatever was made (null handles are ignored).
         ctx.create()?;
+        // The embedded device's queue is the library's: calibrate now. An engine's queue is
+        // the engine's to synchronise, and AO_Initialize does not use it (README, threading):
+        // its context calibrates at its first AO_Resize, which waits for the device anyway.
+        let owned = ctx.gpu.is_owned();
+        ctx.settle_tap_reads(owned)?;
         ctx.log(&format!(
             "initialised on {} ({} device, timestamps {})",
             ctx.gpu.device_name(),
@@ -269,6 +281,23 @@ impl Context {
                 unsafe { std::ptr::write_bytes(b.mapped, 0, bytes as usize) };
                 self.tile_counts = Some(b);
             }
+        }
+        Ok(())
+    }
+
+    /// Chooses the AO passes' tap reads (`calibrate`) unless chosen; `may_submit`: whether
+    /// the calibration may use the queue now. Logs the choice with verbose logging.
+    pub(crate) fn settle_tap_reads(&mut self, may_submit: bool) -> AoResult<()> {
+        if self.tap_choice.is_some() {
+            return Ok(());
+        }
+        let Some(kernels) = self.kernels.as_mut() else {
+            return Err(AoError::new(AO_RETURN_CODE::AO_RETURN_CODE_FAIL, "no kernels"));
+        };
+        if let Some(choice) = calibrate::choose(&self.gpu, kernels, self.sampler, may_submit)? {
+            self.tap_reads = choice.reads();
+            self.tap_choice = Some(choice);
+            self.log(&choice.describe());
         }
         Ok(())
     }
