@@ -3,13 +3,14 @@
 //! the disk cache, the metrics on known inputs, and the GPU's HDAO against the truth.
 
 use amd_ao::hdao::{CameraConstants, FovMode};
-use amd_ao::testkit::gt::geom::{v3, Geometry, Prim, V3};
+use amd_ao::testkit::gt::geom::{Geometry, Prim};
 use amd_ao::testkit::gt::trace::{ambient, render_with};
 use amd_ao::testkit::gt::{self, cache, metrics, GtKind, GtScene, Source, Target};
+use glam::{dvec3, DVec3};
 use std::f64::consts::PI;
 
 /// Mean (visibility, obscurance) at `p` over `keys` pixels' worth of `spp` rays each.
-fn estimate(geom: &Geometry, p: V3, n: V3, radius: f64, spp: u32, keys: u64) -> (f64, f64) {
+fn estimate(geom: &Geometry, p: DVec3, n: DVec3, radius: f64, spp: u32, keys: u64) -> (f64, f64) {
     let (mut v, mut o) = (0.0, 0.0);
     for k in 0..keys {
         let (a, b) = ambient(geom, p, n, radius, spp, k);
@@ -26,19 +27,19 @@ fn tol(p: f64, n: f64) -> f64 {
     4.0 * (p * (1.0 - p) / n).sqrt() + 1e-9
 }
 
-const UP: V3 = v3(0.0, 1.0, 0.0);
+const UP: DVec3 = dvec3(0.0, 1.0, 0.0);
 
 #[test]
 fn open_plane_is_exactly_unoccluded() {
-    let g = Geometry::from_prims(vec![Prim::plane(v3(0.0, 0.0, 0.0), UP)]);
+    let g = Geometry::from_prims(vec![Prim::plane(dvec3(0.0, 0.0, 0.0), UP)]);
     for k in 0..16 {
-        let (v, o) = ambient(&g, v3(0.3, 0.0, 0.7), UP, 1.0, 256, k);
+        let (v, o) = ambient(&g, dvec3(0.3, 0.0, 0.7), UP, 1.0, 256, k);
         assert_eq!((v, o), (1.0, 1.0), "key {k}");
     }
     // Also with a tilted plane and a huge radius.
-    let n = v3(0.3, 0.9, -0.2).unit();
-    let g = Geometry::from_prims(vec![Prim::plane(v3(1.0, 2.0, 3.0), n)]);
-    assert_eq!(ambient(&g, v3(1.0, 2.0, 3.0), n, 1e6, 1024, 7), (1.0, 1.0));
+    let n = dvec3(0.3, 0.9, -0.2).normalize();
+    let g = Geometry::from_prims(vec![Prim::plane(dvec3(1.0, 2.0, 3.0), n)]);
+    assert_eq!(ambient(&g, dvec3(1.0, 2.0, 3.0), n, 1e6, 1024, 7), (1.0, 1.0));
 }
 
 #[test]
@@ -50,24 +51,24 @@ fn floor_next_to_a_wall_matches_the_circular_segment() {
     let n = (spp as u64 * keys) as f64;
     for (h, r) in [(0.1, 1.0), (0.3, 1.0), (0.6, 1.0), (0.45, 0.5)] {
         let g = Geometry::from_prims(vec![
-            Prim::plane(v3(0.0, 0.0, 0.0), UP),
-            Prim::plane(v3(h, 0.0, 0.0), v3(-1.0, 0.0, 0.0)),
+            Prim::plane(dvec3(0.0, 0.0, 0.0), UP),
+            Prim::plane(dvec3(h, 0.0, 0.0), dvec3(-1.0, 0.0, 0.0)),
         ]);
         let a: f64 = h / r;
         let s = (1.0 - a * a).sqrt();
         let vis = 1.0 - (a.acos() - a * s) / PI;
         let obs = 1.0 - (a.acos() + a * s - 2.0 * a * ((1.0 + s) / a).ln()) / PI;
-        let (v, o) = estimate(&g, v3(0.0, 0.0, 0.0), UP, r, spp, keys);
+        let (v, o) = estimate(&g, dvec3(0.0, 0.0, 0.0), UP, r, spp, keys);
         println!("wall at a = {a:.2}: visibility {v:.5} (exact {vis:.5}), obscurance {o:.5} (exact {obs:.5})");
         assert!((v - vis).abs() <= tol(vis, n), "a = {a}: visibility {v} vs {vis}");
         assert!((o - obs).abs() <= tol(0.5, n), "a = {a}: obscurance {o} vs {obs}");
     }
     // Without a radius bound the wall hides exactly half of the cosine-weighted hemisphere.
     let g = Geometry::from_prims(vec![
-        Prim::plane(v3(0.0, 0.0, 0.0), UP),
-        Prim::plane(v3(0.2, 0.0, 0.0), v3(-1.0, 0.0, 0.0)),
+        Prim::plane(dvec3(0.0, 0.0, 0.0), UP),
+        Prim::plane(dvec3(0.2, 0.0, 0.0), dvec3(-1.0, 0.0, 0.0)),
     ]);
-    let (v, _) = estimate(&g, v3(0.0, 0.0, 0.0), UP, 1e9, spp, keys);
+    let (v, _) = estimate(&g, dvec3(0.0, 0.0, 0.0), UP, 1e9, spp, keys);
     assert!((v - 0.5).abs() <= tol(0.5, n), "infinite radius: {v}");
 }
 
@@ -79,10 +80,10 @@ fn floor_under_a_ceiling_and_inside_a_sphere() {
     // Visibility a², obscurance a² + 2a(1 − a).
     for a in [0.25, 0.5, 0.8] {
         let g = Geometry::from_prims(vec![
-            Prim::plane(v3(0.0, 0.0, 0.0), UP),
-            Prim::plane(v3(0.0, a, 0.0), -UP),
+            Prim::plane(dvec3(0.0, 0.0, 0.0), UP),
+            Prim::plane(dvec3(0.0, a, 0.0), -UP),
         ]);
-        let (v, o) = estimate(&g, v3(0.5, 0.0, -0.5), UP, 1.0, spp, keys);
+        let (v, o) = estimate(&g, dvec3(0.5, 0.0, -0.5), UP, 1.0, spp, keys);
         let (vis, obs) = (a * a, a * a + 2.0 * a * (1.0 - a));
         assert!((v - vis).abs() <= tol(vis, n), "ceiling {a}: visibility {v} vs {vis}");
         assert!((o - obs).abs() <= tol(0.5, n), "ceiling {a}: obscurance {o} vs {obs}");
@@ -91,8 +92,8 @@ fn floor_under_a_ceiling_and_inside_a_sphere() {
     // visibility 1 − c², obscurance 1 − c²/3; with R ≥ 2r visibility is exactly 0 and the
     // obscurance (2r/R)·2/3.
     let r = 0.7;
-    let g = Geometry::from_prims(vec![Prim::sphere(v3(0.0, 0.0, 0.0), r)]);
-    let bottom = v3(0.0, -r, 0.0);
+    let g = Geometry::from_prims(vec![Prim::sphere(dvec3(0.0, 0.0, 0.0), r)]);
+    let bottom = dvec3(0.0, -r, 0.0);
     for c in [0.3, 0.6, 0.9] {
         let (v, o) = estimate(&g, bottom, UP, 2.0 * r * c, spp, keys);
         let (vis, obs) = (1.0 - c * c, 1.0 - c * c / 3.0);

@@ -5,109 +5,37 @@
 //! *geometric* normal pointing out of the solid (or along the plane's stored normal for the
 //! two-sided planes and quads); callers flip it to face the ray where they need to.
 
-use std::ops::{Add, Mul, Neg, Sub};
-
-/// A point or vector in f64.
-#[derive(Clone, Copy, Debug, PartialEq, Default)]
-pub struct V3 {
-    pub x: f64,
-    pub y: f64,
-    pub z: f64,
-}
-
-pub const fn v3(x: f64, y: f64, z: f64) -> V3 {
-    V3 { x, y, z }
-}
-
-impl V3 {
-    pub fn dot(self, o: V3) -> f64 {
-        self.x * o.x + self.y * o.y + self.z * o.z
-    }
-    pub fn cross(self, o: V3) -> V3 {
-        v3(
-            self.y * o.z - self.z * o.y,
-            self.z * o.x - self.x * o.z,
-            self.x * o.y - self.y * o.x,
-        )
-    }
-    pub fn len(self) -> f64 {
-        self.dot(self).sqrt()
-    }
-    pub fn unit(self) -> V3 {
-        self * (1.0 / self.len())
-    }
-    pub fn min(self, o: V3) -> V3 {
-        v3(self.x.min(o.x), self.y.min(o.y), self.z.min(o.z))
-    }
-    pub fn max(self, o: V3) -> V3 {
-        v3(self.x.max(o.x), self.y.max(o.y), self.z.max(o.z))
-    }
-    pub fn get(self, a: usize) -> f64 {
-        match a {
-            0 => self.x,
-            1 => self.y,
-            _ => self.z,
-        }
-    }
-    pub fn to_f32(self) -> [f32; 3] {
-        [self.x as f32, self.y as f32, self.z as f32]
-    }
-}
-
-impl Add for V3 {
-    type Output = V3;
-    fn add(self, o: V3) -> V3 {
-        v3(self.x + o.x, self.y + o.y, self.z + o.z)
-    }
-}
-impl Sub for V3 {
-    type Output = V3;
-    fn sub(self, o: V3) -> V3 {
-        v3(self.x - o.x, self.y - o.y, self.z - o.z)
-    }
-}
-impl Mul<f64> for V3 {
-    type Output = V3;
-    fn mul(self, s: f64) -> V3 {
-        v3(self.x * s, self.y * s, self.z * s)
-    }
-}
-impl Neg for V3 {
-    type Output = V3;
-    fn neg(self) -> V3 {
-        v3(-self.x, -self.y, -self.z)
-    }
-}
+use glam::{dvec3, DVec3};
 
 /// A rigid transform (rotation rows + translation): `apply(p) = R·(p − origin)`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Rigid {
-    pub rows: [V3; 3],
-    pub origin: V3,
+    pub rows: [DVec3; 3],
+    pub origin: DVec3,
 }
 
 impl Rigid {
     pub const IDENTITY: Rigid = Rigid {
-        rows: [v3(1.0, 0.0, 0.0), v3(0.0, 1.0, 0.0), v3(0.0, 0.0, 1.0)],
-        origin: v3(0.0, 0.0, 0.0),
+        rows: [dvec3(1.0, 0.0, 0.0), dvec3(0.0, 1.0, 0.0), dvec3(0.0, 0.0, 1.0)],
+        origin: dvec3(0.0, 0.0, 0.0),
     };
 
     /// World → view for an eye at `eye` looking at `target` with world up +y: view x right,
     /// y up, z forward (the library's view space).
-    pub fn look_at(eye: V3, target: V3) -> Rigid {
-        let f = (target - eye).unit();
-        let r = v3(0.0, 1.0, 0.0).cross(f).unit();
+    pub fn look_at(eye: DVec3, target: DVec3) -> Rigid {
+        let f = (target - eye).normalize();
+        let r = dvec3(0.0, 1.0, 0.0).cross(f).normalize();
         let u = f.cross(r);
         Rigid {
             rows: [r, u, f],
             origin: eye,
         }
     }
-    pub fn point(&self, p: V3) -> V3 {
+    pub fn point(&self, p: DVec3) -> DVec3 {
         self.vector(p - self.origin)
     }
-    pub fn vector(&self, v: V3) -> V3 {
-        v3(self.rows[0].dot(v), self.rows[1].dot(v), self.rows[2].dot(v))
+    pub fn vector(&self, v: DVec3) -> DVec3 {
+        dvec3(self.rows[0].dot(v), self.rows[1].dot(v), self.rows[2].dot(v))
     }
 }
 
@@ -115,7 +43,7 @@ impl Rigid {
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Hit {
     pub t: f64,
-    pub n: V3,
+    pub n: DVec3,
 }
 
 /// A procedural heightfield `y = h(x, z)` over a rectangle of its own frame (solid below):
@@ -123,8 +51,8 @@ pub struct Hit {
 #[derive(Clone, Debug, PartialEq)]
 pub struct Heightfield {
     /// Frame: origin and unit axes (x, up, z) of the heightfield's space, in the space it lives in.
-    pub origin: V3,
-    pub axes: [V3; 3],
+    pub origin: DVec3,
+    pub axes: [DVec3; 3],
     pub x_range: [f64; 2],
     pub z_range: [f64; 2],
     /// Smooth terms (a, kx, kz, phase).
@@ -172,9 +100,9 @@ impl Heightfield {
         (self.base - amp, self.base + amp + camp)
     }
     /// Normal (outward, up) at local (x, z), in the heightfield's parent space.
-    fn normal_at(&self, x: f64, z: f64) -> V3 {
+    fn normal_at(&self, x: f64, z: f64) -> DVec3 {
         let (_, hx, hz) = self.height(x, z);
-        let n = v3(-hx, 1.0, -hz).unit();
+        let n = dvec3(-hx, 1.0, -hz).normalize();
         self.axes[0] * n.x + self.axes[1] * n.y + self.axes[2] * n.z
     }
 
@@ -182,7 +110,7 @@ impl Heightfield {
     /// on how fast f can fall, so a step of f/K can never cross the surface; K ≤ 0 is a miss),
     /// then Illinois regula falsi on the bracketing step. `floor` = `step_floor · (1 + t)` bounds the cost at
     /// grazing angles; a crossing thinner than the floor step can be missed.
-    fn hit(&self, o: V3, d: V3, tmax: f64, step_floor: f64) -> Option<Hit> {
+    fn hit(&self, o: DVec3, d: DVec3, tmax: f64, step_floor: f64) -> Option<Hit> {
         let lo = [
             self.axes[0].dot(o - self.origin),
             self.axes[1].dot(o - self.origin),
@@ -293,29 +221,29 @@ impl Heightfield {
 pub enum Prim {
     /// Infinite two-sided plane through `p` with normal `n`.
     Plane {
-        p: V3,
-        n: V3,
+        p: DVec3,
+        n: DVec3,
     },
     /// Two-sided rectangle `c + a·u + b·v`, |a|, |b| ≤ 1 (u ⟂ v).
     Quad {
-        c: V3,
-        u: V3,
-        v: V3,
+        c: DVec3,
+        u: DVec3,
+        v: DVec3,
     },
     /// Oriented box: centre, unit axes, half extents.
     Box {
-        c: V3,
-        axes: [V3; 3],
+        c: DVec3,
+        axes: [DVec3; 3],
         half: [f64; 3],
     },
     Sphere {
-        c: V3,
+        c: DVec3,
         r: f64,
     },
     /// Capped cylinder: centre, unit axes (the second is the cylinder's axis), half length, radius.
     Cylinder {
-        c: V3,
-        axes: [V3; 3],
+        c: DVec3,
+        axes: [DVec3; 3],
         half_len: f64,
         r: f64,
     },
@@ -323,23 +251,23 @@ pub enum Prim {
     Height(Box<Heightfield>, f64),
 }
 
-const X: V3 = v3(1.0, 0.0, 0.0);
-const Y: V3 = v3(0.0, 1.0, 0.0);
-const Z: V3 = v3(0.0, 0.0, 1.0);
+const X: DVec3 = dvec3(1.0, 0.0, 0.0);
+const Y: DVec3 = dvec3(0.0, 1.0, 0.0);
+const Z: DVec3 = dvec3(0.0, 0.0, 1.0);
 
 impl Prim {
-    pub fn plane(p: V3, n: V3) -> Prim {
-        Prim::Plane { p, n: n.unit() }
+    pub fn plane(p: DVec3, n: DVec3) -> Prim {
+        Prim::Plane { p, n: n.normalize() }
     }
-    pub fn quad(c: V3, u: V3, v: V3) -> Prim {
+    pub fn quad(c: DVec3, u: DVec3, v: DVec3) -> Prim {
         assert!(
-            u.dot(v).abs() < 1e-9 * u.len() * v.len(),
+            u.dot(v).abs() < 1e-9 * u.length() * v.length(),
             "quad edges must be orthogonal"
         );
         Prim::Quad { c, u, v }
     }
     /// Axis-aligned box from its corners.
-    pub fn aabb(lo: V3, hi: V3) -> Prim {
+    pub fn aabb(lo: DVec3, hi: DVec3) -> Prim {
         let c = (lo + hi) * 0.5;
         let h = (hi - lo) * 0.5;
         Prim::Box {
@@ -349,19 +277,19 @@ impl Prim {
         }
     }
     /// Box rotated by `yaw` radians about the vertical axis through its centre.
-    pub fn box_yaw(c: V3, half: [f64; 3], yaw: f64) -> Prim {
+    pub fn box_yaw(c: DVec3, half: [f64; 3], yaw: f64) -> Prim {
         let (s, co) = yaw.sin_cos();
         Prim::Box {
             c,
-            axes: [v3(co, 0.0, -s), Y, v3(s, 0.0, co)],
+            axes: [dvec3(co, 0.0, -s), Y, dvec3(s, 0.0, co)],
             half,
         }
     }
-    pub fn sphere(c: V3, r: f64) -> Prim {
+    pub fn sphere(c: DVec3, r: f64) -> Prim {
         Prim::Sphere { c, r }
     }
     /// Vertical capped cylinder from `base` up `height`.
-    pub fn pole(base: V3, height: f64, r: f64) -> Prim {
+    pub fn pole(base: DVec3, height: f64, r: f64) -> Prim {
         Prim::Cylinder {
             c: base + Y * (0.5 * height),
             axes: [X, Y, Z],
@@ -370,22 +298,22 @@ impl Prim {
         }
     }
     /// Capped cylinder between two points.
-    pub fn cylinder(a: V3, b: V3, r: f64) -> Prim {
-        let ax = (b - a).unit();
+    pub fn cylinder(a: DVec3, b: DVec3, r: f64) -> Prim {
+        let ax = (b - a).normalize();
         let helper = if ax.x.abs() < 0.9 { X } else { Y };
-        let e0 = helper.cross(ax).unit();
+        let e0 = helper.cross(ax).normalize();
         let e2 = ax.cross(e0);
         Prim::Cylinder {
             c: (a + b) * 0.5,
             axes: [e0, ax, e2],
-            half_len: 0.5 * (b - a).len(),
+            half_len: 0.5 * (b - a).length(),
             r,
         }
     }
 
     /// The same primitive after the rigid transform `m`.
     pub fn transformed(&self, m: &Rigid) -> Prim {
-        let ax = |a: &[V3; 3]| [m.vector(a[0]), m.vector(a[1]), m.vector(a[2])];
+        let ax = |a: &[DVec3; 3]| [m.vector(a[0]), m.vector(a[1]), m.vector(a[2])];
         match self {
             Prim::Plane { p, n } => Prim::Plane {
                 p: m.point(*p),
@@ -418,9 +346,9 @@ impl Prim {
     }
 
     /// Axis-aligned bounds, None for unbounded primitives.
-    pub fn bounds(&self) -> Option<(V3, V3)> {
-        let from_axes = |c: V3, axes: &[V3; 3], half: [f64; 3]| {
-            let e = v3(
+    pub fn bounds(&self) -> Option<(DVec3, DVec3)> {
+        let from_axes = |c: DVec3, axes: &[DVec3; 3], half: [f64; 3]| {
+            let e = dvec3(
                 axes[0].x.abs() * half[0] + axes[1].x.abs() * half[1] + axes[2].x.abs() * half[2],
                 axes[0].y.abs() * half[0] + axes[1].y.abs() * half[1] + axes[2].y.abs() * half[2],
                 axes[0].z.abs() * half[0] + axes[1].z.abs() * half[1] + axes[2].z.abs() * half[2],
@@ -430,17 +358,17 @@ impl Prim {
         match self {
             Prim::Plane { .. } | Prim::Height(..) => None,
             Prim::Quad { c, u, v } => {
-                let e = v3(u.x.abs() + v.x.abs(), u.y.abs() + v.y.abs(), u.z.abs() + v.z.abs());
+                let e = dvec3(u.x.abs() + v.x.abs(), u.y.abs() + v.y.abs(), u.z.abs() + v.z.abs());
                 Some((*c - e, *c + e))
             }
             Prim::Box { c, axes, half } => from_axes(*c, axes, *half),
-            Prim::Sphere { c, r } => Some((*c - v3(*r, *r, *r), *c + v3(*r, *r, *r))),
+            Prim::Sphere { c, r } => Some((*c - dvec3(*r, *r, *r), *c + dvec3(*r, *r, *r))),
             Prim::Cylinder { c, axes, half_len, r } => from_axes(*c, axes, [*r, *half_len, *r]),
         }
     }
 
     /// Nearest hit in (0, tmax).
-    pub fn hit(&self, o: V3, d: V3, tmax: f64) -> Option<Hit> {
+    pub fn hit(&self, o: DVec3, d: DVec3, tmax: f64) -> Option<Hit> {
         match self {
             Prim::Plane { p, n } => {
                 let den = n.dot(d);
@@ -451,7 +379,7 @@ impl Prim {
                 (t > 0.0 && t < tmax).then_some(Hit { t, n: *n })
             }
             Prim::Quad { c, u, v } => {
-                let n = u.cross(*v).unit();
+                let n = u.cross(*v).normalize();
                 let den = n.dot(d);
                 if den == 0.0 {
                     return None;
@@ -467,7 +395,7 @@ impl Prim {
             Prim::Box { c, axes, half } => {
                 let oc = o - *c;
                 let (mut t_in, mut t_out) = (f64::NEG_INFINITY, f64::INFINITY);
-                let (mut n_in, mut n_out) = (V3::default(), V3::default());
+                let (mut n_in, mut n_out) = (DVec3::ZERO, DVec3::ZERO);
                 for a in 0..3 {
                     let (lo, ld) = (axes[a].dot(oc), axes[a].dot(d));
                     if ld == 0.0 {
@@ -521,7 +449,7 @@ impl Prim {
                 let lo = [axes[0].dot(oc), axes[1].dot(oc), axes[2].dot(oc)];
                 let ld = [axes[0].dot(d), axes[1].dot(d), axes[2].dot(d)];
                 let mut best: Option<Hit> = None;
-                let mut take = |t: f64, n: V3| {
+                let mut take = |t: f64, n: DVec3| {
                     if t > 0.0 && t < tmax && best.map_or(true, |b| t < b.t) {
                         best = Some(Hit { t, n });
                     }
@@ -560,14 +488,14 @@ impl Prim {
 /// Primitives tested together behind one bounding box (None: always tested).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Object {
-    pub bounds: Option<(V3, V3)>,
+    pub bounds: Option<(DVec3, DVec3)>,
     pub prims: Vec<Prim>,
 }
 
 impl Object {
     /// A group bounded by the union of its members' bounds (unbounded if any member is).
     pub fn group(prims: Vec<Prim>) -> Object {
-        let mut b: Option<(V3, V3)> = None;
+        let mut b: Option<(DVec3, DVec3)> = None;
         for p in &prims {
             let Some((lo, hi)) = p.bounds() else {
                 return Object { bounds: None, prims };
@@ -585,12 +513,12 @@ impl Object {
 }
 
 /// Does the ray enter the box before `tmax`?
-fn slab(o: V3, inv_d: V3, lo: V3, hi: V3, tmax: f64) -> bool {
+fn slab(o: DVec3, inv_d: DVec3, lo: DVec3, hi: DVec3, tmax: f64) -> bool {
     let (mut t0, mut t1) = (0.0f64, tmax);
     for a in 0..3 {
         let (ta, tb) = (
-            (lo.get(a) - o.get(a)) * inv_d.get(a),
-            (hi.get(a) - o.get(a)) * inv_d.get(a),
+            (lo[a] - o[a]) * inv_d[a],
+            (hi[a] - o[a]) * inv_d[a],
         );
         if ta.is_nan() || tb.is_nan() {
             // 0·∞: the ray lies in a face's plane, parallel to the axis; the other axes decide.
@@ -635,8 +563,8 @@ impl Geometry {
         }
     }
     /// Nearest hit in (0, tmax) over every object.
-    pub fn hit(&self, o: V3, d: V3, tmax: f64) -> Option<Hit> {
-        let inv = v3(1.0 / d.x, 1.0 / d.y, 1.0 / d.z);
+    pub fn hit(&self, o: DVec3, d: DVec3, tmax: f64) -> Option<Hit> {
+        let inv = dvec3(1.0 / d.x, 1.0 / d.y, 1.0 / d.z);
         let mut best: Option<Hit> = None;
         let mut tm = tmax;
         for obj in &self.objects {

@@ -5,8 +5,9 @@
 //! Scales are picked for HDAO's defaults: the reject radius is 0.8 view units and the fade
 //! starts at 0.8 − 1/6, so the AO radius of the room-scale scenes is 0.8–1.0.
 
-use super::geom::{v3, Geometry, Heightfield, Object, Prim, Rigid, V3};
+use super::geom::{Geometry, Heightfield, Object, Prim, Rigid};
 use crate::hdao::Camera;
+use glam::{dvec3, DVec3};
 
 /// The scenes.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -94,7 +95,7 @@ impl GtScene {
         }
     }
     /// A view-space point back in world space.
-    pub fn to_world(&self, p: [f32; 3]) -> V3 {
+    pub fn to_world(&self, p: [f32; 3]) -> DVec3 {
         let r = &self.view.rows;
         self.view.origin + r[0] * p[0] as f64 + r[1] * p[1] as f64 + r[2] * p[2] as f64
     }
@@ -113,8 +114,8 @@ struct Def {
     fov_deg: f32,
     near: f32,
     far: f32,
-    eye: V3,
-    target: V3,
+    eye: DVec3,
+    target: DVec3,
     radius: f64,
     geometry: Geometry,
 }
@@ -138,49 +139,49 @@ fn define(kind: GtKind) -> Def {
 }
 
 fn room() -> Def {
-    let mut table = vec![Prim::aabb(v3(0.6, 0.72, 0.5), v3(2.2, 0.78, 1.5))];
+    let mut table = vec![Prim::aabb(dvec3(0.6, 0.72, 0.5), dvec3(2.2, 0.78, 1.5))];
     for (x, z) in [(0.65, 0.55), (2.09, 0.55), (0.65, 1.39), (2.09, 1.39)] {
-        table.push(Prim::aabb(v3(x, 0.0, z), v3(x + 0.06, 0.72, z + 0.06)));
+        table.push(Prim::aabb(dvec3(x, 0.0, z), dvec3(x + 0.06, 0.72, z + 0.06)));
     }
-    table.push(Prim::sphere(v3(1.8, 0.98, 1.0), 0.2));
+    table.push(Prim::sphere(dvec3(1.8, 0.98, 1.0), 0.2));
     Def {
         fov_deg: 60.0,
         near: 0.1,
         far: 100.0,
-        eye: v3(-3.5, 1.7, -4.3),
-        target: v3(1.0, 0.5, 2.5),
+        eye: dvec3(-3.5, 1.7, -4.3),
+        target: dvec3(1.0, 0.5, 2.5),
         radius: 1.0,
         geometry: g(vec![
             // The room: the inside of a box (the camera is in it).
-            one(Prim::aabb(v3(-5.0, 0.0, -5.0), v3(5.0, 3.0, 5.0))),
+            one(Prim::aabb(dvec3(-5.0, 0.0, -5.0), dvec3(5.0, 3.0, 5.0))),
             Object::group(table),
-            one(Prim::aabb(v3(-4.2, 0.0, 4.4), v3(-2.4, 1.9, 5.0))),
-            one(Prim::box_yaw(v3(-1.5, 0.4, 2.0), [1.0, 0.4, 0.45], 0.5)),
-            one(Prim::sphere(v3(2.8, 0.5, 3.5), 0.5)),
+            one(Prim::aabb(dvec3(-4.2, 0.0, 4.4), dvec3(-2.4, 1.9, 5.0))),
+            one(Prim::box_yaw(dvec3(-1.5, 0.4, 2.0), [1.0, 0.4, 0.45], 0.5)),
+            one(Prim::sphere(dvec3(2.8, 0.5, 3.5), 0.5)),
             Object::group(vec![
-                Prim::pole(v3(3.8, 0.0, -1.0), 1.6, 0.04),
-                Prim::sphere(v3(3.8, 1.75, -1.0), 0.18),
+                Prim::pole(dvec3(3.8, 0.0, -1.0), 1.6, 0.04),
+                Prim::sphere(dvec3(3.8, 1.75, -1.0), 0.18),
             ]),
-            one(Prim::box_yaw(v3(0.0, 0.25, 3.6), [0.25, 0.25, 0.25], 0.35)),
+            one(Prim::box_yaw(dvec3(0.0, 0.25, 3.6), [0.25, 0.25, 0.25], 0.35)),
         ]),
     }
 }
 
 fn stairs() -> Def {
     let steps: Vec<Prim> = (0..12)
-        .map(|i| Prim::aabb(v3(-1.5, 0.0, 1.0 + 0.4 * i as f64), v3(1.5, 0.22 * (i + 1) as f64, 6.0)))
+        .map(|i| Prim::aabb(dvec3(-1.5, 0.0, 1.0 + 0.4 * i as f64), dvec3(1.5, 0.22 * (i + 1) as f64, 6.0)))
         .collect();
     Def {
         fov_deg: 50.0,
         near: 0.1,
         far: 100.0,
-        eye: v3(3.0, 2.2, -2.5),
-        target: v3(-0.3, 1.0, 3.0),
+        eye: dvec3(3.0, 2.2, -2.5),
+        target: dvec3(-0.3, 1.0, 3.0),
         radius: 0.6,
         geometry: g(vec![
-            one(Prim::quad(v3(0.0, 0.0, -2.0), v3(8.0, 0.0, 0.0), v3(0.0, 0.0, 8.0))),
-            one(Prim::quad(v3(0.0, 2.5, 6.0), v3(8.0, 0.0, 0.0), v3(0.0, 2.5, 0.0))),
-            one(Prim::quad(v3(-1.5, 2.5, -2.0), v3(0.0, 2.5, 0.0), v3(0.0, 0.0, 8.0))),
+            one(Prim::quad(dvec3(0.0, 0.0, -2.0), dvec3(8.0, 0.0, 0.0), dvec3(0.0, 0.0, 8.0))),
+            one(Prim::quad(dvec3(0.0, 2.5, 6.0), dvec3(8.0, 0.0, 0.0), dvec3(0.0, 2.5, 0.0))),
+            one(Prim::quad(dvec3(-1.5, 2.5, -2.0), dvec3(0.0, 2.5, 0.0), dvec3(0.0, 0.0, 8.0))),
             Object::group(steps),
         ]),
     }
@@ -188,21 +189,21 @@ fn stairs() -> Def {
 
 fn fence() -> Def {
     let mut fence: Vec<Prim> = (0..25)
-        .map(|i| Prim::pole(v3(-3.0 + 0.25 * i as f64, 0.0, 5.6), 1.4, 0.035))
+        .map(|i| Prim::pole(dvec3(-3.0 + 0.25 * i as f64, 0.0, 5.6), 1.4, 0.035))
         .collect();
     for y in [0.3, 1.1] {
-        fence.push(Prim::aabb(v3(-3.05, y, 5.635), v3(3.05, y + 0.06, 5.675)));
+        fence.push(Prim::aabb(dvec3(-3.05, y, 5.635), dvec3(3.05, y + 0.06, 5.675)));
     }
     Def {
         fov_deg: 45.0,
         near: 0.1,
         far: 100.0,
-        eye: v3(0.6, 1.3, 0.5),
-        target: v3(-0.2, 0.8, 6.0),
+        eye: dvec3(0.6, 1.3, 0.5),
+        target: dvec3(-0.2, 0.8, 6.0),
         radius: 0.8,
         geometry: g(vec![
-            one(Prim::quad(v3(0.0, 0.0, 12.0), v3(20.0, 0.0, 0.0), v3(0.0, 0.0, 18.0))),
-            one(Prim::quad(v3(0.0, 1.25, 6.0), v3(8.0, 0.0, 0.0), v3(0.0, 1.25, 0.0))),
+            one(Prim::quad(dvec3(0.0, 0.0, 12.0), dvec3(20.0, 0.0, 0.0), dvec3(0.0, 0.0, 18.0))),
+            one(Prim::quad(dvec3(0.0, 1.25, 6.0), dvec3(8.0, 0.0, 0.0), dvec3(0.0, 1.25, 0.0))),
             Object::group(fence),
         ]),
     }
@@ -211,8 +212,8 @@ fn fence() -> Def {
 /// The terrain's height function (world space).
 pub fn terrain_field() -> Heightfield {
     Heightfield {
-        origin: v3(0.0, 0.0, 0.0),
-        axes: [v3(1.0, 0.0, 0.0), v3(0.0, 1.0, 0.0), v3(0.0, 0.0, 1.0)],
+        origin: dvec3(0.0, 0.0, 0.0),
+        axes: [dvec3(1.0, 0.0, 0.0), dvec3(0.0, 1.0, 0.0), dvec3(0.0, 0.0, 1.0)],
         x_range: [-90.0, 90.0],
         z_range: [-12.0, 90.0],
         waves: vec![
@@ -240,15 +241,15 @@ fn terrain() -> Def {
         (2.0, 18.0, 1.8),
     ]
     .iter()
-    .map(|&(x, z, r)| Prim::sphere(v3(x, h(x, z), z), r))
+    .map(|&(x, z, r)| Prim::sphere(dvec3(x, h(x, z), z), r))
     .collect();
-    let eye = v3(0.0, h(0.0, -6.0) + 4.0, -6.0);
+    let eye = dvec3(0.0, h(0.0, -6.0) + 4.0, -6.0);
     Def {
         fov_deg: 50.0,
         near: 0.1,
         far: 1000.0,
         eye,
-        target: v3(0.0, eye.y - 5.0, 12.0),
+        target: dvec3(0.0, eye.y - 5.0, 12.0),
         radius: 1.0,
         geometry: g(vec![one(Prim::Height(Box::new(hf), 0.02)), Object::group(rocks)]),
     }
@@ -259,14 +260,14 @@ fn corner_near() -> Def {
         fov_deg: 60.0,
         near: 0.05,
         far: 100.0,
-        eye: v3(0.55, 0.5, 0.6),
-        target: v3(0.0, 0.1, 0.0),
+        eye: dvec3(0.55, 0.5, 0.6),
+        target: dvec3(0.0, 0.1, 0.0),
         radius: 0.5,
         geometry: g(vec![
-            one(Prim::quad(v3(1.5, 0.0, 1.5), v3(1.5, 0.0, 0.0), v3(0.0, 0.0, 1.5))),
-            one(Prim::quad(v3(0.0, 1.25, 1.5), v3(0.0, 1.25, 0.0), v3(0.0, 0.0, 1.5))),
-            one(Prim::quad(v3(1.5, 1.25, 0.0), v3(1.5, 0.0, 0.0), v3(0.0, 1.25, 0.0))),
-            one(Prim::aabb(v3(0.0, 0.0, 0.0), v3(0.12, 0.12, 0.12))),
+            one(Prim::quad(dvec3(1.5, 0.0, 1.5), dvec3(1.5, 0.0, 0.0), dvec3(0.0, 0.0, 1.5))),
+            one(Prim::quad(dvec3(0.0, 1.25, 1.5), dvec3(0.0, 1.25, 0.0), dvec3(0.0, 0.0, 1.5))),
+            one(Prim::quad(dvec3(1.5, 1.25, 0.0), dvec3(1.5, 0.0, 0.0), dvec3(0.0, 1.25, 0.0))),
+            one(Prim::aabb(dvec3(0.0, 0.0, 0.0), dvec3(0.12, 0.12, 0.12))),
         ]),
     }
 }
@@ -276,16 +277,16 @@ fn half_sky() -> Def {
         fov_deg: 45.0,
         near: 0.1,
         far: 100.0,
-        eye: v3(0.0, 1.5, 0.0),
-        target: v3(0.0, 1.5, 10.0),
+        eye: dvec3(0.0, 1.5, 0.0),
+        target: dvec3(0.0, 1.5, 10.0),
         radius: 0.8,
         geometry: g(vec![
-            one(Prim::quad(v3(0.0, 0.0, 17.5), v3(30.0, 0.0, 0.0), v3(0.0, 0.0, 22.5))),
-            one(Prim::aabb(v3(-2.5, 0.0, 5.0), v3(-1.0, 1.2, 6.5))),
-            one(Prim::box_yaw(v3(1.8, 0.5, 7.0), [0.6, 0.5, 0.6], 0.6)),
-            one(Prim::sphere(v3(0.2, 0.6, 9.0), 0.6)),
-            one(Prim::sphere(v3(3.5, 0.35, 4.5), 0.35)),
-            one(Prim::pole(v3(-0.5, 0.0, 4.0), 1.3, 0.05)),
+            one(Prim::quad(dvec3(0.0, 0.0, 17.5), dvec3(30.0, 0.0, 0.0), dvec3(0.0, 0.0, 22.5))),
+            one(Prim::aabb(dvec3(-2.5, 0.0, 5.0), dvec3(-1.0, 1.2, 6.5))),
+            one(Prim::box_yaw(dvec3(1.8, 0.5, 7.0), [0.6, 0.5, 0.6], 0.6)),
+            one(Prim::sphere(dvec3(0.2, 0.6, 9.0), 0.6)),
+            one(Prim::sphere(dvec3(3.5, 0.35, 4.5), 0.35)),
+            one(Prim::pole(dvec3(-0.5, 0.0, 4.0), 1.3, 0.05)),
         ]),
     }
 }

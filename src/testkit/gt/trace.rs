@@ -1,9 +1,10 @@
 //! Primary rays (one per pixel centre) and the ray-traced AO estimator, on all cores.
 
-use super::geom::{v3, Geometry, V3};
+use super::geom::Geometry;
 use super::scenes::GtScene;
 use super::GroundTruth;
 use crate::hdao::{hardware_depth, Camera};
+use glam::{dvec3, DVec3};
 
 /// Largest f32 below 1, so geometry never reads as sky (as in `testkit::scenes`).
 const MAX_GEOMETRY_DEPTH: f32 = 0.999_999_94;
@@ -25,19 +26,19 @@ pub fn uniform(key: u64, counter: u64) -> f64 {
 }
 
 /// An orthonormal basis (t, b) completing the unit normal n (Duff et al. 2017).
-fn basis(n: V3) -> (V3, V3) {
+fn basis(n: DVec3) -> (DVec3, DVec3) {
     let s = if n.z >= 0.0 { 1.0 } else { -1.0 };
     let a = -1.0 / (s + n.z);
     let b = n.x * n.y * a;
     (
-        v3(1.0 + s * n.x * n.x * a, s * b, -s * n.x),
-        v3(b, s + n.y * n.y * a, -n.y),
+        dvec3(1.0 + s * n.x * n.x * a, s * b, -s * n.x),
+        dvec3(b, s + n.y * n.y * a, -n.y),
     )
 }
 
 /// Offset of AO ray origins along the normal, relative to the hit's distance from the origin.
-pub fn ray_offset(p: V3) -> f64 {
-    1e-7 * (1.0 + p.len())
+pub fn ray_offset(p: DVec3) -> f64 {
+    1e-7 * (1.0 + p.length())
 }
 
 /// Ambient occlusion at `p` (on a surface with unit normal `n`, facing the open side) within
@@ -45,7 +46,7 @@ pub fn ray_offset(p: V3) -> f64 {
 /// mapped by Malley's method (r = √u₁, φ = 2π·u₂, d = (r cos φ, r sin φ, √(1 − u₁)) about n),
 /// from `p + ε·n`. Returns (visibility, obscurance): visibility = unoccluded fraction,
 /// obscurance = mean of min(t / radius, 1) (1 for a miss). `key` seeds the jitter.
-pub fn ambient(geom: &Geometry, p: V3, n: V3, radius: f64, spp: u32, key: u64) -> (f64, f64) {
+pub fn ambient(geom: &Geometry, p: DVec3, n: DVec3, radius: f64, spp: u32, key: u64) -> (f64, f64) {
     let m = strata(spp);
     let (t1, t2) = basis(n);
     let o = p + n * ray_offset(p);
@@ -80,12 +81,12 @@ pub fn strata(spp: u32) -> u32 {
 
 /// The unit view ray through the centre of pixel (px, py) with the exact projection (the one
 /// `FovMode::Exact` inverts), computed from the f32 camera as `CameraConstants::new` does.
-pub fn pixel_ray(camera: &Camera, width: u32, height: u32, px: u32, py: u32) -> V3 {
+pub fn pixel_ray(camera: &Camera, width: u32, height: u32, px: u32, py: u32) -> DVec3 {
     let tan_v = (camera.fov as f64 * 0.5).tan();
     let tan_h = camera.aspect as f64 * tan_v;
     let ndc_x = (px as f64 + 0.5) * 2.0 / width as f64 - 1.0;
     let ndc_y = (py as f64 + 0.5) * 2.0 / height as f64 - 1.0;
-    v3(ndc_x * tan_h, -ndc_y * tan_v, 1.0).unit()
+    dvec3(ndc_x * tan_h, -ndc_y * tan_v, 1.0).normalize()
 }
 
 /// Worker threads: `AMD_AO_GT_THREADS` when set, else every core.
@@ -116,7 +117,7 @@ const SKY: Px = Px {
 
 fn shade(scene: &GtScene, camera: &Camera, w: u32, h: u32, px: u32, py: u32, spp: u32) -> Px {
     let d = pixel_ray(camera, w, h, px, py);
-    let Some(hit) = scene.geometry.hit(v3(0.0, 0.0, 0.0), d, f64::INFINITY) else {
+    let Some(hit) = scene.geometry.hit(dvec3(0.0, 0.0, 0.0), d, f64::INFINITY) else {
         return SKY;
     };
     let p = d * hit.t;
@@ -134,7 +135,7 @@ fn shade(scene: &GtScene, camera: &Camera, w: u32, h: u32, px: u32, py: u32, spp
     Px {
         depth,
         normal: [n.x as f32, n.y as f32, n.z as f32, 0.0],
-        pos: p.to_f32(),
+        pos: p.as_vec3().to_array(),
         ao: ao as f32,
         obs: obs as f32,
     }
