@@ -2,8 +2,9 @@
 //! per-scene times and mean AO, and writes a PNG strip per scene (depth, normals, AO,
 //! obscurance) into the output folder.
 //! `cargo run --release --features testkit --example groundtruth -- OUT_DIR [WxH] [spp] [scene...]`
-//! (defaults 1920x1080, 256 spp, every scene; the cache is `$AMD_AO_GT_CACHE` or
-//! `target/groundtruth-cache`; set `AMD_AO_GT_THREADS` to pick the thread count).
+//! (defaults 1920x1080, 256 spp, the six analytic scenes; `meshes` names the mesh scenes,
+//! `every` all twelve; the cache is `$AMD_AO_GT_CACHE` or `target/groundtruth-cache`; set
+//! `AMD_AO_GT_THREADS` to pick the thread count).
 
 use amd_ao::testkit::gt::{self, cache, GroundTruth, GtKind, Source, Target};
 use std::path::Path;
@@ -29,8 +30,13 @@ fn main() {
             spp = n;
         } else if let Some(k) = GtKind::from_name(a) {
             kinds.push(k);
+        } else if a == "meshes" {
+            kinds.extend(GtKind::meshes());
+        } else if a == "every" {
+            kinds.extend(GtKind::every());
         } else {
-            eprintln!("unknown argument {a}; scenes: {:?}", GtKind::all().map(|k| k.name()));
+            let names: Vec<&str> = GtKind::every().iter().map(|k| k.name()).collect();
+            eprintln!("unknown argument {a}; scenes: {names:?}, meshes, every");
             std::process::exit(2);
         }
     }
@@ -47,24 +53,29 @@ fn main() {
         dir.display()
     );
     println!(
-        "{:<12} {:>9} {:>9} {:>7} {:>8} {:>10} {:>6}",
-        "scene", "wall s", "CPU s", "source", "mean AO", "mean obsc", "sky %"
+        "{:<15} {:>9} {:>9} {:>7} {:>8} {:>10} {:>6} {:>9} {:>7}",
+        "scene", "wall s", "CPU s", "source", "mean AO", "mean obsc", "sky %", "triangles", "BVH s"
     );
     for kind in kinds {
+        let t = Instant::now();
+        let tris = gt::GtScene::new(kind).triangle_count();
+        let build = t.elapsed().as_secs_f64();
         let (t, cpu0) = (Instant::now(), cpu_seconds());
         let (truth, src) = cache::load_or_render_in(&dir, kind, size.0, size.1, spp);
         let secs = t.elapsed().as_secs_f64();
         let cpu = cpu_seconds() - cpu0;
         let sky = truth.depth.iter().filter(|&&d| d == 1.0).count() as f64 / truth.depth.len() as f64;
         println!(
-            "{:<12} {:>9.2} {:>9.2} {:>7} {:>8.4} {:>10.4} {:>6.1}",
+            "{:<15} {:>9.2} {:>9.2} {:>7} {:>8.4} {:>10.4} {:>6.1} {:>9} {:>7.2}",
             kind.name(),
             secs,
             cpu,
             if src == Source::Cache { "cache" } else { "traced" },
             truth.mean(Target::Visibility),
             truth.mean(Target::Obscurance),
-            sky * 100.0
+            sky * 100.0,
+            tris,
+            build
         );
         let path = Path::new(&out).join(format!("{}_{}x{}.png", kind.name(), size.0, size.1));
         if let Err(e) = write_strip(&truth, &path) {

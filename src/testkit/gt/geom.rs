@@ -1,11 +1,13 @@
-//! Analytic ray–primitive intersection in f64: planes, quads, oriented boxes, spheres, capped
-//! cylinders and a procedural heightfield, grouped into bounded objects.
+//! Ray–primitive intersection in f64: planes, quads, oriented boxes, spheres, capped cylinders,
+//! a procedural heightfield and triangle meshes ([`super::mesh`]), grouped into bounded objects.
 //!
 //! Every `hit` returns the nearest `t` in (0, tmax) along `o + t·d` with the surface's
 //! *geometric* normal pointing out of the solid (or along the plane's stored normal for the
 //! two-sided planes and quads); callers flip it to face the ray where they need to.
 
+use super::mesh::Mesh;
 use glam::{dvec3, DVec3};
+use std::sync::Arc;
 
 /// A rigid transform (rotation rows + translation): `apply(p) = R·(p − origin)`.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -36,6 +38,18 @@ impl Rigid {
     }
     pub fn vector(&self, v: DVec3) -> DVec3 {
         dvec3(self.rows[0].dot(v), self.rows[1].dot(v), self.rows[2].dot(v))
+    }
+    /// The inverse rotation of a vector (Rᵀ·v).
+    pub fn unvector(&self, v: DVec3) -> DVec3 {
+        self.rows[0] * v.x + self.rows[1] * v.y + self.rows[2] * v.z
+    }
+    /// `self` applied after the inverse of `m`: the map from `m`'s target space into the
+    /// space `self` maps into (for a frame that `m` moves along with its primitive).
+    pub fn after_inverse_of(&self, m: &Rigid) -> Rigid {
+        Rigid {
+            rows: [m.vector(self.rows[0]), m.vector(self.rows[1]), m.vector(self.rows[2])],
+            origin: m.point(self.origin),
+        }
     }
 }
 
@@ -249,6 +263,10 @@ pub enum Prim {
     },
     /// A heightfield (boxed: it is large) and its step floor (see [`Heightfield::hit`]).
     Height(Box<Heightfield>, f64),
+    /// A triangle mesh with its BVH (shared: it is built once), in the space that `local`
+    /// maps this primitive's space into: transforming the primitive composes `local` and
+    /// leaves the mesh and its tree as they are.
+    Mesh(Arc<Mesh>, Rigid),
 }
 
 const X: DVec3 = dvec3(1.0, 0.0, 0.0);
@@ -342,6 +360,7 @@ impl Prim {
                 h2.axes = ax(&h.axes);
                 Prim::Height(Box::new(h2), *floor)
             }
+            Prim::Mesh(mesh, local) => Prim::Mesh(mesh.clone(), local.after_inverse_of(m)),
         }
     }
 
@@ -356,7 +375,8 @@ impl Prim {
             Some((c - e, c + e))
         };
         match self {
-            Prim::Plane { .. } | Prim::Height(..) => None,
+            // The mesh's tree bounds it; an object box around it would only repeat that test.
+            Prim::Plane { .. } | Prim::Height(..) | Prim::Mesh(..) => None,
             Prim::Quad { c, u, v } => {
                 let e = dvec3(u.x.abs() + v.x.abs(), u.y.abs() + v.y.abs(), u.z.abs() + v.z.abs());
                 Some((*c - e, *c + e))
@@ -481,6 +501,10 @@ impl Prim {
                 best
             }
             Prim::Height(h, floor) => h.hit(o, d, tmax, *floor),
+            Prim::Mesh(mesh, local) => mesh.hit(local.point(o), local.vector(d), tmax).map(|h| Hit {
+                t: h.t,
+                n: local.unvector(h.n),
+            }),
         }
     }
 }

@@ -18,6 +18,8 @@
 
 pub mod cache;
 pub mod geom;
+pub mod mesh;
+pub mod meshscenes;
 pub mod metrics;
 pub mod scenes;
 pub mod trace;

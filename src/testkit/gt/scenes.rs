@@ -6,6 +6,7 @@
 //! starts at 0.8 − 1/6, so the AO radius of the room-scale scenes is 0.8–1.0.
 
 use super::geom::{Geometry, Heightfield, Object, Prim, Rigid};
+use super::meshscenes;
 use crate::hdao::Camera;
 use glam::{dvec3, DVec3};
 
@@ -31,6 +32,22 @@ pub enum GtKind {
     /// A finite floor with boxes, spheres and a pole, all below the eye of a level camera: the
     /// upper half of the image is exactly sky.
     HalfSky,
+    // The triangle-mesh scenes (`meshscenes`), not in `all()`.
+    /// The Stanford bunny and two boxes in the corner of a 5 × 2.6 × 5 room.
+    BunnyRoom,
+    /// A colonnaded atrium (arcades of arches on columns, a barrel vault with ribs, a
+    /// balustrade of thin balusters, banner poles with hanging cloth, curtains in the arches)
+    /// seen from the courtyard floor.
+    AtriumFloor,
+    /// The same atrium from inside the ground-floor gallery, along the colonnade.
+    AtriumGallery,
+    /// The same atrium from the upper gallery, down across the balustrade (held out).
+    AtriumBalcony,
+    /// A dense pile of boxes and spheres on open ground.
+    Pile,
+    /// Cliffs with overhangs and a rock shelter, a rock arch and boulders: terrain that is no
+    /// heightfield (held out).
+    Cliffs,
 }
 
 impl GtKind {
@@ -44,6 +61,31 @@ impl GtKind {
             GtKind::HalfSky,
         ]
     }
+    /// The triangle-mesh scenes: real-world complexity, slower to trace, so not in `all()`
+    /// (which the CI tests and benchmarks loop over).
+    pub fn meshes() -> [GtKind; 6] {
+        [
+            GtKind::BunnyRoom,
+            GtKind::AtriumFloor,
+            GtKind::AtriumGallery,
+            GtKind::AtriumBalcony,
+            GtKind::Pile,
+            GtKind::Cliffs,
+        ]
+    }
+    /// `all()` then `meshes()`.
+    pub fn every() -> Vec<GtKind> {
+        GtKind::all().into_iter().chain(GtKind::meshes()).collect()
+    }
+    /// Scenes no tuner may use (presets, default parameters, thresholds): the ones a tuned
+    /// result is reported on to show it generalises. `examples/tune.rs` and the trade-off
+    /// benchmark must leave them out of every fit.
+    pub fn held_out() -> [GtKind; 2] {
+        [GtKind::AtriumBalcony, GtKind::Cliffs]
+    }
+    pub fn is_held_out(self) -> bool {
+        GtKind::held_out().contains(&self)
+    }
     pub fn name(self) -> &'static str {
         match self {
             GtKind::Room => "room",
@@ -52,10 +94,17 @@ impl GtKind {
             GtKind::Terrain => "terrain",
             GtKind::CornerNear => "corner_near",
             GtKind::HalfSky => "half_sky",
+            GtKind::BunnyRoom => "bunny_room",
+            GtKind::AtriumFloor => "atrium_floor",
+            GtKind::AtriumGallery => "atrium_gallery",
+            GtKind::AtriumBalcony => "atrium_balcony",
+            GtKind::Pile => "pile",
+            GtKind::Cliffs => "cliffs",
         }
     }
+    /// Any scene of `every()` by its name.
     pub fn from_name(s: &str) -> Option<GtKind> {
-        GtKind::all().into_iter().find(|k| k.name() == s)
+        GtKind::every().into_iter().find(|k| k.name() == s)
     }
 }
 
@@ -94,6 +143,24 @@ impl GtScene {
             geometry: d.geometry.transformed(&view),
         }
     }
+    /// The same scene with every mesh in one BVH leaf: each ray tests every triangle (the
+    /// brute-force reference the BVH is checked against).
+    pub fn brute_force(&self) -> GtScene {
+        let mut s = self.clone();
+        for o in &mut s.geometry.objects {
+            for p in &mut o.prims {
+                if let Prim::Mesh(m, local) = p {
+                    *p = Prim::Mesh(std::sync::Arc::new(m.brute_force()), *local);
+                }
+            }
+        }
+        s
+    }
+    /// Triangles that can be hit in the scene's meshes (0 for the analytic scenes).
+    pub fn triangle_count(&self) -> usize {
+        let prims = self.geometry.objects.iter().flat_map(|o| &o.prims);
+        prims.map(|p| if let Prim::Mesh(m, _) = p { m.live_triangles() } else { 0 }).sum()
+    }
     /// A view-space point back in world space.
     pub fn to_world(&self, p: [f32; 3]) -> DVec3 {
         let r = &self.view.rows;
@@ -110,14 +177,14 @@ impl GtScene {
     }
 }
 
-struct Def {
-    fov_deg: f32,
-    near: f32,
-    far: f32,
-    eye: DVec3,
-    target: DVec3,
-    radius: f64,
-    geometry: Geometry,
+pub(super) struct Def {
+    pub(super) fov_deg: f32,
+    pub(super) near: f32,
+    pub(super) far: f32,
+    pub(super) eye: DVec3,
+    pub(super) target: DVec3,
+    pub(super) radius: f64,
+    pub(super) geometry: Geometry,
 }
 
 fn g(objects: Vec<Object>) -> Geometry {
@@ -135,6 +202,12 @@ fn define(kind: GtKind) -> Def {
         GtKind::Terrain => terrain(),
         GtKind::CornerNear => corner_near(),
         GtKind::HalfSky => half_sky(),
+        GtKind::BunnyRoom => meshscenes::bunny_room(),
+        GtKind::AtriumFloor => meshscenes::atrium(0),
+        GtKind::AtriumGallery => meshscenes::atrium(1),
+        GtKind::AtriumBalcony => meshscenes::atrium(2),
+        GtKind::Pile => meshscenes::pile(),
+        GtKind::Cliffs => meshscenes::cliffs(),
     }
 }
 
