@@ -3,8 +3,9 @@
 //! the disk cache, the metrics on known inputs, and the GPU's HDAO against the truth.
 
 use amd_ao::hdao::{CameraConstants, FovMode};
-use amd_ao::testkit::gt::geom::{Geometry, Prim};
-use amd_ao::testkit::gt::trace::{ambient, render_with};
+use amd_ao::testkit::gt::geom::{Geometry, Prim, Rigid};
+use amd_ao::testkit::gt::mesh::Mesh;
+use amd_ao::testkit::gt::trace::{ambient, pixel_ray, render_with};
 use amd_ao::testkit::gt::{self, cache, metrics, GtKind, GtScene, Source, Target};
 use glam::{dvec3, DVec3};
 use std::f64::consts::PI;
@@ -117,7 +118,7 @@ fn floor_under_a_ceiling_and_inside_a_sphere() {
 #[test]
 fn scenes_match_the_library_camera() {
     let (w, h) = (96u32, 54u32);
-    for kind in GtKind::all() {
+    for kind in GtKind::every() {
         let t = render_with(&GtScene::new(kind), w, h, 0, 2);
         let k = CameraConstants::new(&t.camera, FovMode::Exact);
         let mut geometry = 0;
@@ -150,8 +151,16 @@ fn scenes_match_the_library_camera() {
         }
         let sky = (w * h) as usize - geometry;
         match kind {
-            GtKind::Room | GtKind::Stairs | GtKind::CornerNear => assert_eq!(sky, 0, "{kind:?}"),
-            GtKind::Fence | GtKind::Terrain => assert!(sky > 0 && geometry > sky, "{kind:?}: {sky} sky"),
+            GtKind::Room
+            | GtKind::Stairs
+            | GtKind::CornerNear
+            | GtKind::BunnyRoom
+            | GtKind::AtriumFloor
+            | GtKind::AtriumGallery
+            | GtKind::AtriumBalcony => assert_eq!(sky, 0, "{kind:?}"),
+            GtKind::Fence | GtKind::Terrain | GtKind::Pile | GtKind::Cliffs => {
+                assert!(sky > 0 && geometry > sky, "{kind:?}: {sky} sky")
+            }
             GtKind::HalfSky => {
                 // The upper half is exactly sky, the bottom row is floor.
                 assert!(t.depth[..(w * h / 2) as usize].iter().all(|&d| d == 1.0));
@@ -430,3 +439,239 @@ const GTAO_MARGIN_OVER_HDAO_DB: f64 = 2.5;
 const GTAO_MARGIN_OVER_MEAN_DB: f64 = 2.5;
 const GTAO_BIAS: f64 = 0.1;
 
+
+// ---- the triangle-mesh scenes --------------------------------------------------------------
+
+/// The scene's one mesh and the map from view space into the mesh's (world) space.
+fn mesh_of(scene: &GtScene) -> (&Mesh, Rigid) {
+    let prims: Vec<&Prim> = scene.geometry.objects.iter().flat_map(|o| &o.prims).collect();
+    match prims[..] {
+        [Prim::Mesh(m, local)] => (m, *local),
+        _ => panic!("{:?} is not one mesh", scene.kind),
+    }
+}
+
+/// The exact (f64) view-space hit of pixel (px, py) and its normal facing the camera, as the
+/// renderer computes them.
+fn primary(scene: &GtScene, truth: &gt::GroundTruth, px: u32, py: u32) -> Option<(DVec3, DVec3)> {
+    let d = pixel_ray(&truth.camera, truth.width, truth.height, px, py);
+    let h = scene.geometry.hit(DVec3::ZERO, d, f64::INFINITY)?;
+    let p = d * h.t;
+    (p.z < truth.camera.far as f64).then(|| (p, if h.n.dot(d) > 0.0 { -h.n } else { h.n }))
+}
+
+/// Distance from `p` to the triangle (a, b, c): the closest point by its Voronoi region
+/// (vertex, edge or face), as in Ericson, "Real-Time Collision Detection", 5.1.5.
+fn triangle_distance(p: DVec3, a: DVec3, b: DVec3, c: DVec3) -> f64 {
+    let (ab, ac, ap) = (b - a, c - a, p - a);
+    let (d1, d2) = (ab.dot(ap), ac.dot(ap));
+    if d1 <= 0.0 && d2 <= 0.0 {
+        return ap.length();
+    }
+    let bp = p - b;
+    let (d3, d4) = (ab.dot(bp), ac.dot(bp));
+    if d3 >= 0.0 && d4 <= d3 {
+        return bp.length();
+    }
+    let vc = d1 * d4 - d3 * d2;
+    if vc <= 0.0 && d1 >= 0.0 && d3 <= 0.0 {
+        return (p - (a + ab * (d1 / (d1 - d3)))).length();
+    }
+    let cp = p - c;
+    let (d5, d6) = (ab.dot(cp), ac.dot(cp));
+    if d6 >= 0.0 && d5 <= d6 {
+        return cp.length();
+    }
+    let vb = d5 * d2 - d1 * d6;
+    if vb <= 0.0 && d2 >= 0.0 && d6 <= 0.0 {
+        return (p - (a + ac * (d2 / (d2 - d6)))).length();
+    }
+    let va = d3 * d6 - d5 * d4;
+    if va <= 0.0 && d4 - d3 >= 0.0 && d5 - d6 >= 0.0 {
+        return (p - (b + (c - b) * ((d4 - d3) / ((d4 - d3) + (d5 - d6))))).length();
+    }
+    let den = 1.0 / (va + vb + vc);
+    (p - (a + ab * (vb * den) + ac * (vc * den))).length()
+}
+
+/// No triangle can block a ray of length ≤ `radius` leaving `p` (mesh space) into the
+/// hemisphere about `n`: each one is farther than `radius` or lies entirely on or below the
+/// tangent plane (triangles of zero area, which no ray hits, do not count). Computed without
+/// the BVH and without rays.
+fn clear_of_every_triangle(mesh: &Mesh, p: DVec3, n: DVec3, radius: f64) -> bool {
+    let tol = 1e-9 * (1.0 + p.length());
+    mesh.triangles.iter().all(|t| {
+        let v = t.map(|i| mesh.vertices[i as usize]);
+        (v[1] - v[0]).cross(v[2] - v[0]).length() == 0.0
+            || v.iter().all(|&q| n.dot(q - p) <= tol) || triangle_distance(p, v[0], v[1], v[2]) >= radius
+    })
+}
+
+/// The BVH finds exactly the brute-force hits on every mesh scene (primary rays and AO rays
+/// from the hit points), and the truth's AO at sampled pixels is what the estimator gives on
+/// the brute-force geometry, bit for bit.
+#[test]
+fn mesh_scenes_bvh_matches_brute_force() {
+    let (w, h, spp) = (64u32, 36u32, 16u32);
+    for kind in GtKind::meshes() {
+        let scene = GtScene::new(kind);
+        let brute = scene.brute_force();
+        let truth = render_with(&scene, w, h, spp, 2);
+        let (mut hits, mut checked) = (0, 0);
+        for (k, (px, py)) in [(3, 4), (17, 30), (32, 18), (45, 7), (60, 33), (8, 20), (51, 26), (25, 11)]
+            .into_iter()
+            .enumerate()
+        {
+            let d = pixel_ray(&truth.camera, w, h, px, py);
+            let a = scene.geometry.hit(DVec3::ZERO, d, f64::INFINITY);
+            let b = brute.geometry.hit(DVec3::ZERO, d, f64::INFINITY);
+            assert_eq!(a.map(|h| h.t), b.map(|h| h.t), "{kind:?} primary ({px},{py})");
+            let Some((p, n)) = primary(&scene, &truth, px, py) else { continue };
+            // AO rays in every direction of the hemisphere, some reaching far past the radius.
+            for j in 0..24u64 {
+                let u = dvec3(
+                    gt::trace::uniform(k as u64, 3 * j) - 0.5,
+                    gt::trace::uniform(k as u64, 3 * j + 1) - 0.5,
+                    gt::trace::uniform(k as u64, 3 * j + 2) - 0.5,
+                )
+                .normalize();
+                let dir = if u.dot(n) < 0.0 { -u } else { u };
+                let o = p + n * gt::trace::ray_offset(p);
+                let tmax = if j % 2 == 0 { scene.radius } else { f64::INFINITY };
+                let (a, b) = (scene.geometry.hit(o, dir, tmax), brute.geometry.hit(o, dir, tmax));
+                assert_eq!(a.map(|h| h.t), b.map(|h| h.t), "{kind:?} AO ray {j} from ({px},{py})");
+                hits += a.is_some() as usize;
+            }
+            let i = (py * w + px) as usize;
+            let key = py as u64 * w as u64 + px as u64;
+            let (v, o) = ambient(&brute.geometry, p, n, scene.radius, spp, key);
+            assert_eq!((truth.ao[i], truth.obscurance[i]), (v as f32, o as f32), "{kind:?} ({px},{py})");
+            checked += 1;
+        }
+        assert!(checked >= 4 && hits > 0, "{kind:?}: {checked} pixels, {hits} AO hits");
+    }
+}
+
+/// A world-space probe: point, normal, and what its visibility must be.
+enum Expect {
+    /// Exactly (no ray can hit anything).
+    Exactly(f64),
+    /// A closed form, within 4 standard errors.
+    Near(f64),
+    Below(f64),
+    Above(f64),
+}
+
+/// Visibility on a floor at distance h = a·R from one wall (a circular segment of Malley's
+/// disk is blocked) and in the corner of two perpendicular walls each at h (the union of two
+/// segments; their overlap is the disk's part with x ≥ a and z ≥ a), a < 1/√2.
+fn one_wall(a: f64) -> f64 {
+    1.0 - (a.acos() - a * (1.0 - a * a).sqrt()) / PI
+}
+fn two_walls(a: f64) -> f64 {
+    let seg = a.acos() - a * (1.0 - a * a).sqrt();
+    let g = |x: f64| 0.5 * (x * (1.0 - x * x).sqrt() + x.asin());
+    let c = (1.0 - a * a).sqrt();
+    let both = g(c) - g(a) - a * (c - a);
+    1.0 - (2.0 * seg - both) / PI
+}
+
+/// The world point where a world ray first meets the scene, with its normal facing the ray.
+fn cast(scene: &GtScene, o: DVec3, d: DVec3) -> (DVec3, DVec3) {
+    let (ov, dv) = (scene.view.point(o), scene.view.vector(d.normalize()));
+    let h = scene.geometry.hit(ov, dv, f64::INFINITY).expect("the probe ray hits");
+    let n = if h.n.dot(dv) > 0.0 { -h.n } else { h.n };
+    (scene.to_world((ov + dv * h.t).as_vec3().to_array()), scene.view.unvector(n))
+}
+
+fn probes(kind: GtKind, scene: &GtScene) -> Vec<(&'static str, DVec3, DVec3, Expect)> {
+    let up = DVec3::Y;
+    match kind {
+        GtKind::BunnyRoom => vec![
+            ("open floor", dvec3(-0.8, 0.0, -1.2), up, Expect::Exactly(1.0)),
+            ("floor 0.2 from the left wall", dvec3(-2.3, 0.0, -1.0), up, Expect::Near(one_wall(0.4))),
+            ("floor in the front right corner", dvec3(2.3, 0.0, -2.3), up, Expect::Near(two_walls(0.4))),
+            ("floor in the 5 cm slot behind the box", dvec3(2.475, 0.0, 0.7), up, Expect::Below(0.45)),
+        ],
+        GtKind::AtriumFloor | GtKind::AtriumGallery | GtKind::AtriumBalcony => vec![
+            ("open courtyard floor", dvec3(-2.5, 0.0, 5.0), up, Expect::Exactly(1.0)),
+            ("gallery floor 0.3 from the end wall", dvec3(-12.7, 0.0, 0.5), up, Expect::Near(one_wall(0.3))),
+            ("gallery floor in the outer corner", dvec3(-12.7, 0.0, -9.7), up, Expect::Near(two_walls(0.3))),
+            ("floor by a column's plinth", dvec3(-7.5, 0.0, -6.6), up, Expect::Below(0.85)),
+        ],
+        GtKind::Pile => vec![
+            ("ground far from the pile", dvec3(9.0, 0.0, 8.0), up, Expect::Exactly(1.0)),
+            ("ground among the pile (measured 0.69)", dvec3(0.4, 0.0, -0.3), up, Expect::Below(0.85)),
+        ],
+        GtKind::Cliffs => {
+            let (shelter, sn) = cast(scene, dvec3(1.0, 1.6, 3.0), dvec3(1.0, -0.2, 0.0));
+            let (plateau, pn) = cast(scene, dvec3(25.0, 40.0, 0.0), DVec3::NEG_Y);
+            vec![
+                ("back of the rock shelter (measured 0.84)", shelter, sn, Expect::Below(0.9)),
+                ("open plateau", plateau, pn, Expect::Above(0.95)),
+            ]
+        }
+        _ => unreachable!(),
+    }
+}
+
+/// Per mesh scene: probes at known places against closed forms and bounds (open floor exactly
+/// 1, a floor–wall crease and a two-wall corner against the disk-segment formulas, concave
+/// places darker), and on a small truth image every pixel that no triangle can occlude
+/// (checked triangle by triangle, without rays) has visibility and obscurance exactly 1.
+#[test]
+fn mesh_scenes_probes_and_unoccludable_pixels() {
+    let (spp, keys) = (1024u32, 4u64);
+    let n = (spp as u64 * keys) as f64;
+    for kind in GtKind::meshes() {
+        let scene = GtScene::new(kind);
+        for (what, pw, nw, expect) in probes(kind, &scene) {
+            let (p, nv) = (scene.view.point(pw), scene.view.vector(nw));
+            let (v, _) = estimate(&scene.geometry, p, nv, scene.radius, spp, keys);
+            println!("{}: {what} at {:.3?}: visibility {v:.4}", kind.name(), pw.to_array());
+            match expect {
+                Expect::Exactly(x) => assert_eq!(v, x, "{kind:?} {what}"),
+                Expect::Near(x) => assert!((v - x).abs() <= tol(x, n), "{kind:?} {what}: {v} vs {x}"),
+                Expect::Below(x) => assert!(v < x, "{kind:?} {what}: {v}"),
+                Expect::Above(x) => assert!(v > x, "{kind:?} {what}: {v}"),
+            }
+        }
+        // Unoccludable pixels of a small truth.
+        let (w, h) = (80u32, 45u32);
+        let truth = render_with(&scene, w, h, 16, 2);
+        let (mesh, local) = mesh_of(&scene);
+        let mut clear = 0;
+        for py in (0..h).step_by(3) {
+            for px in (0..w).step_by(3) {
+                let Some((p, nv)) = primary(&scene, &truth, px, py) else { continue };
+                if clear_of_every_triangle(mesh, local.point(p), local.vector(nv), scene.radius) {
+                    let i = (py * w + px) as usize;
+                    assert_eq!((truth.ao[i], truth.obscurance[i]), (1.0, 1.0), "{kind:?} ({px},{py})");
+                    clear += 1;
+                }
+            }
+        }
+        let mean = truth.mean(Target::Visibility);
+        println!("{}: {clear} unoccludable sampled pixels, mean visibility {mean:.4}", kind.name());
+        // Every camera sees some open floor or ground; every scene is darker than open ground.
+        assert!(clear >= 5, "{kind:?}: {clear} unoccludable pixels");
+        assert!(mean > 0.7 && mean < 0.97, "{kind:?}: mean {mean}");
+    }
+}
+
+/// The held-out list is part of the mesh set, and `all()` stays the six analytic scenes.
+#[test]
+fn scene_sets() {
+    assert_eq!(GtKind::all().len(), 6);
+    assert!(GtKind::all().iter().all(|k| !GtKind::meshes().contains(k)));
+    assert_eq!(GtKind::every().len(), 12);
+    assert!(GtKind::held_out().len() >= 2 && GtKind::held_out().iter().all(|k| GtKind::meshes().contains(k)));
+    for k in GtKind::every() {
+        assert_eq!(GtKind::from_name(k.name()), Some(k));
+    }
+    // Real-mesh complexity: the procedural scenes are 100k–300k triangles.
+    for k in [GtKind::AtriumFloor, GtKind::Pile, GtKind::Cliffs] {
+        let t = GtScene::new(k).triangle_count();
+        assert!((100_000..=300_000).contains(&t), "{k:?}: {t} triangles");
+    }
+}
