@@ -98,8 +98,9 @@ fn enter(n: &Node, o: DVec3, inv: DVec3, tmax: f64) -> Option<f64> {
     for a in 0..3 {
         let ta = (n.lo[a] - o[a]) * inv[a];
         let tb = (n.hi[a] - o[a]) * inv[a];
-        // f64::min / max drop a NaN (0·∞: the ray lies in the slab's plane), so that axis
-        // does not decide.
+        // 0·∞ = NaN when the ray lies in a slab's boundary plane: f64::min / max drop it, and
+        // the other bound decides (a ray exactly in a box face may miss that box, a case of
+        // measure zero that no AO estimate can see).
         t0 = t0.max(ta.min(tb));
         t1 = t1.min(ta.max(tb));
     }
