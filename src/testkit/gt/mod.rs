@@ -1,4 +1,5 @@
-//! Ray-traced ground truth for AO: analytic scenes ([`scenes`], on [`geom`]),
+//! Ray-traced ground truth for AO: analytic scenes ([`scenes`], on [`geom`]) and triangle-mesh
+//! scenes ([`meshscenes`], on [`mesh`]'s BVH),
 //! primary rays and a Monte-Carlo AO estimator ([`trace`]), a disk cache ([`cache`]) and the
 //! error metrics of an AO image against the truth ([`metrics`]).
 //!
