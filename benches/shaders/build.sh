@@ -26,3 +26,5 @@ each bench_naive.comp f16:F16_XY
 # not filled yet).
 each bench_hdao.comp vec3:VEC3 sky:SKY_TILE image:IMAGE_LOAD packed:PACKED \
   packed_nobarrier:PACKED,NO_BARRIER z:Z_ONLY fill2d:FILL2D z_sky:Z_ONLY,SKY_TILE,FILL2D
+# The tutorial hemisphere SSAO (src/testkit/ssao.rs): the AO pass and, with BLUR, its 4x4 blur.
+each bench_ssao.comp blur:BLUR

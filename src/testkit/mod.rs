@@ -17,6 +17,7 @@ pub mod reference;
 pub mod replay;
 pub mod runner;
 pub mod scenes;
+pub mod ssao;
 pub mod tradeoff;
 
 use crate::hdao::LayerParams;
