@@ -262,8 +262,14 @@ typedef uint32_t AO_WORKING_PRECISION;
 // Named parameter sets for AO_ApplyPreset. AMD_DEFAULT is AO_GetDefaultDesc's (AMD's values);
 // LOW..ULTRA are 8/16/24/32 valleys with layer 0's radii, fade, intensity and power tuned
 // against ray-traced ground truth (examples/tune.rs, docs/tradeoff/tune.md), and the exact FOV.
-// A preset sets layer 0 only and leaves m_LayerProcess as it is; LOW..ULTRA were tuned with
-// layer 0 alone (turn layers 1 and 2 off, see m_LayerProcess, for the tuned result).
+// A preset sets layer 0 only and leaves m_LayerProcess and m_Technique as they are; LOW..ULTRA
+// were tuned with layer 0 alone (turn layers 1 and 2 off, see m_LayerProcess, for the tuned
+// result). GTAO_LOW..GTAO_ULTRA set m_Technique to GTAO with slice and step counts and a
+// thickness chosen on the time-vs-accuracy front of a tuner run (examples/tune.rs --gtao,
+// docs/tradeoff/tune_gtao.md); m_Thickness is set relative to the desc's m_WorldRadius, so set
+// the radius first (or call AO_ScaleLengths after, which scales both); m_WorldRadius,
+// m_FrameIndex and every HDAO field stay as they are, and the falloff, intensity and power
+// return to AO_GetDefaultDesc's.
 enum AO_PRESET
 #if defined(__cplusplus) || __STDC_VERSION__ >= 202311L
   : uint32_t
@@ -274,6 +280,10 @@ enum AO_PRESET
   AO_PRESET_MEDIUM = 2,
   AO_PRESET_HIGH = 3,
   AO_PRESET_ULTRA = 4,
+  AO_PRESET_GTAO_LOW = 5,
+  AO_PRESET_GTAO_MEDIUM = 6,
+  AO_PRESET_GTAO_HIGH = 7,
+  AO_PRESET_GTAO_ULTRA = 8,
 };
 #ifndef __cplusplus
 #if __STDC_VERSION__ >= 202311L

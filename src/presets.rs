@@ -4,7 +4,10 @@
 //! intensity and pow intensity, minimising the mean MSE against the ray-traced visibility of
 //! five scenes at 480x270 with a sixth held out; docs/tradeoff/tune.md has the before/after PSNR
 //! of every scene). They set the exact FOV (the positions the tuning saw) and leave layers 1
-//! and 2, the size, the camera, the normal option and every handle as they are.
+//! and 2, the size, the camera, the normal option, the technique and every handle as they are.
+//! GTAO_LOW..GTAO_ULTRA switch to GTAO with the slice and step counts and the thickness (relative
+//! to the radius) of points on the time-vs-PSNR front of `examples/tune.rs --gtao`, which prints
+//! [`GTAO_TUNED`] in this form.
 
 use crate::error::{AoError, AoResult};
 use crate::ffi::desc::*;
@@ -17,15 +20,42 @@ const TUNED: [(u32, f32, f32, f32, f32, f32); 4] = [
     (32, 1.7959392, 1e-5, 3.779763, 0.574562, 1.7562522),
 ];
 
+/// GTAO_LOW..GTAO_ULTRA: (slices, steps per slice, m_Thickness / m_WorldRadius, denoise
+/// passes). Provisional: the kernel is still changing; `examples/tune.rs --gtao` reruns the choice.
+pub const GTAO_TUNED: [(u32, u32, f32, u32); 4] = [
+    (2, 4, 0.3125, 0),
+    (3, 6, 0.3125, 0),
+    (4, 8, 0.3125, 0),
+    (8, 8, 0.3125, 0),
+];
+
+/// The first GTAO preset's AO_PRESET value.
+const FIRST_GTAO: u32 = AO_PRESET::AO_PRESET_GTAO_LOW as u32;
+
 /// The tuned (reject radius, accept radius, recip fade-out distance, linear intensity, pow) of
 /// the preset with `valleys` (LOW 8, MEDIUM 16, HIGH 24, ULTRA 32), for the benchmarks.
 pub fn tuned_values(valleys: u32) -> Option<[f32; 5]> {
     TUNED.iter().find(|t| t.0 == valleys).map(|t| [t.1, t.2, t.3, t.4, t.5])
 }
 
-/// Applies preset `raw` to layer 0 of `d`.
+/// Applies preset `raw` to `d`: an HDAO preset to layer 0, a GTAO preset to the GTAO fields.
 pub fn apply(d: &mut AO_DESC, raw: u32) -> AoResult<()> {
     let def = crate::settings::default_desc();
+    if let Some(&(slices, steps, thickness, _denoise)) = raw.checked_sub(FIRST_GTAO).and_then(|i| GTAO_TUNED.get(i as usize)) {
+        // Checked before anything is written: a refused preset changes nothing.
+        if !(d.m_WorldRadius.is_finite() && d.m_WorldRadius > 0.0) {
+            return Err(AoError::invalid_argument(format!("a GTAO preset needs a finite m_WorldRadius > 0, not {}", d.m_WorldRadius)));
+        }
+        d.m_Technique = AO_TECHNIQUE::AO_TECHNIQUE_GTAO as u32;
+        d.m_SliceCount = slices;
+        d.m_StepsPerSlice = steps;
+        d.m_Thickness = thickness * d.m_WorldRadius;
+        d.m_FalloffRange = def.m_FalloffRange;
+        d.m_GtaoIntensity = def.m_GtaoIntensity;
+        d.m_GtaoPower = def.m_GtaoPower;
+        // With the edge-aware denoiser: d.m_DenoisePasses = _denoise.
+        return Ok(());
+    }
     let (valleys, reject, accept, recip, intensity, pow, fov_mode) = match raw {
         0 => (
             (def.m_SampleCount[0] + 1) * 8,

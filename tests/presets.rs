@@ -37,7 +37,7 @@ fn presets_set_layer_zero_only() {
     def.m_SrvSize = d.m_SrvSize;
     def.m_LayerProcess[1] = d.m_LayerProcess[1];
     assert_eq!(desc_to_text(&d), desc_to_text(&def), "AMD_DEFAULT restores AO_GetDefaultDesc's values");
-    assert_eq!(AO_ApplyPreset(&mut d, 5), Rc::AO_RETURN_CODE_INVALID_ARGUMENT);
+    assert_eq!(AO_ApplyPreset(&mut d, AO_PRESET::AO_PRESET_GTAO_ULTRA as u32 + 1), Rc::AO_RETURN_CODE_INVALID_ARGUMENT);
     assert_eq!(AO_ApplyPreset(std::ptr::null_mut(), 1), Rc::AO_RETURN_CODE_INVALID_POINTER);
     assert_eq!(desc_to_text(&d), desc_to_text(&def), "a refused preset changes nothing");
 }

@@ -165,6 +165,94 @@ pub fn preset_params(valleys: usize) -> Option<LayerParams> {
     })
 }
 
+/// The scenes every tuner holds out (reported, never searched on): the one place to change
+/// when the scene set changes (real-mesh scenes bring their own held-out list).
+pub const HELD_OUT: [GtKind; 2] = [GtKind::Stairs, GtKind::Terrain];
+
+/// The scenes the tuners search on: every ground-truth scene not in [`HELD_OUT`].
+pub fn tuning_scenes() -> Vec<GtKind> {
+    GtKind::all().into_iter().filter(|k| !HELD_OUT.contains(k)).collect()
+}
+
+/// The denoiser pass counts GTAO is swept over. Only the current kernel's (no denoiser) until
+/// `m_DenoisePasses` exists; then 0..=3 here and one line in [`GtaoConfig::params`].
+pub const DENOISE_PASSES: [u32; 1] = [0];
+
+/// One GTAO point of the benchmark: slices × steps per slice × thickness × denoiser passes,
+/// the scene's radius as m_WorldRadius and the scene's normals; the other GTAO fields at the
+/// library's defaults.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct GtaoConfig {
+    pub slices: u32,
+    pub steps: u32,
+    /// m_Thickness as a fraction of m_WorldRadius (how the GTAO presets store it).
+    pub thickness: f32,
+    pub denoise: u32,
+}
+
+impl GtaoConfig {
+    /// The library's GTAO defaults (thickness as the defaults' ratio to their radius).
+    pub fn library_default() -> GtaoConfig {
+        let g = crate::testkit::runner::default_gtao();
+        GtaoConfig { slices: g.slices, steps: g.steps, thickness: g.thickness / g.radius, denoise: DENOISE_PASSES[0] }
+    }
+    /// A GTAO preset's configuration (crate::presets::GTAO_TUNED, LOW = 0).
+    pub fn preset(i: usize) -> Option<GtaoConfig> {
+        crate::presets::GTAO_TUNED.get(i).map(|&(slices, steps, thickness, denoise)| GtaoConfig { slices, steps, thickness, denoise })
+    }
+    /// e.g. `GTAO 4x8 t0.31R`, ` dn2` with denoiser passes.
+    pub fn label(&self) -> String {
+        let mut s = format!("GTAO {}x{} t{}R", self.slices, self.steps, self.thickness);
+        if self.denoise > 0 {
+            s.push_str(&format!(" dn{}", self.denoise));
+        }
+        s
+    }
+    /// The GTAO fields for a scene of AO radius `radius`.
+    pub fn params(&self, radius: f32) -> crate::settings::GtaoParams {
+        let mut g = crate::testkit::runner::default_gtao();
+        g.radius = radius;
+        g.slices = self.slices;
+        g.steps = self.steps;
+        g.thickness = self.thickness * radius;
+        g
+    }
+}
+
+/// The GTAO sweep: slices × steps × thickness (× [`DENOISE_PASSES`]), plus the library's
+/// default and the presets; `quick`: a coarser grid.
+pub fn gtao_matrix(quick: bool) -> Vec<GtaoConfig> {
+    let (slices, steps, thick): (&[u32], &[u32], &[f32]) = if quick {
+        (&[2, 3, 4, 8], &[3, 4, 8], &[0.0, 0.3125, 1.0])
+    } else {
+        (&[1, 2, 3, 4, 6, 8], &[2, 3, 4, 6, 8, 12], &[0.0, 0.125, 0.3125, 0.625, 1.25])
+    };
+    let mut out = Vec::new();
+    for &denoise in &DENOISE_PASSES {
+        for &thickness in thick {
+            for &sl in slices {
+                for &st in steps {
+                    out.push(GtaoConfig { slices: sl, steps: st, thickness, denoise });
+                }
+            }
+        }
+    }
+    let extra = std::iter::once(GtaoConfig::library_default()).chain((0..crate::presets::GTAO_TUNED.len()).filter_map(GtaoConfig::preset));
+    for c in extra {
+        if !out.contains(&c) {
+            out.push(c);
+        }
+    }
+    out
+}
+
+/// Fills `runner`'s desc for GTAO `cfg` on `sd` (signed normals, the exact projection, the
+/// truth's radius). The fields are read per frame: switching configurations needs no Resize.
+pub fn configure_gtao(runner: &mut HostRunner, sd: &SceneData, cfg: &GtaoConfig) {
+    runner.configure(&sd.scene, &sd.truth.run_config(8));
+    runner.configure_gtao(&cfg.params(sd.truth.radius));
+}
+
 /// A ground-truth scene with what every comparison needs, computed once.
 pub struct SceneData {
     pub truth: GroundTruth,
