@@ -1,24 +1,36 @@
-//! Run time against error: every configuration of the pruned matrix
-//! ([`tradeoff::matrix`]: valleys × layer set-up × normals, plus blur and random taps) on every
-//! ray-traced ground-truth scene. GPU time per pass (median of the reps, configurations
-//! interleaved round by round, one context each) and the error against the CPU reference at
-//! full precision (f64) and against the ground truth. Writes into OUT (default
-//! `docs/tradeoff/quick` with `--quick`, else `docs/tradeoff/full`):
-//! `tradeoff.csv` (one row per configuration × scene plus the mean over scenes), `tradeoff.md`
-//! (the means sorted by time, Pareto front marked), `time_vs_psnr_mean.png`,
-//! `time_vs_psnr_<scene>.png` and `strip_<scene>.png` (depth, truth, three settings, the
-//! default's error).
+//! Run time against error, every method on the same device in one run, on every ray-traced
+//! ground-truth scene:
+//!
+//! - HDAO: every configuration of the pruned matrix ([`tradeoff::matrix`]: valleys × layer
+//!   set-up × normals, plus blur and random taps, the FP32 working precision and the presets);
+//!   GPU time per pass (median of the reps, configurations interleaved round by round, one
+//!   context each) and the error against the CPU reference at full precision (f64);
+//! - GTAO: slices × steps × thickness × denoiser passes ([`tradeoff::gtao_matrix`], plus the
+//!   library's default and the GTAO presets), one context, configurations interleaved round by
+//!   round (its fields are read per frame);
+//! - three baselines: the all-white image, the constant image of the true mean (an oracle; both
+//!   cost nothing) and the tutorial hemisphere SSAO ([`amd_ao::testkit::ssao`], timed by its
+//!   own GPU timestamps).
+//!
+//! All against the ground truth. Writes into OUT (default `docs/tradeoff/quick` with `--quick`,
+//! else `docs/tradeoff/full`): `tradeoff.csv` (one row per configuration × scene plus the mean
+//! over scenes), `tradeoff.md` (the means sorted by time, the Pareto front over every method
+//! and each method's own front), `time_vs_psnr_mean.png`, `time_vs_psnr_<scene>.png` and
+//! `strip_<scene>.png` (depth, truth, HDAO's default and best, GTAO's default, the SSAO, GTAO's
+//! error).
 //!
 //! `cargo run --release --features testkit --example tradeoff -- [--quick] [--reps N]
-//! [--size WxH] [--out DIR] [--scenes a,b,..] [--ref-all]`
-//! (`--quick`: 480x270, 3 reps; default 1920x1080, 5 reps. Above 640x360 the f64 reference
-//! (about 16 s a configuration and scene at 1080p on two cores) runs only for the single-layer
-//! full-resolution fixed-tap 16-valley rows unless `--ref-all`.)
+//! [--size WxH] [--out DIR] [--scenes a,b,..] [--ref-all] [--no-hdao]`
+//! (`--quick`: 480x270, 3 reps, a coarser GTAO grid; default 1920x1080, 5 reps. Above 640x360
+//! the f64 reference (about 16 s a configuration and scene at 1080p on two cores) runs only for
+//! the single-layer full-resolution fixed-tap 16-valley rows unless `--ref-all`. `--no-hdao`:
+//! only HDAO's 16-valley single-layer rows, for a quick look at the other methods.)
 
 use amd_ao::ffi::desc::AO_TIMINGS;
-use amd_ao::testkit::gt::{ErrorReport, GtKind};
+use amd_ao::testkit::gt::{ErrorReport, GtKind, Target};
 use amd_ao::testkit::runner::HostRunner;
-use amd_ao::testkit::tradeoff::{self, Canvas, Config, PassTimes, PlotPoint, SceneData, Setup, SETUP_COLOURS};
+use amd_ao::testkit::ssao::SsaoRunner;
+use amd_ao::testkit::tradeoff::{self, Canvas, Config, GtaoConfig, PassTimes, PlotPoint, Rgb, SceneData, Setup, SETUP_COLOURS};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -27,6 +39,41 @@ struct Cell {
     times: PassTimes,
     gt: ErrorReport,
     refr: Option<ErrorReport>,
+}
+
+/// Which method a row measures.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Method {
+    Hdao,
+    Gtao,
+    Ssao,
+    White,
+    Mean,
+}
+
+impl Method {
+    const ALL: [Method; 5] = [Method::Hdao, Method::Gtao, Method::Ssao, Method::White, Method::Mean];
+    fn name(self) -> &'static str {
+        match self {
+            Method::Hdao => "HDAO",
+            Method::Gtao => "GTAO",
+            Method::Ssao => "tutorial SSAO",
+            Method::White => "all white",
+            Method::Mean => "constant true mean",
+        }
+    }
+}
+
+const GTAO_COLOUR: Rgb = [23, 190, 207];
+const SSAO_COLOUR: Rgb = [188, 189, 34];
+
+/// One row of the tables: a method's configuration and its cell on each scene.
+struct Row {
+    method: Method,
+    label: String,
+    hdao: Option<Config>,
+    gtao: Option<GtaoConfig>,
+    cells: Vec<Option<Cell>>,
 }
 
 fn fail(e: &str) -> ! {
@@ -45,41 +92,32 @@ fn save(c: &Canvas, path: &Path) {
         .unwrap_or_else(|e| fail(&format!("{}: {e}", path.display())));
 }
 
-/// One frame of `cfg` on `sd` in a fresh context (for the image strips).
+/// One frame of HDAO `cfg` on `sd` in a fresh context (for the image strips).
 fn render_once(sd: &SceneData, cfg: &Config) -> Vec<f32> {
     let mut r = HostRunner::new(false).unwrap_or_else(|e| fail(&e));
     tradeoff::configure(&mut r, sd, cfg);
     r.run_desc(&sd.scene).unwrap_or_else(|e| fail(&e)).0
 }
 
-fn main() {
-    let args: Vec<String> = std::env::args().skip(1).collect();
-    let quick = args.iter().any(|a| a == "--quick");
-    let reps: usize = arg_value(&args, "--reps").and_then(|s| s.parse().ok()).unwrap_or(if quick { 3 } else { 5 });
-    let (w, h) = arg_value(&args, "--size")
-        .and_then(|s| s.split_once('x'))
-        .and_then(|(a, b)| Some((a.parse().ok()?, b.parse().ok()?)))
-        .unwrap_or(if quick { (480u32, 270u32) } else { (1920, 1080) });
-    let out = PathBuf::from(arg_value(&args, "--out").unwrap_or(if quick { "docs/tradeoff/quick" } else { "docs/tradeoff/full" }));
-    let kinds: Vec<GtKind> = match arg_value(&args, "--scenes") {
-        Some(s) => s.split(',').map(|n| GtKind::from_name(n).unwrap_or_else(|| fail(&format!("unknown scene {n}")))).collect(),
-        None => GtKind::all().to_vec(),
-    };
-    let ref_all = args.iter().any(|a| a == "--ref-all") || w as u64 * h as u64 <= 640 * 360;
-    std::fs::create_dir_all(&out).unwrap_or_else(|e| fail(&format!("{}: {e}", out.display())));
-    let start = Instant::now();
+/// A number for the tables: NaN as an empty cell.
+fn num(v: f64, prec: usize) -> String {
+    if v.is_finite() {
+        format!("{v:.prec$}")
+    } else {
+        String::new()
+    }
+}
 
-    let device = HostRunner::new(false).unwrap_or_else(|e| fail(&e)).device_name();
-    eprintln!("tradeoff: {device}, {w}x{h}, {reps} reps, ground truth of {} scenes", kinds.len());
-    let scenes: Vec<SceneData> = kinds.iter().map(|&k| SceneData::load(k, w, h)).collect();
-    let configs = tradeoff::matrix();
+/// HDAO: every configuration of the matrix, in groups of one set-up (about 17 contexts).
+fn measure_hdao(configs: &[Config], scenes: &[SceneData], reps: usize, ref_all: bool, start: &Instant) -> Vec<Vec<Option<Cell>>> {
     let with_ref = |c: &Config| ref_all || (c.setup == Setup::Single(1) && !c.random && c.blur.is_none() && c.valleys == 16);
-
-    // cells[config][scene]; configurations run in groups of one set-up (about 17 contexts).
     let mut references: Vec<(usize, Config, Vec<f32>)> = Vec::new();
     let mut cells: Vec<Vec<Option<Cell>>> = (0..configs.len()).map(|_| (0..scenes.len()).map(|_| None).collect()).collect();
     for setup in Setup::ALL {
         let idx: Vec<usize> = (0..configs.len()).filter(|&i| configs[i].setup == setup).collect();
+        if idx.is_empty() {
+            continue;
+        }
         let mut runners: Vec<HostRunner> = idx.iter().map(|_| HostRunner::new(false).unwrap_or_else(|e| fail(&e))).collect();
         for (si, sd) in scenes.iter().enumerate() {
             for (r, &ci) in runners.iter_mut().zip(&idx) {
@@ -127,90 +165,244 @@ fn main() {
             eprintln!("  {:<10} {:<12} {} configurations, {:.0} s", setup.name(), sd.name(), idx.len(), start.elapsed().as_secs_f64());
         }
     }
+    cells
+}
+
+/// GTAO: one context, the configurations interleaved round by round (the GTAO fields are read
+/// per frame). Also returns the library default's output per scene (for the strips).
+fn measure_gtao(configs: &[GtaoConfig], scenes: &[SceneData], reps: usize, start: &Instant) -> (Vec<Vec<Option<Cell>>>, Vec<Vec<f32>>) {
+    let mut cells: Vec<Vec<Option<Cell>>> = (0..configs.len()).map(|_| (0..scenes.len()).map(|_| None).collect()).collect();
+    let default = configs.iter().position(|c| *c == GtaoConfig::library_default());
+    let mut default_out = Vec::new();
+    let mut r = HostRunner::new(false).unwrap_or_else(|e| fail(&e));
+    for (si, sd) in scenes.iter().enumerate() {
+        let mut stamps: Vec<Vec<AO_TIMINGS>> = vec![Vec::new(); configs.len()];
+        let mut outputs: Vec<Vec<f32>> = vec![Vec::new(); configs.len()];
+        // Round 0 warms up (pipelines of new slice / step counts compile at first dispatch).
+        for round in 0..reps + 1 {
+            for (ci, cfg) in configs.iter().enumerate() {
+                tradeoff::configure_gtao(&mut r, sd, cfg);
+                let (ao, t) = r.run_desc(&sd.scene).unwrap_or_else(|e| fail(&e));
+                if round > 0 {
+                    stamps[ci].push(t);
+                    outputs[ci] = ao;
+                }
+            }
+        }
+        for ci in 0..configs.len() {
+            cells[ci][si] = Some(Cell { times: PassTimes::median_of(&stamps[ci]), gt: sd.vs_truth(&outputs[ci]), refr: None });
+        }
+        default_out.push(default.map(|d| outputs[d].clone()).unwrap_or_default());
+        eprintln!("  GTAO       {:<12} {} configurations, {:.0} s", sd.name(), configs.len(), start.elapsed().as_secs_f64());
+    }
+    (cells, default_out)
+}
+
+/// The tutorial SSAO: one frame for the output, then `reps` timed frames per scene.
+fn measure_ssao(scenes: &[SceneData], reps: usize, w: u32, h: u32) -> (Vec<Option<Cell>>, Vec<Vec<f32>>, String) {
+    let mut r = SsaoRunner::new(w, h).unwrap_or_else(|e| fail(&e));
+    let mut cells = Vec::new();
+    let mut outs = Vec::new();
+    for sd in scenes {
+        r.load(&sd.scene, sd.truth.radius).unwrap_or_else(|e| fail(&e));
+        // The first frame compiles (llvmpipe) and is not timed.
+        let (ao, _) = r.render().unwrap_or_else(|e| fail(&e));
+        let t: Vec<(f64, f64)> = (0..reps).map(|_| r.time().unwrap_or_else(|e| fail(&e))).collect();
+        let total = tradeoff::median(&t.iter().map(|x| x.0).collect::<Vec<_>>());
+        let ao_ms = tradeoff::median(&t.iter().map(|x| x.1).collect::<Vec<_>>());
+        let times = PassTimes { ao: ao_ms, blur: total - ao_ms, total, ..PassTimes::default() };
+        cells.push(Some(Cell { times, gt: sd.vs_truth(&ao), refr: None }));
+        outs.push(ao);
+    }
+    (cells, outs, r.device_name())
+}
+
+/// The two images that cost nothing (times NaN: off the plots and the fronts).
+fn baseline_row(scenes: &[SceneData], method: Method) -> Row {
+    let nan = PassTimes { pre: f64::NAN, ao: f64::NAN, upsample: f64::NAN, blur: f64::NAN, combine: f64::NAN, output: f64::NAN, total: f64::NAN };
+    let cells = scenes
+        .iter()
+        .map(|sd| {
+            let (white, mean) = sd.truth.baselines(Target::Visibility);
+            Some(Cell { times: nan, gt: if method == Method::White { white } else { mean }, refr: None })
+        })
+        .collect();
+    Row { method, label: method.name().into(), hdao: None, gtao: None, cells }
+}
+
+fn main() {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let quick = args.iter().any(|a| a == "--quick");
+    let reps: usize = arg_value(&args, "--reps").and_then(|s| s.parse().ok()).unwrap_or(if quick { 3 } else { 5 });
+    let (w, h) = arg_value(&args, "--size")
+        .and_then(|s| s.split_once('x'))
+        .and_then(|(a, b)| Some((a.parse().ok()?, b.parse().ok()?)))
+        .unwrap_or(if quick { (480u32, 270u32) } else { (1920, 1080) });
+    let out = PathBuf::from(arg_value(&args, "--out").unwrap_or(if quick { "docs/tradeoff/quick" } else { "docs/tradeoff/full" }));
+    let kinds: Vec<GtKind> = match arg_value(&args, "--scenes") {
+        Some(s) => s.split(',').map(|n| GtKind::from_name(n).unwrap_or_else(|| fail(&format!("unknown scene {n}")))).collect(),
+        None => GtKind::all().to_vec(),
+    };
+    let ref_all = args.iter().any(|a| a == "--ref-all") || w as u64 * h as u64 <= 640 * 360;
+    let no_hdao = args.iter().any(|a| a == "--no-hdao");
+    std::fs::create_dir_all(&out).unwrap_or_else(|e| fail(&format!("{}: {e}", out.display())));
+    let start = Instant::now();
+
+    let device = HostRunner::new(false).unwrap_or_else(|e| fail(&e)).device_name();
+    eprintln!("tradeoff: {device}, {w}x{h}, {reps} reps, ground truth of {} scenes", kinds.len());
+    let scenes: Vec<SceneData> = kinds.iter().map(|&k| SceneData::load(k, w, h)).collect();
+    let mut configs = tradeoff::matrix();
+    if no_hdao {
+        configs.retain(|c| c.setup == Setup::Single(1) && c.valleys == 16 && c.blur.is_none() && !c.random);
+    }
+    let gtao_configs = tradeoff::gtao_matrix(quick);
+
+    let hdao_cells = measure_hdao(&configs, &scenes, reps, ref_all, &start);
+    let (gtao_cells, gtao_default_out) = measure_gtao(&gtao_configs, &scenes, reps, &start);
+    let (ssao_cells, ssao_out, ssao_device) = measure_ssao(&scenes, reps, w, h);
+    if ssao_device != device {
+        fail(&format!("the SSAO ran on {ssao_device}, the library on {device}"));
+    }
+
+    let mut rows: Vec<Row> = Vec::new();
+    for (cfg, cells) in configs.iter().zip(hdao_cells) {
+        rows.push(Row { method: Method::Hdao, label: cfg.label(), hdao: Some(*cfg), gtao: None, cells });
+    }
+    for (cfg, cells) in gtao_configs.iter().zip(gtao_cells) {
+        let mut label = cfg.label();
+        if *cfg == GtaoConfig::library_default() {
+            label.push_str(" (default)");
+        }
+        if let Some(p) = (0..4).find(|&i| GtaoConfig::preset(i) == Some(*cfg)) {
+            label.push_str(&format!(" (preset {})", ["LOW", "MEDIUM", "HIGH", "ULTRA"][p]));
+        }
+        rows.push(Row { method: Method::Gtao, label, hdao: None, gtao: Some(*cfg), cells });
+    }
+    rows.push(Row { method: Method::Ssao, label: "SSAO 64 samples + 4x4 blur".into(), hdao: None, gtao: None, cells: ssao_cells });
+    rows.push(baseline_row(&scenes, Method::White));
+    rows.push(baseline_row(&scenes, Method::Mean));
 
     // Means over scenes (PSNR: the mean of the per-scene PSNRs).
-    let mean = |ci: usize, f: &dyn Fn(&Cell) -> Option<f64>| -> f64 {
-        let v: Vec<f64> = cells[ci].iter().flatten().filter_map(f).collect();
+    let mean = |ri: usize, f: &dyn Fn(&Cell) -> Option<f64>| -> f64 {
+        let v: Vec<f64> = rows[ri].cells.iter().flatten().filter_map(f).collect();
         if v.is_empty() {
             f64::NAN
         } else {
             v.iter().sum::<f64>() / v.len() as f64
         }
     };
-    let mean_time: Vec<f64> = (0..configs.len()).map(|ci| mean(ci, &|c| Some(c.times.total))).collect();
-    let mean_psnr: Vec<f64> = (0..configs.len()).map(|ci| mean(ci, &|c| Some(c.gt.psnr))).collect();
-    let front = tradeoff::pareto_front(&mean_time.iter().copied().zip(mean_psnr.iter().copied()).collect::<Vec<_>>());
-    let front_no = |ci: usize| front.iter().position(|&f| f == ci).map(|p| p + 1);
+    let mean_time: Vec<f64> = (0..rows.len()).map(|ri| mean(ri, &|c| Some(c.times.total))).collect();
+    let mean_psnr: Vec<f64> = (0..rows.len()).map(|ri| mean(ri, &|c| Some(c.gt.psnr))).collect();
+    let front_of = |times: &[f64], psnr: &[f64], keep: &dyn Fn(usize) -> bool| -> Vec<usize> {
+        let pts: Vec<(f64, f64)> = (0..rows.len()).map(|ri| if keep(ri) { (times[ri], psnr[ri]) } else { (f64::NAN, f64::NAN) }).collect();
+        tradeoff::pareto_front(&pts)
+    };
+    let front = front_of(&mean_time, &mean_psnr, &|_| true);
+    let method_fronts: Vec<Vec<usize>> = Method::ALL.iter().map(|&m| front_of(&mean_time, &mean_psnr, &|ri| rows[ri].method == m)).collect();
+    let front_no = |ri: usize| front.iter().position(|&f| f == ri).map(|p| p + 1);
+    let method_front_no = |ri: usize| {
+        let m = Method::ALL.iter().position(|&m| m == rows[ri].method).unwrap_or(0);
+        method_fronts[m].iter().position(|&f| f == ri).map(|p| p + 1)
+    };
 
     // CSV.
-    let mut csv = String::from("device,size,scene,config,valleys,setup,blur,taps,normals,precision,pre_ms,ao_ms,upsample_ms,blur_ms,combine_ms,output_ms,total_ms,gt_rmse,gt_psnr,gt_mean_signed,gt_edge_rmse,gt_max,gt_ssim,ref_rmse,ref_psnr,ref_max,pareto\n");
+    let mut csv = String::from("device,size,scene,method,config,valleys,setup,blur,taps,normals,precision,slices,steps,thickness_per_radius,denoise,pre_ms,ao_ms,upsample_ms,blur_ms,combine_ms,output_ms,total_ms,gt_rmse,gt_psnr,gt_mean_signed,gt_edge_rmse,gt_max,gt_ssim,ref_rmse,ref_psnr,ref_max,pareto,method_pareto\n");
     let f = |v: f64| if v.is_finite() { format!("{v:.5}") } else { format!("{v}") };
-    for (ci, cfg) in configs.iter().enumerate() {
+    for (ri, row) in rows.iter().enumerate() {
+        let hd = row.hdao.map(|c| {
+            [
+                c.valleys.to_string(),
+                c.setup.name(),
+                c.blur.map(|r| r.to_string()).unwrap_or_else(|| "none".into()),
+                if c.random { "random_cb" } else { "fixed" }.into(),
+                if c.normals { "on" } else { "off" }.into(),
+                c.precision().into(),
+            ]
+            .join(",")
+        });
+        let gt = row.gtao.map(|g| format!("{},{},{},{}", g.slices, g.steps, g.thickness, g.denoise));
         let head = format!(
-            "\"{device}\",{w}x{h},{{}},{},{},{},{},{},{},{}",
-            cfg.label(),
-            cfg.valleys,
-            cfg.setup.name(),
-            cfg.blur.map(|r| r.to_string()).unwrap_or_else(|| "none".into()),
-            if cfg.random { "random_cb" } else { "fixed" },
-            if cfg.normals { "on" } else { "off" },
-            cfg.precision()
+            "\"{device}\",{w}x{h},{{}},{},\"{}\",{},{}",
+            row.method.name(),
+            row.label,
+            hd.unwrap_or_else(|| if row.gtao.is_some() { ",,,,on,fp32".into() } else { ",,,,,".into() }),
+            gt.unwrap_or_else(|| ",,,".into())
         );
-        let row = |scene: &str, t: [f64; 7], g: [f64; 6], r: [f64; 3], p: &str| {
+        let line = |scene: &str, t: [f64; 7], g: [f64; 6], r: [f64; 3], p: &str, mp: &str| {
             let mut s = head.replace("{}", scene);
             for v in t.iter().chain(&g).chain(&r) {
                 s.push(',');
                 s.push_str(&f(*v));
             }
-            let _ = writeln!(s, ",{p}");
+            let _ = writeln!(s, ",{p},{mp}");
             s
         };
-        for (si, cell) in cells[ci].iter().enumerate() {
+        for (si, cell) in row.cells.iter().enumerate() {
             let Some(c) = cell else { continue };
             let t = &c.times;
             let g = &c.gt;
             let r = c.refr.as_ref().map(|r| [r.rmse, r.psnr, r.max_abs]).unwrap_or([f64::NAN; 3]);
-            csv.push_str(&row(
+            csv.push_str(&line(
                 scenes[si].name(),
                 [t.pre, t.ao, t.upsample, t.blur, t.combine, t.output, t.total],
                 [g.rmse, g.psnr, g.mean_signed, g.edge_rmse, g.max_abs, g.ssim],
                 r,
                 "",
+                "",
             ));
         }
-        let m = |g: &dyn Fn(&Cell) -> f64| mean(ci, &|c| Some(g(c)));
-        let mr = |g: &dyn Fn(&ErrorReport) -> f64| mean(ci, &|c| c.refr.as_ref().map(g));
-        csv.push_str(&row(
+        let m = |g: &dyn Fn(&Cell) -> f64| mean(ri, &|c| Some(g(c)));
+        let mr = |g: &dyn Fn(&ErrorReport) -> f64| mean(ri, &|c| c.refr.as_ref().map(g));
+        csv.push_str(&line(
             "mean",
-            [m(&|c| c.times.pre), m(&|c| c.times.ao), m(&|c| c.times.upsample), m(&|c| c.times.blur), m(&|c| c.times.combine), m(&|c| c.times.output), mean_time[ci]],
-            [m(&|c| c.gt.rmse), mean_psnr[ci], m(&|c| c.gt.mean_signed), m(&|c| c.gt.edge_rmse), m(&|c| c.gt.max_abs), m(&|c| c.gt.ssim)],
+            [m(&|c| c.times.pre), m(&|c| c.times.ao), m(&|c| c.times.upsample), m(&|c| c.times.blur), m(&|c| c.times.combine), m(&|c| c.times.output), mean_time[ri]],
+            [m(&|c| c.gt.rmse), mean_psnr[ri], m(&|c| c.gt.mean_signed), m(&|c| c.gt.edge_rmse), m(&|c| c.gt.max_abs), m(&|c| c.gt.ssim)],
             [mr(&|r| r.rmse), mr(&|r| r.psnr), mr(&|r| r.max_abs)],
-            &front_no(ci).map(|p| p.to_string()).unwrap_or_default(),
+            &front_no(ri).map(|p| p.to_string()).unwrap_or_default(),
+            &method_front_no(ri).map(|p| p.to_string()).unwrap_or_default(),
         ));
     }
     std::fs::write(out.join("tradeoff.csv"), csv).unwrap_or_else(|e| fail(&e.to_string()));
 
-    // Markdown: means sorted by time.
-    let mut order: Vec<usize> = (0..configs.len()).collect();
+    // Markdown: the fronts per method, then every row's means sorted by time.
+    let mut order: Vec<usize> = (0..rows.len()).collect();
     order.sort_by(|&a, &b| mean_time[a].total_cmp(&mean_time[b]));
     let mut md = String::new();
     let _ = writeln!(md, "# Run time against error, {w}x{h}\n");
-    let _ = writeln!(md, "Device: **{device}**. {} scenes ({}), {reps} reps per configuration, configurations of one set-up interleaved round by round (one context each). Working precision: amd-fp16 (AMD's, the default) or fp32 (`m_WorkingPrecision`).\n", scenes.len(), kinds.iter().map(|k| k.name()).collect::<Vec<_>>().join(", "));
-    let _ = writeln!(md, "Means over the scenes. Time: median total GPU time (timestamps) per frame; AO: the AO passes' median from profiled frames. Error against the ray-traced visibility (256 spp) over non-sky pixels: PSNR (peak 1, mean of the per-scene PSNRs), RMSE, mean signed error (negative = too dark), edge RMSE, max, SSIM. `vs f64`: PSNR of the GPU against the CPU reference at full precision{}. **P*n***: the n-th point of the Pareto front of (time, PSNR).\n", if ref_all { "" } else { " (single full-resolution fixed-tap 16-valley rows only at this size)" });
-    let _ = writeln!(md, "| front | configuration | precision | total ms | AO ms | PSNR dB | RMSE | bias | edge RMSE | max | SSIM | vs f64 dB |");
-    let _ = writeln!(md, "|---|---|---|---|---|---|---|---|---|---|---|---|");
-    for &ci in &order {
-        let m = |g: &dyn Fn(&Cell) -> f64| mean(ci, &|c| Some(g(c)));
-        let rp = mean(ci, &|c| c.refr.as_ref().map(|r| r.psnr.min(99.0)));
-        let mark = front_no(ci).map(|p| format!("**P{p}**")).unwrap_or_default();
-        let name = if front_no(ci).is_some() { format!("**{}**", configs[ci].label()) } else { configs[ci].label() };
+    let _ = writeln!(md, "Device: **{device}** (every method, one run). {} scenes ({}), {reps} reps per configuration. HDAO: configurations of one set-up interleaved round by round (one context each); working precision amd-fp16 (AMD's, the default) or fp32 (`m_WorkingPrecision`). GTAO: one context, configurations interleaved round by round, the scene's radius as `m_WorldRadius`, thickness as a fraction of it, the scene's normals. Tutorial SSAO: 64 normal-oriented hemisphere samples (kernel scaled toward the centre), 4x4 rotation noise, range check, 4x4 blur, radius = the scene's, its own GPU timestamps on the same device. All white and the constant image of the true mean cost nothing (no time).\n", scenes.len(), kinds.iter().map(|k| k.name()).collect::<Vec<_>>().join(", "));
+    let _ = writeln!(md, "Means over the scenes. Time: median total GPU time (timestamps) per frame; AO: the AO passes' median (HDAO: from profiled frames). Error against the ray-traced visibility (256 spp) over non-sky pixels: PSNR (peak 1, mean of the per-scene PSNRs), RMSE, mean signed error (negative = too dark), edge RMSE, max, SSIM. `vs f64`: HDAO's PSNR against its CPU reference at full precision{}. **P*n***: the n-th point of the Pareto front of (time, PSNR) over every method; *Mn*: of its own method's.\n", if ref_all { "" } else { " (single full-resolution fixed-tap 16-valley rows only at this size)" });
+    let _ = writeln!(md, "## The time-vs-PSNR front of each method\n");
+    let _ = writeln!(md, "| method | front: total ms → PSNR dB (configuration) |");
+    let _ = writeln!(md, "|---|---|");
+    for (mi, m) in Method::ALL.iter().enumerate() {
+        let pts: Vec<String> = if method_fronts[mi].is_empty() {
+            rows.iter().enumerate().filter(|(_, r)| r.method == *m).map(|(ri, _)| format!("no time → {:.2}", mean_psnr[ri])).collect()
+        } else {
+            method_fronts[mi].iter().map(|&ri| format!("{:.2} → {:.2} ({})", mean_time[ri], mean_psnr[ri], rows[ri].label)).collect()
+        };
+        let _ = writeln!(md, "| {} | {} |", m.name(), pts.join("; "));
+    }
+    let _ = writeln!(md, "\n## Every configuration\n");
+    let _ = writeln!(md, "| front | method front | method | configuration | precision | total ms | AO ms | PSNR dB | RMSE | bias | edge RMSE | max | SSIM | vs f64 dB |");
+    let _ = writeln!(md, "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
+    for &ri in &order {
+        let m = |g: &dyn Fn(&Cell) -> f64| mean(ri, &|c| Some(g(c)));
+        let rp = mean(ri, &|c| c.refr.as_ref().map(|r| r.psnr.min(99.0)));
+        let mark = front_no(ri).map(|p| format!("**P{p}**")).unwrap_or_default();
+        let mmark = method_front_no(ri).map(|p| format!("*M{p}*")).unwrap_or_default();
+        let name = if front_no(ri).is_some() { format!("**{}**", rows[ri].label) } else { rows[ri].label.clone() };
+        let precision = match (rows[ri].hdao, rows[ri].method) {
+            (Some(c), _) => c.precision(),
+            (None, Method::Gtao | Method::Ssao) => "fp32",
+            _ => "",
+        };
         let _ = writeln!(
             md,
-            "| {mark} | {name} | {} | {:.2} | {:.2} | {:.2} | {:.4} | {:+.4} | {:.4} | {:.3} | {:.4} | {} |",
-            configs[ci].precision(),
-            mean_time[ci],
-            m(&|c| c.times.ao),
-            mean_psnr[ci],
+            "| {mark} | {mmark} | {} | {name} | {precision} | {} | {} | {:.2} | {:.4} | {:+.4} | {:.4} | {:.3} | {:.4} | {} |",
+            rows[ri].method.name(),
+            num(mean_time[ri], 2),
+            num(m(&|c| c.times.ao), 2),
+            mean_psnr[ri],
             m(&|c| c.gt.rmse),
             m(&|c| c.gt.mean_signed),
             m(&|c| c.gt.edge_rmse),
@@ -222,53 +414,67 @@ fn main() {
     let _ = writeln!(md, "\nvs f64 ≥ 99: the GPU output equals the reference's R8 codes (PSNR infinite, capped). Total run time of this benchmark: {:.0} s.", start.elapsed().as_secs_f64());
     std::fs::write(out.join("tradeoff.md"), &md).unwrap_or_else(|e| fail(&e.to_string()));
 
-    // Plots.
+    // Plots: HDAO coloured by set-up, GTAO and the SSAO in their own colours.
     let legend: Vec<_> = Setup::ALL
         .iter()
-        .map(|s| (SETUP_COLOURS[s.index()], false, s.name().to_uppercase()))
-        .chain(std::iter::once(([90, 90, 90], true, "RANDOM TAPS".to_string())))
+        .map(|s| (SETUP_COLOURS[s.index()], false, format!("HDAO {}", s.name().to_uppercase())))
+        .chain([([90, 90, 90], true, "HDAO RANDOM TAPS".to_string()), (GTAO_COLOUR, false, "GTAO".to_string()), (SSAO_COLOUR, false, "TUTORIAL SSAO".to_string())])
         .collect();
+    let colour = |r: &Row| match (r.method, r.hdao) {
+        (Method::Hdao, Some(c)) => (SETUP_COLOURS[c.setup.index()], c.random),
+        (Method::Gtao, _) => (GTAO_COLOUR, false),
+        _ => (SSAO_COLOUR, false),
+    };
+    let white_row = rows.len() - 2;
     let plot = |name: &str, times: &[f64], psnr: &[f64], title: &str| {
-        let fr = tradeoff::pareto_front(&times.iter().copied().zip(psnr.iter().copied()).collect::<Vec<_>>());
-        let pts: Vec<PlotPoint> = (0..configs.len())
-            .map(|ci| PlotPoint {
-                x: times[ci],
-                y: psnr[ci],
-                colour: SETUP_COLOURS[configs[ci].setup.index()],
-                hollow: configs[ci].random,
-                front: fr.iter().position(|&f| f == ci).map(|p| p + 1),
+        let fr = front_of(times, psnr, &|_| true);
+        let pts: Vec<PlotPoint> = (0..rows.len())
+            .map(|ri| {
+                let (c, hollow) = colour(&rows[ri]);
+                PlotPoint { x: times[ri], y: psnr[ri], colour: c, hollow, front: fr.iter().position(|&f| f == ri).map(|p| p + 1) }
             })
             .collect();
-        let sub = format!("{device}, {w}x{h}, {reps} reps, both working precisions; numbers = Pareto rank");
+        let sub = format!(
+            "{device}, {w}x{h}, {reps} reps; all white {:.2} DB, constant true mean {:.2} DB; numbers = Pareto rank",
+            psnr[white_row],
+            psnr[white_row + 1]
+        );
         let c = tradeoff::scatter_plot(title, &sub, "GPU TIME PER FRAME (MS, LOG)", "PSNR VS GROUND TRUTH (DB)", &pts, &legend);
         save(&c, &out.join(name));
     };
     plot("time_vs_psnr_mean.png", &mean_time, &mean_psnr, "TIME VS PSNR, MEAN OVER SCENES");
     for (si, sd) in scenes.iter().enumerate() {
-        let t: Vec<f64> = (0..configs.len()).map(|ci| cells[ci][si].as_ref().map_or(f64::NAN, |c| c.times.total)).collect();
-        let p: Vec<f64> = (0..configs.len()).map(|ci| cells[ci][si].as_ref().map_or(f64::NAN, |c| c.gt.psnr)).collect();
+        let t: Vec<f64> = rows.iter().map(|r| r.cells[si].as_ref().map_or(f64::NAN, |c| c.times.total)).collect();
+        let p: Vec<f64> = rows.iter().map(|r| r.cells[si].as_ref().map_or(f64::NAN, |c| c.gt.psnr)).collect();
         plot(&format!("time_vs_psnr_{}.png", sd.name()), &t, &p, &format!("TIME VS PSNR, {}", sd.name().to_uppercase()));
     }
 
-    // Image strips: the cheapest configuration, AMD's default, the best PSNR on the front.
-    let cheapest = order[0];
-    let default = configs.iter().position(|c| *c == Config::amd_default()).unwrap_or(0);
-    let best = *front.last().unwrap_or(&default);
+    // Image strips: AMD's default, HDAO's best on its front, GTAO's default, the SSAO.
+    let hdao_front = &method_fronts[0];
+    let default = rows.iter().position(|r| r.hdao == Some(Config::amd_default()));
+    let best_hdao = hdao_front.last().copied();
+    let gtao_default = rows.iter().position(|r| r.gtao == Some(GtaoConfig::library_default()));
+    let ssao_row = rows.iter().position(|r| r.method == Method::Ssao);
     for (si, sd) in scenes.iter().enumerate() {
+        let psnr = |ri: Option<usize>| ri.and_then(|ri| rows[ri].cells[si].as_ref()).map_or(f64::NAN, |c| c.gt.psnr);
         let mut panels = vec![
             ("DEPTH".to_string(), tradeoff::depth_panel(&sd.truth)),
             ("GROUND TRUTH".to_string(), tradeoff::grey_panel(&sd.truth.ao, w, h)),
         ];
-        let mut default_ao = Vec::new();
-        for (what, ci) in [("CHEAPEST", cheapest), ("AMD DEFAULT", default), ("BEST", best)] {
-            let ao = render_once(sd, &configs[ci]);
-            let psnr = cells[ci][si].as_ref().map_or(f64::NAN, |c| c.gt.psnr);
-            panels.push((format!("{what}: {} {psnr:.1} DB", configs[ci].label()), tradeoff::grey_panel(&ao, w, h)));
-            if ci == default {
-                default_ao = ao;
+        for (what, ri) in [("AMD DEFAULT", default), ("BEST HDAO", best_hdao)] {
+            if let Some(cfg) = ri.and_then(|ri| rows[ri].hdao) {
+                let ao = render_once(sd, &cfg);
+                panels.push((format!("{what}: {} {:.1} DB", cfg.label(), psnr(ri)), tradeoff::grey_panel(&ao, w, h)));
             }
         }
-        panels.push(("DEFAULT ERROR, BLUE DARK RED LIGHT +-0.5".to_string(), tradeoff::error_panel(&default_ao, &sd.truth, 0.5)));
+        let gd = &gtao_default_out[si];
+        if !gd.is_empty() {
+            panels.push((format!("GTAO DEFAULT {:.1} DB", psnr(gtao_default)), tradeoff::grey_panel(gd, w, h)));
+        }
+        panels.push((format!("TUTORIAL SSAO {:.1} DB", psnr(ssao_row)), tradeoff::grey_panel(&ssao_out[si], w, h)));
+        if !gd.is_empty() {
+            panels.push(("GTAO ERROR, BLUE DARK RED LIGHT +-0.5".to_string(), tradeoff::error_panel(gd, &sd.truth, 0.5)));
+        }
         let title = format!("{}, {w}x{h}, {device}", sd.name().to_uppercase());
         save(&tradeoff::strip(&panels, &title), &out.join(format!("strip_{}.png", sd.name())));
     }
