@@ -70,11 +70,19 @@ bench: deps
 	$(CARGO) run --release $(FEATURES) --example bench
 	$(CARGO) run --release $(FEATURES) --example bench_floor
 
-# Run time against error against the ray-traced ground truth: CSV, markdown, plots in
-# docs/tradeoff/full (1920x1080, tens of minutes); TRADEOFF_ARGS=--quick: docs/tradeoff/quick.
-.PHONY: tradeoff
+# Run time against error against the ray-traced ground truth, every method in one run (HDAO's
+# matrix, GTAO's slices x steps x thickness x denoise, all white, the constant true mean, the
+# tutorial SSAO): CSV, markdown, plots in docs/tradeoff/full (1920x1080, about an hour);
+# TRADEOFF_ARGS=--quick: docs/tradeoff/quick (480x270, minutes).
+.PHONY: tradeoff tune-gtao
 tradeoff: deps
 	$(CARGO) run --release $(FEATURES) --example tradeoff -- $(TRADEOFF_ARGS)
+
+# The GTAO presets: the GTAO sweep timed and scored on the tuning scenes at 1280x720, the presets
+# picked on its time-vs-PSNR front and reported on the held-out scenes; prints GTAO_TUNED for
+# src/presets.rs and writes docs/tradeoff/tune_gtao.md (TUNE_ARGS=--quick: the coarse grid).
+tune-gtao: deps
+	$(CARGO) run --release $(FEATURES) --example tune -- --gtao --out docs/tradeoff/tune_gtao.md $(TUNE_ARGS)
 
 # ---- Installing: `make install` (PREFIX=/usr/local, DESTDIR for staging), `make uninstall` ----
 # The library is installed as libamd_ao.so.MAJOR.MINOR.PATCH (Cargo.toml's version) with the

@@ -176,22 +176,11 @@ fn measure_gtao(configs: &[GtaoConfig], scenes: &[SceneData], reps: usize, start
     let mut default_out = Vec::new();
     let mut r = HostRunner::new(false).unwrap_or_else(|e| fail(&e));
     for (si, sd) in scenes.iter().enumerate() {
-        let mut stamps: Vec<Vec<AO_TIMINGS>> = vec![Vec::new(); configs.len()];
-        let mut outputs: Vec<Vec<f32>> = vec![Vec::new(); configs.len()];
-        // Round 0 warms up (pipelines of new slice / step counts compile at first dispatch).
-        for round in 0..reps + 1 {
-            for (ci, cfg) in configs.iter().enumerate() {
-                tradeoff::configure_gtao(&mut r, sd, cfg);
-                let (ao, t) = r.run_desc(&sd.scene).unwrap_or_else(|e| fail(&e));
-                if round > 0 {
-                    stamps[ci].push(t);
-                    outputs[ci] = ao;
-                }
-            }
+        let runs = tradeoff::run_gtao(&mut r, sd, configs, reps).unwrap_or_else(|e| fail(&e));
+        for (ci, (times, out)) in runs.iter().enumerate() {
+            cells[ci][si] = Some(Cell { times: *times, gt: sd.vs_truth(out), refr: None });
         }
-        for ci in 0..configs.len() {
-            cells[ci][si] = Some(Cell { times: PassTimes::median_of(&stamps[ci]), gt: sd.vs_truth(&outputs[ci]), refr: None });
-        }
+        let outputs: Vec<Vec<f32>> = runs.into_iter().map(|r| r.1).collect();
         default_out.push(default.map(|d| outputs[d].clone()).unwrap_or_default());
         eprintln!("  GTAO       {:<12} {} configurations, {:.0} s", sd.name(), configs.len(), start.elapsed().as_secs_f64());
     }

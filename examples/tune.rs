@@ -12,12 +12,24 @@
 //! [--hold-out SCENE] [--size WxH] [--confirm WxH|none] [--sweeps N] [--normals] [--out FILE]`
 //! (defaults: all four valley counts, hold out `stairs`, search at 480x270, confirm at 1920x1080,
 //! 6 sweeps, depth only; the report goes to stdout and to FILE when given).
+//!
+//! `--gtao`: the GTAO presets instead. Every configuration of the GTAO sweep
+//! (`tradeoff::gtao_matrix`: slices × steps × thickness relative to the radius × denoiser
+//! passes) is timed (GPU timestamps, median of `--reps`, default 3) and scored against the ground
+//! truth on the tuning scenes (`tradeoff::tuning_scenes`) at the shipping resolution (`--size`,
+//! default 1280x720); the presets are points of the tuning set's time-vs-PSNR front at four
+//! time budgets spaced evenly in log time between the front's cheapest and its best point (LOW
+//! the cheapest, ULTRA the best), and each is reported on the held-out scenes
+//! (`tradeoff::HELD_OUT`), with whether it lies on the held-out front. Prints the table for
+//! `src/presets.rs` (`GTAO_TUNED`). `--quick`: the coarse grid.
+//! `cargo run --release --features testkit --example tune -- --gtao [--size WxH] [--reps N]
+//! [--quick] [--out FILE]`
 
 use amd_ao::hdao::LayerParams;
 use amd_ao::testkit::default_params;
 use amd_ao::testkit::gt::GtKind;
 use amd_ao::testkit::runner::HostRunner;
-use amd_ao::testkit::tradeoff::{self, Config, SceneData, Setup};
+use amd_ao::testkit::tradeoff::{self, Config, GtaoConfig, SceneData, Setup};
 use std::fmt::Write as _;
 use std::time::Instant;
 
@@ -126,8 +138,112 @@ fn psnr(mse: f64) -> f64 {
     -10.0 * mse.log10()
 }
 
+/// The four GTAO presets' names, cheapest first.
+const GTAO_PRESETS: [&str; 4] = ["GTAO_LOW", "GTAO_MEDIUM", "GTAO_HIGH", "GTAO_ULTRA"];
+
+/// Mean total time and mean PSNR of each configuration over `scenes` (GTAO through one context).
+fn gtao_scores(runner: &mut HostRunner, scenes: &[SceneData], configs: &[GtaoConfig], reps: usize, start: &Instant) -> Vec<(f64, f64, Vec<f64>)> {
+    let mut per: Vec<(f64, Vec<f64>)> = vec![(0.0, Vec::new()); configs.len()];
+    for sd in scenes {
+        let runs = tradeoff::run_gtao(runner, sd, configs, reps).unwrap_or_else(|e| fail(&e));
+        for (p, (t, out)) in per.iter_mut().zip(&runs) {
+            p.0 += t.total / scenes.len() as f64;
+            p.1.push(sd.vs_truth(out).psnr);
+        }
+        eprintln!("  {:<12} {} configurations, {:.0} s", sd.name(), configs.len(), start.elapsed().as_secs_f64());
+    }
+    per.into_iter().map(|(t, p)| (t, p.iter().sum::<f64>() / p.len().max(1) as f64, p)).collect()
+}
+
+/// The presets: on the front (indices into the scores, sorted by time), the best point within
+/// each of four time budgets spaced evenly in log time from the cheapest to the best point.
+fn pick_presets(scores: &[(f64, f64, Vec<f64>)]) -> Vec<usize> {
+    let front = tradeoff::pareto_front(&scores.iter().map(|s| (s.0, s.1)).collect::<Vec<_>>());
+    let (Some(&first), Some(&last)) = (front.first(), front.last()) else { fail("no GTAO configuration ran") };
+    let (t0, t1) = (scores[first].0, scores[last].0);
+    (0..GTAO_PRESETS.len())
+        .map(|k| {
+            let budget = t0 * (t1 / t0).powf(k as f64 / (GTAO_PRESETS.len() - 1) as f64) * (1.0 + 1e-9);
+            // The front is sorted by time with PSNR rising: its last point within the budget.
+            *front.iter().rev().find(|&&i| scores[i].0 <= budget).unwrap_or(&first)
+        })
+        .collect()
+}
+
+fn tune_gtao(args: &[String]) {
+    let (w, h) = arg_value(args, "--size").and_then(parse_size).unwrap_or((1280, 720));
+    let reps: usize = arg_value(args, "--reps").and_then(|s| s.parse().ok()).unwrap_or(3);
+    let configs = tradeoff::gtao_matrix(args.iter().any(|a| a == "--quick"));
+    let start = Instant::now();
+    let mut runner = HostRunner::new(false).unwrap_or_else(|e| fail(&e));
+    let device = runner.device_name();
+    let tune_kinds = tradeoff::tuning_scenes();
+    let load = |k: &[GtKind]| k.iter().map(|&k| SceneData::load(k, w, h)).collect::<Vec<_>>();
+    let (tune_set, held) = (load(&tune_kinds), load(&tradeoff::HELD_OUT));
+    eprintln!("tune --gtao: {device}, {w}x{h}, {} configurations, {} tuning scenes, {} held out", configs.len(), tune_set.len(), held.len());
+    let tuned = gtao_scores(&mut runner, &tune_set, &configs, reps, &start);
+    let held_scores = gtao_scores(&mut runner, &held, &configs, reps, &start);
+    let picks = pick_presets(&tuned);
+    let held_front = tradeoff::pareto_front(&held_scores.iter().map(|s| (s.0, s.1)).collect::<Vec<_>>());
+    let current: Vec<Option<usize>> = (0..GTAO_PRESETS.len()).map(|i| GtaoConfig::preset(i).and_then(|p| configs.iter().position(|c| *c == p))).collect();
+
+    let names = |k: &[GtKind]| k.iter().map(|k| k.name()).collect::<Vec<_>>().join(", ");
+    let mut md = String::new();
+    let _ = writeln!(md, "# Tuned GTAO presets
+");
+    let _ = writeln!(md, "Device: **{device}**. `cargo run --release --features testkit --example tune -- {}`.
+", args.join(" "));
+    let _ = writeln!(
+        md,
+        "Method: {} GTAO configurations (slices × steps × thickness as a fraction of the radius × denoiser passes, plus the default and the presets in use), the scene's radius and normals, timed by GPU timestamps (median of {reps} interleaved rounds after a warm-up round) and scored against the ray-traced visibility (256 spp, non-sky pixels) at {w}x{h}. Tuning scenes: {}; held out: **{}**. The presets are the points of the tuning set's (mean time, mean PSNR) front at four time budgets spaced evenly in log time from its cheapest to its best point. {:.0} s.\n",
+        configs.len(),
+        names(&tune_kinds),
+        names(&tradeoff::HELD_OUT),
+        start.elapsed().as_secs_f64()
+    );
+    let _ = writeln!(md, "| preset | configuration | tuning: ms, PSNR dB | held out: ms, PSNR dB ({}) | on the held-out front | in use now: configuration, held-out PSNR |", names(&tradeoff::HELD_OUT));
+    let _ = writeln!(md, "|---|---|---|---|---|---|");
+    for (k, &i) in picks.iter().enumerate() {
+        let per: Vec<String> = held_scores[i].2.iter().map(|p| format!("{p:.2}")).collect();
+        let now = current[k].map(|c| format!("{}, {:.2}", configs[c].label(), held_scores[c].1)).unwrap_or_default();
+        let _ = writeln!(
+            md,
+            "| {} | {} | {:.2}, {:.2} | {:.2}, {:.2} ({}) | {} | {now} |",
+            GTAO_PRESETS[k],
+            configs[i].label(),
+            tuned[i].0,
+            tuned[i].1,
+            held_scores[i].0,
+            held_scores[i].1,
+            per.join(" / "),
+            if held_front.contains(&i) { "yes" } else { "no" }
+        );
+    }
+    let _ = writeln!(md, "\n## The tuning set's front\n");
+    let _ = writeln!(md, "| configuration | tuning ms | tuning PSNR dB | held-out ms | held-out PSNR dB |");
+    let _ = writeln!(md, "|---|---|---|---|---|");
+    for i in tradeoff::pareto_front(&tuned.iter().map(|s| (s.0, s.1)).collect::<Vec<_>>()) {
+        let _ = writeln!(md, "| {} | {:.2} | {:.2} | {:.2} | {:.2} |", configs[i].label(), tuned[i].0, tuned[i].1, held_scores[i].0, held_scores[i].1);
+    }
+    let _ = writeln!(md, "\n## For src/presets.rs\n");
+    let _ = writeln!(md, "```rust");
+    let _ = writeln!(md, "pub const GTAO_TUNED: [(u32, u32, f32, u32); {}] = [", picks.len());
+    for &i in &picks {
+        let c = configs[i];
+        let _ = writeln!(md, "    ({}, {}, {:?}, {}),", c.slices, c.steps, c.thickness, c.denoise);
+    }
+    let _ = writeln!(md, "];\n```");
+    print!("{md}");
+    if let Some(path) = arg_value(args, "--out") {
+        std::fs::write(path, &md).unwrap_or_else(|e| fail(&format!("{path}: {e}")));
+    }
+}
+
 fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
+    if args.iter().any(|a| a == "--gtao") {
+        return tune_gtao(&args);
+    }
     let valleys: Vec<usize> = arg_value(&args, "--valleys")
         .map(|s| s.split(',').map(|v| v.parse().unwrap_or_else(|_| fail("--valleys"))).collect())
         .unwrap_or(vec![8, 16, 24, 32]);

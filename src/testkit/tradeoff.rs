@@ -253,6 +253,25 @@ pub fn configure_gtao(runner: &mut HostRunner, sd: &SceneData, cfg: &GtaoConfig)
     runner.configure_gtao(&cfg.params(sd.truth.radius));
 }
 
+/// GTAO `configs` on `sd` through one context: a warm-up round (new slice and step counts
+/// compile at first dispatch on llvmpipe), then `reps` rounds with the configurations
+/// interleaved. Per configuration: the median timings (GPU timestamps) and the last output.
+pub fn run_gtao(runner: &mut HostRunner, sd: &SceneData, configs: &[GtaoConfig], reps: usize) -> Result<Vec<(PassTimes, Vec<f32>)>, String> {
+    let mut stamps: Vec<Vec<AO_TIMINGS>> = vec![Vec::new(); configs.len()];
+    let mut outputs: Vec<Vec<f32>> = vec![Vec::new(); configs.len()];
+    for round in 0..reps.max(1) + 1 {
+        for (ci, cfg) in configs.iter().enumerate() {
+            configure_gtao(runner, sd, cfg);
+            let (ao, t) = runner.run_desc(&sd.scene)?;
+            if round > 0 {
+                stamps[ci].push(t);
+                outputs[ci] = ao;
+            }
+        }
+    }
+    Ok(stamps.iter().zip(outputs).map(|(t, o)| (PassTimes::median_of(t), o)).collect())
+}
+
 /// A ground-truth scene with what every comparison needs, computed once.
 pub struct SceneData {
     pub truth: GroundTruth,
