@@ -795,6 +795,29 @@ mod tests {
     }
 
     #[test]
+    fn the_gtao_sweep_and_the_scene_lists() {
+        for quick in [true, false] {
+            let m = gtao_matrix(quick);
+            let grid = if quick { 4 * 3 * 3 } else { 6 * 6 * 5 };
+            assert!(m.len() >= grid && m.len() <= grid + 5, "the grid plus the default and the presets not in it: {}", m.len());
+            assert!(m.iter().enumerate().all(|(i, c)| !m[..i].contains(c)), "no duplicates");
+            assert!(m.contains(&GtaoConfig::library_default()));
+            assert!((0..4).all(|i| GtaoConfig::preset(i).is_some_and(|p| m.contains(&p))));
+        }
+        let c = GtaoConfig { slices: 3, steps: 5, thickness: 0.5, denoise: 0 };
+        let g = c.params(2.0);
+        assert_eq!((g.radius, g.slices, g.steps, g.thickness), (2.0, 3, 5, 1.0));
+        assert_eq!(c.label(), "GTAO 3x5 t0.5R");
+        let def = crate::testkit::runner::default_gtao();
+        let d = GtaoConfig::library_default().params(def.radius);
+        assert!((d.thickness - def.thickness).abs() <= 1e-6, "the default's thickness round-trips through its ratio");
+        assert_eq!(crate::settings::GtaoParams { thickness: def.thickness, ..d }, def);
+        let tune = tuning_scenes();
+        assert_eq!(tune.len() + HELD_OUT.len(), GtKind::all().len());
+        assert!(tune.iter().all(|k| !HELD_OUT.contains(k)) && GtKind::all().iter().all(|k| tune.contains(k) || HELD_OUT.contains(k)));
+    }
+
+    #[test]
     fn the_font_is_well_formed() {
         for line in FONT.lines() {
             let rows: Vec<&str> = line[1..].split_whitespace().collect();
