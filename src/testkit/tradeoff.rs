@@ -220,12 +220,14 @@ impl GtaoConfig {
 }
 
 /// The GTAO sweep: slices × steps × thickness (× [`DENOISE_PASSES`]), plus the library's
-/// default and the presets; `quick`: a coarser grid.
+/// default and the presets; `quick`: a coarser grid. The full grid (100 points a denoiser
+/// count) is sized for a kernel near HDAO's time: at 1080p on llvmpipe, GTAO's kernel before its
+/// MIP chain takes seconds a frame, and the full `make tradeoff` hours.
 pub fn gtao_matrix(quick: bool) -> Vec<GtaoConfig> {
     let (slices, steps, thick): (&[u32], &[u32], &[f32]) = if quick {
         (&[2, 3, 4, 8], &[3, 4, 8], &[0.0, 0.3125, 1.0])
     } else {
-        (&[1, 2, 3, 4, 6, 8], &[2, 3, 4, 6, 8, 12], &[0.0, 0.125, 0.3125, 0.625, 1.25])
+        (&[2, 3, 4, 6, 8], &[2, 4, 6, 8, 12], &[0.0, 0.15625, 0.3125, 0.625])
     };
     let mut out = Vec::new();
     for &denoise in &DENOISE_PASSES {
@@ -798,7 +800,7 @@ mod tests {
     fn the_gtao_sweep_and_the_scene_lists() {
         for quick in [true, false] {
             let m = gtao_matrix(quick);
-            let grid = if quick { 4 * 3 * 3 } else { 6 * 6 * 5 };
+            let grid = if quick { 4 * 3 * 3 } else { 5 * 5 * 4 };
             assert!(m.len() >= grid && m.len() <= grid + 5, "the grid plus the default and the presets not in it: {}", m.len());
             assert!(m.iter().enumerate().all(|(i, c)| !m[..i].contains(c)), "no duplicates");
             assert!(m.contains(&GtaoConfig::library_default()));
