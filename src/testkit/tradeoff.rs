@@ -165,6 +165,115 @@ pub fn preset_params(valleys: usize) -> Option<LayerParams> {
     })
 }
 
+/// The scenes every tuner holds out (reported, never searched on): the one place to change
+/// when the scene set changes (real-mesh scenes bring their own held-out list).
+pub const HELD_OUT: [GtKind; 2] = [GtKind::Stairs, GtKind::Terrain];
+
+/// The scenes the tuners search on: every ground-truth scene not in [`HELD_OUT`].
+pub fn tuning_scenes() -> Vec<GtKind> {
+    GtKind::all().into_iter().filter(|k| !HELD_OUT.contains(k)).collect()
+}
+
+/// The denoiser pass counts (m_DenoisePasses) GTAO is swept over.
+pub const DENOISE_PASSES: [u32; 3] = [0, 1, 2];
+
+/// One GTAO point of the benchmark: slices × steps per slice × thickness × denoiser passes,
+/// the scene's radius as m_WorldRadius and the scene's normals; the other GTAO fields at the
+/// library's defaults.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct GtaoConfig {
+    pub slices: u32,
+    pub steps: u32,
+    /// m_Thickness as a fraction of m_WorldRadius (how the GTAO presets store it).
+    pub thickness: f32,
+    pub denoise: u32,
+}
+
+impl GtaoConfig {
+    /// The library's GTAO defaults (thickness as the defaults' ratio to their radius).
+    pub fn library_default() -> GtaoConfig {
+        let g = crate::testkit::runner::default_gtao();
+        GtaoConfig { slices: g.slices, steps: g.steps, thickness: g.thickness / g.radius, denoise: g.denoise }
+    }
+    /// A GTAO preset's configuration (crate::presets::GTAO_TUNED, LOW = 0).
+    pub fn preset(i: usize) -> Option<GtaoConfig> {
+        crate::presets::GTAO_TUNED.get(i).map(|&(slices, steps, thickness, denoise)| GtaoConfig { slices, steps, thickness, denoise })
+    }
+    /// e.g. `GTAO 4x8 t0.31R`, ` dn2` with denoiser passes.
+    pub fn label(&self) -> String {
+        let mut s = format!("GTAO {}x{} t{}R", self.slices, self.steps, self.thickness);
+        if self.denoise > 0 {
+            s.push_str(&format!(" dn{}", self.denoise));
+        }
+        s
+    }
+    /// The GTAO fields for a scene of AO radius `radius`.
+    pub fn params(&self, radius: f32) -> crate::settings::GtaoParams {
+        let mut g = crate::testkit::runner::default_gtao();
+        g.radius = radius;
+        g.slices = self.slices;
+        g.steps = self.steps;
+        g.thickness = self.thickness * radius;
+        g.denoise = self.denoise;
+        g
+    }
+}
+
+/// The GTAO sweep: slices × steps × thickness (× [`DENOISE_PASSES`]), plus the library's
+/// default and the presets; `quick`: a coarser grid. The full grid (100 points a denoiser
+/// count) is sized for a kernel near HDAO's time: at 1080p on llvmpipe, GTAO's kernel before its
+/// MIP chain takes seconds a frame, and the full `make tradeoff` hours.
+pub fn gtao_matrix(quick: bool) -> Vec<GtaoConfig> {
+    let (slices, steps, thick, denoise): (&[u32], &[u32], &[f32], &[u32]) = if quick {
+        (&[2, 4], &[3, 4, 8], &[0.0, 0.3125], &[0, 2])
+    } else {
+        (&[2, 3, 4, 6, 8], &[2, 4, 6, 8, 12], &[0.0, 0.15625, 0.3125, 0.625], &DENOISE_PASSES)
+    };
+    let mut out = Vec::new();
+    for &denoise in denoise {
+        for &thickness in thick {
+            for &sl in slices {
+                for &st in steps {
+                    out.push(GtaoConfig { slices: sl, steps: st, thickness, denoise });
+                }
+            }
+        }
+    }
+    let extra = std::iter::once(GtaoConfig::library_default()).chain((0..crate::presets::GTAO_TUNED.len()).filter_map(GtaoConfig::preset));
+    for c in extra {
+        if !out.contains(&c) {
+            out.push(c);
+        }
+    }
+    out
+}
+
+/// Fills `runner`'s desc for GTAO `cfg` on `sd` (signed normals, the exact projection, the
+/// truth's radius). The fields are read per frame: switching configurations needs no Resize.
+pub fn configure_gtao(runner: &mut HostRunner, sd: &SceneData, cfg: &GtaoConfig) {
+    runner.configure(&sd.scene, &sd.truth.run_config(8));
+    runner.configure_gtao(&cfg.params(sd.truth.radius));
+}
+
+/// GTAO `configs` on `sd` through one context: a warm-up round (new slice and step counts
+/// compile at first dispatch on llvmpipe), then `reps` rounds with the configurations
+/// interleaved. Per configuration: the median timings (GPU timestamps) and the last output.
+pub fn run_gtao(runner: &mut HostRunner, sd: &SceneData, configs: &[GtaoConfig], reps: usize) -> Result<Vec<(PassTimes, Vec<f32>)>, String> {
+    let mut stamps: Vec<Vec<AO_TIMINGS>> = vec![Vec::new(); configs.len()];
+    let mut outputs: Vec<Vec<f32>> = vec![Vec::new(); configs.len()];
+    for round in 0..reps.max(1) + 1 {
+        for (ci, cfg) in configs.iter().enumerate() {
+            configure_gtao(runner, sd, cfg);
+            let (ao, t) = runner.run_desc(&sd.scene)?;
+            if round > 0 {
+                stamps[ci].push(t);
+                outputs[ci] = ao;
+            }
+        }
+    }
+    Ok(stamps.iter().zip(outputs).map(|(t, o)| (PassTimes::median_of(t), o)).collect())
+}
+
 /// A ground-truth scene with what every comparison needs, computed once.
 pub struct SceneData {
     pub truth: GroundTruth,
@@ -685,6 +794,29 @@ mod tests {
         let pts = [(1.0, 10.0), (2.0, 12.0), (3.0, 11.0), (2.0, 11.5), (4.0, 13.0), (f64::NAN, 99.0)];
         assert_eq!(pareto_front(&pts), vec![0, 1, 4]);
         assert_eq!(pareto_front(&[]), Vec::<usize>::new());
+    }
+
+    #[test]
+    fn the_gtao_sweep_and_the_scene_lists() {
+        for quick in [true, false] {
+            let m = gtao_matrix(quick);
+            let grid = if quick { 2 * 3 * 2 * 2 } else { 5 * 5 * 4 * DENOISE_PASSES.len() };
+            assert!(m.len() >= grid && m.len() <= grid + 5, "the grid plus the default and the presets not in it: {}", m.len());
+            assert!(m.iter().enumerate().all(|(i, c)| !m[..i].contains(c)), "no duplicates");
+            assert!(m.contains(&GtaoConfig::library_default()));
+            assert!((0..4).all(|i| GtaoConfig::preset(i).is_some_and(|p| m.contains(&p))));
+        }
+        let c = GtaoConfig { slices: 3, steps: 5, thickness: 0.5, denoise: 0 };
+        let g = c.params(2.0);
+        assert_eq!((g.radius, g.slices, g.steps, g.thickness), (2.0, 3, 5, 1.0));
+        assert_eq!(c.label(), "GTAO 3x5 t0.5R");
+        let def = crate::testkit::runner::default_gtao();
+        let d = GtaoConfig::library_default().params(def.radius);
+        assert!((d.thickness - def.thickness).abs() <= 1e-6, "the default's thickness round-trips through its ratio");
+        assert_eq!(crate::settings::GtaoParams { thickness: def.thickness, ..d }, def);
+        let tune = tuning_scenes();
+        assert_eq!(tune.len() + HELD_OUT.len(), GtKind::all().len());
+        assert!(tune.iter().all(|k| !HELD_OUT.contains(k)) && GtKind::all().iter().all(|k| tune.contains(k) || HELD_OUT.contains(k)));
     }
 
     #[test]
