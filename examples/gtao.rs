@@ -8,7 +8,11 @@
 //! - `--timing`: GPU times of GTAO's default, a 3×3 classic set-up and HDAO 16 valleys +
 //!   normals on the room scene at 1920x1080, same device, interleaved rounds, medians.
 //!
-//! `cargo run --release --features testkit --example gtao -- [--accuracy | --timing] [--rounds N]`
+//! - `--meshes`: the real-mesh scenes (`GtKind::meshes()`, held-out ones marked) at 1280x720
+//!   (`--size WxH`): all white, the constant true mean, HDAO 16 + normals, the tutorial SSAO,
+//!   GTAO's default and its classic-horizon variant, and the GTAO presets; PSNR (bias) per scene.
+//!
+//! `cargo run --release --features testkit --example gtao -- [--accuracy | --timing | --meshes] [--rounds N] [--size WxH]`
 
 use amd_ao::ffi::desc::AO_TIMINGS;
 use amd_ao::hdao::{FovMode, NormalDecode};
@@ -65,6 +69,48 @@ fn accuracy(runner: &mut HostRunner) {
     }
 }
 
+fn meshes(runner: &mut HostRunner, w: u32, h: u32) {
+    let kinds = GtKind::meshes();
+    let truths: Vec<gt::GroundTruth> = kinds.iter().map(|&k| gt::ground_truth(k, w, h, gt::DEFAULT_SPP)).collect();
+    let names: Vec<String> = kinds.iter().map(|k| if k.is_held_out() { format!("{} (held out)", k.name()) } else { k.name().to_string() }).collect();
+    println!("{w}x{h}, PSNR in dB (mean signed error) against {} spp visibility within each scene's R\n", gt::DEFAULT_SPP);
+    println!("| method | {} | mean PSNR |", names.join(" | "));
+    println!("|---|{}---|", "---|".repeat(kinds.len()));
+    let row = |name: &str, reps: Vec<gt::ErrorReport>| {
+        let cells: Vec<String> = reps.iter().map(|r| format!("{:.2} ({:+.3})", r.psnr, r.mean_signed)).collect();
+        let mean = reps.iter().map(|r| r.psnr).sum::<f64>() / reps.len() as f64;
+        println!("| {name} | {} | {mean:.2} |", cells.join(" | "));
+    };
+    row("all white", truths.iter().map(|t| t.baselines(Target::Visibility).0).collect());
+    row("constant true mean", truths.iter().map(|t| t.baselines(Target::Visibility).1).collect());
+    row("HDAO 16 + normals", truths.iter().map(|t| t.evaluate(&runner.hdao16_of(t).unwrap_or_else(|e| panic!("{e}")), Target::Visibility)).collect());
+    let mut ssao = amd_ao::testkit::ssao::SsaoRunner::new(w, h).unwrap_or_else(|e| panic!("{e}"));
+    let reps = truths
+        .iter()
+        .map(|t| {
+            ssao.load(&t.scene(), t.radius).unwrap_or_else(|e| panic!("{e}"));
+            t.evaluate(&ssao.render().unwrap_or_else(|e| panic!("{e}")).0, Target::Visibility)
+        })
+        .collect();
+    row("tutorial SSAO (64 samples, 4x4 blur)", reps);
+    let gtao_row = |runner: &mut HostRunner, name: &str, edit: &dyn Fn(&mut amd_ao::settings::GtaoParams, f32)| {
+        let reps = truths
+            .iter()
+            .map(|t| t.evaluate(&runner.gtao_of(t, true, |g| edit(g, t.radius)).unwrap_or_else(|e| panic!("{e}")), Target::Visibility))
+            .collect();
+        row(name, reps);
+    };
+    gtao_row(runner, "GTAO default", &|_, _| {});
+    gtao_row(runner, "GTAO default, bitmask thickness 0.25", &|g, _| g.thickness = 0.25);
+    gtao_row(runner, "GTAO default, bitmask thickness 0.75 R", &|g, r| g.thickness = 0.75 * r);
+    let presets = ["LOW", "MEDIUM", "HIGH", "ULTRA"];
+    for (i, &(slices, steps, thickness, denoise)) in amd_ao::presets::GTAO_TUNED.iter().enumerate() {
+        gtao_row(runner, &format!("GTAO_{} ({slices}x{steps}, thickness {thickness} R, denoise {denoise})", presets[i]), &|g, r| {
+            (g.slices, g.steps, g.thickness, g.denoise) = (slices, steps, thickness * r, denoise);
+        });
+    }
+}
+
 fn median(mut v: Vec<f32>) -> f32 {
     v.sort_by(f32::total_cmp);
     v[v.len() / 2]
@@ -78,7 +124,7 @@ fn timing(runner: &mut HostRunner, rounds: usize) {
     let mut small = default_gtao();
     (small.slices, small.steps, small.thickness) = (3, 3, 0.0);
     let variants: [(&str, Option<amd_ao::settings::GtaoParams>); 3] =
-        [("HDAO 16 valleys + normals", None), ("GTAO default (2x8, bitmask 0.25, 2 denoiser passes, normals)", Some(default_gtao())), ("GTAO 3x3 classic, normals", Some(small))];
+        [("HDAO 16 valleys + normals", None), ("GTAO default (2x8, classic horizons, 2 denoiser passes, normals)", Some(default_gtao())), ("GTAO 3x3 classic, normals", Some(small))];
     let mut times: Vec<Vec<AO_TIMINGS>> = vec![Vec::new(); variants.len()];
     for round in 0..rounds + 1 {
         for (i, (_, g)) in variants.iter().enumerate() {
@@ -109,7 +155,14 @@ fn main() {
     let rounds = args.iter().position(|a| a == "--rounds").and_then(|i| args.get(i + 1)).and_then(|n| n.parse().ok()).unwrap_or(5);
     let mut runner = HostRunner::new(false).unwrap_or_else(|e| panic!("{e}"));
     println!("Device: {}\n", runner.device_name());
-    if args.iter().any(|a| a == "--timing") {
+    let size = args.iter().position(|a| a == "--size").and_then(|i| args.get(i + 1)).and_then(|s| {
+        let (w, h) = s.split_once('x')?;
+        Some((w.parse().ok()?, h.parse().ok()?))
+    });
+    if args.iter().any(|a| a == "--meshes") {
+        let (w, h) = size.unwrap_or((1280, 720));
+        meshes(&mut runner, w, h);
+    } else if args.iter().any(|a| a == "--timing") {
         timing(&mut runner, rounds);
     } else {
         accuracy(&mut runner);

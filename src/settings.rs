@@ -64,7 +64,7 @@ pub fn default_desc() -> AO_DESC {
         m_DepthUpsampleThreshold: [0.05; 3],
         m_Technique: AO_TECHNIQUE::AO_TECHNIQUE_HDAO as u32,
         m_WorldRadius: 0.8,
-        m_Thickness: 0.25,
+        m_Thickness: 0.0,
         m_SliceCount: 2,
         m_StepsPerSlice: 8,
         m_FalloffRange: 0.0,

@@ -416,29 +416,46 @@ const GTAO_SIZE: (u32, u32) = (480, 270);
 #[test]
 fn gtao_default_beats_hdao_and_the_constant_mean_on_every_scene() {
     use amd_ao::ffi::api::AO_GetValidationMessageCount;
-    let (w, h) = GTAO_SIZE;
     let mut runner = amd_ao::testkit::runner::HostRunner::new(true).expect("AO_Initialize");
-    for kind in GtKind::all() {
-        let truth = gt::ground_truth(kind, w, h, gt::DEFAULT_SPP);
-        let g = truth.evaluate(&runner.gtao_of(&truth, true, |_| {}).expect("GTAO render"), Target::Visibility);
+    let mut check = |kind: GtKind, (w, h): (u32, u32), spp: u32, m: &GtaoMargins, thin: bool| {
+        let truth = gt::ground_truth(kind, w, h, spp);
+        // Thin occluders in front of a background (the fence): the bitmask, as documented.
+        let g = truth.evaluate(&runner.gtao_of(&truth, true, |g| if thin { g.thickness = 0.25 }).expect("GTAO render"), Target::Visibility);
         let hd = truth.evaluate(&runner.hdao16_of(&truth).expect("HDAO render"), Target::Visibility);
         let (_, flat) = truth.baselines(Target::Visibility);
         println!("{}: GTAO {g}\n  HDAO-16+n {hd}\n  mean {flat}", kind.name());
-        assert!(g.psnr > hd.psnr + GTAO_MARGIN_OVER_HDAO_DB, "{}: GTAO {g} vs HDAO {hd}", kind.name());
-        assert!(g.psnr > flat.psnr + GTAO_MARGIN_OVER_MEAN_DB, "{}: GTAO {g} vs the constant mean {flat}", kind.name());
-        assert!(g.mean_signed.abs() < GTAO_BIAS, "{}: GTAO bias {g}", kind.name());
+        assert!(g.psnr > hd.psnr + m.over_hdao, "{}: GTAO {g} vs HDAO {hd}", kind.name());
+        assert!(g.psnr > flat.psnr + m.over_mean, "{}: GTAO {g} vs the constant mean {flat}", kind.name());
+        assert!(g.mean_signed.abs() < m.bias, "{}: GTAO bias {g}", kind.name());
+    };
+    for kind in GtKind::all() {
+        check(kind, GTAO_SIZE, gt::DEFAULT_SPP, &ANALYTIC_MARGINS, kind == GtKind::Fence);
+    }
+    for kind in GtKind::meshes() {
+        check(kind, MESH_SIZE, MESH_SPP, &MESH_MARGINS, false);
     }
     assert_eq!(AO_GetValidationMessageCount(), 0, "validation messages");
 }
 
 /// PSNR margins of GTAO's default over HDAO-16 + normals and over the constant mean, and its
-/// largest |bias|, against the worst measured over the six scenes (docs/quality.md): +3.14 dB
-/// over HDAO (terrain), +2.97 dB over the mean (corner_near), bias +0.093 (corner_near, where
-/// the walls' occlusion from off screen is out of reach of a screen-space method).
-const GTAO_MARGIN_OVER_HDAO_DB: f64 = 2.5;
-const GTAO_MARGIN_OVER_MEAN_DB: f64 = 2.5;
-const GTAO_BIAS: f64 = 0.1;
+/// largest |bias|, below the worst measured (docs/quality.md#gtao).
+struct GtaoMargins {
+    over_hdao: f64,
+    over_mean: f64,
+    bias: f64,
+}
 
+/// The six analytic scenes at 480x270, the fence with the bitmask (thickness 0.25): worst
+/// measured +5.6 dB over HDAO (terrain), +2.86 dB over the mean (corner_near), bias +0.095
+/// (corner_near, where the walls' occlusion from off screen is out of reach of a screen-space
+/// method).
+const ANALYTIC_MARGINS: GtaoMargins = GtaoMargins { over_hdao: 2.5, over_mean: 2.5, bias: 0.1 };
+
+/// The six mesh scenes at 320x180 and 64 spp (seconds to trace on a fresh machine): worst
+/// measured +4.0 dB over HDAO and +3.3 dB over the mean (atrium_balcony), |bias| 0.011.
+const MESH_MARGINS: GtaoMargins = GtaoMargins { over_hdao: 3.5, over_mean: 3.0, bias: 0.03 };
+const MESH_SIZE: (u32, u32) = (320, 180);
+const MESH_SPP: u32 = 64;
 
 // ---- the triangle-mesh scenes --------------------------------------------------------------
 

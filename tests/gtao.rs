@@ -170,9 +170,10 @@ fn view_z(scene: &Scene, d: f32) -> f64 {
 fn cases(scene: &Scene) -> Vec<Case> {
     let near = scene.camera.near;
     vec![
-        Case::new("bitmask 0.25, normals from depth, 4x4", scene),
+        Case::new("bitmask 0.25, normals from depth", scene).with(|c| c.params.thickness = 0.25),
         Case::new("classic horizons, normals from depth", scene).with(|c| c.params.thickness = 0.0),
-        Case::new("bitmask, signed normals", scene).normals(scene, NormalDecode::Signed),
+        Case::new("bitmask 0.25, signed normals", scene).normals(scene, NormalDecode::Signed).with(|c| c.params.thickness = 0.25),
+        Case::new("default (classic), signed normals", scene).normals(scene, NormalDecode::Signed),
         Case::new("classic, unorm normals", scene).normals(scene, NormalDecode::Unorm).with(|c| c.params.thickness = 0.0),
         Case::new("bitmask 0.1, AMD-decoded normals", scene).normals(scene, NormalDecode::Amd).with(|c| c.params.thickness = 0.1),
         Case::new("1 slice x 1 step", scene).with(|c| {
@@ -185,14 +186,16 @@ fn cases(scene: &Scene) -> Vec<Case> {
             c.params.falloff = 0.0;
             c.params.thickness = 0.0;
         }),
-        Case::new("falloff 1, intensity 1.5, power 2, radius 1.5", scene).with(|c| {
+        Case::new("falloff 1, intensity 1.5, power 2, radius 1.5, bitmask 0.3", scene).with(|c| {
+            c.params.thickness = 0.3;
             c.params.falloff = 1.0;
             c.params.intensity = 1.5;
             c.params.power = 2.0;
             c.params.radius = 1.5;
         }),
-        Case::new("reversed depth", scene).with(|c| {
+        Case::new("reversed depth, bitmask 0.25", scene).with(|c| {
             c.reversed = true;
+            c.params.thickness = 0.25;
             c.depth = scene.depth.iter().map(|&d| 1.0 - d).collect();
         }),
         Case::new("reversed infinite depth, classic", scene).with(|c| {
@@ -226,8 +229,9 @@ fn cases(scene: &Scene) -> Vec<Case> {
             c.params.thickness = 0.0;
         }),
         Case::new("1 denoiser pass, signed normals", scene).normals(scene, NormalDecode::Signed).with(|c| c.params.denoise = 1),
-        Case::new("3 denoiser passes, 2x3", scene).with(|c| {
+        Case::new("3 denoiser passes, 2x3, bitmask 0.5", scene).with(|c| {
             c.params.denoise = 3;
+            c.params.thickness = 0.5;
             c.params.slices = 2;
             c.params.steps = 3;
         }),
@@ -280,7 +284,7 @@ fn engine_path_matches_the_reference() {
     {
         let mut eng = Engine::attach(&runner.desc, W, H);
         for case in [
-            Case::new("engine: bitmask, normals from depth", &scene),
+            Case::new("engine: bitmask, normals from depth", &scene).with(|c| c.params.thickness = 0.25),
             Case::new("engine: classic, frame 5", &scene).with(|c| {
                 c.params.thickness = 0.0;
                 c.params.frame = 5;

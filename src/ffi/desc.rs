@@ -493,7 +493,9 @@ pub struct AO_DESC {
     /// and >= 0. > 0: the visibility bitmask (32 sectors a slice; a sample occludes the sectors
     /// between its front face and its front face pushed back by this along the view ray), so
     /// thin objects occlude only what they cover; 0: the classic horizons (every surface is
-    /// infinitely thick). Default 0.25.
+    /// infinitely thick). Default 0: measured best on real meshes (24.1 against 22.3 dB mean
+    /// PSNR with 0.25 on six of them at 1280x720); thin occluders in front of a background
+    /// (railings, fences: 23.4 against 14.5 dB) want a thickness near their depth.
     pub m_Thickness: f32,
     /// GTAO: screen-space directions (slices) per pixel, 1..=16. Default 2 (the denoiser
     /// averages neighbours' rotations: 2 measured within 0.1 dB of 4).
