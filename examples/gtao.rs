@@ -5,8 +5,9 @@
 //!   depth, falloff),
 //!   beside all-white, the constant true mean and HDAO 16 valleys + normals; PSNR (bias) per
 //!   scene and the mean. The table behind GTAO's defaults and docs/quality.md.
-//! - `--timing`: GPU times of GTAO's default, a 3×3 classic set-up and HDAO 16 valleys +
-//!   normals on the room scene at 1920x1080, same device, interleaved rounds, medians.
+//! - `--timing`: GPU times per pass of GTAO's default and cheaper set-ups, and of HDAO 16
+//!   valleys + normals, on the room scene at 1920x1080, same device, one context a variant,
+//!   interleaved rounds, medians (`AMD_AO_KERNEL=tile` for the shared-tile HDAO kernel).
 //!
 //! - `--meshes`: the real-mesh scenes (`GtKind::meshes()`, held-out ones marked) at 1280x720
 //!   (`--size WxH`): all white, the constant true mean, HDAO 16 + normals, the tutorial SSAO,
@@ -116,37 +117,62 @@ fn median(mut v: Vec<f32>) -> f32 {
     v[v.len() / 2]
 }
 
-fn timing(runner: &mut HostRunner, rounds: usize) {
+fn timing(rounds: usize) {
     let (w, h) = (1920u32, 1080u32);
     let scene = scenes::render(SceneKind::Room, w, h);
     let mut cfg = RunConfig::new(16, Some(NormalDecode::Signed));
     cfg.fov_mode = FovMode::Exact;
-    let mut small = default_gtao();
-    (small.slices, small.steps, small.thickness) = (3, 3, 0.0);
-    let variants: [(&str, Option<amd_ao::settings::GtaoParams>); 3] =
-        [("HDAO 16 valleys + normals", None), ("GTAO default (2x8, classic horizons, 2 denoiser passes, normals)", Some(default_gtao())), ("GTAO 3x3 classic, normals", Some(small))];
-    let mut times: Vec<Vec<AO_TIMINGS>> = vec![Vec::new(); variants.len()];
-    for round in 0..rounds + 1 {
-        for (i, (_, g)) in variants.iter().enumerate() {
-            runner.configure(&scene, &cfg);
+    let with = |f: &dyn Fn(&mut amd_ao::settings::GtaoParams)| {
+        let mut g = default_gtao();
+        f(&mut g);
+        Some(g)
+    };
+    let variants: Vec<(String, Option<amd_ao::settings::GtaoParams>)> = vec![
+        ("HDAO 16 valleys + normals".into(), None),
+        ("GTAO default (2x8, classic horizons, 2 denoiser passes)".into(), with(&|_| {})),
+        ("GTAO 2x8, no denoiser".into(), with(&|g| g.denoise = 0)),
+        ("GTAO 2x8, bitmask 0.25".into(), with(&|g| g.thickness = 0.25)),
+        ("GTAO 3x3 classic, 1 denoiser pass".into(), with(&|g| (g.slices, g.steps, g.denoise) = (3, 3, 1))),
+        ("GTAO 2x3 classic, 2 denoiser passes".into(), with(&|g| (g.slices, g.steps) = (2, 3))),
+    ];
+    // One context a variant: a technique switch is a Resize, and llvmpipe compiles a pipeline at
+    // its first dispatch, which would land in the next frame's timestamps.
+    let mut runners: Vec<HostRunner> = variants
+        .iter()
+        .map(|(_, g)| {
+            let mut r = HostRunner::new(false).unwrap_or_else(|e| panic!("{e}"));
+            r.configure(&scene, &cfg);
             if let Some(g) = g {
-                runner.configure_gtao(g);
+                r.configure_gtao(g);
             }
-            let t = runner.run_desc(&scene).unwrap_or_else(|e| panic!("{e}")).1;
-            runner.desc.m_Technique = 0;
-            // Round 0 warms up (llvmpipe compiles a pipeline at its first dispatch).
-            if round > 0 {
+            r
+        })
+        .collect();
+    println!("Device: {}\n", runners[0].device_name());
+    let mut times: Vec<Vec<AO_TIMINGS>> = vec![Vec::new(); variants.len()];
+    for round in 0..rounds + 2 {
+        for (i, r) in runners.iter_mut().enumerate() {
+            let t = r.run_desc(&scene).unwrap_or_else(|e| panic!("{e}")).1;
+            // Rounds 0 and 1 warm up.
+            if round > 1 {
                 times[i].push(t);
             }
         }
     }
-    println!("{w}x{h} room, GPU timestamps, median of {rounds} interleaved rounds\n");
-    println!("| variant | AO pass (ms) | total (ms) | total / HDAO's |");
-    println!("|---|---|---|---|");
-    let total = |i: usize| median(times[i].iter().map(|t| t.m_TotalMs).collect());
+    println!("{w}x{h} room, GPU timestamps, median of {rounds} interleaved rounds (AMD_AO_KERNEL={})\n", std::env::var("AMD_AO_KERNEL").unwrap_or_else(|_| "auto".into()));
+    println!("| variant | pre-filter (ms) | AO pass (ms) | denoiser (ms) | total (ms) | total / HDAO's |");
+    println!("|---|---|---|---|---|---|");
+    let med = |i: usize, f: &dyn Fn(&AO_TIMINGS) -> f32| median(times[i].iter().map(f).collect());
+    let total0 = med(0, &|t| t.m_TotalMs);
     for (i, (name, _)) in variants.iter().enumerate() {
-        let ao = median(times[i].iter().map(|t| t.m_AoPassMs).collect());
-        println!("| {name} | {ao:.2} | {:.2} | {:.2} |", total(i), total(i) / total(0));
+        let total = med(i, &|t| t.m_TotalMs);
+        println!(
+            "| {name} | {:.2} | {:.2} | {:.2} | {total:.2} | {:.2} |",
+            med(i, &|t| t.m_PreprocessMs),
+            med(i, &|t| t.m_AoPassMs),
+            med(i, &|t| t.m_BlurMs),
+            total / total0
+        );
     }
 }
 
@@ -163,7 +189,8 @@ fn main() {
         let (w, h) = size.unwrap_or((1280, 720));
         meshes(&mut runner, w, h);
     } else if args.iter().any(|a| a == "--timing") {
-        timing(&mut runner, rounds);
+        drop(runner);
+        timing(rounds);
     } else {
         accuracy(&mut runner);
     }

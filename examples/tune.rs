@@ -16,11 +16,11 @@
 //! `--gtao`: the GTAO presets instead. Every configuration of the GTAO sweep
 //! (`tradeoff::gtao_matrix`: slices × steps × thickness relative to the radius × denoiser
 //! passes) is timed (GPU timestamps, median of `--reps`, default 3) and scored against the ground
-//! truth on the tuning scenes (`tradeoff::tuning_scenes`) at the shipping resolution (`--size`,
+//! truth on the tuning scenes (`tradeoff::gtao_tuning_scenes`: analytic and mesh) at the shipping resolution (`--size`,
 //! default 1280x720); the presets are points of the tuning set's time-vs-PSNR front at four
 //! time budgets spaced evenly in log time between the front's cheapest and its best point (LOW
 //! the cheapest, ULTRA the best), and each is reported on the held-out scenes
-//! (`tradeoff::HELD_OUT`), with whether it lies on the held-out front. Prints the table for
+//! (`tradeoff::gtao_held_out`), with whether it lies on the held-out front. Prints the table for
 //! `src/presets.rs` (`GTAO_TUNED`). `--quick`: the coarse grid.
 //! `cargo run --release --features testkit --example tune -- --gtao [--size WxH] [--reps N]
 //! [--quick] [--out FILE]`
@@ -177,9 +177,9 @@ fn tune_gtao(args: &[String]) {
     let start = Instant::now();
     let mut runner = HostRunner::new(false).unwrap_or_else(|e| fail(&e));
     let device = runner.device_name();
-    let tune_kinds = tradeoff::tuning_scenes();
+    let (tune_kinds, held_kinds) = (tradeoff::gtao_tuning_scenes(), tradeoff::gtao_held_out());
     let load = |k: &[GtKind]| k.iter().map(|&k| SceneData::load(k, w, h)).collect::<Vec<_>>();
-    let (tune_set, held) = (load(&tune_kinds), load(&tradeoff::HELD_OUT));
+    let (tune_set, held) = (load(&tune_kinds), load(&held_kinds));
     eprintln!("tune --gtao: {device}, {w}x{h}, {} configurations, {} tuning scenes, {} held out", configs.len(), tune_set.len(), held.len());
     let tuned = gtao_scores(&mut runner, &tune_set, &configs, reps, &start);
     let held_scores = gtao_scores(&mut runner, &held, &configs, reps, &start);
@@ -198,10 +198,10 @@ fn tune_gtao(args: &[String]) {
         "Method: {} GTAO configurations (slices × steps × thickness as a fraction of the radius × denoiser passes, plus the default and the presets in use), the scene's radius and normals, timed by GPU timestamps (median of {reps} interleaved rounds after a warm-up round) and scored against the ray-traced visibility (256 spp, non-sky pixels) at {w}x{h}. Tuning scenes: {}; held out: **{}**. The presets are the points of the tuning set's (mean time, mean PSNR) front at four time budgets spaced evenly in log time from its cheapest to its best point. {:.0} s.\n",
         configs.len(),
         names(&tune_kinds),
-        names(&tradeoff::HELD_OUT),
+        names(&held_kinds),
         start.elapsed().as_secs_f64()
     );
-    let _ = writeln!(md, "| preset | configuration | tuning: ms, PSNR dB | held out: ms, PSNR dB ({}) | on the held-out front | in use now: configuration, held-out PSNR |", names(&tradeoff::HELD_OUT));
+    let _ = writeln!(md, "| preset | configuration | tuning: ms, PSNR dB | held out: ms, PSNR dB ({}) | on the held-out front | in use now: configuration, held-out PSNR |", names(&held_kinds));
     let _ = writeln!(md, "|---|---|---|---|---|---|");
     for (k, &i) in picks.iter().enumerate() {
         let per: Vec<String> = held_scores[i].2.iter().map(|p| format!("{p:.2}")).collect();

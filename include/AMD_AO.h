@@ -595,7 +595,9 @@ typedef struct {
   // and >= 0. > 0: the visibility bitmask (32 sectors a slice; a sample occludes the sectors
   // between its front face and its front face pushed back by this along the view ray), so
   // thin objects occlude only what they cover; 0: the classic horizons (every surface is
-  // infinitely thick). Default 0.25.
+  // infinitely thick). Default 0: measured best on real meshes (24.1 against 22.3 dB mean
+  // PSNR with 0.25 on six of them at 1280x720); thin occluders in front of a background
+  // (railings, fences: 23.4 against 14.5 dB) want a thickness near their depth.
   float m_Thickness;
   // GTAO: screen-space directions (slices) per pixel, 1..=16. Default 2 (the denoiser
   // averages neighbours' rotations: 2 measured within 0.1 dB of 4).
@@ -650,13 +652,16 @@ typedef struct {
 // Per-pass GPU times of one frame, in milliseconds (from timestamp queries); a pass the
 // frame did not need reads 0.
 typedef struct {
-  // Pre-process (downscale, linearise, de-interleave) of every layer that needs one.
+  // Pre-process (downscale, linearise, de-interleave) of every layer that needs one; GTAO:
+  // its depth pre-filter.
   float m_PreprocessMs;
-  // The HDAO passes of every active layer (shared-memory tile, valley test).
+  // The HDAO passes of every active layer (shared-memory tile, valley test), or GTAO's
+  // horizon pass (with the tile classification before it).
   float m_AoPassMs;
   // Upsample of the scaled layers.
   float m_UpsampleMs;
-  // Bilateral blur (per layer and / or after the combine), both directions.
+  // Bilateral blur (per layer and / or after the combine), both directions; GTAO: its
+  // denoiser's passes.
   float m_BlurMs;
   // Combine (pow per layer, minimum).
   float m_CombineMs;

@@ -21,14 +21,14 @@ const TUNED: [(u32, f32, f32, f32, f32, f32); 4] = [
 ];
 
 /// GTAO_LOW..GTAO_ULTRA: (slices, steps per slice, m_Thickness / m_WorldRadius, denoise
-/// passes), from `examples/tune.rs --gtao --quick --size 480x270 --reps 1`
-/// (docs/tradeoff/tune_gtao.md). Provisional: the kernel is still changing; `make tune-gtao`
-/// reruns the choice at 1280x720 and prints this table.
+/// passes), the tuning set's time-vs-PSNR front at 1280x720 (8 analytic and mesh scenes), each
+/// on the held-out scenes' front too: `examples/tune.rs --gtao --quick --reps 1`
+/// (docs/tradeoff/tune_gtao.md; `make tune-gtao` reruns it and prints this table).
 pub const GTAO_TUNED: [(u32, u32, f32, u32); 4] = [
-    (2, 3, 0.0, 0),
-    (3, 4, 0.0, 0),
-    (3, 8, 0.3125, 0),
-    (8, 8, 0.3125, 0),
+    (2, 3, 0.0, 2),
+    (2, 6, 0.0, 2),
+    (2, 12, 0.0, 2),
+    (3, 12, 0.0, 2),
 ];
 
 /// The first GTAO preset's AO_PRESET value.

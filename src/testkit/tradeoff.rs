@@ -174,6 +174,18 @@ pub fn tuning_scenes() -> Vec<GtKind> {
     GtKind::all().into_iter().filter(|k| !HELD_OUT.contains(k)).collect()
 }
 
+/// The scenes the GTAO tuner holds out: HDAO's two analytic ones and the mesh scenes' own
+/// held-out list (an atrium camera and the cliffs).
+pub fn gtao_held_out() -> Vec<GtKind> {
+    HELD_OUT.iter().copied().chain(GtKind::held_out().iter().copied()).collect()
+}
+
+/// The scenes the GTAO tuner searches on: the analytic and the mesh scenes not held out.
+pub fn gtao_tuning_scenes() -> Vec<GtKind> {
+    let held = gtao_held_out();
+    GtKind::every().into_iter().filter(|k| !held.contains(k)).collect()
+}
+
 /// The denoiser pass counts (m_DenoisePasses) GTAO is swept over.
 pub const DENOISE_PASSES: [u32; 3] = [0, 1, 2];
 
@@ -225,7 +237,7 @@ impl GtaoConfig {
 /// MIP chain takes seconds a frame, and the full `make tradeoff` hours.
 pub fn gtao_matrix(quick: bool) -> Vec<GtaoConfig> {
     let (slices, steps, thick, denoise): (&[u32], &[u32], &[f32], &[u32]) = if quick {
-        (&[2, 4], &[3, 4, 8], &[0.0, 0.3125], &[0, 2])
+        (&[2, 3], &[3, 4, 6, 8, 12], &[0.0], &[2])
     } else {
         (&[2, 3, 4, 6, 8], &[2, 4, 6, 8, 12], &[0.0, 0.15625, 0.3125, 0.625], &DENOISE_PASSES)
     };
@@ -800,7 +812,7 @@ mod tests {
     fn the_gtao_sweep_and_the_scene_lists() {
         for quick in [true, false] {
             let m = gtao_matrix(quick);
-            let grid = if quick { 2 * 3 * 2 * 2 } else { 5 * 5 * 4 * DENOISE_PASSES.len() };
+            let grid = if quick { 2 * 5 } else { 5 * 5 * 4 * DENOISE_PASSES.len() };
             assert!(m.len() >= grid && m.len() <= grid + 5, "the grid plus the default and the presets not in it: {}", m.len());
             assert!(m.iter().enumerate().all(|(i, c)| !m[..i].contains(c)), "no duplicates");
             assert!(m.contains(&GtaoConfig::library_default()));
