@@ -460,6 +460,12 @@ typedef struct {
   float m_FarPlane;
 } AO_CAMERA;
 
+// Two floats.
+typedef struct {
+  float x;
+  float y;
+} AO_FLOAT2;
+
 // Everything the library needs, in AMD's shape. Fill it with `AO_GetDefaultDesc`, set the
 // Vulkan objects, then call `AO_Initialize`. The desc must not be copied while it holds a
 // context (`m_pOpaque`): the copy would share it.
@@ -639,8 +645,14 @@ typedef struct {
   // AO_IMAGE_Y: whether row 0 of the images is the top (default) or the bottom of the view;
   // read per frame. Positions are exact either way; HDAO's tap pattern is fixed in image
   // space, so a BOTTOM_UP frame is the AO of the same scene with a mirrored pattern, not the
-  // bit-wise mirror of the TOP_DOWN frame. BOTTOM_UP with GTAO is INVALID_ARGUMENT for now.
+  // bit-wise mirror of the TOP_DOWN frame (GTAO's noise, likewise, follows the rows).
   AO_IMAGE_Y m_ImageYDirection;
+  // Where the view axis (view-space x = y = 0) meets the image, in NDC of the image's rows:
+  // x from -1 (the left edge) to 1 (the right edge), y from -1 (row 0) to 1 (the last row).
+  // {0, 0} (default): a centred frustum. An off-centre one (an asymmetric VR eye, a tile of a
+  // larger view, TAA jitter) moves it; `AO_SetProjection` fills it from the matrix. Finite,
+  // within [-4, 4]; both techniques, read per frame.
+  AO_FLOAT2 m_ProjectionCenter;
   // The library's context: set by AO_Initialize, cleared by AO_Release. Never touch it. Every
   // call checks it against the live contexts: one that is not live (a released desc, a copy
   // of one, uninitialised memory) gets NOT_INITIALIZED, and AO_GetDefaultDesc overwrites it.
@@ -796,10 +808,10 @@ AO_RETURN_CODE AO_ApplyPreset(AO_DESC *desc, uint32_t preset);
 // `m_NormalSpace` from its handedness (normals in the view space it projects) and
 // `m_ImageYDirection` as Vulkan rasterises it through a positive-height viewport (NDC y = -1
 // at row 0: a y-flipped Vulkan-style matrix is TOP_DOWN, a GL- or D3D-style one BOTTOM_UP;
-// with a negative-height viewport set TOP_DOWN after the call). A frustum shift (TAA jitter)
-// of up to one pixel of `m_SrvSize` (1/100 of NDC while m_SrvSize is 0) is accepted and
-// ignored; a larger off-centre frustum, a skewed, oblique, mirrored, singular or non-finite
-// matrix, or one with its near plane at or behind the camera is refused. Callable any time
+// with a negative-height viewport set TOP_DOWN after the call), and `m_ProjectionCenter` from
+// an off-centre frustum (TAA jitter, an asymmetric eye; up to 4 NDC units). A frustum further
+// off centre, a skewed, oblique, mirrored, singular or non-finite matrix, or one with its near
+// plane at or behind the camera is refused. Callable any time
 // (the fields are read at the next AO_Render). Codes: INVALID_POINTER (NULL desc or m),
 // INVALID_ARGUMENT (not an AO_MATRIX_LAYOUT, or a matrix the library cannot represent; the
 // reason is logged with verbose logging). On failure the desc is unchanged.

@@ -96,9 +96,11 @@ float view_z(float d, float q, float q_times_near) {
 
 // View-space position of pixel p (texel units, centre at +0.5) at view z.
 // `precise` keeps the exact f32 operation order the CPU reference reproduces.
-vec2 view_xy(ivec2 p, float z, vec2 rcp2_size, float tan_h, float tan_v) {
-    precise float ndc_x = (float(p.x) + 0.5) * rcp2_size.x - 1.0;
-    precise float ndc_y = (float(p.y) + 0.5) * rcp2_size.y - 1.0;
+// `center`: where the view axis meets the image, in NDC (m_ProjectionCenter; 0 for a centred
+// frustum, where 1 + 0 keeps every bit).
+vec2 view_xy(ivec2 p, float z, vec2 rcp2_size, float tan_h, float tan_v, vec2 center) {
+    precise float ndc_x = (float(p.x) + 0.5) * rcp2_size.x - (1.0 + center.x);
+    precise float ndc_y = (float(p.y) + 0.5) * rcp2_size.y - (1.0 + center.y);
     if (ORTHOGRAPHIC) {
         precise float ox = ndc_x * tan_h;
         precise float oy = ndc_y * (-tan_v);
@@ -188,6 +190,7 @@ struct Camera {
     float tan_v;
     float normal_scale;
     uint normal_decode;
+    vec2 center;        // m_ProjectionCenter (view_xy)
 };
 
 // The position of slice texel c of the slice at `layer` of a factor x factor de-interleave,
@@ -206,7 +209,7 @@ vec3 depth_position(sampler2D depth, sampler2D normal, ivec2 c, int factor, ivec
     vec2 xy;
     if (normals) {
         // AMD stores the displaced position of the texel itself (clamped at the border).
-        xy = view_xy(q, z, cam.rcp2_size, cam.tan_h, cam.tan_v);
+        xy = view_xy(q, z, cam.rcp2_size, cam.tan_h, cam.tan_v, cam.center);
         vec3 n = engine_normal(normal, src, cam.normal_decode);
         precise vec2 dxy = xy + n.xy * cam.normal_scale;
         precise float dz = z + n.z * cam.normal_scale;
@@ -221,7 +224,7 @@ vec3 depth_position(sampler2D depth, sampler2D normal, ivec2 c, int factor, ivec
         // AMD rebuilds xy from the (unclamped) tap position, z from the clamped texel.
         ivec2 qu = c * factor + layer;
         z = stored_z(z);
-        xy = view_xy(qu, z, cam.rcp2_size, cam.tan_h, cam.tan_v);
+        xy = view_xy(qu, z, cam.rcp2_size, cam.tan_h, cam.tan_v, cam.center);
     }
     return vec3(xy, z);
 }
@@ -241,7 +244,7 @@ vec3 slice_position(sampler2DArray pre, ivec2 c, int slice, int factor, ivec2 la
     } else {
         z = v.x;
         ivec2 q = c * factor + layer;
-        xy = view_xy(q, z, cam.rcp2_size, cam.tan_h, cam.tan_v);
+        xy = view_xy(q, z, cam.rcp2_size, cam.tan_h, cam.tan_v, cam.center);
     }
     return vec3(xy, z);
 }

@@ -46,6 +46,8 @@ layout(push_constant) uniform Push {
     uint write_edges;          // the denoiser runs
     uvec4 level_offset;        // where each level starts in u_z
     uvec4 level_width;
+    float center_x;            // m_ProjectionCenter
+    float center_y;
 } pc;
 
 layout(local_size_x = 32, local_size_y = 32, local_size_z = 1) in;
@@ -56,7 +58,7 @@ const int SECTORS = 32;
 
 // The view-space position at the full-size pixel coordinate c (texel centres at +0.5) and view z.
 vec3 position_xy(vec2 c, float z) {
-    vec2 ndc = c * pc.rcp2_size - 1.0;
+    vec2 ndc = c * pc.rcp2_size - (1.0 + vec2(pc.center_x, pc.center_y));
     if (ORTHOGRAPHIC) {
         return vec3(ndc.x * pc.tan_h, -ndc.y * pc.tan_v, z);
     }

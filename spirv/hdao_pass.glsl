@@ -21,7 +21,7 @@ layout(set = 1, binding = 0, r8) uniform writeonly image2D u_ao;
 
 Camera camera() {
     return Camera(pc.rcp2_size, pc.q, pc.q_times_near, pc.tan_h, pc.tan_v, pc.normal_scale,
-                  pc.normal_decode);
+                  pc.normal_decode, vec2(pc.center_x, pc.center_y));
 }
 
 // The position of pixel p (clamped at the image's edge for the texel it reads).

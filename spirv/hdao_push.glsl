@@ -18,6 +18,8 @@ layout(push_constant) uniform Push {
     float normal_scale;
     AO_FADE_MEMBERS
     uint normal_decode;
+    float center_x;         // m_ProjectionCenter
+    float center_y;
 } pc;
 
 #endif

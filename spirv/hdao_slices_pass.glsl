@@ -46,11 +46,13 @@ layout(push_constant) uniform Push {
     float q_times_near;
     float normal_scale;
     uint normal_decode;
+    float center_x;      // m_ProjectionCenter
+    float center_y;
 } pc;
 
 Camera camera() {
     return Camera(pc.rcp2_scaled, pc.q, pc.q_times_near, pc.tan_h, pc.tan_v, pc.normal_scale,
-                  pc.normal_decode);
+                  pc.normal_decode, vec2(pc.center_x, pc.center_y));
 }
 
 // The engine's texel under scaled pixel p (the sky test reads its raw depth).

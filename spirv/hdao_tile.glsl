@@ -51,7 +51,7 @@ uvec2 tile_encode(vec3 v, ivec2 q, Camera cam, bool normals, bool fp32) {
     uint xy = 0u;
     if (fp32) {
         if (normals) {
-            precise vec2 dev = v.xy - view_xy(q, v.z, cam.rcp2_size, cam.tan_h, cam.tan_v);
+            precise vec2 dev = v.xy - view_xy(q, v.z, cam.rcp2_size, cam.tan_h, cam.tan_v, cam.center);
             xy = packHalf2x16(dev);
         }
     } else {
@@ -64,7 +64,7 @@ uvec2 tile_encode(vec3 v, ivec2 q, Camera cam, bool normals, bool fp32) {
 vec3 tile_decode(uvec2 s, ivec2 q, Camera cam, bool normals, bool fp32) {
     float z = uintBitsToFloat(s.y);
     if (fp32) {
-        vec2 xy = view_xy(q, z, cam.rcp2_size, cam.tan_h, cam.tan_v);
+        vec2 xy = view_xy(q, z, cam.rcp2_size, cam.tan_h, cam.tan_v, cam.center);
         if (normals) {
             precise vec2 d = xy + unpackHalf2x16(s.x);
             xy = d;
@@ -84,8 +84,8 @@ uvec2 engine_fp32_value(vec3 n, float z, ivec2 q, Camera cam) {
     precise float dz = z + n.z * cam.normal_scale;
     vec2 e = n.xy;
     if (!ORTHOGRAPHIC) { // an if: selects on specialization constants (common.glsl)
-        precise float ndc_x = (float(q.x) + 0.5) * cam.rcp2_size.x - 1.0;
-        precise float ndc_y = (float(q.y) + 0.5) * cam.rcp2_size.y - 1.0;
+        precise float ndc_x = (float(q.x) + 0.5) * cam.rcp2_size.x - (1.0 + cam.center.x);
+        precise float ndc_y = (float(q.y) + 0.5) * cam.rcp2_size.y - (1.0 + cam.center.y);
         precise float ex = n.x - (ndc_x * cam.tan_h) * n.z;
         precise float ey = n.y - (ndc_y * (-cam.tan_v)) * n.z;
         e = vec2(ex, ey);
@@ -97,7 +97,7 @@ uvec2 engine_fp32_value(vec3 n, float z, ivec2 q, Camera cam) {
 // as depth_position clamps it) and the displaced z, plus the normal scale times the fp16 term.
 vec3 engine_fp32_position(uvec2 s, ivec2 q, Camera cam) {
     float z = uintBitsToFloat(s.y);
-    vec2 xy = view_xy(q, z, cam.rcp2_size, cam.tan_h, cam.tan_v);
+    vec2 xy = view_xy(q, z, cam.rcp2_size, cam.tan_h, cam.tan_v, cam.center);
     precise vec2 d = xy + unpackHalf2x16(s.x) * cam.normal_scale;
     return vec3(d, z);
 }

@@ -41,6 +41,8 @@ layout(push_constant) uniform Push {
     float tan_v;
     float normal_scale;
     uint normal_decode;
+    float center_x;    // m_ProjectionCenter
+    float center_y;
 } pc;
 
 // Round to fp16 here (packHalf2x16 rounds to nearest even), so the R16F store is exact: image
@@ -70,7 +72,7 @@ void main() {
     float d = sanitize_depth(texelFetch(u_depth, ivec2(src), 0).r);
     float z = view_z(d, pc.q, pc.q_times_near);
 #ifdef NORMALS
-    vec2 xy = view_xy(ivec2(p), z, pc.rcp2_scaled, pc.tan_h, pc.tan_v);
+    vec2 xy = view_xy(ivec2(p), z, pc.rcp2_scaled, pc.tan_h, pc.tan_v, vec2(pc.center_x, pc.center_y));
     vec3 nrm = decode_normal(texelFetch(u_normal, ivec2(src), 0).xyz, pc.normal_decode);
     precise vec2 dxy = xy + nrm.xy * pc.normal_scale;
     precise float dz = z + nrm.z * pc.normal_scale;

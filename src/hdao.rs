@@ -160,6 +160,9 @@ pub struct CameraConstants {
     pub q_times_near: f32,
     pub tan_half_fov_h: f32,
     pub tan_half_fov_v: f32,
+    /// Where the view axis meets the image, in NDC of the image's rows (m_ProjectionCenter):
+    /// the kernels compute `ndc = (p + 0.5)·2/size − (1 + center)`; 0 keeps every bit.
+    pub center: [f32; 2],
 }
 
 impl CameraConstants {
@@ -192,6 +195,7 @@ impl CameraConstants {
                 q_times_near: if reversed { far } else { near },
                 tan_half_fov_h: half * camera.aspect,
                 tan_half_fov_v: half,
+                center: [0.0; 2],
             };
         }
         let z_distance = far - near;
@@ -207,7 +211,13 @@ impl CameraConstants {
             FovMode::Amd => tanf(half * camera.aspect),
             FovMode::Exact => camera.aspect * tan_v,
         };
-        CameraConstants { q, q_times_near, tan_half_fov_h: tan_h, tan_half_fov_v: tan_v }
+        CameraConstants { q, q_times_near, tan_half_fov_h: tan_h, tan_half_fov_v: tan_v, center: [0.0; 2] }
+    }
+
+    /// An off-centre frustum: the view axis meets the image at `center` (NDC of the image's rows).
+    pub fn with_center(mut self, center: [f32; 2]) -> Self {
+        self.center = center;
+        self
     }
 
     /// For images whose row 0 is the bottom of the view (m_ImageYDirection BOTTOM_UP): the

@@ -26,7 +26,8 @@ pub struct Projection {
     /// NDC +y is view-space up: Vulkan (NDC y = -1 at row 0 of a positive-height viewport)
     /// and GL (window row 0 at the bottom) put the view's bottom at row 0.
     pub rows_bottom_up: bool,
-    /// The frustum's centre shift in NDC (TAA jitter), accepted within the caller's limit.
+    /// Where the view axis lands in NDC (an off-centre frustum, TAA jitter), accepted within the
+    /// caller's limit: m_ProjectionCenter.
     pub shift: [f64; 2],
 }
 
@@ -122,7 +123,7 @@ pub fn decompose(m: DMat4, clip_z_gl: bool, max_shift: [f64; 2]) -> Result<Proje
     for (axis, (s, limit)) in ["x", "y"].iter().zip(shift.iter().zip(max_shift)) {
         if s.abs() > limit {
             return Err(format!(
-                "off-centre frustum ({axis} shift {s:.4} NDC, beyond {limit:.4}: one pixel of m_SrvSize) is not supported; a TAA jitter within it is"
+                "the frustum's centre is {s:.4} NDC off in {axis}, beyond the {limit} that m_ProjectionCenter takes"
             ));
         }
     }

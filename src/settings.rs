@@ -77,6 +77,7 @@ pub fn default_desc() -> AO_DESC {
         m_HostNormalFloats: 4,
         m_NormalSpace: AO_NORMAL_SPACE::AO_NORMAL_SPACE_LEFT_HANDED_Z_FORWARD as u32,
         m_ImageYDirection: AO_IMAGE_Y::AO_IMAGE_Y_TOP_DOWN as u32,
+        m_ProjectionCenter: AO_FLOAT2 { x: 0.0, y: 0.0 },
         m_pOpaque: std::ptr::null_mut(),
     }
 }
@@ -256,6 +257,8 @@ pub struct Settings {
     pub normal_space: NormalSpace,
     /// m_ImageYDirection BOTTOM_UP: row 0 is the bottom of the view.
     pub rows_bottom_up: bool,
+    /// m_ProjectionCenter: where the view axis meets the image (NDC of its rows).
+    pub center: [f32; 2],
     /// Colour write mask, 1..=15 (0 in the desc became 15).
     pub channel_mask: u32,
     /// Kernel parameters per layer (meaningful for the active ones).
@@ -499,6 +502,13 @@ impl Settings {
             &[NormalSpace::LeftHanded, NormalSpace::RightHanded],
         )?;
         let rows_bottom_up = choose("m_ImageYDirection", "AO_IMAGE_Y", desc.m_ImageYDirection, &[false, true])?;
+        let c = desc.m_ProjectionCenter;
+        if !(c.x.is_finite() && c.y.is_finite() && c.x.abs() <= 4.0 && c.y.abs() <= 4.0) {
+            return Err(AoError::invalid_argument(format!(
+                "m_ProjectionCenter ({}, {}) must be finite and within [-4, 4] (NDC of the image)",
+                c.x, c.y
+            )));
+        }
         let upsample = choose(
             "m_UpsampleMode",
             "AO_UPSAMPLE_MODE",
@@ -542,6 +552,7 @@ impl Settings {
             decode,
             normal_space,
             rows_bottom_up,
+            center: [c.x, c.y],
             channel_mask,
             layers: params,
             thresholds,
@@ -558,6 +569,7 @@ impl Settings {
     pub fn camera_constants(&self) -> CameraConstants {
         CameraConstants::with_projection(&self.camera, self.fov_mode, self.config.reversed, self.config.ortho)
             .with_rows_bottom_up(self.rows_bottom_up)
+            .with_center(self.center)
     }
 
     /// The shaders' `normal_decode` word: the decode and the normal space's z flip.
@@ -642,6 +654,8 @@ mod tests {
             ("blur -2", Box::new(|d| d.m_BilateralBlurRadius[0] = -2), AO_RETURN_CODE_INVALID_ARGUMENT),
             ("normal space 2", Box::new(|d| d.m_NormalSpace = 2), AO_RETURN_CODE_INVALID_ARGUMENT),
             ("image y 2", Box::new(|d| d.m_ImageYDirection = 2), AO_RETURN_CODE_INVALID_ARGUMENT),
+            ("center nan", Box::new(|d| d.m_ProjectionCenter.x = f32::NAN), AO_RETURN_CODE_INVALID_ARGUMENT),
+            ("center 5", Box::new(|d| d.m_ProjectionCenter.y = -5.0), AO_RETURN_CODE_INVALID_ARGUMENT),
             ("technique 2", Box::new(|d| d.m_Technique = 2), AO_RETURN_CODE_INVALID_ARGUMENT),
             ("world radius 0", Box::new(|d| { d.m_Technique = 1; d.m_WorldRadius = 0.0 }), AO_RETURN_CODE_INVALID_ARGUMENT),
             ("world radius inf", Box::new(|d| { d.m_Technique = 1; d.m_WorldRadius = f32::INFINITY }), AO_RETURN_CODE_INVALID_ARGUMENT),

@@ -114,6 +114,7 @@ impl Case {
             params: self.params,
             fade: self.fade,
             discard: self.discard,
+            center: [0.0, 0.0],
         })
     }
 }

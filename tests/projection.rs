@@ -15,6 +15,7 @@ use amd_ao::testkit::reference::{hdao_layer, output_pass, Precision, RefCamera, 
 use amd_ao::testkit::runner::{check, default_gtao, HostRunner};
 use amd_ao::testkit::scenes::{self, Scene, SceneKind};
 use amd_ao::hdao::{FovMode, NormalDecode, NormalSpace};
+use glam::{DMat4, DVec4};
 use std::ffi::{c_char, c_void, CStr};
 use std::path::Path;
 use std::sync::Mutex;
@@ -238,29 +239,116 @@ fn each_matrix_kind_round_trips_to_the_fields_set_by_hand() {
 }
 
 #[test]
-fn taa_jitter_within_a_pixel_is_accepted_and_a_real_off_centre_frustum_is_refused() {
-    for (name, m, layout, _) in cases().into_iter().filter(|c| !c.3.ortho) {
-        // Halton-style jitter of (0.4, -0.3) px at 1280 x 720, in the z column of P.
-        let (jx, jy) = (2.0 * 0.4 / 1280.0, 2.0 * -0.3 / 720.0);
-        let (ix, iy) = if layout & ROW != 0 { (2, 6) } else { (8, 9) };
-        let mut jittered = m;
-        jittered[ix] += jx;
-        jittered[iy] += jy;
-        let (mut a, mut b) = (default_desc(), default_desc());
-        a.m_SrvSize = AO_UINT2 { x: 1280, y: 720 };
-        b.m_SrvSize = a.m_SrvSize;
-        assert_eq!(AO_SetProjection(&mut a, m.as_ptr(), layout), Rc::AO_RETURN_CODE_SUCCESS);
-        assert_eq!(AO_SetProjection(&mut b, jittered.as_ptr(), layout), Rc::AO_RETURN_CODE_SUCCESS, "{name}: jitter");
-        assert_eq!(desc_to_text(&a), desc_to_text(&b), "{name}: jitter changes no field");
-        // A shift of 0.2 (a tenth of the view): not representable.
-        let mut shifted = m;
-        shifted[ix] += 0.2;
-        let before = desc_to_text(&b);
-        let (rc, lines) = logged(&mut b, |d| AO_SetProjection(d, shifted.as_ptr(), layout));
-        assert_eq!(rc, Rc::AO_RETURN_CODE_INVALID_ARGUMENT, "{name}: off-centre");
-        assert!(lines.iter().any(|l| l.contains("AO_SetProjection: ") && l.contains("off-centre frustum (x shift")), "{name}: {lines:?}");
-        assert_eq!(desc_to_text(&b), before, "{name}: a refusal changes nothing");
+fn jitter_and_off_centre_frusta_set_the_projection_centre() {
+    for (name, m, layout, _) in cases() {
+        // The NDC where the view axis lands: the matrix applied to an axis point in front.
+        let mat = if layout & ROW != 0 { DMat4::from_cols_array(&m.map(f64::from)).transpose() } else { DMat4::from_cols_array(&m.map(f64::from)) };
+        let axis = |mat: DMat4| {
+            let front = [-1.0, 1.0].map(|z| mat * DVec4::new(0.0, 0.0, z, 1.0)).into_iter().find(|c| c.w > 0.0).expect("a point in front");
+            (front.x / front.w, front.y / front.w)
+        };
+        let mut centred = default_desc();
+        centred.m_SrvSize = AO_UINT2 { x: 1280, y: 720 };
+        assert_eq!(AO_SetProjection(&mut centred, m.as_ptr(), layout), Rc::AO_RETURN_CODE_SUCCESS);
+        assert_eq!((centred.m_ProjectionCenter.x, centred.m_ProjectionCenter.y), (0.0, 0.0), "{name}: centred");
+        // Halton-style jitter of (0.4, -0.3) px at 1280 x 720, then an off-centre frustum (an
+        // asymmetric eye), then one whose axis is outside what m_ProjectionCenter takes.
+        for (dx, dy, ok) in [(2.0 * 0.4 / 1280.0, 2.0 * -0.3 / 720.0, true), (0.2, -0.35, true), (5.0, 0.0, false)] {
+            // The centre's terms: the z column for perspective, the w column for orthographic.
+            let col = if mat.row(3).w != 0.0 { 3 } else { 2 };
+            let (ix, iy) = if layout & ROW != 0 { (col, 4 + col) } else { (4 * col, 4 * col + 1) };
+            let mut shifted = m;
+            shifted[ix] += dx as f32;
+            shifted[iy] += dy as f32;
+            let smat = if layout & ROW != 0 { DMat4::from_cols_array(&shifted.map(f64::from)).transpose() } else { DMat4::from_cols_array(&shifted.map(f64::from)) };
+            let (ax, ay) = axis(smat);
+            let mut d = default_desc();
+            d.m_SrvSize = centred.m_SrvSize;
+            let before = desc_to_text(&d);
+            let (rc, lines) = logged(&mut d, |d| AO_SetProjection(d, shifted.as_ptr(), layout));
+            if !ok {
+                assert_eq!(rc, Rc::AO_RETURN_CODE_INVALID_ARGUMENT, "{name}: an axis 5 NDC off");
+                assert!(lines.iter().any(|l| l.contains("AO_SetProjection: ") && l.contains("m_ProjectionCenter")), "{name}: {lines:?}");
+                assert_eq!(desc_to_text(&d), before, "{name}: a refusal changes nothing");
+                continue;
+            }
+            assert_eq!(rc, Rc::AO_RETURN_CODE_SUCCESS, "{name}: shift ({dx}, {dy}): {lines:?}");
+            let c = d.m_ProjectionCenter;
+            assert!((c.x as f64 - ax).abs() < 1e-5 && (c.y as f64 - ay).abs() < 1e-5, "{name}: centre ({}, {}) against the axis at ({ax}, {ay})", c.x, c.y);
+            // Every other field as for the centred matrix.
+            d.m_ProjectionCenter = centred.m_ProjectionCenter;
+            assert_eq!(desc_to_text(&d), desc_to_text(&centred), "{name}: a shift changes only the centre");
+        }
     }
+}
+
+#[test]
+fn an_off_centre_frustum_gives_the_ao_of_the_same_pixels_in_a_centred_view() {
+    // A tile of a wider centred view is an off-centre frustum: the room at 256 x 144, and its
+    // right 192 x 112 tile with m_ProjectionCenter where the wide view's axis lands in the
+    // tile. Away from the tile's border (where HDAO's taps and GTAO's steps leave it) the AO
+    // of both must agree: within one step for HDAO's fixed taps, within the noise for GTAO
+    // (its per-pixel noise follows the tile's pixel coordinates).
+    let (_g, mut r) = validated_runner();
+    let scene = scenes::render(SceneKind::Room, 256, 144);
+    let (w, h, ox, oy, tw, th) = (256usize, 144usize, 64usize, 16usize, 192usize, 112usize);
+    let crop = |v: &[f32]| -> Vec<f32> { (0..tw * th).map(|i| v[(oy + i / tw) * w + ox + i % tw]).collect() };
+    let crop_n = |v: &[[f32; 4]]| -> Vec<[f32; 4]> { (0..tw * th).map(|i| v[(oy + i / tw) * w + ox + i % tw]).collect() };
+    // The tile's view: the same focal length, a narrower view, the axis moved.
+    let tan_v = (scene.camera.fov as f64 * 0.5).tan() * th as f64 / h as f64;
+    let fov = (2.0 * tan_v.atan()) as f32;
+    let aspect = tw as f32 / th as f32;
+    // The wide view's centre (w/2, h/2) in the tile's NDC.
+    let cx = ((w as f64 / 2.0 - ox as f64) * 2.0 / tw as f64 - 1.0) as f32;
+    let cy = ((h as f64 / 2.0 - oy as f64) * 2.0 / th as f64 - 1.0) as f32;
+    for technique in ["HDAO", "GTAO"] {
+        let mut wide = scene_desc(&r, &scene);
+        wide.m_NormalOption = AO_NORMAL_OPTION::AO_NORMAL_OPTION_READ_FROM_NORMAL_SRV as u32;
+        wide.m_NormalDecode = AO_NORMAL_DECODE::AO_NORMAL_DECODE_SIGNED as u32;
+        wide.m_WorkingPrecision = AO_WORKING_PRECISION::AO_WORKING_PRECISION_FP32 as u32;
+        if technique == "GTAO" {
+            gtao(&mut wide);
+            // Many directions and steps, so that the noise (which follows the pixel
+            // coordinates, different in the tile) is small against what a wrong centre does.
+            (wide.m_SliceCount, wide.m_StepsPerSlice, wide.m_DenoisePasses) = (12, 16, 3);
+        }
+        let full = render(&mut r, &wide, &scene.depth, Some(&scene.normals));
+        let mut tile = clone(&wide);
+        tile.m_SrvSize = AO_UINT2 { x: tw as u32, y: th as u32 };
+        tile.m_Camera.m_Fov = fov;
+        tile.m_Camera.m_Aspect = aspect;
+        tile.m_ProjectionCenter = AO_FLOAT2 { x: cx, y: cy };
+        let got = render(&mut r, &tile, &crop(&scene.depth), Some(&crop_n(&scene.normals)));
+        let want = crop(&full);
+        // Without the centre the tile is a different view: the comparison can fail.
+        tile.m_ProjectionCenter = AO_FLOAT2 { x: 0.0, y: 0.0 };
+        let wrong = render(&mut r, &tile, &crop(&scene.depth), Some(&crop_n(&scene.normals)));
+        let margin = 24;
+        let inner = |v: &[f32]| -> Vec<f32> {
+            (0..tw * th).filter(|i| { let (x, y) = (i % tw, i / tw); x >= margin && y >= margin && x < tw - margin && y < th - margin }).map(|i| v[i]).collect()
+        };
+        let (g, wnt, bad) = (inner(&got), inner(&want), inner(&wrong));
+        let stats = |a: &[f32], b: &[f32]| {
+            let d: Vec<f32> = a.iter().zip(b).map(|(x, y)| (x - y).abs()).collect();
+            (d.iter().sum::<f32>() / d.len() as f32 * 255.0, d.iter().cloned().fold(0.0, f32::max) * 255.0)
+        };
+        let (mean, max) = stats(&g, &wnt);
+        let (mean_wrong, max_wrong) = stats(&bad, &wnt);
+        let over = |a: &[f32]| a.iter().zip(&wnt).filter(|(x, y)| (*x - *y).abs() > 1.0 / 255.0).count();
+        let (n, n_wrong) = (over(&g), over(&bad));
+        eprintln!(
+            "{technique}: off-centre tile vs the wide view: mean {mean:.3}/255 max {max:.2}/255, {n} px > 1/255; centred tile {mean_wrong:.3}/255 max {max_wrong:.2}/255, {n_wrong} px"
+        );
+        if technique == "HDAO" {
+            // Measured 0/255 (the centred tile: 401 px over 1/255, up to 25/255).
+            assert!(max <= 1.0, "HDAO: max {max}/255");
+        } else {
+            // Measured 0.31/255 (the tile's own noise), the centred tile 1.99/255.
+            assert!(mean <= 0.6, "GTAO: mean {mean}/255");
+        }
+        assert!(n_wrong > 2 * n.max(g.len() / 100), "the centred tile ({n_wrong} px > 1/255) is not worse than the off-centre one ({n})");
+    }
+    assert_eq!(AO_GetValidationMessageCount(), 0, "validation messages");
 }
 
 static LOG: Mutex<Vec<String>> = Mutex::new(Vec::new());
@@ -627,6 +715,7 @@ fn gtao_with_right_handed_normals_matches_its_cpu_reference() {
         params: s.gtao,
         fade: s.layers[0].view_distance_fade,
         discard: s.layers[0].view_distance_discard,
+        center: [0.0, 0.0],
     });
     // The tolerances of tests/gtao.rs: at most 1 % of pixels beyond 2/255, mean <= 0.35/255.
     let diffs: Vec<f64> = got.iter().zip(&want).map(|(&g, &w)| (g as f64 - w).abs()).collect();

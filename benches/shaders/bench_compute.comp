@@ -27,7 +27,7 @@ void main() {
         return;
     }
     float z = synth_z(g);
-    vec3 P = vec3(view_xy(g, z, pc.rcp2_size, pc.tan_h, pc.tan_v), z);
+    vec3 P = vec3(view_xy(g, z, pc.rcp2_size, pc.tan_h, pc.tan_v, vec2(0.0)), z);
     // View-space size of one texel at the centre's depth: taps step by it.
     vec2 step = vec2(pc.rcp2_size.x * z * pc.tan_h, -pc.rcp2_size.y * z * pc.tan_v);
     float D0 = length(P);

@@ -51,7 +51,7 @@ void load_texel(ivec2 p, int cell) {
     ivec2 c = clamp(p, ivec2(0), ivec2(pc.size) - 1);
     float z = view_z(sanitize_depth(DEPTH(c)), pc.q, pc.q_times_near);
 #ifndef Z_ONLY
-    vec2 xy = view_xy(p, z, pc.rcp2_size, pc.tan_h, pc.tan_v);
+    vec2 xy = view_xy(p, z, pc.rcp2_size, pc.tan_h, pc.tan_v, vec2(0.0));
 #endif
 #if defined(PACKED)
     s_p[cell] = uvec2(packHalf2x16(xy), floatBitsToUint(z));
@@ -76,7 +76,7 @@ vec3 cached(ivec2 cell) {
     return vec3(unpackHalf2x16(v.x), uintBitsToFloat(v.y));
 #elif defined(Z_ONLY)
     float z = s_z[i];
-    return vec3(view_xy(g_origin + cell, z, pc.rcp2_size, pc.tan_h, pc.tan_v), z);
+    return vec3(view_xy(g_origin + cell, z, pc.rcp2_size, pc.tan_h, pc.tan_v, vec2(0.0)), z);
 #elif defined(VEC3)
     return vec3(s_x[i], s_y[i], s_z[i]);
 #else

@@ -19,7 +19,7 @@ layout(set = 1, binding = 0, r8) uniform writeonly image2D u_ao;
 vec3 position(ivec2 p) {
     ivec2 c = clamp(p, ivec2(0), ivec2(pc.size) - 1);
     float z = view_z(sanitize_depth(texelFetch(u_depth, c, 0).r), pc.q, pc.q_times_near);
-    vec2 xy = view_xy(p, z, pc.rcp2_size, pc.tan_h, pc.tan_v);
+    vec2 xy = view_xy(p, z, pc.rcp2_size, pc.tan_h, pc.tan_v, vec2(0.0));
 #ifdef F16_XY
     xy = unpackHalf2x16(packHalf2x16(xy));
 #endif

@@ -417,10 +417,10 @@ pub extern "C" fn AO_ApplyPreset(desc: *mut AO_DESC, preset: u32) -> AO_RETURN_C
 /// `m_NormalSpace` from its handedness (normals in the view space it projects) and
 /// `m_ImageYDirection` as Vulkan rasterises it through a positive-height viewport (NDC y = -1
 /// at row 0: a y-flipped Vulkan-style matrix is TOP_DOWN, a GL- or D3D-style one BOTTOM_UP;
-/// with a negative-height viewport set TOP_DOWN after the call). A frustum shift (TAA jitter)
-/// of up to one pixel of `m_SrvSize` (1/100 of NDC while m_SrvSize is 0) is accepted and
-/// ignored; a larger off-centre frustum, a skewed, oblique, mirrored, singular or non-finite
-/// matrix, or one with its near plane at or behind the camera is refused. Callable any time
+/// with a negative-height viewport set TOP_DOWN after the call), and `m_ProjectionCenter` from
+/// an off-centre frustum (TAA jitter, an asymmetric eye; up to 4 NDC units). A frustum further
+/// off centre, a skewed, oblique, mirrored, singular or non-finite matrix, or one with its near
+/// plane at or behind the camera is refused. Callable any time
 /// (the fields are read at the next AO_Render). Codes: INVALID_POINTER (NULL desc or m),
 /// INVALID_ARGUMENT (not an AO_MATRIX_LAYOUT, or a matrix the library cannot represent; the
 /// reason is logged with verbose logging). On failure the desc is unchanged.
@@ -440,9 +440,7 @@ pub extern "C" fn AO_SetProjection(desc: *mut AO_DESC, m: *const f32, layout: u3
         let cols = glam::DMat4::from_cols_array(&v.map(f64::from));
         let row_major = layout & AO_MATRIX_LAYOUT::AO_MATRIX_LAYOUT_ROW_MAJOR as u32 != 0;
         let gl = layout & AO_MATRIX_LAYOUT::AO_MATRIX_LAYOUT_CLIP_Z_MINUS_ONE_TO_ONE as u32 != 0;
-        let pixel = |n: u32| if n > 0 { 2.0 / n as f64 } else { 0.01 };
-        let limit = [pixel(d.m_SrvSize.x), pixel(d.m_SrvSize.y)];
-        let p = crate::projection::decompose(if row_major { cols.transpose() } else { cols }, gl, limit)
+        let p = crate::projection::decompose(if row_major { cols.transpose() } else { cols }, gl, [4.0, 4.0])
             .map_err(AoError::invalid_argument)?;
         d.m_Camera = AO_CAMERA {
             m_Fov: p.fov as f32,
@@ -455,6 +453,8 @@ pub extern "C" fn AO_SetProjection(desc: *mut AO_DESC, m: *const f32, layout: u3
         d.m_Projection = p.ortho as u32;
         d.m_NormalSpace = p.right_handed as u32;
         d.m_ImageYDirection = p.rows_bottom_up as u32;
+        // + 0.0: a centred matrix gives -0.0 (the handedness sign times 0), which reads as 0.
+        d.m_ProjectionCenter = AO_FLOAT2 { x: (p.shift[0] + 0.0) as f32, y: (p.shift[1] + 0.0) as f32 };
         Ok(())
     })
 }

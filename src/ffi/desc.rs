@@ -320,6 +320,14 @@ pub struct AO_UINT2 {
     pub y: u32,
 }
 
+/// Two floats.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct AO_FLOAT2 {
+    pub x: f32,
+    pub y: f32,
+}
+
 /// The camera fields AMD's kernel reads.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -542,8 +550,14 @@ pub struct AO_DESC {
     /// AO_IMAGE_Y: whether row 0 of the images is the top (default) or the bottom of the view;
     /// read per frame. Positions are exact either way; HDAO's tap pattern is fixed in image
     /// space, so a BOTTOM_UP frame is the AO of the same scene with a mirrored pattern, not the
-    /// bit-wise mirror of the TOP_DOWN frame. BOTTOM_UP with GTAO is INVALID_ARGUMENT for now.
+    /// bit-wise mirror of the TOP_DOWN frame (GTAO's noise, likewise, follows the rows).
     pub m_ImageYDirection: AO_IMAGE_Y_RAW,
+    /// Where the view axis (view-space x = y = 0) meets the image, in NDC of the image's rows:
+    /// x from -1 (the left edge) to 1 (the right edge), y from -1 (row 0) to 1 (the last row).
+    /// {0, 0} (default): a centred frustum. An off-centre one (an asymmetric VR eye, a tile of a
+    /// larger view, TAA jitter) moves it; `AO_SetProjection` fills it from the matrix. Finite,
+    /// within [-4, 4]; both techniques, read per frame.
+    pub m_ProjectionCenter: AO_FLOAT2,
 
     /// The library's context: set by AO_Initialize, cleared by AO_Release. Never touch it. Every
     /// call checks it against the live contexts: one that is not live (a released desc, a copy

@@ -78,6 +78,8 @@ const FIELDS: &[(&str, bool, Get, Set)] = &[
     ("m_HostNormalFloats", false, |d, _| d.m_HostNormalFloats.to_string(), |d, _, s| Ok(d.m_HostNormalFloats = u(s)?)),
     ("m_NormalSpace", false, |d, _| d.m_NormalSpace.to_string(), |d, _, s| Ok(d.m_NormalSpace = u(s)?)),
     ("m_ImageYDirection", false, |d, _| d.m_ImageYDirection.to_string(), |d, _, s| Ok(d.m_ImageYDirection = u(s)?)),
+    ("m_ProjectionCenter.x", false, |d, _| format!("{:?}", d.m_ProjectionCenter.x), |d, _, s| Ok(d.m_ProjectionCenter.x = f(s)?)),
+    ("m_ProjectionCenter.y", false, |d, _| format!("{:?}", d.m_ProjectionCenter.y), |d, _, s| Ok(d.m_ProjectionCenter.y = f(s)?)),
 ];
 
 /// Every field of `d`: handles as `# name = 0x...` comments, value fields as `name = value`.

@@ -35,6 +35,8 @@ crate::push_constants! {
         pub write_edges: u32,
         pub level_offset: [u32; 4],
         pub level_width: [u32; 4],
+        pub center_x: f32,
+        pub center_y: f32,
     }
 }
 
@@ -67,6 +69,8 @@ impl GtaoPush {
             write_edges: (g.denoise > 0) as u32,
             level_offset: crate::plan::gtao_level_offsets(width, height).0,
             level_width: [0, 1, 2, 3].map(|l| crate::plan::gtao_level_size(width, height, l).0),
+            center_x: cam.center[0],
+            center_y: cam.center[1],
         }
     }
 }
@@ -126,7 +130,7 @@ impl Pass for Gtao {
 crate::passes::kernel::push_block_test!(
     crate::shaders::GTAO_COMP,
     GtaoPush,
-    112,
+    120,
     [
         size,
         rcp2_size,
@@ -148,5 +152,7 @@ crate::passes::kernel::push_block_test!(
         write_edges,
         level_offset,
         level_width,
+        center_x,
+        center_y,
     ]
 );

@@ -65,6 +65,8 @@ crate::push_constants! {
         pub normal_scale: f32,
         pub fade: DistanceFade,
         pub normal_decode: u32,
+        pub center_x: f32,
+        pub center_y: f32,
     }
 }
 
@@ -81,6 +83,8 @@ impl HdaoPush {
             normal_scale: p.normal_scale,
             fade: DistanceFade::of(p),
             normal_decode,
+            center_x: cam.center[0],
+            center_y: cam.center[1],
         }
     }
 
@@ -104,6 +108,8 @@ crate::push_constants! {
         pub q_times_near: f32,
         pub normal_scale: f32,
         pub normal_decode: u32,
+        pub center_x: f32,
+        pub center_y: f32,
     }
 }
 
@@ -122,6 +128,8 @@ impl SlicePush {
             q_times_near: cam.q_times_near,
             normal_scale: p.normal_scale,
             normal_decode,
+            center_x: cam.center[0],
+            center_y: cam.center[1],
         }
     }
 }
@@ -187,15 +195,16 @@ mod tests {
         fused.push(offset_of!(HdaoPush, normal_scale));
         fused.extend(fade(offset_of!(HdaoPush, fade)));
         fused.push(offset_of!(HdaoPush, normal_decode));
+        fused.extend(offsets!(HdaoPush, 0; center_x, center_y));
         let fused: Vec<u32> = fused.into_iter().map(|o| o as u32).collect();
         assert_eq!(push_offsets(crate::shaders::HDAO_COMP), fused, "fused");
         assert_eq!(push_offsets(crate::shaders::HDAO_RANDOM_COMP), fused, "fused random");
-        assert_eq!(size_of::<HdaoPush>(), 68);
+        assert_eq!(size_of::<HdaoPush>(), 76);
 
         let mut slices = offsets!(SlicePush, 0; full_size, scaled_size, slice_size, rcp2_scaled, tan_h, tan_v).to_vec();
         slices.extend(params(offset_of!(SlicePush, params)));
         slices.extend(fade(offset_of!(SlicePush, fade)));
-        slices.extend(offsets!(SlicePush, 0; q, q_times_near, normal_scale, normal_decode));
+        slices.extend(offsets!(SlicePush, 0; q, q_times_near, normal_scale, normal_decode, center_x, center_y));
         let slices: Vec<u32> = slices.into_iter().map(|o| o as u32).collect();
         for (name, spv) in [
             ("slices", crate::shaders::HDAO_SLICES_COMP),
@@ -204,7 +213,7 @@ mod tests {
         ] {
             assert_eq!(push_offsets(spv), slices, "{name}");
         }
-        assert_eq!(size_of::<SlicePush>(), 84);
+        assert_eq!(size_of::<SlicePush>(), 92);
     }
 }
 

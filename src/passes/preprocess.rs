@@ -27,6 +27,8 @@ crate::push_constants! {
         pub tan_v: f32,
         pub normal_scale: f32,
         pub normal_decode: u32,
+        pub center_x: f32,
+        pub center_y: f32,
     }
 }
 
@@ -43,6 +45,8 @@ impl PrePush {
             tan_v: cam.tan_half_fov_v,
             normal_scale: p.normal_scale,
             normal_decode,
+            center_x: cam.center[0],
+            center_y: cam.center[1],
         }
     }
 }
@@ -96,6 +100,6 @@ impl Pass for Preprocess {
 crate::passes::kernel::push_block_test!(
     each KERNELS,
     PrePush,
-    56,
-    [full_size, scaled_size, slice_size, rcp2_scaled, q, q_times_near, tan_h, tan_v, normal_scale, normal_decode]
+    64,
+    [full_size, scaled_size, slice_size, rcp2_scaled, q, q_times_near, tan_h, tan_v, normal_scale, normal_decode, center_x, center_y]
 );

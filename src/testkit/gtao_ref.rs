@@ -32,6 +32,8 @@ pub struct GtaoInput<'a> {
     /// Layer 0's m_ViewDistanceFade and m_ViewDistanceDiscard.
     pub fade: f32,
     pub discard: f32,
+    /// m_ProjectionCenter (NDC of the image's rows).
+    pub center: [f32; 2],
 }
 
 /// The shader's noise as (slice rotation, step offset) in [0, 1): the slice rotation is R2's
@@ -110,8 +112,8 @@ impl View<'_> {
 
     /// The view-space position at full-size pixel coordinate (cx, cy) (texel centres at +0.5).
     fn position_at(&self, cx: f64, cy: f64, z: f64) -> DVec3 {
-        let nx = cx * 2.0 / self.i.width as f64 - 1.0;
-        let ny = cy * 2.0 / self.i.height as f64 - 1.0;
+        let nx = cx * 2.0 / self.i.width as f64 - 1.0 - self.i.center[0] as f64;
+        let ny = cy * 2.0 / self.i.height as f64 - 1.0 - self.i.center[1] as f64;
         if self.i.ortho {
             DVec3::new(nx * self.tan_h, -ny * self.tan_v, z)
         } else {

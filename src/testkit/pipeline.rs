@@ -176,14 +176,14 @@ fn slices_of(input: &RefInput, g: &LayerGeom, fp16_z: bool, direct: bool) -> Vec
                     match normal {
                         None => [zr(z), 0.0, 0.0, 0.0],
                         Some(n) if direct && input.precision == Precision::GpuFp32 => {
-                            let ndc_x = (p[0] as f32 + 0.5f32) * rx - 1.0f32;
-                            let ndc_y = (p[1] as f32 + 0.5f32) * ry - 1.0f32;
+                            let ndc_x = cam.ndc(p[0] as f32, rx, 0);
+                            let ndc_y = cam.ndc(p[1] as f32, ry, 1);
                             let [x, y, zd] = engine_fp32_position(cam, ndc_x, ndc_y, z, decode_f32(input.decode, n), ns);
                             [z, x, y, zd]
                         }
                         Some(n) => {
-                            let ndc_x = (p[0] as f32 + 0.5f32) * rx - 1.0f32;
-                            let ndc_y = (p[1] as f32 + 0.5f32) * ry - 1.0f32;
+                            let ndc_x = cam.ndc(p[0] as f32, rx, 0);
+                            let ndc_y = cam.ndc(p[1] as f32, ry, 1);
                             let (mut x, mut y) = cam.view_xy(ndc_x, ndc_y, z);
                             let nd = decode_f32(input.decode, n);
                             x += nd[0] * ns;
@@ -198,8 +198,8 @@ fn slices_of(input: &RefInput, g: &LayerGeom, fp16_z: bool, direct: bool) -> Vec
                     match normal {
                         None => [z as f32, 0.0, 0.0, 0.0],
                         Some(n) => {
-                            let ndc_x = (p[0] as f64 + 0.5) * (2.0 / g.scaled_width as f64) - 1.0;
-                            let ndc_y = (p[1] as f64 + 0.5) * (2.0 / g.scaled_height as f64) - 1.0;
+                            let ndc_x = (p[0] as f64 + 0.5) * (2.0 / g.scaled_width as f64) - (1.0 + cam.center[0] as f64);
+                            let ndc_y = (p[1] as f64 + 0.5) * (2.0 / g.scaled_height as f64) - (1.0 + cam.center[1] as f64);
                             let nd = decode_f64(input.decode, n);
                             let s = ns as f64;
                             let (vx, vy) = cam.view_xy_f64(ndc_x, ndc_y, z);
@@ -274,8 +274,8 @@ pub fn hdao_preprocessed(input: &RefInput, g: &LayerGeom, pre: &[[f32; 4]]) -> V
             let pos = if with_normals && input.precision == Precision::GpuFp32 {
                 // xy rebuilt at the unclamped slice texel's pixel plus the fp16 deviation.
                 let (qx, qy) = (cx * f + sx, cy * f + sy);
-                let ndc_x = (qx as f32 + 0.5f32) * rx - 1.0f32;
-                let ndc_y = (qy as f32 + 0.5f32) * ry - 1.0f32;
+                let ndc_x = cam.ndc(qx as f32, rx, 0);
+                let ndc_y = cam.ndc(qy as f32, ry, 1);
                 let z = t[3];
                 let (bx, by) = cam.view_xy(ndc_x, ndc_y, z);
                 [(bx + round_to_f16(t[1] - bx)) as f64, (by + round_to_f16(t[2] - by)) as f64, z as f64]
@@ -286,8 +286,8 @@ pub fn hdao_preprocessed(input: &RefInput, g: &LayerGeom, pre: &[[f32; 4]]) -> V
                 let z = t[0];
                 match input.precision {
                     Precision::Gpu | Precision::GpuFp32 | Precision::GpuAofx2 => {
-                        let ndc_x = (qx as f32 + 0.5f32) * rx - 1.0f32;
-                        let ndc_y = (qy as f32 + 0.5f32) * ry - 1.0f32;
+                        let ndc_x = cam.ndc(qx as f32, rx, 0);
+                        let ndc_y = cam.ndc(qy as f32, ry, 1);
                         let (x, y) = cam.view_xy(ndc_x, ndc_y, z);
                         if input.precision == Precision::GpuFp32 {
                             [x as f64, y as f64, z as f64]
@@ -296,8 +296,8 @@ pub fn hdao_preprocessed(input: &RefInput, g: &LayerGeom, pre: &[[f32; 4]]) -> V
                         }
                     }
                     Precision::F64 => {
-                        let ndc_x = (qx as f64 + 0.5) * (2.0 / g.scaled_width as f64) - 1.0;
-                        let ndc_y = (qy as f64 + 0.5) * (2.0 / g.scaled_height as f64) - 1.0;
+                        let ndc_x = (qx as f64 + 0.5) * (2.0 / g.scaled_width as f64) - (1.0 + cam.center[0] as f64);
+                        let ndc_y = (qy as f64 + 0.5) * (2.0 / g.scaled_height as f64) - (1.0 + cam.center[1] as f64);
                         let z = z as f64;
                         let (x, y) = cam.view_xy_f64(ndc_x, ndc_y, z);
                         [x, y, z]

@@ -25,6 +25,8 @@ pub struct RefCamera {
     pub tan_half_fov_v: f32,
     /// The near plane (the FP32 working precision's unit).
     pub near: f32,
+    /// m_ProjectionCenter: where the view axis meets the image (NDC of its rows).
+    pub center: [f32; 2],
 }
 
 impl RefCamera {
@@ -44,7 +46,14 @@ impl RefCamera {
             FovMode::Amd => tanf(half_v * aspect),
             FovMode::Exact => aspect * tan_v,
         };
-        RefCamera { q, q_times_near: q * near, tan_half_fov_h: tan_h, tan_half_fov_v: tan_v, near }
+        RefCamera { q, q_times_near: q * near, tan_half_fov_h: tan_h, tan_half_fov_v: tan_v, near, center: [0.0; 2] }
+    }
+
+    /// The NDC of texel coordinate `p` on a grid with `rcp2` = 2 / size along `axis`, in the
+    /// shader's f32 order: (p + 0.5)·rcp2 − (1 + center).
+    #[inline]
+    pub fn ndc(&self, p: f32, rcp2: f32, axis: usize) -> f32 {
+        (p + 0.5f32) * rcp2 - (1.0f32 + self.center[axis])
     }
 
     /// View z of hardware depth `d` (D3D: 0 at the near plane, 1 at the far one): solving
@@ -566,7 +575,7 @@ impl<'a> TexelPos<'a> {
     /// n.xy − ndc · tan · n.z, which depends on the normal and the pixel only.
     fn gpu_fp32(&self, px: i64, py: i64, qx: i64, qy: i64, d: f32, normal: Option<[f32; 4]>) -> [f64; 3] {
         let cam = &self.input.camera;
-        let ndc = |x: i64, y: i64| ((x as f32 + 0.5f32) * self.rcp2x - 1.0f32, (y as f32 + 0.5f32) * self.rcp2y - 1.0f32);
+        let ndc = |x: i64, y: i64| (cam.ndc(x as f32, self.rcp2x, 0), cam.ndc(y as f32, self.rcp2y, 1));
         let z0 = cam.q_times_near / (cam.q - d);
         let Some(n) = normal else {
             let (nx, ny) = ndc(px, py);
@@ -583,8 +592,8 @@ impl<'a> TexelPos<'a> {
     /// displacement (with normals).
     fn gpu(&self, qx: i64, qy: i64, d: f32, normal: Option<[f32; 4]>, fp16_z: bool) -> [f64; 3] {
         let cam = &self.input.camera;
-        let ndc_x = (qx as f32 + 0.5f32) * self.rcp2x - 1.0f32;
-        let ndc_y = (qy as f32 + 0.5f32) * self.rcp2y - 1.0f32;
+        let ndc_x = cam.ndc(qx as f32, self.rcp2x, 0);
+        let ndc_y = cam.ndc(qy as f32, self.rcp2y, 1);
         let mut z = cam.q_times_near / (cam.q - d);
         if fp16_z && normal.is_none() {
             z = round_to_f16(z);
@@ -604,8 +613,8 @@ impl<'a> TexelPos<'a> {
 
     fn f64(&self, qx: i64, qy: i64, d: f32, normal: Option<[f32; 4]>) -> [f64; 3] {
         let cam = &self.input.camera;
-        let ndc_x = (qx as f64 + 0.5) * (2.0 / self.w as f64) - 1.0;
-        let ndc_y = (qy as f64 + 0.5) * (2.0 / self.h as f64) - 1.0;
+        let ndc_x = (qx as f64 + 0.5) * (2.0 / self.w as f64) - (1.0 + cam.center[0] as f64);
+        let ndc_y = (qy as f64 + 0.5) * (2.0 / self.h as f64) - (1.0 + cam.center[1] as f64);
         let mut z = cam.q_times_near as f64 / (cam.q as f64 - d as f64);
         let (mut x, mut y) = cam.view_xy_f64(ndc_x, ndc_y, z);
         if let Some(n) = normal {
