@@ -161,6 +161,23 @@ pub fn scale_lengths(d: &mut AO_DESC, factor: f32) -> AoResult<()> {
     Ok(())
 }
 
+/// Layer 0's kernel parameters at the defaults above, with `valleys` pairs (the calibration's
+/// frame and the benchmarks' and tests' baseline).
+pub fn default_layer_params(valleys: usize) -> LayerParams {
+    let d = default_desc();
+    LayerParams {
+        valleys,
+        reject_radius: d.m_RejectRadius[0],
+        accept_radius: d.m_AcceptRadius[0],
+        recip_fade_out_dist: d.m_RecipFadeOutDist[0],
+        linear_intensity: d.m_LinearIntensity[0],
+        normal_scale: d.m_NormalScale[0],
+        view_distance_fade: d.m_ViewDistanceFade[0],
+        view_distance_discard: d.m_ViewDistanceDiscard[0],
+        pow_intensity: d.m_PowIntensity[0],
+    }
+}
+
 /// Tap pattern of a layer.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum TapKind {

@@ -6,7 +6,7 @@
 //! engine's (AO_Initialize leaves the engine's queue alone: the README's threading rule).
 
 use crate::error::{AoResult, VkResultExt};
-use crate::hdao::{Camera, CameraConstants, FovMode, LayerParams, NormalDecode};
+use crate::hdao::{Camera, CameraConstants, FovMode, NormalDecode};
 use crate::passes::hdao::HdaoPush;
 use crate::passes::kernel::{Groups, Kernels, Res};
 pub use crate::plan::kernels::TapReads;
@@ -192,7 +192,7 @@ impl Bench {
         }
 
         let camera = Camera { fov: std::f32::consts::FRAC_PI_4, aspect: 1.0, near: 0.1, far: 1000.0 };
-        let push = HdaoPush::new(SIZE, SIZE, &CameraConstants::new(&camera, FovMode::Amd), &default_params(), NormalDecode::Amd.index());
+        let push = HdaoPush::new(SIZE, SIZE, &CameraConstants::new(&camera, FovMode::Amd), &crate::settings::default_layer_params(16), NormalDecode::Amd.index());
         let dispatch = |reads: TapReads| fused.dispatch(gpu, cmd, &spec(reads), input, own, None, push.bytes(), Groups::Direct([groups, 1]));
 
         // Set-up, and one dispatch of each (llvmpipe compiles a pipeline at its first use).
@@ -354,18 +354,3 @@ fn write_after_write(d: &ash::Device, cmd: vk::CommandBuffer) {
     unsafe { d.cmd_pipeline_barrier(cmd, cs, cs, vk::DependencyFlags::empty(), &b, &[], &[]) };
 }
 
-/// Layer 0's defaults (settings::default_desc, the one source of defaults), 16 valleys.
-fn default_params() -> LayerParams {
-    let d = crate::settings::default_desc();
-    LayerParams {
-        valleys: 16,
-        reject_radius: d.m_RejectRadius[0],
-        accept_radius: d.m_AcceptRadius[0],
-        recip_fade_out_dist: d.m_RecipFadeOutDist[0],
-        linear_intensity: d.m_LinearIntensity[0],
-        normal_scale: d.m_NormalScale[0],
-        view_distance_fade: d.m_ViewDistanceFade[0],
-        view_distance_discard: d.m_ViewDistanceDiscard[0],
-        pow_intensity: d.m_PowIntensity[0],
-    }
-}

@@ -25,16 +25,5 @@ use crate::hdao::LayerParams;
 /// The library's defaults for layer 0 (from `settings::default_desc`, the one source of
 /// defaults) with `valleys` pairs (8, 16, 24 or 32).
 pub fn default_params(valleys: usize) -> LayerParams {
-    let d = crate::settings::default_desc();
-    LayerParams {
-        valleys,
-        reject_radius: d.m_RejectRadius[0],
-        accept_radius: d.m_AcceptRadius[0],
-        recip_fade_out_dist: d.m_RecipFadeOutDist[0],
-        linear_intensity: d.m_LinearIntensity[0],
-        normal_scale: d.m_NormalScale[0],
-        view_distance_fade: d.m_ViewDistanceFade[0],
-        view_distance_discard: d.m_ViewDistanceDiscard[0],
-        pow_intensity: d.m_PowIntensity[0],
-    }
+    crate::settings::default_layer_params(valleys)
 }
