@@ -11,7 +11,8 @@
 //!
 //! - `--meshes`: the real-mesh scenes (`GtKind::meshes()`, held-out ones marked) at 1280x720
 //!   (`--size WxH`): all white, the constant true mean, HDAO 16 + normals, the tutorial SSAO,
-//!   GTAO's default and its classic-horizon variant, and the GTAO presets; PSNR (bias) per scene.
+//!   GTAO's default at both resolutions, its bitmask variants, and the GTAO presets; PSNR (bias)
+//!   per scene.
 //!
 //! `cargo run --release --features testkit --example gtao -- [--accuracy | --timing | --meshes] [--rounds N] [--size WxH]`
 
@@ -101,7 +102,11 @@ fn meshes(runner: &mut HostRunner, w: u32, h: u32) {
             .collect();
         row(name, reps);
     };
-    gtao_row(runner, "GTAO default", &|_, _| {});
+    use amd_ao::settings::GtaoResolution::{Full, Half};
+    let auto = if amd_ao::settings::GtaoResolution::Auto.half(w, h) { "half" } else { "full" };
+    gtao_row(runner, &format!("GTAO default (AUTO: {auto} resolution)"), &|_, _| {});
+    gtao_row(runner, "GTAO default, full resolution", &|g, _| g.resolution = Full);
+    gtao_row(runner, "GTAO default, half resolution", &|g, _| g.resolution = Half);
     gtao_row(runner, "GTAO default, bitmask thickness 0.25", &|g, _| g.thickness = 0.25);
     gtao_row(runner, "GTAO default, bitmask thickness 0.75 R", &|g, r| g.thickness = 0.75 * r);
     let presets = ["LOW", "MEDIUM", "HIGH", "ULTRA"];
@@ -122,6 +127,7 @@ fn timing(rounds: usize) {
     let scene = scenes::render(SceneKind::Room, w, h);
     let mut cfg = RunConfig::new(16, Some(NormalDecode::Signed));
     cfg.fov_mode = FovMode::Exact;
+    use amd_ao::settings::GtaoResolution::Full;
     let with = |f: &dyn Fn(&mut amd_ao::settings::GtaoParams)| {
         let mut g = default_gtao();
         f(&mut g);
@@ -129,11 +135,13 @@ fn timing(rounds: usize) {
     };
     let variants: Vec<(String, Option<amd_ao::settings::GtaoParams>)> = vec![
         ("HDAO 16 valleys + normals".into(), None),
-        ("GTAO default (2x8, classic horizons, 2 denoiser passes)".into(), with(&|_| {})),
-        ("GTAO 2x8, no denoiser".into(), with(&|g| g.denoise = 0)),
-        ("GTAO 2x8, bitmask 0.25".into(), with(&|g| g.thickness = 0.25)),
-        ("GTAO 3x3 classic, 1 denoiser pass".into(), with(&|g| (g.slices, g.steps, g.denoise) = (3, 3, 1))),
-        ("GTAO 2x3 classic, 2 denoiser passes".into(), with(&|g| (g.slices, g.steps) = (2, 3))),
+        ("GTAO default (2x8, classic horizons, 2 denoiser passes; AUTO: half resolution here)".into(), with(&|_| {})),
+        ("GTAO 2x8 default, full resolution".into(), with(&|g| g.resolution = Full)),
+        ("GTAO 2x8, half, no denoiser".into(), with(&|g| g.denoise = 0)),
+        ("GTAO 2x8, half, bitmask 0.25".into(), with(&|g| g.thickness = 0.25)),
+        ("GTAO 2x12, half (GTAO_HIGH's counts)".into(), with(&|g| g.steps = 12)),
+        ("GTAO 2x3, half (GTAO_LOW's counts)".into(), with(&|g| g.steps = 3)),
+        ("GTAO 2x3, full resolution".into(), with(&|g| (g.steps, g.resolution) = (3, Full))),
     ];
     // One context a variant: a technique switch is a Resize, and llvmpipe compiles a pipeline at
     // its first dispatch, which would land in the next frame's timestamps.
@@ -160,17 +168,18 @@ fn timing(rounds: usize) {
         }
     }
     println!("{w}x{h} room, GPU timestamps, median of {rounds} interleaved rounds (AMD_AO_KERNEL={})\n", std::env::var("AMD_AO_KERNEL").unwrap_or_else(|_| "auto".into()));
-    println!("| variant | pre-filter (ms) | AO pass (ms) | denoiser (ms) | total (ms) | total / HDAO's |");
-    println!("|---|---|---|---|---|---|");
+    println!("| variant | pre-filter (ms) | AO pass (ms) | denoiser (ms) | upsample (ms) | total (ms) | total / HDAO's |");
+    println!("|---|---|---|---|---|---|---|");
     let med = |i: usize, f: &dyn Fn(&AO_TIMINGS) -> f32| median(times[i].iter().map(f).collect());
     let total0 = med(0, &|t| t.m_TotalMs);
     for (i, (name, _)) in variants.iter().enumerate() {
         let total = med(i, &|t| t.m_TotalMs);
         println!(
-            "| {name} | {:.2} | {:.2} | {:.2} | {total:.2} | {:.2} |",
+            "| {name} | {:.2} | {:.2} | {:.2} | {:.2} | {total:.2} | {:.2} |",
             med(i, &|t| t.m_PreprocessMs),
             med(i, &|t| t.m_AoPassMs),
             med(i, &|t| t.m_BlurMs),
+            med(i, &|t| t.m_UpsampleMs),
             total / total0
         );
     }

@@ -442,6 +442,29 @@ typedef uint32_t AO_MATRIX_LAYOUT;
 #endif // __STDC_VERSION__ >= 202311L
 #endif // __cplusplus
 
+// The grid GTAO's horizon pass runs on (m_GtaoResolution).
+enum AO_GTAO_RESOLUTION
+#if defined(__cplusplus) || __STDC_VERSION__ >= 202311L
+  : uint32_t
+#endif // defined(__cplusplus) || __STDC_VERSION__ >= 202311L
+ {
+  // Every pixel.
+  AO_GTAO_RESOLUTION_FULL = 0,
+  // The pixels (2x, 2y), a quarter of them (the original GTAO's choice): the horizon pass and
+  // the denoiser run on that grid, and a depth-aware upsample brings the AO to every pixel.
+  AO_GTAO_RESOLUTION_HALF = 1,
+  // HALF from 1280x720 pixels (921,600) up, FULL below: measured on the real-mesh scenes,
+  // HALF costs 0.12 dB at 1280x720 but 0.40 dB at 640x360. The default.
+  AO_GTAO_RESOLUTION_AUTO = 2,
+};
+#ifndef __cplusplus
+#if __STDC_VERSION__ >= 202311L
+typedef enum AO_GTAO_RESOLUTION AO_GTAO_RESOLUTION;
+#else
+typedef uint32_t AO_GTAO_RESOLUTION;
+#endif // __STDC_VERSION__ >= 202311L
+#endif // __cplusplus
+
 // Width and height in pixels.
 typedef struct {
   uint32_t x;
@@ -653,6 +676,12 @@ typedef struct {
   // larger view, TAA jitter) moves it; `AO_SetProjection` fills it from the matrix. Finite,
   // within [-4, 4]; both techniques, read per frame.
   AO_FLOAT2 m_ProjectionCenter;
+  // GTAO: AO_GTAO_RESOLUTION, the grid the horizon pass and the denoiser run on: FULL, every
+  // pixel; HALF, the pixels (2x, 2y) with a depth-aware upsample after the denoiser (at
+  // 1920x1080, 0.38x FULL's GPU time); AUTO (default), HALF from 1280x720 pixels up.
+  // Unlike the GTAO fields above, a change that changes the grid needs AO_Resize (AO_Render
+  // returns RESIZE_REQUIRED until then).
+  AO_GTAO_RESOLUTION m_GtaoResolution;
   // The library's context: set by AO_Initialize, cleared by AO_Release. Never touch it. Every
   // call checks it against the live contexts: one that is not live (a released desc, a copy
   // of one, uninitialised memory) gets NOT_INITIALIZED, and AO_GetDefaultDesc overwrites it.
@@ -871,6 +900,7 @@ using ::AO_FOV_MODE_AMD; using ::AO_FOV_MODE_EXACT;
 using ::AO_TECHNIQUE_HDAO; using ::AO_TECHNIQUE_GTAO;
 using ::AO_NORMAL_SPACE_LEFT_HANDED_Z_FORWARD; using ::AO_NORMAL_SPACE_RIGHT_HANDED_Z_BACKWARD;
 using ::AO_IMAGE_Y_TOP_DOWN; using ::AO_IMAGE_Y_BOTTOM_UP;
+using ::AO_GTAO_RESOLUTION_FULL; using ::AO_GTAO_RESOLUTION_HALF; using ::AO_GTAO_RESOLUTION_AUTO;
 using ::AO_MATRIX_LAYOUT_COLUMN_MAJOR; using ::AO_MATRIX_LAYOUT_ROW_MAJOR; using ::AO_MATRIX_LAYOUT_CLIP_Z_MINUS_ONE_TO_ONE;
 using ::AO_UPSAMPLE_MODE_POINT; using ::AO_UPSAMPLE_MODE_BILATERAL;
 using ::AO_BILATERAL_BLUR_RADIUS_NONE; using ::AO_BILATERAL_BLUR_RADIUS_2; using ::AO_BILATERAL_BLUR_RADIUS_4;

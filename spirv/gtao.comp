@@ -10,6 +10,11 @@
 #include "common.glsl"
 
 layout(constant_id = 1) const bool USE_NORMALS = false;
+// m_GtaoResolution HALF: one thread a pixel of the half-resolution grid, the full-size pixels
+// (2x, 2y) (pre-filter level 1); a group is still one 32x32 tile of the full image (16x16
+// threads, specialization constants 15 and 16), and the AO (with the edges) always goes to the
+// buffer, which the denoiser and then the upsample (gtao_upsample.comp) read.
+layout(constant_id = 14) const bool HALF = false;
 
 INPUT_SET
 layout(set = 1, binding = 0, r8) uniform writeonly image2D u_ao;
@@ -43,7 +48,8 @@ layout(push_constant) uniform Push {
     uint steps;
     uint frame;
     uint normal_decode;
-    uint write_edges;          // the denoiser runs
+    uint flags;                // 1: the denoiser runs (write the edges); 2: the AO goes to
+                               // u_noisy (the denoiser or the upsample reads it)
     uvec4 level_offset;        // where each level starts in u_z
     uvec4 level_width;
     float center_x;            // m_ProjectionCenter
@@ -51,6 +57,7 @@ layout(push_constant) uniform Push {
 } pc;
 
 layout(local_size_x = 32, local_size_y = 32, local_size_z = 1) in;
+layout(local_size_x_id = 15, local_size_y_id = 16) in;
 
 const float PI = 3.14159265358979;
 const float HALF_PI = 1.57079632679490;
@@ -65,13 +72,19 @@ vec3 position_xy(vec2 c, float z) {
     return vec3(ndc.x * z * pc.tan_h, -ndc.y * z * pc.tan_v, z);
 }
 
-uint pixel_index(ivec2 p) {
-    return uint(p.y) * pc.size.x + uint(p.x);
+// The pixels this pass computes: every one, or level 1's (HALF: ceil(size / 2)).
+uvec2 grid_size() {
+    return HALF ? (pc.size + 1u) >> 1 : pc.size;
 }
 
-// The AO goes to the layer's image, or to the denoiser's buffer when it runs.
+// The index of grid pixel p in the AO and edge buffers.
+uint pixel_index(ivec2 p) {
+    return uint(p.y) * grid_size().x + uint(p.x);
+}
+
+// The AO goes to the layer's image, or to the buffer the denoiser or the upsample reads.
 void store_ao(ivec2 g, float ao) {
-    if (pc.write_edges != 0u) {
+    if ((pc.flags & 2u) != 0u) {
         u_noisy[pixel_index(g)] = ao;
     } else {
         imageStore(u_ao, g, vec4(ao));
@@ -118,14 +131,14 @@ vec2 pixel_noise(uvec2 p, uint frame) {
     return vec2(unit_float(r), outer - floor(outer));
 }
 
-// The normal from depth: per axis the neighbour with the smaller depth difference (so that an
+// The normal from depth (neighbours `spacing` pixels away): per axis the neighbour with the smaller depth difference (so that an
 // edge does not smear), facing the camera; -V when no neighbour gives one. `zn`: the left,
 // right, upper and lower neighbours' view z (+INF outside the image or sky).
-vec3 depth_normal(ivec2 g, vec3 P, vec3 V, vec4 zn) {
+vec3 depth_normal(ivec2 g, int spacing, vec3 P, vec3 V, vec4 zn) {
     vec3 nb[4];
     ivec2 off[4] = ivec2[4](ivec2(-1, 0), ivec2(1, 0), ivec2(0, -1), ivec2(0, 1));
     for (int i = 0; i < 4; ++i) {
-        nb[i] = position_xy(vec2(g + off[i]) + 0.5, zn[i]);
+        nb[i] = position_xy(vec2(g + spacing * off[i]) + 0.5, zn[i]);
     }
     bool ok[4] = bool[4](!isinf(zn[0]), !isinf(zn[1]), !isinf(zn[2]), !isinf(zn[3]));
     vec3 dx = vec3(0.0);
@@ -191,19 +204,22 @@ float falloff_weight(float dist) {
 }
 
 void main() {
-    ivec2 g = ivec2(listed_tile(gl_WorkGroupID.x).xy) * 32 + ivec2(gl_LocalInvocationID.xy);
-    if (any(greaterThanEqual(uvec2(g), pc.size))) {
+    // g: the grid pixel (its noise, its buffer entry); f: the full-size pixel it is.
+    int spacing = HALF ? 2 : 1;
+    ivec2 g = ivec2(listed_tile(gl_WorkGroupID.x).xy) * (32 / spacing) + ivec2(gl_LocalInvocationID.xy);
+    if (any(greaterThanEqual(uvec2(g), grid_size()))) {
         return;
     }
-    float zc = z_at(g);
+    ivec2 f = g * spacing;
+    float zc = z_at(f);
     if (isinf(zc) || zc > pc.view_distance_discard) {
         store_ao(g, 1.0);
-        if (pc.write_edges != 0u) {
+        if ((pc.flags & 1u) != 0u) {
             u_edges[pixel_index(g)] = 0u;
         }
         return;
     }
-    vec3 P = position_xy(vec2(g) + 0.5, zc);
+    vec3 P = position_xy(vec2(f) + 0.5, zc);
     vec3 V;
     if (ORTHOGRAPHIC) {
         V = vec3(0.0, 0.0, -1.0);
@@ -211,12 +227,13 @@ void main() {
         V = normalize(-P);
     }
     ivec2 last = ivec2(pc.size) - 1;
+    ivec2 last_grid = ivec2(grid_size()) - 1;
     vec4 zn = vec4(uintBitsToFloat(0x7f800000u));
-    bool need_nb = pc.write_edges != 0u;
+    bool need_nb = (pc.flags & 1u) != 0u;
     vec3 N = vec3(0.0);
     bool have_n = false;
     if (USE_NORMALS) {
-        vec3 n = decode_normal(texelFetch(u_normal, g, 0).xyz, pc.normal_decode);
+        vec3 n = decode_normal(texelFetch(u_normal, f, 0).xyz, pc.normal_decode);
         float l = length(n);
         have_n = l > 1e-6 && finite3(n);
         if (have_n) {
@@ -224,13 +241,14 @@ void main() {
         }
     }
     if (need_nb || !have_n) {
-        if (g.x > 0) zn.x = z_at(g + ivec2(-1, 0));
-        if (g.x < last.x) zn.y = z_at(g + ivec2(1, 0));
-        if (g.y > 0) zn.z = z_at(g + ivec2(0, -1));
-        if (g.y < last.y) zn.w = z_at(g + ivec2(0, 1));
+        // The grid's neighbours (HALF: level 1's, two full-size pixels away).
+        if (g.x > 0) zn.x = z_at(f + ivec2(-spacing, 0));
+        if (g.x < last_grid.x) zn.y = z_at(f + ivec2(spacing, 0));
+        if (g.y > 0) zn.z = z_at(f + ivec2(0, -spacing));
+        if (g.y < last_grid.y) zn.w = z_at(f + ivec2(0, spacing));
     }
     if (!have_n) {
-        N = depth_normal(g, P, V, zn);
+        N = depth_normal(f, spacing, P, V, zn);
     }
     if (need_nb) {
         // Neighbours beyond the discard distance may lie in tiles no pass writes: weight 0.
@@ -252,7 +270,7 @@ void main() {
         bool bitmask = pc.thickness > 0.0;
         float visible = 0.0;
         float open = 0.0;
-        vec2 pg = vec2(g) + 0.5;
+        vec2 pg = vec2(f) + 0.5;
         // The slices' directions: the noise's rotation, then turned by pi / slices each (one
         // sin and cos a pixel, not a slice).
         float phi0 = xi.x * PI / float(pc.slices);

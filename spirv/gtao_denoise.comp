@@ -15,9 +15,13 @@ layout(set = 1, binding = 2, std430) readonly buffer Src { float u_src[]; };
 layout(set = 1, binding = 3, std430) writeonly buffer Dst { float u_dst[]; };
 layout(set = 1, binding = 4, std430) readonly buffer Edges { uint u_edges[]; };
 
+// m_GtaoResolution HALF: the grid is the half-resolution one (gtao.comp), a group still one
+// 32x32 tile of the full image (16x16 threads, specialization constants 15 and 16).
+layout(constant_id = 14) const bool HALF = false;
+
 // Same layout as DenoisePush in src/passes/gtao_denoise.rs.
 layout(push_constant) uniform Push {
-    uvec2 size;
+    uvec2 size; // the grid's
     uint last; // this pass writes u_out
 } pc;
 
@@ -26,9 +30,10 @@ float ao_at(ivec2 p) {
 }
 
 layout(local_size_x = 32, local_size_y = 32, local_size_z = 1) in;
+layout(local_size_x_id = 15, local_size_y_id = 16) in;
 
 void main() {
-    ivec2 g = ivec2(listed_tile(gl_WorkGroupID.x).xy) * 32 + ivec2(gl_LocalInvocationID.xy);
+    ivec2 g = ivec2(listed_tile(gl_WorkGroupID.x).xy) * (HALF ? 16 : 32) + ivec2(gl_LocalInvocationID.xy);
     if (any(greaterThanEqual(uvec2(g), pc.size))) {
         return;
     }

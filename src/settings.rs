@@ -78,6 +78,7 @@ pub fn default_desc() -> AO_DESC {
         m_NormalSpace: AO_NORMAL_SPACE::AO_NORMAL_SPACE_LEFT_HANDED_Z_FORWARD as u32,
         m_ImageYDirection: AO_IMAGE_Y::AO_IMAGE_Y_TOP_DOWN as u32,
         m_ProjectionCenter: AO_FLOAT2 { x: 0.0, y: 0.0 },
+        m_GtaoResolution: AO_GTAO_RESOLUTION::AO_GTAO_RESOLUTION_AUTO as u32,
         m_pOpaque: std::ptr::null_mut(),
     }
 }
@@ -255,6 +256,9 @@ pub struct Config {
     pub precision: WorkingPrecision,
     /// m_Technique GTAO: the plan is the horizon pass instead of HDAO's layers.
     pub gtao: bool,
+    /// m_GtaoResolution HALF (GTAO only): the horizon pass and the denoiser on the grid of
+    /// pixels (2x, 2y), then an upsample.
+    pub gtao_half: bool,
 }
 
 impl Config {
@@ -292,6 +296,9 @@ pub struct Settings {
     pub host_normal_floats: usize,
 }
 
+/// m_GtaoResolution AUTO is HALF from this many pixels (1280x720) up.
+pub const GTAO_AUTO_HALF_PIXELS: u64 = 1280 * 720;
+
 /// GTAO's desc fields, validated (`AO_DESC` documents each).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct GtaoParams {
@@ -305,6 +312,36 @@ pub struct GtaoParams {
     pub frame: u32,
     /// Denoiser passes, 0..=3.
     pub denoise: u32,
+    /// m_GtaoResolution (a Resize-time value: `Config::gtao_half` is what the plan uses).
+    pub resolution: GtaoResolution,
+}
+
+/// m_GtaoResolution.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum GtaoResolution {
+    Full,
+    Half,
+    /// Half from `GTAO_AUTO_HALF_PIXELS` up.
+    #[default]
+    Auto,
+}
+
+impl GtaoResolution {
+    pub const ALL: [GtaoResolution; 3] = [GtaoResolution::Full, GtaoResolution::Half, GtaoResolution::Auto];
+
+    /// The half-resolution grid at this size.
+    pub fn half(self, width: u32, height: u32) -> bool {
+        match self {
+            GtaoResolution::Full => false,
+            GtaoResolution::Half => true,
+            GtaoResolution::Auto => width as u64 * height as u64 >= GTAO_AUTO_HALF_PIXELS,
+        }
+    }
+
+    /// The desc's value (AO_GTAO_RESOLUTION).
+    pub fn raw(self) -> u32 {
+        self as u32
+    }
 }
 
 impl GtaoParams {
@@ -335,6 +372,7 @@ impl GtaoParams {
             power: positive("m_GtaoPower", desc.m_GtaoPower)?,
             frame: desc.m_FrameIndex,
             denoise,
+            resolution: choose("m_GtaoResolution", "AO_GTAO_RESOLUTION", desc.m_GtaoResolution, &GtaoResolution::ALL)?,
         })
     }
 }
@@ -543,6 +581,7 @@ impl Settings {
         };
         let gtao = choose("m_Technique", "AO_TECHNIQUE", desc.m_Technique, &[false, true])?;
         let gtao_params = if gtao { GtaoParams::from_desc(desc)? } else { GtaoParams::default() };
+        let gtao_half = gtao && gtao_params.resolution.half(w, h);
         let mut layers = [None; AO_LAYER_COUNT];
         let mut params = [crate::hdao::LayerParams {
             valleys: 8,
@@ -563,7 +602,7 @@ impl Settings {
             thresholds[i] = t;
         }
         Ok(Settings {
-            config: Config { width: w, height: h, normals, layers, upsample, reversed, ortho, precision, gtao },
+            config: Config { width: w, height: h, normals, layers, upsample, reversed, ortho, precision, gtao, gtao_half },
             camera: Camera { fov, aspect, near, far },
             fov_mode,
             decode,
@@ -622,6 +661,25 @@ mod tests {
         d.m_FrameIndex = u32::MAX;
         let s = Settings::from_desc(&d).expect("GTAO defaults are valid");
         assert!(s.config.gtao && s.gtao.frame == u32::MAX);
+        // m_GtaoResolution AUTO (the default): half resolution from 1280x720 pixels up.
+        assert_eq!(s.gtao.resolution, GtaoResolution::Auto);
+        for (size, res, half) in [
+            ((1280, 720), GtaoResolution::Auto, true),
+            ((1279, 720), GtaoResolution::Auto, false),
+            ((960, 960), GtaoResolution::Auto, true),
+            ((64, 32), GtaoResolution::Half, true),
+            ((3840, 2160), GtaoResolution::Full, false),
+        ] {
+            d.m_SrvSize = AO_UINT2 { x: size.0, y: size.1 };
+            d.m_GtaoResolution = res.raw();
+            assert_eq!(Settings::from_desc(&d).map(|s| s.config.gtao_half).ok(), Some(half), "{size:?} {res:?}");
+        }
+        d.m_GtaoResolution = 3;
+        assert!(Settings::from_desc(&d).is_err(), "m_GtaoResolution 3");
+        // HDAO plans never take GTAO's grid.
+        d.m_Technique = AO_TECHNIQUE::AO_TECHNIQUE_HDAO as u32;
+        d.m_GtaoResolution = GtaoResolution::Half.raw();
+        assert_eq!(Settings::from_desc(&d).map(|s| s.config.gtao_half).ok(), Some(false));
         // HDAO ignores GTAO's fields, even out of range.
         let mut d = sized();
         d.m_SliceCount = 0;

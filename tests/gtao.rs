@@ -3,7 +3,7 @@
 //! thickness modes, given normals in each decode and normals from depth, slice and step counts,
 //! forward / reversed / reversed-infinite depth, perspective / orthographic, both FOV modes, the
 //! falloff, intensity and power, the discard distance and fade (sky and discarded pixels exactly
-//! 1), and the frame index (0 and not 0 give different noise, each matching the reference).
+//! 1), both resolutions (m_GtaoResolution FULL and HALF, the reference's own upsample), and the frame index (0 and not 0 give different noise, each matching the reference).
 //!
 //! Tolerance. The GPU computes in f32 what the reference computes in f64 and writes R8: a pixel
 //! off by up to 1/255 (the quantisation, 0.5/255, plus f32 rounding) is exact. A few pixels
@@ -17,7 +17,7 @@
 use amd_ao::ffi::api::*;
 use amd_ao::ffi::desc::*;
 use amd_ao::hdao::{Camera, FovMode, NormalDecode};
-use amd_ao::settings::GtaoParams;
+use amd_ao::settings::{GtaoParams, GtaoResolution};
 use amd_ao::testkit::engine::Engine;
 use amd_ao::testkit::gtao_ref::{gtao, GtaoInput};
 use amd_ao::testkit::runner::{default_gtao, HostRunner};
@@ -239,15 +239,17 @@ fn cases(scene: &Scene) -> Vec<Case> {
     ]
 }
 
-#[test]
-fn host_path_matches_the_reference_in_every_option() {
+/// Every case of `cases` on both scenes at one resolution (m_GtaoResolution).
+fn host_path_matches_the_reference(half: bool) {
     let _gpu = gpu_lock();
     let mut runner = HostRunner::new(true).unwrap_or_else(|e| panic!("{e}"));
     let before = AO_GetValidationMessageCount();
     for kind in [SceneKind::Room, SceneKind::Stairs] {
         let scene = scenes::render(kind, W, H);
         let mut frame0 = None;
-        for case in cases(&scene) {
+        for mut case in cases(&scene) {
+            case.params.resolution = if half { GtaoResolution::Half } else { GtaoResolution::Full };
+            case.name = format!("{}{}", case.name, if half { ", half resolution" } else { "" });
             let got = host_run(&mut runner, &case);
             compare(&format!("{kind:?} {}", case.name), &got, &case.reference());
             if case.name.starts_with("discard") {
@@ -259,7 +261,7 @@ fn host_path_matches_the_reference_in_every_option() {
             }
             if case.name.starts_with("bitmask 0.25") {
                 frame0 = Some(got);
-            } else if case.name == "frame 7" {
+            } else if case.name.starts_with("frame 7") {
                 let a = frame0.as_ref().expect("the frame-0 case runs first");
                 let differ = a.iter().zip(&got).filter(|(x, y)| x != y).count();
                 assert!(differ * 10 > got.len(), "{kind:?}: frame 7's noise changed only {differ} pixels");
@@ -267,6 +269,19 @@ fn host_path_matches_the_reference_in_every_option() {
         }
     }
     assert_eq!(AO_GetValidationMessageCount(), before, "validation messages");
+}
+
+#[test]
+fn host_path_matches_the_reference_in_every_option() {
+    host_path_matches_the_reference(false);
+}
+
+/// m_GtaoResolution HALF: the horizon pass and the denoiser on the pixels (2x, 2y), then the
+/// depth-aware upsample, against the reference's own half-resolution path; sky and discarded
+/// pixels stay exactly 1.
+#[test]
+fn half_resolution_matches_the_reference_in_every_option() {
+    host_path_matches_the_reference(true);
 }
 
 #[test]
@@ -289,6 +304,14 @@ fn engine_path_matches_the_reference() {
             Case::new("engine: classic, frame 5", &scene).with(|c| {
                 c.params.thickness = 0.0;
                 c.params.frame = 5;
+            }),
+            Case::new("engine: half resolution, 3 denoiser passes", &scene).with(|c| {
+                c.params.resolution = GtaoResolution::Half;
+                c.params.denoise = 3;
+            }),
+            Case::new("engine: half resolution, no denoiser", &scene).with(|c| {
+                c.params.resolution = GtaoResolution::Half;
+                c.params.denoise = 0;
             }),
         ] {
             let depth = eng.depth_image(vk::Format::D32_SFLOAT, &case.depth);

@@ -69,6 +69,7 @@ fn expected(d: &AO_DESC, field: &str) -> Option<String> {
         "m_NormalSpace" => ["LEFT_HANDED_Z_FORWARD", "RIGHT_HANDED_Z_BACKWARD"][d.m_NormalSpace as usize].into(),
         "m_ImageYDirection" => ["TOP_DOWN", "BOTTOM_UP"][d.m_ImageYDirection as usize].into(),
         "m_ProjectionCenter" => format!("{}, {}", d.m_ProjectionCenter.x, d.m_ProjectionCenter.y),
+        "m_GtaoResolution" => ["FULL", "HALF", "AUTO"][d.m_GtaoResolution as usize].into(),
         "m_Camera.m_Fov" => f(d.m_Camera.m_Fov),
         "m_Camera.m_Aspect" => f(d.m_Camera.m_Aspect),
         "m_Camera.m_NearPlane" => f(d.m_Camera.m_NearPlane),

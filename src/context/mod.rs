@@ -508,6 +508,10 @@ pub(crate) fn config_changes(built: &Config, asked: &Config) -> String {
         let t = |b| on(b, "GTAO", "HDAO");
         v.push(format!("m_Technique changed from {} to {}", t(built.gtao), t(asked.gtao)));
     }
+    if built.gtao_half != asked.gtao_half {
+        let t = |b| on(b, "the half-resolution grid", "every pixel");
+        v.push(format!("m_GtaoResolution changed GTAO's grid from {} to {}", t(built.gtao_half), t(asked.gtao_half)));
+    }
     if built.reversed != asked.reversed {
         let t = |b| on(b, "REVERSED", "STANDARD");
         v.push(format!("m_DepthConvention changed from {} to {}", t(built.reversed), t(asked.reversed)));

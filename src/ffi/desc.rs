@@ -268,6 +268,20 @@ pub enum AO_NORMAL_SPACE {
     AO_NORMAL_SPACE_RIGHT_HANDED_Z_BACKWARD = 1,
 }
 
+/// The grid GTAO's horizon pass runs on (m_GtaoResolution).
+#[repr(u32)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum AO_GTAO_RESOLUTION {
+    /// Every pixel.
+    AO_GTAO_RESOLUTION_FULL = 0,
+    /// The pixels (2x, 2y), a quarter of them (the original GTAO's choice): the horizon pass and
+    /// the denoiser run on that grid, and a depth-aware upsample brings the AO to every pixel.
+    AO_GTAO_RESOLUTION_HALF = 1,
+    /// HALF from 1280x720 pixels (921,600) up, FULL below: measured on the real-mesh scenes,
+    /// HALF costs 0.12 dB at 1280x720 but 0.40 dB at 640x360. The default.
+    AO_GTAO_RESOLUTION_AUTO = 2,
+}
+
 /// How the rows of the depth, normal and output images map to view-space y (m_ImageYDirection).
 #[repr(u32)]
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -311,6 +325,7 @@ pub type AO_UPSAMPLE_MODE_RAW = u32;
 pub type AO_BILATERAL_BLUR_RADIUS_RAW = i32;
 pub type AO_NORMAL_SPACE_RAW = u32;
 pub type AO_IMAGE_Y_RAW = u32;
+pub type AO_GTAO_RESOLUTION_RAW = u32;
 
 /// Width and height in pixels.
 #[repr(C)]
@@ -558,6 +573,12 @@ pub struct AO_DESC {
     /// larger view, TAA jitter) moves it; `AO_SetProjection` fills it from the matrix. Finite,
     /// within [-4, 4]; both techniques, read per frame.
     pub m_ProjectionCenter: AO_FLOAT2,
+    /// GTAO: AO_GTAO_RESOLUTION, the grid the horizon pass and the denoiser run on: FULL, every
+    /// pixel; HALF, the pixels (2x, 2y) with a depth-aware upsample after the denoiser (at
+    /// 1920x1080, 0.38x FULL's GPU time); AUTO (default), HALF from 1280x720 pixels up.
+    /// Unlike the GTAO fields above, a change that changes the grid needs AO_Resize (AO_Render
+    /// returns RESIZE_REQUIRED until then).
+    pub m_GtaoResolution: AO_GTAO_RESOLUTION_RAW,
 
     /// The library's context: set by AO_Initialize, cleared by AO_Release. Never touch it. Every
     /// call checks it against the live contexts: one that is not live (a released desc, a copy

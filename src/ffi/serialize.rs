@@ -80,6 +80,7 @@ const FIELDS: &[(&str, bool, Get, Set)] = &[
     ("m_ImageYDirection", false, |d, _| d.m_ImageYDirection.to_string(), |d, _, s| Ok(d.m_ImageYDirection = u(s)?)),
     ("m_ProjectionCenter.x", false, |d, _| format!("{:?}", d.m_ProjectionCenter.x), |d, _, s| Ok(d.m_ProjectionCenter.x = f(s)?)),
     ("m_ProjectionCenter.y", false, |d, _| format!("{:?}", d.m_ProjectionCenter.y), |d, _, s| Ok(d.m_ProjectionCenter.y = f(s)?)),
+    ("m_GtaoResolution", false, |d, _| d.m_GtaoResolution.to_string(), |d, _, s| Ok(d.m_GtaoResolution = u(s)?)),
 ];
 
 /// Every field of `d`: handles as `# name = 0x...` comments, value fields as `name = value`.

@@ -32,7 +32,8 @@ crate::push_constants! {
         pub steps: u32,
         pub frame: u32,
         pub normal_decode: u32,
-        pub write_edges: u32,
+        /// 1: the denoiser runs (the pass writes the edges); 2: the AO goes to the buffer.
+        pub flags: u32,
         pub level_offset: [u32; 4],
         pub level_width: [u32; 4],
         pub center_x: f32,
@@ -47,7 +48,8 @@ pub fn max_radius_px(width: u32, height: u32) -> f32 {
 }
 
 impl GtaoPush {
-    pub fn new(width: u32, height: u32, cam: &CameraConstants, g: &GtaoParams, fade: &LayerParams, normal_decode: u32) -> Self {
+    /// `half`: m_GtaoResolution HALF (the grid is pre-filter level 1).
+    pub fn new(width: u32, height: u32, cam: &CameraConstants, g: &GtaoParams, fade: &LayerParams, normal_decode: u32, half: bool) -> Self {
         GtaoPush {
             size: [width, height],
             rcp2_size: [(2.0f64 / width as f64) as f32, (2.0f64 / height as f64) as f32],
@@ -66,7 +68,7 @@ impl GtaoPush {
             steps: g.steps,
             frame: g.frame,
             normal_decode,
-            write_edges: (g.denoise > 0) as u32,
+            flags: (g.denoise > 0) as u32 | ((g.denoise > 0 || half) as u32) << 1,
             level_offset: crate::plan::gtao_level_offsets(width, height).0,
             level_width: [0, 1, 2, 3].map(|l| crate::plan::gtao_level_size(width, height, l).0),
             center_x: cam.center[0],
@@ -120,7 +122,7 @@ impl Pass for Gtao {
 
     fn record(&self, r: &Rec) -> AoResult<()> {
         let (w, h) = (r.s.config.width, r.s.config.height);
-        let push = GtaoPush::new(w, h, &r.cam, &r.s.gtao, &r.s.layers[0], r.s.normal_decode_word());
+        let push = GtaoPush::new(w, h, &r.cam, &r.s.gtao, &r.s.layers[0], r.s.normal_decode_word(), r.s.config.gtao_half);
         r.dispatch_indirect(&self.key, self.set, false, push_bytes(&push), self.tiles)?;
         r.barrier(&Barrier::memory(COMPUTE_WRITE, COMPUTE_READ_WRITE));
         Ok(())
@@ -149,7 +151,7 @@ crate::passes::kernel::push_block_test!(
         steps,
         frame,
         normal_decode,
-        write_edges,
+        flags,
         level_offset,
         level_width,
         center_x,

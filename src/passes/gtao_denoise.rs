@@ -29,7 +29,10 @@ pub static KERNELS: &[KernelDesc] = &[KernelDesc {
 pub struct Denoise {
     key: PipelineKey,
     tiles: vk::Buffer,
+    /// The grid: the full size, or level 1's (m_GtaoResolution HALF).
     size: (u32, u32),
+    /// HALF: every pass writes a buffer (the upsample writes the image).
+    half: bool,
     /// Reading the first AO buffer (writing the second, or the image), and the reverse.
     sets: [vk::DescriptorSet; 2],
 }
@@ -42,12 +45,15 @@ impl Denoise {
         }
         let (Some(lp), Some(lr)) = (b.plan.layers.first(), b.res.layers.first()) else { return Ok(None) };
         let Some(g) = &lr.gtao else { return Ok(None) };
-        let key = kernels::gtao_denoise();
+        let half = b.plan.gtao_half;
+        let key = kernels::gtao_denoise(half);
+        let (w, h) = lp.geom.full;
+        let size = if half { crate::plan::gtao_level_size(w, h, 1) } else { (w, h) };
         let set = |src: vk::Buffer, dst: vk::Buffer| {
             b.set(&key, &[Res::View(lr.full.view), Res::Buffer(lr.tiles), Res::Buffer(src), Res::Buffer(dst), Res::Buffer(g.edges)])
         };
         let sets = [set(g.ao[0], g.ao[1])?, set(g.ao[1], g.ao[0])?];
-        Ok(Some(Denoise { key, tiles: lr.tiles, size: lp.geom.full, sets }))
+        Ok(Some(Denoise { key, tiles: lr.tiles, size, half, sets }))
     }
 }
 
@@ -60,7 +66,7 @@ impl Pass for Denoise {
         let n = r.s.gtao.denoise;
         for i in 1..=n {
             // Pass 1 reads the horizon pass's buffer; each writes the other; the last the image.
-            let push = DenoisePush { size: [self.size.0, self.size.1], last: (i == n) as u32 };
+            let push = DenoisePush { size: [self.size.0, self.size.1], last: (i == n && !self.half) as u32 };
             let set = self.sets[((i - 1) % 2) as usize];
             r.dispatch_indirect(&self.key, set, false, push_bytes(&push), self.tiles)?;
             r.barrier(&Barrier::memory(COMPUTE_WRITE, COMPUTE_READ_WRITE));

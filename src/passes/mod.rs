@@ -12,6 +12,7 @@ pub mod frame;
 pub mod gtao;
 pub mod gtao_denoise;
 pub mod gtao_prefilter;
+pub mod gtao_upsample;
 pub mod hdao;
 pub mod kernel;
 pub mod output;
@@ -183,7 +184,7 @@ pub trait Pass {
 
 /// Every kernel the passes declare.
 pub fn kernel_descs() -> Vec<&'static KernelDesc> {
-    [preprocess::KERNELS, classify::KERNELS, hdao::KERNELS, upsample::KERNELS, blur::KERNELS, combine::KERNELS, gtao::KERNELS, gtao_prefilter::KERNELS, gtao_denoise::KERNELS]
+    [preprocess::KERNELS, classify::KERNELS, hdao::KERNELS, upsample::KERNELS, blur::KERNELS, combine::KERNELS, gtao::KERNELS, gtao_prefilter::KERNELS, gtao_denoise::KERNELS, gtao_upsample::KERNELS]
         .into_iter()
         .flatten()
         .collect()
@@ -205,6 +206,9 @@ pub fn build(b: &Build) -> AoResult<Vec<Box<dyn Pass>>> {
         None => v.push(Box::new(hdao::Hdao::build(b)?)),
     }
     if let Some(p) = gtao_denoise::Denoise::build(b)? {
+        v.push(Box::new(p));
+    }
+    if let Some(p) = gtao_upsample::Upsample::build(b)? {
         v.push(Box::new(p));
     }
     if let Some(p) = upsample::Upsample::build(b)? {

@@ -103,6 +103,7 @@ mod tests {
             ortho: false,
             precision: WorkingPrecision::AmdFp16,
             gtao: false,
+            gtao_half: false,
         }
     }
 

@@ -40,10 +40,12 @@ pub enum KernelId {
     GtaoDownsample,
     /// GTAO's edge-aware denoiser.
     GtaoDenoise,
+    /// GTAO's depth-aware upsample from the half-resolution grid.
+    GtaoUpsample,
 }
 
 impl KernelId {
-    pub const COUNT: usize = 22;
+    pub const COUNT: usize = 23;
     pub const ALL: [KernelId; KernelId::COUNT] = [
         KernelId::Fused,
         KernelId::FusedRandom,
@@ -67,6 +69,7 @@ impl KernelId {
         KernelId::GtaoViewZ,
         KernelId::GtaoDownsample,
         KernelId::GtaoDenoise,
+        KernelId::GtaoUpsample,
     ];
 
     pub fn index(self) -> usize {
@@ -196,9 +199,23 @@ pub fn combine(mask: u32) -> PipelineKey {
     PipelineKey::new(KernelId::Combine, vec![(0, mask)])
 }
 
-/// The GTAO pass: the normal option and the depth conventions are its specializations.
-pub fn gtao(l: &LayerPlan, normals: bool) -> PipelineKey {
-    PipelineKey::new(KernelId::Gtao, with_depth_spec(vec![(1, normals as u32)], depth(l)))
+/// The GTAO pass: the normal option, the depth conventions and the half-resolution grid are
+/// its specializations.
+pub fn gtao(l: &LayerPlan, normals: bool, half: bool) -> PipelineKey {
+    let mut k = with_depth_spec(vec![(1, normals as u32)], depth(l));
+    k.extend(half_grid(half));
+    PipelineKey::new(KernelId::Gtao, k)
+}
+
+/// The half-resolution grid (m_GtaoResolution HALF) of the horizon pass and the denoiser:
+/// specialization constant 14, and 16x16 threads a group (15 and 16: a group is one 32x32 tile
+/// of the full image either way). Absent at full resolution, so those keys are unchanged.
+fn half_grid(half: bool) -> SpecKey {
+    if half {
+        vec![(14, 1), (15, 16), (16, 16)]
+    } else {
+        Vec::new()
+    }
 }
 
 /// GTAO's depth pre-filter (level 0 linearises: the depth conventions are its
@@ -211,8 +228,12 @@ pub fn gtao_downsample() -> PipelineKey {
     PipelineKey::new(KernelId::GtaoDownsample, vec![])
 }
 
-pub fn gtao_denoise() -> PipelineKey {
-    PipelineKey::new(KernelId::GtaoDenoise, vec![])
+pub fn gtao_denoise(half: bool) -> PipelineKey {
+    PipelineKey::new(KernelId::GtaoDenoise, half_grid(half))
+}
+
+pub fn gtao_upsample() -> PipelineKey {
+    PipelineKey::new(KernelId::GtaoUpsample, vec![])
 }
 
 /// Where HDAO's AO passes read their taps' texel values (specialization constant 14,

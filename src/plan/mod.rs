@@ -182,6 +182,9 @@ pub struct Plan {
     /// m_Technique GTAO: the one layer is the horizon pass (its AO pass is `kernels::gtao`, its
     /// classification depth only), whose output already holds intensity and power.
     pub gtao: bool,
+    /// m_GtaoResolution HALF: the horizon pass and the denoiser on the half-resolution grid,
+    /// then GTAO's upsample (`kernels::gtao_upsample`) writes the layer's AO image.
+    pub gtao_half: bool,
 }
 
 impl Plan {
@@ -232,7 +235,7 @@ impl Plan {
                 // GTAO's early-out tests the undisplaced depth: so does its classification.
                 let classify_normals = normals && !config.gtao;
                 l.classify = (kernels::classify(&l, classify_normals), if fused { [tx, ty] } else { [tx * slices, ty] });
-                l.ao = if config.gtao { kernels::gtao(&l, normals) } else { kernels::ao(&l, normals) };
+                l.ao = if config.gtao { kernels::gtao(&l, normals, config.gtao_half) } else { kernels::ao(&l, normals) };
                 l
             })
             .collect();
@@ -271,6 +274,7 @@ impl Plan {
             blurs,
             tiled_output,
             gtao: config.gtao,
+            gtao_half: config.gtao && config.gtao_half,
         }
     }
 
@@ -291,7 +295,10 @@ impl Plan {
             if self.gtao {
                 add(&kernels::gtao_viewz(l));
                 add(&kernels::gtao_downsample());
-                add(&kernels::gtao_denoise());
+                add(&kernels::gtao_denoise(self.gtao_half));
+                if self.gtao_half {
+                    add(&kernels::gtao_upsample());
+                }
             }
         }
         if let Some(k) = &self.upsample {
@@ -315,7 +322,7 @@ impl Plan {
         [
             self.gtao || self.layers.iter().any(|l| l.preprocess),
             true,
-            self.upsample.is_some(),
+            self.upsample.is_some() || self.gtao_half,
             // GTAO's denoiser times as the layer's blur.
             self.gtao || self.layers.iter().any(|l| l.own_blur.is_some()),
             self.combine,
@@ -349,7 +356,11 @@ impl Plan {
             return v;
         }
         if self.gtao {
-            v.push("plan: GTAO: the depth pre-filter (view z, 4 levels), the horizon pass over the classified tiles, m_DenoisePasses denoiser passes, then the output".into());
+            v.push(if self.gtao_half {
+                "plan: GTAO at half resolution: the depth pre-filter (view z, 4 levels), the horizon pass on the pixels (2x, 2y) of the classified tiles, m_DenoisePasses denoiser passes on that grid, the depth-aware upsample, then the output".into()
+            } else {
+                "plan: GTAO: the depth pre-filter (view z, 4 levels), the horizon pass over the classified tiles, m_DenoisePasses denoiser passes, then the output".into()
+            });
             v.push(format!("plan: {} dispatch(es) and the output draw per frame", self.dispatch_count()));
             return v;
         }
@@ -399,8 +410,9 @@ impl Plan {
             .iter()
             .map(|l| l.preprocess as usize + 2 + l.upsample as usize + 4 * l.own_blur.is_some() as usize)
             .sum();
-        // GTAO: the pre-filter's levels (its denoiser's passes are per frame, not counted).
-        let prefilter = if self.gtao { GTAO_Z_LEVELS as usize } else { 0 };
+        // GTAO: the pre-filter's levels and the half-resolution upsample (its denoiser's passes
+        // are per frame, not counted).
+        let prefilter = if self.gtao { GTAO_Z_LEVELS as usize + self.gtao_half as usize } else { 0 };
         per_layer + prefilter + self.combine as usize + 4 * self.combined_blur.is_some() as usize
     }
 }
@@ -437,7 +449,7 @@ mod tests {
     }
 
     fn config(layers: [Option<LayerConfig>; 3]) -> Config {
-        Config { width: 1920, height: 1080, normals: false, layers, upsample: UpsampleMode::Point, reversed: false, ortho: false, precision: WorkingPrecision::AmdFp16, gtao: false }
+        Config { width: 1920, height: 1080, normals: false, layers, upsample: UpsampleMode::Point, reversed: false, ortho: false, precision: WorkingPrecision::AmdFp16, gtao: false, gtao_half: false }
     }
 
     #[test]
@@ -536,10 +548,22 @@ mod tests {
         let kinds: Vec<KernelId> = p.pipelines().iter().map(|k| k.kernel).collect();
         assert_eq!(kinds, [KernelId::Classify, KernelId::Gtao, KernelId::GtaoViewZ, KernelId::GtaoDownsample, KernelId::GtaoDenoise]);
         assert_eq!(p.layers[0].classify.0.spec, vec![(1, 0)], "depth-only classification");
+        assert!(!p.gtao_half && !p.stages_run()[2], "full resolution: no upsample");
+        // Half resolution: the horizon pass and the denoiser on the grid (their specialization
+        // and 16x16 groups), then the upsample, timed as the upsample stage.
+        let half = Plan::new(&Config { gtao_half: true, ..c });
+        assert!(half.gtao_half && half.tiled_output && half.stages_run()[2]);
+        assert_eq!(half.dispatch_count(), 2 + 4 + 1, "and the upsample");
+        let keys = half.pipelines();
+        let kinds: Vec<KernelId> = keys.iter().map(|k| k.kernel).collect();
+        assert_eq!(kinds, [KernelId::Classify, KernelId::Gtao, KernelId::GtaoViewZ, KernelId::GtaoDownsample, KernelId::GtaoDenoise, KernelId::GtaoUpsample]);
+        assert!(keys[1].spec.ends_with(&[(14, 1), (15, 16), (16, 16)]) && keys[4].spec == [(14, 1), (15, 16), (16, 16)]);
+        assert!(p.pipelines().iter().all(|k| !k.spec.iter().any(|s| s.0 >= 14)), "full resolution keeps its keys");
         // HDAO's plan never holds a GTAO kernel or buffer: a technique that is off costs nothing.
         c.gtao = false;
         let h = Plan::new(&c);
-        let gtao_kernels = [KernelId::Gtao, KernelId::GtaoViewZ, KernelId::GtaoDownsample, KernelId::GtaoDenoise];
+        let gtao_kernels = [KernelId::Gtao, KernelId::GtaoViewZ, KernelId::GtaoDownsample, KernelId::GtaoDenoise, KernelId::GtaoUpsample];
+        assert!(!Plan::new(&Config { gtao_half: true, ..c }).gtao_half, "HDAO takes no GTAO grid");
         assert!(!h.pipelines().iter().any(|k| gtao_kernels.contains(&k.kernel)));
         assert!(h.layers.iter().all(|l| !l.images.gtao));
     }

@@ -125,26 +125,28 @@ impl View<'_> {
         x >= 0 && y >= 0 && x < self.i.width as i64 && y < self.i.height as i64
     }
 
-    /// Level 0's z of a pixel, +INF outside the image or for sky.
-    fn z0(&self, x: i64, y: i64) -> f64 {
-        if self.inside(x, y) {
-            self.levels[0].at(x, y)
+    /// Level `l`'s z of a texel, +INF outside the level or for sky.
+    fn z_level(&self, l: usize, x: i64, y: i64) -> f64 {
+        let lv = &self.levels[l];
+        if x >= 0 && y >= 0 && (x as usize) < lv.w && (y as usize) < lv.h {
+            lv.at(x, y)
         } else {
             f64::INFINITY
         }
     }
 
-    /// The left, right, upper and lower neighbours' z.
-    fn neighbours(&self, x: i64, y: i64) -> [f64; 4] {
-        [self.z0(x - 1, y), self.z0(x + 1, y), self.z0(x, y - 1), self.z0(x, y + 1)]
+    /// The left, right, upper and lower neighbours' z on the grid of level `l` (the grid pixel
+    /// (x, y) is the full-size pixel (x, y) * 2^l).
+    fn neighbours(&self, l: usize, x: i64, y: i64) -> [f64; 4] {
+        [self.z_level(l, x - 1, y), self.z_level(l, x + 1, y), self.z_level(l, x, y - 1), self.z_level(l, x, y + 1)]
     }
 
-    /// Per axis the neighbour whose depth is closer to the pixel's; facing the camera (the view
-    /// vector when no neighbour gives one).
-    fn depth_normal(&self, x: i64, y: i64, p: DVec3, v: DVec3) -> DVec3 {
-        let zn = self.neighbours(x, y);
+    /// Per axis the grid neighbour whose depth is closer to the pixel's; facing the camera (the
+    /// view vector when no neighbour gives one). (x, y): the grid pixel of level `l`.
+    fn depth_normal(&self, l: usize, x: i64, y: i64, p: DVec3, v: DVec3) -> DVec3 {
+        let zn = self.neighbours(l, x, y);
         let nb = |k: usize, dx: i64, dy: i64| -> Option<DVec3> {
-            zn[k].is_finite().then(|| self.position_at((x + dx) as f64 + 0.5, (y + dy) as f64 + 0.5, zn[k]))
+            zn[k].is_finite().then(|| self.position_at((((x + dx) << l) as f64) + 0.5, (((y + dy) << l) as f64) + 0.5, zn[k]))
         };
         let pick = |a: Option<DVec3>, b: Option<DVec3>| -> DVec3 {
             match (a, b) {
@@ -196,17 +198,19 @@ fn cosine_arc(t: f64, n: f64) -> f64 {
     }
 }
 
-/// The AO of pixel (x, y), before the distance fade.
-fn pixel_ao(view: &View, x: i64, y: i64, p: DVec3) -> f64 {
+/// The AO of grid pixel (gx, gy) of level `l` (the full-size pixel (x, y) = (gx, gy) * 2^l),
+/// before the distance fade.
+fn pixel_ao(view: &View, l: usize, gx: i64, gy: i64, p: DVec3) -> f64 {
     let i = view.i;
     let g = &i.params;
+    let (x, y) = (gx << l, gy << l);
     let v = if i.ortho { DVec3::new(0.0, 0.0, -1.0) } else { (-p).normalize() };
     let given = i.normals.and_then(|ns| {
         let t = ns[y as usize * i.width as usize + x as usize];
         let n = DVec3::from(i.normal_space.apply(i.decode.apply([t[0] as f64, t[1] as f64, t[2] as f64])));
         (n.length() > 1e-6 && finite(n)).then(|| n.normalize())
     });
-    let n_px = given.unwrap_or_else(|| view.depth_normal(x, y, p, v));
+    let n_px = given.unwrap_or_else(|| view.depth_normal(l, gx, gy, p, v));
     let mut sx = i.width as f64 * 0.5 / view.tan_h;
     let mut sy = i.height as f64 * 0.5 / view.tan_v;
     if !i.ortho {
@@ -219,7 +223,7 @@ fn pixel_ao(view: &View, x: i64, y: i64, p: DVec3) -> f64 {
     }
     let max_px = i.width.max(i.height) as f64;
     let thickness = g.thickness as f64;
-    let (xi_slice, xi_step) = pixel_noise(x as u32, y as u32, g.frame);
+    let (xi_slice, xi_step) = pixel_noise(gx as u32, gy as u32, g.frame);
     let (mut visible, mut open) = (0.0, 0.0);
     for k in 0..g.slices {
         let phi = (k as f64 + xi_slice) * PI / g.slices as f64;
@@ -348,7 +352,9 @@ fn per_pixel(w: usize, h: usize, f: impl Fn(i64, i64) -> f64 + Sync) -> Vec<f64>
 }
 
 /// The AO image GTAO writes (row-major, 1 = unoccluded), before the R8 quantisation: the
-/// horizon pass, then m_DenoisePasses passes of the edge-aware 3x3 denoiser.
+/// horizon pass, then m_DenoisePasses passes of the edge-aware 3x3 denoiser, on every pixel or
+/// (m_GtaoResolution HALF) on the grid of pixels (2x, 2y), which level 1 holds, then the
+/// depth-aware upsample.
 pub fn gtao(i: &GtaoInput) -> Vec<f64> {
     let c = &i.camera;
     let (tan_h, tan_v) = if i.ortho {
@@ -371,18 +377,21 @@ pub fn gtao(i: &GtaoInput) -> Vec<f64> {
     }
     let discard = i.discard as f64;
     let fade = i.fade as f64;
+    // The grid: level 0 (every pixel) or level 1 (HALF).
+    let l = i.params.resolution.half(i.width, i.height) as usize;
+    let (w, h) = (view.levels[l].w, view.levels[l].h);
     // Sky and pixels beyond the discard distance: 1, and no sample taken.
     let skipped = |x: i64, y: i64| {
-        let z = view.levels[0].at(x, y);
+        let z = view.levels[l].at(x, y);
         !z.is_finite() || z > discard
     };
     let mut ao = per_pixel(w, h, |x, y| {
         if skipped(x, y) {
             return 1.0;
         }
-        let z = view.levels[0].at(x, y);
-        let p = view.position_at(x as f64 + 0.5, y as f64 + 0.5, z);
-        let a = pixel_ao(&view, x, y, p);
+        let z = view.levels[l].at(x, y);
+        let p = view.position_at(((x << l) as f64) + 0.5, ((y << l) as f64) + 0.5, z);
+        let a = pixel_ao(&view, l, x, y, p);
         let t = ((z - fade) / (discard - fade)).clamp(0.0, 1.0);
         a + (1.0 - a) * t
     });
@@ -397,7 +406,7 @@ pub fn gtao(i: &GtaoInput) -> Vec<f64> {
             if skipped(x, y) {
                 return at(0, 0);
             }
-            let e = edges(view.levels[0].at(x, y), view.neighbours(x, y), discard);
+            let e = edges(view.levels[l].at(x, y), view.neighbours(l, x, y), discard);
             let (mut sum, mut wsum) = (at(0, 0), 1.0);
             for k in 0..4 {
                 sum += e[k] * at(offsets[k].0, offsets[k].1);
@@ -412,7 +421,42 @@ pub fn gtao(i: &GtaoInput) -> Vec<f64> {
             sum / wsum
         });
     }
-    ao
+    if l == 0 {
+        return ao;
+    }
+    upsample(&view, &ao, discard)
+}
+
+/// The half-resolution grid's AO at every pixel: the bilinear weights of the grid pixels
+/// around it (grid pixel (x, y) sits at full-size pixel (2x, 2y)), each divided by
+/// (1e-3 + |its z - the pixel's z| / the pixel's z)²; sky and grid pixels beyond the discard
+/// distance weigh nothing, and a pixel left with no weight (or itself skipped) is 1.
+fn upsample(view: &View, grid: &[f64], discard: f64) -> Vec<f64> {
+    let (full, half) = (&view.levels[0], &view.levels[1]);
+    per_pixel(full.w, full.h, |x, y| {
+        let z = full.at(x, y);
+        if !z.is_finite() || z > discard {
+            return 1.0;
+        }
+        let (mut sum, mut wsum) = (0.0, 0.0);
+        for (ox, oy) in [(0, 0), (1, 0), (0, 1), (1, 1)] {
+            let (gx, gy) = ((x >> 1) + ox, (y >> 1) + oy);
+            let along = |o: i64, p: i64| if o == 1 { (p & 1) as f64 * 0.5 } else { 1.0 - (p & 1) as f64 * 0.5 };
+            let wb = along(ox, x) * along(oy, y);
+            let zg = view.z_level(1, gx, gy);
+            if wb > 0.0 && zg.is_finite() && zg <= discard {
+                let d = 1e-3 + (zg - z).abs() / z;
+                let wgt = wb / (d * d);
+                sum += wgt * grid[gy as usize * half.w + gx as usize];
+                wsum += wgt;
+            }
+        }
+        if wsum > 0.0 {
+            sum / wsum
+        } else {
+            1.0
+        }
+    })
 }
 
 #[cfg(test)]

@@ -243,6 +243,7 @@ pub fn set_gtao(d: &mut AO_DESC, g: &crate::settings::GtaoParams) {
     d.m_GtaoPower = g.power;
     d.m_FrameIndex = g.frame;
     d.m_DenoisePasses = g.denoise;
+    d.m_GtaoResolution = g.resolution.raw();
 }
 
 /// GTAO's defaults (`settings::default_desc`, the one source of defaults).
@@ -251,7 +252,7 @@ pub fn default_gtao() -> crate::settings::GtaoParams {
     d.m_Technique = AO_TECHNIQUE::AO_TECHNIQUE_GTAO as u32;
     // The defaults are valid (a unit test of settings.rs checks it).
     crate::settings::GtaoParams::from_desc(&d).unwrap_or(crate::settings::GtaoParams {
-        radius: 0.8, thickness: 0.0, slices: 2, steps: 8, falloff: 0.0, intensity: 1.0, power: 1.0, frame: 0, denoise: 2,
+        radius: 0.8, thickness: 0.0, slices: 2, steps: 8, falloff: 0.0, intensity: 1.0, power: 1.0, frame: 0, denoise: 2, resolution: crate::settings::GtaoResolution::Auto,
     })
 }
 

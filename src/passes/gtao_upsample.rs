@@ -1,0 +1,77 @@
+//! GTAO's upsample (`spirv/gtao_upsample.comp`, m_GtaoResolution HALF): per full-size pixel of
+//! the listed tiles, the depth-aware mean of its nearest half-resolution grid pixels, from the
+//! AO buffer the last denoiser pass (or, with none, the horizon pass) wrote, into the layer's
+//! AO image, which the output reads. Absent from a full-resolution GTAO plan and from HDAO's.
+
+use super::kernel::{push_bytes, Binding, KernelDesc, Res};
+use super::{Build, Pass, Rec, Stage};
+use crate::error::AoResult;
+use crate::plan::{gtao_level_offsets, gtao_level_size, kernels, PipelineKey};
+use crate::vk::barrier::{Barrier, COMPUTE_READ_WRITE, COMPUTE_WRITE};
+use ash::vk;
+
+crate::push_constants! {
+    /// `Push` in gtao_upsample.comp.
+    pub struct UpsamplePush {
+        pub size: [u32; 2],
+        pub grid: [u32; 2],
+        pub grid_offset: u32,
+        pub view_distance_discard: f32,
+    }
+}
+
+pub static KERNELS: &[KernelDesc] = &[KernelDesc {
+    id: crate::plan::KernelId::GtaoUpsample,
+    name: "gtao_upsample",
+    spv: crate::shaders::GTAO_UPSAMPLE_COMP,
+    bindings: &[Binding::Storage, Binding::Buffer, Binding::Buffer, Binding::Buffer],
+    random: false,
+    push: std::mem::size_of::<UpsamplePush>() as u32,
+}];
+
+pub struct Upsample {
+    key: PipelineKey,
+    tiles: vk::Buffer,
+    size: (u32, u32),
+    /// Reading the first AO buffer, and the second (the denoiser's passes alternate).
+    sets: [vk::DescriptorSet; 2],
+}
+
+impl Upsample {
+    /// None unless the plan is GTAO at half resolution.
+    pub fn build(b: &Build) -> AoResult<Option<Upsample>> {
+        if !b.plan.gtao_half {
+            return Ok(None);
+        }
+        let (Some(lp), Some(lr)) = (b.plan.layers.first(), b.res.layers.first()) else { return Ok(None) };
+        let Some(g) = &lr.gtao else { return Ok(None) };
+        let key = kernels::gtao_upsample();
+        let set = |src: vk::Buffer| b.set(&key, &[Res::View(lr.full.view), Res::Buffer(lr.tiles), Res::Buffer(src), Res::Buffer(g.z)]);
+        let sets = [set(g.ao[0])?, set(g.ao[1])?];
+        Ok(Some(Upsample { key, tiles: lr.tiles, size: lp.geom.full, sets }))
+    }
+}
+
+impl Pass for Upsample {
+    fn stage(&self) -> Stage {
+        Stage::Upsample
+    }
+
+    fn record(&self, r: &Rec) -> AoResult<()> {
+        let (w, h) = self.size;
+        let grid = gtao_level_size(w, h, 1);
+        let push = UpsamplePush {
+            size: [w, h],
+            grid: [grid.0, grid.1],
+            grid_offset: gtao_level_offsets(w, h).0[1],
+            view_distance_discard: r.s.layers[0].view_distance_discard,
+        };
+        // The horizon pass writes buffer 0 and each denoiser pass the other one.
+        let set = self.sets[(r.s.gtao.denoise % 2) as usize];
+        r.dispatch_indirect(&self.key, set, false, push_bytes(&push), self.tiles)?;
+        r.barrier(&Barrier::memory(COMPUTE_WRITE, COMPUTE_READ_WRITE));
+        Ok(())
+    }
+}
+
+crate::passes::kernel::push_block_test!(crate::shaders::GTAO_UPSAMPLE_COMP, UpsamplePush, 24, [size, grid, grid_offset, view_distance_discard]);
