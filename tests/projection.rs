@@ -556,13 +556,7 @@ fn a_centimetre_scene_after_scale_lengths_100_renders_as_the_metre_one() {
         let diff = max_diff(&metres, &centimetres);
         let over = metres.iter().zip(&centimetres).filter(|(a, b)| (*a - *b).abs() > 1.0 / 255.0).count();
         eprintln!("{technique}: metres vs centimetres: max |diff| {:.2}/255, {over} of {} px above 1/255", diff * 255.0, metres.len());
-        if technique == "HDAO" {
-            assert!(diff <= 1.0 / 255.0, "{technique}: metres vs centimetres differ by {diff}");
-        } else {
-            // Measured: one pixel of 20736 differs, by 3/255 (the GTAO pass's own scale
-            // invariance, not the fields: every other pixel is within 1/255).
-            assert!(over <= metres.len() / 5000 && diff <= 4.0 / 255.0, "{technique}: metres vs centimetres differ by {diff} ({over} px above 1/255)");
-        }
+        assert!(diff <= 1.01 / 255.0, "{technique}: metres vs centimetres differ by {diff} ({over} px above 1/255)");
         // Without the call the centimetre scene is wrong, so the comparison can fail.
         let mut unscaled = clone(&cm);
         unscaled.m_RejectRadius = m.m_RejectRadius;
@@ -571,6 +565,45 @@ fn a_centimetre_scene_after_scale_lengths_100_renders_as_the_metre_one() {
         unscaled.m_ViewDistanceFade = m.m_ViewDistanceFade;
         assert!(max_diff(&metres, &render(&mut r, &unscaled, &scene.depth, None)) > 0.1, "{technique}: unscaled differs");
     }
+    assert_eq!(AO_GetValidationMessageCount(), 0, "validation messages");
+}
+
+/// GTAO is scale invariant over x1e-3..1e3: the same depth buffer with every length of the
+/// desc scaled by `AO_ScaleLengths` (near and far too, so the depth stays the same) gives the
+/// same AO within 1/255 (one R8 step), at both resolutions, with normals from depth and given.
+/// Measured on lavapipe: every one of the 32 cases within 1/255. f32 positions round x and k x
+/// differently unless k is a power of two, so a discrete decision (the pixel a step lands on, a
+/// sample exactly at the radius) could flip on another device: that is what would break this.
+#[test]
+fn gtao_is_scale_invariant_from_a_thousandth_to_a_thousand() {
+    let (_g, mut r) = validated_runner();
+    let scene = scenes::render(SceneKind::Room, 192, 108);
+    let mut worst = (0.0f32, 0usize);
+    for resolution in [amd_ao::settings::GtaoResolution::Full, amd_ao::settings::GtaoResolution::Half] {
+        for normals in [false, true] {
+            let mut m = scene_desc(&r, &scene);
+            let mut g = default_gtao();
+            g.resolution = resolution;
+            amd_ao::testkit::runner::set_gtao(&mut m, &g);
+            m.m_NormalOption = normals as u32;
+            m.m_NormalDecode = AO_NORMAL_DECODE::AO_NORMAL_DECODE_SIGNED as u32;
+            let n = normals.then_some(scene.normals.as_slice());
+            let unit = render(&mut r, &m, &scene.depth, n);
+            let occluded = unit.iter().filter(|&&v| v < 0.9).count();
+            assert!(occluded > unit.len() / 50, "the scene has occlusion ({occluded} px)");
+            for factor in [1e-3f32, 1e-2, 0.1, 0.37, 3.0, 10.0, 100.0, 1e3] {
+                let mut k = clone(&m);
+                assert_eq!(AO_ScaleLengths(&mut k, factor), Rc::AO_RETURN_CODE_SUCCESS);
+                let scaled = render(&mut r, &k, &scene.depth, n);
+                let diff = max_diff(&unit, &scaled);
+                let over = unit.iter().zip(&scaled).filter(|(a, b)| (*a - *b).abs() > 1.0 / 255.0).count();
+                eprintln!("{resolution:?}, normals {normals}, x{factor}: max |diff| {:.2}/255, {over} of {} px above 1/255", diff * 255.0, unit.len());
+                assert!(diff <= 1.01 / 255.0, "x{factor}: max {:.2}/255, {over} px above 1/255", diff * 255.0);
+                worst = (worst.0.max(diff), worst.1.max(over));
+            }
+        }
+    }
+    eprintln!("worst: {:.2}/255, {} px above 1/255", worst.0 * 255.0, worst.1);
     assert_eq!(AO_GetValidationMessageCount(), 0, "validation messages");
 }
 
