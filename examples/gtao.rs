@@ -110,9 +110,9 @@ fn meshes(runner: &mut HostRunner, w: u32, h: u32) {
     gtao_row(runner, "GTAO default, bitmask thickness 0.25", &|g, _| g.thickness = 0.25);
     gtao_row(runner, "GTAO default, bitmask thickness 0.75 R", &|g, r| g.thickness = 0.75 * r);
     let presets = ["LOW", "MEDIUM", "HIGH", "ULTRA"];
-    for (i, &(slices, steps, thickness, denoise)) in amd_ao::presets::GTAO_TUNED.iter().enumerate() {
-        gtao_row(runner, &format!("GTAO_{} ({slices}x{steps}, thickness {thickness} R, denoise {denoise})", presets[i]), &|g, r| {
-            (g.slices, g.steps, g.thickness, g.denoise) = (slices, steps, thickness * r, denoise);
+    for (i, &(slices, steps, thickness, denoise, resolution)) in amd_ao::presets::GTAO_TUNED.iter().enumerate() {
+        gtao_row(runner, &format!("GTAO_{} ({slices}x{steps}, thickness {thickness} R, denoise {denoise}, {resolution:?})", presets[i]), &|g, r| {
+            (g.slices, g.steps, g.thickness, g.denoise, g.resolution) = (slices, steps, thickness * r, denoise, resolution);
         });
     }
 }

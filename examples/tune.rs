@@ -227,10 +227,10 @@ fn tune_gtao(args: &[String]) {
     }
     let _ = writeln!(md, "\n## For src/presets.rs\n");
     let _ = writeln!(md, "```rust");
-    let _ = writeln!(md, "pub const GTAO_TUNED: [(u32, u32, f32, u32); {}] = [", picks.len());
+    let _ = writeln!(md, "pub const GTAO_TUNED: [(u32, u32, f32, u32, GtaoResolution); {}] = [", picks.len());
     for &i in &picks {
         let c = configs[i];
-        let _ = writeln!(md, "    ({}, {}, {:?}, {}),", c.slices, c.steps, c.thickness, c.denoise);
+        let _ = writeln!(md, "    ({}, {}, {:?}, {}, GtaoResolution::{:?}),", c.slices, c.steps, c.thickness, c.denoise, c.resolution);
     }
     let _ = writeln!(md, "];\n```");
     print!("{md}");

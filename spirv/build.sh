@@ -37,7 +37,7 @@ variants hdao_slices_classify.comp
 # Named as the classify pass of hdao_slices_direct, not as a variant of hdao_slices_classify.
 compile hdao_slices_direct_classify_comp.spv hdao_slices_classify.comp -DDIRECT
 variants preprocess.comp normals:NORMALS fp32:FP32
-for src in upsample.comp combine.comp blur.comp blur_flags.comp blur_list.comp capture.comp gtao.comp gtao_viewz.comp gtao_downsample.comp gtao_denoise.comp gtao_upsample.comp \
+for src in upsample.comp combine.comp blur.comp blur_flags.comp blur_list.comp capture.comp gtao.comp gtao_viewz.comp gtao_denoise.comp gtao_upsample.comp \
   output.vert output_tiles.vert output.frag; do
   variants "$src"
 done

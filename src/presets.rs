@@ -11,6 +11,7 @@
 
 use crate::error::{AoError, AoResult};
 use crate::ffi::desc::*;
+use crate::settings::GtaoResolution;
 
 /// (valleys, reject radius, accept radius, recip fade-out distance, linear intensity, pow).
 const TUNED: [(u32, f32, f32, f32, f32, f32); 4] = [
@@ -21,14 +22,14 @@ const TUNED: [(u32, f32, f32, f32, f32, f32); 4] = [
 ];
 
 /// GTAO_LOW..GTAO_ULTRA: (slices, steps per slice, m_Thickness / m_WorldRadius, denoise
-/// passes), the tuning set's time-vs-PSNR front at 1280x720 (8 analytic and mesh scenes), each
+/// passes, m_GtaoResolution), the tuning set's time-vs-PSNR front at 1280x720 (8 analytic and mesh scenes), each
 /// on the held-out scenes' front too: `examples/tune.rs --gtao --quick --reps 1`
 /// (docs/tradeoff/tune_gtao.md; `make tune-gtao` reruns it and prints this table).
-pub const GTAO_TUNED: [(u32, u32, f32, u32); 4] = [
-    (2, 3, 0.0, 2),
-    (2, 6, 0.0, 2),
-    (2, 12, 0.0, 2),
-    (3, 12, 0.0, 2),
+pub const GTAO_TUNED: [(u32, u32, f32, u32, GtaoResolution); 4] = [
+    (1, 2, 0.0, 2, GtaoResolution::Half),
+    (2, 12, 0.0, 2, GtaoResolution::Half),
+    (3, 12, 0.0, 2, GtaoResolution::Half),
+    (3, 12, 0.0, 2, GtaoResolution::Full),
 ];
 
 /// The first GTAO preset's AO_PRESET value.
@@ -43,7 +44,7 @@ pub fn tuned_values(valleys: u32) -> Option<[f32; 5]> {
 /// Applies preset `raw` to `d`: an HDAO preset to layer 0, a GTAO preset to the GTAO fields.
 pub fn apply(d: &mut AO_DESC, raw: u32) -> AoResult<()> {
     let def = crate::settings::default_desc();
-    if let Some(&(slices, steps, thickness, denoise)) = raw.checked_sub(FIRST_GTAO).and_then(|i| GTAO_TUNED.get(i as usize)) {
+    if let Some(&(slices, steps, thickness, denoise, resolution)) = raw.checked_sub(FIRST_GTAO).and_then(|i| GTAO_TUNED.get(i as usize)) {
         // Checked before anything is written: a refused preset changes nothing.
         if !(d.m_WorldRadius.is_finite() && d.m_WorldRadius > 0.0) {
             return Err(AoError::invalid_argument(format!("a GTAO preset needs a finite m_WorldRadius > 0, not {}", d.m_WorldRadius)));
@@ -56,6 +57,7 @@ pub fn apply(d: &mut AO_DESC, raw: u32) -> AoResult<()> {
         d.m_GtaoIntensity = def.m_GtaoIntensity;
         d.m_GtaoPower = def.m_GtaoPower;
         d.m_DenoisePasses = denoise;
+        d.m_GtaoResolution = resolution.raw();
         return Ok(());
     }
     let (valleys, reject, accept, recip, intensity, pow, fov_mode) = match raw {

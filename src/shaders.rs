@@ -24,6 +24,5 @@ pub const OUTPUT_TILES_VERT: &[u8] = include_bytes!("../spirv/output_tiles_vert.
 pub const OUTPUT_FRAG: &[u8] = include_bytes!("../spirv/output_frag.spv");
 pub const GTAO_COMP: &[u8] = include_bytes!("../spirv/gtao_comp.spv");
 pub const GTAO_VIEWZ_COMP: &[u8] = include_bytes!("../spirv/gtao_viewz_comp.spv");
-pub const GTAO_DOWNSAMPLE_COMP: &[u8] = include_bytes!("../spirv/gtao_downsample_comp.spv");
 pub const GTAO_DENOISE_COMP: &[u8] = include_bytes!("../spirv/gtao_denoise_comp.spv");
 pub const GTAO_UPSAMPLE_COMP: &[u8] = include_bytes!("../spirv/gtao_upsample_comp.spv");

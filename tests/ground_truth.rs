@@ -417,22 +417,33 @@ const GTAO_SIZE: (u32, u32) = (480, 270);
 fn gtao_default_beats_hdao_and_the_constant_mean_on_every_scene() {
     use amd_ao::ffi::api::AO_GetValidationMessageCount;
     let mut runner = amd_ao::testkit::runner::HostRunner::new(true).expect("AO_Initialize");
-    let mut check = |kind: GtKind, (w, h): (u32, u32), spp: u32, m: &GtaoMargins, thin: bool| {
+    let mut check = |kind: GtKind, (w, h): (u32, u32), spp: u32, m: &GtaoMargins, thin: bool, half: bool| {
         let truth = gt::ground_truth(kind, w, h, spp);
         // Thin occluders in front of a background (the fence): the bitmask, as documented.
-        let g = truth.evaluate(&runner.gtao_of(&truth, true, |g| if thin { g.thickness = 0.25 }).expect("GTAO render"), Target::Visibility);
+        let edit = |g: &mut amd_ao::settings::GtaoParams| {
+            if thin {
+                g.thickness = 0.25;
+            }
+            if half {
+                g.resolution = amd_ao::settings::GtaoResolution::Half;
+            }
+        };
+        let g = truth.evaluate(&runner.gtao_of(&truth, true, edit).expect("GTAO render"), Target::Visibility);
         let hd = truth.evaluate(&runner.hdao16_of(&truth).expect("HDAO render"), Target::Visibility);
         let (_, flat) = truth.baselines(Target::Visibility);
-        println!("{}: GTAO {g}\n  HDAO-16+n {hd}\n  mean {flat}", kind.name());
+        println!("{}{}: GTAO {g}\n  HDAO-16+n {hd}\n  mean {flat}", kind.name(), if half { " (half resolution)" } else { "" });
         assert!(g.psnr > hd.psnr + m.over_hdao, "{}: GTAO {g} vs HDAO {hd}", kind.name());
         assert!(g.psnr > flat.psnr + m.over_mean, "{}: GTAO {g} vs the constant mean {flat}", kind.name());
         assert!(g.mean_signed.abs() < m.bias, "{}: GTAO bias {g}", kind.name());
     };
     for kind in GtKind::all() {
-        check(kind, GTAO_SIZE, gt::DEFAULT_SPP, &ANALYTIC_MARGINS, kind == GtKind::Fence);
+        check(kind, GTAO_SIZE, gt::DEFAULT_SPP, &ANALYTIC_MARGINS, kind == GtKind::Fence, false);
     }
     for kind in GtKind::meshes() {
-        check(kind, MESH_SIZE, MESH_SPP, &MESH_MARGINS, false);
+        check(kind, MESH_SIZE, MESH_SPP, &MESH_MARGINS, false, false);
+        // At 320x180 AUTO is full resolution: the half-resolution grid (160x90 here, far below
+        // where AUTO picks it) on the same truths.
+        check(kind, MESH_SIZE, MESH_SPP, &MESH_HALF_MARGINS, false, true);
     }
     assert_eq!(AO_GetValidationMessageCount(), 0, "validation messages");
 }
@@ -454,6 +465,9 @@ const ANALYTIC_MARGINS: GtaoMargins = GtaoMargins { over_hdao: 2.5, over_mean: 2
 /// The six mesh scenes at 320x180 and 64 spp (seconds to trace on a fresh machine): worst
 /// measured +4.0 dB over HDAO and +3.3 dB over the mean (atrium_balcony), |bias| 0.011.
 const MESH_MARGINS: GtaoMargins = GtaoMargins { over_hdao: 3.5, over_mean: 3.0, bias: 0.03 };
+/// The same at half resolution (a 160x90 grid): worst measured +3.3 dB over HDAO and +2.6 dB
+/// over the mean (atrium_balcony), |bias| 0.011.
+const MESH_HALF_MARGINS: GtaoMargins = GtaoMargins { over_hdao: 2.8, over_mean: 2.2, bias: 0.03 };
 const MESH_SIZE: (u32, u32) = (320, 180);
 const MESH_SPP: u32 = 64;
 

@@ -21,8 +21,17 @@ fn others(d: &AO_DESC, owned: &[&str]) -> Vec<String> {
     desc_to_text(d).lines().filter(|l| !owned.iter().any(|o| l.starts_with(&format!("{o} ")))).map(String::from).collect()
 }
 
-const GTAO_OWNED: [&str; 8] =
-    ["m_Technique", "m_SliceCount", "m_StepsPerSlice", "m_Thickness", "m_FalloffRange", "m_GtaoIntensity", "m_GtaoPower", "m_DenoisePasses"];
+const GTAO_OWNED: [&str; 9] = [
+    "m_Technique",
+    "m_SliceCount",
+    "m_StepsPerSlice",
+    "m_Thickness",
+    "m_FalloffRange",
+    "m_GtaoIntensity",
+    "m_GtaoPower",
+    "m_DenoisePasses",
+    "m_GtaoResolution",
+];
 
 #[test]
 fn gtao_presets_set_the_gtao_fields_only() {
@@ -35,11 +44,12 @@ fn gtao_presets_set_the_gtao_fields_only() {
     d.m_GtaoPower = 3.0;
     d.m_RejectRadius[0] = 0.123;
     let before = others(&d, &GTAO_OWNED);
-    for (preset, &(slices, steps, thickness, denoise)) in GTAO_PRESETS.iter().zip(&GTAO_TUNED) {
+    for (preset, &(slices, steps, thickness, denoise, resolution)) in GTAO_PRESETS.iter().zip(&GTAO_TUNED) {
         assert_eq!(AO_ApplyPreset(&mut d, *preset as u32), Rc::AO_RETURN_CODE_SUCCESS);
         assert_eq!(d.m_Technique, AO_TECHNIQUE::AO_TECHNIQUE_GTAO as u32, "{preset:?}");
         assert_eq!((d.m_SliceCount, d.m_StepsPerSlice, d.m_DenoisePasses), (slices, steps, denoise), "{preset:?}");
         assert_eq!(d.m_Thickness, thickness * 2.5, "{preset:?}: thickness relative to the radius");
+        assert_eq!(d.m_GtaoResolution, resolution.raw(), "{preset:?}");
         assert_eq!((d.m_FalloffRange, d.m_GtaoIntensity, d.m_GtaoPower), (def.m_FalloffRange, def.m_GtaoIntensity, def.m_GtaoPower));
         let s = amd_ao::settings::Settings::from_desc(&d).unwrap_or_else(|e| panic!("{preset:?} does not validate: {e}"));
         assert!(s.config.gtao);

@@ -1,13 +1,14 @@
-//! GTAO's depth pre-filter (`spirv/gtao_viewz.comp`, `spirv/gtao_downsample.comp`): the
-//! engine's depth as view z (+INF for sky) at full size, then three levels of 1/2, 1/4 and 1/8
-//! that keep the nearest surface of each 2x2. The horizon pass reads one float a step, and its
-//! far steps read a coarse level. Absent from an HDAO plan.
+//! GTAO's depth pre-filter and tile classification (`spirv/gtao_viewz.comp`): one pass writes
+//! the engine's depth as view z (+INF for sky) at full size and, by point decimation, the levels
+//! of 1/2, 1/4 and 1/8 (level k holds the full-size pixels (x, y) * 2^k), and lists the tiles
+//! the horizon pass runs on (HDAO's classification pass is not in a GTAO plan: this one reads
+//! the depth once for both). The horizon pass reads one float a step, and its far steps read a
+//! coarse level. Absent from an HDAO plan.
 
 use super::kernel::{push_bytes, Binding, KernelDesc, Res};
-use super::{Build, Pass, Rec, Stage};
+use super::{classify::list_written, Build, Pass, Rec, Stage};
 use crate::error::AoResult;
-use crate::plan::{gtao_level_offsets, gtao_level_size, kernels, PipelineKey, GTAO_Z_LEVELS};
-use crate::vk::barrier::{Barrier, COMPUTE_READ_WRITE, COMPUTE_WRITE};
+use crate::plan::{gtao_level_offsets, gtao_level_size, kernels, PipelineKey};
 use ash::vk;
 
 crate::push_constants! {
@@ -16,49 +17,30 @@ crate::push_constants! {
         pub size: [u32; 2],
         pub q: f32,
         pub q_times_near: f32,
+        pub level_offset: [u32; 4],
+        pub level_width: [u32; 4],
+        pub view_distance_discard: f32,
     }
 }
 
-crate::push_constants! {
-    /// `Push` in gtao_downsample.comp.
-    pub struct DownPush {
-        pub src_size: [u32; 2],
-        pub dst_size: [u32; 2],
-        pub src_offset: u32,
-        pub dst_offset: u32,
-    }
-}
-
-pub static KERNELS: &[KernelDesc] = &[
-    KernelDesc {
-        id: crate::plan::KernelId::GtaoViewZ,
-        name: "gtao_viewz",
-        spv: crate::shaders::GTAO_VIEWZ_COMP,
-        bindings: &[Binding::Buffer],
-        random: false,
-        push: std::mem::size_of::<ViewZPush>() as u32,
-    },
-    KernelDesc {
-        id: crate::plan::KernelId::GtaoDownsample,
-        name: "gtao_downsample",
-        spv: crate::shaders::GTAO_DOWNSAMPLE_COMP,
-        bindings: &[Binding::Buffer],
-        random: false,
-        push: std::mem::size_of::<DownPush>() as u32,
-    },
-];
-
-/// 8x8 threads a group.
-fn groups((w, h): (u32, u32)) -> [u32; 2] {
-    [w.div_ceil(8), h.div_ceil(8)]
-}
+pub static KERNELS: &[KernelDesc] = &[KernelDesc {
+    id: crate::plan::KernelId::GtaoViewZ,
+    name: "gtao_viewz",
+    spv: crate::shaders::GTAO_VIEWZ_COMP,
+    bindings: &[Binding::Buffer, Binding::Buffer],
+    random: false,
+    push: std::mem::size_of::<ViewZPush>() as u32,
+}];
 
 pub struct Prefilter {
     viewz: PipelineKey,
-    down: PipelineKey,
     size: (u32, u32),
-    /// Level 0's set and the downsample's (both on the z buffer).
-    sets: [vk::DescriptorSet; 2],
+    set: vk::DescriptorSet,
+    /// One group a 32x32 tile.
+    tiles: [u32; 2],
+    /// Where each level starts in the z buffer, and its width (fixed by the size at Resize).
+    level_offset: [u32; 4],
+    level_width: [u32; 4],
 }
 
 impl Prefilter {
@@ -69,9 +51,17 @@ impl Prefilter {
         }
         let (Some(lp), Some(lr)) = (b.plan.layers.first(), b.res.layers.first()) else { return Ok(None) };
         let Some(g) = &lr.gtao else { return Ok(None) };
-        let (viewz, down) = (kernels::gtao_viewz(lp), kernels::gtao_downsample());
-        let sets = [b.set(&viewz, &[Res::Buffer(g.z)])?, b.set(&down, &[Res::Buffer(g.z)])?];
-        Ok(Some(Prefilter { viewz, down, size: lp.geom.full, sets }))
+        let viewz = kernels::gtao_viewz(lp);
+        let set = b.set(&viewz, &[Res::Buffer(g.z), Res::Buffer(lr.tiles)])?;
+        let (w, h) = lp.geom.full;
+        Ok(Some(Prefilter {
+            viewz,
+            size: (w, h),
+            set,
+            tiles: lp.classify.1,
+            level_offset: gtao_level_offsets(w, h).0,
+            level_width: [0, 1, 2, 3].map(|l| gtao_level_size(w, h, l).0),
+        }))
     }
 }
 
@@ -82,25 +72,20 @@ impl Pass for Prefilter {
 
     fn record(&self, r: &Rec) -> AoResult<()> {
         let (w, h) = self.size;
-        let push = ViewZPush { size: [w, h], q: r.cam.q, q_times_near: r.cam.q_times_near };
-        r.dispatch(&self.viewz, self.sets[0], false, push_bytes(&push), groups(self.size))?;
-        let (offsets, _) = gtao_level_offsets(w, h);
-        for level in 1..GTAO_Z_LEVELS {
-            r.barrier(&Barrier::memory(COMPUTE_WRITE, COMPUTE_READ_WRITE));
-            let src = gtao_level_size(w, h, level - 1);
-            let dst = gtao_level_size(w, h, level);
-            let (src_offset, dst_offset) = (offsets[level as usize - 1], offsets[level as usize]);
-            let push = DownPush { src_size: [src.0, src.1], dst_size: [dst.0, dst.1], src_offset, dst_offset };
-            r.dispatch(&self.down, self.sets[1], false, push_bytes(&push), groups(dst))?;
-        }
-        // `frame::Ready` makes the levels visible to the passes after it.
+        let push = ViewZPush {
+            size: [w, h],
+            q: r.cam.q,
+            q_times_near: r.cam.q_times_near,
+            level_offset: self.level_offset,
+            level_width: self.level_width,
+            view_distance_discard: r.s.layers[0].view_distance_discard,
+        };
+        // After `frame::Ready` (the cleared tile list); the levels and the list before the
+        // horizon pass's indirect dispatch and reads.
+        r.dispatch(&self.viewz, self.set, false, push_bytes(&push), self.tiles)?;
+        r.barrier(&list_written());
         Ok(())
     }
 }
 
-crate::passes::kernel::push_block_test!(crate::shaders::GTAO_VIEWZ_COMP, ViewZPush, 16, [size, q, q_times_near]);
-
-#[cfg(test)]
-mod down_push {
-    crate::passes::kernel::push_block_test!(crate::shaders::GTAO_DOWNSAMPLE_COMP, super::DownPush, 24, [src_size, dst_size, src_offset, dst_offset]);
-}
+crate::passes::kernel::push_block_test!(crate::shaders::GTAO_VIEWZ_COMP, ViewZPush, 52, [size, q, q_times_near, level_offset, level_width, view_distance_discard]);

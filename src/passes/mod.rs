@@ -196,11 +196,12 @@ pub fn build(b: &Build) -> AoResult<Vec<Box<dyn Pass>>> {
     if let Some(p) = preprocess::Preprocess::build(b)? {
         v.push(Box::new(p));
     }
-    if let Some(p) = gtao_prefilter::Prefilter::build(b)? {
-        v.push(Box::new(p));
-    }
     v.push(Box::new(frame::Ready));
-    v.push(Box::new(classify::Classify::build(b)?));
+    // GTAO's pre-filter classifies the tiles too.
+    match gtao_prefilter::Prefilter::build(b)? {
+        Some(p) => v.push(Box::new(p)),
+        None => v.push(Box::new(classify::Classify::build(b)?)),
+    }
     match gtao::Gtao::build(b)? {
         Some(p) => v.push(Box::new(p)),
         None => v.push(Box::new(hdao::Hdao::build(b)?)),

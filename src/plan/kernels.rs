@@ -37,7 +37,6 @@ pub enum KernelId {
     Gtao,
     /// GTAO's depth pre-filter: view z from the engine's depth, then each coarser level.
     GtaoViewZ,
-    GtaoDownsample,
     /// GTAO's edge-aware denoiser.
     GtaoDenoise,
     /// GTAO's depth-aware upsample from the half-resolution grid.
@@ -45,7 +44,7 @@ pub enum KernelId {
 }
 
 impl KernelId {
-    pub const COUNT: usize = 23;
+    pub const COUNT: usize = 22;
     pub const ALL: [KernelId; KernelId::COUNT] = [
         KernelId::Fused,
         KernelId::FusedRandom,
@@ -67,7 +66,6 @@ impl KernelId {
         KernelId::BlurList,
         KernelId::Gtao,
         KernelId::GtaoViewZ,
-        KernelId::GtaoDownsample,
         KernelId::GtaoDenoise,
         KernelId::GtaoUpsample,
     ];
@@ -219,14 +217,11 @@ fn half_grid(half: bool) -> SpecKey {
 }
 
 /// GTAO's depth pre-filter (level 0 linearises: the depth conventions are its
-/// specializations), its downsample and its denoiser.
+/// specializations; it writes every level) and its denoiser.
 pub fn gtao_viewz(l: &LayerPlan) -> PipelineKey {
     PipelineKey::new(KernelId::GtaoViewZ, with_depth_spec(vec![], depth(l)))
 }
 
-pub fn gtao_downsample() -> PipelineKey {
-    PipelineKey::new(KernelId::GtaoDownsample, vec![])
-}
 
 pub fn gtao_denoise(half: bool) -> PipelineKey {
     PipelineKey::new(KernelId::GtaoDenoise, half_grid(half))

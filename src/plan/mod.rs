@@ -287,14 +287,16 @@ impl Plan {
             }
         };
         for l in &self.layers {
-            add(&l.classify.0);
+            // GTAO's pre-filter is its classification.
+            if !self.gtao {
+                add(&l.classify.0);
+            }
             if let Some((k, _)) = &l.pre {
                 add(k);
             }
             add(&l.ao);
             if self.gtao {
                 add(&kernels::gtao_viewz(l));
-                add(&kernels::gtao_downsample());
                 add(&kernels::gtao_denoise(self.gtao_half));
                 if self.gtao_half {
                     add(&kernels::gtao_upsample());
@@ -357,9 +359,9 @@ impl Plan {
         }
         if self.gtao {
             v.push(if self.gtao_half {
-                "plan: GTAO at half resolution: the depth pre-filter (view z, 4 levels), the horizon pass on the pixels (2x, 2y) of the classified tiles, m_DenoisePasses denoiser passes on that grid, the depth-aware upsample, then the output".into()
+                "plan: GTAO at half resolution: the depth pre-filter (view z, 4 levels, the tile classification), the horizon pass on the pixels (2x, 2y) of the classified tiles, m_DenoisePasses denoiser passes on that grid, the depth-aware upsample, then the output".into()
             } else {
-                "plan: GTAO: the depth pre-filter (view z, 4 levels), the horizon pass over the classified tiles, m_DenoisePasses denoiser passes, then the output".into()
+                "plan: GTAO: the depth pre-filter (view z, 4 levels, the tile classification), the horizon pass over the classified tiles, m_DenoisePasses denoiser passes, then the output".into()
             });
             v.push(format!("plan: {} dispatch(es) and the output draw per frame", self.dispatch_count()));
             return v;
@@ -410,9 +412,10 @@ impl Plan {
             .iter()
             .map(|l| l.preprocess as usize + 2 + l.upsample as usize + 4 * l.own_blur.is_some() as usize)
             .sum();
-        // GTAO: the pre-filter's levels and the half-resolution upsample (its denoiser's passes
-        // are per frame, not counted).
-        let prefilter = if self.gtao { GTAO_Z_LEVELS as usize + self.gtao_half as usize } else { 0 };
+        // GTAO: its pre-filter is its classification (one pass writes every level and the tile
+        // list), plus the half-resolution upsample (its denoiser's passes are per frame, not
+        // counted).
+        let prefilter = if self.gtao { self.gtao_half as usize } else { 0 };
         per_layer + prefilter + self.combine as usize + 4 * self.combined_blur.is_some() as usize
     }
 }
@@ -542,27 +545,26 @@ mod tests {
         c.normals = true;
         let p = Plan::new(&c);
         assert!(p.gtao && p.layers.len() == 1 && p.layers[0].fused && p.tiled_output);
-        assert_eq!(p.dispatch_count(), 2 + 4, "classification, GTAO and the 4 pre-filter levels");
+        assert_eq!(p.dispatch_count(), 2, "the pre-filter (which classifies) and GTAO");
         assert!(p.layers[0].images.gtao, "GTAO's buffers belong to its layer");
         assert_eq!(p.output_pow_layer, None, "GTAO applies its own power");
         let kinds: Vec<KernelId> = p.pipelines().iter().map(|k| k.kernel).collect();
-        assert_eq!(kinds, [KernelId::Classify, KernelId::Gtao, KernelId::GtaoViewZ, KernelId::GtaoDownsample, KernelId::GtaoDenoise]);
-        assert_eq!(p.layers[0].classify.0.spec, vec![(1, 0)], "depth-only classification");
+        assert_eq!(kinds, [KernelId::Gtao, KernelId::GtaoViewZ, KernelId::GtaoDenoise]);
         assert!(!p.gtao_half && !p.stages_run()[2], "full resolution: no upsample");
         // Half resolution: the horizon pass and the denoiser on the grid (their specialization
         // and 16x16 groups), then the upsample, timed as the upsample stage.
         let half = Plan::new(&Config { gtao_half: true, ..c });
         assert!(half.gtao_half && half.tiled_output && half.stages_run()[2]);
-        assert_eq!(half.dispatch_count(), 2 + 4 + 1, "and the upsample");
+        assert_eq!(half.dispatch_count(), 2 + 1, "and the upsample");
         let keys = half.pipelines();
         let kinds: Vec<KernelId> = keys.iter().map(|k| k.kernel).collect();
-        assert_eq!(kinds, [KernelId::Classify, KernelId::Gtao, KernelId::GtaoViewZ, KernelId::GtaoDownsample, KernelId::GtaoDenoise, KernelId::GtaoUpsample]);
-        assert!(keys[1].spec.ends_with(&[(14, 1), (15, 16), (16, 16)]) && keys[4].spec == [(14, 1), (15, 16), (16, 16)]);
+        assert_eq!(kinds, [KernelId::Gtao, KernelId::GtaoViewZ, KernelId::GtaoDenoise, KernelId::GtaoUpsample]);
+        assert!(keys[0].spec.ends_with(&[(14, 1), (15, 16), (16, 16)]) && keys[2].spec == [(14, 1), (15, 16), (16, 16)]);
         assert!(p.pipelines().iter().all(|k| !k.spec.iter().any(|s| s.0 >= 14)), "full resolution keeps its keys");
         // HDAO's plan never holds a GTAO kernel or buffer: a technique that is off costs nothing.
         c.gtao = false;
         let h = Plan::new(&c);
-        let gtao_kernels = [KernelId::Gtao, KernelId::GtaoViewZ, KernelId::GtaoDownsample, KernelId::GtaoDenoise, KernelId::GtaoUpsample];
+        let gtao_kernels = [KernelId::Gtao, KernelId::GtaoViewZ, KernelId::GtaoDenoise, KernelId::GtaoUpsample];
         assert!(!Plan::new(&Config { gtao_half: true, ..c }).gtao_half, "HDAO takes no GTAO grid");
         assert!(!h.pipelines().iter().any(|k| gtao_kernels.contains(&k.kernel)));
         assert!(h.layers.iter().all(|l| !l.images.gtao));

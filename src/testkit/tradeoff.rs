@@ -199,23 +199,31 @@ pub struct GtaoConfig {
     /// m_Thickness as a fraction of m_WorldRadius (how the GTAO presets store it).
     pub thickness: f32,
     pub denoise: u32,
+    /// m_GtaoResolution.
+    pub resolution: crate::settings::GtaoResolution,
 }
 
 impl GtaoConfig {
     /// The library's GTAO defaults (thickness as the defaults' ratio to their radius).
     pub fn library_default() -> GtaoConfig {
         let g = crate::testkit::runner::default_gtao();
-        GtaoConfig { slices: g.slices, steps: g.steps, thickness: g.thickness / g.radius, denoise: g.denoise }
+        GtaoConfig { slices: g.slices, steps: g.steps, thickness: g.thickness / g.radius, denoise: g.denoise, resolution: g.resolution }
     }
     /// A GTAO preset's configuration (crate::presets::GTAO_TUNED, LOW = 0).
     pub fn preset(i: usize) -> Option<GtaoConfig> {
-        crate::presets::GTAO_TUNED.get(i).map(|&(slices, steps, thickness, denoise)| GtaoConfig { slices, steps, thickness, denoise })
+        crate::presets::GTAO_TUNED.get(i).map(|&(slices, steps, thickness, denoise, resolution)| GtaoConfig { slices, steps, thickness, denoise, resolution })
     }
-    /// e.g. `GTAO 4x8 t0.31R`, ` dn2` with denoiser passes.
+    /// e.g. `GTAO 4x8 t0.31R`, ` dn2` with denoiser passes, ` half` / ` auto` unless full
+    /// resolution.
     pub fn label(&self) -> String {
         let mut s = format!("GTAO {}x{} t{}R", self.slices, self.steps, self.thickness);
         if self.denoise > 0 {
             s.push_str(&format!(" dn{}", self.denoise));
+        }
+        match self.resolution {
+            crate::settings::GtaoResolution::Full => {}
+            crate::settings::GtaoResolution::Half => s.push_str(" half"),
+            crate::settings::GtaoResolution::Auto => s.push_str(" auto"),
         }
         s
     }
@@ -227,26 +235,30 @@ impl GtaoConfig {
         g.steps = self.steps;
         g.thickness = self.thickness * radius;
         g.denoise = self.denoise;
+        g.resolution = self.resolution;
         g
     }
 }
 
-/// The GTAO sweep: slices × steps × thickness (× [`DENOISE_PASSES`]), plus the library's
+/// The GTAO sweep: both resolutions × slices × steps × thickness (× [`DENOISE_PASSES`]), plus the library's
 /// default and the presets; `quick`: a coarser grid. The full grid (100 points a denoiser
 /// count) is sized for a kernel near HDAO's time: at 1080p on llvmpipe, GTAO's kernel before its
 /// MIP chain takes seconds a frame, and the full `make tradeoff` hours.
 pub fn gtao_matrix(quick: bool) -> Vec<GtaoConfig> {
+    use crate::settings::GtaoResolution::{Full, Half};
     let (slices, steps, thick, denoise): (&[u32], &[u32], &[f32], &[u32]) = if quick {
-        (&[2, 3], &[3, 4, 6, 8, 12], &[0.0], &[2])
+        (&[1, 2, 3], &[2, 3, 4, 6, 8, 12], &[0.0], &[2])
     } else {
         (&[2, 3, 4, 6, 8], &[2, 4, 6, 8, 12], &[0.0, 0.15625, 0.3125, 0.625], &DENOISE_PASSES)
     };
     let mut out = Vec::new();
-    for &denoise in denoise {
-        for &thickness in thick {
-            for &sl in slices {
-                for &st in steps {
-                    out.push(GtaoConfig { slices: sl, steps: st, thickness, denoise });
+    for resolution in [Half, Full] {
+        for &denoise in denoise {
+            for &thickness in thick {
+                for &sl in slices {
+                    for &st in steps {
+                        out.push(GtaoConfig { slices: sl, steps: st, thickness, denoise, resolution });
+                    }
                 }
             }
         }
@@ -812,16 +824,18 @@ mod tests {
     fn the_gtao_sweep_and_the_scene_lists() {
         for quick in [true, false] {
             let m = gtao_matrix(quick);
-            let grid = if quick { 2 * 5 } else { 5 * 5 * 4 * DENOISE_PASSES.len() };
+            let grid = 2 * if quick { 3 * 6 } else { 5 * 5 * 4 * DENOISE_PASSES.len() };
             assert!(m.len() >= grid && m.len() <= grid + 5, "the grid plus the default and the presets not in it: {}", m.len());
             assert!(m.iter().enumerate().all(|(i, c)| !m[..i].contains(c)), "no duplicates");
             assert!(m.contains(&GtaoConfig::library_default()));
             assert!((0..4).all(|i| GtaoConfig::preset(i).is_some_and(|p| m.contains(&p))));
         }
-        let c = GtaoConfig { slices: 3, steps: 5, thickness: 0.5, denoise: 0 };
+        let c = GtaoConfig { slices: 3, steps: 5, thickness: 0.5, denoise: 0, resolution: crate::settings::GtaoResolution::Full };
         let g = c.params(2.0);
-        assert_eq!((g.radius, g.slices, g.steps, g.thickness), (2.0, 3, 5, 1.0));
+        assert_eq!((g.radius, g.slices, g.steps, g.thickness, g.resolution), (2.0, 3, 5, 1.0, c.resolution));
         assert_eq!(c.label(), "GTAO 3x5 t0.5R");
+        let h = GtaoConfig { resolution: crate::settings::GtaoResolution::Half, denoise: 2, ..c };
+        assert_eq!(h.label(), "GTAO 3x5 t0.5R dn2 half");
         let def = crate::testkit::runner::default_gtao();
         let d = GtaoConfig::library_default().params(def.radius);
         assert!((d.thickness - def.thickness).abs() <= 1e-6, "the default's thickness round-trips through its ratio");
