@@ -139,8 +139,8 @@ fn timing(rounds: usize) {
         ("GTAO 2x8 default, full resolution".into(), with(&|g| g.resolution = Full)),
         ("GTAO 2x8, half, no denoiser".into(), with(&|g| g.denoise = 0)),
         ("GTAO 2x8, half, bitmask 0.25".into(), with(&|g| g.thickness = 0.25)),
-        ("GTAO 2x12, half (GTAO_HIGH's counts)".into(), with(&|g| g.steps = 12)),
-        ("GTAO 2x3, half (GTAO_LOW's counts)".into(), with(&|g| g.steps = 3)),
+        ("GTAO 2x12, half (GTAO_MEDIUM)".into(), with(&|g| g.steps = 12)),
+        ("GTAO 2x3, half".into(), with(&|g| g.steps = 3)),
         ("GTAO 2x3, full resolution".into(), with(&|g| (g.steps, g.resolution) = (3, Full))),
     ];
     // One context a variant: a technique switch is a Resize, and llvmpipe compiles a pipeline at

@@ -5,7 +5,8 @@
 //!   set-up × normals, plus blur and random taps, the FP32 working precision and the presets);
 //!   GPU time per pass (median of the reps, configurations interleaved round by round, one
 //!   context each) and the error against the CPU reference at full precision (f64);
-//! - GTAO: slices × steps × thickness × denoiser passes ([`tradeoff::gtao_matrix`], plus the
+//! - GTAO: slices × steps × thickness × denoiser passes ([`tradeoff::gtao_matrix`] and its cheap
+//!   end [`tradeoff::gtao_cheap_end`], plus the
 //!   library's default and the GTAO presets), one context, configurations interleaved round by
 //!   round (its fields are read per frame);
 //! - three baselines: the all-white image, the constant image of the true mean (an oracle; both
@@ -244,7 +245,8 @@ fn main() {
     if no_hdao {
         configs.retain(|c| c.setup == Setup::Single(1) && c.valleys == 16 && c.blur.is_none() && !c.random);
     }
-    let gtao_configs = tradeoff::gtao_matrix(quick);
+    let mut gtao_configs = tradeoff::gtao_matrix(quick);
+    gtao_configs.extend(tradeoff::gtao_cheap_end().into_iter().filter(|c| !tradeoff::gtao_matrix(quick).contains(c)));
 
     let hdao_cells = measure_hdao(&configs, &scenes, reps, ref_all, &start);
     let (gtao_cells, gtao_default_out) = measure_gtao(&gtao_configs, &scenes, reps, &start);

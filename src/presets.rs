@@ -26,7 +26,7 @@ const TUNED: [(u32, f32, f32, f32, f32, f32); 4] = [
 /// on the held-out scenes' front too: `examples/tune.rs --gtao --quick --reps 1`
 /// (docs/tradeoff/tune_gtao.md; `make tune-gtao` reruns it and prints this table).
 pub const GTAO_TUNED: [(u32, u32, f32, u32, GtaoResolution); 4] = [
-    (1, 2, 0.0, 2, GtaoResolution::Half),
+    (1, 3, 0.0, 2, GtaoResolution::Half),
     (2, 12, 0.0, 2, GtaoResolution::Half),
     (3, 12, 0.0, 2, GtaoResolution::Half),
     (3, 12, 0.0, 2, GtaoResolution::Full),

@@ -1,7 +1,8 @@
 //! HDAO's numerics, on the embedded device (lavapipe in CI) with the validation layer on:
 //! - scale invariance: one scene with its camera and every view-unit parameter scaled by
 //!   10^-3 … 10^3 (the same hardware depth) gives the same AO within 2/255 with normals in the
-//!   FP32 working precision, within 1/255 depth only;
+//!   FP32 working precision, within 1/255 depth only, for fused, direct and scaled
+//!   (pre-processed) layers;
 //! - unusable normals (zero-length, NaN, ±Inf, denormal): such a pixel takes the depth-only AO
 //!   (within 1/255 of the depth-only frame; before, 5 % of them averaged 0.46 against 0.96),
 //!   and the frame matches the CPU reference;
@@ -74,8 +75,8 @@ fn fp32_with_normals_is_scale_invariant() {
     let mut failures = Vec::new();
     for kind in [SceneKind::Room, SceneKind::Stairs] {
         let scene = scenes::render(kind, 333, 197);
-        for (process, layer) in [(0, "fused"), (1, "direct 2x2")] {
-            set_layer(&mut r, process, 1.0);
+        for (process, layer, lscale) in [(0, "fused", 1.0), (1, "direct 2x2", 1.0), (0, "scaled 0.5", 0.5), (1, "2x2 at 0.5", 0.5)] {
+            set_layer(&mut r, process, lscale);
             for (normals, tol) in [(Some(NormalDecode::Signed), 2.0 / 255.0), (None, 1.0 / 255.0)] {
                 for valleys in [16, 32] {
                     let cfg = RunConfig::new(valleys, normals);

@@ -134,6 +134,20 @@ impl SlicePush {
     }
 }
 
+/// The camera and layer `index`'s parameters in the units the layer's passes work in. FP32
+/// perspective layers work in units of the near plane (`CameraConstants::in_near_units`), the
+/// pre-process that writes a scaled layer's slices as much as the AO passes that linearise the
+/// engine's depth themselves, so their positions are the same bits whatever the scene's unit;
+/// the other precisions and orthographic projections in view units.
+pub fn in_working_units(r: &Rec, index: usize) -> (CameraConstants, LayerParams) {
+    let c = &r.s.config;
+    if c.precision.fp32() && !c.ortho {
+        (r.cam.in_near_units(c.reversed), r.s.layers[index].in_units(r.s.camera.near))
+    } else {
+        (r.cam, r.s.layers[index])
+    }
+}
+
 /// One layer's push block for the AO kernels and the classification before them: the fused
 /// kernel's over the full image, the slice kernels' over the layer's slices.
 pub enum LayerPush {
@@ -144,16 +158,7 @@ pub enum LayerPush {
 impl LayerPush {
     pub fn new(r: &Rec, index: usize, fused: bool, geom: &LayerGeom) -> Self {
         let c = &r.s.config;
-        // The FP32 working precision's perspective AO passes that linearise the engine's depth
-        // themselves (fused and direct) work in units of the near plane, so their positions are
-        // the same bits whatever the scene's unit (`CameraConstants::in_near_units`). The
-        // pre-processed slices are in view units.
-        let near_units = c.precision.fp32() && !c.ortho && geom.scaled == geom.full;
-        let (cam, p) = if near_units {
-            (r.cam.in_near_units(c.reversed), r.s.layers[index].in_units(r.s.camera.near))
-        } else {
-            (r.cam, r.s.layers[index])
-        };
+        let (cam, p) = in_working_units(r, index);
         if fused {
             LayerPush::Fused(HdaoPush::new(c.width, c.height, &cam, &p, r.s.normal_decode_word()))
         } else {

@@ -90,7 +90,8 @@ impl Pass for Preprocess {
 
     fn record(&self, r: &Rec) -> AoResult<()> {
         for l in &self.layers {
-            let push = PrePush::new(&l.geom, &r.cam, &r.s.layers[l.index], r.s.normal_decode_word());
+            let (cam, p) = super::hdao::in_working_units(r, l.index);
+            let push = PrePush::new(&l.geom, &cam, &p, r.s.normal_decode_word());
             r.dispatch(&l.key, l.set, false, push_bytes(&push), l.groups)?;
         }
         Ok(())

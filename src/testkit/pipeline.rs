@@ -932,6 +932,8 @@ fn run_layer(input: &PipelineInput, d: &LayerDesc) -> LayerStages {
         let read = if rin.precision == Precision::GpuFp32 && d.normals { RefInput { precision: Precision::Gpu, ..rin } } else { rin };
         (None, hdao_preprocessed(&read, &geom, &slices))
     } else {
+        // FP32: the pre-process and the AO over its slices work in units of the near plane too.
+        let rin = if rin.precision == Precision::GpuFp32 { in_near_units(&rin) } else { rin };
         let pre = preprocess(&rin, &geom);
         let ao = hdao_preprocessed(&rin, &geom, &pre);
         (Some(pre), ao)

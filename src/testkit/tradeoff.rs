@@ -240,6 +240,19 @@ impl GtaoConfig {
     }
 }
 
+/// The cheap end of GTAO's front for `make tradeoff` (not the tuner, whose presets stay at 2
+/// denoiser passes): one slice of 2 to 4 steps at half resolution with 0 or 1 denoiser passes,
+/// GTAO's least GPU time, to set against HDAO's cheapest configurations.
+pub fn gtao_cheap_end() -> Vec<GtaoConfig> {
+    let mut out = Vec::new();
+    for denoise in [0, 1] {
+        for steps in [2, 3, 4] {
+            out.push(GtaoConfig { slices: 1, steps, thickness: 0.0, denoise, resolution: crate::settings::GtaoResolution::Half });
+        }
+    }
+    out
+}
+
 /// The GTAO sweep: both resolutions × slices × steps × thickness (× [`DENOISE_PASSES`]), plus the library's
 /// default and the presets; `quick`: a coarser grid. The full grid (100 points a denoiser
 /// count) is sized for a kernel near HDAO's time: at 1080p on llvmpipe, GTAO's kernel before its
