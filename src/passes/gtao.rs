@@ -105,11 +105,7 @@ pub struct Gtao {
 impl Gtao {
     /// None for an HDAO plan.
     pub fn build(b: &Build) -> AoResult<Option<Gtao>> {
-        if !b.plan.gtao {
-            return Ok(None);
-        }
-        let (Some(lp), Some(lr)) = (b.plan.layers.first(), b.res.layers.first()) else { return Ok(None) };
-        let Some(g) = &lr.gtao else { return Ok(None) };
+        let Some((lp, lr, g)) = super::gtao_layer(b) else { return Ok(None) };
         let res = [Res::View(lr.full.view), Res::Buffer(lr.tiles), Res::Buffer(g.ao[0]), Res::Buffer(g.z), Res::Buffer(g.edges)];
         Ok(Some(Gtao { key: lp.ao.clone(), tiles: lr.tiles, set: b.set(&lp.ao, &res)? }))
     }

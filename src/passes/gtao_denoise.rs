@@ -40,11 +40,7 @@ pub struct Denoise {
 impl Denoise {
     /// None for an HDAO plan.
     pub fn build(b: &Build) -> AoResult<Option<Denoise>> {
-        if !b.plan.gtao {
-            return Ok(None);
-        }
-        let (Some(lp), Some(lr)) = (b.plan.layers.first(), b.res.layers.first()) else { return Ok(None) };
-        let Some(g) = &lr.gtao else { return Ok(None) };
+        let Some((lp, lr, g)) = super::gtao_layer(b) else { return Ok(None) };
         let half = b.plan.gtao_half;
         let key = kernels::gtao_denoise(half);
         let (w, h) = lp.geom.full;

@@ -46,11 +46,7 @@ pub struct Prefilter {
 impl Prefilter {
     /// None for an HDAO plan.
     pub fn build(b: &Build) -> AoResult<Option<Prefilter>> {
-        if !b.plan.gtao {
-            return Ok(None);
-        }
-        let (Some(lp), Some(lr)) = (b.plan.layers.first(), b.res.layers.first()) else { return Ok(None) };
-        let Some(g) = &lr.gtao else { return Ok(None) };
+        let Some((lp, lr, g)) = super::gtao_layer(b) else { return Ok(None) };
         let viewz = kernels::gtao_viewz(lp);
         let set = b.set(&viewz, &[Res::Buffer(g.z), Res::Buffer(lr.tiles)])?;
         let (w, h) = lp.geom.full;

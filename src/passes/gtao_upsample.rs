@@ -40,11 +40,7 @@ pub struct Upsample {
 impl Upsample {
     /// None unless the plan is GTAO at half resolution.
     pub fn build(b: &Build) -> AoResult<Option<Upsample>> {
-        if !b.plan.gtao_half {
-            return Ok(None);
-        }
-        let (Some(lp), Some(lr)) = (b.plan.layers.first(), b.res.layers.first()) else { return Ok(None) };
-        let Some(g) = &lr.gtao else { return Ok(None) };
+        let Some((lp, lr, g)) = super::gtao_layer(b).filter(|_| b.plan.gtao_half) else { return Ok(None) };
         let key = kernels::gtao_upsample();
         let set = |src: vk::Buffer| b.set(&key, &[Res::View(lr.full.view), Res::Buffer(lr.tiles), Res::Buffer(src), Res::Buffer(g.z)]);
         let sets = [set(g.ao[0])?, set(g.ao[1])?];

@@ -128,6 +128,16 @@ impl Build<'_> {
     }
 }
 
+/// A GTAO plan's one layer: its plan, its images and GTAO's buffers; None for an HDAO plan
+/// (which builds none of GTAO's passes).
+pub fn gtao_layer<'a>(b: &Build<'a>) -> Option<(&'a crate::plan::LayerPlan, &'a LayerHandles, &'a GtaoHandles)> {
+    if !b.plan.gtao {
+        return None;
+    }
+    let (lp, lr) = (b.plan.layers.first()?, b.res.layers.first()?);
+    Some((lp, lr, lr.gtao.as_ref()?))
+}
+
 /// What a pass records a frame with.
 pub struct Rec<'a> {
     pub gpu: &'a Gpu,
