@@ -1,8 +1,8 @@
 #version 450
 // GTAO (m_Technique GTAO): horizon-based ambient occlusion after Jimenez et al. 2016, with the
 // visibility bitmask of Therrien, Levesque and Gilet 2023 when the thickness is > 0. One thread a
-// pixel of one 32x32 tile the classification listed (hdao_classify.comp, depth only); every
-// position in fp32 from the engine's depth with the library's depth conventions (common.glsl).
+// pixel (HALF: a pixel of the half-resolution grid) of one 32x32 tile the pre-filter listed
+// (gtao_viewz.comp); every position in fp32 from the pre-filter's view z.
 // The CPU reference (src/testkit/gtao_ref.rs) is written separately from this file; the math is
 // in docs/algorithm.md.
 #extension GL_GOOGLE_include_directive : require

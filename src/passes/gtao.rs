@@ -1,7 +1,8 @@
-//! The GTAO pass (`spirv/gtao.comp`, m_Technique GTAO): per pixel of the tiles the depth-only
-//! classification listed, the horizon search (or the visibility bitmask) within the world
-//! radius, intensity and power, into the layer's R8 AO image that the output pass reads. It
-//! takes the place of the HDAO pass in a GTAO plan and is absent from an HDAO one.
+//! The GTAO pass (`spirv/gtao.comp`, m_Technique GTAO): per pixel (or, m_GtaoResolution HALF,
+//! per pixel of the half-resolution grid) of the tiles the pre-filter listed, the horizon search
+//! (or the visibility bitmask) within the world radius, intensity and power, into the layer's R8
+//! AO image that the output pass reads, or into the buffer the denoiser or the upsample reads.
+//! It takes the place of the HDAO pass in a GTAO plan and is absent from an HDAO one.
 
 use super::kernel::{push_bytes, Binding, KernelDesc, Res};
 use super::{Build, Pass, Rec, Stage};
