@@ -141,7 +141,7 @@ fn edge_size(rng: &mut Rng) -> u32 {
 }
 
 /// How many mutable fields `mutate` chooses from.
-const FIELDS: u32 = 20;
+const FIELDS: u32 = 24;
 
 /// Moves one to six value fields of `d` towards edge values.
 pub fn mutate(d: &mut AO_DESC, rng: &mut Rng) {
@@ -191,7 +191,26 @@ pub fn mutate(d: &mut AO_DESC, rng: &mut Rng) {
             16 => d.m_PowIntensity[l] = edge_f32(rng, def.m_PowIntensity[l]),
             17 => d.m_BilateralBlurRadius[l] = edge_i32(rng, 3),
             18 => d.m_MultiResLayerScale[l] = edge_f32(rng, def.m_MultiResLayerScale[l]),
-            _ => d.m_DepthUpsampleThreshold[l] = edge_f32(rng, def.m_DepthUpsampleThreshold[l]),
+            // GTAO: the technique and its grid, its lengths and factors, its counts.
+            20 => match rng.below(2) {
+                0 => d.m_Technique = edge_u32(rng, 1),
+                _ => d.m_GtaoResolution = edge_u32(rng, 2),
+            },
+            21 => match rng.below(5) {
+                0 => d.m_WorldRadius = edge_f32(rng, def.m_WorldRadius),
+                1 => d.m_Thickness = edge_f32(rng, 0.25),
+                2 => d.m_FalloffRange = edge_f32(rng, 0.5),
+                3 => d.m_GtaoIntensity = edge_f32(rng, def.m_GtaoIntensity),
+                _ => d.m_GtaoPower = edge_f32(rng, def.m_GtaoPower),
+            },
+            22 => match rng.below(4) {
+                0 => d.m_SliceCount = edge_u32(rng, 16),
+                1 => d.m_StepsPerSlice = edge_u32(rng, 32),
+                2 => d.m_DenoisePasses = edge_u32(rng, 3),
+                _ => d.m_FrameIndex = rng.next_u32(),
+            },
+            19 => d.m_DepthUpsampleThreshold[l] = edge_f32(rng, def.m_DepthUpsampleThreshold[l]),
+            _ => d.m_Technique = AO_TECHNIQUE::AO_TECHNIQUE_GTAO as u32,
         }
     }
 }
