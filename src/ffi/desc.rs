@@ -147,9 +147,10 @@ pub enum AO_FOV_MODE {
 /// against ray-traced ground truth (examples/tune.rs, docs/tradeoff/tune.md), and the exact FOV.
 /// A preset sets layer 0 only and leaves m_LayerProcess and m_Technique as they are; LOW..ULTRA
 /// were tuned with layer 0 alone (turn layers 1 and 2 off, see m_LayerProcess, for the tuned
-/// result). GTAO_LOW..GTAO_ULTRA set m_Technique to GTAO with slice and step counts and a
-/// thickness chosen on the time-vs-accuracy front of a tuner run (examples/tune.rs --gtao,
-/// docs/tradeoff/tune_gtao.md); m_Thickness is set relative to the desc's m_WorldRadius, so set
+/// result). GTAO_LOW..GTAO_ULTRA set m_Technique to GTAO with slice and step counts, denoiser
+/// passes, m_GtaoResolution and a thickness chosen on the time-vs-accuracy front of a tuner run
+/// at 1280x720 (examples/tune.rs --gtao, docs/tradeoff/tune_gtao.md: LOW 1x3, MEDIUM 2x12 and
+/// HIGH 3x12 at half resolution, ULTRA 3x12 at full); m_Thickness is set relative to the desc's m_WorldRadius, so set
 /// the radius first (or call AO_ScaleLengths after, which scales both); m_WorldRadius,
 /// m_FrameIndex and every HDAO field stay as they are, and the falloff, intensity and power
 /// return to AO_GetDefaultDesc's.
