@@ -6,7 +6,7 @@
 //!   beside all-white, the constant true mean and HDAO 16 valleys + normals; PSNR (bias) per
 //!   scene and the mean. The table behind GTAO's defaults and docs/quality.md.
 //! - `--timing`: GPU times per pass of GTAO's default and cheaper set-ups, and of HDAO 16
-//!   valleys + normals, on the room scene at 1920x1080, same device, one context a variant,
+//!   valleys + normals and HDAO's cheapest single layer (8 valleys, depth only), on the room scene at 1920x1080, same device, one context a variant,
 //!   interleaved rounds, medians (`AMD_AO_KERNEL=tile` for the shared-tile HDAO kernel).
 //!
 //! - `--meshes`: the real-mesh scenes (`GtKind::meshes()`, held-out ones marked) at 1280x720
@@ -142,14 +142,21 @@ fn timing(rounds: usize) {
         ("GTAO 2x12, half (GTAO_MEDIUM)".into(), with(&|g| g.steps = 12)),
         ("GTAO 2x3, half".into(), with(&|g| g.steps = 3)),
         ("GTAO 2x3, full resolution".into(), with(&|g| (g.steps, g.resolution) = (3, Full))),
+        // The cheap ends of both fronts: HDAO's cheapest single layer, GTAO_LOW and below it.
+        ("HDAO 8 valleys, depth only".into(), None),
+        ("GTAO 1x3, half (GTAO_LOW)".into(), with(&|g| (g.slices, g.steps) = (1, 3))),
+        ("GTAO 1x3, half, 1 denoiser pass".into(), with(&|g| (g.slices, g.steps, g.denoise) = (1, 3, 1))),
+        ("GTAO 1x4, half, no denoiser".into(), with(&|g| (g.slices, g.steps, g.denoise) = (1, 4, 0))),
     ];
+    let mut cheap = RunConfig::new(8, None);
+    cheap.fov_mode = FovMode::Exact;
     // One context a variant: a technique switch is a Resize, and llvmpipe compiles a pipeline at
     // its first dispatch, which would land in the next frame's timestamps.
     let mut runners: Vec<HostRunner> = variants
         .iter()
-        .map(|(_, g)| {
+        .map(|(name, g)| {
             let mut r = HostRunner::new(false).unwrap_or_else(|e| panic!("{e}"));
-            r.configure(&scene, &cfg);
+            r.configure(&scene, if name.starts_with("HDAO 8") { &cheap } else { &cfg });
             if let Some(g) = g {
                 r.configure_gtao(g);
             }
@@ -168,18 +175,17 @@ fn timing(rounds: usize) {
         }
     }
     println!("{w}x{h} room, GPU timestamps, median of {rounds} interleaved rounds (AMD_AO_KERNEL={})\n", std::env::var("AMD_AO_KERNEL").unwrap_or_else(|_| "auto".into()));
-    println!("| variant | pre-filter (ms) | AO pass (ms) | denoiser (ms) | upsample (ms) | total (ms) | total / HDAO's |");
-    println!("|---|---|---|---|---|---|---|");
+    println!("| variant | pre-filter (ms) | AO pass (ms) | denoiser + upsample (ms) | total (ms) | total / HDAO's |");
+    println!("|---|---|---|---|---|---|");
     let med = |i: usize, f: &dyn Fn(&AO_TIMINGS) -> f32| median(times[i].iter().map(f).collect());
     let total0 = med(0, &|t| t.m_TotalMs);
     for (i, (name, _)) in variants.iter().enumerate() {
         let total = med(i, &|t| t.m_TotalMs);
         println!(
-            "| {name} | {:.2} | {:.2} | {:.2} | {:.2} | {total:.2} | {:.2} |",
+            "| {name} | {:.2} | {:.2} | {:.2} | {total:.2} | {:.2} |",
             med(i, &|t| t.m_PreprocessMs),
             med(i, &|t| t.m_AoPassMs),
             med(i, &|t| t.m_BlurMs),
-            med(i, &|t| t.m_UpsampleMs),
             total / total0
         );
     }

@@ -695,15 +695,15 @@ typedef struct {
 // frame did not need reads 0.
 typedef struct {
   // Pre-process (downscale, linearise, de-interleave) of every layer that needs one; GTAO:
-  // its depth pre-filter.
+  // its depth pre-filter and tile classification.
   float m_PreprocessMs;
-  // The HDAO passes of every active layer (shared-memory tile, valley test), or GTAO's
-  // horizon pass (with the tile classification before it).
+  // The HDAO passes of every active layer (shared-memory tile, valley test, with the tile
+  // classification before them), or GTAO's horizon pass.
   float m_AoPassMs;
   // Upsample of the scaled layers.
   float m_UpsampleMs;
   // Bilateral blur (per layer and / or after the combine), both directions; GTAO: its
-  // denoiser's passes.
+  // denoiser's passes and, at half resolution, the upsample after them.
   float m_BlurMs;
   // Combine (pow per layer, minimum).
   float m_CombineMs;

@@ -364,15 +364,15 @@ pub struct AO_CAMERA {
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct AO_TIMINGS {
     /// Pre-process (downscale, linearise, de-interleave) of every layer that needs one; GTAO:
-    /// its depth pre-filter.
+    /// its depth pre-filter and tile classification.
     pub m_PreprocessMs: f32,
-    /// The HDAO passes of every active layer (shared-memory tile, valley test), or GTAO's
-    /// horizon pass (with the tile classification before it).
+    /// The HDAO passes of every active layer (shared-memory tile, valley test, with the tile
+    /// classification before them), or GTAO's horizon pass.
     pub m_AoPassMs: f32,
     /// Upsample of the scaled layers.
     pub m_UpsampleMs: f32,
     /// Bilateral blur (per layer and / or after the combine), both directions; GTAO: its
-    /// denoiser's passes.
+    /// denoiser's passes and, at half resolution, the upsample after them.
     pub m_BlurMs: f32,
     /// Combine (pow per layer, minimum).
     pub m_CombineMs: f32,

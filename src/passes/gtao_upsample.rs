@@ -49,8 +49,10 @@ impl Upsample {
 }
 
 impl Pass for Upsample {
+    /// After the denoiser, which times as the layer's blur: the frame's timed intervals only
+    /// move forward, so the upsample is in the same one (m_BlurMs).
     fn stage(&self) -> Stage {
-        Stage::Upsample
+        Stage::LayerBlur
     }
 
     fn record(&self, r: &Rec) -> AoResult<()> {

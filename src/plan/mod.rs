@@ -324,8 +324,9 @@ impl Plan {
         [
             self.gtao || self.layers.iter().any(|l| l.preprocess),
             true,
-            self.upsample.is_some() || self.gtao_half,
-            // GTAO's denoiser times as the layer's blur.
+            self.upsample.is_some(),
+            // GTAO's denoiser (and, at half resolution, its upsample after it) times as the
+            // layer's blur.
             self.gtao || self.layers.iter().any(|l| l.own_blur.is_some()),
             self.combine,
             self.combined_blur.is_some(),
@@ -550,11 +551,12 @@ mod tests {
         assert_eq!(p.output_pow_layer, None, "GTAO applies its own power");
         let kinds: Vec<KernelId> = p.pipelines().iter().map(|k| k.kernel).collect();
         assert_eq!(kinds, [KernelId::Gtao, KernelId::GtaoViewZ, KernelId::GtaoDenoise]);
-        assert!(!p.gtao_half && !p.stages_run()[2], "full resolution: no upsample");
+        assert!(!p.gtao_half && !p.stages_run()[2] && p.stages_run()[3], "full resolution: the denoiser times as the blur");
         // Half resolution: the horizon pass and the denoiser on the grid (their specialization
-        // and 16x16 groups), then the upsample, timed as the upsample stage.
+        // and 16x16 groups), then the upsample, timed with the denoiser (the frame's intervals
+        // only move forward, and the denoiser's is after the upsample stage's).
         let half = Plan::new(&Config { gtao_half: true, ..c });
-        assert!(half.gtao_half && half.tiled_output && half.stages_run()[2]);
+        assert!(half.gtao_half && half.tiled_output && !half.stages_run()[2] && half.stages_run()[3]);
         assert_eq!(half.dispatch_count(), 2 + 1, "and the upsample");
         let keys = half.pipelines();
         let kinds: Vec<KernelId> = keys.iter().map(|k| k.kernel).collect();
