@@ -8,7 +8,7 @@ use super::kernel::{push_bytes, Binding, KernelDesc, Res};
 use super::{Build, Pass, Rec, Stage};
 use crate::error::AoResult;
 use crate::hdao::{CameraConstants, LayerParams};
-use crate::plan::{KernelId, PipelineKey};
+use crate::plan::{GtaoLevels, KernelId, PipelineKey};
 use crate::settings::GtaoParams;
 use crate::vk::barrier::{Barrier, COMPUTE_READ_WRITE, COMPUTE_WRITE};
 use ash::vk;
@@ -49,8 +49,9 @@ pub fn max_radius_px(width: u32, height: u32) -> f32 {
 }
 
 impl GtaoPush {
-    /// `half`: m_GtaoResolution HALF (the grid is pre-filter level 1).
-    pub fn new(width: u32, height: u32, cam: &CameraConstants, g: &GtaoParams, fade: &LayerParams, normal_decode: u32, half: bool) -> Self {
+    /// `half`: m_GtaoResolution HALF (the grid is pre-filter level 1); `levels`: where the
+    /// pre-filter's levels are (computed at Resize).
+    pub fn new(width: u32, height: u32, cam: &CameraConstants, g: &GtaoParams, fade: &LayerParams, normal_decode: u32, half: bool, levels: &GtaoLevels) -> Self {
         GtaoPush {
             size: [width, height],
             rcp2_size: [(2.0f64 / width as f64) as f32, (2.0f64 / height as f64) as f32],
@@ -70,8 +71,8 @@ impl GtaoPush {
             frame: g.frame,
             normal_decode,
             flags: (g.denoise > 0) as u32 | ((g.denoise > 0 || half) as u32) << 1,
-            level_offset: crate::plan::gtao_level_offsets(width, height).0,
-            level_width: [0, 1, 2, 3].map(|l| crate::plan::gtao_level_size(width, height, l).0),
+            level_offset: levels.offset,
+            level_width: levels.width,
             center_x: cam.center[0],
             center_y: cam.center[1],
         }
@@ -101,6 +102,7 @@ pub struct Gtao {
     key: PipelineKey,
     tiles: vk::Buffer,
     set: vk::DescriptorSet,
+    levels: GtaoLevels,
 }
 
 impl Gtao {
@@ -108,7 +110,8 @@ impl Gtao {
     pub fn build(b: &Build) -> AoResult<Option<Gtao>> {
         let Some((lp, lr, g)) = super::gtao_layer(b) else { return Ok(None) };
         let res = [Res::View(lr.full.view), Res::Buffer(lr.tiles), Res::Buffer(g.ao[0]), Res::Buffer(g.z), Res::Buffer(g.edges)];
-        Ok(Some(Gtao { key: lp.ao.clone(), tiles: lr.tiles, set: b.set(&lp.ao, &res)? }))
+        let (w, h) = lp.geom.full;
+        Ok(Some(Gtao { key: lp.ao.clone(), tiles: lr.tiles, set: b.set(&lp.ao, &res)?, levels: GtaoLevels::new(w, h) }))
     }
 }
 
@@ -119,7 +122,7 @@ impl Pass for Gtao {
 
     fn record(&self, r: &Rec) -> AoResult<()> {
         let (w, h) = (r.s.config.width, r.s.config.height);
-        let push = GtaoPush::new(w, h, &r.cam, &r.s.gtao, &r.s.layers[0], r.s.normal_decode_word(), r.s.config.gtao_half);
+        let push = GtaoPush::new(w, h, &r.cam, &r.s.gtao, &r.s.layers[0], r.s.normal_decode_word(), r.s.config.gtao_half, &self.levels);
         r.dispatch_indirect(&self.key, self.set, false, push_bytes(&push), self.tiles)?;
         r.barrier(&Barrier::memory(COMPUTE_WRITE, COMPUTE_READ_WRITE));
         Ok(())

@@ -44,7 +44,7 @@ impl Denoise {
         let half = b.plan.gtao_half;
         let key = kernels::gtao_denoise(half);
         let (w, h) = lp.geom.full;
-        let size = if half { crate::plan::gtao_level_size(w, h, 1) } else { (w, h) };
+        let size = crate::plan::gtao_grid(w, h, half);
         let set = |src: vk::Buffer, dst: vk::Buffer| {
             b.set(&key, &[Res::View(lr.full.view), Res::Buffer(lr.tiles), Res::Buffer(src), Res::Buffer(dst), Res::Buffer(g.edges)])
         };

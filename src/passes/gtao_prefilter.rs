@@ -8,7 +8,7 @@
 use super::kernel::{push_bytes, Binding, KernelDesc, Res};
 use super::{classify::list_written, Build, Pass, Rec, Stage};
 use crate::error::AoResult;
-use crate::plan::{gtao_level_offsets, gtao_level_size, kernels, PipelineKey};
+use crate::plan::{kernels, GtaoLevels, PipelineKey};
 use ash::vk;
 
 crate::push_constants! {
@@ -38,9 +38,7 @@ pub struct Prefilter {
     set: vk::DescriptorSet,
     /// One group a 32x32 tile.
     tiles: [u32; 2],
-    /// Where each level starts in the z buffer, and its width (fixed by the size at Resize).
-    level_offset: [u32; 4],
-    level_width: [u32; 4],
+    levels: GtaoLevels,
 }
 
 impl Prefilter {
@@ -55,8 +53,7 @@ impl Prefilter {
             size: (w, h),
             set,
             tiles: lp.classify.1,
-            level_offset: gtao_level_offsets(w, h).0,
-            level_width: [0, 1, 2, 3].map(|l| gtao_level_size(w, h, l).0),
+            levels: GtaoLevels::new(w, h),
         }))
     }
 }
@@ -72,8 +69,8 @@ impl Pass for Prefilter {
             size: [w, h],
             q: r.cam.q,
             q_times_near: r.cam.q_times_near,
-            level_offset: self.level_offset,
-            level_width: self.level_width,
+            level_offset: self.levels.offset,
+            level_width: self.levels.width,
             view_distance_discard: r.s.layers[0].view_distance_discard,
         };
         // After `frame::Ready` (the cleared tile list); the levels and the list before the

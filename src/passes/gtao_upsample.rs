@@ -6,7 +6,7 @@
 use super::kernel::{push_bytes, Binding, KernelDesc, Res};
 use super::{Build, Pass, Rec, Stage};
 use crate::error::AoResult;
-use crate::plan::{gtao_level_offsets, gtao_level_size, kernels, PipelineKey};
+use crate::plan::{gtao_grid, kernels, GtaoLevels, PipelineKey};
 use crate::vk::barrier::{Barrier, COMPUTE_READ_WRITE, COMPUTE_WRITE};
 use ash::vk;
 
@@ -33,6 +33,9 @@ pub struct Upsample {
     key: PipelineKey,
     tiles: vk::Buffer,
     size: (u32, u32),
+    /// The half-resolution grid's size and where it (pre-filter level 1) starts in the z buffer.
+    grid: (u32, u32),
+    grid_offset: u32,
     /// Reading the first AO buffer, and the second (the denoiser's passes alternate).
     sets: [vk::DescriptorSet; 2],
 }
@@ -44,7 +47,8 @@ impl Upsample {
         let key = kernels::gtao_upsample();
         let set = |src: vk::Buffer| b.set(&key, &[Res::View(lr.full.view), Res::Buffer(lr.tiles), Res::Buffer(src), Res::Buffer(g.z)]);
         let sets = [set(g.ao[0])?, set(g.ao[1])?];
-        Ok(Some(Upsample { key, tiles: lr.tiles, size: lp.geom.full, sets }))
+        let (w, h) = lp.geom.full;
+        Ok(Some(Upsample { key, tiles: lr.tiles, size: (w, h), grid: gtao_grid(w, h, true), grid_offset: GtaoLevels::new(w, h).offset[1], sets }))
     }
 }
 
@@ -56,12 +60,10 @@ impl Pass for Upsample {
     }
 
     fn record(&self, r: &Rec) -> AoResult<()> {
-        let (w, h) = self.size;
-        let grid = gtao_level_size(w, h, 1);
         let push = UpsamplePush {
-            size: [w, h],
-            grid: [grid.0, grid.1],
-            grid_offset: gtao_level_offsets(w, h).0[1],
+            size: [self.size.0, self.size.1],
+            grid: [self.grid.0, self.grid.1],
+            grid_offset: self.grid_offset,
             view_distance_discard: r.s.layers[0].view_distance_discard,
         };
         // The horizon pass writes buffer 0 and each denoiser pass the other one.

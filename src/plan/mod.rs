@@ -443,6 +443,30 @@ pub fn gtao_level_offsets(width: u32, height: u32) -> ([u32; GTAO_Z_LEVELS as us
     (offsets, at)
 }
 
+/// Where each pre-filter level starts in GTAO's z buffer and its row width, in floats: what
+/// every GTAO pass that reads or writes the levels is given (fixed by the size at Resize).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct GtaoLevels {
+    pub offset: [u32; GTAO_Z_LEVELS as usize],
+    pub width: [u32; GTAO_Z_LEVELS as usize],
+}
+
+impl GtaoLevels {
+    pub fn new(width: u32, height: u32) -> GtaoLevels {
+        GtaoLevels { offset: gtao_level_offsets(width, height).0, width: [0, 1, 2, 3].map(|l| gtao_level_size(width, height, l).0) }
+    }
+}
+
+/// The pixels GTAO's horizon pass and denoiser compute: every one, or (m_GtaoResolution HALF)
+/// the grid of pixels (2x, 2y), which is pre-filter level 1.
+pub fn gtao_grid(width: u32, height: u32, half: bool) -> (u32, u32) {
+    if half {
+        gtao_level_size(width, height, 1)
+    } else {
+        (width, height)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
