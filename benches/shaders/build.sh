@@ -28,3 +28,5 @@ each bench_hdao.comp vec3:VEC3 sky:SKY_TILE image:IMAGE_LOAD packed:PACKED \
   packed_nobarrier:PACKED,NO_BARRIER z:Z_ONLY fill2d:FILL2D z_sky:Z_ONLY,SKY_TILE,FILL2D
 # The tutorial hemisphere SSAO (src/testkit/ssao.rs): the AO pass and, with BLUR, its 4x4 blur.
 each bench_ssao.comp blur:BLUR
+# The XeGTAO-style GTAO (src/testkit/xegtao.rs): its main pass, depth pre-filter and denoiser.
+each bench_xegtao.comp prefilter:PREFILTER denoise:DENOISE

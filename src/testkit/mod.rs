@@ -7,6 +7,7 @@
 //! Only this module is allowed to be slow; it still runs the reference on all cores because the
 //! GPU tests evaluate it on full-HD images many times.
 
+pub mod baseline;
 pub mod engine;
 pub mod fuzz;
 pub mod gt;
@@ -19,6 +20,8 @@ pub mod runner;
 pub mod scenes;
 pub mod ssao;
 pub mod tradeoff;
+pub mod xegtao;
+pub mod xegtao_ref;
 
 use crate::hdao::LayerParams;
 
