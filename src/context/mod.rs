@@ -163,6 +163,9 @@ pub struct Context {
     kernels: Option<Kernels>,
     output: OutputPass,
     queries: vk::QueryPool,
+    /// On a CPU device (lavapipe), one spare query per timestamp (`record::Stamps::stamp`);
+    /// null elsewhere.
+    settle_queries: vk::QueryPool,
     frames_recorded: u64,
     /// Per timestamp slot: which of the 7 intervals (pre, AO, upsample, layer blur, combine,
     /// combined blur, output) that frame ran; the others read 0 in AO_GetTimings.
@@ -209,6 +212,7 @@ impl Context {
             kernels: None,
             output: OutputPass::empty(),
             queries: vk::QueryPool::null(),
+            settle_queries: vk::QueryPool::null(),
             frames_recorded: 0,
             slot_stages: [[false; 7]; TIMESTAMP_FRAMES as usize],
             built: None,
@@ -272,6 +276,10 @@ impl Context {
                 .query_count(TIMESTAMP_FRAMES * QUERIES_PER_FRAME);
             // SAFETY: a valid create info. A failure only disables timings.
             self.queries = unsafe { gpu.device.create_query_pool(&info, None) }.unwrap_or(vk::QueryPool::null());
+            if self.queries != vk::QueryPool::null() && gpu.props.device_type == vk::PhysicalDeviceType::CPU {
+                // SAFETY: as above. A failure leaves lavapipe's per-pass times late by a pass.
+                self.settle_queries = unsafe { gpu.device.create_query_pool(&info, None) }.unwrap_or(vk::QueryPool::null());
+            }
         }
         if self.queries != vk::QueryPool::null() {
             let bytes = TIMESTAMP_FRAMES as u64 * crate::passes::classify::COUNT_SLOT_BYTES;
@@ -622,7 +630,10 @@ impl Drop for Context {
             p.destroy(&self.gpu);
         }
         // SAFETY: the device is idle; null handles are ignored.
-        unsafe { self.gpu.device.destroy_query_pool(self.queries, None) };
+        unsafe {
+            self.gpu.device.destroy_query_pool(self.queries, None);
+            self.gpu.device.destroy_query_pool(self.settle_queries, None);
+        }
         self.output.destroy(&self.gpu);
         if let Some(mut k) = self.kernels.take() {
             k.destroy(&self.gpu);

@@ -44,6 +44,8 @@ struct Stamps<'a> {
     gpu: &'a Gpu,
     cmd: vk::CommandBuffer,
     queries: vk::QueryPool,
+    /// Null, or one spare query per timestamp point (CPU devices).
+    settle: vk::QueryPool,
     slot: u32,
     ran: [bool; 7],
     labels: Option<&'a ash::ext::debug_utils::Device>,
@@ -86,6 +88,15 @@ impl Stamps<'_> {
             let stage = if i == 0 { vk::PipelineStageFlags::TOP_OF_PIPE } else { vk::PipelineStageFlags::BOTTOM_OF_PIPE };
             // SAFETY: cmd is recording outside a render pass; the query was reset this frame.
             unsafe { self.gpu.device.cmd_write_timestamp(self.cmd, stage, self.queries, self.slot + i as u32) };
+            if self.settle != vk::QueryPool::null() {
+                // lavapipe bins a timestamp once a framebuffer has been bound on its queue (by
+                // any draw, of any context) and reads the clock only at the next flush, which
+                // comes after the next pass: every interval would show the pass after it and
+                // the total would miss the first. A BOTTOM_OF_PIPE timestamp flushes before it
+                // is binned, so this spare one makes timestamp i read the clock here.
+                // SAFETY: as above; the spare query was reset this frame.
+                unsafe { self.gpu.device.cmd_write_timestamp(self.cmd, vk::PipelineStageFlags::BOTTOM_OF_PIPE, self.settle, self.slot + i as u32) };
+            }
         }
         #[cfg(feature = "testkit")]
         self.split_here(i);
@@ -174,6 +185,7 @@ impl Context {
             gpu: &self.gpu,
             cmd: f.cmd,
             queries: self.queries,
+            settle: self.settle_queries,
             slot: (self.frames_recorded % TIMESTAMP_FRAMES as u64) as u32 * QUERIES_PER_FRAME,
             ran,
             // Not in the profiled split, which ends and restarts the command buffer.
@@ -188,6 +200,10 @@ impl Context {
         if stamps.queries != vk::QueryPool::null() {
             // SAFETY: cmd is recording outside a render pass (the caller's contract).
             unsafe { self.gpu.device.cmd_reset_query_pool(f.cmd, stamps.queries, stamps.slot, QUERIES_PER_FRAME) };
+            if stamps.settle != vk::QueryPool::null() {
+                // SAFETY: as above; the same slot of a pool of the same size.
+                unsafe { self.gpu.device.cmd_reset_query_pool(f.cmd, stamps.settle, stamps.slot, QUERIES_PER_FRAME) };
+            }
         }
         stamps.stamp(0);
         let mut at = 0;

@@ -133,7 +133,7 @@ impl Baseline {
         // SAFETY: the set is new and unused.
         unsafe { d.update_descriptor_sets(&writes, &[]) };
 
-        let info = vk::QueryPoolCreateInfo::default().query_type(vk::QueryType::TIMESTAMP).query_count(MAX_STEPS + 1);
+        let info = vk::QueryPoolCreateInfo::default().query_type(vk::QueryType::TIMESTAMP).query_count(2 * (MAX_STEPS + 1));
         // SAFETY: valid create infos.
         self.queries = unsafe { d.create_query_pool(&info, None) }.vk("vkCreateQueryPool")?;
         let info = vk::CommandPoolCreateInfo::default()
@@ -256,6 +256,18 @@ impl Baseline {
         }
     }
 
+    /// A second timestamp right after timestamp `i`, into a spare query. On lavapipe a timestamp
+    /// whose pipe context has a framebuffer bound (as after any draw on the device, by any
+    /// context) is binned and taken only at the next flush, which is after the next dispatch;
+    /// a BOTTOM_OF_PIPE timestamp flushes first, so this one makes timestamp `i` read the clock
+    /// before the next step starts. Elsewhere it costs one query.
+    ///
+    /// # Safety
+    /// `cmd` is recording outside a render pass; the spare queries were reset this frame.
+    unsafe fn settle(&self, cmd: vk::CommandBuffer, i: u32) {
+        self.gpu.device.cmd_write_timestamp(cmd, vk::PipelineStageFlags::BOTTOM_OF_PIPE, self.queries, MAX_STEPS + 1 + i);
+    }
+
     /// One frame of the steps (with the read-back of the output when `read`); returns the GPU
     /// time (ms, timestamps) from the frame's start to the end of each step.
     fn frame(&self, read: bool) -> AoResult<Vec<f64>> {
@@ -271,8 +283,9 @@ impl Baseline {
             let spec = SpecKey::new();
             // SAFETY: cmd is recording; the queries are reset before they are written.
             unsafe {
-                d.cmd_reset_query_pool(cmd, r.queries, 0, steps + 1);
+                d.cmd_reset_query_pool(cmd, r.queries, 0, 2 * (MAX_STEPS + 1));
                 d.cmd_write_timestamp(cmd, vk::PipelineStageFlags::TOP_OF_PIPE, r.queries, 0);
+                r.settle(cmd, 0);
             }
             for (i, s) in r.steps.iter().enumerate() {
                 r.kernels[s.kernel].dispatch(&r.gpu, cmd, &spec, r.input_set, s.set, None, &s.push, Groups::Direct(s.groups))?;
@@ -280,6 +293,7 @@ impl Baseline {
                 unsafe {
                     d.cmd_pipeline_barrier(cmd, cs, cs, vk::DependencyFlags::empty(), &between, &[], &[]);
                     d.cmd_write_timestamp(cmd, vk::PipelineStageFlags::BOTTOM_OF_PIPE, r.queries, i as u32 + 1);
+                    r.settle(cmd, i as u32 + 1);
                 }
             }
             // SAFETY: as above.
