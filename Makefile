@@ -86,7 +86,7 @@ bench: deps
 
 # Run time against error against the ray-traced ground truth, every method in one run (HDAO's
 # matrix, GTAO's slices x steps x thickness x denoise, all white, the constant true mean, the
-# tutorial SSAO): CSV, markdown, plots in docs/tradeoff/full (1920x1080: HDAO alone about an hour
+# tutorial SSAO, the XeGTAO-style GTAO): CSV, markdown, plots in docs/tradeoff/full (1920x1080: HDAO alone about an hour
 # on llvmpipe, GTAO's grid hours with its kernel before the depth MIP chain);
 # TRADEOFF_ARGS=--quick: docs/tradeoff/quick (480x270, minutes).
 .PHONY: tradeoff tune-gtao

@@ -21,6 +21,9 @@ use amd_ao::hdao::{FovMode, NormalDecode};
 use amd_ao::testkit::gt::{self, GtKind, Target};
 use amd_ao::testkit::runner::{default_gtao, HostRunner, RunConfig};
 use amd_ao::testkit::scenes::{self, SceneKind};
+use amd_ao::testkit::xegtao::XeGtaoRunner;
+
+const XEGTAO: &str = "XeGTAO-style High (3x3, 1 denoiser pass, full resolution)";
 
 fn accuracy(runner: &mut HostRunner) {
     let (w, h) = (480u32, 270u32);
@@ -95,6 +98,15 @@ fn meshes(runner: &mut HostRunner, w: u32, h: u32) {
         })
         .collect();
     row("tutorial SSAO (64 samples, 4x4 blur)", reps);
+    let mut xe = XeGtaoRunner::new(w, h).unwrap_or_else(|e| panic!("{e}"));
+    let reps = truths
+        .iter()
+        .map(|t| {
+            xe.load(&t.scene(), t.radius).unwrap_or_else(|e| panic!("{e}"));
+            t.evaluate(&xe.render().unwrap_or_else(|e| panic!("{e}")).0, Target::Visibility)
+        })
+        .collect();
+    row(XEGTAO, reps);
     let gtao_row = |runner: &mut HostRunner, name: &str, edit: &dyn Fn(&mut amd_ao::settings::GtaoParams, f32)| {
         let reps = truths
             .iter()
@@ -164,7 +176,14 @@ fn timing(rounds: usize) {
         })
         .collect();
     println!("Device: {}\n", runners[0].device_name());
+    // The XeGTAO-style baseline at GTAO's default radius, on its own device object (the same device).
+    let mut xe = XeGtaoRunner::new(w, h).unwrap_or_else(|e| panic!("{e}"));
+    if xe.device_name() != runners[0].device_name() {
+        panic!("the XeGTAO-style baseline ran on {}, the library on {}", xe.device_name(), runners[0].device_name());
+    }
+    xe.load(&scene, default_gtao().radius).unwrap_or_else(|e| panic!("{e}"));
     let mut times: Vec<Vec<AO_TIMINGS>> = vec![Vec::new(); variants.len()];
+    let mut xe_times: Vec<[f64; 3]> = Vec::new();
     for round in 0..rounds + 2 {
         for (i, r) in runners.iter_mut().enumerate() {
             let t = r.run_desc(&scene).unwrap_or_else(|e| panic!("{e}")).1;
@@ -172,6 +191,10 @@ fn timing(rounds: usize) {
             if round > 1 {
                 times[i].push(t);
             }
+        }
+        let t = xe.time().unwrap_or_else(|e| panic!("{e}"));
+        if round > 1 {
+            xe_times.push(t);
         }
     }
     println!("{w}x{h} room, GPU timestamps, median of {rounds} interleaved rounds (AMD_AO_KERNEL={})\n", std::env::var("AMD_AO_KERNEL").unwrap_or_else(|_| "auto".into()));
@@ -189,6 +212,10 @@ fn timing(rounds: usize) {
             total / total0
         );
     }
+    let xmed = |k: usize| median(xe_times.iter().map(|t| t[k] as f32).collect());
+    let xtotal = median(xe_times.iter().map(|t| t.iter().sum::<f64>() as f32).collect());
+    println!("| {XEGTAO} | {:.2} | {:.2} | {:.2} | {xtotal:.2} | {:.2} |", xmed(0), xmed(1), xmed(2), xtotal / total0);
+    println!("\nGTAO default / XeGTAO-style High: {:.2}", med(1, &|t| t.m_TotalMs) / xtotal);
 }
 
 fn main() {

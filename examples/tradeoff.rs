@@ -7,13 +7,16 @@
 //!   context each) and the error against the CPU reference at full precision (f64);
 //! - GTAO: slices × steps × thickness × denoiser passes ([`tradeoff::gtao_matrix`] and its cheap
 //!   end [`tradeoff::gtao_cheap_end`], plus the
-//!   library's default and the GTAO presets), one context, configurations interleaved round by
-//!   round (its fields are read per frame);
-//! - three baselines: the all-white image, the constant image of the true mean (an oracle; both
-//!   cost nothing) and the tutorial hemisphere SSAO ([`amd_ao::testkit::ssao`], timed by its
-//!   own GPU timestamps).
+//!   library's default and the GTAO presets), one context per `m_GtaoResolution` (a change of it
+//!   is a Resize), configurations interleaved round by round (the other fields are read per
+//!   frame);
+//! - four baselines: the all-white image, the constant image of the true mean (an oracle; both
+//!   cost nothing), the tutorial hemisphere SSAO ([`amd_ao::testkit::ssao`]) and the
+//!   XeGTAO-style GTAO at its High preset ([`amd_ao::testkit::xegtao`]), each timed by its own
+//!   GPU timestamps on the same device.
 //!
-//! All against the ground truth. Writes into OUT (default `docs/tradeoff/quick` with `--quick`,
+//! All against the ground truth, scene by scene: every method's measurements of a scene run back
+//! to back, so that the machine's drift over a long run moves the methods together. Writes into OUT (default `docs/tradeoff/quick` with `--quick`,
 //! else `docs/tradeoff/full`): `tradeoff.csv` (one row per configuration × scene plus the mean
 //! over scenes), `tradeoff.md` (the means sorted by time, the Pareto front over every method
 //! and each method's own front), `time_vs_psnr_mean.png`, `time_vs_psnr_<scene>.png` and
@@ -31,6 +34,7 @@ use amd_ao::ffi::desc::AO_TIMINGS;
 use amd_ao::testkit::gt::{ErrorReport, GtKind, Target};
 use amd_ao::testkit::runner::HostRunner;
 use amd_ao::testkit::ssao::SsaoRunner;
+use amd_ao::testkit::xegtao::XeGtaoRunner;
 use amd_ao::testkit::tradeoff::{self, Canvas, Config, GtaoConfig, PassTimes, PlotPoint, Rgb, SceneData, Setup, SETUP_COLOURS};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -48,17 +52,19 @@ enum Method {
     Hdao,
     Gtao,
     Ssao,
+    XeGtao,
     White,
     Mean,
 }
 
 impl Method {
-    const ALL: [Method; 5] = [Method::Hdao, Method::Gtao, Method::Ssao, Method::White, Method::Mean];
+    const ALL: [Method; 6] = [Method::Hdao, Method::Gtao, Method::Ssao, Method::XeGtao, Method::White, Method::Mean];
     fn name(self) -> &'static str {
         match self {
             Method::Hdao => "HDAO",
             Method::Gtao => "GTAO",
             Method::Ssao => "tutorial SSAO",
+            Method::XeGtao => "XeGTAO-style",
             Method::White => "all white",
             Method::Mean => "constant true mean",
         }
@@ -67,6 +73,7 @@ impl Method {
 
 const GTAO_COLOUR: Rgb = [23, 190, 207];
 const SSAO_COLOUR: Rgb = [188, 189, 34];
+const XEGTAO_COLOUR: Rgb = [148, 103, 189];
 
 /// One row of the tables: a method's configuration and its cell on each scene.
 struct Row {
@@ -109,102 +116,105 @@ fn num(v: f64, prec: usize) -> String {
     }
 }
 
-/// HDAO: every configuration of the matrix, in groups of one set-up (about 17 contexts).
-fn measure_hdao(configs: &[Config], scenes: &[SceneData], reps: usize, ref_all: bool, start: &Instant) -> Vec<Vec<Option<Cell>>> {
+/// HDAO on one scene: every configuration of the matrix, in groups of one set-up (about 17
+/// contexts at a time, made for the scene), the group's configurations interleaved round by round.
+fn measure_hdao(configs: &[Config], sd: &SceneData, reps: usize, ref_all: bool, start: &Instant) -> Vec<(usize, Cell)> {
     let with_ref = |c: &Config| ref_all || (c.setup == Setup::Single(1) && !c.random && c.blur.is_none() && c.valleys == 16);
-    let mut references: Vec<(usize, Config, Vec<f32>)> = Vec::new();
-    let mut cells: Vec<Vec<Option<Cell>>> = (0..configs.len()).map(|_| (0..scenes.len()).map(|_| None).collect()).collect();
+    let mut references: Vec<(Config, Vec<f32>)> = Vec::new();
+    let mut cells = Vec::new();
     for setup in Setup::ALL {
         let idx: Vec<usize> = (0..configs.len()).filter(|&i| configs[i].setup == setup).collect();
         if idx.is_empty() {
             continue;
         }
         let mut runners: Vec<HostRunner> = idx.iter().map(|_| HostRunner::new(false).unwrap_or_else(|e| fail(&e))).collect();
-        for (si, sd) in scenes.iter().enumerate() {
-            for (r, &ci) in runners.iter_mut().zip(&idx) {
-                tradeoff::configure(r, sd, &configs[ci]);
-                // Warm-up: the first frames compile the pipelines (llvmpipe compiles at first
-                // dispatch); later scenes only change the camera.
-                for _ in 0..if si == 0 { 2 } else { 1 } {
-                    r.run_desc(&sd.scene).unwrap_or_else(|e| fail(&e));
-                }
+        for (r, &ci) in runners.iter_mut().zip(&idx) {
+            tradeoff::configure(r, sd, &configs[ci]);
+            // Warm-up: the first frames compile the pipelines (llvmpipe compiles at first dispatch).
+            for _ in 0..2 {
+                r.run_desc(&sd.scene).unwrap_or_else(|e| fail(&e));
             }
-            references.clear();
-            let mut stamps: Vec<Vec<AO_TIMINGS>> = vec![Vec::new(); idx.len()];
-            let mut passes: Vec<Vec<AO_TIMINGS>> = vec![Vec::new(); idx.len()];
-            let mut outputs: Vec<Vec<f32>> = vec![Vec::new(); idx.len()];
-            for _ in 0..reps {
-                for (k, r) in runners.iter_mut().enumerate() {
-                    // The total from GPU timestamps; the split per pass from a profiled frame
-                    // (each pass submitted on its own), as llvmpipe's per-pass stamps land late.
-                    let (ao, t) = r.run_desc(&sd.scene).unwrap_or_else(|e| fail(&e));
-                    stamps[k].push(t);
-                    passes[k].push(r.run_desc_profiled(&sd.scene).unwrap_or_else(|e| fail(&e)));
-                    outputs[k] = ao;
-                }
-            }
-            for (k, &ci) in idx.iter().enumerate() {
-                let cfg = &configs[ci];
-                let mut times = PassTimes::median_of(&passes[k]);
-                times.total = PassTimes::median_of(&stamps[k]).total;
-                let gt = sd.vs_truth(&outputs[k]);
-                // The f64 reference does not depend on the working precision: one per
-                // configuration of the other dimensions and scene (the fp16 and fp32 rows share it).
-                let refr = with_ref(cfg).then(|| {
-                    let key = Config { fp32: false, ..*cfg };
-                    let at = match references.iter().position(|(s, c, _)| *s == si && *c == key) {
-                        Some(i) => i,
-                        None => {
-                            references.push((si, key, sd.reference_f64(cfg)));
-                            references.len() - 1
-                        }
-                    };
-                    sd.vs(&outputs[k], &references[at].2)
-                });
-                cells[ci][si] = Some(Cell { times, gt, refr });
-            }
-            eprintln!("  {:<10} {:<12} {} configurations, {:.0} s", setup.name(), sd.name(), idx.len(), start.elapsed().as_secs_f64());
         }
+        let mut stamps: Vec<Vec<AO_TIMINGS>> = vec![Vec::new(); idx.len()];
+        let mut passes: Vec<Vec<AO_TIMINGS>> = vec![Vec::new(); idx.len()];
+        let mut outputs: Vec<Vec<f32>> = vec![Vec::new(); idx.len()];
+        for _ in 0..reps {
+            for (k, r) in runners.iter_mut().enumerate() {
+                // The total from GPU timestamps; the split per pass from a profiled frame
+                // (each pass submitted on its own), as llvmpipe's per-pass stamps land late.
+                let (ao, t) = r.run_desc(&sd.scene).unwrap_or_else(|e| fail(&e));
+                stamps[k].push(t);
+                passes[k].push(r.run_desc_profiled(&sd.scene).unwrap_or_else(|e| fail(&e)));
+                outputs[k] = ao;
+            }
+        }
+        for (k, &ci) in idx.iter().enumerate() {
+            let cfg = &configs[ci];
+            let mut times = PassTimes::median_of(&passes[k]);
+            times.total = PassTimes::median_of(&stamps[k]).total;
+            let gt = sd.vs_truth(&outputs[k]);
+            // The f64 reference does not depend on the working precision: one per configuration
+            // of the other dimensions (the fp16 and fp32 rows share it).
+            let refr = with_ref(cfg).then(|| {
+                let key = Config { fp32: false, ..*cfg };
+                let at = match references.iter().position(|(c, _)| *c == key) {
+                    Some(i) => i,
+                    None => {
+                        references.push((key, sd.reference_f64(cfg)));
+                        references.len() - 1
+                    }
+                };
+                sd.vs(&outputs[k], &references[at].1)
+            });
+            cells.push((ci, Cell { times, gt, refr }));
+        }
+        eprintln!("  {:<10} {:<12} {} configurations, {:.0} s", setup.name(), sd.name(), idx.len(), start.elapsed().as_secs_f64());
     }
     cells
 }
 
-/// GTAO: one context, the configurations interleaved round by round (the GTAO fields are read
-/// per frame). Also returns the library default's output per scene (for the strips).
-fn measure_gtao(configs: &[GtaoConfig], scenes: &[SceneData], reps: usize, start: &Instant) -> (Vec<Vec<Option<Cell>>>, Vec<Vec<f32>>) {
-    let mut cells: Vec<Vec<Option<Cell>>> = (0..configs.len()).map(|_| (0..scenes.len()).map(|_| None).collect()).collect();
-    let default = configs.iter().position(|c| *c == GtaoConfig::library_default());
-    let mut default_out = Vec::new();
-    let mut r = HostRunner::new(false).unwrap_or_else(|e| fail(&e));
-    for (si, sd) in scenes.iter().enumerate() {
-        let runs = tradeoff::run_gtao(&mut r, sd, configs, reps).unwrap_or_else(|e| fail(&e));
-        for (ci, (times, out)) in runs.iter().enumerate() {
-            cells[ci][si] = Some(Cell { times: *times, gt: sd.vs_truth(out), refr: None });
+/// GTAO on one scene: one context per value of `m_GtaoResolution` (a change of it is a Resize),
+/// each one's configurations interleaved round by round (the other GTAO fields are read per
+/// frame). Returns each configuration's cell and output.
+fn measure_gtao(runners: &mut [(amd_ao::settings::GtaoResolution, HostRunner)], configs: &[GtaoConfig], sd: &SceneData, reps: usize, start: &Instant) -> Vec<(Cell, Vec<f32>)> {
+    let mut out: Vec<Option<(Cell, Vec<f32>)>> = configs.iter().map(|_| None).collect();
+    for (resolution, r) in runners.iter_mut() {
+        let idx: Vec<usize> = (0..configs.len()).filter(|&i| configs[i].resolution == *resolution).collect();
+        if idx.is_empty() {
+            continue;
         }
-        let outputs: Vec<Vec<f32>> = runs.into_iter().map(|r| r.1).collect();
-        default_out.push(default.map(|d| outputs[d].clone()).unwrap_or_default());
-        eprintln!("  GTAO       {:<12} {} configurations, {:.0} s", sd.name(), configs.len(), start.elapsed().as_secs_f64());
+        let group: Vec<GtaoConfig> = idx.iter().map(|&i| configs[i]).collect();
+        let runs = tradeoff::run_gtao(r, sd, &group, reps).unwrap_or_else(|e| fail(&e));
+        for (&ci, (times, ao)) in idx.iter().zip(runs) {
+            out[ci] = Some((Cell { times, gt: sd.vs_truth(&ao), refr: None }, ao));
+        }
     }
-    (cells, default_out)
+    eprintln!("  GTAO       {:<12} {} configurations, {:.0} s", sd.name(), configs.len(), start.elapsed().as_secs_f64());
+    out.into_iter().map(|c| c.unwrap_or_else(|| fail("a GTAO configuration without a context for its resolution"))).collect()
 }
 
-/// The tutorial SSAO: one frame for the output, then `reps` timed frames per scene.
-fn measure_ssao(scenes: &[SceneData], reps: usize, w: u32, h: u32) -> (Vec<Option<Cell>>, Vec<Vec<f32>>, String) {
-    let mut r = SsaoRunner::new(w, h).unwrap_or_else(|e| fail(&e));
-    let mut cells = Vec::new();
-    let mut outs = Vec::new();
-    for sd in scenes {
-        r.load(&sd.scene, sd.truth.radius).unwrap_or_else(|e| fail(&e));
-        // The first frame compiles (llvmpipe) and is not timed.
-        let (ao, _) = r.render().unwrap_or_else(|e| fail(&e));
-        let t: Vec<(f64, f64)> = (0..reps).map(|_| r.time().unwrap_or_else(|e| fail(&e))).collect();
-        let total = tradeoff::median(&t.iter().map(|x| x.0).collect::<Vec<_>>());
-        let ao_ms = tradeoff::median(&t.iter().map(|x| x.1).collect::<Vec<_>>());
-        let times = PassTimes { ao: ao_ms, blur: total - ao_ms, total, ..PassTimes::default() };
-        cells.push(Some(Cell { times, gt: sd.vs_truth(&ao), refr: None }));
-        outs.push(ao);
-    }
-    (cells, outs, r.device_name())
+/// The tutorial SSAO on one scene: one frame for the output, then `reps` timed frames.
+fn measure_ssao(r: &mut SsaoRunner, sd: &SceneData, reps: usize) -> (Cell, Vec<f32>) {
+    r.load(&sd.scene, sd.truth.radius).unwrap_or_else(|e| fail(&e));
+    // The first frame compiles (llvmpipe) and is not timed.
+    let (ao, _) = r.render().unwrap_or_else(|e| fail(&e));
+    let t: Vec<(f64, f64)> = (0..reps).map(|_| r.time().unwrap_or_else(|e| fail(&e))).collect();
+    let total = tradeoff::median(&t.iter().map(|x| x.0).collect::<Vec<_>>());
+    let ao_ms = tradeoff::median(&t.iter().map(|x| x.1).collect::<Vec<_>>());
+    let times = PassTimes { ao: ao_ms, blur: total - ao_ms, total, ..PassTimes::default() };
+    (Cell { times, gt: sd.vs_truth(&ao), refr: None }, ao)
+}
+
+/// The XeGTAO-style GTAO (High) on one scene: one frame for the output, then `reps` timed frames.
+fn measure_xegtao(r: &mut XeGtaoRunner, sd: &SceneData, reps: usize) -> Cell {
+    r.load(&sd.scene, sd.truth.radius).unwrap_or_else(|e| fail(&e));
+    // The first frame compiles (llvmpipe) and is not timed.
+    let (ao, _) = r.render().unwrap_or_else(|e| fail(&e));
+    let t: Vec<[f64; 3]> = (0..reps).map(|_| r.time().unwrap_or_else(|e| fail(&e))).collect();
+    let med = |k: usize| tradeoff::median(&t.iter().map(|x| x[k]).collect::<Vec<_>>());
+    let total = tradeoff::median(&t.iter().map(|x| x.iter().sum()).collect::<Vec<_>>());
+    let times = PassTimes { pre: med(0), ao: med(1), blur: med(2), total, ..PassTimes::default() };
+    Cell { times, gt: sd.vs_truth(&ao), refr: None }
 }
 
 /// The two images that cost nothing (times NaN: off the plots and the fronts).
@@ -248,11 +258,35 @@ fn main() {
     let mut gtao_configs = tradeoff::gtao_matrix(quick);
     gtao_configs.extend(tradeoff::gtao_cheap_end().into_iter().filter(|c| !tradeoff::gtao_matrix(quick).contains(c)));
 
-    let hdao_cells = measure_hdao(&configs, &scenes, reps, ref_all, &start);
-    let (gtao_cells, gtao_default_out) = measure_gtao(&gtao_configs, &scenes, reps, &start);
-    let (ssao_cells, ssao_out, ssao_device) = measure_ssao(&scenes, reps, w, h);
-    if ssao_device != device {
-        fail(&format!("the SSAO ran on {ssao_device}, the library on {device}"));
+    // Scene by scene, every method's measurements back to back, so that the machine's drift
+    // (llvmpipe's speed moves by tens of percent over minutes) moves all methods together.
+    let none = |n: usize| -> Vec<Vec<Option<Cell>>> { (0..n).map(|_| (0..scenes.len()).map(|_| None).collect()).collect() };
+    let (mut hdao_cells, mut gtao_cells) = (none(configs.len()), none(gtao_configs.len()));
+    let (mut ssao_cells, mut xegtao_cells): (Vec<Option<Cell>>, Vec<Option<Cell>>) = (Vec::new(), Vec::new());
+    let (mut gtao_default_out, mut ssao_out) = (Vec::new(), Vec::new());
+    let default_gtao = gtao_configs.iter().position(|c| *c == GtaoConfig::library_default());
+    let mut gtao_runners: Vec<(amd_ao::settings::GtaoResolution, HostRunner)> =
+        amd_ao::settings::GtaoResolution::ALL.iter().map(|&r| (r, HostRunner::new(false).unwrap_or_else(|e| fail(&e)))).collect();
+    let mut ssao = SsaoRunner::new(w, h).unwrap_or_else(|e| fail(&e));
+    let mut xegtao = XeGtaoRunner::new(w, h).unwrap_or_else(|e| fail(&e));
+    for (name, other) in [("SSAO", ssao.device_name()), ("XeGTAO-style GTAO", xegtao.device_name())] {
+        if other != device {
+            fail(&format!("the {name} ran on {other}, the library on {device}"));
+        }
+    }
+    for (si, sd) in scenes.iter().enumerate() {
+        for (ci, cell) in measure_hdao(&configs, sd, reps, ref_all, &start) {
+            hdao_cells[ci][si] = Some(cell);
+        }
+        let mut runs = measure_gtao(&mut gtao_runners, &gtao_configs, sd, reps, &start);
+        gtao_default_out.push(default_gtao.map(|d| std::mem::take(&mut runs[d].1)).unwrap_or_default());
+        for (ci, (cell, _)) in runs.into_iter().enumerate() {
+            gtao_cells[ci][si] = Some(cell);
+        }
+        let (cell, ao) = measure_ssao(&mut ssao, sd, reps);
+        ssao_cells.push(Some(cell));
+        ssao_out.push(ao);
+        xegtao_cells.push(Some(measure_xegtao(&mut xegtao, sd, reps)));
     }
 
     let mut rows: Vec<Row> = Vec::new();
@@ -270,6 +304,7 @@ fn main() {
         rows.push(Row { method: Method::Gtao, label, hdao: None, gtao: Some(*cfg), cells });
     }
     rows.push(Row { method: Method::Ssao, label: "SSAO 64 samples + 4x4 blur".into(), hdao: None, gtao: None, cells: ssao_cells });
+    rows.push(Row { method: Method::XeGtao, label: "XeGTAO-style High (3x3, 1 denoiser pass)".into(), hdao: None, gtao: None, cells: xegtao_cells });
     rows.push(baseline_row(&scenes, Method::White));
     rows.push(baseline_row(&scenes, Method::Mean));
 
@@ -360,7 +395,7 @@ fn main() {
     order.sort_by(|&a, &b| mean_time[a].total_cmp(&mean_time[b]));
     let mut md = String::new();
     let _ = writeln!(md, "# Run time against error, {w}x{h}\n");
-    let _ = writeln!(md, "Device: **{device}** (every method, one run). {} scenes ({}), {reps} reps per configuration. HDAO: configurations of one set-up interleaved round by round (one context each); working precision amd-fp16 (AMD's, the default) or fp32 (`m_WorkingPrecision`). GTAO: one context, configurations interleaved round by round, the scene's radius as `m_WorldRadius`, thickness as a fraction of it, the scene's normals. Tutorial SSAO: 64 normal-oriented hemisphere samples (kernel scaled toward the centre), 4x4 rotation noise, range check, 4x4 blur, radius = the scene's, its own GPU timestamps on the same device. All white and the constant image of the true mean cost nothing (no time).\n", scenes.len(), kinds.iter().map(|k| k.name()).collect::<Vec<_>>().join(", "));
+    let _ = writeln!(md, "Device: **{device}** (every method, one run). {} scenes ({}), {reps} reps per configuration. HDAO: configurations of one set-up interleaved round by round (one context each); working precision amd-fp16 (AMD's, the default) or fp32 (`m_WorkingPrecision`). Scene by scene, every method back to back. GTAO: one context per `m_GtaoResolution`, configurations interleaved round by round, the scene's radius as `m_WorldRadius`, thickness as a fraction of it, the scene's normals. Tutorial SSAO: 64 normal-oriented hemisphere samples (kernel scaled toward the centre), 4x4 rotation noise, range check, 4x4 blur, radius = the scene's, its own GPU timestamps on the same device. XeGTAO-style: Intel XeGTAO's algorithm and defaults at its High preset (3 slices x 3 steps, one denoiser pass, fp32 depths), Radius = the scene's, written from its published description (`src/testkit/xegtao.rs`), its own GPU timestamps on the same device. All white and the constant image of the true mean cost nothing (no time).\n", scenes.len(), kinds.iter().map(|k| k.name()).collect::<Vec<_>>().join(", "));
     let _ = writeln!(md, "Means over the scenes. Time: median total GPU time (timestamps) per frame; AO: the AO passes' median (HDAO: from profiled frames). Error against the ray-traced visibility (256 spp) over non-sky pixels: PSNR (peak 1, mean of the per-scene PSNRs), RMSE, mean signed error (negative = too dark), edge RMSE, max, SSIM. `vs f64`: HDAO's PSNR against its CPU reference at full precision{}. **P*n***: the n-th point of the Pareto front of (time, PSNR) over every method; *Mn*: of its own method's.\n", if ref_all { "" } else { " (single full-resolution fixed-tap 16-valley rows only at this size)" });
     let _ = writeln!(md, "## The time-vs-PSNR front of each method\n");
     let _ = writeln!(md, "| method | front: total ms → PSNR dB (configuration) |");
@@ -384,7 +419,7 @@ fn main() {
         let name = if front_no(ri).is_some() { format!("**{}**", rows[ri].label) } else { rows[ri].label.clone() };
         let precision = match (rows[ri].hdao, rows[ri].method) {
             (Some(c), _) => c.precision(),
-            (None, Method::Gtao | Method::Ssao) => "fp32",
+            (None, Method::Gtao | Method::Ssao | Method::XeGtao) => "fp32",
             _ => "",
         };
         let _ = writeln!(
@@ -409,11 +444,12 @@ fn main() {
     let legend: Vec<_> = Setup::ALL
         .iter()
         .map(|s| (SETUP_COLOURS[s.index()], false, format!("HDAO {}", s.name().to_uppercase())))
-        .chain([([90, 90, 90], true, "HDAO RANDOM TAPS".to_string()), (GTAO_COLOUR, false, "GTAO".to_string()), (SSAO_COLOUR, false, "TUTORIAL SSAO".to_string())])
+        .chain([([90, 90, 90], true, "HDAO RANDOM TAPS".to_string()), (GTAO_COLOUR, false, "GTAO".to_string()), (SSAO_COLOUR, false, "TUTORIAL SSAO".to_string()), (XEGTAO_COLOUR, false, "XEGTAO-STYLE".to_string())])
         .collect();
     let colour = |r: &Row| match (r.method, r.hdao) {
         (Method::Hdao, Some(c)) => (SETUP_COLOURS[c.setup.index()], c.random),
         (Method::Gtao, _) => (GTAO_COLOUR, false),
+        (Method::XeGtao, _) => (XEGTAO_COLOUR, false),
         _ => (SSAO_COLOUR, false),
     };
     let white_row = rows.len() - 2;
