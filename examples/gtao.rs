@@ -89,24 +89,14 @@ fn meshes(runner: &mut HostRunner, w: u32, h: u32) {
     row("all white", truths.iter().map(|t| t.baselines(Target::Visibility).0).collect());
     row("constant true mean", truths.iter().map(|t| t.baselines(Target::Visibility).1).collect());
     row("HDAO 16 + normals", truths.iter().map(|t| t.evaluate(&runner.hdao16_of(t).unwrap_or_else(|e| panic!("{e}")), Target::Visibility)).collect());
+    // A baseline's row: `run` loads a scene at its radius and renders it.
+    let baseline = |name: &str, run: &mut dyn FnMut(&amd_ao::testkit::scenes::Scene, f32) -> Result<Vec<f32>, String>| {
+        row(name, truths.iter().map(|t| t.evaluate(&run(&t.scene(), t.radius).unwrap_or_else(|e| panic!("{e}")), Target::Visibility)).collect());
+    };
     let mut ssao = amd_ao::testkit::ssao::SsaoRunner::new(w, h).unwrap_or_else(|e| panic!("{e}"));
-    let reps = truths
-        .iter()
-        .map(|t| {
-            ssao.load(&t.scene(), t.radius).unwrap_or_else(|e| panic!("{e}"));
-            t.evaluate(&ssao.render().unwrap_or_else(|e| panic!("{e}")).0, Target::Visibility)
-        })
-        .collect();
-    row("tutorial SSAO (64 samples, 4x4 blur)", reps);
+    baseline("tutorial SSAO (64 samples, 4x4 blur)", &mut |s, r| ssao.load(s, r).and_then(|_| ssao.render()).map(|o| o.0));
     let mut xe = XeGtaoRunner::new(w, h).unwrap_or_else(|e| panic!("{e}"));
-    let reps = truths
-        .iter()
-        .map(|t| {
-            xe.load(&t.scene(), t.radius).unwrap_or_else(|e| panic!("{e}"));
-            t.evaluate(&xe.render().unwrap_or_else(|e| panic!("{e}")).0, Target::Visibility)
-        })
-        .collect();
-    row(XEGTAO, reps);
+    baseline(XEGTAO, &mut |s, r| xe.load(s, r).and_then(|_| xe.render()).map(|o| o.0));
     let gtao_row = |runner: &mut HostRunner, name: &str, edit: &dyn Fn(&mut amd_ao::settings::GtaoParams, f32)| {
         let reps = truths
             .iter()

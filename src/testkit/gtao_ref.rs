@@ -333,22 +333,9 @@ fn edges(z: f64, zn: [f64; 4], discard: f64) -> [f64; 4] {
     e
 }
 
-/// Runs `f` on every pixel, rows split among the machine's threads.
+/// Runs `f` on every pixel (signed coordinates), rows split among the machine's threads.
 fn per_pixel(w: usize, h: usize, f: impl Fn(i64, i64) -> f64 + Sync) -> Vec<f64> {
-    let mut out = vec![1.0f64; w * h];
-    let threads = std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1).max(1);
-    let rows = h.div_ceil(threads).max(1);
-    std::thread::scope(|sc| {
-        for (band, chunk) in out.chunks_mut(rows * w).enumerate() {
-            let f = &f;
-            sc.spawn(move || {
-                for (k, o) in chunk.iter_mut().enumerate() {
-                    *o = f((k % w) as i64, (band * rows + k / w) as i64);
-                }
-            });
-        }
-    });
-    out
+    crate::testkit::per_pixel(w, h, |x, y| f(x as i64, y as i64))
 }
 
 /// The AO image GTAO writes (row-major, 1 = unoccluded), before the R8 quantisation: the

@@ -30,3 +30,24 @@ use crate::hdao::LayerParams;
 pub fn default_params(valleys: usize) -> LayerParams {
     crate::settings::default_layer_params(valleys)
 }
+
+/// Runs `f` on every pixel of a `w` × `h` image, rows split among the machine's threads.
+pub fn per_pixel<T: Copy + Default + Send>(w: usize, h: usize, f: impl Fn(usize, usize) -> T + Sync) -> Vec<T> {
+    let mut out = vec![T::default(); w * h];
+    if w == 0 || h == 0 {
+        return out;
+    }
+    let threads = std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1).max(1);
+    let rows = h.div_ceil(threads).max(1);
+    std::thread::scope(|sc| {
+        for (band, chunk) in out.chunks_mut(rows * w).enumerate() {
+            let f = &f;
+            sc.spawn(move || {
+                for (k, o) in chunk.iter_mut().enumerate() {
+                    *o = f(k % w, band * rows + k / w);
+                }
+            });
+        }
+    });
+    out
+}

@@ -12,6 +12,7 @@
 //! as the GPU is to make it; the rest is evaluated in f64 from the f32 inputs and camera constants.
 
 use crate::hdao::{CameraConstants, FovMode};
+use crate::testkit::per_pixel;
 use crate::testkit::scenes::Scene;
 use glam::DVec3;
 use std::f64::consts::{FRAC_PI_2, PI};
@@ -195,27 +196,6 @@ impl Cam {
     fn viewpos(&self, u: f64, v: f64, z: f64) -> DVec3 {
         DVec3::new((2.0 * u - 1.0) * self.tan_h * z, (1.0 - 2.0 * v) * self.tan_v * z, z)
     }
-}
-
-/// Runs `f` on every pixel of a `w` × `h` image, rows split among the machine's threads.
-fn per_pixel<T: Copy + Default + Send>(w: usize, h: usize, f: impl Fn(usize, usize) -> T + Sync) -> Vec<T> {
-    let mut out = vec![T::default(); w * h];
-    if w == 0 || h == 0 {
-        return out;
-    }
-    let threads = std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1).max(1);
-    let rows = h.div_ceil(threads).max(1);
-    std::thread::scope(|sc| {
-        for (band, chunk) in out.chunks_mut(rows * w).enumerate() {
-            let f = &f;
-            sc.spawn(move || {
-                for (k, o) in chunk.iter_mut().enumerate() {
-                    *o = f(k % w, band * rows + k / w);
-                }
-            });
-        }
-    });
-    out
 }
 
 /// The pre-filter's MIP_LEVELS depth levels of `scene` for radius `radius`: level 0 the view z of
