@@ -26,7 +26,7 @@ layout(set = 1, binding = 0, r8) uniform writeonly image2D u_ao;
 layout(set = 1, binding = 2, std430) writeonly buffer Noisy { float u_noisy[]; };
 layout(set = 1, binding = 4, std430) writeonly buffer Edges { uint u_edges[]; };
 // The depth pre-filter's view z (+INF: sky), full size and 1/2, 1/4, 1/8, one level after the
-// other, row-major (gtao_viewz.comp, gtao_downsample.comp).
+// other, row-major (gtao_viewz.comp).
 layout(set = 1, binding = 3, std430) readonly buffer Z { float u_z[]; };
 
 // Same layout as GtaoPush in src/passes/gtao.rs (a test checks the offsets).
@@ -95,11 +95,14 @@ float z_at(ivec2 p) {
     return u_z[uint(p.y) * pc.size.x + uint(p.x)];
 }
 
-// A step's view z and the full-size pixel centre it belongs to: level 0 below 8 pixels from the
+// A step's view z and the full-size pixel centre it belongs to: level 0 below 16 pixels from the
 // centre, then one level coarser per doubling (level k holds the pixels (x, y) * 2^k, see
-// gtao_downsample.comp): far steps snap to a coarser grid of the same pixels.
+// gtao_viewz.comp): far steps snap to a coarser grid of the same pixels. A level's texel is at
+// most 1/8 of the step's offset (measured: as fast as 1/4 on llvmpipe, 0.06 dB better on the
+// meshes, 0.26 on the analytic scenes; full-size reads everywhere 0.06 dB better again, but up
+// to 1.5x the horizon pass's time).
 vec3 step_sample(ivec2 s, float off) {
-    int level = off < 8.0 ? 0 : (off < 16.0 ? 1 : (off < 32.0 ? 2 : 3));
+    int level = off < 16.0 ? 0 : (off < 32.0 ? 1 : (off < 64.0 ? 2 : 3));
     ivec2 t = s >> level;
     float z = u_z[pc.level_offset[level] + uint(t.y) * pc.level_width[level] + uint(t.x)];
     return vec3(vec2(t << level) + 0.5, z);
@@ -312,9 +315,12 @@ void main() {
             // lock step: masks are cheaper than divergent control flow). A step outside the image
             // reads a clamped texel and counts for nothing; once outside, the further steps along
             // the same ray are too (the search's break).
+            // The steps are spread evenly over the radius: every occluder within R counts the
+            // same, at any distance (a denser start, the t^2 of XeGTAO's default, measured 0.35
+            // dB worse on the mesh scenes and 1 dB on the analytic ones).
             for (uint j = 0u; j < pc.steps; ++j) {
                 float t = (float(j) + xi.y) / float(pc.steps);
-                float off = max(t * t * r_px, 1.0);
+                float off = max(t * r_px, 1.0);
                 [[unroll]] for (int side = 0; side < 2; ++side) {
                     float fs = side == 0 ? -1.0 : 1.0;
                     float edge = -fs * sin_n; // the half disc's edge on this side, as a cosine

@@ -171,14 +171,14 @@ impl View<'_> {
         }
     }
 
-    /// A step's sample: the level its distance picks (0 below 8 pixels, one coarser per
+    /// A step's sample: the level its distance picks (0 below 16 pixels, one coarser per
     /// doubling), the texel of that level under the pixel, and the full-size pixel it holds.
     fn step_sample(&self, sx: i64, sy: i64, off: f64) -> (f64, f64, f64) {
-        let level = if off < 8.0 {
+        let level = if off < 16.0 {
             0
-        } else if off < 16.0 {
-            1
         } else if off < 32.0 {
+            1
+        } else if off < 64.0 {
             2
         } else {
             3
@@ -250,7 +250,7 @@ fn pixel_ao(view: &View, l: usize, gx: i64, gy: i64, p: DVec3) -> f64 {
         for side in [-1i64, 1] {
             for j in 0..g.steps {
                 let t = (j as f64 + xi_step) / g.steps as f64;
-                let off = (t * t * r_px).max(1.0);
+                let off = (t * r_px).max(1.0);
                 let s = [
                     (x as f64 + 0.5 + side as f64 * off * dir[0]).floor() as i64,
                     (y as f64 + 0.5 + side as f64 * off * dir[1]).floor() as i64,
