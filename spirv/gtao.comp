@@ -10,6 +10,11 @@
 #include "common.glsl"
 
 layout(constant_id = 1) const bool USE_NORMALS = false;
+// m_Thickness > 0: the visibility bitmask, else the classic horizons. A specialization, not a
+// branch on the push constant: llvmpipe runs both sides of a branch it cannot prove uniform, and
+// the bitmask's step code cost the classic horizons a third of their time (measured at 1080p).
+// The plan builds both pipelines; each frame picks one by its thickness.
+layout(constant_id = 2) const bool BITMASK = false;
 // m_GtaoResolution HALF: one thread a pixel of the half-resolution grid, the full-size pixels
 // (2x, 2y) (pre-filter level 1); a group is still one 32x32 tile of the full image (16x16
 // threads, specialization constants 15 and 16), and the AO (with the edges) always goes to the
@@ -198,12 +203,12 @@ vec2 side_angle(float c, float side) {
     return vec2(side * fast_acos(c), side * sqrt(max(1.0 - c * c, 0.0)));
 }
 
-// A sample's weight: 1 within the radius, falling linearly to 0 over the last `falloff` of it.
-float falloff_weight(float dist) {
-    if (pc.falloff > 0.0) {
-        return clamp((pc.radius - dist) / (pc.falloff * pc.radius), 0.0, 1.0);
-    }
-    return dist < pc.radius ? 1.0 : 0.0;
+// A sample's weight: 1 within the radius, falling linearly to 0 over the last `falloff` of it
+// (`falloff_mul` = 1 / (falloff * radius), once a pixel). Both sides computed, then selected:
+// no division in the step.
+float falloff_weight(float dist, float falloff_mul) {
+    float ramp = clamp((pc.radius - dist) * falloff_mul, 0.0, 1.0);
+    return pc.falloff > 0.0 ? ramp : (dist < pc.radius ? 1.0 : 0.0);
 }
 
 void main() {
@@ -270,7 +275,8 @@ void main() {
     // abs: rows bottom-up (m_ImageYDirection) negate tan_v, and with it sy.
     if (pc.radius * min(sx, abs(sy)) >= 1.0) {
         vec2 xi = pixel_noise(uvec2(g), pc.frame);
-        bool bitmask = pc.thickness > 0.0;
+        const bool bitmask = BITMASK;
+        float falloff_mul = pc.falloff > 0.0 ? 1.0 / (pc.falloff * pc.radius) : 0.0;
         float visible = 0.0;
         float open = 0.0;
         vec2 pg = vec2(f) + 0.5;
@@ -333,7 +339,7 @@ void main() {
                     float rd = inversesqrt(d2);
                     float dist = d2 * rd;
                     valid = valid && !isinf(sz.z) && dist > 0.0 && !isinf(d2);
-                    float weight = falloff_weight(dist);
+                    float weight = falloff_weight(dist, falloff_mul);
                     float c = clamp(wv * rd, -1.0, 1.0);
                     if (bitmask) {
                         // The back face: the sample pushed away from the eye by the thickness

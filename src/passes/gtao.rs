@@ -8,7 +8,7 @@ use super::kernel::{push_bytes, Binding, KernelDesc, Res};
 use super::{Build, Pass, Rec, Stage};
 use crate::error::AoResult;
 use crate::hdao::{CameraConstants, LayerParams};
-use crate::plan::{GtaoLevels, KernelId, PipelineKey};
+use crate::plan::{kernels, GtaoLevels, KernelId, PipelineKey};
 use crate::settings::GtaoParams;
 use crate::vk::barrier::{Barrier, COMPUTE_READ_WRITE, COMPUTE_WRITE};
 use ash::vk;
@@ -99,7 +99,9 @@ pub static KERNELS: &[KernelDesc] = &[KernelDesc {
 /// The GTAO pass of a GTAO plan (its one layer), over the listed tiles: into the layer's full
 /// AO image, or with the denoiser on into its first buffer (with the edges).
 pub struct Gtao {
+    /// The classic horizons (m_Thickness 0) and the visibility bitmask: both built, one a frame.
     key: PipelineKey,
+    bitmask: PipelineKey,
     tiles: vk::Buffer,
     set: vk::DescriptorSet,
     levels: GtaoLevels,
@@ -111,7 +113,7 @@ impl Gtao {
         let Some((lp, lr, g)) = super::gtao_layer(b) else { return Ok(None) };
         let res = [Res::View(lr.full.view), Res::Buffer(lr.tiles), Res::Buffer(g.ao[0]), Res::Buffer(g.z), Res::Buffer(g.edges)];
         let (w, h) = lp.geom.full;
-        Ok(Some(Gtao { key: lp.ao.clone(), tiles: lr.tiles, set: b.set(&lp.ao, &res)?, levels: GtaoLevels::new(w, h) }))
+        Ok(Some(Gtao { key: lp.ao.clone(), bitmask: kernels::gtao_bitmask(&lp.ao), tiles: lr.tiles, set: b.set(&lp.ao, &res)?, levels: GtaoLevels::new(w, h) }))
     }
 }
 
@@ -123,7 +125,8 @@ impl Pass for Gtao {
     fn record(&self, r: &Rec) -> AoResult<()> {
         let (w, h) = (r.s.config.width, r.s.config.height);
         let push = GtaoPush::new(w, h, &r.cam, &r.s.gtao, &r.s.layers[0], r.s.normal_decode_word(), r.s.config.gtao_half, &self.levels);
-        r.dispatch_indirect(&self.key, self.set, false, push_bytes(&push), self.tiles)?;
+        let key = if r.s.gtao.thickness > 0.0 { &self.bitmask } else { &self.key };
+        r.dispatch_indirect(key, self.set, false, push_bytes(&push), self.tiles)?;
         r.barrier(&Barrier::memory(COMPUTE_WRITE, COMPUTE_READ_WRITE));
         Ok(())
     }

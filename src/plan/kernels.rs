@@ -205,6 +205,15 @@ pub fn gtao(l: &LayerPlan, normals: bool, half: bool) -> PipelineKey {
     PipelineKey::new(KernelId::Gtao, k)
 }
 
+/// The horizon pass `classic` (a key from [`gtao`]) with the visibility bitmask
+/// (specialization constant 2): the plan builds both, and each frame picks one by its
+/// m_Thickness, a per-frame value (see BITMASK in spirv/gtao.comp).
+pub fn gtao_bitmask(classic: &PipelineKey) -> PipelineKey {
+    let mut spec = classic.spec.clone();
+    spec.push((2, 1));
+    PipelineKey::new(KernelId::Gtao, spec)
+}
+
 /// The half-resolution grid (m_GtaoResolution HALF) of the horizon pass and the denoiser:
 /// specialization constant 14, and 16x16 threads a group (15 and 16: a group is one 32x32 tile
 /// of the full image either way). Absent at full resolution, so those keys are unchanged.

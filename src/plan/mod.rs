@@ -296,6 +296,7 @@ impl Plan {
             }
             add(&l.ao);
             if self.gtao {
+                add(&kernels::gtao_bitmask(&l.ao));
                 add(&kernels::gtao_viewz(l));
                 add(&kernels::gtao_denoise(self.gtao_half));
                 if self.gtao_half {
@@ -574,7 +575,12 @@ mod tests {
         assert!(p.layers[0].images.gtao, "GTAO's buffers belong to its layer");
         assert_eq!(p.output_pow_layer, None, "GTAO applies its own power");
         let kinds: Vec<KernelId> = p.pipelines().iter().map(|k| k.kernel).collect();
-        assert_eq!(kinds, [KernelId::Gtao, KernelId::GtaoViewZ, KernelId::GtaoDenoise]);
+        // The horizon pass twice: the classic horizons and the bitmask (a frame's m_Thickness
+        // picks one), specialization constant 2 the only difference.
+        assert_eq!(kinds, [KernelId::Gtao, KernelId::Gtao, KernelId::GtaoViewZ, KernelId::GtaoDenoise]);
+        let (classic, bitmask) = (&p.pipelines()[0], &p.pipelines()[1]);
+        assert!(!classic.spec.iter().any(|s| s.0 == 2) && bitmask.spec.contains(&(2, 1)));
+        assert_eq!(bitmask.spec.iter().filter(|s| s.0 != 2).collect::<Vec<_>>(), classic.spec.iter().collect::<Vec<_>>());
         assert!(!p.gtao_half && !p.stages_run()[2] && p.stages_run()[3], "full resolution: the denoiser times as the blur");
         // Half resolution: the horizon pass and the denoiser on the grid (their specialization
         // and 16x16 groups), then the upsample, timed with the denoiser (the frame's intervals
@@ -584,8 +590,8 @@ mod tests {
         assert_eq!(half.dispatch_count(), 2 + 1, "and the upsample");
         let keys = half.pipelines();
         let kinds: Vec<KernelId> = keys.iter().map(|k| k.kernel).collect();
-        assert_eq!(kinds, [KernelId::Gtao, KernelId::GtaoViewZ, KernelId::GtaoDenoise, KernelId::GtaoUpsample]);
-        assert!(keys[0].spec.ends_with(&[(14, 1), (15, 16), (16, 16)]) && keys[2].spec == [(14, 1), (15, 16), (16, 16)]);
+        assert_eq!(kinds, [KernelId::Gtao, KernelId::Gtao, KernelId::GtaoViewZ, KernelId::GtaoDenoise, KernelId::GtaoUpsample]);
+        assert!(keys[0].spec.ends_with(&[(14, 1), (15, 16), (16, 16)]) && keys[3].spec == [(14, 1), (15, 16), (16, 16)]);
         assert!(p.pipelines().iter().all(|k| !k.spec.iter().any(|s| s.0 >= 14)), "full resolution keeps its keys");
         // HDAO's plan never holds a GTAO kernel or buffer: a technique that is off costs nothing.
         c.gtao = false;
