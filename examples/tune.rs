@@ -155,10 +155,20 @@ fn gtao_scores(runner: &mut HostRunner, scenes: &[SceneData], configs: &[GtaoCon
     per.into_iter().map(|(t, p)| (t, p.iter().sum::<f64>() / p.len().max(1) as f64, p)).collect()
 }
 
+/// The fronts' ties: timings within 5 % of each other (one rep to the next on llvmpipe moves more
+/// than that) and PSNR within 0.05 dB (the difference between two noise seeds) decide nothing.
+const TIME_TOL: f64 = 0.05;
+const PSNR_TOL: f64 = 0.05;
+
+/// (mean time, mean PSNR) front of the scores, ties as [`TIME_TOL`] and [`PSNR_TOL`].
+fn front_of(scores: &[(f64, f64, Vec<f64>)]) -> Vec<usize> {
+    tradeoff::pareto_front_within(&scores.iter().map(|s| (s.0, s.1)).collect::<Vec<_>>(), TIME_TOL, PSNR_TOL)
+}
+
 /// The presets: on the front (indices into the scores, sorted by time), the best point within
 /// each of four time budgets spaced evenly in log time from the cheapest to the best point.
 fn pick_presets(scores: &[(f64, f64, Vec<f64>)]) -> Vec<usize> {
-    let front = tradeoff::pareto_front(&scores.iter().map(|s| (s.0, s.1)).collect::<Vec<_>>());
+    let front = front_of(scores);
     let (Some(&first), Some(&last)) = (front.first(), front.last()) else { fail("no GTAO configuration ran") };
     let (t0, t1) = (scores[first].0, scores[last].0);
     (0..GTAO_PRESETS.len())
@@ -184,7 +194,7 @@ fn tune_gtao(args: &[String]) {
     let tuned = gtao_scores(&mut runner, &tune_set, &configs, reps, &start);
     let held_scores = gtao_scores(&mut runner, &held, &configs, reps, &start);
     let picks = pick_presets(&tuned);
-    let held_front = tradeoff::pareto_front(&held_scores.iter().map(|s| (s.0, s.1)).collect::<Vec<_>>());
+    let held_front = front_of(&held_scores);
     let current: Vec<Option<usize>> = (0..GTAO_PRESETS.len()).map(|i| GtaoConfig::preset(i).and_then(|p| configs.iter().position(|c| *c == p))).collect();
 
     let names = |k: &[GtKind]| k.iter().map(|k| k.name()).collect::<Vec<_>>().join(", ");
@@ -195,10 +205,11 @@ fn tune_gtao(args: &[String]) {
 ", args.join(" "));
     let _ = writeln!(
         md,
-        "Method: {} GTAO configurations (slices × steps × thickness as a fraction of the radius × denoiser passes, plus the default and the presets in use), the scene's radius and normals, timed by GPU timestamps (median of {reps} interleaved rounds after a warm-up round) and scored against the ray-traced visibility (256 spp, non-sky pixels) at {w}x{h}. Tuning scenes: {}; held out: **{}**. The presets are the points of the tuning set's (mean time, mean PSNR) front at four time budgets spaced evenly in log time from its cheapest to its best point. {:.0} s.\n",
+        "Method: {} GTAO configurations (slices × steps × thickness as a fraction of the radius × denoiser passes, plus the default and the presets in use), the scene's radius and normals, timed by GPU timestamps (median of {reps} interleaved rounds after a warm-up round) and scored against the ray-traced visibility (256 spp, non-sky pixels) at {w}x{h}. Tuning scenes: {}; held out: **{}**. The presets are the points of the tuning set's (mean time, mean PSNR) front at four time budgets spaced evenly in log time from its cheapest to its best point. Both fronts take timings within {:.0} % and PSNR within {PSNR_TOL} dB as ties (a point is off the front when another is at most that much slower and better, or faster and at most that much worse). {:.0} s.\n",
         configs.len(),
         names(&tune_kinds),
         names(&held_kinds),
+        TIME_TOL * 100.0,
         start.elapsed().as_secs_f64()
     );
     let _ = writeln!(md, "| preset | configuration | tuning: ms, PSNR dB | held out: ms, PSNR dB ({}) | on the held-out front | in use now: configuration, held-out PSNR |", names(&held_kinds));
@@ -222,7 +233,7 @@ fn tune_gtao(args: &[String]) {
     let _ = writeln!(md, "\n## The tuning set's front\n");
     let _ = writeln!(md, "| configuration | tuning ms | tuning PSNR dB | held-out ms | held-out PSNR dB |");
     let _ = writeln!(md, "|---|---|---|---|---|");
-    for i in tradeoff::pareto_front(&tuned.iter().map(|s| (s.0, s.1)).collect::<Vec<_>>()) {
+    for i in front_of(&tuned) {
         let _ = writeln!(md, "| {} | {:.2} | {:.2} | {:.2} | {:.2} |", configs[i].label(), tuned[i].0, tuned[i].1, held_scores[i].0, held_scores[i].1);
     }
     let _ = writeln!(md, "\n## For src/presets.rs\n");

@@ -260,9 +260,9 @@ pub fn gtao_cheap_end() -> Vec<GtaoConfig> {
 pub fn gtao_matrix(quick: bool) -> Vec<GtaoConfig> {
     use crate::settings::GtaoResolution::{Full, Half};
     let (slices, steps, thick, denoise): (&[u32], &[u32], &[f32], &[u32]) = if quick {
-        (&[1, 2, 3], &[2, 3, 4, 6, 8, 12], &[0.0], &[2])
+        (&[1, 2, 3], &[2, 3, 4, 6, 8, 12, 16], &[0.0], &[2])
     } else {
-        (&[2, 3, 4, 6, 8], &[2, 4, 6, 8, 12], &[0.0, 0.15625, 0.3125, 0.625], &DENOISE_PASSES)
+        (&[2, 3, 4, 6, 8], &[2, 4, 6, 8, 12, 16], &[0.0, 0.15625, 0.3125, 0.625], &DENOISE_PASSES)
     };
     let mut out = Vec::new();
     for resolution in [Half, Full] {
@@ -431,6 +431,29 @@ pub fn pareto_front(points: &[(f64, f64)]) -> Vec<usize> {
             front.push(i);
         }
     }
+    front
+}
+
+/// The front of [`pareto_front`] with the measurement's noise as ties: a point is off it when
+/// another costs at most `cost_tol` (a fraction) more and is better, or costs less and is at most
+/// `quality_tol` worse. So timings that differ by their noise do not decide between two points
+/// whose quality differs by decibels, and a point bought at a multiple of the cost for a
+/// difference within the quality's noise is not a step of the front. Sorted by cost.
+pub fn pareto_front_within(points: &[(f64, f64)], cost_tol: f64, quality_tol: f64) -> Vec<usize> {
+    let ok = |i: usize| points[i].0.is_finite() && !points[i].1.is_nan();
+    let mut front: Vec<usize> = (0..points.len())
+        .filter(|&i| ok(i))
+        .filter(|&i| {
+            let (ti, qi) = points[i];
+            !(0..points.len()).any(|j| {
+                j != i && ok(j) && {
+                    let (tj, qj) = points[j];
+                    (tj <= ti * (1.0 + cost_tol) && qj > qi) || (tj < ti && qj >= qi - quality_tol) || (tj == ti && qj == qi && j < i)
+                }
+            })
+        })
+        .collect();
+    front.sort_by(|&a, &b| points[a].0.total_cmp(&points[b].0));
     front
 }
 
@@ -831,13 +854,19 @@ mod tests {
         let pts = [(1.0, 10.0), (2.0, 12.0), (3.0, 11.0), (2.0, 11.5), (4.0, 13.0), (f64::NAN, 99.0)];
         assert_eq!(pareto_front(&pts), vec![0, 1, 4]);
         assert_eq!(pareto_front(&[]), Vec::<usize>::new());
+        // Within 5 % of time and 0.05 of quality: 1 (2 % slower, 1.0 better) takes 0's place; 3
+        // (twice 2's time for 0.03 more) is no step; 4 stays (10 % slower than 2, 0.5 better).
+        let pts = [(100.0, 20.0), (102.0, 21.0), (200.0, 23.0), (400.0, 23.03), (220.0, 23.5), (f64::NAN, 99.0)];
+        assert_eq!(pareto_front_within(&pts, 0.05, 0.05), vec![1, 2, 4]);
+        assert_eq!(pareto_front_within(&pts, 0.0, 0.0), pareto_front(&pts), "no tolerance: the plain front");
+        assert_eq!(pareto_front_within(&[(1.0, 1.0), (1.0, 1.0)], 0.05, 0.05), vec![0], "one of equal points");
     }
 
     #[test]
     fn the_gtao_sweep_and_the_scene_lists() {
         for quick in [true, false] {
             let m = gtao_matrix(quick);
-            let grid = 2 * if quick { 3 * 6 } else { 5 * 5 * 4 * DENOISE_PASSES.len() };
+            let grid = 2 * if quick { 3 * 7 } else { 5 * 6 * 4 * DENOISE_PASSES.len() };
             assert!(m.len() >= grid && m.len() <= grid + 5, "the grid plus the default and the presets not in it: {}", m.len());
             assert!(m.iter().enumerate().all(|(i, c)| !m[..i].contains(c)), "no duplicates");
             assert!(m.contains(&GtaoConfig::library_default()));
