@@ -93,11 +93,11 @@ bench: deps
 tradeoff: deps
 	$(CARGO) run --release $(FEATURES) --example tradeoff -- $(TRADEOFF_ARGS)
 
-# The GTAO presets: the GTAO sweep timed and scored on the tuning scenes at 1280x720, the presets
+# The GTAO presets: the GTAO sweep timed and scored on the tuning scenes at 1920x1080, the presets
 # picked on its time-vs-PSNR front and reported on the held-out scenes; prints GTAO_TUNED for
 # src/presets.rs and writes docs/tradeoff/tune_gtao.md (TUNE_ARGS=--quick: the coarse grid).
 tune-gtao: deps
-	$(CARGO) run --release $(FEATURES) --example tune -- --gtao --out docs/tradeoff/tune_gtao.md $(TUNE_ARGS)
+	$(CARGO) run --release $(FEATURES) --example tune -- --gtao --size 1920x1080 --out docs/tradeoff/tune_gtao.md $(TUNE_ARGS)
 
 # ---- Installing: `make install` (PREFIX=/usr/local, DESTDIR for staging), `make uninstall` ----
 # The library is installed as libamd_ao.so.MAJOR.MINOR.PATCH (Cargo.toml's version) with the

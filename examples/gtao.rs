@@ -15,6 +15,7 @@
 //!   per scene.
 //!
 //! `cargo run --release --features testkit --example gtao -- [--accuracy | --timing | --meshes] [--rounds N] [--size WxH]`
+//! (`--size` for `--meshes`, default 1280x720, and `--timing`, default 1920x1080)
 
 use amd_ao::ffi::desc::AO_TIMINGS;
 use amd_ao::hdao::{FovMode, NormalDecode};
@@ -124,12 +125,11 @@ fn median(mut v: Vec<f32>) -> f32 {
     v[v.len() / 2]
 }
 
-fn timing(rounds: usize) {
-    let (w, h) = (1920u32, 1080u32);
+fn timing(rounds: usize, (w, h): (u32, u32)) {
     let scene = scenes::render(SceneKind::Room, w, h);
     let mut cfg = RunConfig::new(16, Some(NormalDecode::Signed));
     cfg.fov_mode = FovMode::Exact;
-    use amd_ao::settings::GtaoResolution::Full;
+    use amd_ao::settings::GtaoResolution::{Full, Half};
     let with = |f: &dyn Fn(&mut amd_ao::settings::GtaoParams)| {
         let mut g = default_gtao();
         f(&mut g);
@@ -139,15 +139,17 @@ fn timing(rounds: usize) {
         ("HDAO 16 valleys + normals".into(), None),
         ("GTAO default (2x8, classic horizons, 2 denoiser passes; AUTO: half resolution here)".into(), with(&|_| {})),
         ("GTAO 2x8 default, full resolution".into(), with(&|g| g.resolution = Full)),
+        ("GTAO 2x8 default, half resolution".into(), with(&|g| g.resolution = Half)),
         ("GTAO 2x8, half, no denoiser".into(), with(&|g| g.denoise = 0)),
         ("GTAO 2x8, half, bitmask 0.25".into(), with(&|g| g.thickness = 0.25)),
         ("GTAO 2x12, half (GTAO_MEDIUM)".into(), with(&|g| g.steps = 12)),
+        ("GTAO 2x16, half (GTAO_HIGH)".into(), with(&|g| g.steps = 16)),
         ("GTAO 2x3, half".into(), with(&|g| g.steps = 3)),
         ("GTAO 2x3, full resolution".into(), with(&|g| (g.steps, g.resolution) = (3, Full))),
         // The cheap ends of both fronts: HDAO's cheapest single layer, GTAO_LOW and below it.
         ("HDAO 8 valleys, depth only".into(), None),
-        ("GTAO 1x3, half (GTAO_LOW)".into(), with(&|g| (g.slices, g.steps) = (1, 3))),
-        ("GTAO 1x3, half, 1 denoiser pass".into(), with(&|g| (g.slices, g.steps, g.denoise) = (1, 3, 1))),
+        ("GTAO 1x4, half (GTAO_LOW)".into(), with(&|g| (g.slices, g.steps) = (1, 4))),
+        ("GTAO 1x4, half, 1 denoiser pass".into(), with(&|g| (g.slices, g.steps, g.denoise) = (1, 4, 1))),
         ("GTAO 1x4, half, no denoiser".into(), with(&|g| (g.slices, g.steps, g.denoise) = (1, 4, 0))),
     ];
     let mut cheap = RunConfig::new(8, None);
@@ -222,7 +224,7 @@ fn main() {
         meshes(&mut runner, w, h);
     } else if args.iter().any(|a| a == "--timing") {
         drop(runner);
-        timing(rounds);
+        timing(rounds, size.unwrap_or((1920, 1080)));
     } else {
         accuracy(&mut runner);
     }

@@ -266,8 +266,8 @@ typedef uint32_t AO_WORKING_PRECISION;
 // were tuned with layer 0 alone (turn layers 1 and 2 off, see m_LayerProcess, for the tuned
 // result). GTAO_LOW..GTAO_ULTRA set m_Technique to GTAO with slice and step counts, denoiser
 // passes, m_GtaoResolution and a thickness chosen on the time-vs-accuracy front of a tuner run
-// at 1280x720 (examples/tune.rs --gtao, docs/tradeoff/tune_gtao.md: LOW 1x3, MEDIUM 2x12 and
-// HIGH 3x12 at half resolution, ULTRA 3x12 at full); m_Thickness is set relative to the desc's m_WorldRadius, so set
+// at 1920x1080 (examples/tune.rs --gtao, docs/tradeoff/tune_gtao.md: LOW 1x4, MEDIUM 2x12 and
+// HIGH 2x16 at half resolution, ULTRA 2x16 at full); m_Thickness is set relative to the desc's m_WorldRadius, so set
 // the radius first (or call AO_ScaleLengths after, which scales both); m_WorldRadius,
 // m_FrameIndex and every HDAO field stay as they are, and the falloff, intensity and power
 // return to AO_GetDefaultDesc's.
@@ -454,8 +454,9 @@ enum AO_GTAO_RESOLUTION
   // The pixels (2x, 2y), a quarter of them (the original GTAO's choice): the horizon pass and
   // the denoiser run on that grid, and a depth-aware upsample brings the AO to every pixel.
   AO_GTAO_RESOLUTION_HALF = 1,
-  // HALF from 1280x720 pixels (921,600) up, FULL below: measured on the real-mesh scenes,
-  // HALF costs 0.12 dB at 1280x720 but 0.40 dB at 640x360. The default.
+  // HALF from 480x270 pixels (129,600) up, FULL below. The default. Measured on the
+  // real-mesh scenes: HALF costs 0.16 dB at 1280x720 and 0.47 dB at 640x360, where FULL
+  // takes 2.7x HALF's GPU time and more than the XeGTAO-style High's (1.36x at 640x360).
   AO_GTAO_RESOLUTION_AUTO = 2,
 };
 #ifndef __cplusplus
@@ -679,7 +680,7 @@ typedef struct {
   AO_FLOAT2 m_ProjectionCenter;
   // GTAO: AO_GTAO_RESOLUTION, the grid the horizon pass and the denoiser run on: FULL, every
   // pixel; HALF, the pixels (2x, 2y) with a depth-aware upsample after the denoiser (at
-  // 1920x1080, 0.38x FULL's GPU time); AUTO (default), HALF from 1280x720 pixels up.
+  // 1920x1080, 0.38x FULL's GPU time); AUTO (default), HALF from 480x270 pixels up.
   // Unlike the GTAO fields above, a change that changes the grid needs AO_Resize (AO_Render
   // returns RESIZE_REQUIRED until then).
   AO_GTAO_RESOLUTION m_GtaoResolution;

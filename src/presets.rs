@@ -22,14 +22,16 @@ const TUNED: [(u32, f32, f32, f32, f32, f32); 4] = [
 ];
 
 /// GTAO_LOW..GTAO_ULTRA: (slices, steps per slice, m_Thickness / m_WorldRadius, denoise
-/// passes, m_GtaoResolution), the tuning set's time-vs-PSNR front at 1280x720 (8 analytic and mesh scenes), each
-/// on the held-out scenes' front too: `examples/tune.rs --gtao --quick --reps 1`
-/// (docs/tradeoff/tune_gtao.md; `make tune-gtao` reruns it and prints this table).
+/// passes, m_GtaoResolution), the tuning set's time-vs-PSNR front at 1920x1080 (8 analytic and
+/// mesh scenes): `examples/tune.rs --gtao --quick --reps 3 --size 1920x1080`
+/// (docs/tradeoff/tune_gtao.md; `make tune-gtao` reruns it and prints this table). LOW to HIGH
+/// are on the held-out scenes' front too; ULTRA (full resolution) is on it at 1280x720
+/// (docs/tradeoff/tune_gtao_720p.md), while at 1920x1080 it ties HIGH's PSNR there.
 pub const GTAO_TUNED: [(u32, u32, f32, u32, GtaoResolution); 4] = [
-    (1, 3, 0.0, 2, GtaoResolution::Half),
+    (1, 4, 0.0, 2, GtaoResolution::Half),
     (2, 12, 0.0, 2, GtaoResolution::Half),
-    (3, 12, 0.0, 2, GtaoResolution::Half),
-    (3, 12, 0.0, 2, GtaoResolution::Full),
+    (2, 16, 0.0, 2, GtaoResolution::Half),
+    (2, 16, 0.0, 2, GtaoResolution::Full),
 ];
 
 /// The first GTAO preset's AO_PRESET value.

@@ -296,8 +296,11 @@ pub struct Settings {
     pub host_normal_floats: usize,
 }
 
-/// m_GtaoResolution AUTO is HALF from this many pixels (1280x720) up.
-pub const GTAO_AUTO_HALF_PIXELS: u64 = 1280 * 720;
+/// m_GtaoResolution AUTO is HALF from this many pixels (480x270) up: from there on the default
+/// at full resolution costs more GPU time than the XeGTAO-style High of the benchmarks (1.07x at
+/// 480x270, 1.36x at 640x360 on llvmpipe) and at half resolution about half of it
+/// (docs/quality.md, GTAO). Below, the grid would be too coarse for its thin features.
+pub const GTAO_AUTO_HALF_PIXELS: u64 = 480 * 270;
 
 /// GTAO's desc fields, validated (`AO_DESC` documents each).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -661,12 +664,14 @@ mod tests {
         d.m_FrameIndex = u32::MAX;
         let s = Settings::from_desc(&d).expect("GTAO defaults are valid");
         assert!(s.config.gtao && s.gtao.frame == u32::MAX);
-        // m_GtaoResolution AUTO (the default): half resolution from 1280x720 pixels up.
+        // m_GtaoResolution AUTO (the default): half resolution from 480x270 pixels up.
         assert_eq!(s.gtao.resolution, GtaoResolution::Auto);
         for (size, res, half) in [
+            ((480, 270), GtaoResolution::Auto, true),
+            ((479, 270), GtaoResolution::Auto, false),
+            ((360, 360), GtaoResolution::Auto, true),
+            ((320, 180), GtaoResolution::Auto, false),
             ((1280, 720), GtaoResolution::Auto, true),
-            ((1279, 720), GtaoResolution::Auto, false),
-            ((960, 960), GtaoResolution::Auto, true),
             ((64, 32), GtaoResolution::Half, true),
             ((3840, 2160), GtaoResolution::Full, false),
         ] {
