@@ -441,8 +441,8 @@ fn gtao_default_beats_hdao_and_the_constant_mean_on_every_scene() {
     }
     for kind in GtKind::meshes() {
         check(kind, MESH_SIZE, MESH_SPP, &MESH_MARGINS, false, false);
-        // At 320x180 AUTO is full resolution: the half-resolution grid (160x90 here, far below
-        // where AUTO picks it) on the same truths.
+        // At 320x180 AUTO is full resolution: the half-resolution grid (160x90 here, below
+        // where AUTO picks it, 480x270) on the same truths.
         check(kind, MESH_SIZE, MESH_SPP, &MESH_HALF_MARGINS, false, true);
     }
     assert_eq!(AO_GetValidationMessageCount(), 0, "validation messages");
@@ -456,17 +456,17 @@ struct GtaoMargins {
     bias: f64,
 }
 
-/// The six analytic scenes at 480x270, the fence with the bitmask (thickness 0.25): worst
-/// measured +5.6 dB over HDAO (terrain), +2.86 dB over the mean (corner_near), bias +0.095
-/// (corner_near, where the walls' occlusion from off screen is out of reach of a screen-space
-/// method).
+/// The six analytic scenes at 480x270 (AUTO: half resolution there), the fence with the bitmask
+/// (thickness 0.25): worst measured +4.2 dB over HDAO (fence), +3.28 dB over the mean
+/// (corner_near), bias +0.087 (corner_near, where the walls' occlusion from off screen is out of
+/// reach of a screen-space method).
 const ANALYTIC_MARGINS: GtaoMargins = GtaoMargins { over_hdao: 2.5, over_mean: 2.5, bias: 0.1 };
 
 /// The six mesh scenes at 320x180 and 64 spp (seconds to trace on a fresh machine): worst
-/// measured +4.0 dB over HDAO and +3.3 dB over the mean (atrium_balcony), |bias| 0.011.
+/// measured +4.1 dB over HDAO and +3.4 dB over the mean (atrium_balcony), |bias| 0.013.
 const MESH_MARGINS: GtaoMargins = GtaoMargins { over_hdao: 3.5, over_mean: 3.0, bias: 0.03 };
-/// The same at half resolution (a 160x90 grid): worst measured +3.3 dB over HDAO and +2.6 dB
-/// over the mean (atrium_balcony), |bias| 0.011.
+/// The same at half resolution (a 160x90 grid): worst measured +3.4 dB over HDAO and +2.7 dB
+/// over the mean (atrium_balcony), |bias| 0.012.
 const MESH_HALF_MARGINS: GtaoMargins = GtaoMargins { over_hdao: 2.8, over_mean: 2.2, bias: 0.03 };
 const MESH_SIZE: (u32, u32) = (320, 180);
 const MESH_SPP: u32 = 64;
