@@ -292,9 +292,9 @@ fn each_desc_records_exactly_the_passes_it_needs() {
     }
     // GTAO, with HDAO's three layers and a blur still set in the desc: they cost nothing. The
     // depth pre-filter, which writes every level and classifies the tiles (direct), the GTAO
-    // pass and its 2 denoiser passes (indirect), the tiled output; its Resize builds four
-    // pipelines: GTAO's three (pre-filter, horizon pass, denoiser) and the output's tiled
-    // variant (the HDAO desc before it had two layers and drew untiled).
+    // pass and its 2 denoiser passes (indirect), the tiled output; its Resize builds five
+    // pipelines: GTAO's four (pre-filter, the horizon pass's classic and bitmask kinds, denoiser)
+    // and the output's tiled variant (the HDAO desc before it had two layers and drew untiled).
     for (name, normals) in [("GTAO", false), ("GTAO with normals", true)] {
         r.configure_pipeline(&scene, &layers_with(pipeline::amd_v1_layers(8, TapKind::Fixed, false), |l| l.blur_radius = Some(4)),
             RandomSource::Cb, normals, Upsample::Point);
@@ -304,7 +304,7 @@ fn each_desc_records_exactly_the_passes_it_needs() {
         let pipelines_before = PIPELINES.load(Ordering::SeqCst);
         r.run_desc(&scene).expect("first GTAO frame");
         if !normals {
-            assert_eq!(PIPELINES.load(Ordering::SeqCst), pipelines_before + 4, "{name}: the Resize to GTAO builds GTAO's three and the tiled output");
+            assert_eq!(PIPELINES.load(Ordering::SeqCst), pipelines_before + 5, "{name}: the Resize to GTAO builds GTAO's four and the tiled output");
         }
         take();
         let (ao, _) = r.run_desc(&scene).expect("GTAO frame");
@@ -315,14 +315,14 @@ fn each_desc_records_exactly_the_passes_it_needs() {
         assert_eq!(got, Counts { dispatches: 1, indirect: 3, barriers: HOST + FRAME + 2, draws: 0, draws_indirect: 1 }, "{name}");
     }
     // GTAO at half resolution: the same, and the upsample (indirect, one barrier after it); its
-    // Resize builds the grid's horizon pass and denoiser (their own specializations) and the
-    // upsample.
+    // Resize builds the grid's horizon pass (both kinds) and denoiser (their own
+    // specializations) and the upsample.
     let mut g = amd_ao::testkit::runner::default_gtao();
     g.resolution = amd_ao::settings::GtaoResolution::Half;
     r.configure_gtao(&g);
     let pipelines_before = PIPELINES.load(Ordering::SeqCst);
     r.run_desc(&scene).expect("first half-resolution GTAO frame");
-    assert_eq!(PIPELINES.load(Ordering::SeqCst), pipelines_before + 3, "GTAO at half resolution: the grid's horizon pass, denoiser and the upsample");
+    assert_eq!(PIPELINES.load(Ordering::SeqCst), pipelines_before + 4, "GTAO at half resolution: the grid's horizon pass (classic and bitmask), denoiser and the upsample");
     take();
     let (ao, _) = r.run_desc(&scene).expect("half-resolution GTAO frame");
     assert!(ao.iter().any(|&v| v < 0.9), "half-resolution GTAO: not white");
